@@ -1,0 +1,21 @@
+"""Shared pieces of the commands: one-line errors instead of tracebacks, a console."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import typer
+from rich.console import Console
+
+console = Console(stderr=True)
+
+
+@contextmanager
+def user_errors() -> Iterator[None]:
+    """Turn the library's ``ValueError``s and file errors into ``error: ...`` and exit code 2."""
+    try:
+        yield
+    except (ValueError, OSError, ImportError) as exc:
+        console.print(f"[bold red]error:[/] {exc}", highlight=False, markup=True)
+        raise typer.Exit(2) from None

@@ -1,0 +1,99 @@
+"""Figures (matplotlib, the ``plot`` extra): habituation curves and novelty over time."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from habsom.habituation import curve
+
+__all__ = ["figure1_stimulus", "plot_habituation_curves", "plot_novelty", "pyplot"]
+
+
+def pyplot() -> Any:
+    """matplotlib's pyplot on the non-interactive Agg backend, or a clear error without it."""
+    try:
+        import matplotlib
+    except ImportError:
+        raise ImportError("figures need matplotlib: pip install 'habsom[plot]'") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def figure1_stimulus(n: int = 140) -> np.ndarray:
+    """The paper's Figure 1 stimulus: ``S = 1`` until t=60, 0 until t=100, then 1 again."""
+    t = np.arange(n)
+    return np.where((t < 60) | (t >= 100), 1.0, 0.0)
+
+
+def plot_habituation_curves(
+    path: str | os.PathLike[str],
+    *,
+    taus: Sequence[float] = (3.33, 14.33),
+    alpha: float = 1.05,
+    y0: float = 1.0,
+    n: int = 140,
+) -> None:
+    """Draw the paper's Figure 1: efficacy under the on-off-on stimulus for several ``tau``."""
+    plt = pyplot()
+    s = figure1_stimulus(n)
+    fig, (ax, axs) = plt.subplots(
+        2, 1, figsize=(6.4, 4.2), sharex=True, gridspec_kw={"height_ratios": [4, 1]}
+    )
+    for tau in taus:
+        y = curve(s, tau=tau, alpha=alpha, y0=y0)
+        ax.plot(np.arange(n + 1), y, label=f"τ = {tau:g}")
+    ax.set_ylabel("synaptic efficacy y(t)")
+    ax.set_ylim(0, 1.05 * y0)
+    ax.legend(loc="lower right")
+    ax.set_title(f"Stanley's habituation, α = {alpha:g}, y₀ = {y0:g} (paper's Figure 1)")
+    ax.grid(alpha=0.3)
+    axs.step(np.arange(n), s, where="post", color="k")
+    axs.set_ylabel("S(t)")
+    axs.set_xlabel("presentation t")
+    axs.set_ylim(-0.2, 1.2)
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+
+
+def plot_novelty(
+    path: str | os.PathLike[str],
+    panels: Sequence[tuple[str, ArrayLike]],
+    *,
+    x: ArrayLike | None = None,
+    xlabel: str = "scan",
+    title: str | None = None,
+) -> None:
+    """Novelty against scan index (or ``x``), one panel per (title, novelty) pair."""
+    plt = pyplot()
+    fig, axes = plt.subplots(
+        len(panels), 1, figsize=(8, 1.6 + 1.4 * len(panels)), sharex=True, squeeze=False
+    )
+    for ax, (name, nov) in zip(axes[:, 0], panels, strict=True):
+        v = np.asarray(nov, dtype=float)
+        xs = np.arange(v.size) if x is None else np.asarray(x, dtype=float)[: v.size]
+        ax.plot(xs, v, lw=0.7)
+        ax.set_ylim(-0.02, 1.05)
+        ax.set_ylabel("novelty")
+        ax.set_title(name, fontsize=9, loc="left")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel(xlabel)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+
+
+def _save(fig: Any, path: str | os.PathLike[str]) -> None:
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(p, dpi=120)

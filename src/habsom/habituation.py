@@ -1,0 +1,130 @@
+"""Stanley's model of a habituating synapse.
+
+The synaptic efficacy ``y`` follows (Stanley 1976; eq. 3 of Marsland et al. 2000)
+
+.. math::  \\tau \\frac{dy}{dt} = \\alpha (y_0 - y) - S(t),
+
+integrated with one explicit Euler step per presentation,
+``y <- y + (alpha (y0 - y) - S) / tau``. Under a constant stimulus ``S`` the efficacy decays
+geometrically, by the factor ``1 - alpha / tau`` a step, towards ``y0 - S / alpha``; with
+``S = 0`` it recovers towards ``y0`` at the same rate. The step is stable and monotone only
+when ``tau >= alpha`` (otherwise the factor is negative and ``y`` overshoots), which is why
+the filter refuses smaller time constants.
+
+:func:`stanley_step` is the single definition of the update: the filter's compiled kernels
+call it for every unit, and :func:`curve` iterates it for plotting and analysis.
+
+References
+----------
+Stanley, J. C. (1976). Computer simulation of a model of habituation. Nature 261, 146-148.
+Marsland, S., Nehmzow, U., Shapiro, J. (2000). A real-time novelty detector for a mobile
+robot. EUREL Advanced Robotics Systems Masterclass and Conference.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["check_time_constant", "curve", "recovery_presentations", "stanley_step"]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def stanley_step(y: float, s: float, tau: float, alpha: float, y0: float) -> float:
+    """One Euler step of ``tau dy/dt = alpha (y0 - y) - S``: ``y + (alpha (y0 - y) - s) / tau``."""
+    return y + (alpha * (y0 - y) - s) / tau
+
+
+@njit(cache=True, nogil=True)
+def _curve(stimulus: np.ndarray, tau: float, alpha: float, y0: float, y_start: float) -> np.ndarray:
+    n = stimulus.shape[0]
+    y = np.empty(n + 1)
+    y[0] = y_start
+    for t in range(n):
+        y[t + 1] = stanley_step(y[t], stimulus[t], tau, alpha, y0)
+    return y
+
+
+def check_time_constant(name: str, tau: float, alpha: float) -> None:
+    """Raise ``ValueError`` unless ``tau`` is a finite number with ``tau >= alpha > 0``."""
+    if not (math.isfinite(tau) and math.isfinite(alpha)):
+        raise ValueError(f"{name}={tau!r} and alpha={alpha!r} must be finite numbers")
+    if alpha <= 0:
+        raise ValueError(f"alpha={alpha!r} must be positive")
+    if tau < alpha:
+        raise ValueError(
+            f"{name}={tau!r} is below alpha={alpha!r}: the Euler step y += (alpha (y0 - y) - S)"
+            f" / tau would overshoot (factor 1 - alpha/tau = {1 - alpha / tau:.3g} < 0)"
+        )
+
+
+def curve(
+    stimulus: ArrayLike,
+    *,
+    tau: float,
+    alpha: float = 1.05,
+    y0: float = 1.0,
+    y_start: float | None = None,
+) -> NDArray[np.float64]:
+    """Efficacy of one synapse under a stimulus sequence.
+
+    Parameters
+    ----------
+    stimulus : array_like of float, shape (T,)
+        ``S(t)`` for each presentation.
+    tau : float
+        Time constant (presentations); must be ``>= alpha``.
+    alpha : float, default=1.05
+        Recovery rate constant.
+    y0 : float, default=1.0
+        Resting efficacy.
+    y_start : float, optional
+        Efficacy before the first presentation; ``y0`` when omitted.
+
+    Returns
+    -------
+    ndarray of shape (T + 1,)
+        ``y`` before each presentation, then after the last.
+
+    Examples
+    --------
+    The paper's Figure 1 stimulus: on for 60 steps, off for 40, on again.
+
+    >>> S = [1.0] * 60 + [0.0] * 40 + [1.0] * 40
+    >>> y = curve(S, tau=3.33)
+    >>> round(float(y[60]), 4), round(float(y[100]), 4)
+    (0.0476, 0.9999)
+    """
+    s = np.asarray(stimulus, dtype=np.float64)
+    if s.ndim != 1:
+        raise ValueError(f"stimulus must be 1-d, got shape {s.shape}")
+    if not np.isfinite(s).all():
+        raise ValueError("stimulus holds NaN or infinite values")
+    check_time_constant("tau", tau, alpha)
+    start = y0 if y_start is None else float(y_start)
+    return np.asarray(_curve(np.ascontiguousarray(s), float(tau), float(alpha), float(y0), start))
+
+
+def recovery_presentations(
+    *, tau: float, alpha: float = 1.05, y0: float = 1.0, fraction: float = 0.95, stimulus: float = 1.0
+) -> int:
+    """Presentations with ``S = 0`` for a fully habituated synapse to regain ``fraction * y0``.
+
+    Full habituation is the fixed point ``y0 - stimulus / alpha`` of a constant stimulus.
+    With the paper's ``tau = 100`` and ``alpha = 1.05`` this is 280, the paper's "about 280
+    presentations".
+
+    >>> recovery_presentations(tau=100.0)
+    280
+    """
+    check_time_constant("tau", tau, alpha)
+    if not 0 < fraction < 1:
+        raise ValueError(f"fraction={fraction!r} must lie strictly between 0 and 1")
+    gap0 = stimulus / alpha  # y0 - y at full habituation
+    target = (1 - fraction) * y0
+    if gap0 <= target:
+        return 0
+    return math.ceil(math.log(target / gap0) / math.log(1 - alpha / tau))

@@ -1,0 +1,68 @@
+"""The paper's sonar preprocessing: threshold, normalise, invert.
+
+Marsland et al. (2000): "The input vector to the novelty filter consisted of the 16 sonar
+sensors, each normalised to be between 0 and 1, [...] thresholded at about 4 metres. The
+readings were inverted so that inputs from sonar responses received from closer objects were
+greater." For a range ``r`` (metres) and threshold ``r_max``::
+
+    v = 1 - min(r, r_max) / r_max
+
+so a touching object gives 1 and anything at or beyond ``r_max`` (or no echo) gives 0.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from habsom.errors import InputError
+
+__all__ = ["DEFAULT_MAX_RANGE", "ranges_to_inputs"]
+
+#: The paper's threshold, "about 4 metres".
+DEFAULT_MAX_RANGE = 4.0
+
+
+def ranges_to_inputs(ranges: ArrayLike, max_range: float = DEFAULT_MAX_RANGE) -> NDArray[np.float64]:
+    """Turn ranges in metres into the filter's inputs in ``[0, 1]``.
+
+    Parameters
+    ----------
+    ranges : array_like of float
+        Ranges in metres, any shape (one scan or a batch). ``+inf`` means no echo (as in
+        ROS ``sensor_msgs/Range``) and maps to 0.
+    max_range : float, default=4.0
+        Threshold in metres; readings at or beyond it give 0.
+
+    Returns
+    -------
+    ndarray of float64, same shape as ``ranges``
+
+    Raises
+    ------
+    InputError
+        For non-numeric values, NaN, ``-inf`` or negative ranges.
+
+    Examples
+    --------
+    >>> ranges_to_inputs([0.0, 1.0, 4.0, 6.5, float("inf")]).tolist()
+    [1.0, 0.75, 0.0, 0.0, 0.0]
+    """
+    if not (isinstance(max_range, (int, float)) and math.isfinite(max_range) and max_range > 0):
+        raise ValueError(f"max_range={max_range!r} must be a positive finite number of metres")
+    try:
+        r = np.asarray(ranges, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"ranges must be numeric: {exc}") from None
+    if np.isnan(r).any():
+        raise InputError(f"ranges hold NaN at index {_first(np.isnan(r))}")
+    if (r < 0).any():
+        raise InputError(f"ranges must be >= 0 m; negative value at index {_first(r < 0)}")
+    return np.asarray(1.0 - np.minimum(r, max_range) / max_range, dtype=np.float64)
+
+
+def _first(mask: NDArray[np.bool_]) -> tuple[int, ...] | int:
+    idx = tuple(int(i[0]) for i in np.nonzero(mask))
+    return idx[0] if len(idx) == 1 else idx
