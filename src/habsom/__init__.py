@@ -8,7 +8,7 @@ model), and the winner's efficacy is the novelty of a scan.
 >>> f = habsom.NoveltyFilter(16, seed=1)
 >>> novelty = f.process(habsom.ranges_to_inputs([[1.0] * 16] * 3))
 >>> novelty.round(3).tolist()
-[1.0, 0.715, 0.511]
+[1.0, 0.7, 0.494]
 """
 
 from __future__ import annotations

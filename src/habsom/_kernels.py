@@ -137,7 +137,7 @@ def step(
     if not _all_finite(v):
         return float(BAD_INPUT)
     c = _distances(wt, v, d)
-    novelty = y[c]
+    novelty: float = y[c]
     if learn:
         _learn(wt, y, v, c, cols, p, forget, d)
     out_winner[0] = c

@@ -156,9 +156,9 @@ class NoveltyFilter:
     >>> f = NoveltyFilter(16, seed=0)
     >>> scan = np.full(16, 0.5)
     >>> [round(f.step(scan), 3) for _ in range(4)]
-    [1.0, 0.715, 0.511, 0.366]
+    [1.0, 0.7, 0.494, 0.353]
     >>> round(f.step(scan, learn=False), 3)   # non-learning trials only read out
-    0.262
+    0.257
     """
 
     def __init__(
@@ -212,7 +212,11 @@ class NoveltyFilter:
 
     @classmethod
     def _from_state(
-        cls, weights: NDArray[np.float64], efficacy: NDArray[np.float64], params: FilterParams, n: int
+        cls,
+        weights: NDArray[np.float64],
+        efficacy: NDArray[np.float64],
+        params: FilterParams,
+        n: int,
     ) -> NoveltyFilter:
         obj = cls.__new__(cls)
         obj._init_state(weights, efficacy, params, n)
@@ -234,9 +238,7 @@ class NoveltyFilter:
 
     def copy(self) -> NoveltyFilter:
         """An independent copy of the filter, state included."""
-        return NoveltyFilter._from_state(
-            self.weights, self.efficacy, self._params, self.n_learned
-        )
+        return NoveltyFilter._from_state(self.weights, self.efficacy, self._params, self.n_learned)
 
     # ------------------------------------------------------------------ state
     @property
@@ -293,10 +295,20 @@ class NoveltyFilter:
         if not v.flags.c_contiguous:
             v = np.ascontiguousarray(v)
         out = K.step(
-            self._wt, self._y, v, self.cols, self._p, bool(learn), bool(forget), self._d, self._winner
+            self._wt,
+            self._y,
+            v,
+            self.cols,
+            self._p,
+            bool(learn),
+            bool(forget),
+            self._d,
+            self._winner,
         )
         if out == K.BAD_INPUT and not np.isfinite(v).all():
-            raise InputError(f"scan holds NaN or infinite values at {np.flatnonzero(~np.isfinite(v)).tolist()}")
+            raise InputError(
+                f"scan holds NaN or infinite values at {np.flatnonzero(~np.isfinite(v)).tolist()}"
+            )
         if learn:
             self.n_learned += 1
         return float(out)

@@ -109,7 +109,12 @@ def curve(
 
 
 def recovery_presentations(
-    *, tau: float, alpha: float = 1.05, y0: float = 1.0, fraction: float = 0.95, stimulus: float = 1.0
+    *,
+    tau: float,
+    alpha: float = 1.05,
+    y0: float = 1.0,
+    fraction: float = 0.95,
+    stimulus: float = 1.0,
 ) -> int:
     """Presentations with ``S = 0`` for a fully habituated synapse to regain ``fraction * y0``.
 

@@ -25,7 +25,9 @@ __all__ = ["DEFAULT_MAX_RANGE", "ranges_to_inputs"]
 DEFAULT_MAX_RANGE = 4.0
 
 
-def ranges_to_inputs(ranges: ArrayLike, max_range: float = DEFAULT_MAX_RANGE) -> NDArray[np.float64]:
+def ranges_to_inputs(
+    ranges: ArrayLike, max_range: float = DEFAULT_MAX_RANGE
+) -> NDArray[np.float64]:
     """Turn ranges in metres into the filter's inputs in ``[0, 1]``.
 
     Parameters

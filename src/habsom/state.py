@@ -130,9 +130,13 @@ def _read_meta(zf: zipfile.ZipFile, fail: Any) -> dict[str, Any]:
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise fail(f"metadata is not valid JSON ({exc})") from None
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-        raise fail(f"not a {FORMAT} file (format={meta.get('format') if isinstance(meta, dict) else None!r})")
+        raise fail(
+            f"not a {FORMAT} file (format={meta.get('format') if isinstance(meta, dict) else None!r})"
+        )
     if meta.get("version") != VERSION:
-        raise fail(f"unsupported {FORMAT} version {meta.get('version')!r} (this habsom reads {VERSION})")
+        raise fail(
+            f"unsupported {FORMAT} version {meta.get('version')!r} (this habsom reads {VERSION})"
+        )
     return meta
 
 

@@ -16,8 +16,12 @@ UCI_DEFAULT = Path("data/uci-wall-following/sensor_readings_24.data")
 
 @app.command()
 def demo(
-    data: Annotated[Path, typer.Option(help="UCI wall-following file (24 ranges + label).")] = UCI_DEFAULT,
-    out: Annotated[Path, typer.Option(help="Folder for the figure and the table.")] = Path("results"),
+    data: Annotated[
+        Path, typer.Option(help="UCI wall-following file (24 ranges + label).")
+    ] = UCI_DEFAULT,
+    out: Annotated[Path, typer.Option(help="Folder for the figure and the table.")] = Path(
+        "results"
+    ),
     seeds: Annotated[int, typer.Option(min=1, help="Filters (seeds) to average over.")] = 5,
     max_range: Annotated[float, typer.Option(help="Sonar threshold, metres.")] = 4.0,
 ) -> None:

@@ -59,7 +59,9 @@ def score(
         X = ranges_to_inputs(X, max_range) if ranges else X
         filt = NoveltyFilter.load(state) if state else NoveltyFilter(X.shape[1], seed=seed)
         if filt.dim != X.shape[1]:
-            raise ValueError(f"{infile}: scans have {X.shape[1]} values, the filter expects {filt.dim}")
+            raise ValueError(
+                f"{infile}: scans have {X.shape[1]} values, the filter expects {filt.dim}"
+            )
         novelty = np.empty(len(X))
         winners = np.empty(len(X), dtype=np.int64)
         X = filt.check_batch(X)  # refuses a bad log whole, before any update

@@ -85,9 +85,7 @@ def read_csv(path: str | os.PathLike[str]) -> Table:
     width = len(header) if header is not None else len(rows[0])
     for k, r in enumerate(rows):
         if len(r) != width:
-            raise InputError(
-                f"{p}: line {k + first_line} has {len(r)} fields, expected {width}"
-            )
+            raise InputError(f"{p}: line {k + first_line} has {len(r)} fields, expected {width}")
     names = header if header is not None else [f"col{j}" for j in range(width)]
     numeric: list[int] = []
     labels: dict[str, list[str]] = {}
