@@ -96,7 +96,7 @@ def curve(
     >>> S = [1.0] * 60 + [0.0] * 40 + [1.0] * 40
     >>> y = curve(S, tau=3.33)
     >>> round(float(y[60]), 4), round(float(y[100]), 4)
-    (0.0476, 0.9999)
+    (0.0476, 1.0)
     """
     s = np.asarray(stimulus, dtype=np.float64)
     if s.ndim != 1:
