@@ -51,10 +51,26 @@ def _is_number(s: str) -> bool:
     return True
 
 
+def _is_header(rows: list[list[str]]) -> bool:
+    """The first row is a header if no cell of it is a number, or if one of its non-numeric
+    cells stands above a number (a label column's first cell is no header: UCI's files)."""
+    first = rows[0]
+    if not any(_is_number(c) for c in first):
+        return True
+    if len(rows) < 2:
+        return False
+    below = rows[1]
+    return any(
+        not _is_number(c) and j < len(below) and _is_number(below[j]) for j, c in enumerate(first)
+    )
+
+
 def read_csv(path: str | os.PathLike[str]) -> Table:
     """Read a CSV log of scans.
 
-    The first row is a header when any of its cells is not a number. A column whose cells
+    The first row is a header when none of its cells is a number, or when one of its
+    non-numeric cells stands above a number (so a headerless file whose last column is a
+    label, like UCI's, keeps its first row). A column whose cells
     are all non-numeric (outside the header) is a label column. Every other cell must parse
     as a float; ``inf`` is allowed (no echo), an empty cell or NaN is refused with its row and
     column.
@@ -76,7 +92,7 @@ def read_csv(path: str | os.PathLike[str]) -> Table:
         raise InputError(f"{p}: the file holds no rows")
     header = None
     first_line = 1
-    if not all(_is_number(c) for c in rows[0]):
+    if _is_header(rows):
         header = [c.strip() for c in rows[0]]
         rows = rows[1:]
         first_line = 2

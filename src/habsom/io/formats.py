@@ -1,0 +1,138 @@
+"""The reader interface and registry: a new format is one module with a ``READER``.
+
+A reader is any object with a ``name``, a ``sniff(path) -> bool`` that looks at a file cheaply,
+and a ``read(path, options) -> ScanLog``. :func:`read_log` picks the first reader whose
+``sniff`` says yes (or the one named), imports it only then (so ``rosbags`` is imported only
+for bags) and turns any failure inside a third-party parser into an
+:class:`~habsom.errors.InputError` naming the file.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol
+
+from habsom.errors import InputError
+from habsom.io.log import Kind, ScanLog
+
+__all__ = ["FORMATS", "ReadOptions", "Reader", "detect_format", "read_log"]
+
+#: Format name -> module holding its ``READER``, in the order they are sniffed.
+FORMATS: dict[str, str] = {
+    "ros": "habsom.io.rosbag",
+    "uci": "habsom.io.uci",
+    "csv": "habsom.io.csvlog",
+}
+
+
+@dataclass(frozen=True)
+class ReadOptions:
+    """Options a reader may use; each ignores those that do not apply to its format.
+
+    Attributes
+    ----------
+    topics : tuple of str
+        Topics to read (ROS); empty: every ``sensor_msgs/Range`` or ``LaserScan`` topic.
+    odom_topic : str, optional
+        ``nav_msgs/Odometry`` topic (ROS); by default the only one, if there is one.
+    sectors : int, default=16
+        Sectors a ``LaserScan`` is reduced to (the paper's 16 sonars).
+    kind : {"ranges", "inputs"}, optional
+        Force the meaning of CSV values; by default ``range_*`` / ``sonar_*`` columns are
+        ranges in metres and anything else is already normalised input.
+    """
+
+    topics: tuple[str, ...] = ()
+    odom_topic: str | None = None
+    sectors: int = 16
+    kind: Kind | None = None
+
+
+class Reader(Protocol):
+    """What a format module's ``READER`` provides."""
+
+    name: str
+
+    def sniff(self, path: Path) -> bool:
+        """Whether ``path`` looks like this format (cheap: name and first bytes only)."""
+        ...
+
+    def read(self, path: Path, options: ReadOptions) -> ScanLog:
+        """Read the whole log; raise :class:`~habsom.errors.InputError` if it cannot."""
+        ...
+
+
+def _reader(name: str) -> Reader:
+    try:
+        module = importlib.import_module(FORMATS[name])
+    except KeyError:
+        raise InputError(f"unknown format {name!r}; known: {', '.join(FORMATS)}") from None
+    except ImportError as exc:
+        raise ImportError(
+            f"the {name} format needs {exc.name}: pip install 'habsom[{name}]'"
+        ) from None
+    reader: Reader = module.READER
+    return reader
+
+
+def detect_format(path: str | os.PathLike[str]) -> str:
+    """The name of the first format whose reader recognises ``path``."""
+    p = Path(path)
+    if not p.exists():
+        raise InputError(f"{p}: no such file or directory")
+    for name in FORMATS:
+        if _sniffer(name)(p):
+            return name
+    raise InputError(f"{p}: not a format habsom reads ({', '.join(FORMATS)})")
+
+
+def _sniffer(name: str) -> _Sniff:
+    # Sniffers need no optional dependency: each format module keeps ``sniff`` import-light,
+    # but importing the module may still fail (rosbags missing), so sniff ROS by bytes here.
+    if name == "ros":
+        from habsom.io.sniff import looks_like_ros
+
+        return looks_like_ros
+    return _reader(name).sniff
+
+
+class _Sniff(Protocol):
+    def __call__(self, path: Path) -> bool: ...
+
+
+def read_log(
+    path: str | os.PathLike[str], fmt: str = "auto", options: ReadOptions | None = None
+) -> ScanLog:
+    """Read a log of scans in any known format.
+
+    Parameters
+    ----------
+    path : path-like
+        A file (CSV, UCI ``.data``, ROS 1 ``.bag``, bare ``.mcap``, ``.db3``) or a ROS 2 bag
+        directory.
+    fmt : str, default="auto"
+        A name from :data:`FORMATS`, or ``"auto"`` to sniff.
+    options : ReadOptions, optional
+
+    Raises
+    ------
+    InputError
+        Missing, malformed or truncated input, with the file named, never a bare traceback.
+    """
+    p = Path(path)
+    name = detect_format(p) if fmt == "auto" else fmt
+    if not p.exists():
+        raise InputError(f"{p}: no such file or directory")
+    reader = _reader(name)
+    try:
+        return reader.read(p, options or ReadOptions())
+    except (InputError, ImportError):
+        raise
+    except MemoryError:
+        raise InputError(f"{p}: too large to read into memory") from None
+    except Exception as exc:  # a third-party parser's own failure on a malformed file
+        what = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+        raise InputError(f"{p}: cannot read as {name} ({what})") from None
