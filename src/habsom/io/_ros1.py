@@ -30,7 +30,7 @@ _OLD_HEADER = "MSG: roslib/Header\n"
 _NEW_HEADER = "MSG: std_msgs/Header\n"
 
 
-class TolerantReader(Reader):  # type: ignore[misc]  # rosbags' classes are untyped for mypy here
+class TolerantReader(Reader):
     """:class:`rosbags.rosbag1.Reader` that reads index records as ROS's ``rosbag`` does."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
@@ -43,7 +43,9 @@ class TolerantReader(Reader):  # type: ignore[misc]  # rosbags' classes are unty
         for k, conn in enumerate(self.connections):
             text = conn.msgdef.data
             if _OLD_HEADER in text:
-                fixed = MessageDefinition(conn.msgdef.format, text.replace(_OLD_HEADER, _NEW_HEADER))
+                fixed = MessageDefinition(
+                    conn.msgdef.format, text.replace(_OLD_HEADER, _NEW_HEADER)
+                )
                 self.connections[k] = conn._replace(msgdef=fixed)
                 self.repairs.append(
                     f"topic {conn.topic}: definition uses the pre-2010 name roslib/Header "

@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import math
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -14,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.errors import InputError
+from habsom.io._atomic import atomic_path
 
 __all__ = ["Table", "read_csv", "write_csv"]
 
@@ -135,18 +135,11 @@ def write_csv(
     lengths = {len(columns[n]) for n in names}
     if len(lengths) > 1:
         raise ValueError(f"columns differ in length: { {n: len(columns[n]) for n in names} }")
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
-            w = csv.writer(fh)
-            w.writerow(names)
-            for row in zip(*(columns[n] for n in names), strict=True):
-                w.writerow([_fmt(v) for v in row])
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for row in zip(*(columns[n] for n in names), strict=True):
+            w.writerow([_fmt(v) for v in row])
 
 
 def _fmt(v: object) -> str:

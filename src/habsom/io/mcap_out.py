@@ -9,11 +9,11 @@ with the input's own timestamps (log and publish time, ns), so Foxglove or
 from __future__ import annotations
 
 import os
-import tempfile
-from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+
+from habsom.io._atomic import atomic_path
 
 __all__ = ["INPUTS_TOPIC", "NOVELTY_TOPIC", "write_mcap"]
 
@@ -45,21 +45,14 @@ def write_mcap(
     from mcap.writer import CompressionType
     from mcap_ros2.writer import Writer
 
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            w = Writer(fh, compression=CompressionType.NONE)
-            s_nov = w.register_msgdef("std_msgs/msg/Float32", _FLOAT32)
-            s_in = w.register_msgdef("std_msgs/msg/Float32MultiArray", _FLOAT32_MULTI)
-            for k, (t, v) in enumerate(zip(stamp_ns.tolist(), novelty.tolist(), strict=True)):
-                w.write_message(NOVELTY_TOPIC, s_nov, {"data": v}, t, t, sequence=k)
-                if inputs is not None:
-                    layout = {"dim": [], "data_offset": 0}
-                    msg = {"layout": layout, "data": inputs[k].tolist()}
-                    w.write_message(INPUTS_TOPIC, s_in, msg, t, t, sequence=k)
-            w.finish()
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp, tmp.open("wb") as fh:
+        w = Writer(fh, compression=CompressionType.NONE)
+        s_nov = w.register_msgdef("std_msgs/msg/Float32", _FLOAT32)
+        s_in = w.register_msgdef("std_msgs/msg/Float32MultiArray", _FLOAT32_MULTI)
+        for k, (t, v) in enumerate(zip(stamp_ns.tolist(), novelty.tolist(), strict=True)):
+            w.write_message(NOVELTY_TOPIC, s_nov, {"data": v}, t, t, sequence=k)
+            if inputs is not None:
+                layout = {"dim": [], "data_offset": 0}
+                msg = {"layout": layout, "data": inputs[k].tolist()}
+                w.write_message(INPUTS_TOPIC, s_in, msg, t, t, sequence=k)
+        w.finish()  # type: ignore[no-untyped-call]  # mcap-ros2 ships no annotation here

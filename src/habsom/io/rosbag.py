@@ -80,7 +80,7 @@ class _Deserialiser:
             for store in self.fallback:
                 try:
                     return store.deserialize_cdr(raw, msgtype)
-                except Exception:  # noqa: BLE001, S112 - the next variant may fit
+                except Exception:  # the next variant may fit
                     continue
             raise
 

@@ -1,0 +1,33 @@
+"""Write a file whole or not at all: a temporary file beside it, then one rename."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+__all__ = ["atomic_path"]
+
+
+@contextmanager
+def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
+    """A temporary path beside ``target`` (same suffix) that replaces it on success.
+
+    On any error the temporary file is removed and ``target`` is untouched. The new file
+    gets the permissions a plain ``open`` would give it (``0o666`` less the umask).
+    """
+    t = Path(target)
+    fd, tmp = tempfile.mkstemp(prefix=f".{t.name}.", suffix=f".tmp{t.suffix}", dir=t.parent)
+    os.close(fd)
+    path = Path(tmp)
+    try:
+        yield path
+        umask = os.umask(0)
+        os.umask(umask)
+        path.chmod(0o666 & ~umask)
+        path.replace(t)
+    except BaseException:
+        path.unlink(missing_ok=True)
+        raise
