@@ -43,7 +43,7 @@ N_PARAMS = 9
 BAD_INPUT = -1
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _distances(wt: np.ndarray, v: np.ndarray, d: np.ndarray) -> int:
     """Fill ``d`` with ``d_j = sum_i (w_ji - v_i)^2``; return the winner (lowest index on ties)."""
     dim, units = wt.shape
@@ -63,7 +63,7 @@ def _distances(wt: np.ndarray, v: np.ndarray, d: np.ndarray) -> int:
     return best
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _learn(
     wt: np.ndarray,
     y: np.ndarray,
@@ -76,29 +76,37 @@ def _learn(
 ) -> None:
     """Apply eq. 2 to ``N(c)`` and one Euler step of eq. 3 to the efficacies."""
     dim, units = wt.shape
+    rows = units // cols
     radius = int(p[P_RADIUS])
     alpha = p[P_ALPHA]
     y0 = p[P_Y0]
     literal = p[P_STIMULUS] != 0.0
     cr = c // cols
     cc = c - cr * cols
-    # Habituation (Stanley): winner (S=1, tau_winner), neighbours (S=1, tau_neighbour),
-    # everyone else recovers (S=0, tau_recover) when forgetting is on.
-    for j in range(units):
-        jr = j // cols
-        jc = j - jr * cols
-        if abs(jr - cr) <= radius and abs(jc - cc) <= radius:
-            s = d[j] if literal else 1.0
-            tau = p[P_TAU_WINNER] if j == c else p[P_TAU_NEIGHBOUR]
-            y[j] = stanley_step(y[j], s, tau, alpha, y0)
-        elif forget:
-            y[j] = stanley_step(y[j], 0.0, p[P_TAU_RECOVER], alpha, y0)
-    # Kohonen update of the winner and its neighbours.
-    rows = units // cols
     r_lo = max(cr - radius, 0)
     r_hi = min(cr + radius, rows - 1)
     c_lo = max(cc - radius, 0)
     c_hi = min(cc + radius, cols - 1)
+    # Habituation (Stanley): winner (S=1, tau_winner), neighbours (S=1, tau_neighbour),
+    # everyone else recovers (S=0, tau_recover) when forgetting is on. The neighbourhood's
+    # new values are computed first (into ``d``, whose entries in N(c) are not needed after),
+    # so that the recovery of all units runs as one branch-free, vectorisable loop.
+    tau_w = p[P_TAU_WINNER]
+    tau_n = p[P_TAU_NEIGHBOUR]
+    for r in range(r_lo, r_hi + 1):
+        for q in range(c_lo, c_hi + 1):
+            j = r * cols + q
+            s = d[j] if literal else 1.0
+            d[j] = stanley_step(y[j], s, tau_w if j == c else tau_n, alpha, y0)
+    if forget:
+        tau_r = p[P_TAU_RECOVER]
+        for j in range(units):
+            y[j] = stanley_step(y[j], 0.0, tau_r, alpha, y0)
+    for r in range(r_lo, r_hi + 1):
+        for q in range(c_lo, c_hi + 1):
+            j = r * cols + q
+            y[j] = d[j]
+    # Kohonen update of the winner and its neighbours.
     eta = p[P_ETA]
     eta_nb = p[P_ETA_NB]
     for i in range(dim):
@@ -110,7 +118,7 @@ def _learn(
                 wt[i, j] += e * (vi - wt[i, j])
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _all_finite(v: np.ndarray) -> bool:
     for i in range(v.shape[0]):
         if not np.isfinite(v[i]):
@@ -118,7 +126,7 @@ def _all_finite(v: np.ndarray) -> bool:
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def step(
     wt: np.ndarray,
     y: np.ndarray,
@@ -144,7 +152,7 @@ def step(
     return novelty
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def process_learning(
     wt: np.ndarray,
     y: np.ndarray,
@@ -165,32 +173,35 @@ def process_learning(
         _learn(wt, y, v, c, cols, p, forget, d)
 
 
-@njit(cache=True, nogil=True)
-def refine_winners(
+@njit(cache=True, nogil=True, error_model="numpy")
+def winners_from_products(
     wt: np.ndarray,
     X: np.ndarray,
-    D: np.ndarray,
+    G: np.ndarray,
+    w2: np.ndarray,
     tol: np.ndarray,
     winners: np.ndarray,
 ) -> None:
-    """Exact winners from approximate distances ``D`` (one matrix product, ``|w|^2 - 2wx + |x|^2``).
+    """Exact winners of many scans from one matrix product ``G = X wt`` (no update).
 
-    The expansion rounds differently from eq. 1, so every unit whose approximate distance lies
-    within ``tol[t]`` (a bound on the expansion's rounding error) of the row's minimum is
-    re-measured with the exact sequential sum, and the lowest index among the exact minima
-    wins. The result is the winner :func:`step` would pick, bit for bit.
+    ``d_tj = |w_j|^2 - 2 w_j.x_t + |x_t|^2``; the last term is the same for every unit, so
+    ``e_tj = |w_j|^2 - 2 G_tj`` ranks the units. The expansion rounds differently from eq. 1,
+    so every unit whose ``e_tj`` lies within ``tol[t]`` (a bound on the expansion's rounding
+    error) of the row's minimum is re-measured with the exact sequential sum of eq. 1, and the
+    lowest index among the exact minima wins: the winner :func:`step` picks, bit for bit.
     """
     dim, units = wt.shape
     for t in range(X.shape[0]):
-        m = D[t, 0]
-        for j in range(1, units):
-            if D[t, j] < m:
-                m = D[t, j]
+        m = np.inf
+        for j in range(units):
+            e = w2[j] - 2.0 * G[t, j]
+            if e < m:
+                m = e
         limit = m + tol[t]
         best = -1
         best_d = np.inf
         for j in range(units):
-            if D[t, j] <= limit:
+            if w2[j] - 2.0 * G[t, j] <= limit:
                 s = 0.0
                 for i in range(dim):
                     diff = wt[i, j] - X[t, i]

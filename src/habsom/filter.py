@@ -382,13 +382,9 @@ class NoveltyFilter:
         for lo in range(0, A.shape[0], _CHUNK):
             Xc = A[lo : lo + _CHUNK]
             x2 = np.einsum("ij,ij->i", Xc, Xc)
-            D = Xc @ wt
-            D *= -2.0
-            D += w2
-            D += x2[:, None]
-            # Rounding bound of the expansion, for two units compared (generous factor).
+            # Rounding bound of |w|^2 - 2 w.x for two units compared (generous factor).
             tol = 8.0 * (self.dim + 4) * _EPS * (w2max + x2) + 1e-300
-            K.refine_winners(wt, Xc, D, tol, out[lo : lo + _CHUNK])
+            K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[lo : lo + _CHUNK])
 
     # ------------------------------------------------------------------ persistence
     def save(self, path: str | os.PathLike[str]) -> None:

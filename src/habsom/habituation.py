@@ -32,13 +32,13 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = ["check_time_constant", "curve", "recovery_presentations", "stanley_step"]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def stanley_step(y: float, s: float, tau: float, alpha: float, y0: float) -> float:
     """One Euler step of ``tau dy/dt = alpha (y0 - y) - S``: ``y + (alpha (y0 - y) - s) / tau``."""
     return y + (alpha * (y0 - y) - s) / tau
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _curve(stimulus: np.ndarray, tau: float, alpha: float, y0: float, y_start: float) -> np.ndarray:
     n = stimulus.shape[0]
     y = np.empty(n + 1)
