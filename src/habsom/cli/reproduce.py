@@ -1,0 +1,58 @@
+"""``habsom reproduce``: the paper's experiments end to end (see :mod:`habsom.experiments`)."""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from habsom.cli._common import console, user_errors
+from habsom.cli.app import app
+
+
+def run(seeds: int, out: Path, variant: str, workers: int | None) -> int:
+    """Run the reproduction, print the claims, return the exit code (0: ran)."""
+    from habsom.experiments.report import verdict
+    from habsom.experiments.runner import reproduce as _reproduce
+
+    command = "habsom reproduce" + (" " + shlex.join(sys.argv[2:]) if len(sys.argv) > 2 else "")
+    r = _reproduce(seeds=seeds, out=out, variant=variant, workers=workers, command=command)
+    for c in r.claims[r.variant]:
+        mark = "[green]pass[/]" if c.passed else "[red]fail[/]"
+        console.print(
+            f"{mark}  {c.id:<28} {c.fraction_of_seeds:>4.0%} of seeds  ({verdict(c)})",
+            highlight=False,
+        )
+    n = sum(c.passed for c in r.claims[r.variant])
+    console.print(
+        f"{n}/{len(r.claims[r.variant])} claims hold for the median seed ({r.variant}, "
+        f"{r.seeds} seeds, {r.elapsed_s:.1f} s); wrote {out / 'REPORT.md'} and "
+        f"{out / 'summary.json'}",
+        highlight=False,
+    )
+    return 0
+
+
+@app.command()
+def reproduce(
+    seeds: Annotated[
+        int, typer.Option(min=1, help="Seeds: initial weights, start offsets, noise.")
+    ] = 20,
+    out: Annotated[Path, typer.Option(help="Folder for summary.json, REPORT.md, figures.")] = Path(
+        "results"
+    ),
+    variant: Annotated[
+        str,
+        typer.Option(help="paper (the exact filter), eta-nb, shrink, per-metre, per-trial, s-d."),
+    ] = "paper",
+    workers: Annotated[
+        int | None, typer.Option(min=1, help="Processes (default: one per core).")
+    ] = None,
+) -> None:
+    """Run Figure 1 and Experiments 1 and 2 of the paper over many seeds; write the report."""
+    with user_errors():
+        code = run(seeds, out, variant, workers)
+    raise typer.Exit(code)

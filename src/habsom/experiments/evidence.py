@@ -1,0 +1,88 @@
+"""Measurements behind the reference study's two findings, per seed.
+
+1. With ``eta`` the same for the winner and its neighbours, neighbours become copies of the
+   winner: :func:`neighbour_ratio` (mean weight distance between grid neighbours over the mean
+   distance between all pairs of units; 1 for an unordered map, near 0 for copies) and
+   :func:`wall_units` (distinct units winning the plain wall of a trial).
+2. With recovery at ``tau_recover = 100`` per presentation a unit that wins only a few times
+   per trial forgets between passes: :func:`first_encounter` (the novelty of the first scan
+   of a feature in each learning trial: if it stays high, what was learned was forgotten
+   before the next pass) and :func:`wins_per_unit` (how often a winning unit wins per trial).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from habsom.experiments.claims import feature_mask, names_of_kind, plain_mask
+from habsom.experiments.protocol import SeedResult, TrialResult
+
+__all__ = [
+    "EVIDENCE",
+    "first_encounter",
+    "measure",
+    "neighbour_ratio",
+    "wall_units",
+    "wins_per_unit",
+]
+
+
+def neighbour_ratio(weights: NDArray[np.float64]) -> float:
+    """Mean distance between 8-connected grid neighbours / mean distance over all unit pairs."""
+    rows, cols, dim = weights.shape
+    flat = weights.reshape(rows * cols, dim)
+    diff = flat[:, None, :] - flat[None, :, :]
+    dist = np.sqrt((diff * diff).sum(-1))
+    r, c = np.divmod(np.arange(rows * cols), cols)
+    cheb = np.maximum(abs(r[:, None] - r[None, :]), abs(c[:, None] - c[None, :]))
+    nb = dist[cheb == 1].mean()
+    allp = dist[cheb > 0].mean()
+    return float(nb / allp)
+
+
+def wall_units(t: TrialResult) -> int:
+    """Distinct units that win the plain-wall scans of trial ``t``."""
+    return int(np.unique(t.winners[plain_mask(t)]).size)
+
+
+def wins_per_unit(trials: Sequence[TrialResult]) -> float:
+    """Median, over units that win at all, of their wins per trial (over ``trials``)."""
+    counts = [np.bincount(t.winners)[np.bincount(t.winners) > 0] for t in trials]
+    return float(np.median(np.concatenate(counts)))
+
+
+def first_encounter(trials: Sequence[TrialResult], names: Sequence[str]) -> list[float]:
+    """Novelty of the first scan that sees any of ``names`` in each trial (NaN if unseen)."""
+    out = []
+    for t in trials:
+        m = np.flatnonzero(feature_mask(t, names))
+        out.append(float(t.novelty[m[0]]) if m.size else math.nan)
+    return out
+
+
+#: Quantities reported in the evidence table, with their meaning.
+EVIDENCE = {
+    "neighbour_ratio": "neighbour / all-pairs weight distance after Experiment 1 (1 = unordered)",
+    "wall_units_N3": "distinct units winning the plain wall in N3 of Experiment 1",
+    "wins_per_unit_exp2a": "median wins of a winning unit per A* learning trial",
+    "open_door_first_L1": "novelty at the first open-door scan, A* trial L1 (whole state)",
+    "open_door_first_L3": "novelty at the first open-door scan, A* trial L3 (whole state)",
+}
+
+
+def measure(r: SeedResult) -> dict[str, float]:
+    """The :data:`EVIDENCE` quantities of one seed."""
+    exp2a = [t for t in r.experiments["exp2a/state"] if t.learn]
+    doors = names_of_kind(exp2a[0].kinds, "open_door")
+    first = first_encounter(exp2a, doors)
+    return {
+        "neighbour_ratio": neighbour_ratio(r.weights_after_exp1),
+        "wall_units_N3": float(wall_units(r.experiments["exp1"][-2])),
+        "wins_per_unit_exp2a": wins_per_unit(exp2a),
+        "open_door_first_L1": first[0],
+        "open_door_first_L3": first[-1],
+    }

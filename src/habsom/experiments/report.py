@@ -1,0 +1,220 @@
+"""``summary.json`` and ``REPORT.md`` from evaluated claims.
+
+``summary.json`` (the issue's schema)::
+
+    {"variant": "paper", "seeds": N, "elapsed_s": T,
+     "claims": [{"id", "claim", "measured", "threshold", "passed", "fraction_of_seeds"}, ...]}
+
+``measured`` maps each quantity of the claim to its median over the seeds (``null`` where it
+is not finite, e.g. a wall never quiet); ``passed`` is the claim's test on those medians.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from habsom.experiments.claims import ClaimResult
+from habsom.experiments.variants import Variant
+
+__all__ = ["summary", "verdict", "write_report", "write_summary"]
+
+# Fractions of seeds behind the verdicts (fixed in advance).
+_MOSTLY = 0.75
+_SOME = 0.25
+
+
+def _num(x: float) -> float | None:
+    return round(float(x), 4) if math.isfinite(x) else None
+
+
+def summary(
+    variant: str, seeds: int, elapsed_s: float, claims: Sequence[ClaimResult]
+) -> dict[str, Any]:
+    """The ``summary.json`` object."""
+    return {
+        "variant": variant,
+        "seeds": int(seeds),
+        "elapsed_s": round(float(elapsed_s), 2),
+        "claims": [
+            {
+                "id": c.id,
+                "claim": c.claim,
+                "measured": {k: _num(v) for k, v in c.measured.items()},
+                "threshold": c.threshold,
+                "passed": bool(c.passed),
+                "fraction_of_seeds": round(c.fraction_of_seeds, 4),
+            }
+            for c in claims
+        ],
+    }
+
+
+def write_summary(path: str | os.PathLike[str], obj: Mapping[str, Any]) -> None:
+    """Write a summary object as indented JSON (strict: no NaN)."""
+    Path(path).write_text(json.dumps(obj, indent=2, allow_nan=False) + "\n")
+
+
+def verdict(c: ClaimResult) -> str:
+    """The verdict on a claim: reproduced, partly or not reproduced.
+
+    reproduced: holds for the median seed and on at least 75% of seeds; partly: holds for the
+    median but on fewer seeds, or fails for the median but holds on at least 25% of seeds.
+    """
+    if c.passed and c.fraction_of_seeds >= _MOSTLY:
+        return "reproduced"
+    if c.passed or c.fraction_of_seeds >= _SOME:
+        return "partly"
+    return "not reproduced"
+
+
+def _fmt(x: float) -> str:
+    if not math.isfinite(x):
+        return "never" if x > 0 else "n/a"
+    return f"{x:.3g}" if abs(x) < 1000 else f"{x:.0f}"
+
+
+def _measured(c: ClaimResult, keys: Sequence[str] | None = None) -> str:
+    parts = []
+    for k in keys or list(c.measured):
+        _, q1, q3, _ = c.spread[k]
+        parts.append(f"{k} {_fmt(c.measured[k])} [{_fmt(q1)}, {_fmt(q3)}]")
+    return "; ".join(parts)
+
+
+def _why(c: ClaimResult) -> str:
+    """Which part of the test held or failed, in numbers (from the medians)."""
+    m = c.measured
+    cid = c.id.split(":")[0]
+    if cid == "fig1-recovery":
+        return f"{_fmt(m['presentations'])} presentations to 95% of y0"
+    if cid == "e1-learns-a":
+        return (
+            f"mean N1 {_fmt(m['mean_N1'])} vs N3 {_fmt(m['mean_Nlast'])}; N3 quiet in "
+            f"{m['quiet_Nlast']:.0%} of scans (need 90%)"
+        )
+    if cid == "e1-wall-fast":
+        return (
+            f"plain wall first quiet at {_fmt(m['first_quiet_m'])} m (need <= 2 m); median "
+            f"after {_fmt(m['median_after'])} (need < 0.2)"
+        )
+    if cid == "e1-b-doors":
+        return (
+            f"doors/plain {_fmt(m['ratio'])}x by mean, {_fmt(m['ratio_peak'])}x by peak (need "
+            f"2x); plain wall quiet in {m['plain_quiet']:.0%} (need 90%)"
+        )
+    if cid == "e1-control":
+        return f"B after control / B after A = {_fmt(m['ratio'])}x (need 2x)"
+    line = (
+        f"mean {_fmt(m['first'])} -> {_fmt(m['last'])} ({m['change']:+.3f}); peak "
+        f"{_fmt(m['peak_first'])} -> {_fmt(m['peak_last'])} ({m['peak_change']:+.3f})"
+    )
+    if "plain_quiet_min" in m:
+        line += f"; plain wall quiet in >= {m['plain_quiet_min']:.0%} of every A trial"
+    return line
+
+
+def _claims_table(claims: Sequence[ClaimResult]) -> list[str]:
+    rows = [
+        "| id | the paper's claim | test (threshold) | median [IQR] of what is measured | seeds passing | verdict | why |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for c in claims:
+        rows.append(
+            f"| `{c.id}` | {c.claim} | {c.threshold} | {_measured(c)} | "
+            f"{c.fraction_of_seeds:.0%} | **{verdict(c)}** | {_why(c)} |"
+        )
+    return rows
+
+
+def _mark(c: ClaimResult) -> str:
+    return f"{'✔' if c.passed else '✘'} {c.fraction_of_seeds:.0%}"
+
+
+def write_report(
+    path: str | os.PathLike[str],
+    *,
+    command: str,
+    main: Variant,
+    seeds: int,
+    elapsed_s: float,
+    results: Mapping[str, Sequence[ClaimResult]],
+    configs: Mapping[str, Variant],
+    evidence: Mapping[str, Mapping[str, float]],
+    evidence_meaning: Mapping[str, str],
+    figures: Sequence[str],
+) -> None:
+    """Write ``REPORT.md``: the main variant's claims, the comparison, evidence, figures.
+
+    ``results`` maps configuration names (``main.name`` among them) to their evaluated claims;
+    ``evidence`` maps configuration names to median evidence quantities.
+    """
+    claims = results[main.name]
+    n_ok = sum(c.passed for c in claims)
+    lines = [
+        "# Reproduction of Marsland, Nehmzow & Shapiro (2000)",
+        "",
+        f"Made by `{command}` ({seeds} seeds, {elapsed_s:.1f} s). Variant **{main.name}**: "
+        f"{main.title}."
+        + ("" if not main.changes else " Changes from the paper: " + "; ".join(main.changes) + "."),
+        "",
+        "Each seed draws new initial weights, new start offsets and new sensor noise. A claim "
+        "*passes* when its test holds for the median seed (the median of each measured quantity "
+        "over the seeds); *seeds passing* is the fraction of seeds on which it holds alone. "
+        "Verdicts: **reproduced** = passes and holds on >= 75% of seeds; **partly** = passes on "
+        "fewer seeds, or fails for the median but holds on >= 25%; otherwise **not reproduced**. "
+        "Spread: [25th, 75th percentile] over seeds. Experiment 2 is run under both readings of "
+        '"the network weights learned when exploring environment A were used": `:weights` '
+        "(weights only, every efficacy back at y0) and `:state` (the whole state).",
+        "",
+        f"**{n_ok} of {len(claims)} claims pass for the median seed.**",
+        "",
+        "## Claims",
+        "",
+        *_claims_table(claims),
+        "",
+        "## Every configuration",
+        "",
+        "✔/✘: the claim holds / fails for the median seed; the percentage: seeds passing.",
+        "",
+        "| claim | " + " | ".join(f"`{n}`" for n in results) + " |",
+        "|---|" + "---|" * len(results),
+    ]
+    ids = [c.id for c in claims]
+    by = {n: {c.id: c for c in cs} for n, cs in results.items()}
+    for cid in ids:
+        lines.append(f"| `{cid}` | " + " | ".join(_mark(by[n][cid]) for n in results) + " |")
+    lines.append(
+        "| **passing** | "
+        + " | ".join(f"**{sum(c.passed for c in cs)}**" for cs in results.values())
+        + " |"
+    )
+    lines += ["", "Configurations:", ""]
+    for n in results:
+        v = configs[n]
+        ch = "; ".join(v.changes) if v.changes else "none (the paper's filter)"
+        lines.append(f"- `{n}`: {v.title}. Changes: {ch}.")
+    lines += [
+        "",
+        "## Evidence for the reference study's findings",
+        "",
+        "Medians over seeds.",
+        "",
+        "| quantity | " + " | ".join(f"`{n}`" for n in evidence) + " |",
+        "|---|" + "---|" * len(evidence),
+    ]
+    for k, meaning in evidence_meaning.items():
+        lines.append(f"| {meaning} | " + " | ".join(_fmt(evidence[n][k]) for n in evidence) + " |")
+    lines += ["", "## Figures", ""]
+    lines += [f"- [`{f}`]({f})" for f in figures]
+    lines += [
+        "",
+        "The argument (what fails, why, which variant and why that one) is in "
+        "`docs/reproduction.md`.",
+        "",
+    ]
+    Path(path).write_text("\n".join(lines))

@@ -1,0 +1,206 @@
+"""``habsom reproduce``: every experiment over many seeds, spread over the cores, then the
+claims, figures, ``summary.json`` and ``REPORT.md``.
+
+All configurations (the paper's filter, the candidate variants, the ablations) are run on
+every seed: the simulated passes are shared, so the extra configurations cost little.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+
+from habsom.experiments import evidence as ev
+from habsom.experiments.claims import ClaimResult, evaluate
+from habsom.experiments.figures import Column, plot_evidence, plot_experiment
+from habsom.experiments.protocol import SeedResult, run_seed
+from habsom.experiments.report import summary, write_report, write_summary
+from habsom.experiments.trials import TrialSource, sim_source
+from habsom.experiments.variants import ABLATIONS, DEFAULT_VARIANT, VARIANTS, Variant, get
+
+__all__ = ["Reproduction", "reproduce", "run_seeds"]
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """What :func:`reproduce` measured and wrote."""
+
+    variant: str
+    seeds: int
+    elapsed_s: float
+    claims: dict[str, list[ClaimResult]]
+    files: list[Path]
+
+
+def _job(seed: int, source: TrialSource, names: Sequence[str], n_learning: int) -> list[SeedResult]:
+    return run_seed(seed, source, [get(n) for n in names], n_learning=n_learning)
+
+
+def run_seeds(
+    seeds: Sequence[int],
+    source: TrialSource,
+    variants: Sequence[Variant],
+    *,
+    workers: int = 1,
+    n_learning: int = 3,
+) -> dict[str, list[SeedResult]]:
+    """Run :func:`~habsom.experiments.protocol.run_seed` for every seed, ``workers`` processes.
+
+    Returns the results per variant name, seeds in order (identical for any ``workers``).
+    """
+    names = [v.name for v in variants]
+    job = partial(_job, source=source, names=names, n_learning=n_learning)
+    if workers <= 1 or len(seeds) <= 1:
+        per_seed = [job(s) for s in seeds]
+    else:
+        with ProcessPoolExecutor(max_workers=min(workers, len(seeds))) as pool:
+            per_seed = list(pool.map(job, seeds))
+    return {n: [rs[i] for rs in per_seed] for i, n in enumerate(names)}
+
+
+def _exp1_columns(rs: Sequence[SeedResult]) -> list[Column]:
+    def over(exp: str, name: str) -> list:  # type: ignore[type-arg]
+        return [r.trial(exp, name) for r in rs]
+
+    a = [(t.name, over("exp1", t.name)) for t in rs[0].experiments["exp1"] if t.env == "A"]
+    c_last = [t.name for t in rs[0].experiments["control"] if t.learn][-1]
+    b = [
+        ("B after A", over("exp1", "B")),
+        (f"{c_last} (last control training)", over("control", c_last)),
+        ("B after control", over("control", "B")),
+    ]
+    return [("Corridor A: learning (L) and non-learning (N) trials", a), ("Corridor B", b)]
+
+
+def _exp2_columns(rs: Sequence[SeedResult], reading: str) -> list[Column]:
+    cols: list[Column] = []
+    for task, head in (
+        ("exp2a", "(a) learning in A* (door open), non-learning in A"),
+        ("exp2b", "(b) learning in B, non-learning in A"),
+    ):
+        key = f"{task}/{reading}"
+        cols.append(
+            (head, [(t.name, [r.trial(key, t.name) for r in rs]) for t in rs[0].experiments[key]])
+        )
+    return cols
+
+
+_READING_TITLE = {
+    "weights": "weights learned in A, efficacies back at y0",
+    "state": "whole state learned in A",
+}
+
+
+def _figures(out: Path, name: str, title: str, rs: Sequence[SeedResult]) -> list[Path]:
+    files = [out / f"{name}_exp1.png"]
+    plot_experiment(
+        files[0],
+        _exp1_columns(rs),
+        title=f"Experiment 1 ({title}; forgetting off), {len(rs)} seeds",
+    )
+    for reading in ("weights", "state"):
+        f = out / f"{name}_exp2_{reading}.png"
+        plot_experiment(
+            f,
+            _exp2_columns(rs, reading),
+            title=f"Experiment 2 ({title}; forgetting on), from the {_READING_TITLE[reading]}, "
+            f"{len(rs)} seeds",
+        )
+        files.append(f)
+    return files
+
+
+def reproduce(
+    *,
+    seeds: int = 20,
+    out: str | os.PathLike[str] = "results",
+    variant: str = "paper",
+    workers: int | None = None,
+    source: TrialSource = sim_source,
+    n_learning: int = 3,
+    figures: bool = True,
+    command: str = "habsom reproduce",
+) -> Reproduction:
+    """Run the paper's experiments over ``seeds`` seeds and write the results into ``out``.
+
+    Parameters
+    ----------
+    seeds : int, default=20
+        Seeds ``0 .. seeds-1`` (initial weights, start offsets, sensor noise).
+    out : path, default="results"
+        Folder for ``summary.json``, ``REPORT.md``, ``comparison.json`` and the figures.
+    variant : str, default="paper"
+        The configuration ``summary.json`` and the claims table describe.
+    workers : int, optional
+        Processes; the machine's core count when omitted.
+    source : TrialSource, default=habsom's simulator
+        Where passes come from.
+    n_learning : int, default=3
+        Learning trials per experiment.
+    figures : bool, default=True
+        Draw the figures.
+    command : str
+        The command line quoted in the report.
+    """
+    t0 = time.perf_counter()
+    if seeds < 1:
+        raise ValueError(f"seeds={seeds} must be at least 1")
+    main = get(variant)
+    configs = {main.name: main}
+    for v in (*VARIANTS.values(), *ABLATIONS.values()):
+        configs.setdefault(v.name, v)
+    n_workers = workers if workers is not None else (os.cpu_count() or 1)
+    results = run_seeds(
+        list(range(seeds)), source, list(configs.values()), workers=n_workers, n_learning=n_learning
+    )
+    claims = {n: evaluate(rs) for n, rs in results.items()}
+    evidence_names = [main.name] + [n for n in ("paper", DEFAULT_VARIANT) if n != main.name]
+    per_seed_ev = {n: [ev.measure(r) for r in results[n]] for n in configs}
+    ev_median = {
+        n: {k: float(np.nanmedian([q[k] for q in per_seed_ev[n]])) for k in ev.EVIDENCE}
+        for n in configs
+    }
+    outdir = Path(out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    files: list[Path] = []
+    if figures:
+        from habsom.figures import plot_habituation_curves
+
+        f1 = outdir / "fig1_habituation.png"
+        plot_habituation_curves(f1)
+        files.append(f1)
+        for n in evidence_names:
+            files += _figures(outdir, n, configs[n].title, results[n])
+        f = outdir / "evidence.png"
+        plot_evidence(f, {n: per_seed_ev[n] for n in configs})
+        files.append(f)
+    elapsed = time.perf_counter() - t0
+    write_summary(outdir / "summary.json", summary(main.name, seeds, elapsed, claims[main.name]))
+    write_summary(
+        outdir / "comparison.json",
+        {
+            "seeds": seeds,
+            "configurations": [summary(n, seeds, elapsed, c) for n, c in claims.items()],
+        },
+    )
+    write_report(
+        outdir / "REPORT.md",
+        command=command,
+        main=main,
+        seeds=seeds,
+        elapsed_s=elapsed,
+        results=claims,
+        configs=configs,
+        evidence={n: ev_median[n] for n in configs},
+        evidence_meaning=ev.EVIDENCE,
+        figures=[f.name for f in files],
+    )
+    files += [outdir / "summary.json", outdir / "comparison.json", outdir / "REPORT.md"]
+    return Reproduction(main.name, seeds, elapsed, claims, files)

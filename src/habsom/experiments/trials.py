@@ -1,0 +1,82 @@
+"""What one pass of the robot presents to the filter, and where passes come from.
+
+A :class:`Pass` is the filter-independent part of a trial: the robot's route does not depend
+on the novelty filter, so each pass is simulated once per seed and presented to every filter
+configuration (paper, variant, ablations) that needs it. This keeps the comparisons paired:
+two configurations see exactly the same scans.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["Pass", "TrialSource", "sim_source"]
+
+
+@dataclass(frozen=True)
+class Pass:
+    """The scans of one trial, before any filter sees them.
+
+    Attributes
+    ----------
+    env : str
+        Environment name ("A", "B", "A*", "control").
+    seed : int
+        The simulator's seed (start offset and sensor noise).
+    distance_m : ndarray of shape (n,)
+        Distance travelled at each presentation (m).
+    inputs : ndarray of shape (n, 16)
+        The filter's inputs (thresholded, normalised, inverted sonar readings).
+    labels : tuple of tuple of str
+        Feature names visible at each scan; ``()`` is plain wall.
+    kinds : mapping of str to str
+        The environment's features: name -> kind ("door", "crack", "open_door", ...).
+    """
+
+    env: str
+    seed: int
+    distance_m: NDArray[np.float64]
+    inputs: NDArray[np.float64]
+    labels: tuple[tuple[str, ...], ...]
+    kinds: Mapping[str, str]
+
+    def __post_init__(self) -> None:
+        n = self.inputs.shape[0]
+        if self.distance_m.shape != (n,) or len(self.labels) != n:
+            raise ValueError(
+                f"pass in {self.env!r}: {n} inputs, {self.distance_m.shape} distances and "
+                f"{len(self.labels)} labels do not match"
+            )
+
+
+#: ``source(env, seed) -> Pass``: one pass of the robot through an environment.
+TrialSource = Callable[[str, int], Pass]
+
+
+@lru_cache(maxsize=8)
+def _environment(name: str) -> Any:
+    from habsom.sim import load_environment
+
+    return load_environment(name)
+
+
+def sim_source(env: str, seed: int) -> Pass:
+    """One 10 m pass through a shipped environment, from habsom's simulator (defaults)."""
+    from habsom.sim import run_trial
+
+    e = _environment(env)
+    t = run_trial(e, seed=seed)
+    return Pass(
+        env=env,
+        seed=seed,
+        distance_m=np.asarray(t.distance_m, dtype=np.float64),
+        inputs=np.ascontiguousarray(t.inputs, dtype=np.float64),
+        labels=tuple(tuple(lab) for lab in t.labels),
+        kinds=dict(e.features),
+    )

@@ -1,0 +1,133 @@
+"""Named filter configurations: the paper's exact filter, candidate variants, ablations.
+
+A :class:`Variant` is a set of changes to the paper's filter, applied through the filter's
+public parameters (:meth:`habsom.NoveltyFilter.with_params`), never by editing the filter:
+
+* ``params``: constructor keywords that differ from the paper (``eta_neighbour``,
+  ``tau_recover``, ``stimulus``, ...);
+* ``radius_schedule``: the neighbourhood radius for the filter's first, second, ... learning
+  trial (the last value holds afterwards), for a shrinking neighbourhood;
+* ``exp1_forget``: forgetting during Experiment 1's learning trials (the paper: off).
+
+Forgetting "counted per metre" or "per trial" is the paper's recovery equation with its
+time constant in metres or trials instead of presentations: one Euler step per 10 cm
+presentation of ``tau dy/dt = alpha (y0 - y)`` with ``tau = 100 m`` is the step of
+``tau = 100 / 0.1 = 1000`` presentations (and 100 trials of 100 presentations: 10,000).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+__all__ = ["ABLATIONS", "CANDIDATES", "DEFAULT_VARIANT", "VARIANTS", "Variant", "get"]
+
+PRESENTATIONS_PER_METRE = 10  # a scan every 10 cm (the paper)
+PRESENTATIONS_PER_TRIAL = 100  # 10 m trials
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A named configuration of the filter for the experiments.
+
+    Parameters
+    ----------
+    name : str
+        Command-line name (``habsom reproduce --variant NAME``).
+    title : str
+        One line for tables and figures.
+    changes : tuple of str
+        Each change from the paper, in words, for the report.
+    params : mapping, optional
+        Keywords of :class:`habsom.NoveltyFilter` that differ from the paper's.
+    radius_schedule : tuple of int, optional
+        Radius of the k-th learning trial of a filter's life (the last value holds).
+    exp1_forget : bool, default=False
+        Forgetting on during Experiment 1's learning trials.
+    """
+
+    name: str
+    title: str
+    changes: tuple[str, ...] = ()
+    params: Mapping[str, Any] = field(default_factory=dict)
+    radius_schedule: tuple[int, ...] | None = None
+    exp1_forget: bool = False
+
+    def radius_for(self, learning_trial: int) -> int | None:
+        """The radius of the filter's ``learning_trial``-th learning trial (0-based), or None."""
+        if not self.radius_schedule:
+            return None
+        return self.radius_schedule[min(learning_trial, len(self.radius_schedule) - 1)]
+
+
+PAPER = Variant("paper", "the paper's exact filter")
+
+#: Candidate variants, each one change from the paper (compared in the report).
+CANDIDATES: dict[str, Variant] = {
+    v.name: v
+    for v in (
+        Variant(
+            "eta-nb",
+            "neighbours learn at eta/5",
+            ("neighbour learning rate 0.05 (winner 0.25)",),
+            {"eta_neighbour": 0.05},
+        ),
+        Variant(
+            "shrink",
+            "neighbourhood shrinks to the winner after the first trial",
+            ("radius 1 in a filter's first learning trial, 0 afterwards",),
+            radius_schedule=(1, 0),
+        ),
+        Variant(
+            "per-metre",
+            "forgetting counted per metre",
+            ("tau_recover = 100 metres of travel (1000 presentations at 10 cm)",),
+            {"tau_recover": 100.0 * PRESENTATIONS_PER_METRE},
+        ),
+        Variant(
+            "per-trial",
+            "forgetting counted per trial",
+            ("tau_recover = 100 trials (10,000 presentations)",),
+            {"tau_recover": 100.0 * PRESENTATIONS_PER_TRIAL},
+        ),
+        Variant(
+            "s-d",
+            "literal S = d",
+            ("stimulus S_j = d_j, the squared distance (the paper's literal text)",),
+            {"stimulus": "distance"},
+        ),
+    )
+}
+
+#: Ablations of the paper's filter, reported so a reader sees why the defaults are what they are.
+ABLATIONS: dict[str, Variant] = {
+    v.name: v
+    for v in (
+        Variant(
+            "exp1-forget-on",
+            "Experiment 1 with forgetting on",
+            ("forgetting on during Experiment 1's learning trials",),
+            exp1_forget=True,
+        ),
+        Variant(
+            "s-equals-d",
+            "S = d (the paper's literal stimulus)",
+            ("stimulus S_j = d_j, the squared distance",),
+            {"stimulus": "distance"},
+        ),
+    )
+}
+
+#: The variant shipped as the recommended one (see docs/reproduction.md for the argument).
+DEFAULT_VARIANT = "eta-nb"
+
+VARIANTS: dict[str, Variant] = {"paper": PAPER, **CANDIDATES}
+
+
+def get(name: str) -> Variant:
+    """The variant (or ablation) called ``name``; ``ValueError`` naming the choices otherwise."""
+    table = {**VARIANTS, **ABLATIONS}
+    if name not in table:
+        raise ValueError(f"unknown variant {name!r}; choose from {', '.join(sorted(table))}")
+    return table[name]

@@ -1,0 +1,109 @@
+"""The experiment protocol on the synthetic corridor (short passes, small maps)."""
+
+from __future__ import annotations
+
+from functools import partial
+
+import numpy as np
+import pytest
+
+from habsom.experiments.protocol import EXPERIMENTS, run_seed, trial_seed
+from habsom.experiments.runner import run_seeds
+from habsom.experiments.variants import ABLATIONS, VARIANTS, Variant, get
+from tests.experiments.synthetic import source as synthetic
+
+short = partial(synthetic, length_m=4.0)
+PAPER = VARIANTS["paper"]
+
+
+def test_trial_sequences() -> None:
+    (r,) = run_seed(0, short, [PAPER], n_learning=2, rows=4, cols=4)
+    names = {k: [t.name for t in v] for k, v in r.experiments.items()}
+    assert list(names) == list(EXPERIMENTS)
+    assert names["exp1"] == ["L1", "N1", "L2", "N2", "B"]
+    assert names["control"] == ["C1", "C2", "B"]
+    assert names["exp2a/state"] == ["N0", "L1", "N1", "L2", "N2"]
+    envs = [t.env for t in r.experiments["exp2a/weights"]]
+    assert envs == ["A", "A*", "A", "A*", "A"]
+    assert [t.env for t in r.experiments["exp2b/state"]] == ["A", "B", "A", "B", "A"]
+    assert [t.learn for t in r.experiments["exp1"]] == [True, False, True, False, False]
+    # forgetting: off in Experiment 1 (the paper), on in Experiment 2's learning trials
+    assert not any(t.forget for t in r.experiments["exp1"])
+    assert all(t.forget == t.learn for t in r.experiments["exp2b/weights"])
+
+
+def test_same_seed_same_numbers_and_seeds_differ() -> None:
+    a = run_seed(3, short, [PAPER], n_learning=1, rows=4, cols=4)[0]
+    b = run_seed(3, short, [PAPER], n_learning=1, rows=4, cols=4)[0]
+    c = run_seed(4, short, [PAPER], n_learning=1, rows=4, cols=4)[0]
+    for k in EXPERIMENTS:
+        for ta, tb, tc in zip(a.experiments[k], b.experiments[k], c.experiments[k], strict=True):
+            assert np.array_equal(ta.novelty, tb.novelty)
+            assert np.array_equal(ta.winners, tb.winners)
+            assert not np.array_equal(ta.winners, tc.winners)
+    assert trial_seed(0, "exp1", 0) != trial_seed(0, "exp1", 1) != trial_seed(1, "exp1", 0)
+
+
+def test_readings_of_experiment_two() -> None:
+    (r,) = run_seed(1, short, [PAPER], n_learning=2, rows=5, cols=5)
+    # weights only: every efficacy back at y0, so the first non-learning trial reads 1 everywhere
+    assert np.all(r.experiments["exp2a/weights"][0].novelty == 1.0)
+    # whole state: the same scans read through Experiment 1's habituated efficacies
+    assert r.experiments["exp2a/state"][0].novelty.mean() < 0.5
+    # both start from Experiment 1's weights: the same winners on N0
+    assert np.array_equal(
+        r.experiments["exp2a/weights"][0].winners, r.experiments["exp2a/state"][0].winners
+    )
+
+
+def test_non_learning_trials_change_nothing() -> None:
+    (r,) = run_seed(2, short, [PAPER], n_learning=2, rows=4, cols=4)
+    e = r.experiments["exp1"]
+    # N2 follows L2 with no learning in between, and the B trial follows N2: the B pass read
+    # through the same filter as N2, so learning must not have happened in N2.
+    assert not e[3].learn
+    assert np.array_equal(r.weights_after_exp1.shape, (4, 4, 16))
+
+
+def test_variants_share_passes_and_initial_weights() -> None:
+    nb = VARIANTS["eta-nb"]
+    rp, rn = run_seed(5, short, [PAPER, nb], n_learning=1, rows=4, cols=4)
+    # the first scan of L1 meets the same untouched map: same winner, novelty 1
+    t_p, t_n = rp.experiments["exp1"][0], rn.experiments["exp1"][0]
+    assert t_p.winners[0] == t_n.winners[0]
+    assert t_p.novelty[0] == t_n.novelty[0] == 1.0
+    assert t_p.labels == t_n.labels
+    assert not np.array_equal(t_p.novelty, t_n.novelty)  # the variant does change the learning
+
+
+def test_radius_schedule_and_exp1_forgetting() -> None:
+    shrink = VARIANTS["shrink"]
+    assert shrink.radius_for(0) == 1 and shrink.radius_for(1) == 0 and shrink.radius_for(9) == 0
+    assert PAPER.radius_for(0) is None
+    (r,) = run_seed(0, short, [ABLATIONS["exp1-forget-on"]], n_learning=1, rows=4, cols=4)
+    assert r.experiments["exp1"][0].forget
+    custom = Variant("only-winner", "radius 0", radius_schedule=(0,))
+    (a,) = run_seed(0, short, [custom], n_learning=1, rows=4, cols=4)
+    (b,) = run_seed(
+        0, short, [Variant("r0", "r0", params={"radius": 0})], n_learning=1, rows=4, cols=4
+    )
+    assert np.array_equal(a.experiments["exp1"][0].novelty, b.experiments["exp1"][0].novelty)
+
+
+def test_run_seeds_parallel_equals_serial() -> None:
+    vs = [PAPER, VARIANTS["per-metre"]]
+    one = run_seeds([0, 1, 2], short, vs, workers=1, n_learning=1)
+    two = run_seeds([0, 1, 2], short, vs, workers=2, n_learning=1)
+    assert list(one) == ["paper", "per-metre"]
+    for name in one:
+        assert [r.seed for r in two[name]] == [0, 1, 2]
+        for ra, rb in zip(one[name], two[name], strict=True):
+            for k in EXPERIMENTS:
+                for ta, tb in zip(ra.experiments[k], rb.experiments[k], strict=True):
+                    assert np.array_equal(ta.novelty, tb.novelty)
+
+
+def test_unknown_variant_is_refused() -> None:
+    with pytest.raises(ValueError, match="unknown variant 'nope'"):
+        get("nope")
+    assert get("s-equals-d").params["stimulus"] == "distance"
