@@ -1,0 +1,237 @@
+"""Compiled ray casting: the sonar ring, the infra-red ring and the robot's clearance.
+
+The one module of the simulator that does geometry per scan; everything else prepares the
+arrays it reads. Walls are straight segments, one row each of ``seg``:
+
+====  ==========================================================================
+col   meaning
+====  ==========================================================================
+0-3   ``x0, y0, x1, y1``: end points (m)
+4-5   ``nx, ny``: unit normal pointing into free space
+6     ``cos(theta_c)``: cosine of the surface's critical angle of incidence
+7     ``r_det``: range (m) within which the face's specular echo is detected
+8     height of the top of the segment above the floor (m)
+9     feature index (-1: plain wall)
+====  ==========================================================================
+
+Point reflectors (the vertices of the wall outlines: concave corners and convex edges) are
+one row each of ``pts``: ``x, y, r_det, height, feature, seg_a, seg_b, concave`` where
+``seg_a``, ``seg_b`` are the indices of the two segments meeting there (-1 for none).
+
+A sonar reading is the nearest echo among (a) the rays of the beam, each ending at the first
+segment it meets and echoing only if it meets it within the critical angle and within
+``r_det``, and (b) the point reflectors inside the beam cone, within their ``r_det``, facing
+the sensor and in line of sight. No multi-path: a ray that glances off a surface is lost.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: Rays starting closer than this to a surface do not see it (guards self-intersection).
+T_EPS = 1e-12
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _first_hit(
+    sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, min_height: float
+) -> tuple[float, int]:
+    """Nearest segment of height ``>= min_height`` met by the ray ``s + t d`` (``t > 0``).
+
+    Returns ``(t, k)``, ``(inf, -1)`` when the ray meets nothing. ``t`` is a true distance
+    when ``d`` is a unit vector.
+    """
+    best = np.inf
+    best_k = -1
+    for k in range(seg.shape[0]):
+        if seg[k, 8] < min_height:
+            continue
+        ex = seg[k, 2] - seg[k, 0]
+        ey = seg[k, 3] - seg[k, 1]
+        den = dx * ey - dy * ex
+        if den == 0.0:
+            continue  # parallel: a ray along a face never returns from it
+        ax = seg[k, 0] - sx
+        ay = seg[k, 1] - sy
+        t = (ax * ey - ay * ex) / den
+        if t <= T_EPS or t >= best:
+            continue
+        u = (ax * dy - ay * dx) / den
+        if u < 0.0 or u > 1.0:
+            continue
+        best = t
+        best_k = k
+    return best, best_k
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _blocked(
+    sx: float,
+    sy: float,
+    px: float,
+    py: float,
+    seg: np.ndarray,
+    min_height: float,
+    skip_a: int,
+    skip_b: int,
+) -> bool:
+    """Whether a segment (other than ``skip_a``/``skip_b``) cuts the open line ``s -> p``."""
+    dx = px - sx
+    dy = py - sy
+    for k in range(seg.shape[0]):
+        if k == skip_a or k == skip_b or seg[k, 8] < min_height:
+            continue
+        ex = seg[k, 2] - seg[k, 0]
+        ey = seg[k, 3] - seg[k, 1]
+        den = dx * ey - dy * ex
+        if den == 0.0:
+            continue
+        ax = seg[k, 0] - sx
+        ay = seg[k, 1] - sy
+        t = (ax * ey - ay * ex) / den
+        if t <= 1e-9 or t >= 1.0 - 1e-9:
+            continue
+        u = (ax * dy - ay * dx) / den
+        if 0.0 <= u <= 1.0:
+            return True
+    return False
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _faces(sx: float, sy: float, seg: np.ndarray, k: int) -> bool:
+    """Whether the point ``s`` lies strictly on the free side of segment ``k``."""
+    if k < 0:
+        return True
+    return (sx - seg[k, 0]) * seg[k, 4] + (sy - seg[k, 1]) * seg[k, 5] > 0.0
+
+
+@njit(cache=True, nogil=True)
+def sonar_ring(
+    x: float,
+    y: float,
+    heading: float,
+    seg: np.ndarray,
+    pts: np.ndarray,
+    angles: np.ndarray,
+    offsets: np.ndarray,
+    mount_radius: float,
+    half_cone: float,
+    height: float,
+    out_range: np.ndarray,
+    out_feature: np.ndarray,
+) -> None:
+    """First echo of each sonar of a ring at pose ``(x, y, heading)``.
+
+    Parameters
+    ----------
+    x, y, heading : float
+        Robot centre (m) and heading (rad, counter-clockwise from +x).
+    seg, pts : ndarray
+        Segments and point reflectors (see the module docstring).
+    angles : ndarray, shape (n_sonars,)
+        Sonar axes relative to the heading (rad).
+    offsets : ndarray, shape (n_rays,)
+        Ray directions relative to a sonar's axis (rad), spanning the beam cone.
+    mount_radius : float
+        Distance of each transducer from the robot centre (m).
+    half_cone : float
+        Half the beam width (rad): point reflectors inside it can echo.
+    height : float
+        Height of the ring (m); lower segments and reflectors are not seen.
+    out_range : ndarray, shape (n_sonars,)
+        Filled with the distance (m) from the transducer to the first echo, ``inf`` if none.
+    out_feature : ndarray of int64, shape (n_sonars,)
+        Filled with the feature index of the echoing reflector (-1: plain wall or none).
+    """
+    cos_half = math.cos(half_cone)
+    for s in range(angles.shape[0]):
+        a = heading + angles[s]
+        ca = math.cos(a)
+        sa = math.sin(a)
+        sx = x + mount_radius * ca
+        sy = y + mount_radius * sa
+        best = np.inf
+        best_f = -1
+        for o in range(offsets.shape[0]):
+            b = a + offsets[o]
+            dx = math.cos(b)
+            dy = math.sin(b)
+            t, k = _first_hit(sx, sy, dx, dy, seg, height)
+            if k < 0 or t >= best or t > seg[k, 7]:
+                continue
+            if abs(dx * seg[k, 4] + dy * seg[k, 5]) >= seg[k, 6]:
+                best = t
+                best_f = int(seg[k, 9])
+        for p in range(pts.shape[0]):
+            if pts[p, 3] < height:
+                continue
+            vx = pts[p, 0] - sx
+            vy = pts[p, 1] - sy
+            dist = math.sqrt(vx * vx + vy * vy)
+            if dist >= best or dist > pts[p, 2] or dist <= T_EPS:
+                continue
+            if vx * ca + vy * sa < dist * cos_half:
+                continue  # outside the beam cone
+            ka = int(pts[p, 5])
+            kb = int(pts[p, 6])
+            fa = _faces(sx, sy, seg, ka)
+            fb = _faces(sx, sy, seg, kb)
+            if pts[p, 7] > 0.5:
+                if not (fa and fb):
+                    continue  # a concave corner echoes only into its opening
+            elif not (fa or fb):
+                continue  # a convex edge is hidden behind its own faces
+            if _blocked(sx, sy, pts[p, 0], pts[p, 1], seg, height, ka, kb):
+                continue
+            best = dist
+            best_f = int(pts[p, 4])
+        out_range[s] = best
+        out_feature[s] = best_f
+
+
+@njit(cache=True, nogil=True)
+def ray_ring(
+    x: float,
+    y: float,
+    heading: float,
+    seg: np.ndarray,
+    angles: np.ndarray,
+    mount_radius: float,
+    height: float,
+    max_range: float,
+    out_range: np.ndarray,
+) -> None:
+    """One ray per sensor, any angle of incidence (the infra-red ring).
+
+    Fills ``out_range`` with the distance (m) from each sensor to the first segment of height
+    ``>= height`` along its axis, ``inf`` beyond ``max_range``.
+    """
+    for s in range(angles.shape[0]):
+        a = heading + angles[s]
+        ca = math.cos(a)
+        sa = math.sin(a)
+        t, _ = _first_hit(x + mount_radius * ca, y + mount_radius * sa, ca, sa, seg, height)
+        out_range[s] = t if t <= max_range else np.inf
+
+
+@njit(cache=True, nogil=True)
+def clearance(x: float, y: float, seg: np.ndarray) -> float:
+    """Distance (m) from the point ``(x, y)`` to the nearest segment of any height."""
+    best = np.inf
+    for k in range(seg.shape[0]):
+        ex = seg[k, 2] - seg[k, 0]
+        ey = seg[k, 3] - seg[k, 1]
+        L2 = ex * ex + ey * ey
+        u = 0.0
+        if L2 > 0.0:
+            u = ((x - seg[k, 0]) * ex + (y - seg[k, 1]) * ey) / L2
+            u = min(1.0, max(0.0, u))
+        qx = seg[k, 0] + u * ex - x
+        qy = seg[k, 1] + u * ey - y
+        d = math.sqrt(qx * qx + qy * qy)
+        if d < best:
+            best = d
+    return best

@@ -1,0 +1,316 @@
+"""A trial: wall-follow (or drive a route) from a jittered start, present a scan every 10 cm.
+
+One step every ``dt`` (2 cm of travel by default): read the sonar ring (one reading of all 16,
+with noise), read the infra-red ring, choose a turn rate, move. Every ``spacing_m`` of travel
+the robot presents the *smoothed readings*: the mean of the sonar readings taken since the
+last presentation (five by default), each first thresholded at ``max_range`` (4 m), as the
+paper presents "the smoothed readings from the sonar sensors" every 10 cm. Thresholding first
+makes the mean exactly the mean of the filter's inputs, since ``ranges_to_inputs`` is linear
+below the threshold. The presented pose is the pose at the moment of presentation.
+
+Randomness: one ``numpy.random.Generator`` seeded with ``seed`` draws the start offsets
+(three uniforms) and then, at each step, 16 standard normals for the sonar noise, so the
+same seed gives the same trial bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from habsom.filter import NoveltyFilter
+from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
+from habsom.sim import _raycast as K
+from habsom.sim.environment import Environment, load_environment
+from habsom.sim.errors import SimulationParameterError
+from habsom.sim.geometry import compile_geometry
+from habsom.sim.robot import RobotParams, follow_route, follow_wall, move
+from habsom.sim.sensors import InfraredModel, SonarModel
+
+__all__ = ["Trial", "read_trial_csv", "run_trial", "write_trial_csv"]
+
+
+@dataclass
+class Trial:
+    """What a trial presented, one row per presented scan.
+
+    Attributes
+    ----------
+    env_name : str
+    seed : int or None
+    distance_m : ndarray, shape (n,)
+        Distance travelled at each presentation (m).
+    x_m, y_m, heading_rad : ndarray, shape (n,)
+        Pose at each presentation.
+    ranges : ndarray, shape (n, 16)
+        Smoothed sonar readings (m), thresholded at ``max_range_m``, before normalising.
+    inputs : ndarray, shape (n, 16)
+        ``habsom.ranges_to_inputs(ranges, max_range_m)``: what the filter sees.
+    labels : list of tuple of str
+        Features that echoed to any sonar since the last presentation; ``()``: plain wall.
+    novelty : ndarray, shape (n,) or None
+        The filter's novelty of each scan, when a filter was given.
+    path : ndarray, shape (n_steps + 1, 3)
+        Every pose of the trial ``(x, y, heading)``, start included.
+    min_clearance_m : float
+        Smallest distance between the robot's body and any wall during the trial.
+    max_range_m : float
+        The threshold applied to the readings.
+    """
+
+    env_name: str
+    seed: int | None
+    distance_m: NDArray[np.float64]
+    x_m: NDArray[np.float64]
+    y_m: NDArray[np.float64]
+    heading_rad: NDArray[np.float64]
+    ranges: NDArray[np.float64]
+    inputs: NDArray[np.float64]
+    labels: list[tuple[str, ...]]
+    novelty: NDArray[np.float64] | None
+    path: NDArray[np.float64]
+    min_clearance_m: float = math.inf
+    max_range_m: float = DEFAULT_MAX_RANGE
+
+    @property
+    def collided(self) -> bool:
+        """Whether the body touched a wall or an object."""
+        return self.min_clearance_m <= 0.0
+
+    def __len__(self) -> int:
+        return len(self.distance_m)
+
+
+def _check_positive(name: str, value: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise SimulationParameterError(f"{name}={value!r} must be a finite number")
+    if value <= 0:
+        raise SimulationParameterError(f"{name}={value!r} must be > 0")
+    return float(value)
+
+
+def run_trial(
+    env: Environment | str | os.PathLike[str],
+    seed: int | None = 0,
+    *,
+    length_m: float = 10.0,
+    spacing_m: float = 0.1,
+    noise_m: float | None = None,
+    filt: NoveltyFilter | None = None,
+    learn: bool = True,
+    forget: bool = True,
+    max_range: float = DEFAULT_MAX_RANGE,
+    sonar: SonarModel | None = None,
+    infrared: InfraredModel | None = None,
+    robot: RobotParams | None = None,
+) -> Trial:
+    """Run one trial in ``env`` and return what it presented.
+
+    Parameters
+    ----------
+    env : Environment, str or path
+        An environment, a shipped name (``"A"``, ``"B"``, ``"A*"``, ``"control"``) or a TOML file.
+    seed : int or None, default=0
+        Seeds the start offset and the sonar noise.
+    length_m : float, default=10.0
+        Stop after this distance of travel (the paper: 10 m).
+    spacing_m : float, default=0.1
+        Present a scan every ``spacing_m`` of travel (the paper: 10 cm); a multiple of the
+        step length ``speed_m_s * dt_s`` (2 cm by default), rounded to the nearest one.
+    noise_m : float, optional
+        Standard deviation of the sonar noise (m); default ``sonar.noise_m`` (0.01).
+    filt : NoveltyFilter, optional
+        Fed each presented scan in turn, ``filt.step(inputs, learn=learn, forget=forget)``.
+    learn, forget : bool, default=True
+        Passed to the filter.
+    max_range : float, default=4.0
+        The paper's threshold (m).
+    sonar, infrared, robot : optional
+        Sensor and robot models (defaults: :class:`SonarModel`, :class:`InfraredModel`,
+        :class:`RobotParams`).
+
+    Returns
+    -------
+    Trial
+
+    Examples
+    --------
+    >>> t = run_trial("A", seed=1)
+    >>> len(t), t.ranges.shape, sorted({f for lab in t.labels for f in lab})[:2]
+    (100, (100, 16), ['crack', 'door_1'])
+    """
+    if not isinstance(env, Environment):
+        env = load_environment(env)
+    length = _check_positive("length_m", length_m)
+    spacing = _check_positive("spacing_m", spacing_m)
+    max_range = _check_positive("max_range", max_range)
+    sonar = sonar or SonarModel()
+    if noise_m is not None:
+        sonar = replace(sonar, noise_m=noise_m)
+    infrared = infrared or InfraredModel()
+    robot = robot or RobotParams()
+    step = robot.speed_m_s * robot.dt_s
+    per = round(spacing / step)
+    if per < 1:
+        raise SimulationParameterError(
+            f"spacing_m={spacing_m!r} is shorter than one step of {step} m"
+        )
+    n_present = round(length / (per * step))
+    n_steps = n_present * per
+    if filt is not None and filt.dim != sonar.n_sonars:
+        raise SimulationParameterError(
+            f"the filter takes {filt.dim} inputs, the ring has {sonar.n_sonars} sonars"
+        )
+    beh = env.behaviour
+    if beh.mode == "wall_follow" and beh.distance_m <= robot.radius_m:
+        raise SimulationParameterError(
+            f"{env.name}: follow distance {beh.distance_m} m is inside the body "
+            f"(radius {robot.radius_m} m)"
+        )
+
+    geo = compile_geometry(env, sonar)
+    seg, pts = geo.seg, geo.pts
+    s_angles, offsets = sonar.angles, sonar.ray_offsets
+    i_angles = infrared.angles
+    route = np.asarray(beh.route, dtype=np.float64).reshape(-1, 2)
+
+    rng = np.random.default_rng(seed)
+    st = env.start
+    u_along, u_across, u_head = rng.uniform(-1.0, 1.0, 3)
+    x = st.x_m + st.jitter_along_m * u_along * math.cos(st.heading_rad)
+    x -= st.jitter_across_m * u_across * math.sin(st.heading_rad)
+    y = st.y_m + st.jitter_along_m * u_along * math.sin(st.heading_rad)
+    y += st.jitter_across_m * u_across * math.cos(st.heading_rad)
+    h = st.heading_rad + st.jitter_heading_rad * u_head
+
+    ns = sonar.n_sonars
+    echo = np.empty(ns)
+    feat = np.empty(ns, dtype=np.int64)
+    ir = np.empty(infrared.n_sensors)
+    acc = np.zeros(ns)
+    seen: set[int] = set()
+    out_r = np.empty((n_present, ns))
+    out_pose = np.empty((n_present, 4))
+    labels: list[tuple[str, ...]] = []
+    path = np.empty((n_steps + 1, 3))
+    path[0] = x, y, h
+    min_clear = K.clearance(x, y, seg) - robot.radius_m
+    progress = 0.0
+    for k in range(n_steps):
+        K.sonar_ring(
+            x,
+            y,
+            h,
+            seg,
+            pts,
+            s_angles,
+            offsets,
+            sonar.mount_radius_m,
+            sonar.half_cone,
+            sonar.height_m,
+            echo,
+            feat,
+        )
+        acc += np.minimum(sonar.readings(echo, rng.standard_normal(ns)), max_range)
+        seen.update(int(f) for f in feat if f >= 0)
+        K.ray_ring(
+            x,
+            y,
+            h,
+            seg,
+            i_angles,
+            infrared.mount_radius_m,
+            infrared.height_m,
+            infrared.range_m,
+            ir,
+        )
+        if beh.mode == "route":
+            w, progress = follow_route(x, y, h, route, progress, robot)
+        else:
+            w = follow_wall(ir, i_angles, infrared.mount_radius_m, beh.side, beh.distance_m, robot)
+        x, y, h = move(x, y, h, robot.speed_m_s, w, robot.dt_s)
+        path[k + 1] = x, y, h
+        min_clear = min(min_clear, K.clearance(x, y, seg) - robot.radius_m)
+        if (k + 1) % per == 0:
+            j = (k + 1) // per - 1
+            out_r[j] = acc / per
+            out_pose[j] = (k + 1) * step, x, y, h
+            labels.append(tuple(geo.feature_names[i] for i in sorted(seen)))
+            acc[:] = 0.0
+            seen.clear()
+    inputs = ranges_to_inputs(out_r, max_range)
+    novelty = None
+    if filt is not None:
+        novelty = np.array([filt.step(v, learn=learn, forget=forget) for v in inputs])
+    return Trial(
+        env_name=env.name,
+        seed=seed,
+        distance_m=out_pose[:, 0].copy(),
+        x_m=out_pose[:, 1].copy(),
+        y_m=out_pose[:, 2].copy(),
+        heading_rad=out_pose[:, 3].copy(),
+        ranges=out_r,
+        inputs=inputs,
+        labels=labels,
+        novelty=novelty,
+        path=path,
+        min_clearance_m=float(min_clear),
+        max_range_m=max_range,
+    )
+
+
+def trial_columns(trial: Trial) -> dict[str, list[str] | NDArray[np.float64]]:
+    """The CSV columns of a trial: pose, ``sonar_0 .. sonar_15`` (m) and ``features``."""
+    cols: dict[str, list[str] | NDArray[np.float64]] = {
+        "distance_m": trial.distance_m,
+        "x_m": trial.x_m,
+        "y_m": trial.y_m,
+        "heading_rad": trial.heading_rad,
+    }
+    for i in range(trial.ranges.shape[1]):
+        cols[f"sonar_{i}"] = trial.ranges[:, i]
+    if trial.novelty is not None:
+        cols["novelty"] = trial.novelty
+    cols["features"] = [";".join(lab) for lab in trial.labels]
+    return cols
+
+
+def write_trial_csv(trial: Trial, path: str | os.PathLike[str]) -> None:
+    """Write a trial as CSV, one row per presented scan (see :func:`trial_columns`)."""
+    from habsom.io.csv import write_csv
+
+    write_csv(path, trial_columns(trial))
+
+
+def read_trial_csv(path: str | os.PathLike[str], max_range: float = DEFAULT_MAX_RANGE) -> Trial:
+    """Read a trial CSV written by :func:`write_trial_csv` (the path is the presented poses)."""
+    from habsom.io.csv import read_csv
+
+    t = read_csv(path)
+    sonar_cols = sorted(
+        (c for c in t.names if c.startswith("sonar_")), key=lambda c: int(c.split("_")[1])
+    )
+    if not sonar_cols:
+        raise SimulationParameterError(f"{path}: no sonar_* columns")
+    ranges = np.column_stack([t.column(c) for c in sonar_cols])
+    feats = t.labels.get("features", [""] * len(ranges))
+    x, y, hd = t.column("x_m"), t.column("y_m"), t.column("heading_rad")
+    return Trial(
+        env_name=Path(path).stem,
+        seed=None,
+        distance_m=t.column("distance_m"),
+        x_m=x,
+        y_m=y,
+        heading_rad=hd,
+        ranges=ranges,
+        inputs=ranges_to_inputs(ranges, max_range),
+        labels=[tuple(f.split(";")) if f else () for f in feats],
+        novelty=t.column("novelty") if "novelty" in t.names else None,
+        path=np.column_stack([x, y, hd]),
+        max_range_m=max_range,
+    )
