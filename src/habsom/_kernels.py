@@ -192,12 +192,22 @@ def winners_from_products(
     """
     dim, units = wt.shape
     for t in range(X.shape[0]):
-        m = np.inf
+        # One pass: the smallest and second smallest e, and where the smallest is.
+        m1 = np.inf
+        m2 = np.inf
+        arg = 0
         for j in range(units):
             e = w2[j] - 2.0 * G[t, j]
-            if e < m:
-                m = e
-        limit = m + tol[t]
+            if e < m1:
+                m2 = m1
+                m1 = e
+                arg = j
+            elif e < m2:
+                m2 = e
+        if m2 - m1 > tol[t]:  # a clear winner: no rounding can change the order
+            winners[t] = arg
+            continue
+        limit = m1 + tol[t]
         best = -1
         best_d = np.inf
         for j in range(units):

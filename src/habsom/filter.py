@@ -19,7 +19,7 @@ __all__ = ["FilterParams", "NoveltyFilter"]
 Stimulus = Literal["unit", "distance"]
 
 # Rows scored per matrix product when not learning (bounds the temporary distance matrix).
-_CHUNK = 4096
+_CHUNK = 1024
 _EPS = float(np.finfo(np.float64).eps)
 
 
@@ -383,7 +383,7 @@ class NoveltyFilter:
             Xc = A[lo : lo + _CHUNK]
             x2 = np.einsum("ij,ij->i", Xc, Xc)
             # Rounding bound of |w|^2 - 2 w.x for two units compared (generous factor).
-            tol = 8.0 * (self.dim + 4) * _EPS * (w2max + x2) + 1e-300
+            tol = 16.0 * (self.dim + 4) * _EPS * (w2max + x2) + 1e-300
             K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[lo : lo + _CHUNK])
 
     # ------------------------------------------------------------------ persistence
