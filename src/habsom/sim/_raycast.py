@@ -82,7 +82,7 @@ def _blocked(
     dx = px - sx
     dy = py - sy
     for k in range(seg.shape[0]):
-        if k == skip_a or k == skip_b or seg[k, 8] < min_height:
+        if k in (skip_a, skip_b) or seg[k, 8] < min_height:
             continue
         ex = seg[k, 2] - seg[k, 0]
         ey = seg[k, 3] - seg[k, 1]
@@ -105,7 +105,8 @@ def _faces(sx: float, sy: float, seg: np.ndarray, k: int) -> bool:
     """Whether the point ``s`` lies strictly on the free side of segment ``k``."""
     if k < 0:
         return True
-    return (sx - seg[k, 0]) * seg[k, 4] + (sy - seg[k, 1]) * seg[k, 5] > 0.0
+    side: float = (sx - seg[k, 0]) * seg[k, 4] + (sy - seg[k, 1]) * seg[k, 5]
+    return side > 0.0
 
 
 @njit(cache=True, nogil=True)

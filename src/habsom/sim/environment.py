@@ -23,6 +23,7 @@ The file format is documented in ``docs/simulator.md``; the shipped environments
     free_side = "left"        # looking along the points in order
     closed = false
     points = [[0.0, 0.0], [10.0, 0.0]]
+    feature = "door_1"        # optional: the whole wall belongs to this feature
     [[features]]              # reflectors inside `extent` carry the feature's name
     name = "door_1"
     kind = "door"
@@ -69,13 +70,18 @@ class Surface:
 
 @dataclass(frozen=True)
 class Wall:
-    """A polyline of wall faces with free space on ``free_side`` (looking along the points)."""
+    """A polyline of wall faces with free space on ``free_side`` (looking along the points).
+
+    ``feature`` names a feature the whole wall belongs to (a box, a door leaf), whatever the
+    extents say.
+    """
 
     points: tuple[tuple[float, float], ...]
     surface: str
     height_m: float
     free_side: Side = "left"
     closed: bool = False
+    feature: str | None = None
 
 
 @dataclass(frozen=True)
@@ -188,7 +194,7 @@ def parse_environment(text: str, *, source: str = "<string>") -> Environment:
     r = _Reader(doc, source)
     surfaces = _surfaces(r)
     features = _features(r, surfaces)
-    walls = _walls(r, surfaces)
+    walls = _walls(r, surfaces, {f.name for f in features})
     start = _start(r)
     behaviour = _behaviour(r)
     known = {"name", "description", "robot", "start", "surfaces", "walls", "features"}
@@ -289,7 +295,7 @@ def _surface_name(r: _Reader, d: dict[str, Any], where: str, surfaces: dict[str,
     return s
 
 
-def _walls(r: _Reader, surfaces: dict[str, Surface]) -> tuple[Wall, ...]:
+def _walls(r: _Reader, surfaces: dict[str, Surface], features: set[str]) -> tuple[Wall, ...]:
     raw = r.doc.get("walls")
     if not isinstance(raw, list) or not raw:
         raise r.fail("[[walls]]", "define at least one wall")
@@ -298,7 +304,9 @@ def _walls(r: _Reader, surfaces: dict[str, Surface]) -> tuple[Wall, ...]:
         where = f"walls[{i}]"
         if not isinstance(w, dict):
             raise r.fail(where, "must be a table")
-        r.check_keys(w, {"surface", "height_m", "free_side", "closed", "points", "name"}, where)
+        r.check_keys(
+            w, {"surface", "height_m", "free_side", "closed", "points", "name", "feature"}, where
+        )
         side = w.get("free_side", "left")
         if side not in ("left", "right"):
             raise r.fail(where, f"free_side={side!r} must be 'left' or 'right'")
@@ -309,6 +317,9 @@ def _walls(r: _Reader, surfaces: dict[str, Surface]) -> tuple[Wall, ...]:
         for a, b in zip(pts, pts[1:] + ((pts[0],) if closed else ()), strict=False):
             if a == b:
                 raise r.fail(f"{where}.points", f"repeated point {list(a)}")
+        feature = w.get("feature")
+        if feature is not None and feature not in features:
+            raise r.fail(where, f"unknown feature {feature!r}; defined: {sorted(features)}")
         out.append(
             Wall(
                 points=pts,
@@ -316,6 +327,7 @@ def _walls(r: _Reader, surfaces: dict[str, Surface]) -> tuple[Wall, ...]:
                 height_m=r.number(w, "height_m", where, min_value=0.0),
                 free_side=side,
                 closed=closed,
+                feature=feature,
             )
         )
     return tuple(out)
@@ -337,14 +349,18 @@ def _features(r: _Reader, surfaces: dict[str, Surface]) -> tuple[Feature, ...]:
         if ";" in name:
             raise r.fail(where, f"feature name {name!r} must not contain ';'")
         ext = f.get("extent")
-        ok = isinstance(ext, list) and len(ext) == 4
-        ok = ok and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in ext)
-        if not ok or not (ext[0] <= ext[2] and ext[1] <= ext[3]):
+        if not (
+            isinstance(ext, list)
+            and len(ext) == 4
+            and all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in ext)
+            and all(math.isfinite(c) for c in ext)
+            and ext[0] <= ext[2]
+            and ext[1] <= ext[3]
+        ):
             raise r.fail(where, f"extent must be [x_min, y_min, x_max, y_max], got {ext!r}")
+        x0, y0, x1, y1 = (float(c) for c in ext)
         surface = _surface_name(r, f, where, surfaces) if "surface" in f else None
-        out.append(
-            Feature(name, r.string(f, "kind", where), tuple(float(c) for c in ext), surface)  # type: ignore[arg-type]
-        )
+        out.append(Feature(name, r.string(f, "kind", where), (x0, y0, x1, y1), surface))
     return tuple(out)
 
 

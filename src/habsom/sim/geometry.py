@@ -70,9 +70,9 @@ def compile_geometry(env: Environment, sonar: SonarModel) -> Geometry:
         return cached
     names = tuple(f.name for f in env.feature_list)
 
-    def feature_at(x: float, y: float) -> tuple[int, str | None]:
+    def feature_of(wall: Wall, x: float, y: float) -> tuple[int, str | None]:
         for i, f in enumerate(env.feature_list):
-            if f.contains(x, y):
+            if f.name == wall.feature or (wall.feature is None and f.contains(x, y)):
                 return i, f.surface
         return -1, None
 
@@ -90,7 +90,7 @@ def compile_geometry(env: Environment, sonar: SonarModel) -> Geometry:
             lengths.append(L)
             ex, ey = (x1 - x0) / L, (y1 - y0) / L
             nx, ny = (-ey, ex) if wall.free_side == "left" else (ey, -ex)
-            fid, fsurf = feature_at((x0 + x1) / 2, (y0 + y1) / 2)
+            fid, fsurf = feature_of(wall, (x0 + x1) / 2, (y0 + y1) / 2)
             crit = env.surfaces[fsurf or wall.surface].critical_angle_deg
             segs.append(
                 [
@@ -111,7 +111,7 @@ def compile_geometry(env: Environment, sonar: SonarModel) -> Geometry:
             # incoming segment (ends at v) and outgoing segment (starts at v), local indices
             k_in = v - 1 if v > 0 else (m - 1 if wall.closed else -1)
             k_out = v if v < m else -1
-            fid, _ = feature_at(*p[v])
+            fid, _ = feature_of(wall, *p[v])
             if k_in >= 0 and k_out >= 0:
                 a = segs[first + k_in]
                 b = segs[first + k_out]

@@ -20,6 +20,7 @@ ahead turns it away.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -132,7 +133,7 @@ def follow_wall(
         else:
             hits.append(None)
     slopes = []
-    for a, b in zip(hits, hits[1:], strict=False):
+    for a, b in itertools.pairwise(hits):
         if a is not None and b is not None:
             slopes.append(math.atan2(b[1] - a[1], b[0] - a[0]))
     seen = [h for h in hits if h is not None]
