@@ -17,6 +17,7 @@ import argparse
 import sys
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from benchmarks._timing import Case, measure, table
@@ -86,13 +87,22 @@ def small_map_cases(n: int) -> list[Case]:
 
         def river_loop() -> None:
             for d in dicts:
-                hst.score_one(d)
-                hst.learn_one(d)
+                hst.score_one(d)  # type: ignore[no-untyped-call]
+                hst.learn_one(d)  # type: ignore[no-untyped-call]
 
         cases.append(("River HalfSpaceTrees score_one + learn_one", river_loop, m))
     except ImportError:
         print("(river not installed: pip install 'habsom[bench]')", file=sys.stderr)
     return cases
+
+
+@njit(fastmath=True, nogil=True)
+def _stream_read(a: NDArray[np.float64]) -> float:
+    """Sum an array in one pass (vectorised, reassociated): the memory read-bandwidth probe."""
+    s = 0.0
+    for k in range(a.shape[0]):
+        s += a[k]
+    return s
 
 
 def big_map(steps: int) -> tuple[dict[str, float], float]:
@@ -105,11 +115,11 @@ def big_map(steps: int) -> tuple[dict[str, float], float]:
     rates = measure(
         [
             ("habsom process, 100x100 map, 4096 inputs", lambda: f.process(X), steps),
-            ("memory read (sum of a map-sized array)", lambda: float(big.sum()), 1),
+            ("memory read (one pass over a map-sized array)", lambda: _stream_read(big), 1),
         ],
         rounds=3,
     )
-    bandwidth = rates.pop("memory read (sum of a map-sized array)") * nbytes
+    bandwidth = rates.pop("memory read (one pass over a map-sized array)") * nbytes
     return rates, bandwidth
 
 
@@ -143,7 +153,9 @@ def main() -> None:
     print("|---|---:|---:|---:|")
     map_bytes = 100 * 100 * 4096 * 8
     print(f"| {name} | {sps:.1f} | {sps * map_bytes / 1e9:.1f} GB/s | {sps * map_bytes / bw:.0%} |")
-    print(f"\nMeasured read bandwidth in this run: {bw / 1e9:.1f} GB/s (NumPy sum over 328 MB).")
+    print(
+        f"\nMeasured read bandwidth in this run: {bw / 1e9:.1f} GB/s (one compiled pass over 328 MB)."
+    )
 
 
 if __name__ == "__main__":
