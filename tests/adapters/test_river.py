@@ -1,0 +1,82 @@
+"""River's own checks on :class:`HabSOMAnomaly`, plus its conventions stated as tests."""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+from river import checks
+
+from habsom.adapters.river import HabSOMAnomaly
+
+Sample = tuple[dict[str, float], int]
+
+
+def stream(n: int = 600, seed: int = 0) -> list[Sample]:
+    """A seeded stream: three recurring places (label 0) and rare random scans (label 1).
+
+    River's own anomaly data set (CreditCard) is a download, which this machine cannot make;
+    this stream stands in for it in the data-driven checks.
+    """
+    rng = np.random.default_rng(seed)
+    places = rng.random((3, 8))
+    out: list[Sample] = []
+    for _ in range(n):
+        if rng.random() < 0.05:
+            v, y = rng.random(8), 1
+        else:
+            v, y = places[rng.integers(3)] + rng.normal(0, 0.02, 8), 0
+        out.append(({f"s{j}": float(v[j]) for j in range(8)}, y))
+    return out
+
+
+def _checks() -> Iterator[Any]:
+    for params in HabSOMAnomaly._unit_test_params():
+        model = HabSOMAnomaly(**params)
+        for check in checks.yield_checks(model):
+            yield pytest.param(model, check, id=f"{check.__name__}-{params}")
+
+
+@pytest.mark.parametrize(("model", "check"), list(_checks()))
+def test_river_checks(model: HabSOMAnomaly, check: Callable[..., None]) -> None:
+    if isinstance(check, functools.partial) and "dataset" in check.keywords:
+        # Same River check, on the local stand-in stream (10x longer for the memory check).
+        n = 6000 if check.func.__name__ == "check_bounded_memory_growth" else 600
+        check.func(model.clone(), dataset=stream(n))
+    else:
+        check(model.clone())
+
+
+def test_score_one_is_pure_and_higher_is_more_novel() -> None:
+    det = HabSOMAnomaly(rows=4, cols=4, seed=0)
+    data = stream(300)
+    for x, _ in data[:200]:
+        det.learn_one(x)
+    f = det._filter
+    assert f is not None
+    before = (f.weights, f.efficacy, f.n_learned)
+    scores = [det.score_one(x) for x, _ in data[200:]]
+    after = (f.weights, f.efficacy, f.n_learned)
+    np.testing.assert_array_equal(before[0], after[0])
+    np.testing.assert_array_equal(before[1], after[1])
+    assert before[2] == after[2]
+    labels = np.array([y for _, y in data[200:]])
+    s = np.array(scores)
+    assert s[labels == 1].mean() > s[labels == 0].mean()
+
+
+def test_before_any_learning_everything_is_novel() -> None:
+    assert HabSOMAnomaly(y0=0.8).score_one({"a": 0.3}) == pytest.approx(0.8)
+
+
+def test_key_order_and_missing_features() -> None:
+    a, b = HabSOMAnomaly(seed=3), HabSOMAnomaly(seed=3)
+    x = {"p": 0.2, "q": 0.9, "r": 0.4}
+    for _ in range(4):
+        a.learn_one(x)
+        b.learn_one(dict(reversed(list(x.items()))))
+    assert a.score_one(x) == b.score_one(x)
+    assert a.score_one({"p": 0.2, "q": 0.9}) == a.score_one({"p": 0.2, "q": 0.9, "r": 0.0})
