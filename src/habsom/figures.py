@@ -52,7 +52,7 @@ def plot_habituation_curves(
         ax.plot(np.arange(n + 1), y, label=f"τ = {tau:g}")
     ax.set_ylabel("synaptic efficacy y(t)")
     ax.set_ylim(0, 1.05 * y0)
-    ax.legend(loc="lower right")
+    ax.legend(loc="upper left", bbox_to_anchor=(0.1, 0.92))
     ax.set_title(f"Stanley's habituation, α = {alpha:g}, y₀ = {y0:g} (paper's Figure 1)")
     ax.grid(alpha=0.3)
     axs.step(np.arange(n), s, where="post", color="k")
