@@ -15,7 +15,7 @@ install-dev: $(BIN)/python
 	$(BIN)/python -m pip install -q -e ".[dev]"
 
 run: install
-	$(BIN)/habsom demo --out results
+	$(BIN)/habsom reproduce --out results
 
 test: install-dev
 	$(BIN)/python -m pytest -n 2 -p no:cacheprovider

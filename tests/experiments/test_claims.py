@@ -86,7 +86,7 @@ def seed_result(**over: tuple[TrialResult, ...]) -> SeedResult:
         exps[f"exp2b/{r}"] = e2b
     exps.update({k.replace("__", "/"): v for k, v in over.items()})
     assert set(exps) == set(EXPERIMENTS)
-    return SeedResult("test", 0, exps, np.zeros((2, 2, 3)))
+    return SeedResult("test", 0, exps, np.zeros((2, 2, 3)), np.ones((2, 2)))
 
 
 def by_id(results: list[C.ClaimResult]) -> dict[str, C.ClaimResult]:

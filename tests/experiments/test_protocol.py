@@ -107,3 +107,29 @@ def test_unknown_variant_is_refused() -> None:
     with pytest.raises(ValueError, match="unknown variant 'nope'"):
         get("nope")
     assert get("s-equals-d").params["stimulus"] == "distance"
+
+
+def test_reproduce_writes_the_schema(tmp_path: object) -> None:
+    import json
+    from pathlib import Path
+
+    from habsom.experiments.claims import CLAIM_IDS
+    from habsom.experiments.runner import reproduce
+
+    out = Path(str(tmp_path))
+    r = reproduce(seeds=2, out=out, workers=1, source=short, n_learning=1, figures=False)
+    s = json.loads((out / "summary.json").read_text())
+    assert set(s) == {"variant", "seeds", "elapsed_s", "claims"}
+    assert s["variant"] == "paper" and s["seeds"] == 2 and s["elapsed_s"] > 0
+    assert [c["id"] for c in s["claims"]] == list(CLAIM_IDS)
+    for c in s["claims"]:
+        assert set(c) == {"id", "claim", "measured", "threshold", "passed", "fraction_of_seeds"}
+        assert isinstance(c["passed"], bool) and 0 <= c["fraction_of_seeds"] <= 1
+    assert s["claims"][0]["passed"]  # fig1-recovery does not depend on the corridor
+    report = (out / "REPORT.md").read_text()
+    assert "`e2-door-learned:state`" in report and "reproduced" in report
+    assert set(r.claims) >= {"paper", "per-metre", "exp1-forget-on", "s-equals-d"}
+    v = reproduce(seeds=1, out=out / "v", workers=1, source=short, n_learning=1, figures=False)
+    assert v.variant == "paper"
+    with pytest.raises(ValueError, match="unknown variant"):
+        reproduce(seeds=1, out=out, variant="nope", source=short, figures=False)

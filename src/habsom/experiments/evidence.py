@@ -67,6 +67,9 @@ def first_encounter(trials: Sequence[TrialResult], names: Sequence[str]) -> list
 #: Quantities reported in the evidence table, with their meaning.
 EVIDENCE = {
     "neighbour_ratio": "neighbour / all-pairs weight distance after Experiment 1 (1 = unordered)",
+    "habituated_units": "units habituated (y < 0.5) after Experiment 1, of 100",
+    "open_door_units": "distinct units winning the open door's scans in A* L1 (whole state)",
+    "open_door_winner_y": "mean novelty of the open door's scans in A* L1 (whole state)",
     "wall_units_N3": "distinct units winning the plain wall in N3 of Experiment 1",
     "wins_per_unit_exp2a": "median wins of a winning unit per A* learning trial",
     "open_door_first_L1": "novelty at the first open-door scan, A* trial L1 (whole state)",
@@ -79,8 +82,12 @@ def measure(r: SeedResult) -> dict[str, float]:
     exp2a = [t for t in r.experiments["exp2a/state"] if t.learn]
     doors = names_of_kind(exp2a[0].kinds, "open_door")
     first = first_encounter(exp2a, doors)
+    m = feature_mask(exp2a[0], doors)
     return {
         "neighbour_ratio": neighbour_ratio(r.weights_after_exp1),
+        "habituated_units": float((r.efficacy_after_exp1 < 0.5).sum()),
+        "open_door_units": float(np.unique(exp2a[0].winners[m]).size) if m.any() else math.nan,
+        "open_door_winner_y": float(exp2a[0].novelty[m].mean()) if m.any() else math.nan,
         "wall_units_N3": float(wall_units(r.experiments["exp1"][-2])),
         "wins_per_unit_exp2a": wins_per_unit(exp2a),
         "open_door_first_L1": first[0],

@@ -82,6 +82,7 @@ class SeedResult:
     seed: int
     experiments: Mapping[str, tuple[TrialResult, ...]]
     weights_after_exp1: NDArray[np.float64]
+    efficacy_after_exp1: NDArray[np.float64]
 
     def trial(self, experiment: str, name: str) -> TrialResult:
         """The trial called ``name`` in ``experiment``."""
@@ -199,7 +200,7 @@ def run_seed(
             c.trial(name, p, learn=learn, forget=v.exp1_forget)
             for (name, _, learn), p in zip(plan["control"], passes["control"], strict=True)
         )
-        w_exp1 = a.filt.weights
+        w_exp1, y_exp1 = a.filt.weights, a.filt.efficacy
         for task in ("exp2a", "exp2b"):
             for reading in READINGS:
                 learner = a.copy()
@@ -209,5 +210,5 @@ def run_seed(
                     learner.trial(name, p, learn=learn, forget=True)
                     for (name, _, learn), p in zip(plan[task], passes[task], strict=True)
                 )
-        out.append(SeedResult(v.name, seed, exps, w_exp1))
+        out.append(SeedResult(v.name, seed, exps, w_exp1, y_exp1))
     return out

@@ -117,6 +117,13 @@ def _figures(out: Path, name: str, title: str, rs: Sequence[SeedResult]) -> list
     return files
 
 
+def _median(values: Sequence[float]) -> float:
+    """Median of the finite-or-infinite values, NaN when there are none (no warning)."""
+    a = np.asarray(values, dtype=float)
+    a = a[~np.isnan(a)]
+    return float(np.median(a)) if a.size else float("nan")
+
+
 def reproduce(
     *,
     seeds: int = 20,
@@ -164,8 +171,7 @@ def reproduce(
     evidence_names = [main.name] + [n for n in ("paper", DEFAULT_VARIANT) if n != main.name]
     per_seed_ev = {n: [ev.measure(r) for r in results[n]] for n in configs}
     ev_median = {
-        n: {k: float(np.nanmedian([q[k] for q in per_seed_ev[n]])) for k in ev.EVIDENCE}
-        for n in configs
+        n: {k: _median([q[k] for q in per_seed_ev[n]]) for k in ev.EVIDENCE} for n in configs
     }
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)

@@ -120,7 +120,7 @@ ABLATIONS: dict[str, Variant] = {
 }
 
 #: The variant shipped as the recommended one (see docs/reproduction.md for the argument).
-DEFAULT_VARIANT = "eta-nb"
+DEFAULT_VARIANT = "per-metre"
 
 VARIANTS: dict[str, Variant] = {"paper": PAPER, **CANDIDATES}
 
