@@ -239,7 +239,7 @@ def run_trial(
         if (k + 1) % per == 0:
             j = (k + 1) // per - 1
             out_r[j] = acc / per
-            out_pose[j] = (k + 1) * step, x, y, h
+            out_pose[j] = round((k + 1) * step, 9), x, y, h
             labels.append(tuple(geo.feature_names[i] for i in sorted(seen)))
             acc[:] = 0.0
             seen.clear()

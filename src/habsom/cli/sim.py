@@ -1,0 +1,70 @@
+"""``habsom sim``: run a simulated trial to CSV, or draw an environment."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from habsom.cli._common import console, user_errors
+from habsom.cli.app import app
+
+sim_app = typer.Typer(
+    help="The built-in Nomad 200 simulator: corridors A, B, A* and control (quote 'A*').",
+    no_args_is_help=True,
+)
+app.add_typer(sim_app, name="sim")
+
+EnvArg = Annotated[str, typer.Argument(help="A, B, 'A*', control, or a TOML file.", metavar="ENV")]
+
+
+@sim_app.command("trial")
+def trial(
+    env: EnvArg,
+    out: Annotated[Path, typer.Option("--out", help="CSV to write, one row per presented scan.")],
+    seed: Annotated[int, typer.Option(help="Seeds the start offset and the sonar noise.")] = 0,
+    length_m: Annotated[float, typer.Option(help="Distance to travel (m).")] = 10.0,
+    spacing_m: Annotated[float, typer.Option(help="Present a scan every this many m.")] = 0.1,
+    noise_m: Annotated[
+        float | None, typer.Option(help="Sonar noise standard deviation (m); default 0.01.")
+    ] = None,
+) -> None:
+    """Run one trial; write distance_m, x_m, y_m, heading_rad, sonar_0..sonar_15 (m), features.
+
+    sonar_0 faces straight ahead; the numbering turns counter-clockwise seen from above
+    (sonar_4 faces left, sonar_12 right), 22.5 degrees apart.
+    """
+    from habsom.sim import run_trial, write_trial_csv
+
+    with user_errors():
+        t = run_trial(env, seed=seed, length_m=length_m, spacing_m=spacing_m, noise_m=noise_m)
+        write_trial_csv(t, out)
+    if t.collided:
+        console.print("[yellow]warning:[/] the robot touched a wall or an object in this trial")
+    n_lab = sum(1 for lab in t.labels if lab)
+    console.print(f"{t.env_name}: {len(t)} scans ({n_lab} with feature labels) -> {out}")
+
+
+@sim_app.command("show")
+def show(
+    env: EnvArg,
+    out: Annotated[Path, typer.Option("--out", help="PNG file to write.")],
+    trial: Annotated[
+        Path | None,
+        typer.Option("--trial", help="A trial CSV (from 'sim trial') to draw; else one is run."),
+    ] = None,
+    scan: Annotated[
+        int | None, typer.Option(help="Scan whose sonar cones to draw (default: first door).")
+    ] = None,
+    seed: Annotated[int, typer.Option(help="Seed of the trial run when --trial is absent.")] = 0,
+) -> None:
+    """Draw the map, the route, the features and the sonar cones at one scan."""
+    from habsom.sim import load_environment, read_trial_csv, run_trial
+    from habsom.sim.plot import plot_environment
+
+    with user_errors():
+        environment = load_environment(env)
+        t = read_trial_csv(trial) if trial else run_trial(environment, seed=seed)
+        chosen = plot_environment(environment, out, trial=t, scan=scan)
+    console.print(f"wrote {out} (cones at scan {chosen})")
