@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-import pytest
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from habsom.adapters.sklearn import HabSOMNovelty
@@ -26,7 +25,7 @@ EXPECTED_FAILED: dict[str, str] = {
 }
 
 
-@parametrize_with_checks(
+@parametrize_with_checks(  # type: ignore[untyped-decorator]
     [HabSOMNovelty(rows=4, cols=4, random_state=0)],
     expected_failed_checks=lambda est: EXPECTED_FAILED,
 )

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,7 +23,9 @@ def _hdr(ts: Any, t: int, frame: str) -> Any:
     return Header(stamp=Time(sec=t // 10**9, nanosec=t % 10**9), frame_id=frame, **seq)
 
 
-def _open(path: Path, ros: str, storage: str = "sqlite3", version: int = 9) -> tuple[Any, Any]:
+def _open(
+    path: Path, ros: str, storage: str = "sqlite3", version: Literal[8, 9] = 9
+) -> tuple[Any, Any]:
     if ros == "1":
         return Writer1(path), get_typestore(Stores.ROS1_NOETIC)
     plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
@@ -38,19 +40,22 @@ def write_ranges(
     layout: str = "topics",
     store: Stores = Stores.ROS2_HUMBLE,
     storage: str = "sqlite3",
-    version: int = 9,
+    version: Literal[8, 9] = 9,
     odom: NDArray[np.float64] | None = None,
 ) -> None:
     """One ``sensor_msgs/Range`` per sonar and ring; ``layout``: a topic or a frame per sonar."""
     writer, ts1 = _open(path, ros, storage, version)
     ts = ts1 or get_typestore(store)
     Range = ts.types["sensor_msgs/msg/Range"]
-    extra = {"variance": 0.0} if "variance" in Range.__dataclass_fields__ else {}
+    extra = {"variance": 0.0} if "variance" in getattr(Range, "__dataclass_fields__", {}) else {}
     ser = ts.serialize_ros1 if ros == "1" else ts.serialize_cdr
     with writer:
         k = rings.shape[1]
         if layout == "topics":
-            conns = [writer.add_connection(f"/sonar_{j}", Range.__msgtype__, typestore=ts) for j in range(k)]
+            conns = [
+                writer.add_connection(f"/sonar_{j}", Range.__msgtype__, typestore=ts)
+                for j in range(k)
+            ]
         else:
             conns = [writer.add_connection("/sonar", Range.__msgtype__, typestore=ts)] * k
         oconn = None
@@ -71,7 +76,11 @@ def write_ranges(
                 )
                 writer.write(conns[j], t, ser(msg, Range.__msgtype__))
             if oconn is not None and odom is not None:
-                writer.write(oconn, T0 + i * DT, ser(_odometry(ts, T0 + i * DT, odom[i]), "nav_msgs/msg/Odometry"))
+                writer.write(
+                    oconn,
+                    T0 + i * DT,
+                    ser(_odometry(ts, T0 + i * DT, odom[i]), "nav_msgs/msg/Odometry"),
+                )
 
 
 def _odometry(ts: Any, t: int, xy: NDArray[np.float64]) -> Any:

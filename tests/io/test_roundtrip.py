@@ -12,11 +12,11 @@ from rosbags.typesys import Stores
 from typer.testing import CliRunner
 
 sys.path.insert(0, str(Path(__file__).parent))
-from bags import DT, T0, write_ranges, write_scans  # noqa: E402
+from bags import DT, T0, write_ranges, write_scans  # type: ignore[import-not-found]
 
-from habsom.cli.app import app  # noqa: E402
-from habsom.io import read_csv, read_log, write_csv  # noqa: E402
-from habsom.io.rings import sectors  # noqa: E402
+from habsom.cli.app import app
+from habsom.io import read_csv, read_log, write_csv
+from habsom.io.rings import sectors
 
 runner = CliRunner()
 

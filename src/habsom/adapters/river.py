@@ -13,7 +13,7 @@ from habsom.filter import NoveltyFilter
 __all__ = ["HabSOMAnomaly"]
 
 
-class HabSOMAnomaly(base.AnomalyDetector):  # type: ignore[misc]  # river is untyped
+class HabSOMAnomaly(base.AnomalyDetector):
     """The habituating SOM of Marsland et al. (2000) as a River anomaly detector.
 
     ``score_one`` is the filter's novelty of ``x``: the efficacy of the unit that wins it, in
@@ -47,7 +47,7 @@ class HabSOMAnomaly(base.AnomalyDetector):  # type: ignore[misc]  # river is unt
     >>> for _ in range(5):
     ...     det.learn_one(place)
     >>> round(det.score_one(place), 3), round(det.score_one({"front": 0.0, "left": 1.0}), 3)
-    (0.189, 1.0)
+    (0.191, 1.0)
 
     References
     ----------

@@ -53,7 +53,9 @@ def run_conditions(
     return out
 
 
-def _figure(path: Path, runs: dict[str, NDArray[np.float64]], labels: dict[str, str], rate: float) -> None:
+def _figure(
+    path: Path, runs: dict[str, NDArray[np.float64]], labels: dict[str, str], rate: float
+) -> None:
     from habsom.figures import pyplot
     from habsom.io._atomic import atomic_path
 
@@ -68,7 +70,9 @@ def _figure(path: Path, runs: dict[str, NDArray[np.float64]], labels: dict[str, 
         means = lap_means(nov).mean(0)
         edges = [0.0, *bounds, n / rate]
         for k, m in enumerate(means):
-            ax.hlines(m, edges[k], edges[k + 1], color="C3", lw=1.6, label="lap mean" if k == 0 else None)
+            ax.hlines(
+                m, edges[k], edges[k + 1], color="C3", lw=1.6, label="lap mean" if k == 0 else None
+            )
         for b in bounds:
             ax.axvline(b, color="k", lw=0.6, ls="--")
         ax.set_ylim(-0.02, 1.05)
@@ -76,7 +80,9 @@ def _figure(path: Path, runs: dict[str, NDArray[np.float64]], labels: dict[str, 
         ax.set_title(labels[key], fontsize=9, loc="left")
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper right", fontsize=7, ncols=3)
-    axes[-1].set_xlabel("time (s) at 9 Hz; dashed: lap boundaries (four equal quarters, laps are not marked)")
+    axes[-1].set_xlabel(
+        "time (s) at 9 Hz; dashed: lap boundaries (four equal quarters, laps are not marked)"
+    )
     fig.suptitle("habsom on the UCI wall-following robot: 24 real sonars, four laps", fontsize=11)
     fig.tight_layout()
     with atomic_path(path) as tmp:

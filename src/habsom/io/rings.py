@@ -55,7 +55,8 @@ def resample_ring(
     """Resample a ring of inputs by angle onto ``n`` sensors evenly spaced from ``start``.
 
     Each new sensor reads the circular linear interpolation between the two old sensors on
-    either side of its bearing. It works on the filter's inputs in ``[0, 1]`` (not on ranges),
+    either side of its bearing. The new ring runs the same way round as the old one (its
+    first two sensors tell), so resampling a ring onto its own size changes nothing. It works on the filter's inputs in ``[0, 1]`` (not on ranges),
     so "no echo" (input 0) blends smoothly with near readings.
 
     Examples
@@ -68,12 +69,14 @@ def resample_ring(
     a = np.mod(np.asarray(angles, dtype=np.float64), 2 * np.pi)
     if x.ndim != 2 or x.shape[1] != a.shape[0]:
         raise InputError(f"inputs of shape {x.shape} do not match {a.shape[0]} angles")
+    step = np.mod(a[1] - a[0], 2 * np.pi) if a.size > 1 else 0.0
+    sense = -1.0 if step > np.pi else 1.0  # clockwise source: clockwise target
     order = np.argsort(a)
     a, x = a[order], x[:, order]
     # Wrap one sensor round each end so that interpolation is circular.
     ap = np.concatenate([a[-1:] - 2 * np.pi, a, a[:1] + 2 * np.pi])
     xp = np.concatenate([x[:, -1:], x, x[:, :1]], axis=1)
-    target = np.mod(start + 2 * np.pi * np.arange(n) / n, 2 * np.pi)
+    target = np.mod(start + sense * 2 * np.pi * np.arange(n) / n, 2 * np.pi)
     out = np.empty((x.shape[0], n))
     for k, t in enumerate(target):
         j = int(np.searchsorted(ap, t, side="right"))

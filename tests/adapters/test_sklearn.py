@@ -1,0 +1,39 @@
+"""The scikit-learn adapter's sign conventions and online learning."""
+
+from __future__ import annotations
+
+import numpy as np
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import MinMaxScaler
+
+from habsom import NoveltyFilter
+from habsom.adapters.sklearn import HabSOMNovelty
+
+
+def test_signs_threshold_and_novelty_agree() -> None:
+    rng = np.random.default_rng(0)
+    X = np.tile(rng.random((4, 6)), (30, 1))
+    est = HabSOMNovelty(rows=5, cols=5, random_state=0, threshold=0.4).fit(X)
+    Z = np.vstack([X[:4], rng.random((20, 6)) + 2.0])
+    n = est.novelty(Z)
+    np.testing.assert_array_equal(est.score_samples(Z), -n)
+    np.testing.assert_allclose(est.decision_function(Z), 0.4 - n)
+    np.testing.assert_array_equal(est.predict(Z), np.where(n < 0.4, 1, -1))
+    assert (est.predict(Z[:4]) == 1).all() and (est.predict(Z[4:]) == -1).mean() > 0.5
+
+
+def test_fit_is_the_filter_and_partial_fit_continues() -> None:
+    rng = np.random.default_rng(1)
+    X = rng.random((50, 5))
+    ref = NoveltyFilter(5, 3, 3, seed=2)
+    ref.process(X)
+    est = HabSOMNovelty(rows=3, cols=3, random_state=2).partial_fit(X[:20]).partial_fit(X[20:])
+    np.testing.assert_array_equal(est.filter_.weights, ref.weights)
+    np.testing.assert_array_equal(est.novelty(X), ref.process(X, learn=False))
+
+
+def test_in_a_pipeline() -> None:
+    rng = np.random.default_rng(2)
+    X = rng.normal(5, 2, (80, 4))
+    pipe = make_pipeline(MinMaxScaler(), HabSOMNovelty(rows=4, cols=4, random_state=0))
+    assert set(pipe.fit(X).predict(X)) <= {-1, 1}
