@@ -33,7 +33,7 @@ from habsom.io._ros1 import TolerantReader
 from habsom.io.formats import ReadOptions
 from habsom.io.log import ScanLog
 from habsom.io.rings import assemble_rings, sectors
-from habsom.io.sniff import looks_like_ros
+from habsom.io.sniff import check_magic, looks_like_ros
 
 __all__ = ["LASER", "ODOMETRY", "RANGE", "READER", "open_bag"]
 
@@ -50,6 +50,10 @@ def open_bag(path: Path) -> Iterator[tuple[AnyReader, list[str]]]:
 
     ROS 1 bags are opened with :class:`habsom.io._ros1.TolerantReader`.
     """
+    try:
+        check_magic(path)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
     reader = AnyReader([path], default_typestore=get_typestore(_STORES[0]))
     repairs: list[str] = []
     if not reader.is2:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["looks_like_ros"]
+__all__ = ["check_magic", "looks_like_ros"]
 
 _MAGICS = (b"#ROSBAG V", b"\x89MCAP", b"SQLite format 3\x00")
 _SUFFIXES = (".bag", ".mcap", ".db3")
@@ -26,3 +26,23 @@ def looks_like_ros(path: Path) -> bool:
     except OSError:
         return False
     return head.startswith(_MAGICS)
+
+
+_EXPECTED = {
+    ".bag": (b"#ROSBAG V2.0\n", "a ROS 1 bag (version 2.0)", "'#ROSBAG V2.0'"),
+    ".mcap": (b"\x89MCAP0\r\n", "an MCAP file", "the MCAP magic bytes"),
+    ".db3": (b"SQLite format 3\x00", "a ROS 2 SQLite3 bag", "'SQLite format 3'"),
+}
+
+
+def check_magic(path: Path) -> None:
+    """Raise ``ValueError`` when a ``.bag``/``.mcap``/``.db3`` file lacks its format's magic."""
+    if path.is_dir() or path.suffix.lower() not in _EXPECTED:
+        return
+    magic, what, shown = _EXPECTED[path.suffix.lower()]
+    with path.open("rb") as fh:
+        head = fh.read(len(magic))
+    if not head:
+        raise ValueError(f"{path}: the file is empty, not {what}")
+    if head != magic:
+        raise ValueError(f"{path}: not {what}: it does not begin with {shown}")
