@@ -46,7 +46,9 @@ def reproduce(
     ),
     variant: Annotated[
         str,
-        typer.Option(help="paper (the exact filter), eta-nb, shrink, per-metre, per-trial, s-d."),
+        typer.Option(
+            help="paper (the exact filter), per-metre, per-trial, eta-nb, shrink, exp1-forget-on, s-equals-d."
+        ),
     ] = "paper",
     workers: Annotated[
         int | None, typer.Option(min=1, help="Processes (default: one per core).")

@@ -96,13 +96,21 @@ def _panel(
         fontweight="bold",
         bbox={"facecolor": "white", "alpha": 0.8, "lw": 0, "pad": 1},
     )
-    # The feature strip: where (most seeds') scans see each feature.
+    # The feature strip: where (most seeds') scans see each feature, one lane per feature.
     ax_strip.set_xlim(0, xmax)
-    ax_strip.set_ylim(0, 1)
-    ax_strip.axhspan(0.35, 0.65, color="#dddddd", lw=0)
-    for name, kind, a, b in _feature_spans(trials, spacing_m):
-        ax_strip.axvspan(a, b, ymin=0.1, ymax=0.9, color=KIND_COLOURS.get(kind, _OTHER), lw=0)
-        ax_strip.text((a + b) / 2, 1.0, name, ha="center", va="bottom", fontsize=6.5)
+    spans = _feature_spans(trials, spacing_m)
+    lanes = sorted(
+        {name for name, *_ in spans}, key=lambda n: min(a for m, _, a, _ in spans if m == n)
+    )
+    ax_strip.set_ylim(len(lanes) or 1, 0)
+    for name, kind, a, b in spans:
+        k = lanes.index(name)
+        ax_strip.barh(k + 0.5, b - a, left=a, height=0.8, color=KIND_COLOURS.get(kind, _OTHER))
+    for k, name in enumerate(lanes):
+        a = min(a for m, _, a, _ in spans if m == name)
+        ax_strip.text(a - 0.05, k + 0.5, name, ha="right", va="center", fontsize=6)
+    if not lanes:
+        ax_strip.text(0.05, 0.5, "no features (plain wall or open space)", fontsize=6, va="center")
     ax_strip.set_xticks([])
     ax_strip.set_yticks([])
     for s in ax_strip.spines.values():
@@ -122,17 +130,17 @@ def plot_experiment(
     plt = pyplot()
     nrows = max(len(panels) for _, panels in columns)
     ncols = len(columns)
-    fig = plt.figure(figsize=(6.2 * ncols, 1.55 * nrows + 1.3))
+    fig = plt.figure(figsize=(6.2 * ncols, 1.9 * nrows + 1.3))
     gs = fig.add_gridspec(
         2 * nrows,
         ncols,
-        height_ratios=[0.22, 1.0] * nrows,
+        height_ratios=[0.4, 1.0] * nrows,
         hspace=0.25,
         wspace=0.18,
-        left=0.07 / ncols * 2,
+        left=0.1 / ncols * 2,
         right=0.99,
-        top=1 - 0.75 / (1.55 * nrows + 1.3),
-        bottom=0.85 / (1.55 * nrows + 1.3),
+        top=1 - 0.75 / (1.9 * nrows + 1.3),
+        bottom=0.85 / (1.9 * nrows + 1.3),
     )
     xmax = max(float(t.distance_m.max()) for _, panels in columns for _, ts in panels for t in ts)
     first_ax = None
@@ -211,7 +219,8 @@ def plot_evidence(
     a2.set_ylim(0, 1.05)
     a2.set_ylabel("novelty at first open-door scan")
     a2.set_title(
-        "Exp. 2a (whole state): is the open door remembered\nbetween learning trials?", fontsize=9
+        "Exp. 2a (whole state): novelty at the open door's first scan of a pass\n(higher in L3 than in L1: forgotten between passes)",
+        fontsize=9,
     )
     a2.legend(fontsize=8)
     fig.tight_layout()

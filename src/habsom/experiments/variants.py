@@ -91,12 +91,6 @@ CANDIDATES: dict[str, Variant] = {
             ("tau_recover = 100 trials (10,000 presentations)",),
             {"tau_recover": 100.0 * PRESENTATIONS_PER_TRIAL},
         ),
-        Variant(
-            "s-d",
-            "literal S = d",
-            ("stimulus S_j = d_j, the squared distance (the paper's literal text)",),
-            {"stimulus": "distance"},
-        ),
     )
 }
 
