@@ -68,6 +68,44 @@ def _first_hit(
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _first_hit_among(
+    sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, cand: np.ndarray, n_cand: int
+) -> tuple[float, int]:
+    """:func:`_first_hit` over the segments ``cand[:n_cand]`` only (already height-filtered).
+
+    The sign tests run on the numerators (no division until a segment is met), so the
+    distances are the same numbers :func:`_first_hit` computes.
+    """
+    best = np.inf
+    best_k = -1
+    for c in range(n_cand):
+        k = cand[c]
+        ex = seg[k, 2] - seg[k, 0]
+        ey = seg[k, 3] - seg[k, 1]
+        den = dx * ey - dy * ex
+        if den == 0.0:
+            continue
+        ax = seg[k, 0] - sx
+        ay = seg[k, 1] - sy
+        nt = ax * ey - ay * ex
+        nu = ax * dy - ay * dx
+        if den < 0.0:
+            nt = -nt
+            nu = -nu
+            aden = -den
+        else:
+            aden = den
+        if nt <= 0.0 or nu < 0.0 or nu > aden:
+            continue
+        t = (ax * ey - ay * ex) / den
+        if t <= T_EPS or t >= best:
+            continue
+        best = t
+        best_k = k
+    return best, best_k
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _blocked(
     sx: float,
     sy: float,
@@ -146,8 +184,60 @@ def sonar_ring(
         Filled with the distance (m) from the transducer to the first echo, ``inf`` if none.
     out_feature : ndarray of int64, shape (n_sonars,)
         Filled with the feature index of the echoing reflector (-1: plain wall or none).
+
+    Notes
+    -----
+    Two exact culls keep the work small. Per scan: a segment farther from the robot than every
+    detection range (plus the mount radius) can neither echo nor hide a nearer echo. Per
+    sonar: a segment with both ends outside the same edge of the beam's wedge meets no ray.
     """
+    n_seg = seg.shape[0]
     cos_half = math.cos(half_cone)
+    reach = 0.0
+    for k in range(n_seg):
+        reach = max(reach, seg[k, 7])
+    for p in range(pts.shape[0]):
+        reach = max(reach, pts[p, 2])
+    reach += mount_radius
+    # segments of sonar height within reach of the robot's centre
+    near = np.empty(n_seg, dtype=np.int64)
+    n_near = 0
+    for k in range(n_seg):
+        if seg[k, 8] < height:
+            continue
+        ex = seg[k, 2] - seg[k, 0]
+        ey = seg[k, 3] - seg[k, 1]
+        L2 = ex * ex + ey * ey
+        u = 0.0
+        if L2 > 0.0:
+            u = min(1.0, max(0.0, ((x - seg[k, 0]) * ex + (y - seg[k, 1]) * ey) / L2))
+        qx = seg[k, 0] + u * ex - x
+        qy = seg[k, 1] + u * ey - y
+        if qx * qx + qy * qy <= reach * reach:
+            near[n_near] = k
+            n_near += 1
+    # point reflectors within their own detection range of the centre (plus the mount radius)
+    pnear = np.empty(pts.shape[0], dtype=np.int64)
+    n_pnear = 0
+    for p in range(pts.shape[0]):
+        if pts[p, 3] < height:
+            continue
+        vx = pts[p, 0] - x
+        vy = pts[p, 1] - y
+        lim = pts[p, 2] + mount_radius
+        if vx * vx + vy * vy <= lim * lim:
+            pnear[n_pnear] = p
+            n_pnear += 1
+    n_rays = offsets.shape[0]
+    co = np.cos(offsets)
+    so = np.sin(offsets)
+    lo = offsets.min()  # the beam's outermost rays, relative to its axis
+    hi = offsets.max()
+    cand = np.empty(n_seg, dtype=np.int64)
+    clo = math.cos(lo)
+    slo = math.sin(lo)
+    chi = math.cos(hi)
+    shi = math.sin(hi)
     for s in range(angles.shape[0]):
         a = heading + angles[s]
         ca = math.cos(a)
@@ -156,25 +246,42 @@ def sonar_ring(
         sy = y + mount_radius * sa
         best = np.inf
         best_f = -1
-        for o in range(offsets.shape[0]):
-            b = a + offsets[o]
-            dx = math.cos(b)
-            dy = math.sin(b)
-            t, k = _first_hit(sx, sy, dx, dy, seg, height)
-            if k < 0 or t >= best or t > seg[k, 7]:
-                continue
-            if abs(dx * seg[k, 4] + dy * seg[k, 5]) >= seg[k, 6]:
-                best = t
-                best_f = int(seg[k, 9])
-        for p in range(pts.shape[0]):
-            if pts[p, 3] < height:
-                continue
+        lx = ca * clo - sa * slo  # direction a + lo
+        ly = sa * clo + ca * slo
+        rx = ca * chi - sa * shi  # direction a + hi
+        ry = sa * chi + ca * shi
+        n_cand = 0
+        for c in range(n_near):
+            k = near[c]
+            ax = seg[k, 0] - sx
+            ay = seg[k, 1] - sy
+            bx = seg[k, 2] - sx
+            by = seg[k, 3] - sy
+            if lx * ay - ly * ax < 0.0 and lx * by - ly * bx < 0.0:
+                continue  # both ends clockwise of the lowest ray
+            if rx * ay - ry * ax > 0.0 and rx * by - ry * bx > 0.0:
+                continue  # both ends counter-clockwise of the highest ray
+            cand[n_cand] = k
+            n_cand += 1
+        if n_cand > 0:
+            for o in range(n_rays):
+                dx = ca * co[o] - sa * so[o]  # direction a + offsets[o]
+                dy = sa * co[o] + ca * so[o]
+                t, k = _first_hit_among(sx, sy, dx, dy, seg, cand, n_cand)
+                if k < 0 or t >= best or t > seg[k, 7]:
+                    continue
+                if abs(dx * seg[k, 4] + dy * seg[k, 5]) >= seg[k, 6]:
+                    best = t
+                    best_f = int(seg[k, 9])
+        for c in range(n_pnear):
+            p = pnear[c]
             vx = pts[p, 0] - sx
             vy = pts[p, 1] - sy
-            dist = math.sqrt(vx * vx + vy * vy)
-            if dist >= best or dist > pts[p, 2] or dist <= T_EPS:
+            d2 = vx * vx + vy * vy
+            if d2 >= best * best or d2 > pts[p, 2] * pts[p, 2]:
                 continue
-            if vx * ca + vy * sa < dist * cos_half:
+            dist = math.sqrt(d2)
+            if dist <= T_EPS or vx * ca + vy * sa < dist * cos_half:
                 continue  # outside the beam cone
             ka = int(pts[p, 5])
             kb = int(pts[p, 6])
@@ -191,6 +298,37 @@ def sonar_ring(
             best_f = int(pts[p, 4])
         out_range[s] = best
         out_feature[s] = best_f
+
+
+@njit(cache=True, nogil=True)
+def sonar_scans(
+    poses: np.ndarray,
+    seg: np.ndarray,
+    pts: np.ndarray,
+    angles: np.ndarray,
+    offsets: np.ndarray,
+    mount_radius: float,
+    half_cone: float,
+    height: float,
+    out_range: np.ndarray,
+    out_feature: np.ndarray,
+) -> None:
+    """:func:`sonar_ring` at each row ``(x, y, heading)`` of ``poses``; outputs ``(n, n_sonars)``."""
+    for i in range(poses.shape[0]):
+        sonar_ring(
+            poses[i, 0],
+            poses[i, 1],
+            poses[i, 2],
+            seg,
+            pts,
+            angles,
+            offsets,
+            mount_radius,
+            half_cone,
+            height,
+            out_range[i],
+            out_feature[i],
+        )
 
 
 @njit(cache=True, nogil=True)
