@@ -133,3 +133,18 @@ def test_reproduce_writes_the_schema(tmp_path: object) -> None:
     assert v.variant == "paper"
     with pytest.raises(ValueError, match="unknown variant"):
         reproduce(seeds=1, out=out, variant="nope", source=short, figures=False)
+
+
+def test_on_the_simulator() -> None:
+    pytest.importorskip("habsom.sim")
+    from habsom.experiments.trials import sim_source
+
+    (r,) = run_seed(0, sim_source, [PAPER], n_learning=1)
+    l1, n1, b = r.experiments["exp1"]
+    assert l1.env == "A" and b.env == "B"
+    assert l1.novelty.shape == (100,) and l1.novelty[0] == 1.0
+    assert "crack" in l1.kinds and any("crack" in lab for lab in l1.labels)
+    # the non-learning trial reads the map left by L1: mostly familiar
+    assert n1.novelty.mean() < l1.novelty.mean()
+    lt = r.experiments["exp2a/state"][1]
+    assert lt.env == "A*" and "open_door" in lt.kinds.values()

@@ -75,7 +75,7 @@ def _panel(
     ax.fill_between(x, p25, p75, color="#3182bd", alpha=0.45, lw=0, label="25-75%")
     ax.plot(x, p50, color="#08306b", lw=1.1, label="median")
     ax.axhline(QUIET, color="#c0392b", lw=0.7, ls="--", label=f"quiet < {QUIET:g}")
-    ax.set_ylim(-0.02, 1.05)
+    ax.set_ylim(-0.02, 1.25)  # headroom for the panel's title above novelty 1
     ax.set_xlim(0, xmax)
     ax.set_yticks([0, 0.5, 1])
     ax.grid(alpha=0.25)
@@ -87,7 +87,7 @@ def _panel(
         mode += ", forgetting on" if t0.forget else ", forgetting off"
     ax.text(
         0.005,
-        0.96,
+        0.985,
         f"{title}: {t0.env}, {mode}",
         transform=ax.transAxes,
         ha="left",
@@ -166,7 +166,17 @@ def plot_experiment(
             first_ax = first_ax or ax
     if first_ax is not None:
         handles, labels = first_ax.get_legend_handles_labels()
-        kinds = sorted({k for _, ps in columns for _, ts in ps for k in ts[0].kinds.values()})
+        kinds = sorted(
+            {
+                t.kinds[name]
+                for _, ps in columns
+                for _, ts in ps
+                for t in ts
+                for lab in t.labels
+                for name in lab
+                if name in t.kinds
+            }
+        )
         from matplotlib.patches import Patch
 
         handles += [Patch(color=KIND_COLOURS.get(k, _OTHER)) for k in kinds]

@@ -118,6 +118,31 @@ def _why(c: ClaimResult) -> str:
     return line
 
 
+def _exp2_notes(e: Mapping[str, float]) -> list[str]:
+    """The measured reasons behind Experiment 2, with the paper's filter (numbers of this run)."""
+    return [
+        "## What the evidence says about Experiment 2 (the paper's filter, this run)",
+        "",
+        "- *Weights reading*: every efficacy starts at y0, so the first A trial (N0) is novel "
+        "everywhere (see the `_exp2_weights` figures) and nothing habituated is there to be "
+        "forgotten; learning in A* or B habituates the units A shares with them.",
+        f"- *Whole state*: Experiment 1 (forgetting off) leaves {_fmt(e['habituated_units'])} "
+        "of 100 units habituated (y < 0.5): winners and their neighbours, which learn at the "
+        "winner's rate (neighbour / all-pairs weight distance "
+        f"{_fmt(e['neighbour_ratio'])}). The open door's scans in A* L1 are won by "
+        f"{_fmt(e['open_door_units'])} distinct units, already habituated: their mean novelty is "
+        f"{_fmt(e['open_door_winner_y'])}, so the open door is not initially novel.",
+        "- *Forgetting between passes*: a winning unit wins a median of "
+        f"{_fmt(e['wins_per_unit_exp2a'])} times per A* trial; the open door's first scan reads "
+        f"{_fmt(e['open_door_first_L1'])} in L1 and {_fmt(e['open_door_first_L3'])} in L3: with "
+        "tau_recover = 100 presentations what is learned in one 100-scan pass is largely "
+        "forgotten before the next.",
+        f"- *The closed door*: {_fmt(100 * e['closed_door_shared'])}% of its own scans in N1 are "
+        "won by units that also won in the A* trial before: A*'s other doors are closed and look "
+        "alike to the sonars, so learning in A* rehearses the closed door.",
+    ]
+
+
 def _claims_table(claims: Sequence[ClaimResult]) -> list[str]:
     rows = [
         "| id | the paper's claim | test (threshold) | median [IQR] of what is measured | seeds passing | verdict | why |",
@@ -209,6 +234,8 @@ def write_report(
     ]
     for k, meaning in evidence_meaning.items():
         lines.append(f"| {meaning} | " + " | ".join(_fmt(evidence[n][k]) for n in evidence) + " |")
+    if "paper" in evidence:
+        lines += ["", *_exp2_notes(evidence["paper"])]
     lines += ["", "## Figures", ""]
     lines += [f"- [`{f}`]({f})" for f in figures]
     lines += [
