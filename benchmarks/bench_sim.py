@@ -198,7 +198,7 @@ def echo_table(seeds: int = 10) -> None:
     )
     print("|---|---:|---:|---:|---:|---:|")
     for model in ("aperture", "every_edge"):
-        sm = SonarModel(echo_model=model)  # type: ignore[arg-type]
+        sm = SonarModel(echo_model=model)
         lab, sd, plain, door_a, door_b = [], [], [], [], []
         for s in range(seeds):
             f = NoveltyFilter(16, seed=s)
