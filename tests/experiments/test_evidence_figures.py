@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from habsom.experiments import evidence as ev
-from habsom.experiments.figures import on_grid, plot_evidence, plot_experiment
+from habsom.experiments.figures import on_grid, plot_evidence, plot_experiment, plot_recovery
 from habsom.experiments.protocol import run_seed
 from habsom.experiments.runner import _exp1_columns, _exp2_columns
 from habsom.experiments.variants import VARIANTS
@@ -57,7 +57,10 @@ def test_figures_are_written(tmp_path: Path) -> None:
     plot_experiment(f2, _exp2_columns(rs, "state"), title="Experiment 2 (test)")
     f3 = tmp_path / "ev.png"
     plot_evidence(f3, {"paper": [ev.measure(r) for r in rs]})
-    for f in (f1, f2, f3):
+    f4 = tmp_path / "rec.png"
+    assert plot_recovery(f4) == 280
+    assert plot_recovery(tmp_path / "rec1000.png", tau=1000.0) > 2500
+    for f in (f1, f2, f3, f4):
         assert f.stat().st_size > 10_000
         assert f.read_bytes()[:4] == b"\x89PNG"
 

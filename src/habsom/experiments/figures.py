@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 from habsom.experiments.claims import QUIET
 from habsom.experiments.protocol import TrialResult
 
-__all__ = ["KIND_COLOURS", "on_grid", "plot_evidence", "plot_experiment"]
+__all__ = ["KIND_COLOURS", "on_grid", "plot_evidence", "plot_experiment", "plot_recovery"]
 
 KIND_COLOURS = {
     "door": "#8c510a",
@@ -238,3 +238,46 @@ def plot_evidence(
     p.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(p, dpi=100)
     plt.close(fig)
+
+
+def plot_recovery(
+    path: str | os.PathLike[str], *, tau: float = 100.0, alpha: float = 1.05, y0: float = 1.0
+) -> int:
+    """The ``fig1-recovery`` claim: recovery from full habituation with ``S = 0``.
+
+    Returns the presentations needed to reach 95% of ``y0`` (marked on the figure).
+    """
+    from habsom.experiments.claims import recovery_from_curve
+    from habsom.figures import pyplot
+    from habsom.habituation import curve
+
+    plt = pyplot()
+    n95 = recovery_from_curve(tau, alpha, y0)
+    t_max = int(1.4 * n95)
+    y = curve(np.zeros(t_max), tau=tau, alpha=alpha, y0=y0, y_start=y0 - 1.0 / alpha)
+    fig, ax = plt.subplots(figsize=(6.4, 3.0))
+    ax.plot(np.arange(t_max + 1), y, color="#08306b", label=f"τ = {tau:g}, S = 0")
+    ax.axhline(0.95 * y0, color="#c0392b", lw=0.7, ls="--", label="95% of y₀")
+    ax.axvline(n95, color="#7f7f7f", lw=0.7, ls=":")
+    ax.annotate(
+        f"{n95} presentations",
+        (n95, 0.95 * y0),
+        xytext=(-110, -40),
+        textcoords="offset points",
+        arrowprops={"arrowstyle": "->", "lw": 0.7},
+        fontsize=9,
+    )
+    ax.set_xlabel("presentations since the stimulus stopped")
+    ax.set_ylabel("synaptic efficacy y(t)")
+    ax.set_ylim(0, 1.05 * y0)
+    ax.set_title(
+        "Recovery from complete habituation (paper: 'about 280 presentations')", fontsize=10
+    )
+    ax.legend(loc="lower right", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(p, dpi=100)
+    plt.close(fig)
+    return n95

@@ -168,6 +168,7 @@ def write_report(
     seeds: int,
     elapsed_s: float,
     results: Mapping[str, Sequence[ClaimResult]],
+    combinations: Mapping[str, Sequence[ClaimResult]],
     configs: Mapping[str, Variant],
     evidence: Mapping[str, Mapping[str, float]],
     evidence_meaning: Mapping[str, str],
@@ -223,6 +224,22 @@ def write_report(
         v = configs[n]
         ch = "; ".join(v.changes) if v.changes else "none (the paper's filter)"
         lines.append(f"- `{n}`: {v.title}. Changes: {ch}.")
+    lines += [
+        "",
+        "## Every combination of the candidate changes",
+        "",
+        "Claims holding for the median seed, by group; then the claims that fail.",
+        "",
+        "| configuration | all (of 13) | Figure 1 + Exp. 1 (of 5) | Exp. 2 `:weights` (of 4) | "
+        "Exp. 2 `:state` (of 4) | failing |",
+        "|---|---|---|---|---|---|",
+    ]
+    for n, cs in combinations.items():
+        e1 = sum(c.passed for c in cs if not c.id.startswith("e2"))
+        w = sum(c.passed for c in cs if c.id.endswith(":weights"))
+        st = sum(c.passed for c in cs if c.id.endswith(":state"))
+        fails = ", ".join(f"`{c.id}`" for c in cs if not c.passed)
+        lines.append(f"| `{n}` | {e1 + w + st} | {e1} | {w} | {st} | {fails} |")
     lines += [
         "",
         "## Evidence for the reference study's findings",

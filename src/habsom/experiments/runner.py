@@ -19,11 +19,18 @@ import numpy as np
 
 from habsom.experiments import evidence as ev
 from habsom.experiments.claims import ClaimResult, evaluate
-from habsom.experiments.figures import Column, plot_evidence, plot_experiment
+from habsom.experiments.figures import Column, plot_evidence, plot_experiment, plot_recovery
 from habsom.experiments.protocol import SeedResult, run_seed
 from habsom.experiments.report import summary, write_report, write_summary
 from habsom.experiments.trials import TrialSource, sim_source
-from habsom.experiments.variants import ABLATIONS, DEFAULT_VARIANT, VARIANTS, Variant, get
+from habsom.experiments.variants import (
+    ABLATIONS,
+    COMBINATIONS,
+    DEFAULT_VARIANT,
+    VARIANTS,
+    Variant,
+    get,
+)
 
 __all__ = ["Reproduction", "reproduce", "run_seeds"]
 
@@ -161,7 +168,7 @@ def reproduce(
         raise ValueError(f"seeds={seeds} must be at least 1")
     main = get(variant)
     configs = {main.name: main}
-    for v in (*VARIANTS.values(), *ABLATIONS.values()):
+    for v in (*VARIANTS.values(), *ABLATIONS.values(), *COMBINATIONS.values()):
         configs.setdefault(v.name, v)
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
     results = run_seeds(
@@ -182,10 +189,12 @@ def reproduce(
         f1 = outdir / "fig1_habituation.png"
         plot_habituation_curves(f1)
         files.append(f1)
+        files.append(outdir / "fig1_recovery.png")
+        plot_recovery(files[-1])
         for n in evidence_names:
             files += _figures(outdir, n, configs[n].title, results[n])
         f = outdir / "evidence.png"
-        plot_evidence(f, {n: per_seed_ev[n] for n in configs})
+        plot_evidence(f, {n: per_seed_ev[n] for n in configs if n not in COMBINATIONS})
         files.append(f)
     elapsed = time.perf_counter() - t0
     write_summary(outdir / "summary.json", summary(main.name, seeds, elapsed, claims[main.name]))
@@ -202,9 +211,10 @@ def reproduce(
         main=main,
         seeds=seeds,
         elapsed_s=elapsed,
-        results=claims,
+        results={n: c for n, c in claims.items() if n not in COMBINATIONS or n == main.name},
+        combinations={n: c for n, c in claims.items() if n in COMBINATIONS or n in VARIANTS},
         configs=configs,
-        evidence={n: ev_median[n] for n in configs},
+        evidence={n: ev_median[n] for n in configs if n not in COMBINATIONS},
         evidence_meaning=ev.EVIDENCE,
         figures=[f.name for f in files],
     )

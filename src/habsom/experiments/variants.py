@@ -21,7 +21,16 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["ABLATIONS", "CANDIDATES", "DEFAULT_VARIANT", "VARIANTS", "Variant", "get"]
+__all__ = [
+    "ABLATIONS",
+    "CANDIDATES",
+    "COMBINATIONS",
+    "DEFAULT_VARIANT",
+    "VARIANTS",
+    "Variant",
+    "combine",
+    "get",
+]
 
 PRESENTATIONS_PER_METRE = 10  # a scan every 10 cm (the paper)
 PRESENTATIONS_PER_TRIAL = 100  # 10 m trials
@@ -113,6 +122,44 @@ ABLATIONS: dict[str, Variant] = {
     )
 }
 
+
+def combine(*parts: Variant) -> Variant:
+    """One variant applying the changes of several (their parameters must not conflict)."""
+    params: dict[str, Any] = {}
+    schedule: tuple[int, ...] | None = None
+    for v in parts:
+        for k, x in v.params.items():
+            if k in params and params[k] != x:
+                raise ValueError(f"variants {[p.name for p in parts]} disagree on {k}")
+            params[k] = x
+        schedule = v.radius_schedule or schedule
+    return Variant(
+        "+".join(v.name for v in parts),
+        " and ".join(v.title for v in parts),
+        tuple(c for v in parts for c in v.changes),
+        params,
+        schedule,
+        any(v.exp1_forget for v in parts),
+    )
+
+
+def _combinations() -> dict[str, Variant]:
+    """Every combination of two or three of the candidate changes (one forgetting unit)."""
+    c = CANDIDATES
+    out = {}
+    for forgetting in (None, c["per-metre"], c["per-trial"]):
+        for nb in (None, c["eta-nb"]):
+            for shrink in (None, c["shrink"]):
+                parts = [v for v in (nb, shrink, forgetting) if v is not None]
+                if len(parts) >= 2:
+                    v = combine(*parts)
+                    out[v.name] = v
+    return out
+
+
+#: Combinations of the candidates, run so that the report shows none was left untried.
+COMBINATIONS: dict[str, Variant] = _combinations()
+
 #: The variant shipped as the recommended one (see docs/reproduction.md for the argument).
 DEFAULT_VARIANT = "per-metre"
 
@@ -121,7 +168,7 @@ VARIANTS: dict[str, Variant] = {"paper": PAPER, **CANDIDATES}
 
 def get(name: str) -> Variant:
     """The variant (or ablation) called ``name``; ``ValueError`` naming the choices otherwise."""
-    table = {**VARIANTS, **ABLATIONS}
+    table = {**VARIANTS, **ABLATIONS, **COMBINATIONS}
     if name not in table:
         raise ValueError(f"unknown variant {name!r}; choose from {', '.join(sorted(table))}")
     return table[name]
