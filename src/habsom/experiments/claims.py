@@ -66,7 +66,11 @@ def feature_mask(t: TrialResult, names: Sequence[str]) -> NDArray[np.bool_]:
 
 
 def quiet_fraction(novelty: NDArray[np.float64]) -> float:
-    """Fraction of scans with novelty below :data:`QUIET` (NaN for no scans)."""
+    """Fraction of scans with novelty below :data:`QUIET` (NaN for no scans).
+
+    >>> quiet_fraction(np.array([0.05, 0.1, 0.5, 0.19]))
+    0.75
+    """
     return float(np.mean(novelty < QUIET)) if novelty.size else math.nan
 
 

@@ -93,7 +93,11 @@ class SeedResult:
 
 
 def trial_seed(seed: int, stream: str, index: int) -> int:
-    """A 32-bit seed for item ``index`` of a named ``stream`` of seed ``seed`` (stable)."""
+    """A 32-bit seed for item ``index`` of a named ``stream`` of seed ``seed`` (stable).
+
+    >>> trial_seed(0, "exp1", 0) == trial_seed(0, "exp1", 0) != trial_seed(0, "exp1", 1)
+    True
+    """
     ss = np.random.SeedSequence([int(seed), zlib.crc32(stream.encode()), int(index)])
     return int(ss.generate_state(1)[0])
 

@@ -167,7 +167,13 @@ VARIANTS: dict[str, Variant] = {"paper": PAPER, **CANDIDATES}
 
 
 def get(name: str) -> Variant:
-    """The variant (or ablation) called ``name``; ``ValueError`` naming the choices otherwise."""
+    """The variant (or ablation) called ``name``; ``ValueError`` naming the choices otherwise.
+
+    >>> get("per-metre").params["tau_recover"]
+    1000.0
+    >>> get("eta-nb+per-metre").changes[0]
+    'neighbour learning rate 0.05 (winner 0.25)'
+    """
     table = {**VARIANTS, **ABLATIONS, **COMBINATIONS}
     if name not in table:
         raise ValueError(f"unknown variant {name!r}; choose from {', '.join(sorted(table))}")
