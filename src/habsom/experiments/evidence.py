@@ -27,6 +27,7 @@ __all__ = [
     "first_encounter",
     "measure",
     "neighbour_ratio",
+    "rehearsed",
     "wall_units",
     "wins_per_unit",
 ]
@@ -65,24 +66,32 @@ def first_encounter(trials: Sequence[TrialResult], names: Sequence[str]) -> list
     return out
 
 
-def closed_door_shared(r: SeedResult, reading: str = "state") -> float:
-    """Share of the closed door's own scans in A (N1 of Experiment 2a) whose winning unit also
-    won in the A* learning trial before it (L1).
+def rehearsed(r: SeedResult, experiment: str, names: Sequence[str] | None = None) -> float:
+    """Share of the features' own scans in N1 of ``experiment`` won by a unit that also won in
+    the learning trial before it (L1).
 
-    "Own scans": labelled with the door and not won by a unit that wins N1's plain wall. Near 1:
-    learning in A* rehearses the closed door's units (A*'s other doors are closed and alike), so
-    they cannot be forgotten however forgetting is counted.
+    ``names``: the features (default: every feature of N1's environment). "Own scans": labelled
+    with one of them and not won by a unit that wins N1's plain wall. Near 1: the learning trial
+    rehearses these units, so they cannot be forgotten however forgetting is counted.
     """
-    trials = r.experiments[f"exp2a/{reading}"]
+    trials = r.experiments[experiment]
     l1 = next(t for t in trials if t.name == "L1")
     n1 = next(t for t in trials if t.name == "N1")
-    opened = names_of_kind(l1.kinds, "open_door")
+    feats = sorted(n1.kinds) if names is None else list(names)
     wall = set(n1.winners[plain_mask(n1)].tolist())
-    own = feature_mask(n1, opened) & np.array([w not in wall for w in n1.winners.tolist()])
+    own = feature_mask(n1, feats) & np.array([w not in wall for w in n1.winners.tolist()])
     if not own.any():
         return math.nan
-    rehearsed = set(l1.winners.tolist())
-    return float(np.mean([w in rehearsed for w in n1.winners[own].tolist()]))
+    used = set(l1.winners.tolist())
+    return float(np.mean([w in used for w in n1.winners[own].tolist()]))
+
+
+def closed_door_shared(r: SeedResult, reading: str = "state") -> float:
+    """:func:`rehearsed` for the door that A* opens, in Experiment 2a (A*'s other doors are
+    closed and alike, so learning in A* rehearses the closed door)."""
+    key = f"exp2a/{reading}"
+    l1 = next(t for t in r.experiments[key] if t.learn)
+    return rehearsed(r, key, names_of_kind(l1.kinds, "open_door"))
 
 
 #: Quantities reported in the evidence table, with their meaning.
@@ -93,6 +102,8 @@ EVIDENCE = {
     "open_door_winner_y": "mean novelty of the open door's scans in A* L1 (whole state)",
     "closed_door_shared": "share of the closed door's own scans in A (N1) won by a unit that also "
     "won in A* (L1), whole state",
+    "a_features_shared": "share of A's features' own scans in A (N1) won by a unit that also "
+    "won in B (L1), whole state",
     "wall_units_N3": "distinct units winning the plain wall in N3 of Experiment 1",
     "wins_per_unit_exp2a": "median wins of a winning unit per A* learning trial",
     "open_door_first_L1": "novelty at the first open-door scan, A* trial L1 (whole state)",
@@ -108,6 +119,7 @@ def measure(r: SeedResult) -> dict[str, float]:
     m = feature_mask(exp2a[0], doors)
     return {
         "closed_door_shared": closed_door_shared(r),
+        "a_features_shared": rehearsed(r, "exp2b/state"),
         "neighbour_ratio": neighbour_ratio(r.weights_after_exp1),
         "habituated_units": float((r.efficacy_after_exp1 < 0.5).sum()),
         "open_door_units": float(np.unique(exp2a[0].winners[m]).size) if m.any() else math.nan,

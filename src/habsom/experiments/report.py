@@ -140,6 +140,9 @@ def _exp2_notes(e: Mapping[str, float]) -> list[str]:
         f"- *The closed door*: {_fmt(100 * e['closed_door_shared'])}% of its own scans in N1 are "
         "won by units that also won in the A* trial before: A*'s other doors are closed and look "
         "alike to the sonars, so learning in A* rehearses the closed door.",
+        f"- *A's features*: {_fmt(100 * e['a_features_shared'])}% of their own scans in N1 of "
+        "Experiment 2b are won by units that also won in the B trial before: learning B "
+        "rehearses them.",
     ]
 
 
