@@ -75,3 +75,24 @@ def test_command_line(tmp_path: Path) -> None:
     assert res.exit_code == 2
     res = CliRunner().invoke(app, ["reproduce", "--seeds", "0"])
     assert res.exit_code == 2
+
+
+def test_rise_by_rehearsal_splits_units() -> None:
+    from dataclasses import replace
+
+    from tests.experiments.test_claims import seed_result
+
+    good = seed_result()
+    trials = []
+    for t in good.experiments["exp2a/state"]:
+        w = np.where(np.array([bool(lab) for lab in t.labels]), 5, 1).astype(np.int64)
+        if t.learn:
+            w = np.zeros_like(w)  # learning uses unit 0 only: unit 5 is never rehearsed
+        trials.append(replace(t, winners=w))
+    exps = dict(good.experiments)
+    exps["exp2a/state"] = tuple(trials)
+    r = replace(good, experiments=exps)
+    reh, not_reh = ev.rise_by_rehearsal(r, "exp2a/state", ["door_1"])
+    assert np.isnan(reh)
+    assert not_reh == pytest.approx(0.6 - 0.2)  # N1 door 0.2, N3 door 0.6 in seed_result
+    assert ev.rehearsed(r, "exp2a/state", ["door_1"]) == 0.0

@@ -28,6 +28,7 @@ __all__ = [
     "measure",
     "neighbour_ratio",
     "rehearsed",
+    "rise_by_rehearsal",
     "wall_units",
     "wins_per_unit",
 ]
@@ -86,6 +87,31 @@ def rehearsed(r: SeedResult, experiment: str, names: Sequence[str] | None = None
     return float(np.mean([w in used for w in n1.winners[own].tolist()]))
 
 
+def rise_by_rehearsal(
+    r: SeedResult, experiment: str, names: Sequence[str] | None = None
+) -> tuple[float, float]:
+    """Change of novelty from N1 to the last N trial at the features' own scans, split by
+    whether their winning unit won in any learning trial of ``experiment``.
+
+    Returns ``(rehearsed, not rehearsed)`` (NaN where a group is empty). If forgetting works as
+    the paper says, the units that learning never touches recover (a rise) and the rehearsed
+    ones do not.
+    """
+    trials = r.experiments[experiment]
+    used = set(np.concatenate([t.winners for t in trials if t.learn]).tolist())
+    ns = [t for t in trials if not t.learn and t.name != "N0"]
+    means: dict[bool, list[float]] = {True: [], False: []}
+    for n in (ns[0], ns[-1]):
+        feats = sorted(n.kinds) if names is None else list(names)
+        wall = set(n.winners[plain_mask(n)].tolist())
+        own = feature_mask(n, feats) & np.array([w not in wall for w in n.winners.tolist()])
+        reh = np.array([w in used for w in n.winners.tolist()], dtype=bool)
+        for flag in (True, False):
+            m = own & (reh if flag else ~reh)
+            means[flag].append(float(n.novelty[m].mean()) if m.any() else math.nan)
+    return means[True][1] - means[True][0], means[False][1] - means[False][0]
+
+
 def closed_door_shared(r: SeedResult, reading: str = "state") -> float:
     """:func:`rehearsed` for the door that A* opens, in Experiment 2a (A*'s other doors are
     closed and alike, so learning in A* rehearses the closed door)."""
@@ -104,6 +130,14 @@ EVIDENCE = {
     "won in A* (L1), whole state",
     "a_features_shared": "share of A's features' own scans in A (N1) won by a unit that also "
     "won in B (L1), whole state",
+    "closed_door_rise_rehearsed": "closed door, N1 -> N3 change at scans whose unit A* learning "
+    "uses (whole state)",
+    "closed_door_rise_unrehearsed": "closed door, N1 -> N3 change at scans whose unit A* "
+    "learning never uses (whole state)",
+    "a_features_rise_rehearsed": "A's features, N1 -> N3 change at scans whose unit B learning "
+    "uses (whole state)",
+    "a_features_rise_unrehearsed": "A's features, N1 -> N3 change at scans whose unit B learning "
+    "never uses (whole state)",
     "wall_units_N3": "distinct units winning the plain wall in N3 of Experiment 1",
     "wins_per_unit_exp2a": "median wins of a winning unit per A* learning trial",
     "open_door_first_L1": "novelty at the first open-door scan, A* trial L1 (whole state)",
@@ -117,9 +151,15 @@ def measure(r: SeedResult) -> dict[str, float]:
     doors = names_of_kind(exp2a[0].kinds, "open_door")
     first = first_encounter(exp2a, doors)
     m = feature_mask(exp2a[0], doors)
+    door_rise = rise_by_rehearsal(r, "exp2a/state", doors)
+    a_rise = rise_by_rehearsal(r, "exp2b/state")
     return {
         "closed_door_shared": closed_door_shared(r),
         "a_features_shared": rehearsed(r, "exp2b/state"),
+        "closed_door_rise_rehearsed": door_rise[0],
+        "closed_door_rise_unrehearsed": door_rise[1],
+        "a_features_rise_rehearsed": a_rise[0],
+        "a_features_rise_unrehearsed": a_rise[1],
         "neighbour_ratio": neighbour_ratio(r.weights_after_exp1),
         "habituated_units": float((r.efficacy_after_exp1 < 0.5).sum()),
         "open_door_units": float(np.unique(exp2a[0].winners[m]).size) if m.any() else math.nan,

@@ -143,6 +143,12 @@ def _exp2_notes(e: Mapping[str, float]) -> list[str]:
         f"- *A's features*: {_fmt(100 * e['a_features_shared'])}% of their own scans in N1 of "
         "Experiment 2b are won by units that also won in the B trial before: learning B "
         "rehearses them.",
+        "- *Forgetting does work where nothing rehearses*: from N1 to N3 the closed door's scans "
+        "whose units A* learning never uses change by "
+        f"{e['closed_door_rise_unrehearsed']:+.3f} (the rehearsed ones by "
+        f"{e['closed_door_rise_rehearsed']:+.3f}); A's features whose units B learning never "
+        f"uses change by {e['a_features_rise_unrehearsed']:+.3f} (rehearsed: "
+        f"{e['a_features_rise_rehearsed']:+.3f}).",
     ]
 
 
