@@ -193,19 +193,23 @@ def plot_evidence(
     path: str | os.PathLike[str],
     per_config: dict[str, list[dict[str, float]]],
 ) -> None:
-    """Two panels over seeds: the neighbour/all-pairs weight distance ratio after Experiment 1,
-    and the open door's first-scan novelty in A* learning trials L1 and L3."""
+    """Three panels over seeds: the neighbour/all-pairs weight distance ratio and the habituated
+    units after Experiment 1, and the open door's first-scan novelty in A* trials L1 and L3."""
     from habsom.figures import pyplot
 
     plt = pyplot()
     names = list(per_config)
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.6))
+    fig, (a1, a0, a2) = plt.subplots(1, 3, figsize=(15, 3.8))
     data = [[q["neighbour_ratio"] for q in per_config[n]] for n in names]
     a1.boxplot(data, tick_labels=names)
     a1.axhline(1.0, color="k", lw=0.6, ls=":")
-    a1.set_ylabel("neighbour / all-pairs weight distance")
+    a1.set_ylabel("neighbour / all-pairs weight distance\n(lower: neighbours more alike)")
     a1.set_title("after Experiment 1: are neighbours copies? (1 = unordered map)", fontsize=9)
     a1.tick_params(axis="x", labelsize=8, rotation=20)
+    a0.boxplot([[q["habituated_units"] for q in per_config[n]] for n in names], tick_labels=names)
+    a0.set_ylabel("units with y < 0.5, of the map")
+    a0.set_title("after Experiment 1 (forgetting off): how full is the map?", fontsize=9)
+    a0.tick_params(axis="x", labelsize=8, rotation=20)
     w = 0.35
     xs = np.arange(len(names))
     for off, key, lab in (
