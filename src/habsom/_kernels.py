@@ -109,13 +109,12 @@ def _learn(
     # Kohonen update of the winner and its neighbours.
     eta = p[P_ETA]
     eta_nb = p[P_ETA_NB]
-    for i in range(dim):
-        vi = v[i]
-        for r in range(r_lo, r_hi + 1):
-            for q in range(c_lo, c_hi + 1):
-                j = r * cols + q
-                e = eta if j == c else eta_nb
-                wt[i, j] += e * (vi - wt[i, j])
+    for r in range(r_lo, r_hi + 1):
+        for q in range(c_lo, c_hi + 1):
+            j = r * cols + q
+            e = eta if j == c else eta_nb
+            for i in range(dim):
+                wt[i, j] += e * (v[i] - wt[i, j])
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
