@@ -16,18 +16,14 @@ from habsom.cli.app import app
 from habsom.io import read_csv, write_csv
 
 runner = CliRunner()
-REAL_BAG = Path("/work/shared/data/ros-laserscan/scan_tools_demo_big.bag")
-SHARED = (
-    Path(__file__).resolve().parents[2] / "../shared/data/ros-laserscan/scan_tools_demo_big.bag"
-)
+# The real bag, copied into the repository with its licence (data/ros-laserscan/LICENCE.md).
+REAL_BAG = Path(__file__).resolve().parents[2] / "data/ros-laserscan/scan_tools_demo_big.bag"
 UCI = Path(__file__).resolve().parents[2] / "data/uci-wall-following/sensor_readings_24.data"
 
 
 def real_bag() -> Path:
-    for p in (SHARED.resolve(), REAL_BAG):
-        if p.is_file():
-            return p
-    pytest.skip("the shared real bag is not on this machine")
+    assert REAL_BAG.is_file(), f"{REAL_BAG} is missing from the checkout"
+    return REAL_BAG
 
 
 def habsom(*args: str) -> subprocess.CompletedProcess[str]:
