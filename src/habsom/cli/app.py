@@ -13,4 +13,4 @@ app = typer.Typer(
 )
 
 # Command modules register on ``app`` when imported (keep this list sorted).
-from habsom.cli import curves, demo, reproduce, score, sim, uci  # noqa: E402, F401
+from habsom.cli import curves, reproduce, score, sim, uci  # noqa: E402, F401
