@@ -80,3 +80,16 @@ def test_key_order_and_missing_features() -> None:
         b.learn_one(dict(reversed(list(x.items()))))
     assert a.score_one(x) == b.score_one(x)
     assert a.score_one({"p": 0.2, "q": 0.9}) == a.score_one({"p": 0.2, "q": 0.9, "r": 0.0})
+
+
+def test_every_filter_parameter_reaches_the_filter() -> None:
+    from dataclasses import fields
+
+    from habsom import FilterParams
+
+    det = HabSOMAnomaly(rows=2, cols=3, eta_neighbour=0.1, stimulus="distance", seed=0)
+    det.learn_one({"a": 0.2, "b": 0.7})
+    assert det._filter is not None
+    p = det._filter.params
+    assert (p.eta_neighbour, p.stimulus) == (0.1, "distance")
+    assert {f.name for f in fields(FilterParams)} <= set(det._get_params())

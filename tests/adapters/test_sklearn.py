@@ -37,3 +37,19 @@ def test_in_a_pipeline() -> None:
     X = rng.normal(5, 2, (80, 4))
     pipe = make_pipeline(MinMaxScaler(), HabSOMNovelty(rows=4, cols=4, random_state=0))
     assert set(pipe.fit(X).predict(X)) <= {-1, 1}
+
+
+def test_every_filter_parameter_reaches_the_filter() -> None:
+    """Each of NoveltyFilter's hyper-parameters is an estimator parameter that takes effect."""
+    from dataclasses import fields
+
+    from habsom import FilterParams
+
+    est = HabSOMNovelty(
+        rows=3, cols=4, eta_neighbour=0.05, stimulus="distance", tau_winner=7.0, random_state=0
+    )
+    est.fit(np.random.default_rng(0).random((20, 5)))
+    p = est.filter_.params
+    assert (est.filter_.rows, est.filter_.cols) == (3, 4)
+    assert (p.eta_neighbour, p.stimulus, p.tau_winner) == (0.05, "distance", 7.0)
+    assert {f.name for f in fields(FilterParams)} <= set(est.get_params())

@@ -8,7 +8,8 @@ from typing import Any
 import numpy as np
 from river import base
 
-from habsom.filter import NoveltyFilter
+from habsom.adapters._params import new_filter
+from habsom.filter import NoveltyFilter, Stimulus
 
 __all__ = ["HabSOMAnomaly"]
 
@@ -33,7 +34,7 @@ class HabSOMAnomaly(base.AnomalyDetector):
         Map size.
     forget : bool, default=True
         Let units outside the winner's neighbourhood recover while learning.
-    eta, radius, alpha, y0, tau_winner, tau_neighbour, tau_recover
+    eta, eta_neighbour, radius, alpha, y0, tau_winner, tau_neighbour, tau_recover, stimulus
         As in :class:`habsom.NoveltyFilter` (the paper's values by default).
     seed : int, optional
         Seeds the initial weights.
@@ -62,24 +63,28 @@ class HabSOMAnomaly(base.AnomalyDetector):
         *,
         forget: bool = True,
         eta: float = 0.25,
+        eta_neighbour: float | None = None,
         radius: int = 1,
         alpha: float = 1.05,
         y0: float = 1.0,
         tau_winner: float = 3.33,
         tau_neighbour: float = 14.33,
         tau_recover: float = 100.0,
+        stimulus: Stimulus = "unit",
         seed: int | None = None,
     ) -> None:
         self.rows = rows
         self.cols = cols
         self.forget = forget
         self.eta = eta
+        self.eta_neighbour = eta_neighbour
         self.radius = radius
         self.alpha = alpha
         self.y0 = y0
         self.tau_winner = tau_winner
         self.tau_neighbour = tau_neighbour
         self.tau_recover = tau_recover
+        self.stimulus = stimulus
         self.seed = seed
         self._features: list[Any] | None = None
         self._filter: NoveltyFilter | None = None
@@ -101,19 +106,7 @@ class HabSOMAnomaly(base.AnomalyDetector):
         """One learning trial on ``x``."""
         if self._filter is None:
             self._features = sorted(x, key=str)
-            self._filter = NoveltyFilter(
-                len(self._features),
-                self.rows,
-                self.cols,
-                seed=self.seed,
-                eta=self.eta,
-                radius=self.radius,
-                alpha=self.alpha,
-                y0=self.y0,
-                tau_winner=self.tau_winner,
-                tau_neighbour=self.tau_neighbour,
-                tau_recover=self.tau_recover,
-            )
+            self._filter = new_filter(self, len(self._features), self.seed)
         self._filter.step(self._vector(x), forget=self.forget)
 
     def score_one(self, x: dict[Any, Any]) -> float:

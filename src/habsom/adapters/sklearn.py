@@ -9,7 +9,8 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, OutlierMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from habsom.filter import NoveltyFilter
+from habsom.adapters._params import new_filter
+from habsom.filter import NoveltyFilter, Stimulus
 
 __all__ = ["HabSOMNovelty"]
 
@@ -38,7 +39,7 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]  # sklea
         never won has novelty ``y0 = 1``.
     forget : bool, default=True
         Let units outside the winner's neighbourhood recover while learning.
-    eta, radius, alpha, y0, tau_winner, tau_neighbour, tau_recover
+    eta, eta_neighbour, radius, alpha, y0, tau_winner, tau_neighbour, tau_recover, stimulus
         As in :class:`habsom.NoveltyFilter` (the paper's values by default).
     random_state : int, optional
         Seeds the initial weights.
@@ -69,12 +70,14 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]  # sklea
         threshold: float = 0.5,
         forget: bool = True,
         eta: float = 0.25,
+        eta_neighbour: float | None = None,
         radius: int = 1,
         alpha: float = 1.05,
         y0: float = 1.0,
         tau_winner: float = 3.33,
         tau_neighbour: float = 14.33,
         tau_recover: float = 100.0,
+        stimulus: Stimulus = "unit",
         random_state: int | None = None,
     ) -> None:
         self.rows = rows
@@ -82,28 +85,18 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]  # sklea
         self.threshold = threshold
         self.forget = forget
         self.eta = eta
+        self.eta_neighbour = eta_neighbour
         self.radius = radius
         self.alpha = alpha
         self.y0 = y0
         self.tau_winner = tau_winner
         self.tau_neighbour = tau_neighbour
         self.tau_recover = tau_recover
+        self.stimulus = stimulus
         self.random_state = random_state
 
     def _new_filter(self, dim: int) -> NoveltyFilter:
-        return NoveltyFilter(
-            dim,
-            self.rows,
-            self.cols,
-            seed=self.random_state,
-            eta=self.eta,
-            radius=self.radius,
-            alpha=self.alpha,
-            y0=self.y0,
-            tau_winner=self.tau_winner,
-            tau_neighbour=self.tau_neighbour,
-            tau_recover=self.tau_recover,
-        )
+        return new_filter(self, dim, self.random_state)
 
     def fit(self, X: ArrayLike, y: Any = None) -> Self:
         """Start a fresh filter and learn the rows of ``X`` in order; ``y`` is ignored."""
