@@ -21,6 +21,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from habsom.timebase import presentations_per_unit, to_presentations
+
 __all__ = [
     "ABLATIONS",
     "CANDIDATES",
@@ -32,8 +34,9 @@ __all__ = [
     "get",
 ]
 
-PRESENTATIONS_PER_METRE = 10  # a scan every 10 cm (the paper)
-PRESENTATIONS_PER_TRIAL = 100  # 10 m trials
+SPACING_M = 0.1  # a scan every 10 cm (the paper)
+PRESENTATIONS_PER_METRE = presentations_per_unit("metre", spacing=SPACING_M)
+PRESENTATIONS_PER_TRIAL = 10.0 * PRESENTATIONS_PER_METRE  # 10 m trials
 
 
 @dataclass(frozen=True)
@@ -92,7 +95,7 @@ CANDIDATES: dict[str, Variant] = {
             "per-metre",
             "forgetting counted per metre",
             ("tau_recover = 100 metres of travel (1000 presentations at 10 cm)",),
-            {"tau_recover": 100.0 * PRESENTATIONS_PER_METRE},
+            {"tau_recover": to_presentations(100.0, "metre", spacing=SPACING_M)},
         ),
         Variant(
             "per-trial",
