@@ -45,15 +45,34 @@ BAD_INPUT = -1
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _distances(wt: np.ndarray, v: np.ndarray, d: np.ndarray) -> int:
-    """Fill ``d`` with ``d_j = sum_i (w_ji - v_i)^2``; return the winner (lowest index on ties)."""
+    """Fill ``d`` with ``d_j = sum_i (w_ji - v_i)^2``; return the winner (lowest index on ties).
+
+    Four input components are taken per pass over the units (fewer loads and stores of
+    ``d``), still added one by one in the order ``i = 0, 1, ...``: the sum is the plain
+    sequential one, bit for bit.
+    """
     dim, units = wt.shape
     for j in range(units):
         d[j] = 0.0
-    for i in range(dim):
+    i = 0
+    while i + 4 <= dim:
+        v0 = v[i]
+        v1 = v[i + 1]
+        v2 = v[i + 2]
+        v3 = v[i + 3]
+        for j in range(units):
+            e0 = wt[i, j] - v0
+            e1 = wt[i + 1, j] - v1
+            e2 = wt[i + 2, j] - v2
+            e3 = wt[i + 3, j] - v3
+            d[j] = (((d[j] + e0 * e0) + e1 * e1) + e2 * e2) + e3 * e3
+        i += 4
+    while i < dim:
         vi = v[i]
         for j in range(units):
-            diff = wt[i, j] - vi
-            d[j] += diff * diff
+            e = wt[i, j] - vi
+            d[j] += e * e
+        i += 1
     best = 0
     best_d = d[0]
     for j in range(1, units):
