@@ -67,13 +67,17 @@ def first_encounter(trials: Sequence[TrialResult], names: Sequence[str]) -> list
     return out
 
 
-def rehearsed(r: SeedResult, experiment: str, names: Sequence[str] | None = None) -> float:
+def rehearsed(
+    r: SeedResult, experiment: str, names: Sequence[str] | None = None, *, reach: int = 0
+) -> float:
     """Share of the features' own scans in N1 of ``experiment`` won by a unit that also won in
     the learning trial before it (L1).
 
     ``names``: the features (default: every feature of N1's environment). "Own scans": labelled
     with one of them and not won by a unit that wins N1's plain wall. Near 1: the learning trial
     rehearses these units, so they cannot be forgotten however forgetting is counted.
+    ``reach``: count a unit within this many grid steps (Chebyshev) of an L1 winner as
+    rehearsed too (1: the neighbours that learn with the winner at radius 1).
     """
     trials = r.experiments[experiment]
     l1 = next(t for t in trials if t.name == "L1")
@@ -83,8 +87,11 @@ def rehearsed(r: SeedResult, experiment: str, names: Sequence[str] | None = None
     own = feature_mask(n1, feats) & np.array([w not in wall for w in n1.winners.tolist()])
     if not own.any():
         return math.nan
-    used = set(l1.winners.tolist())
-    return float(np.mean([w in used for w in n1.winners[own].tolist()]))
+    cols = r.weights_after_exp1.shape[1]
+    ur, uc = np.divmod(np.unique(l1.winners), cols)
+    wr, wc = np.divmod(n1.winners[own], cols)
+    steps = np.maximum(abs(wr[:, None] - ur[None, :]), abs(wc[:, None] - uc[None, :]))
+    return float(np.mean(steps.min(axis=1) <= reach))
 
 
 def rise_by_rehearsal(
@@ -112,12 +119,12 @@ def rise_by_rehearsal(
     return means[True][1] - means[True][0], means[False][1] - means[False][0]
 
 
-def closed_door_shared(r: SeedResult, reading: str = "state") -> float:
+def closed_door_shared(r: SeedResult, reading: str = "state", *, reach: int = 0) -> float:
     """:func:`rehearsed` for the door that A* opens, in Experiment 2a (A*'s other doors are
     closed and alike, so learning in A* rehearses the closed door)."""
     key = f"exp2a/{reading}"
     l1 = next(t for t in r.experiments[key] if t.learn)
-    return rehearsed(r, key, names_of_kind(l1.kinds, "open_door"))
+    return rehearsed(r, key, names_of_kind(l1.kinds, "open_door"), reach=reach)
 
 
 #: Quantities reported in the evidence table, with their meaning.

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.experiments.trials import Pass, TrialSource
+from habsom.experiments.trials import Pass, TrialSource, substituted
 from habsom.experiments.variants import Variant
 from habsom.filter import NoveltyFilter
 
@@ -176,7 +176,8 @@ def run_seed(
     source : TrialSource
         ``source(env, seed) -> Pass``: the simulator, or a synthetic stand-in in tests.
     variants : sequence of Variant
-        Configurations to run; all see identical passes and identical initial weights.
+        Configurations to run; all see identical passes and identical initial weights (those
+        that swap a corridor see its passes from the same seeds instead).
     n_learning : int, default=3
         Learning trials per experiment (the paper: three).
     rows, cols : int, default=10
@@ -188,10 +189,17 @@ def run_seed(
         One per variant, in order.
     """
     plan = _plan(n_learning)
-    passes = {key: _passes(source, seed, key, [e for _, e, _ in seq]) for key, seq in plan.items()}
-    dim = passes["exp1"][0].inputs.shape[1]
+    by_envs: dict[tuple[tuple[str, str], ...], dict[str, list[Pass]]] = {}
     out = []
     for v in variants:
+        envs = tuple(sorted(v.environments.items()))
+        if envs not in by_envs:
+            src = substituted(source, v.environments)
+            by_envs[envs] = {
+                key: _passes(src, seed, key, [e for _, e, _ in seq]) for key, seq in plan.items()
+            }
+        passes = by_envs[envs]
+        dim = passes["exp1"][0].inputs.shape[1]
         params = dict(v.params)
         a = Learner(NoveltyFilter(dim, rows, cols, seed=trial_seed(seed, "filter", 0), **params), v)
         c = Learner(NoveltyFilter(dim, rows, cols, seed=trial_seed(seed, "filter", 1), **params), v)

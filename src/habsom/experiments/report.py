@@ -152,6 +152,87 @@ def _exp2_notes(e: Mapping[str, float]) -> list[str]:
     ]
 
 
+#: ``(shipped, ablation)`` configuration pairs, every configuration's claims, and per
+#: configuration the median rehearsal shares (``reach0``: won by an A* L1 winner; ``reach1``:
+#: by a unit within one grid step of one).
+RehearsalTest = tuple[
+    Sequence[tuple[str, str]],
+    Mapping[str, Sequence[ClaimResult]],
+    Mapping[str, Mapping[str, float]],
+]
+
+_REHEARSAL_CLAIMS = ("e2-door-learned", "e2-door-forgotten")
+
+
+def _cell(c: ClaimResult) -> str:
+    m = c.measured
+    extra = f", wall quiet >= {m['plain_quiet_min']:.0%}" if "plain_quiet_min" in m else ""
+    return f"{'✔' if c.passed else '✘'} {m['change']:+.3f}{extra} ({c.fraction_of_seeds:.0%})"
+
+
+def _rehearsal_section(test: RehearsalTest) -> list[str]:
+    """ "Testing the rehearsal explanation": shipped corridors against the unique-door ones."""
+    pairs, claims, shares = test
+    by = {n: {c.id: c for c in claims[n]} for pair in pairs for n in pair}
+    lines = [
+        "## Testing the rehearsal explanation",
+        "",
+        "The explanation above says the closed door cannot be forgotten because learning in A* "
+        "rehearses it: door_2 looks like A*'s other, closed doors. The test changes only that: "
+        "configuration `unique-door` runs every trial in A and A* (Experiment 1 included, so the "
+        "starting state is consistent) in `A-unique` / `A_star-unique` "
+        "(`src/habsom/experiments/environments/`), where door_2 is a 1.80 m double door instead "
+        "of a 0.91 m door, and nothing else differs; same seeds, same thresholds. Prediction: "
+        "less rehearsal, and the closed door's response rises (`e2-door-forgotten` passes). "
+        "Cells: ✔/✘ for the median seed, the median change (L1 -> L3 at the open door; N1 -> N3 at "
+        "the closed door, with the plain-wall condition), then the fraction of seeds passing.",
+        "",
+        "| claim | reading | filter | shipped corridor | unique-door corridor |",
+        "|---|---|---|---|---|",
+    ]
+    held = []
+    for cid in _REHEARSAL_CLAIMS:
+        for reading in ("weights", "state"):
+            for shipped, ablation in pairs:
+                a, b = by[shipped][f"{cid}:{reading}"], by[ablation][f"{cid}:{reading}"]
+                lines.append(f"| `{cid}` | `{reading}` | `{shipped}` | {_cell(a)} | {_cell(b)} |")
+                if cid == "e2-door-forgotten" and b.passed and not a.passed:
+                    held.append(f"`{shipped}` `{reading}`")
+    for k, what in (
+        ("reach0", "won by a unit that also won in A* L1"),
+        ("reach1", "won by such a unit or one of its grid neighbours"),
+    ):
+        rows = {(_fmt(shares[s][k]), _fmt(shares[a][k])): s for s, a in pairs}
+        for (x, y), shipped in rows.items():  # winners do not depend on forgetting: one row
+            who = f"`{shipped}`" if len(rows) > 1 else "every filter"
+            lines.append(
+                f"| rehearsal: share of the closed door's own N1 scans {what} | `state` | "
+                f"{who} | {x} | {y} |"
+            )
+    s, u = shares[pairs[0][0]], shares[pairs[0][1]]
+    verdict_line = (
+        "**The prediction held** for " + ", ".join(held) + "."
+        if held
+        else "**The prediction did not hold**: `e2-door-forgotten` passes in the unique-door "
+        "corridor for no filter and no reading."
+    )
+    lines += [
+        "",
+        f"{verdict_line} The double door does make door_2 perceptually distinct: the share of "
+        f"the closed door's own scans won by a unit A* learning also wins falls from "
+        f"{_fmt(100 * s['reach0'])}% to {_fmt(100 * u['reach0'])}%. But the map's neighbours "
+        "learn at the winner's rate (radius 1), and "
+        f"{_fmt(100 * u['reach1'])}% of those scans (shipped: {_fmt(100 * s['reach1'])}%) are "
+        "still won by an A* winner or one of its grid neighbours, so A* learning keeps "
+        "rehearsing most of the closed door through the neighbourhood. Compare the changes "
+        "above: if they barely move, winner-level rehearsal of identical doors is not, by "
+        "itself, what stops the closed door being forgotten. The rehearsal argument stands only in its wider form (A* learning, winners "
+        "and neighbours, touches almost every unit the closed door uses); a door that differs "
+        "more, or a map whose neighbours learn less, would be the next test.",
+    ]
+    return lines
+
+
 def _claims_table(claims: Sequence[ClaimResult]) -> list[str]:
     rows = [
         "| id | the paper's claim | test (threshold) | median [IQR] of what is measured | seeds passing | verdict | why |",
@@ -182,11 +263,13 @@ def write_report(
     evidence: Mapping[str, Mapping[str, float]],
     evidence_meaning: Mapping[str, str],
     figures: Sequence[str],
+    rehearsal_test: RehearsalTest | None = None,
 ) -> None:
     """Write ``REPORT.md``: the main variant's claims, the comparison, evidence, figures.
 
     ``results`` maps configuration names (``main.name`` among them) to their evaluated claims;
-    ``evidence`` maps configuration names to median evidence quantities.
+    ``evidence`` maps configuration names to median evidence quantities; ``rehearsal_test``
+    adds the section comparing the shipped corridors with the unique-door ones.
     """
     claims = results[main.name]
     n_ok = sum(c.passed for c in claims)
@@ -262,6 +345,8 @@ def write_report(
         lines.append(f"| {meaning} | " + " | ".join(_fmt(evidence[n][k]) for n in evidence) + " |")
     if "paper" in evidence:
         lines += ["", *_exp2_notes(evidence["paper"])]
+    if rehearsal_test is not None:
+        lines += ["", *_rehearsal_section(rehearsal_test)]
     lines += ["", "## Figures", ""]
     lines += [f"- [`{f}`]({f})" for f in figures]
     lines += [

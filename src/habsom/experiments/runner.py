@@ -26,6 +26,7 @@ from habsom.experiments.trials import TrialSource, sim_source
 from habsom.experiments.variants import (
     ABLATIONS,
     COMBINATIONS,
+    CORRIDOR_ABLATIONS,
     DEFAULT_VARIANT,
     VARIANTS,
     Variant,
@@ -168,7 +169,12 @@ def reproduce(
         raise ValueError(f"seeds={seeds} must be at least 1")
     main = get(variant)
     configs = {main.name: main}
-    for v in (*VARIANTS.values(), *ABLATIONS.values(), *COMBINATIONS.values()):
+    for v in (
+        *VARIANTS.values(),
+        *ABLATIONS.values(),
+        *COMBINATIONS.values(),
+        *CORRIDOR_ABLATIONS.values(),
+    ):
         configs.setdefault(v.name, v)
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
     results = run_seeds(
@@ -176,9 +182,18 @@ def reproduce(
     )
     claims = {n: evaluate(rs) for n, rs in results.items()}
     evidence_names = [main.name] + [n for n in ("paper", DEFAULT_VARIANT) if n != main.name]
-    per_seed_ev = {n: [ev.measure(r) for r in results[n]] for n in configs}
+    # The corridors as shipped (and the main configuration, whatever it is).
+    tables = [n for n in configs if n not in CORRIDOR_ABLATIONS or n == main.name]
+    per_seed_ev = {n: [ev.measure(r) for r in results[n]] for n in tables}
     ev_median = {
-        n: {k: _median([q[k] for q in per_seed_ev[n]]) for k in ev.EVIDENCE} for n in configs
+        n: {k: _median([q[k] for q in per_seed_ev[n]]) for k in ev.EVIDENCE} for n in tables
+    }
+    rehearsal = {
+        n: {
+            f"reach{k}": _median([ev.closed_door_shared(r, reach=k) for r in results[n]])
+            for k in (0, 1)
+        }
+        for n in ("paper", DEFAULT_VARIANT, *CORRIDOR_ABLATIONS)
     }
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -194,7 +209,7 @@ def reproduce(
         for n in evidence_names:
             files += _figures(outdir, n, configs[n].title, results[n])
         f = outdir / "evidence.png"
-        plot_evidence(f, {n: per_seed_ev[n] for n in configs if n not in COMBINATIONS})
+        plot_evidence(f, {n: per_seed_ev[n] for n in tables if n not in COMBINATIONS})
         files.append(f)
     elapsed = time.perf_counter() - t0
     write_summary(outdir / "summary.json", summary(main.name, seeds, elapsed, claims[main.name]))
@@ -211,12 +226,17 @@ def reproduce(
         main=main,
         seeds=seeds,
         elapsed_s=elapsed,
-        results={n: c for n, c in claims.items() if n not in COMBINATIONS or n == main.name},
+        results={n: claims[n] for n in tables if n not in COMBINATIONS or n == main.name},
         combinations={n: c for n, c in claims.items() if n in COMBINATIONS or n in VARIANTS},
         configs=configs,
-        evidence={n: ev_median[n] for n in configs if n not in COMBINATIONS},
+        evidence={n: ev_median[n] for n in tables if n not in COMBINATIONS},
         evidence_meaning=ev.EVIDENCE,
         figures=[f.name for f in files],
+        rehearsal_test=(
+            [("paper", "unique-door"), (DEFAULT_VARIANT, f"{DEFAULT_VARIANT}+unique-door")],
+            claims,
+            rehearsal,
+        ),
     )
     files += [outdir / "summary.json", outdir / "comparison.json", outdir / "REPORT.md"]
     return Reproduction(main.name, seeds, elapsed, claims, files)

@@ -9,14 +9,18 @@ two configurations see exactly the same scans.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Pass", "TrialSource", "sim_source"]
+__all__ = ["ENVIRONMENTS", "Pass", "TrialSource", "sim_source", "substituted"]
+
+#: The ablation corridors (``NAME.toml``), loaded by :func:`sim_source` by ``NAME``.
+ENVIRONMENTS = Path(__file__).with_name("environments")
 
 
 @dataclass(frozen=True)
@@ -63,11 +67,16 @@ TrialSource = Callable[[str, int], Pass]
 def _environment(name: str) -> Any:
     from habsom.sim import load_environment
 
-    return load_environment(name)
+    ablation = ENVIRONMENTS / f"{name}.toml"
+    return load_environment(ablation if ablation.is_file() else name)
 
 
 def sim_source(env: str, seed: int) -> Pass:
-    """One 10 m pass through a shipped environment, from habsom's simulator (defaults)."""
+    """One 10 m pass through an environment, from habsom's simulator (defaults).
+
+    ``env``: a shipped environment ("A", "B", "A*", "control") or an ablation corridor of
+    :data:`ENVIRONMENTS` by its file name without ``.toml`` ("A-unique").
+    """
     from habsom.sim import run_trial
 
     e = _environment(env)
@@ -80,3 +89,22 @@ def sim_source(env: str, seed: int) -> Pass:
         labels=tuple(tuple(lab) for lab in t.labels),
         kinds=dict(e.features),
     )
+
+
+def substituted(source: TrialSource, environments: Mapping[str, str]) -> TrialSource:
+    """``source`` with the environments named in ``environments`` replaced (same seeds).
+
+    The passes keep the protocol's environment name (``env``), so a trial in "A" run in
+    "A-unique" is still trial N1 of corridor A; the start offset and sensor noise follow from
+    the same seed as the shipped corridor's pass (a paired comparison).
+    """
+    if not environments:
+        return source
+    table = dict(environments)
+
+    def src(env: str, seed: int) -> Pass:
+        if env not in table:
+            return source(env, seed)
+        return replace(source(table[env], seed), env=env)
+
+    return src

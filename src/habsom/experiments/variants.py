@@ -7,7 +7,10 @@ public parameters (:meth:`habsom.NoveltyFilter.with_params`), never by editing t
   ``tau_recover``, ``stimulus``, ...);
 * ``radius_schedule``: the neighbourhood radius for the filter's first, second, ... learning
   trial (the last value holds afterwards), for a shrinking neighbourhood;
-* ``exp1_forget``: forgetting during Experiment 1's learning trials (the paper: off).
+* ``exp1_forget``: forgetting during Experiment 1's learning trials (the paper: off);
+* ``environments``: corridors swapped for ablation corridors (``{"A": "A-unique"}``: every
+  trial the protocol runs in A runs in ``experiments/environments/A-unique.toml``), to test an
+  explanation by changing only the corridor it blames.
 
 Forgetting "counted per metre" or "per trial" is the paper's recovery equation with its
 time constant in metres or trials instead of presentations: one Euler step per 10 cm
@@ -27,6 +30,7 @@ __all__ = [
     "ABLATIONS",
     "CANDIDATES",
     "COMBINATIONS",
+    "CORRIDOR_ABLATIONS",
     "DEFAULT_VARIANT",
     "VARIANTS",
     "Variant",
@@ -57,6 +61,9 @@ class Variant:
         Radius of the k-th learning trial of a filter's life (the last value holds).
     exp1_forget : bool, default=False
         Forgetting on during Experiment 1's learning trials.
+    environments : mapping of str to str, optional
+        The protocol's environment name -> the environment that replaces it (a file name, without
+        ``.toml``, in ``habsom/experiments/environments/``; see :func:`~habsom.experiments.trials.sim_source`).
     """
 
     name: str
@@ -65,6 +72,7 @@ class Variant:
     params: Mapping[str, Any] = field(default_factory=dict)
     radius_schedule: tuple[int, ...] | None = None
     exp1_forget: bool = False
+    environments: Mapping[str, str] = field(default_factory=dict)
 
     def radius_for(self, learning_trial: int) -> int | None:
         """The radius of the filter's ``learning_trial``-th learning trial (0-based), or None."""
@@ -126,15 +134,26 @@ ABLATIONS: dict[str, Variant] = {
 }
 
 
+#: The rehearsal explanation tested (docs/reproduction.md): door_2 made unlike the other doors.
+UNIQUE_DOOR = Variant(
+    "unique-door",
+    "door_2 a double door (rehearsal test)",
+    ("A and A* replaced by A-unique and A_star-unique: door_2 a 1.80 m double door",),
+    environments={"A": "A-unique", "A*": "A_star-unique"},
+)
+
+
 def combine(*parts: Variant) -> Variant:
     """One variant applying the changes of several (their parameters must not conflict)."""
     params: dict[str, Any] = {}
+    envs: dict[str, str] = {}
     schedule: tuple[int, ...] | None = None
     for v in parts:
-        for k, x in v.params.items():
-            if k in params and params[k] != x:
-                raise ValueError(f"variants {[p.name for p in parts]} disagree on {k}")
-            params[k] = x
+        for table, new in ((params, v.params), (envs, v.environments)):
+            for k, x in new.items():
+                if k in table and table[k] != x:
+                    raise ValueError(f"variants {[p.name for p in parts]} disagree on {k}")
+                table[k] = x
         schedule = v.radius_schedule or schedule
     return Variant(
         "+".join(v.name for v in parts),
@@ -143,6 +162,7 @@ def combine(*parts: Variant) -> Variant:
         params,
         schedule,
         any(v.exp1_forget for v in parts),
+        envs,
     )
 
 
@@ -168,6 +188,13 @@ DEFAULT_VARIANT = "per-metre"
 
 VARIANTS: dict[str, Variant] = {"paper": PAPER, **CANDIDATES}
 
+#: Corridor ablations: the paper's filter and the shipped variant in corridors changed to test
+#: an explanation (kept out of the claims tables; the report compares them with the shipped
+#: corridors in their own section).
+CORRIDOR_ABLATIONS: dict[str, Variant] = {
+    v.name: v for v in (UNIQUE_DOOR, combine(CANDIDATES[DEFAULT_VARIANT], UNIQUE_DOOR))
+}
+
 
 def get(name: str) -> Variant:
     """The variant (or ablation) called ``name``; ``ValueError`` naming the choices otherwise.
@@ -177,7 +204,7 @@ def get(name: str) -> Variant:
     >>> get("eta-nb+per-metre").changes[0]
     'neighbour learning rate 0.05 (winner 0.25)'
     """
-    table = {**VARIANTS, **ABLATIONS, **COMBINATIONS}
+    table = {**VARIANTS, **ABLATIONS, **COMBINATIONS, **CORRIDOR_ABLATIONS}
     if name not in table:
         raise ValueError(f"unknown variant {name!r}; choose from {', '.join(sorted(table))}")
     return table[name]
