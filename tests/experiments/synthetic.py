@@ -15,6 +15,7 @@ DIM = 16
 _rng = np.random.default_rng(12345)
 WALL = np.clip(0.6 * _rng.random(DIM), 0, 1)
 _PATTERNS = {name: _rng.random(DIM) for name in ("crack", "door", "deep_door", "open_door", "ctrl")}
+_PATTERNS["double_door"] = _rng.random(DIM)  # drawn last: the other patterns stay as they were
 
 # environment -> list of (feature name, kind, pattern key, start m, end m)
 ENVS: dict[str, list[tuple[str, str, str, float, float]]] = {
@@ -31,6 +32,11 @@ ENVS: dict[str, list[tuple[str, str, str, float, float]]] = {
     "B": [("door_1", "door", "deep_door", 3.0, 3.9), ("door_2", "door", "deep_door", 6.5, 7.4)],
     "control": [],
 }
+# The ablation corridors of habsom/experiments/environments: door_2 unlike the other doors.
+ENVS["A-unique"] = [
+    f if f[0] != "door_2" else ("door_2", "door", "double_door", 7.0, 7.9) for f in ENVS["A"]
+]
+ENVS["A_star-unique"] = ENVS["A*"]
 
 
 def source(env: str, seed: int, *, length_m: float = 10.0, noise: float = 0.02) -> Pass:
