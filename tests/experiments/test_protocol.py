@@ -148,3 +148,12 @@ def test_on_the_simulator() -> None:
     assert n1.novelty.mean() < l1.novelty.mean()
     lt = r.experiments["exp2a/state"][1]
     assert lt.env == "A*" and "open_door" in lt.kinds.values()
+
+
+def test_progress_reports_every_seed_in_order() -> None:
+    from habsom.experiments.runner import run_seeds
+    from habsom.experiments.variants import PAPER
+
+    calls: list[tuple[int, int]] = []
+    run_seeds([0, 1, 2], short, [PAPER], progress=lambda d, t: calls.append((d, t)))
+    assert calls == [(1, 3), (2, 3), (3, 3)]

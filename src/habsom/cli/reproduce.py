@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+from rich.progress import Progress
 
 from habsom.cli._common import console, user_errors
 from habsom.cli.app import app
@@ -19,7 +20,16 @@ def run(seeds: int, out: Path, variant: str, workers: int | None) -> int:
     from habsom.experiments.runner import reproduce as _reproduce
 
     command = "habsom reproduce" + (" " + shlex.join(sys.argv[2:]) if len(sys.argv) > 2 else "")
-    r = _reproduce(seeds=seeds, out=out, variant=variant, workers=workers, command=command)
+    with Progress(console=console, transient=True) as bar:
+        task = bar.add_task(f"{seeds} seeds, every configuration", total=seeds)
+        r = _reproduce(
+            seeds=seeds,
+            out=out,
+            variant=variant,
+            workers=workers,
+            command=command,
+            progress=lambda done, _total: bar.update(task, completed=done),
+        )
     for c in r.claims[r.variant]:
         mark = "[green]pass[/]" if c.passed else "[red]fail[/]"
         console.print(

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from functools import partial
@@ -58,18 +58,28 @@ def run_seeds(
     *,
     workers: int = 1,
     n_learning: int = 3,
+    progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, list[SeedResult]]:
     """Run :func:`~habsom.experiments.protocol.run_seed` for every seed, ``workers`` processes.
 
-    Returns the results per variant name, seeds in order (identical for any ``workers``).
+    ``progress(done, total)`` is called as seeds finish. Returns the results per variant
+    name, seeds in order (identical for any ``workers``).
     """
     names = [v.name for v in variants]
     job = partial(_job, source=source, names=names, n_learning=n_learning)
+    per_seed: list[list[SeedResult]] = []
+
+    def collect(results: Iterable[list[SeedResult]]) -> None:
+        for rs in results:
+            per_seed.append(rs)
+            if progress is not None:
+                progress(len(per_seed), len(seeds))
+
     if workers <= 1 or len(seeds) <= 1:
-        per_seed = [job(s) for s in seeds]
+        collect(job(s) for s in seeds)
     else:
         with ProcessPoolExecutor(max_workers=min(workers, len(seeds))) as pool:
-            per_seed = list(pool.map(job, seeds))
+            collect(pool.map(job, seeds))
     return {n: [rs[i] for rs in per_seed] for i, n in enumerate(names)}
 
 
@@ -142,6 +152,7 @@ def reproduce(
     n_learning: int = 3,
     figures: bool = True,
     command: str = "habsom reproduce",
+    progress: Callable[[int, int], None] | None = None,
 ) -> Reproduction:
     """Run the paper's experiments over ``seeds`` seeds and write the results into ``out``.
 
@@ -163,6 +174,8 @@ def reproduce(
         Draw the figures.
     command : str
         The command line quoted in the report.
+    progress : callable, optional
+        ``progress(done, total)`` as seeds finish (the CLI draws a progress bar with it).
     """
     t0 = time.perf_counter()
     if seeds < 1:
@@ -178,7 +191,12 @@ def reproduce(
         configs.setdefault(v.name, v)
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
     results = run_seeds(
-        list(range(seeds)), source, list(configs.values()), workers=n_workers, n_learning=n_learning
+        list(range(seeds)),
+        source,
+        list(configs.values()),
+        workers=n_workers,
+        n_learning=n_learning,
+        progress=progress,
     )
     claims = {n: evaluate(rs) for n, rs in results.items()}
     evidence_names = [main.name] + [n for n in ("paper", DEFAULT_VARIANT) if n != main.name]
