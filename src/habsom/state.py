@@ -22,13 +22,13 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import zipfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from habsom._atomic import atomic_path
 from habsom.errors import StateFileError
 
 if TYPE_CHECKING:
@@ -59,17 +59,8 @@ def save_state(path: str | os.PathLike[str], filt: NoveltyFilter) -> None:
         "habsom_version": __version__,
     }
     meta_bytes = np.frombuffer(json.dumps(meta, sort_keys=True).encode(), dtype=np.uint8)
-    folder = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, weights=filt.weights, efficacy=filt.efficacy, meta=meta_bytes)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(target) as tmp, tmp.open("wb") as fh:
+        np.savez(fh, weights=filt.weights, efficacy=filt.efficacy, meta=meta_bytes)
 
 
 def load_state(path: str | os.PathLike[str]) -> NoveltyFilter:

@@ -233,8 +233,8 @@ def _plot(
     novelty: NDArray[np.float64],
 ) -> None:
     """Novelty over distance, else time, else presentation; written atomically."""
+    from habsom._atomic import atomic_path
     from habsom.figures import plot_novelty
-    from habsom.io._atomic import atomic_path
 
     if dist is not None:
         x, xlabel = dist, "distance travelled (m)"

@@ -56,8 +56,8 @@ def run_conditions(
 def _figure(
     path: Path, runs: dict[str, NDArray[np.float64]], labels: dict[str, str], rate: float
 ) -> None:
+    from habsom._atomic import atomic_path
     from habsom.figures import pyplot
-    from habsom.io._atomic import atomic_path
 
     plt = pyplot()
     n = next(iter(runs.values())).shape[1]
@@ -153,7 +153,7 @@ def uci(
             f"{int((ratio >= 1.5).sum())}/{seeds} seeds >= 1.5; lap 4 <= lap 2 in "
             f"{int(lap4_le_lap2.sum())}/{seeds} seeds"
         )
-        from habsom.io._atomic import atomic_path
+        from habsom._atomic import atomic_path
 
         table = (
             f"Mean novelty per lap (± s.d. over {seeds} seeds) on `{data}`: {len(X)} scans, "

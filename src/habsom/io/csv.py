@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom._atomic import atomic_path
 from habsom.errors import InputError
-from habsom.io._atomic import atomic_path
 
 __all__ = ["Table", "read_csv", "write_csv"]
 

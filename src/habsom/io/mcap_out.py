@@ -13,7 +13,7 @@ import os
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.io._atomic import atomic_path
+from habsom._atomic import atomic_path
 
 __all__ = ["INPUTS_TOPIC", "NOVELTY_TOPIC", "write_mcap"]
 

@@ -15,8 +15,10 @@ __all__ = ["atomic_path"]
 def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
     """A temporary path beside ``target`` (same suffix) that replaces it on success.
 
-    On any error the temporary file is removed and ``target`` is untouched. The new file
-    gets the permissions a plain ``open`` would give it (``0o666`` less the umask).
+    On any error the temporary file is removed and ``target`` is untouched. Before the
+    rename the new file is flushed to disk, so a crash leaves the old file or the new one,
+    never half of one; it gets the permissions a plain ``open`` would give it (``0o666``
+    less the umask).
     """
     t = Path(target)
     fd, tmp = tempfile.mkstemp(prefix=f".{t.name}.", suffix=f".tmp{t.suffix}", dir=t.parent)
@@ -24,6 +26,8 @@ def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
     path = Path(tmp)
     try:
         yield path
+        with path.open("rb") as fh:
+            os.fsync(fh.fileno())
         umask = os.umask(0)
         os.umask(umask)
         path.chmod(0o666 & ~umask)
