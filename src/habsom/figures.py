@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike
 
 from habsom.habituation import curve
 
-__all__ = ["figure1_stimulus", "plot_habituation_curves", "plot_novelty", "pyplot"]
+__all__ = ["figure1_stimulus", "plot_habituation_curves", "plot_novelty", "pyplot", "save_figure"]
 
 
 def pyplot() -> Any:
@@ -60,8 +60,7 @@ def plot_habituation_curves(
     axs.set_xlabel("presentation t")
     axs.set_ylim(-0.2, 1.2)
     fig.tight_layout()
-    _save(fig, path)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def plot_novelty(
@@ -89,11 +88,12 @@ def plot_novelty(
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    _save(fig, path)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
-def _save(fig: Any, path: str | os.PathLike[str]) -> None:
+def save_figure(fig: Any, path: str | os.PathLike[str], *, dpi: int = 120) -> None:
+    """Write ``fig`` to ``path`` (its folder made if missing) and close it."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=120)
+    fig.savefig(p, dpi=dpi)
+    pyplot().close(fig)

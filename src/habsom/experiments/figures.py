@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -125,7 +124,7 @@ def plot_experiment(
     spacing_m: float = 0.1,
 ) -> None:
     """Draw an experiment: columns of panels, each a feature strip over novelty vs distance."""
-    from habsom.figures import pyplot
+    from habsom.figures import pyplot, save_figure
 
     plt = pyplot()
     nrows = max(len(panels) for _, panels in columns)
@@ -183,10 +182,7 @@ def plot_experiment(
         labels += [k.replace("_", " ") for k in kinds]
         fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=11)
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
 
 
 def plot_evidence(
@@ -195,7 +191,7 @@ def plot_evidence(
 ) -> None:
     """Three panels over seeds: the neighbour/all-pairs weight distance ratio and the habituated
     units after Experiment 1, and the open door's first-scan novelty in A* trials L1 and L3."""
-    from habsom.figures import pyplot
+    from habsom.figures import pyplot, save_figure
 
     plt = pyplot()
     names = list(per_config)
@@ -238,10 +234,7 @@ def plot_evidence(
     )
     a2.legend(fontsize=8)
     fig.tight_layout()
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
 
 
 def plot_recovery(
@@ -252,7 +245,7 @@ def plot_recovery(
     Returns the presentations needed to reach 95% of ``y0`` (marked on the figure).
     """
     from habsom.experiments.claims import recovery_from_curve
-    from habsom.figures import pyplot
+    from habsom.figures import pyplot, save_figure
     from habsom.habituation import curve
 
     plt = pyplot()
@@ -280,8 +273,5 @@ def plot_recovery(
     ax.legend(loc="lower right", fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path, dpi=100)
     return n95

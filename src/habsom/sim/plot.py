@@ -47,7 +47,7 @@ def plot_environment(
     Returns the index of the scan whose cones were drawn (``None`` without a trial).
     Walls lower than the sonar ring are dashed; each feature's extent is a shaded box.
     """
-    from habsom.figures import pyplot
+    from habsom.figures import pyplot, save_figure
 
     plt = pyplot()
     from matplotlib.patches import Circle, Rectangle, Wedge
@@ -168,8 +168,7 @@ def plot_environment(
     ax.set_ylabel("y (m)")
     ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7, frameon=False)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    save_figure(fig, path, dpi=130)
     return chosen
 
 
