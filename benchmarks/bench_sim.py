@@ -70,23 +70,31 @@ def main() -> None:
     out_f = np.empty(16, dtype=np.int64)
     out_80 = np.empty(len(ray_dirs))
 
-    def full() -> int:
-        for x, y, h in P:
-            K.sonar_ring(
-                x,
-                y,
-                h,
-                seg,
-                pts,
-                model.angles,
-                model.ray_offsets,
-                mount,
-                model.half_cone,
-                model.height_m,
-                out_r,
-                out_f,
-            )
-        return len(P)
+    def per_scan(points: np.ndarray) -> Callable[[], int]:
+        """One compiled call per scan from Python, against ``points`` as point reflectors."""
+
+        def run() -> int:
+            for x, y, h in P:
+                K.sonar_ring(
+                    x,
+                    y,
+                    h,
+                    seg,
+                    points,
+                    model.angles,
+                    model.ray_offsets,
+                    mount,
+                    model.half_cone,
+                    model.height_m,
+                    out_r,
+                    out_f,
+                )
+            return len(P)
+
+        return run
+
+    full = per_scan(pts)
+    rays_only = per_scan(no_pts)
 
     batch_r = np.empty((len(P), 16))
     batch_f = np.empty((len(P), 16), dtype=np.int64)
@@ -104,24 +112,6 @@ def main() -> None:
             batch_r,
             batch_f,
         )
-        return len(P)
-
-    def rays_only() -> int:
-        for x, y, h in P:
-            K.sonar_ring(
-                x,
-                y,
-                h,
-                seg,
-                no_pts,
-                model.angles,
-                model.ray_offsets,
-                mount,
-                model.half_cone,
-                model.height_m,
-                out_r,
-                out_f,
-            )
         return len(P)
 
     tall = seg[seg[:, 8] >= model.height_m]
