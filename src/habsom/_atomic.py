@@ -8,7 +8,22 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_path"]
+__all__ = ["atomic_path", "check_target"]
+
+
+def check_target(target: str | os.PathLike[str]) -> Path:
+    """``target`` as a path, or a ``FileNotFoundError`` naming it if its folder is missing.
+
+    Commands call this for every output before they start work, so that a bad output path
+    fails at once rather than after other outputs are written.
+    """
+    t = Path(target)
+    folder = t.parent
+    if not folder.is_dir():
+        raise FileNotFoundError(f"cannot write {t}: the folder {folder} does not exist")
+    if t.is_dir():
+        raise IsADirectoryError(f"cannot write {t}: it is a folder")
+    return t
 
 
 @contextmanager
@@ -20,7 +35,7 @@ def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
     never half of one; it gets the permissions a plain ``open`` would give it (``0o666``
     less the umask).
     """
-    t = Path(target)
+    t = check_target(target)
     fd, tmp = tempfile.mkstemp(prefix=f".{t.name}.", suffix=f".tmp{t.suffix}", dir=t.parent)
     os.close(fd)
     path = Path(tmp)

@@ -94,3 +94,22 @@ def test_score_refuses_corrupt_state_without_traceback(tmp_path: Path) -> None:
     assert r.exit_code != 0
     assert "bad.npz" in r.output and "Traceback" not in r.output
     assert not (tmp_path / "o.csv").exists()
+
+
+def test_score_checks_every_output_before_writing_any(tmp_path: Path) -> None:
+    write_ranges(tmp_path / "a.csv", np.ones((3, 16)))
+    out = tmp_path / "o.csv"
+    r = runner.invoke(
+        app,
+        [
+            "score",
+            str(tmp_path / "a.csv"),
+            "--out",
+            str(out),
+            "--save",
+            str(tmp_path / "x" / "f.npz"),
+        ],
+    )
+    assert r.exit_code == 2
+    assert "cannot write" in r.output and "f.npz" in r.output and "Traceback" not in r.output
+    assert not out.exists()

@@ -159,3 +159,12 @@ def test_failed_write_keeps_old_file(saved: Path, monkeypatch: pytest.MonkeyPatc
         NoveltyFilter(5, seed=0).save(saved)
     assert saved.read_bytes() == before
     assert sorted(p.name for p in saved.parent.iterdir()) == ["f.npz"]  # no temporary left
+
+
+def test_save_into_missing_folder_names_the_target(tmp_path: Path) -> None:
+    target = tmp_path / "no" / "such" / "f.npz"
+    with pytest.raises(
+        FileNotFoundError, match=r"cannot write .*f\.npz: the folder .* does not exist"
+    ):
+        NoveltyFilter(3, seed=0).save(target)
+    assert not (tmp_path / "no").exists()

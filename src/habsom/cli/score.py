@@ -131,6 +131,7 @@ def score(
         --tau-recover 300
     """
     from habsom import NoveltyFilter
+    from habsom._atomic import check_target
     from habsom.io import ReadOptions, present, read_log
     from habsom.io.prepare import to_inputs
     from habsom.timebase import TIME_BASES
@@ -141,8 +142,9 @@ def score(
             raise ValueError(f"--out {out}: write a .csv or a .mcap file")
         if time_base not in TIME_BASES:
             raise ValueError(f"--time-base {time_base!r}: one of {', '.join(TIME_BASES)}")
-        if not out.parent.is_dir():
-            raise ValueError(f"--out {out}: folder {out.parent} does not exist")
+        for target in (out, plot, save):  # every output, before any work
+            if target is not None:
+                check_target(target)
         kind: Kind | None = None if ranges is None else ("ranges" if ranges else "inputs")
         opts = ReadOptions(tuple(topic or ()), odom_topic, sectors, kind)
         log = read_log(infile, fmt, opts)
