@@ -29,13 +29,60 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["check_time_constant", "curve", "recovery_presentations", "stanley_step"]
+__all__ = [
+    "check_time_constant",
+    "curve",
+    "habituate",
+    "recovery_presentations",
+    "stanley_step",
+]
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def stanley_step(y: float, s: float, tau: float, alpha: float, y0: float) -> float:
     """One Euler step of ``tau dy/dt = alpha (y0 - y) - S``: ``y + (alpha (y0 - y) - s) / tau``."""
     return y + (alpha * (y0 - y) - s) / tau
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def habituate(
+    y: np.ndarray,
+    winner: int,
+    s_winner: float,
+    neighbours: np.ndarray,
+    s_neighbours: np.ndarray,
+    n_neighbours: int,
+    tau_winner: float,
+    tau_neighbour: float,
+    tau_recover: float,
+    alpha: float,
+    y0: float,
+    forget: bool,
+    scratch: np.ndarray,
+) -> None:
+    """One habituation step of every synapse: the winner, its stimulated neighbours, the rest.
+
+    The single habituation kernel of every model: a grid neighbourhood (the SOM) and graph
+    edges (GWR) both arrive here as a list of neighbour indices.
+
+    * the winner ``c = winner``: ``y_c <- stanley_step(y_c, s_winner, tau_winner)``;
+    * each neighbour ``neighbours[k]`` (``k < n_neighbours``, never the winner, no
+      repeats): ``stanley_step(y, s_neighbours[k], tau_neighbour)``;
+    * with ``forget``, every other entry of ``y`` recovers: ``stanley_step(y, 0, tau_recover)``;
+      without it they keep their value.
+
+    All new values are computed from the old ones (the order of units does not matter);
+    ``scratch`` needs room for ``n_neighbours + 1`` floats.
+    """
+    scratch[0] = stanley_step(y[winner], s_winner, tau_winner, alpha, y0)
+    for k in range(n_neighbours):
+        scratch[k + 1] = stanley_step(y[neighbours[k]], s_neighbours[k], tau_neighbour, alpha, y0)
+    if forget:
+        for j in range(y.shape[0]):
+            y[j] = stanley_step(y[j], 0.0, tau_recover, alpha, y0)
+    y[winner] = scratch[0]
+    for k in range(n_neighbours):
+        y[neighbours[k]] = scratch[k + 1]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
