@@ -17,15 +17,26 @@ are those of a plain sequential sum (no ``fastmath``: reassociation would change
 bits of the efficacies).
 
 Parameters travel as one float64 array ``p`` (see the ``P_*`` indices) so that a call from
-Python unboxes one object instead of ten.
+Python unboxes one object instead of ten; for the same reason each filter hands the kernels
+three preallocated work arrays (see :func:`work_arrays`): ``work`` (floats: the distances
+``d``, the neighbours' stimuli, habituation scratch), ``iwork`` (integers: the last winner,
+the neighbour list) and ``aux`` (the readout's state: scale, count, the last winner's
+distance and efficacy, then the ring of recent distances of an automatic scale).
+
+Habituation is not computed here: :func:`_learn` lists the grid neighbourhood ``N(c)`` and
+hands it to :func:`habsom.habituation.habituate`, the one habituation kernel of every model;
+the novelty readouts come from :mod:`habsom.models.readout`, shared with the other models.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
-from habsom.habituation import stanley_step
+from habsom.habituation import habituate
+from habsom.models.readout import ST_COUNT, ST_SCALE, readout, record_distance
 
 # Indices into the parameter vector ``p``.
 P_ETA = 0  # learning rate of the winner
@@ -37,10 +48,33 @@ P_TAU_NEIGHBOUR = 5
 P_TAU_RECOVER = 6
 P_RADIUS = 7  # stored as float, used as int
 P_STIMULUS = 8  # 0: S = 1 (unit stimulus), 1: S_j = d_j (the paper's literal "S(t) = d")
-N_PARAMS = 9
+P_READOUT = 9  # readout code (habsom.models.readout)
+P_AUTO = 10  # 1: the scale is learned (record every learning step's distance)
+P_QUANTILE = 11
+P_REFRESH = 12
+P_FLOOR = 13  # y0 - 1/alpha
+P_LIMIT = 14  # largest magnitude of an input value
+N_PARAMS = 15
 
-#: Returned by :func:`step` when the input holds a NaN or an infinity (nothing is changed).
+#: Returned by :func:`step` when the input holds a NaN, an infinity or a value beyond the
+#: limit (nothing is changed).
 BAD_INPUT = -1
+
+# Layout of ``aux``: the readout's state, then the last step's measurements, then the ring.
+A_SCALE = ST_SCALE
+A_COUNT = ST_COUNT
+A_DELTA = 2
+A_EFFICACY = 3
+A_RING = 4
+
+
+def work_arrays(units: int, window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fresh ``(work, iwork, aux)`` for a map of ``units`` units and a ring of ``window``."""
+    work = np.zeros(3 * units + 1)
+    iwork = np.full(units + 1, -1, dtype=np.int64)
+    aux = np.zeros(A_RING + window)
+    aux[A_SCALE] = np.nan
+    return work, iwork, aux
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -91,14 +125,17 @@ def _learn(
     cols: int,
     p: np.ndarray,
     forget: bool,
-    d: np.ndarray,
+    work: np.ndarray,
+    nb: np.ndarray,
 ) -> None:
-    """Apply eq. 2 to ``N(c)`` and one Euler step of eq. 3 to the efficacies."""
+    """Apply eq. 2 to ``N(c)`` and one Euler step of eq. 3 to the efficacies.
+
+    ``work`` holds the distances ``d`` (first ``units`` entries) and room for the neighbours'
+    stimuli and the habituation scratch; ``nb`` receives the neighbour list.
+    """
     dim, units = wt.shape
     rows = units // cols
     radius = int(p[P_RADIUS])
-    alpha = p[P_ALPHA]
-    y0 = p[P_Y0]
     literal = p[P_STIMULUS] != 0.0
     cr = c // cols
     cc = c - cr * cols
@@ -106,25 +143,34 @@ def _learn(
     r_hi = min(cr + radius, rows - 1)
     c_lo = max(cc - radius, 0)
     c_hi = min(cc + radius, cols - 1)
-    # Habituation (Stanley): winner (S=1, tau_winner), neighbours (S=1, tau_neighbour),
-    # everyone else recovers (S=0, tau_recover) when forgetting is on. The neighbourhood's
-    # new values are computed first (into ``d``, whose entries in N(c) are not needed after),
-    # so that the recovery of all units runs as one branch-free, vectorisable loop.
-    tau_w = p[P_TAU_WINNER]
-    tau_n = p[P_TAU_NEIGHBOUR]
+    # The grid neighbourhood N(c) minus c, as a neighbour list, with its stimuli S_j
+    # (1, or d_j for the literal reading); then the one habituation kernel.
+    d = work[:units]
+    s_nb = work[units : 2 * units]
+    scratch = work[2 * units :]
+    k = 0
     for r in range(r_lo, r_hi + 1):
         for q in range(c_lo, c_hi + 1):
             j = r * cols + q
-            s = d[j] if literal else 1.0
-            d[j] = stanley_step(y[j], s, tau_w if j == c else tau_n, alpha, y0)
-    if forget:
-        tau_r = p[P_TAU_RECOVER]
-        for j in range(units):
-            y[j] = stanley_step(y[j], 0.0, tau_r, alpha, y0)
-    for r in range(r_lo, r_hi + 1):
-        for q in range(c_lo, c_hi + 1):
-            j = r * cols + q
-            y[j] = d[j]
+            if j != c:
+                nb[k] = j
+                s_nb[k] = d[j] if literal else 1.0
+                k += 1
+    habituate(
+        y,
+        c,
+        d[c] if literal else 1.0,
+        nb,
+        s_nb,
+        k,
+        p[P_TAU_WINNER],
+        p[P_TAU_NEIGHBOUR],
+        p[P_TAU_RECOVER],
+        p[P_ALPHA],
+        p[P_Y0],
+        forget,
+        scratch,
+    )
     # Kohonen update of the winner and its neighbours.
     eta = p[P_ETA]
     eta_nb = p[P_ETA_NB]
@@ -136,10 +182,40 @@ def _learn(
                 wt[i, j] += e * (v[i] - wt[i, j])
 
 
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _present(
+    wt: np.ndarray,
+    y: np.ndarray,
+    v: np.ndarray,
+    cols: int,
+    p: np.ndarray,
+    learn: bool,
+    forget: bool,
+    work: np.ndarray,
+    iwork: np.ndarray,
+    aux: np.ndarray,
+) -> float:
+    """One presentation of a valid input: winner, readout (before any update), learning."""
+    units = wt.shape[1]
+    c = _distances(wt, v, work[:units])
+    delta = math.sqrt(work[c])
+    yc = y[c]
+    novelty = readout(int(p[P_READOUT]), delta, yc, p[P_Y0], p[P_FLOOR], aux[A_SCALE])
+    if learn:
+        if p[P_AUTO] != 0.0:
+            record_distance(aux[A_RING:], aux, delta, p[P_QUANTILE], int(p[P_REFRESH]))
+        _learn(wt, y, v, c, cols, p, forget, work, iwork[1:])
+    iwork[0] = c
+    aux[A_DELTA] = delta
+    aux[A_EFFICACY] = yc
+    return novelty
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
-def _all_finite(v: np.ndarray) -> bool:
+def _all_valid(v: np.ndarray, limit: float) -> bool:
+    """Every entry finite and within ``[-limit, limit]`` (so that eq. 1 cannot overflow)."""
     for i in range(v.shape[0]):
-        if not np.isfinite(v[i]):
+        if not abs(v[i]) <= limit:  # also False for NaN
             return False
     return True
 
@@ -153,21 +229,17 @@ def step(
     p: np.ndarray,
     learn: bool,
     forget: bool,
-    d: np.ndarray,
-    out_winner: np.ndarray,
+    work: np.ndarray,
+    iwork: np.ndarray,
+    aux: np.ndarray,
 ) -> float:
-    """One presentation: the novelty ``y_c`` read before any update; ``out_winner[0] = c``.
+    """One presentation: the novelty read before any update; ``iwork[0] = c``.
 
-    Returns ``BAD_INPUT`` (and changes nothing) when ``v`` is not finite.
+    Returns ``BAD_INPUT`` (and changes nothing) when ``v`` is not finite or exceeds the limit.
     """
-    if not _all_finite(v):
+    if not _all_valid(v, p[P_LIMIT]):
         return float(BAD_INPUT)
-    c = _distances(wt, v, d)
-    novelty: float = y[c]
-    if learn:
-        _learn(wt, y, v, c, cols, p, forget, d)
-    out_winner[0] = c
-    return novelty
+    return _present(wt, y, v, cols, p, learn, forget, work, iwork, aux)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -178,17 +250,35 @@ def process_learning(
     cols: int,
     p: np.ndarray,
     forget: bool,
+    work: np.ndarray,
+    iwork: np.ndarray,
+    aux: np.ndarray,
     novelty: np.ndarray,
     winners: np.ndarray,
+    delta: np.ndarray,
+    efficacy: np.ndarray,
 ) -> None:
-    """Run :func:`step` with learning on every row of ``X`` in order (inputs pre-validated)."""
-    d = np.empty(wt.shape[1])
+    """Run :func:`step` with learning on every row of ``X`` in order (inputs pre-validated);
+    record each row's novelty, winner, winner distance and winner efficacy."""
     for t in range(X.shape[0]):
-        v = X[t]
-        c = _distances(wt, v, d)
-        novelty[t] = y[c]
-        winners[t] = c
-        _learn(wt, y, v, c, cols, p, forget, d)
+        novelty[t] = _present(wt, y, X[t], cols, p, True, forget, work, iwork, aux)
+        winners[t] = iwork[0]
+        delta[t] = aux[A_DELTA]
+        efficacy[t] = aux[A_EFFICACY]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def winner_distances(wt: np.ndarray, X: np.ndarray, winners: np.ndarray, delta: np.ndarray) -> None:
+    """``delta[t] = sqrt(d_c)`` for each row's winner ``c``, with eq. 1's sequential sum
+    (the same bits as :func:`_distances`)."""
+    dim = wt.shape[0]
+    for t in range(X.shape[0]):
+        c = winners[t]
+        s = 0.0
+        for i in range(dim):
+            diff = wt[i, c] - X[t, i]
+            s += diff * diff
+        delta[t] = math.sqrt(s)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -226,15 +316,16 @@ def winners_from_products(
             winners[t] = arg
             continue
         limit = m1 + tol[t]
+        everyone = not limit < np.inf  # an overflowed bound: re-measure every unit
         best = -1
         best_d = np.inf
         for j in range(units):
-            if w2[j] - 2.0 * G[t, j] <= limit:
+            if everyone or w2[j] - 2.0 * G[t, j] <= limit:
                 s = 0.0
                 for i in range(dim):
                     diff = wt[i, j] - X[t, i]
                     s += diff * diff
-                if s < best_d:
+                if best < 0 or s < best_d:  # the lowest index among the exact minima
                     best_d = s
                     best = j
         winners[t] = best

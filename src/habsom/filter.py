@@ -2,69 +2,99 @@
 
 from __future__ import annotations
 
-import math
 import os
-from dataclasses import asdict, dataclass, replace
-from typing import Any, Literal
+import threading
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from habsom import _kernels as K
-from habsom.errors import InputError
-from habsom.habituation import check_time_constant
+from habsom.errors import InputError, ParameterError
+from habsom.habituation import HabituationParams
+from habsom.models.base import NoveltyReadout, Trace
+from habsom.models.readout import EFFICACY, ReadoutParams, Scale, readout_many
 
-__all__ = ["FilterParams", "NoveltyFilter"]
+__all__ = ["DEFAULT_COLS", "DEFAULT_ROWS", "INPUT_LIMIT", "FilterParams", "NoveltyFilter"]
 
 Stimulus = Literal["unit", "distance"]
 
+#: Largest magnitude of an input value or weight. Weights stay within the range of the
+#: inputs and the initial weights (eq. 2 is a convex combination), so with every value
+#: within +-1e150 the squared distances of eq. 1 stay finite for any map of fewer than
+#: 4e7 inputs; larger values are refused rather than left to overflow to inf/NaN.
+INPUT_LIMIT = 1e150
+#: The paper's map: 10 x 10 units.
+DEFAULT_ROWS = 10
+DEFAULT_COLS = 10
+_MAX_RADIUS = 2**63 - 1
 # Rows scored per matrix product when not learning (bounds the temporary distance matrix).
 _CHUNK = 1024
 _EPS = float(np.finfo(np.float64).eps)
+_H = HabituationParams()
+_R = ReadoutParams()
 
 
 @dataclass(frozen=True)
 class FilterParams:
-    """The filter's hyper-parameters, defaults from the paper. See :class:`NoveltyFilter`."""
+    """The filter's hyper-parameters, defaults from the paper. See :class:`NoveltyFilter`.
+
+    The habituation defaults are those of :class:`~habsom.habituation.HabituationParams`,
+    the readout defaults those of :class:`~habsom.models.readout.ReadoutParams`: each
+    default is declared once.
+    """
 
     eta: float = 0.25
     eta_neighbour: float | None = None
     radius: int = 1
-    alpha: float = 1.05
-    y0: float = 1.0
-    tau_winner: float = 3.33
-    tau_neighbour: float = 14.33
-    tau_recover: float = 100.0
+    alpha: float = _H.alpha
+    y0: float = _H.y0
+    tau_winner: float = _H.tau_winner
+    tau_neighbour: float = _H.tau_neighbour
+    tau_recover: float = _H.tau_recover
     stimulus: Stimulus = "unit"
+    novelty: NoveltyReadout = _R.novelty
+    scale: Scale = _R.scale
+    scale_quantile: float = _R.scale_quantile
+    scale_window: int = _R.scale_window
+    scale_refresh: int = _R.scale_refresh
 
     def __post_init__(self) -> None:
-        for name in ("eta", "alpha", "y0", "tau_winner", "tau_neighbour", "tau_recover"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"{name}={value!r} must be a number")
-            if not math.isfinite(value):
-                raise ValueError(f"{name}={value!r} must be finite")
         for name in ("eta", "eta_neighbour"):
             value = getattr(self, name)
-            if value is None:
+            if value is None and name == "eta_neighbour":
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"{name}={value!r} must be a number")
+                raise ParameterError(f"{name}={value!r} must be a number")
             if not 0.0 <= value <= 1.0:
-                raise ValueError(f"{name}={value!r} must lie in [0, 1] (the paper: 0 <= eta <= 1)")
+                raise ParameterError(
+                    f"{name}={value!r} must lie in [0, 1] (the paper: 0 <= eta <= 1)"
+                )
         if isinstance(self.radius, bool) or not isinstance(self.radius, (int, np.integer)):
-            raise ValueError(f"radius={self.radius!r} must be an integer number of grid units")
-        if self.radius < 0:
-            raise ValueError(f"radius={self.radius!r} must be >= 0")
-        if self.y0 <= 0:
-            raise ValueError(f"y0={self.y0!r} must be positive")
-        for name in ("tau_winner", "tau_neighbour", "tau_recover"):
-            check_time_constant(name, getattr(self, name), self.alpha)
+            raise ParameterError(f"radius={self.radius!r} must be an integer number of grid units")
+        if not 0 <= self.radius <= _MAX_RADIUS:
+            raise ParameterError(f"radius={self.radius!r} must lie in 0..2**63 - 1")
+        self.habituation  # noqa: B018  (validates)
         if self.stimulus not in ("unit", "distance"):
-            raise ValueError(f"stimulus={self.stimulus!r} must be 'unit' or 'distance'")
+            raise ParameterError(f"stimulus={self.stimulus!r} must be 'unit' or 'distance'")
+        self.readout  # noqa: B018  (validates)
+
+    @property
+    def habituation(self) -> HabituationParams:
+        """The habituation constants, as the shared parameter object."""
+        return HabituationParams(
+            **{f.name: getattr(self, f.name) for f in fields(HabituationParams)}
+        )
+
+    @property
+    def readout(self) -> ReadoutParams:
+        """The novelty readout, as the shared parameter object."""
+        return ReadoutParams(**{f.name: getattr(self, f.name) for f in fields(ReadoutParams)})
 
     def vector(self) -> NDArray[np.float64]:
         """The packed parameter vector the kernels read."""
+        r = self.readout
         p = np.zeros(K.N_PARAMS)
         p[K.P_ETA] = self.eta
         p[K.P_ETA_NB] = self.eta if self.eta_neighbour is None else self.eta_neighbour
@@ -73,12 +103,21 @@ class FilterParams:
         p[K.P_TAU_WINNER] = self.tau_winner
         p[K.P_TAU_NEIGHBOUR] = self.tau_neighbour
         p[K.P_TAU_RECOVER] = self.tau_recover
-        p[K.P_RADIUS] = self.radius
+        p[K.P_RADIUS] = min(int(self.radius), 2**31)  # any radius beyond the map acts alike
         p[K.P_STIMULUS] = 1.0 if self.stimulus == "distance" else 0.0
+        p[K.P_READOUT] = r.code
+        p[K.P_AUTO] = 1.0 if r.auto else 0.0
+        p[K.P_QUANTILE] = r.scale_quantile
+        p[K.P_REFRESH] = r.scale_refresh
+        p[K.P_FLOOR] = self.habituation.floor
+        p[K.P_LIMIT] = INPUT_LIMIT
         return p
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+
+_D = FilterParams()
 
 
 class NoveltyFilter:
@@ -90,7 +129,7 @@ class NoveltyFilter:
 
     1. ``d_j = sum_i (w_ji - v_i)^2`` for every unit; the winner ``c = argmin_j d_j``
        (ties go to the lowest row-major index).
-    2. The novelty is ``y_c``.
+    2. The novelty is ``y_c`` (the paper's readout; ``novelty=`` chooses another, below).
     3. If learning: for ``j`` in ``N(c)``, the units at Chebyshev grid distance ``<= radius``
        from ``c`` (no wrap-around), ``w_j += eta (v - w_j)``; and every efficacy takes one
        Euler step of Stanley's ``tau dy/dt = alpha (y0 - y) - S``::
@@ -127,6 +166,17 @@ class NoveltyFilter:
         ``"unit"``: ``S = 1`` for the winner and its neighbours (the paper's Figure 1 and the
         authors' later work). ``"distance"``: the paper's literal "the input is S(t) = d",
         read as ``S_j = d_j`` for each unit in ``N(c)``.
+    novelty : {"efficacy", "mismatch", "combined"}, default="efficacy"
+        The readout: ``"efficacy"`` is ``y_c`` (the paper's); ``"mismatch"`` is
+        ``1 - exp(-|v - w_c| / scale)``; ``"combined"`` is ``1 - (1 - m)(1 - e)``, novel when
+        unmatched *or* not yet habituated (``e``: the efficacy rescaled to ``[0, 1]``). Exact
+        definitions in :mod:`habsom.models.readout`.
+    scale : float or "auto", default="auto"
+        Distance scale of the mismatch; ``"auto"``: the ``scale_quantile`` quantile of the
+        last ``scale_window`` winner distances seen while learning, recomputed every
+        ``scale_refresh`` learning steps (no labels needed).
+    scale_quantile, scale_window, scale_refresh : float, int, int, default=0.5, 1000, 100
+        Settings of an automatic scale (see :class:`~habsom.models.readout.ReadoutParams`).
 
     Attributes
     ----------
@@ -141,6 +191,14 @@ class NoveltyFilter:
 
     Notes
     -----
+    One filter serves one thread at a time: every call that reads or changes the state holds
+    the filter's lock, so calls from several threads are serialised, never interleaved. To
+    score in parallel, give each thread its own :meth:`copy`.
+
+    Every input value must be finite and within ``+-INPUT_LIMIT`` (1e150), so that no
+    squared distance can overflow; other inputs are refused with an
+    :class:`~habsom.errors.InputError` and change nothing.
+
     With the unit stimulus and the defaults every efficacy stays in
     ``[y0 - 1/alpha, y0]``, and a fully habituated unit needs 280 presentations to recover
     95% of ``y0`` (the paper's "about 280").
@@ -161,26 +219,34 @@ class NoveltyFilter:
     0.257
     """
 
+    #: Registry name of the model (see :mod:`habsom.models.registry`).
+    name: ClassVar[str] = "som"
+
     def __init__(
         self,
         dim: int,
-        rows: int = 10,
-        cols: int = 10,
+        rows: int = DEFAULT_ROWS,
+        cols: int = DEFAULT_COLS,
         *,
         seed: int | np.random.Generator | None = None,
-        eta: float = 0.25,
-        eta_neighbour: float | None = None,
-        radius: int = 1,
-        alpha: float = 1.05,
-        y0: float = 1.0,
-        tau_winner: float = 3.33,
-        tau_neighbour: float = 14.33,
-        tau_recover: float = 100.0,
-        stimulus: Stimulus = "unit",
+        eta: float = _D.eta,
+        eta_neighbour: float | None = _D.eta_neighbour,
+        radius: int = _D.radius,
+        alpha: float = _D.alpha,
+        y0: float = _D.y0,
+        tau_winner: float = _D.tau_winner,
+        tau_neighbour: float = _D.tau_neighbour,
+        tau_recover: float = _D.tau_recover,
+        stimulus: Stimulus = _D.stimulus,
+        novelty: NoveltyReadout = _D.novelty,
+        scale: Scale = _D.scale,
+        scale_quantile: float = _D.scale_quantile,
+        scale_window: int = _D.scale_window,
+        scale_refresh: int = _D.scale_refresh,
     ) -> None:
         for name, value in (("dim", dim), ("rows", rows), ("cols", cols)):
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"{name}={value!r} must be a positive integer")
+                raise ParameterError(f"{name}={value!r} must be a positive integer")
         params = FilterParams(
             eta=eta,
             eta_neighbour=eta_neighbour,
@@ -191,10 +257,15 @@ class NoveltyFilter:
             tau_neighbour=tau_neighbour,
             tau_recover=tau_recover,
             stimulus=stimulus,
+            novelty=novelty,
+            scale=scale,
+            scale_quantile=scale_quantile,
+            scale_window=scale_window,
+            scale_refresh=scale_refresh,
         )
         rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
         w = rng.random((int(rows), int(cols), int(dim)))
-        self._init_state(w, np.full((int(rows), int(cols)), params.y0), params, 0)
+        self._init_state(w, np.full((int(rows), int(cols)), params.y0), params, 0, None)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -204,41 +275,61 @@ class NoveltyFilter:
         Keyword arguments are the hyper-parameters of :class:`NoveltyFilter`; efficacies
         start at ``y0``.
         """
-        w = _as_finite_array(weights, "weights", ndim=3)
+        w = _as_valid_array(weights, "weights", ndim=3)
+        if 0 in w.shape:
+            raise InputError(
+                f"weights must hold at least one unit and one input, got shape {w.shape}"
+            )
         p = FilterParams(**params)
         obj = cls.__new__(cls)
-        obj._init_state(w, np.full(w.shape[:2], p.y0), p, 0)
-        return obj
-
-    @classmethod
-    def _from_state(
-        cls,
-        weights: NDArray[np.float64],
-        efficacy: NDArray[np.float64],
-        params: FilterParams,
-        n: int,
-    ) -> NoveltyFilter:
-        obj = cls.__new__(cls)
-        obj._init_state(weights, efficacy, params, n)
+        obj._init_state(w, np.full(w.shape[:2], p.y0), p, 0, None)
         return obj
 
     def _init_state(
-        self, w: NDArray[np.float64], y: NDArray[np.float64], params: FilterParams, n: int
+        self,
+        w: NDArray[np.float64],
+        y: NDArray[np.float64],
+        params: FilterParams,
+        n: int,
+        aux: NDArray[np.float64] | None,
     ) -> None:
         rows, cols, dim = w.shape
         self.rows, self.cols, self.dim = int(rows), int(cols), int(dim)
         self._params = params
         self._p = params.vector()
+        units = self.rows * self.cols
         # Transposed, contiguous storage: wt[i, j] = w_ji (see habsom._kernels).
-        self._wt = np.ascontiguousarray(w.reshape(rows * cols, dim).T, dtype=np.float64)
-        self._y = np.ascontiguousarray(y.reshape(rows * cols), dtype=np.float64).copy()
-        self._d = np.empty(rows * cols)
-        self._winner = np.full(1, -1, dtype=np.int64)
+        self._wt = np.ascontiguousarray(w.reshape(units, dim).T, dtype=np.float64)
+        self._y = np.ascontiguousarray(y.reshape(units), dtype=np.float64).copy()
+        r = params.readout
+        self._work, self._iwork, self._aux = K.work_arrays(units, r.scale_window if r.auto else 0)
+        if aux is not None:
+            self._aux[:] = aux
+        elif not r.auto:
+            self._aux[K.A_SCALE] = float(r.scale)
         self.n_learned = int(n)
+        self._lock = threading.Lock()
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        del state["_lock"]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.Lock()
 
     def copy(self) -> NoveltyFilter:
         """An independent copy of the filter, state included."""
-        return NoveltyFilter._from_state(self.weights, self.efficacy, self._params, self.n_learned)
+        with self._lock:
+            return self._copy(self._params, self._aux)
+
+    def _copy(self, params: FilterParams, aux: NDArray[np.float64] | None) -> NoveltyFilter:
+        obj = NoveltyFilter.__new__(NoveltyFilter)
+        w = self._wt.T.copy().reshape(self.rows, self.cols, self.dim)
+        obj._init_state(w, self._y, params, self.n_learned, aux)
+        obj._iwork[0] = self._iwork[0]
+        return obj
 
     # ------------------------------------------------------------------ state
     @property
@@ -249,18 +340,32 @@ class NoveltyFilter:
     @property
     def weights(self) -> NDArray[np.float64]:
         """A copy of the weights, shape ``(rows, cols, dim)``."""
-        return self._wt.T.copy().reshape(self.rows, self.cols, self.dim)
+        with self._lock:
+            return self._wt.T.copy().reshape(self.rows, self.cols, self.dim)
 
     @property
     def efficacy(self) -> NDArray[np.float64]:
         """A copy of the synaptic efficacies, shape ``(rows, cols)``."""
-        return self._y.reshape(self.rows, self.cols).copy()
+        with self._lock:
+            return self._y.reshape(self.rows, self.cols).copy()
 
     @property
     def last_winner(self) -> int | None:
         """Row-major index of the last step's winner, ``None`` before any step."""
-        c = int(self._winner[0])
+        c = int(self._iwork[0])
         return None if c < 0 else c
+
+    @property
+    def last_distance(self) -> float | None:
+        """Euclidean distance ``|v - w_c|`` of the last step's input to its winner."""
+        return None if self._iwork[0] < 0 else float(self._aux[K.A_DELTA])
+
+    @property
+    def scale(self) -> float | None:
+        """The mismatch's distance scale now: fixed, or learned (``None`` until the first
+        learning step of an automatic scale)."""
+        s = float(self._aux[K.A_SCALE])
+        return None if s != s else s
 
     def unit_position(self, index: int) -> tuple[int, int]:
         """``(row, col)`` of a row-major unit index."""
@@ -268,13 +373,18 @@ class NoveltyFilter:
             raise ValueError(f"unit index {index} outside 0..{self.rows * self.cols - 1}")
         return divmod(int(index), self.cols)
 
-    def reset_efficacy(self) -> None:
+    def reset_habituation(self) -> None:
         """Set every efficacy back to ``y0`` (keep the weights): a fully rested filter."""
-        self._y[:] = self._params.y0
+        with self._lock:
+            self._y[:] = self._params.y0
+
+    def reset_efficacy(self) -> None:
+        """Alias of :meth:`reset_habituation`."""
+        self.reset_habituation()
 
     # ------------------------------------------------------------------ scoring
     def step(self, x: ArrayLike, *, learn: bool = True, forget: bool = True) -> float:
-        """Present one scan; return its novelty (the winner's efficacy before any update).
+        """Present one scan; return its novelty (read before any update).
 
         Parameters
         ----------
@@ -287,30 +397,31 @@ class NoveltyFilter:
         Raises
         ------
         InputError
-            Wrong shape, non-numeric, NaN or infinite values; the state is unchanged.
+            Wrong shape, non-numeric, NaN, infinite or beyond ``+-INPUT_LIMIT``; the state
+            is unchanged.
         """
         v = x if type(x) is np.ndarray and x.dtype == np.float64 else _as_float(x, "scan")
         if v.shape != (self.dim,):
             raise InputError(f"scan must have shape ({self.dim},), got {v.shape}")
         if not v.flags.c_contiguous:
             v = np.ascontiguousarray(v)
-        out = K.step(
-            self._wt,
-            self._y,
-            v,
-            self.cols,
-            self._p,
-            bool(learn),
-            bool(forget),
-            self._d,
-            self._winner,
-        )
-        if out == K.BAD_INPUT and not np.isfinite(v).all():
-            raise InputError(
-                f"scan holds NaN or infinite values at {np.flatnonzero(~np.isfinite(v)).tolist()}"
+        with self._lock:
+            out = K.step(
+                self._wt,
+                self._y,
+                v,
+                self.cols,
+                self._p,
+                bool(learn),
+                bool(forget),
+                self._work,
+                self._iwork,
+                self._aux,
             )
-        if learn:
-            self.n_learned += 1
+            if out == K.BAD_INPUT and not (np.abs(v) <= INPUT_LIMIT).all():
+                raise InputError(_bad_values_message(v, "scan"))
+            if learn:
+                self.n_learned += 1
         return float(out)
 
     def process(
@@ -342,26 +453,75 @@ class NoveltyFilter:
         InputError
             If any row is malformed; the whole batch is refused before any state changes.
         """
+        t = self._run(X, learn=learn, forget=forget, measure=False)
+        return (t.novelty, t.winners) if return_winners else t.novelty
+
+    def trace(self, X: ArrayLike, *, learn: bool = True, forget: bool = True) -> Trace:
+        """As :meth:`process`, with each row's winner distance and efficacy beside the novelty.
+
+        Returns
+        -------
+        Trace
+            ``novelty``, ``winners``, ``distance`` (``|v - w_c|``) and ``efficacy`` (``y_c``),
+            all read before the row's update.
+        """
+        return self._run(X, learn=learn, forget=forget, measure=True)
+
+    def score(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Novelty of each row of ``X`` without any update: the filter is unchanged."""
+        return self._run(X, learn=False, forget=False, measure=False).novelty
+
+    def _run(self, X: ArrayLike, *, learn: bool, forget: bool, measure: bool) -> Trace:
         A = self.check_batch(X)
         n = A.shape[0]
         novelty = np.empty(n)
         winners = np.empty(n, dtype=np.int64)
-        if n:
-            if learn:
+        delta = np.empty(n)
+        eff = np.empty(n)
+        with self._lock:
+            if n and learn:
                 K.process_learning(
-                    self._wt, self._y, A, self.cols, self._p, bool(forget), novelty, winners
+                    self._wt,
+                    self._y,
+                    A,
+                    self.cols,
+                    self._p,
+                    bool(forget),
+                    self._work,
+                    self._iwork,
+                    self._aux,
+                    novelty,
+                    winners,
+                    delta,
+                    eff,
                 )
-            else:
-                self._winners_readonly(A, winners)
-                novelty[:] = self._y[winners]
-            self._winner[0] = winners[-1]
-            if learn:
                 self.n_learned += n
-        return (novelty, winners) if return_winners else novelty
+            elif n:
+                self._winners_readonly(A, winners)
+                np.take(self._y, winners, out=eff)
+                code = self._params.readout.code
+                if measure or code != EFFICACY:
+                    K.winner_distances(self._wt, A, winners, delta)
+                    readout_many(
+                        code,
+                        delta,
+                        eff,
+                        self._params.y0,
+                        self._p[K.P_FLOOR],
+                        self._aux[K.A_SCALE],
+                        novelty,
+                    )
+                    self._aux[K.A_DELTA] = delta[-1]
+                else:
+                    novelty[:] = eff
+                    delta[:] = np.nan
+                self._iwork[0] = winners[-1]
+                self._aux[K.A_EFFICACY] = eff[-1]
+        return Trace(novelty=novelty, winners=winners, distance=delta, efficacy=eff)
 
     def check_batch(self, X: ArrayLike) -> NDArray[np.float64]:
         """``X`` as a contiguous float64 array of shape ``(n, dim)``, or an :class:`InputError`."""
-        A = _as_finite_array(X, "batch", ndim=2)
+        A = _as_valid_array(X, "batch", ndim=2)
         if A.shape[1] != self.dim:
             raise InputError(f"batch must have {self.dim} columns, got shape {A.shape}")
         return A
@@ -371,7 +531,8 @@ class NoveltyFilter:
         A = self.check_batch(X)
         out = np.empty(A.shape[0], dtype=np.int64)
         if A.shape[0]:
-            self._winners_readonly(A, out)
+            with self._lock:
+                self._winners_readonly(A, out)
         return out
 
     def _winners_readonly(self, A: NDArray[np.float64], out: NDArray[np.int64]) -> None:
@@ -387,6 +548,42 @@ class NoveltyFilter:
             K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[lo : lo + _CHUNK])
 
     # ------------------------------------------------------------------ persistence
+    def state_arrays(self) -> dict[str, NDArray[Any]]:
+        """The state's arrays: ``weights``, ``efficacy`` and, for an automatic scale, the
+        ring of recent winner distances ``scale_ring``."""
+        with self._lock:
+            out: dict[str, NDArray[Any]] = {
+                "weights": self._wt.T.copy().reshape(self.rows, self.cols, self.dim),
+                "efficacy": self._y.reshape(self.rows, self.cols).copy(),
+            }
+            if self._params.readout.auto:
+                out["scale_ring"] = self._aux[K.A_RING :].copy()
+        return out
+
+    def state_meta(self) -> dict[str, Any]:
+        """The state's metadata: map size, learning count, every parameter, the scale."""
+        with self._lock:
+            return {
+                "rows": self.rows,
+                "cols": self.cols,
+                "dim": self.dim,
+                "n_learned": self.n_learned,
+                "params": self._params.to_dict(),
+                "scale": self.scale,
+                "scale_count": int(self._aux[K.A_COUNT]),
+            }
+
+    @classmethod
+    def from_state(cls, meta: dict[str, Any], arrays: dict[str, NDArray[Any]]) -> NoveltyFilter:
+        """Rebuild a filter from :meth:`state_meta` and :meth:`state_arrays`.
+
+        Raises
+        ------
+        ValueError
+            Naming the first inconsistency (sizes, dtypes, values, parameters).
+        """
+        return _filter_from_state(meta, arrays)
+
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the whole state to one ``.npz`` file, atomically (see :mod:`habsom.state`)."""
         from habsom.state import save_state
@@ -398,35 +595,128 @@ class NoveltyFilter:
         """Read a filter written by :meth:`save`; raises :class:`~habsom.errors.StateFileError`."""
         from habsom.state import load_state
 
-        return load_state(path)
+        model = load_state(path, model="som")
+        assert isinstance(model, NoveltyFilter)
+        return model
 
     def with_params(self, **changes: Any) -> NoveltyFilter:
-        """A copy of this filter, state included, with some hyper-parameters changed."""
+        """A copy of this filter, state included, with some hyper-parameters changed.
+
+        An automatic scale keeps what it has learned unless ``scale`` or ``scale_window``
+        change, which start it afresh.
+        """
+        unknown = set(changes) - {f.name for f in fields(FilterParams)}
+        if unknown:
+            raise ParameterError(f"unknown parameter(s) {', '.join(sorted(unknown))}")
         params = replace(self._params, **changes)
-        return NoveltyFilter._from_state(self.weights, self.efficacy, params, self.n_learned)
+        old, new = self._params.readout, params.readout
+        keep = new.auto and old.auto and new.scale_window == old.scale_window
+        with self._lock:
+            return self._copy(params, self._aux if keep else None)
 
     def __repr__(self) -> str:
         p = self._params
         return (
             f"NoveltyFilter(dim={self.dim}, rows={self.rows}, cols={self.cols}, eta={p.eta}, "
             f"radius={p.radius}, tau=({p.tau_winner}, {p.tau_neighbour}, {p.tau_recover}), "
-            f"n_learned={self.n_learned})"
+            f"novelty={p.novelty!r}, n_learned={self.n_learned})"
         )
 
 
-def _as_float(x: ArrayLike, what: str) -> NDArray[np.float64]:
+def _filter_from_state(meta: dict[str, Any], arrays: dict[str, NDArray[Any]]) -> NoveltyFilter:
+    def count(key: str, low: int, high: int) -> int:
+        v = meta.get(key)
+        if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= high:
+            raise ValueError(f"{key}={v!r} must be an integer in {low}..{high}")
+        return v
+
+    rows, cols, dim = (count(k, 1, 1 << 24) for k in ("rows", "cols", "dim"))
+    n = count("n_learned", 0, 1 << 62)
+    raw = meta.get("params")
+    if not isinstance(raw, dict):
+        raise ValueError("metadata has no 'params' object")
     try:
-        return np.asarray(x, dtype=np.float64)
+        params = FilterParams(**raw)
     except (TypeError, ValueError) as exc:
+        raise ValueError(f"invalid parameters: {exc}") from None
+    r = params.readout
+    if r.auto and "scale_ring" not in arrays and "scale_count" not in meta:
+        # A state from before match-aware readouts: an automatic scale that knows nothing.
+        arrays = {**arrays, "scale_ring": np.zeros(int(r.scale_window))}
+    want: dict[str, tuple[int, ...]] = {"weights": (rows, cols, dim), "efficacy": (rows, cols)}
+    if r.auto:
+        want["scale_ring"] = (int(r.scale_window),)
+    if set(arrays) != set(want):
+        raise ValueError(f"expected arrays {sorted(want)}, found {sorted(arrays)}")
+    for key, shape in want.items():
+        a = arrays[key]
+        if a.dtype != np.float64:
+            raise ValueError(f"{key} has dtype {a.dtype}, expected float64")
+        if a.shape != shape:
+            raise ValueError(f"{key} has shape {a.shape}, metadata says {shape}")
+        if not (np.abs(a) <= INPUT_LIMIT).all():
+            raise ValueError(f"{key} holds NaN, infinite or out-of-range values")
+    aux = None
+    if r.auto:
+        seen = count("scale_count", 0, 1 << 62) if "scale_count" in meta else 0
+        s = meta.get("scale")
+        if seen == 0:
+            s = np.nan
+        elif isinstance(s, bool) or not isinstance(s, (int, float)) or not 0 <= s <= INPUT_LIMIT:
+            raise ValueError(f"scale={s!r} must be a distance once {seen} have been recorded")
+        ring = arrays["scale_ring"]
+        if (ring < 0).any():
+            raise ValueError("scale_ring holds negative distances")
+        aux = np.concatenate([[float(s), float(seen), 0.0, 0.0], ring])
+    obj = NoveltyFilter.__new__(NoveltyFilter)
+    obj._init_state(arrays["weights"], arrays["efficacy"], params, n, aux)
+    return obj
+
+
+def _as_float(x: ArrayLike, what: str) -> NDArray[np.float64]:
+    """``x`` as a float64 array, refusing what is not plain real numbers."""
+    if isinstance(x, np.ma.MaskedArray):
+        if np.ma.getmaskarray(x).any():
+            raise InputError(
+                f"{what} is a masked array with masked values: fill or drop them first"
+            )
+        x = x.data
+    try:
+        a = np.asarray(x)
+        kind = a.dtype.kind
+        if kind == "c":
+            raise InputError(f"{what} holds complex numbers; real values are needed")
+        if kind in "mM":
+            raise InputError(f"{what} holds dates or durations ({a.dtype}), not numbers")
+        if kind in "USV":
+            raise InputError(f"{what} must be numeric, got {a.dtype} values")
+        return a.astype(np.float64, copy=False)
+    except (TypeError, ValueError, OverflowError) as exc:
+        if isinstance(exc, InputError):
+            raise
         raise InputError(f"{what} must be numeric: {exc}") from None
 
 
-def _as_finite_array(x: ArrayLike, what: str, *, ndim: int) -> NDArray[np.float64]:
+def _bad_values_message(a: NDArray[np.float64], what: str) -> str:
+    """Name the first entry that is NaN, infinite or beyond the limit."""
+    nonfinite = ~np.isfinite(a)
+    if nonfinite.any():
+        if a.ndim == 1:
+            return f"{what} holds NaN or infinite values at {np.flatnonzero(nonfinite).tolist()}"
+        where = tuple(np.argwhere(nonfinite)[0].tolist())
+        return f"{what} holds NaN or infinite values (first at index {where})"
+    big = np.abs(a) > INPUT_LIMIT
+    where = tuple(np.argwhere(big)[0].tolist())
+    return (
+        f"{what} holds values beyond +-{INPUT_LIMIT:g} (first at index {where}, "
+        f"{a[where]:g}): the squared distances would overflow; rescale the inputs"
+    )
+
+
+def _as_valid_array(x: ArrayLike, what: str, *, ndim: int) -> NDArray[np.float64]:
     a = _as_float(x, what)
     if a.ndim != ndim:
         raise InputError(f"{what} must be {ndim}-d, got {a.ndim}-d array of shape {a.shape}")
-    bad = ~np.isfinite(a)
-    if bad.any():
-        where = np.argwhere(bad)[0].tolist()
-        raise InputError(f"{what} holds NaN or infinite values (first at index {tuple(where)})")
+    if not (np.abs(a) <= INPUT_LIMIT).all():
+        raise InputError(_bad_values_message(a, what))
     return np.ascontiguousarray(a)

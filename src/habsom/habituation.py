@@ -24,12 +24,16 @@ robot. EUREL Advanced Robotics Systems Masterclass and Conference.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, fields
 
 import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from habsom.errors import ParameterError
+
 __all__ = [
+    "HabituationParams",
     "check_time_constant",
     "curve",
     "habituate",
@@ -96,16 +100,75 @@ def _curve(stimulus: np.ndarray, tau: float, alpha: float, y0: float, y_start: f
 
 
 def check_time_constant(name: str, tau: float, alpha: float) -> None:
-    """Raise ``ValueError`` unless ``tau`` is a finite number with ``tau >= alpha > 0``."""
+    """Raise :class:`~habsom.errors.ParameterError` unless ``tau >= alpha > 0``, both finite."""
     if not (math.isfinite(tau) and math.isfinite(alpha)):
-        raise ValueError(f"{name}={tau!r} and alpha={alpha!r} must be finite numbers")
+        raise ParameterError(f"{name}={tau!r} and alpha={alpha!r} must be finite numbers")
     if alpha <= 0:
-        raise ValueError(f"alpha={alpha!r} must be positive")
+        raise ParameterError(f"alpha={alpha!r} must be positive")
+    if tau <= 0:
+        raise ParameterError(
+            f"{name}={tau!r} must be a positive time constant (in presentations), at least"
+            f" alpha={alpha!r}"
+        )
     if tau < alpha:
-        raise ValueError(
+        raise ParameterError(
             f"{name}={tau!r} is below alpha={alpha!r}: the Euler step y += (alpha (y0 - y) - S)"
             f" / tau would overshoot (factor 1 - alpha/tau = {1 - alpha / tau:.3g} < 0)"
         )
+
+
+def _check_number(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"{name}={value!r} must be a number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ParameterError(f"{name}={value!r} must be finite")
+    return v
+
+
+@dataclass(frozen=True)
+class HabituationParams:
+    """The constants of Stanley's habituation, shared by every model.
+
+    The one declared source of the habituation defaults: the models, the adapters and the
+    command line read them from here. Defaults are those of Marsland, Nehmzow & Shapiro
+    (2000).
+
+    Parameters
+    ----------
+    alpha : float, default=1.05
+        Recovery constant, ``> 0``.
+    y0 : float, default=1.0
+        Resting efficacy, ``> 0``.
+    tau_winner : float, default=3.33
+        Time constant of the winner (presentations): "below 90% within 5 iterations".
+    tau_neighbour : float, default=14.33
+        Time constant of the winner's stimulated neighbours.
+    tau_recover : float, default=100.0
+        Time constant of recovery (forgetting) of every other unit: 280 presentations to
+        regain 95% of ``y0``.
+
+    Every time constant must be ``>= alpha`` (see :func:`check_time_constant`).
+    """
+
+    alpha: float = 1.05
+    y0: float = 1.0
+    tau_winner: float = 3.33
+    tau_neighbour: float = 14.33
+    tau_recover: float = 100.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            _check_number(f.name, getattr(self, f.name))
+        if self.y0 <= 0:
+            raise ParameterError(f"y0={self.y0!r} must be positive")
+        for name in ("tau_winner", "tau_neighbour", "tau_recover"):
+            check_time_constant(name, getattr(self, name), self.alpha)
+
+    @property
+    def floor(self) -> float:
+        """``y0 - 1/alpha``: full habituation under the unit stimulus ``S = 1``."""
+        return self.y0 - 1.0 / self.alpha
 
 
 def curve(

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from river import checks
 
+from habsom import NoveltyFilter
 from habsom.adapters.river import HabSOMAnomaly
 
 Sample = tuple[dict[str, float], int]
@@ -56,7 +57,7 @@ def test_score_one_is_pure_and_higher_is_more_novel() -> None:
     for x, _ in data[:200]:
         det.learn_one(x)
     f = det._filter
-    assert f is not None
+    assert isinstance(f, NoveltyFilter)
     before = (f.weights, f.efficacy, f.n_learned)
     scores = [det.score_one(x) for x, _ in data[200:]]
     after = (f.weights, f.efficacy, f.n_learned)
@@ -68,8 +69,57 @@ def test_score_one_is_pure_and_higher_is_more_novel() -> None:
     assert s[labels == 1].mean() > s[labels == 0].mean()
 
 
-def test_before_any_learning_everything_is_novel() -> None:
-    assert HabSOMAnomaly(y0=0.8).score_one({"a": 0.3}) == pytest.approx(0.8)
+def test_no_evidence_during_the_grace_period() -> None:
+    det = HabSOMAnomaly(y0=0.8, grace_period=3, seed=0)
+    assert det.score_one({"a": 0.3}) == 0.0  # nothing learned: no notion of normal yet
+    for _ in range(2):
+        det.learn_one({"a": 0.3})
+    assert det.score_one({"a": 0.9}) == 0.0
+    det.learn_one({"a": 0.3})
+    assert det.score_one({"a": 0.9}) == pytest.approx(0.8)  # an unvisited unit: y0
+
+
+def scaled_places(n: int, seed: int = 0) -> list[dict[str, float]]:
+    rng = np.random.default_rng(seed)
+    places = rng.random((3, 8))
+    out = []
+    for _ in range(n):
+        v = places[rng.integers(3)] + rng.normal(0, 0.02, 8)
+        out.append({f"s{j}": float(v[j]) for j in range(8)})
+    return out
+
+
+@pytest.mark.parametrize("novelty", ["efficacy", "mismatch", "combined"])
+def test_learns_inside_a_protecting_quantile_filter(novelty: str) -> None:
+    """River's QuantileFilter (protect_anomaly_detector=True) lets the model learn."""
+    from river import anomaly, compose, preprocessing
+
+    class FullyNovelFirst(HabSOMAnomaly):
+        """The former rule: "fully novel" (y0) before any learning, no grace."""
+
+        def score_one(self, x: dict[Any, Any]) -> float:
+            if self._filter is None:
+                return float(self.y0)
+            return float(self._filter.score(self._vector(x)[None, :])[0])
+
+    def learned(grace: int | None) -> int:
+        det = (
+            FullyNovelFirst(seed=0, novelty=novelty)  # type: ignore[arg-type]
+            if grace is None
+            else HabSOMAnomaly(seed=0, novelty=novelty, grace_period=grace)  # type: ignore[arg-type]
+        )
+        qf = anomaly.QuantileFilter(det, q=0.95)
+        model = compose.Pipeline(preprocessing.MinMaxScaler(), qf)
+        for x in scaled_places(600):
+            model.score_one(x)
+            model.learn_one(x)
+        assert det._filter is not None
+        return det._filter.n_learned
+
+    assert learned(100) >= 0.8 * 600
+    if novelty != "mismatch":
+        # Scoring "fully novel" before learning anything locks the filter out for good.
+        assert learned(None) < 10
 
 
 def test_key_order_and_missing_features() -> None:
@@ -89,7 +139,7 @@ def test_every_filter_parameter_reaches_the_filter() -> None:
 
     det = HabSOMAnomaly(rows=2, cols=3, eta_neighbour=0.1, stimulus="distance", seed=0)
     det.learn_one({"a": 0.2, "b": 0.7})
-    assert det._filter is not None
+    assert isinstance(det._filter, NoveltyFilter)
     p = det._filter.params
     assert (p.eta_neighbour, p.stimulus) == (0.1, "distance")
     assert {f.name for f in fields(FilterParams)} <= set(det._get_params())

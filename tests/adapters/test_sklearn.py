@@ -15,7 +15,7 @@ def test_signs_threshold_and_novelty_agree() -> None:
     X = np.tile(rng.random((4, 6)), (30, 1))
     est = HabSOMNovelty(rows=5, cols=5, random_state=0, threshold=0.4).fit(X)
     Z = np.vstack([X[:4], rng.random((20, 6)) + 2.0])
-    n = est.novelty(Z)
+    n = est.novelty_samples(Z)
     np.testing.assert_array_equal(est.score_samples(Z), -n)
     np.testing.assert_allclose(est.decision_function(Z), 0.4 - n)
     np.testing.assert_array_equal(est.predict(Z), np.where(n < 0.4, 1, -1))
@@ -28,8 +28,9 @@ def test_fit_is_the_filter_and_partial_fit_continues() -> None:
     ref = NoveltyFilter(5, 3, 3, seed=2)
     ref.process(X)
     est = HabSOMNovelty(rows=3, cols=3, random_state=2).partial_fit(X[:20]).partial_fit(X[20:])
+    assert isinstance(est.filter_, NoveltyFilter)
     np.testing.assert_array_equal(est.filter_.weights, ref.weights)
-    np.testing.assert_array_equal(est.novelty(X), ref.process(X, learn=False))
+    np.testing.assert_array_equal(est.novelty_samples(X), ref.process(X, learn=False))
 
 
 def test_in_a_pipeline() -> None:
@@ -49,6 +50,7 @@ def test_every_filter_parameter_reaches_the_filter() -> None:
         rows=3, cols=4, eta_neighbour=0.05, stimulus="distance", tau_winner=7.0, random_state=0
     )
     est.fit(np.random.default_rng(0).random((20, 5)))
+    assert isinstance(est.filter_, NoveltyFilter)
     p = est.filter_.params
     assert (est.filter_.rows, est.filter_.cols) == (3, 4)
     assert (p.eta_neighbour, p.stimulus, p.tau_winner) == (0.05, "distance", 7.0)

@@ -8,20 +8,30 @@ from typing import Any
 import numpy as np
 from river import base
 
-from habsom.adapters._params import new_filter
-from habsom.filter import NoveltyFilter, Stimulus
+from habsom.adapters._params import new_model
+from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
+from habsom.models.base import NoveltyModel, NoveltyReadout
+from habsom.models.readout import Scale
 
 __all__ = ["HabSOMAnomaly"]
 
+_F = FilterParams()
+
 
 class HabSOMAnomaly(base.AnomalyDetector):
-    """The habituating SOM of Marsland et al. (2000) as a River anomaly detector.
+    """A habsom novelty model (the habituating SOM of Marsland et al. 2000 by default) as a
+    River anomaly detector.
 
-    ``score_one`` is the filter's novelty of ``x``: the efficacy of the unit that wins it, in
-    ``[y0 - 1/alpha, y0]``, higher is more novel (River's convention). It is a non-learning
-    trial: the weights, efficacies and learning count are the same after it as before.
-    Before any ``learn_one`` every input is fully novel (``y0``). ``learn_one`` is one
-    learning trial.
+    ``score_one`` is the model's novelty of ``x`` under its readout (the paper's: the
+    efficacy of the unit that wins it, in ``[y0 - 1/alpha, y0]``), higher is more novel
+    (River's convention). It is a non-learning trial: the model is the same after it as
+    before. ``learn_one`` is one learning trial.
+
+    Until the model has learned ``grace_period`` scans, ``score_one`` is 0.0: a model that
+    has learned nothing has no notion of normal yet, and a score of "fully novel" would make
+    River's anomaly filters (``QuantileFilter``, ``ThresholdFilter``, whose default
+    ``protect_anomaly_detector=True`` skips learning what scores as anomalous) refuse the
+    model every scan it needs to learn from; River's ``GaussianScorer`` has the same grace.
 
     The features are those of the first ``learn_one``, in sorted order (so the order of a
     dict's keys does not matter); a feature missing later counts as 0, one that appears later
@@ -32,19 +42,28 @@ class HabSOMAnomaly(base.AnomalyDetector):
     ----------
     rows, cols : int, default=10
         Map size.
+    model : {"som", "gwr"}, default="som"
+        The novelty model, by registry name (:mod:`habsom.models.registry`).
+    novelty : {"efficacy", "mismatch", "combined"}, default="efficacy"
+        The readout (:mod:`habsom.models.readout`); ``"efficacy"`` is the paper's.
+    scale, scale_quantile, scale_window, scale_refresh
+        The mismatch's distance scale (``"auto"``: learned from the data) and its settings,
+        as in :class:`habsom.NoveltyFilter`.
+    grace_period : int, default=100
+        Scans learned before ``score_one`` reports the model's novelty.
     forget : bool, default=True
         Let units outside the winner's neighbourhood recover while learning.
     eta, eta_neighbour, radius, alpha, y0, tau_winner, tau_neighbour, tau_recover, stimulus
         As in :class:`habsom.NoveltyFilter` (the paper's values by default).
+    model_params : dict, optional
+        Keywords of a model other than ``"som"`` (whose parameters are the ones above).
     seed : int, optional
         Seeds the initial weights.
 
     Examples
     --------
-    >>> det = HabSOMAnomaly(seed=1)
+    >>> det = HabSOMAnomaly(seed=1, grace_period=0)
     >>> place = {"front": 0.9, "left": 0.1, "right": 0.5}
-    >>> det.score_one(place)
-    1.0
     >>> for _ in range(5):
     ...     det.learn_one(place)
     >>> round(det.score_one(place), 3), round(det.score_one({"front": 0.0, "left": 1.0}), 3)
@@ -58,23 +77,38 @@ class HabSOMAnomaly(base.AnomalyDetector):
 
     def __init__(
         self,
-        rows: int = 10,
-        cols: int = 10,
+        rows: int = DEFAULT_ROWS,
+        cols: int = DEFAULT_COLS,
         *,
+        model: str = "som",
+        novelty: NoveltyReadout = _F.novelty,
+        scale: Scale = _F.scale,
+        scale_quantile: float = _F.scale_quantile,
+        scale_window: int = _F.scale_window,
+        scale_refresh: int = _F.scale_refresh,
+        grace_period: int = 100,
         forget: bool = True,
-        eta: float = 0.25,
-        eta_neighbour: float | None = None,
-        radius: int = 1,
-        alpha: float = 1.05,
-        y0: float = 1.0,
-        tau_winner: float = 3.33,
-        tau_neighbour: float = 14.33,
-        tau_recover: float = 100.0,
-        stimulus: Stimulus = "unit",
+        eta: float = _F.eta,
+        eta_neighbour: float | None = _F.eta_neighbour,
+        radius: int = _F.radius,
+        alpha: float = _F.alpha,
+        y0: float = _F.y0,
+        tau_winner: float = _F.tau_winner,
+        tau_neighbour: float = _F.tau_neighbour,
+        tau_recover: float = _F.tau_recover,
+        stimulus: Stimulus = _F.stimulus,
+        model_params: dict[str, Any] | None = None,
         seed: int | None = None,
     ) -> None:
         self.rows = rows
         self.cols = cols
+        self.model = model
+        self.novelty = novelty
+        self.scale = scale
+        self.scale_quantile = scale_quantile
+        self.scale_window = scale_window
+        self.scale_refresh = scale_refresh
+        self.grace_period = grace_period
         self.forget = forget
         self.eta = eta
         self.eta_neighbour = eta_neighbour
@@ -85,9 +119,10 @@ class HabSOMAnomaly(base.AnomalyDetector):
         self.tau_neighbour = tau_neighbour
         self.tau_recover = tau_recover
         self.stimulus = stimulus
+        self.model_params = model_params
         self.seed = seed
         self._features: list[Any] | None = None
-        self._filter: NoveltyFilter | None = None
+        self._filter: NoveltyModel | None = None
 
     @property
     def _is_stochastic(self) -> bool:
@@ -106,11 +141,14 @@ class HabSOMAnomaly(base.AnomalyDetector):
         """One learning trial on ``x``."""
         if self._filter is None:
             self._features = sorted(x, key=str)
-            self._filter = new_filter(self, len(self._features), self.seed)
+            self._filter = new_model(self, len(self._features), self.seed)
         self._filter.step(self._vector(x), forget=self.forget)
 
     def score_one(self, x: dict[Any, Any]) -> float:
-        """Novelty of ``x`` (higher is more novel); changes nothing the filter has learned."""
-        if self._filter is None:
-            return float(self.y0)
-        return float(self._filter.process(self._vector(x)[None, :], learn=False)[0])
+        """Novelty of ``x`` (higher is more novel); changes nothing the model has learned.
+
+        0.0 until the model has learned ``grace_period`` scans.
+        """
+        if self._filter is None or self._filter.n_learned < self.grace_period:
+            return 0.0
+        return float(self._filter.score(self._vector(x)[None, :])[0])

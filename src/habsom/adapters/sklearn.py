@@ -2,54 +2,79 @@
 
 from __future__ import annotations
 
-from typing import Any, Self
+import numbers
+from typing import Any, Literal, Self
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, OutlierMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from habsom.adapters._params import new_filter
-from habsom.filter import NoveltyFilter, Stimulus
+from habsom.adapters._params import new_model
+from habsom.errors import ParameterError
+from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
+from habsom.models.base import NoveltyModel, NoveltyReadout
+from habsom.models.readout import Scale
 
 __all__ = ["HabSOMNovelty"]
 
+_F = FilterParams()
+
 
 class HabSOMNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]  # sklearn is untyped
-    """The habituating SOM of Marsland et al. (2000) with scikit-learn's outlier interface.
+    """A habsom novelty model (the habituating SOM of Marsland et al. 2000 by default) with
+    scikit-learn's outlier interface.
 
-    ``fit`` starts a fresh filter and learns the rows of ``X`` in order (one learning trial
+    ``fit`` starts a fresh model and learns the rows of ``X`` in order (one learning trial
     each); ``partial_fit`` goes on learning from where it stands, so the estimator can follow
-    a stream. Scoring is a non-learning trial: it never changes the filter, so
+    a stream. Scoring is a non-learning trial: it never changes the model, so
     ``score_samples`` of a row does not depend on the other rows or their order.
 
-    Sign conventions are scikit-learn's: the filter's novelty ``n`` (the winning unit's
-    efficacy, in ``[y0 - 1/alpha, y0]``) is turned into ``score_samples = -n``, higher is
-    more normal, and ``decision_function = score_samples - offset_`` with
-    ``offset_ = -threshold``, so ``decision_function = threshold - n``: negative for
-    outliers. ``predict`` is ``-1`` where ``n >= threshold`` (novel), else ``+1``.
+    Sign conventions are scikit-learn's: the model's novelty ``n`` (higher is more novel) is
+    turned into ``score_samples = -n``, higher is more normal, and
+    ``decision_function = score_samples - offset_`` with ``offset_ = -threshold_``, so
+    ``decision_function = threshold_ - n``: negative for outliers. ``predict`` is ``-1``
+    where ``n > threshold_`` (novel), else ``+1``.
 
     Parameters
     ----------
     rows, cols : int, default=10
         Map size.
+    model : {"som", "gwr"}, default="som"
+        The novelty model, by registry name (:mod:`habsom.models.registry`).
+    novelty : {"efficacy", "mismatch", "combined"}, default="efficacy"
+        The readout (:mod:`habsom.models.readout`); ``"efficacy"`` is the paper's.
+    scale, scale_quantile, scale_window, scale_refresh
+        The mismatch's distance scale (``"auto"``: learned from the data) and its settings,
+        as in :class:`habsom.NoveltyFilter`.
+    contamination : "auto" or float, default="auto"
+        ``"auto"``: ``threshold_ = threshold``, an absolute novelty. A float in
+        ``(0, 0.5]``: the expected fraction of outliers in the training rows, as in
+        :class:`~sklearn.ensemble.IsolationForest`: after learning, ``offset_`` is that
+        percentile of the training rows' ``score_samples`` (scored without learning), so
+        about that fraction of them is predicted ``-1``. ``partial_fit`` sets it from the
+        rows of its last call.
     threshold : float, default=0.5
-        Novelty at or above which a row is an outlier. A unit that has won about three
-        times in a row with the paper's constants has novelty below 0.5; a unit that has
-        never won has novelty ``y0 = 1``.
+        The novelty above which a row is an outlier when ``contamination="auto"``. With the
+        paper's readout and constants, a unit that has won about three times in a row has
+        novelty below 0.5; a unit that has never won has novelty ``y0 = 1``.
     forget : bool, default=True
         Let units outside the winner's neighbourhood recover while learning.
     eta, eta_neighbour, radius, alpha, y0, tau_winner, tau_neighbour, tau_recover, stimulus
         As in :class:`habsom.NoveltyFilter` (the paper's values by default).
+    model_params : dict, optional
+        Keywords of a model other than ``"som"`` (whose parameters are the ones above).
     random_state : int, optional
         Seeds the initial weights.
 
     Attributes
     ----------
-    filter_ : NoveltyFilter
-        The fitted filter.
+    filter_ : NoveltyModel
+        The fitted model.
+    threshold_ : float
+        The novelty threshold in use.
     offset_ : float
-        ``-threshold``.
+        ``-threshold_``.
     n_features_in_ : int
 
     Examples
@@ -64,24 +89,39 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]  # sklea
 
     def __init__(
         self,
-        rows: int = 10,
-        cols: int = 10,
+        rows: int = DEFAULT_ROWS,
+        cols: int = DEFAULT_COLS,
         *,
+        model: str = "som",
+        novelty: NoveltyReadout = _F.novelty,
+        scale: Scale = _F.scale,
+        scale_quantile: float = _F.scale_quantile,
+        scale_window: int = _F.scale_window,
+        scale_refresh: int = _F.scale_refresh,
+        contamination: float | Literal["auto"] = "auto",
         threshold: float = 0.5,
         forget: bool = True,
-        eta: float = 0.25,
-        eta_neighbour: float | None = None,
-        radius: int = 1,
-        alpha: float = 1.05,
-        y0: float = 1.0,
-        tau_winner: float = 3.33,
-        tau_neighbour: float = 14.33,
-        tau_recover: float = 100.0,
-        stimulus: Stimulus = "unit",
+        eta: float = _F.eta,
+        eta_neighbour: float | None = _F.eta_neighbour,
+        radius: int = _F.radius,
+        alpha: float = _F.alpha,
+        y0: float = _F.y0,
+        tau_winner: float = _F.tau_winner,
+        tau_neighbour: float = _F.tau_neighbour,
+        tau_recover: float = _F.tau_recover,
+        stimulus: Stimulus = _F.stimulus,
+        model_params: dict[str, Any] | None = None,
         random_state: int | None = None,
     ) -> None:
         self.rows = rows
         self.cols = cols
+        self.model = model
+        self.novelty = novelty
+        self.scale = scale
+        self.scale_quantile = scale_quantile
+        self.scale_window = scale_window
+        self.scale_refresh = scale_refresh
+        self.contamination = contamination
         self.threshold = threshold
         self.forget = forget
         self.eta = eta
@@ -93,17 +133,32 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]  # sklea
         self.tau_neighbour = tau_neighbour
         self.tau_recover = tau_recover
         self.stimulus = stimulus
+        self.model_params = model_params
         self.random_state = random_state
 
-    def _new_filter(self, dim: int) -> NoveltyFilter:
-        return new_filter(self, dim, self.random_state)
+    def _new_model(self, dim: int) -> NoveltyModel:
+        c = self.contamination
+        if not (
+            c == "auto"
+            or (isinstance(c, numbers.Real) and not isinstance(c, bool) and 0 < c <= 0.5)
+        ):
+            raise ParameterError(f"contamination={c!r} must be 'auto' or a float in (0, 0.5]")
+        return new_model(self, dim, self.random_state)
+
+    def _set_threshold(self, A: NDArray[np.float64]) -> None:
+        if self.contamination == "auto":
+            self.offset_ = -float(self.threshold)
+        else:
+            scores = -self.filter_.score(A)
+            self.offset_ = float(np.percentile(scores, 100.0 * float(self.contamination)))
+        self.threshold_ = -self.offset_
 
     def fit(self, X: ArrayLike, y: Any = None) -> Self:
-        """Start a fresh filter and learn the rows of ``X`` in order; ``y`` is ignored."""
+        """Start a fresh model and learn the rows of ``X`` in order; ``y`` is ignored."""
         A = validate_data(self, X, dtype=np.float64)
-        self.filter_ = self._new_filter(A.shape[1])
-        self.offset_ = -float(self.threshold)
+        self.filter_ = self._new_model(A.shape[1])
         self.filter_.process(A, forget=self.forget)
+        self._set_threshold(A)
         return self
 
     def partial_fit(self, X: ArrayLike, y: Any = None) -> Self:
@@ -111,32 +166,31 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]  # sklea
         first = not hasattr(self, "filter_")
         A = validate_data(self, X, dtype=np.float64, reset=first)
         if first:
-            self.filter_ = self._new_filter(A.shape[1])
-        self.offset_ = -float(self.threshold)
+            self.filter_ = self._new_model(A.shape[1])
         self.filter_.process(A, forget=self.forget)
+        self._set_threshold(A)
         return self
 
-    def novelty(self, X: ArrayLike) -> NDArray[np.float64]:
-        """The filter's novelty of each row (a non-learning trial: nothing changes)."""
+    def novelty_samples(self, X: ArrayLike) -> NDArray[np.float64]:
+        """The model's novelty of each row (a non-learning trial: nothing changes)."""
         check_is_fitted(self)
         A = validate_data(self, X, dtype=np.float64, reset=False)
-        out: NDArray[np.float64] = self.filter_.process(A, learn=False)
-        return out
+        return self.filter_.score(A)
 
     def score_samples(self, X: ArrayLike) -> NDArray[np.float64]:
         """``-novelty``: higher is more normal (scikit-learn's convention)."""
-        return -self.novelty(X)
+        return -self.novelty_samples(X)
 
     def decision_function(self, X: ArrayLike) -> NDArray[np.float64]:
-        """``score_samples - offset_ = threshold - novelty``: negative for outliers."""
+        """``score_samples - offset_ = threshold_ - novelty``: negative for outliers."""
         return self.score_samples(X) - self.offset_
 
     def predict(self, X: ArrayLike) -> NDArray[np.int64]:
-        """``+1`` for inliers (novelty below ``threshold``), ``-1`` for outliers."""
-        return np.where(self.decision_function(X) > 0, 1, -1).astype(np.int64)
+        """``+1`` for inliers (novelty at most ``threshold_``), ``-1`` for outliers."""
+        return np.where(self.decision_function(X) >= 0, 1, -1).astype(np.int64)
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        # An unpickled filter may hold read-only (memory-mapped) arrays: give it its own.
+        # An unpickled model may hold read-only (memory-mapped) arrays: give it its own.
         super().__setstate__(state)
         if hasattr(self, "filter_"):
             self.filter_ = self.filter_.copy()
