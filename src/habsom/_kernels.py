@@ -65,7 +65,8 @@ A_SCALE = ST_SCALE
 A_COUNT = ST_COUNT
 A_DELTA = 2
 A_EFFICACY = 3
-A_RING = 4
+A_NOVELTY = 4
+A_RING = 5
 
 
 def work_arrays(units: int, window: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -125,13 +126,15 @@ def _learn(
     cols: int,
     p: np.ndarray,
     forget: bool,
-    work: np.ndarray,
+    d: np.ndarray,
     nb: np.ndarray,
+    s_nb: np.ndarray,
+    scratch: np.ndarray,
 ) -> None:
     """Apply eq. 2 to ``N(c)`` and one Euler step of eq. 3 to the efficacies.
 
-    ``work`` holds the distances ``d`` (first ``units`` entries) and room for the neighbours'
-    stimuli and the habituation scratch; ``nb`` receives the neighbour list.
+    ``d`` holds the distances; ``nb`` and ``s_nb`` receive the neighbour list and its
+    stimuli, ``scratch`` is the habituation kernel's (each with room for every unit).
     """
     dim, units = wt.shape
     rows = units // cols
@@ -145,9 +148,6 @@ def _learn(
     c_hi = min(cc + radius, cols - 1)
     # The grid neighbourhood N(c) minus c, as a neighbour list, with its stimuli S_j
     # (1, or d_j for the literal reading); then the one habituation kernel.
-    d = work[:units]
-    s_nb = work[units : 2 * units]
-    scratch = work[2 * units :]
     k = 0
     for r in range(r_lo, r_hi + 1):
         for q in range(c_lo, c_hi + 1):
@@ -191,24 +191,28 @@ def _present(
     p: np.ndarray,
     learn: bool,
     forget: bool,
-    work: np.ndarray,
-    iwork: np.ndarray,
+    d: np.ndarray,
+    nb: np.ndarray,
+    s_nb: np.ndarray,
+    scratch: np.ndarray,
     aux: np.ndarray,
-) -> float:
-    """One presentation of a valid input: winner, readout (before any update), learning."""
-    units = wt.shape[1]
-    c = _distances(wt, v, work[:units])
-    delta = math.sqrt(work[c])
+) -> int:
+    """One presentation of a valid input: winner, readout (before any update), learning.
+
+    Returns the winner; the novelty, the winner's distance and its efficacy go to ``aux``.
+    """
+    c = _distances(wt, v, d)
+    delta = math.sqrt(d[c])
     yc = y[c]
     novelty = readout(int(p[P_READOUT]), delta, yc, p[P_Y0], p[P_FLOOR], aux[A_SCALE])
     if learn:
         if p[P_AUTO] != 0.0:
             record_distance(aux[A_RING:], aux, delta, p[P_QUANTILE], int(p[P_REFRESH]))
-        _learn(wt, y, v, c, cols, p, forget, work, iwork[1:])
-    iwork[0] = c
+        _learn(wt, y, v, c, cols, p, forget, d, nb, s_nb, scratch)
+    aux[A_NOVELTY] = novelty
     aux[A_DELTA] = delta
     aux[A_EFFICACY] = yc
-    return novelty
+    return c
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -218,6 +222,16 @@ def _all_valid(v: np.ndarray, limit: float) -> bool:
         if not abs(v[i]) <= limit:  # also False for NaN
             return False
     return True
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def first_invalid(a: np.ndarray, limit: float) -> int:
+    """Index of the first entry of the flat array ``a`` that is NaN, infinite or beyond
+    ``limit`` in magnitude; -1 when there is none (one pass, no temporaries)."""
+    for i in range(a.shape[0]):
+        if not abs(a[i]) <= limit:
+            return i
+    return -1
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -239,7 +253,23 @@ def step(
     """
     if not _all_valid(v, p[P_LIMIT]):
         return float(BAD_INPUT)
-    return _present(wt, y, v, cols, p, learn, forget, work, iwork, aux)
+    units = wt.shape[1]
+    iwork[0] = _present(
+        wt,
+        y,
+        v,
+        cols,
+        p,
+        learn,
+        forget,
+        work[:units],
+        iwork[1:],
+        work[units : 2 * units],
+        work[2 * units :],
+        aux,
+    )
+    novelty: float = aux[A_NOVELTY]
+    return novelty
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -259,12 +289,24 @@ def process_learning(
     efficacy: np.ndarray,
 ) -> None:
     """Run :func:`step` with learning on every row of ``X`` in order (inputs pre-validated);
-    record each row's novelty, winner, winner distance and winner efficacy."""
+    record each row's novelty, winner, winner distance and winner efficacy.
+
+    The scratch arrays are allocated here, not taken from ``work``: arrays the compiler
+    knows to be distinct from the weights let it vectorise the distance loop.
+    """
+    units = wt.shape[1]
+    d = np.empty(units)
+    nb = np.empty(units, dtype=np.int64)
+    s_nb = np.empty(units)
+    scratch = np.empty(units + 1)
+    c = -1
     for t in range(X.shape[0]):
-        novelty[t] = _present(wt, y, X[t], cols, p, True, forget, work, iwork, aux)
-        winners[t] = iwork[0]
+        c = _present(wt, y, X[t], cols, p, True, forget, d, nb, s_nb, scratch, aux)
+        winners[t] = c
+        novelty[t] = aux[A_NOVELTY]
         delta[t] = aux[A_DELTA]
         efficacy[t] = aux[A_EFFICACY]
+    iwork[0] = c
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

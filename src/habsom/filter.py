@@ -175,7 +175,7 @@ class NoveltyFilter:
         Distance scale of the mismatch; ``"auto"``: the ``scale_quantile`` quantile of the
         last ``scale_window`` winner distances seen while learning, recomputed every
         ``scale_refresh`` learning steps (no labels needed).
-    scale_quantile, scale_window, scale_refresh : float, int, int, default=0.5, 1000, 100
+    scale_quantile, scale_window, scale_refresh : float, int, int, default=0.5, 1024, 1024
         Settings of an automatic scale (see :class:`~habsom.models.readout.ReadoutParams`).
 
     Attributes
@@ -297,6 +297,7 @@ class NoveltyFilter:
         self.rows, self.cols, self.dim = int(rows), int(cols), int(dim)
         self._params = params
         self._p = params.vector()
+        self._code = params.readout.code
         units = self.rows * self.cols
         # Transposed, contiguous storage: wt[i, j] = w_ji (see habsom._kernels).
         self._wt = np.ascontiguousarray(w.reshape(units, dim).T, dtype=np.float64)
@@ -418,7 +419,7 @@ class NoveltyFilter:
                 self._iwork,
                 self._aux,
             )
-            if out == K.BAD_INPUT and not (np.abs(v) <= INPUT_LIMIT).all():
+            if out == K.BAD_INPUT and K.first_invalid(v, INPUT_LIMIT) >= 0:
                 raise InputError(_bad_values_message(v, "scan"))
             if learn:
                 self.n_learned += 1
@@ -499,7 +500,7 @@ class NoveltyFilter:
             elif n:
                 self._winners_readonly(A, winners)
                 np.take(self._y, winners, out=eff)
-                code = self._params.readout.code
+                code = self._code
                 if measure or code != EFFICACY:
                     K.winner_distances(self._wt, A, winners, delta)
                     readout_many(
@@ -667,7 +668,9 @@ def _filter_from_state(meta: dict[str, Any], arrays: dict[str, NDArray[Any]]) ->
         ring = arrays["scale_ring"]
         if (ring < 0).any():
             raise ValueError("scale_ring holds negative distances")
-        aux = np.concatenate([[float(s), float(seen), 0.0, 0.0], ring])
+        head = np.zeros(K.A_RING)
+        head[K.A_SCALE], head[K.A_COUNT] = float(s), float(seen)
+        aux = np.concatenate([head, ring])
     obj = NoveltyFilter.__new__(NoveltyFilter)
     obj._init_state(arrays["weights"], arrays["efficacy"], params, n, aux)
     return obj
@@ -717,6 +720,7 @@ def _as_valid_array(x: ArrayLike, what: str, *, ndim: int) -> NDArray[np.float64
     a = _as_float(x, what)
     if a.ndim != ndim:
         raise InputError(f"{what} must be {ndim}-d, got {a.ndim}-d array of shape {a.shape}")
-    if not (np.abs(a) <= INPUT_LIMIT).all():
+    a = np.ascontiguousarray(a)
+    if a.size and K.first_invalid(a.reshape(-1), INPUT_LIMIT) >= 0:
         raise InputError(_bad_values_message(a, what))
-    return np.ascontiguousarray(a)
+    return a

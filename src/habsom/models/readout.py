@@ -83,18 +83,20 @@ class ReadoutParams:
     scale_quantile : float, default=0.5
         Quantile of recent winner distances that an automatic scale takes (0.5: the
         median, the most robust), in ``(0, 1]``.
-    scale_window : int, default=1000
+    scale_window : int, default=1024
         Learning steps whose winner distances an automatic scale remembers.
-    scale_refresh : int, default=100
+    scale_refresh : int, default=1024
         An automatic scale is recomputed every ``scale_refresh`` learning steps (and after
-        each of the first ``scale_refresh``).
+        each of the first ``scale_refresh``). A selection over the ring costs about ten
+        learning steps of a 10 x 10 map, so the default refreshes once a window (powers of two
+        spare the ring a division per step).
     """
 
     novelty: NoveltyReadout = "efficacy"
     scale: Scale = "auto"
     scale_quantile: float = 0.5
-    scale_window: int = 1000
-    scale_refresh: int = 100
+    scale_window: int = 1024
+    scale_refresh: int = 1024
 
     def __post_init__(self) -> None:
         if self.novelty not in NOVELTY_READOUTS:
@@ -180,16 +182,25 @@ def readout_many(
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _mod(n: int, m: int) -> int:
+    """``n % m`` for ``n >= 0``, a mask when ``m`` is a power of two (no division)."""
+    if m & (m - 1) == 0:
+        return n & (m - 1)
+    return n % m
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def record_distance(
     buf: np.ndarray, st: np.ndarray, delta: float, quantile: float, refresh: int
 ) -> None:
-    """Record one learning step's winner distance; recompute the scale when it is due."""
+    """Record one learning step's winner distance in the ring ``buf``; recompute the scale
+    ``st[ST_SCALE]`` after each of the first ``refresh`` and then every ``refresh``-th."""
     window = buf.shape[0]
     n = int(st[ST_COUNT])
-    buf[n % window] = delta
+    buf[_mod(n, window)] = delta
     n += 1
     st[ST_COUNT] = n
-    if n <= refresh or n % refresh == 0:
+    if n <= refresh or _mod(n, refresh) == 0:
         m = min(n, window)
         k = math.ceil(quantile * m) - 1
         k = min(max(k, 0), m - 1)
