@@ -1,0 +1,54 @@
+"""One declared source for every default: no copy of a parameter's default has drifted."""
+
+from __future__ import annotations
+
+import inspect
+from dataclasses import fields
+from typing import Any
+
+import pytest
+
+from habsom import FilterParams, NoveltyFilter
+from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS
+from habsom.habituation import HabituationParams
+from habsom.models.readout import ReadoutParams
+from tests.naive import NaiveFilter
+
+SOM = {"rows": DEFAULT_ROWS, "cols": DEFAULT_COLS} | {
+    f.name: f.default for f in fields(FilterParams)
+}
+
+
+def defaults(fn: Any) -> dict[str, Any]:
+    return {
+        k: p.default
+        for k, p in inspect.signature(fn).parameters.items()
+        if p.default is not inspect.Parameter.empty
+    }
+
+
+def test_filter_params_take_the_shared_defaults() -> None:
+    for shared in (HabituationParams, ReadoutParams):
+        for f in fields(shared):
+            assert SOM[f.name] == f.default, f.name
+
+
+def test_the_filter_signature() -> None:
+    d = defaults(NoveltyFilter)
+    d.pop("seed")
+    assert d == SOM
+
+
+@pytest.mark.parametrize("adapter", ["sklearn", "river"])
+def test_the_adapters(adapter: str) -> None:
+    from habsom.adapters.river import HabSOMAnomaly
+    from habsom.adapters.sklearn import HabSOMNovelty
+
+    d = defaults(HabSOMNovelty if adapter == "sklearn" else HabSOMAnomaly)
+    assert {k: d[k] for k in SOM} == SOM
+    assert d["model"] == "som"
+
+
+def test_the_naive_reference() -> None:
+    d = defaults(NaiveFilter)
+    assert d == {k: SOM[k] for k in d}
