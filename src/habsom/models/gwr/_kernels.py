@@ -1,0 +1,389 @@
+"""The Grow When Required network's numerics, compiled (Marsland, Shapiro & Nehmzow 2002).
+
+The one module that computes the GWR; :class:`~habsom.models.gwr.GrowingNoveltyFilter`
+validates its input and calls in here. Symbols follow the paper (docs/gwr.md is the spec):
+
+* input ``x`` (length N), node weights ``w_i``, squared distance
+  ``d_i = sum_k (w_ik - x_k)^2`` summed in the order ``k = 0, 1, ..., N-1``;
+* the best node ``s`` and the second ``t`` (lowest id on ties), ``D = sqrt(d_s)``;
+* the activity ``a = exp(-D)``, the insertion threshold ``a_T``, the firing (habituation)
+  threshold ``h_T``, the learning rates ``eps_b`` (winner) and ``eps_n`` (neighbours), the
+  edge age limit ``a_max``;
+* the firing counters ``h_i``, one Euler step of Stanley's
+  ``tau dh/dt = alpha (h0 - h) - S`` per learning step, through
+  :func:`habsom.habituation.habituate`.
+
+Storage, capacity ``M`` (``max_nodes``) fixed at construction, nothing reallocated:
+
+``wt``
+    ``(N, M)`` weights, transposed (``wt[k, i] = w_ik``) so the distance loop runs across
+    nodes with unit stride;
+``h``
+    ``(M,)`` firing counters (``h0`` in free slots);
+``alive``
+    ``(M,)`` whether slot ``i`` holds a node (a node's id is its slot: stable for its life);
+``age``
+    ``(M, M)`` symmetric edge ages, ``-1`` where there is no edge;
+``deg``
+    ``(M,)`` edges per node;
+``cnt``
+    counters (``C_*``): slots ever used, nodes alive, insertions, removals, insertions
+    refused at capacity, scans seen by the ``a_T = "auto"`` calibration;
+``p``
+    the parameter vector (``P_*``); ``p[P_AT]`` is written once when ``a_T`` is calibrated;
+``buf``, ``prev``
+    the calibration's scan-to-scan distances and its last scan.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from habsom.habituation import habituate
+
+# Indices into the parameter vector ``p``.
+P_AT = 0  # insertion (activity) threshold; 0 (never insert) until "auto" is calibrated
+P_HT = 1  # firing-counter threshold
+P_EPS_B = 2
+P_EPS_N = 3
+P_ALPHA = 4
+P_H0 = 5
+P_TAU_B = 6
+P_TAU_N = 7
+P_TAU_R = 8
+P_AMAX = 9
+P_WINDOW = 10  # scans of the "auto" calibration; 0 when a_T is a number
+P_READOUT = 11  # 0 efficacy, 1 mismatch, 2 combined
+P_SCALE = 12  # distance scale of the mismatch readout; 0 until "auto" is calibrated
+P_AT_AUTO = 13  # 1 when a_T is calibrated ("auto")
+P_SCALE_AUTO = 14  # 1 when the scale is calibrated ("auto")
+N_PARAMS = 15
+
+# Indices into the counters ``cnt``.
+C_HI = 0  # slots ever used: every node id is below it
+C_ALIVE = 1
+C_INSERTED = 2
+C_REMOVED = 3
+C_REFUSED = 4  # insertions refused because every slot was taken
+C_SEEN = 5  # scans seen by the "auto" calibration
+N_COUNTERS = 6
+
+_TINY = float(np.finfo(np.float64).tiny)
+
+#: Returned by :func:`step` when the input holds a NaN or an infinity (nothing is changed).
+BAD_INPUT = -1.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _all_finite(v: np.ndarray) -> bool:
+    for i in range(v.shape[0]):
+        if not np.isfinite(v[i]):
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _best_two(
+    wt: np.ndarray, alive: np.ndarray, hi: int, x: np.ndarray, d: np.ndarray, out: np.ndarray
+) -> None:
+    """``d_i`` for every slot below ``hi``; ``out[0] = s``, ``out[1] = t`` among live nodes.
+
+    Ties go to the lowest id: ``s`` is the first node in the order (d, id), ``t`` the second.
+    """
+    dim = wt.shape[0]
+    for j in range(hi):
+        d[j] = 0.0
+    for k in range(dim):
+        xk = x[k]
+        for j in range(hi):
+            e = wt[k, j] - xk
+            d[j] += e * e
+    s = -1
+    t = -1
+    ds = np.inf
+    dt = np.inf
+    for j in range(hi):
+        if not alive[j]:
+            continue
+        dj = d[j]
+        if s < 0 or dj < ds:
+            t = s
+            dt = ds
+            s = j
+            ds = dj
+        elif t < 0 or dj < dt:
+            t = j
+            dt = dj
+    out[0] = s
+    out[1] = t
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def readout(distance: float, h: float, p: np.ndarray) -> float:
+    """The novelty of a scan from its winner's distance ``D`` and firing counter ``h_s``.
+
+    efficacy: ``h_s``; mismatch: ``1 - exp(-D / scale)``; combined:
+    ``1 - (1 - mismatch) (1 - e)`` with ``e = (h_s - h_min) / (h0 - h_min)``,
+    ``h_min = h0 - 1/alpha``: the efficacy scaled to ``[0, 1]``.
+    """
+    mode = p[P_READOUT]
+    if mode == 0.0:
+        return h
+    scale = p[P_SCALE]
+    mismatch = 1.0 - np.exp(-distance / scale) if scale > 0.0 else 1.0
+    if mode == 1.0:
+        return mismatch
+    h0: float = p[P_H0]
+    hmin = h0 - 1.0 / p[P_ALPHA]
+    e = (h - hmin) / (h0 - hmin)
+    return 1.0 - (1.0 - mismatch) * (1.0 - e)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _median(a: np.ndarray) -> float:
+    b = np.sort(a)
+    n = b.shape[0]
+    m = n // 2
+    if n % 2 == 1:
+        return float(b[m])
+    return float((b[m - 1] + b[m]) / 2.0)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _calibrate(
+    x: np.ndarray, p: np.ndarray, cnt: np.ndarray, buf: np.ndarray, prev: np.ndarray
+) -> None:
+    """One scan of the calibration: with ``m = median |x_t - x_{t-1}|`` over the first
+    ``window`` learning scans, ``a_T = exp(-m)`` and ``scale = m`` (each only when "auto"),
+    set when the window is complete."""
+    seen = cnt[C_SEEN]
+    if seen > 0:
+        acc = 0.0
+        for k in range(x.shape[0]):
+            e = x[k] - prev[k]
+            acc += e * e
+        buf[seen - 1] = np.sqrt(acc)
+    for k in range(x.shape[0]):
+        prev[k] = x[k]
+    seen += 1
+    cnt[C_SEEN] = seen
+    if seen == int(p[P_WINDOW]):
+        m = max(_median(buf[: seen - 1]), _TINY)  # constant inputs: a positive scale still
+        if p[P_AT_AUTO] != 0.0:
+            p[P_AT] = np.exp(-m)
+        if p[P_SCALE_AUTO] != 0.0:
+            p[P_SCALE] = m
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _learn(
+    wt: np.ndarray,
+    h: np.ndarray,
+    alive: np.ndarray,
+    age: np.ndarray,
+    deg: np.ndarray,
+    cnt: np.ndarray,
+    p: np.ndarray,
+    buf: np.ndarray,
+    prev: np.ndarray,
+    x: np.ndarray,
+    s: int,
+    t: int,
+    distance: float,
+    forget: bool,
+    nb: np.ndarray,
+    ones: np.ndarray,
+    scratch: np.ndarray,
+) -> None:
+    """One learning step after the winners are known (docs/gwr.md, steps 4-9)."""
+    dim = wt.shape[0]
+    M = h.shape[0]
+    h0 = p[P_H0]
+    # 4. the edge s-t: made, or its age reset.
+    if age[s, t] < 0:
+        deg[s] += 1
+        deg[t] += 1
+    age[s, t] = 0
+    age[t, s] = 0
+    # 5. insertion or adaptation.
+    if cnt[C_SEEN] < int(p[P_WINDOW]):
+        _calibrate(x, p, cnt, buf, prev)
+    a = np.exp(-distance)
+    r = -1
+    if a < p[P_AT] and h[s] < p[P_HT]:
+        for j in range(M):
+            if not alive[j]:
+                r = j
+                break
+        if r < 0:
+            cnt[C_REFUSED] += 1
+    if r >= 0:
+        for k in range(dim):
+            wt[k, r] = (wt[k, s] + x[k]) / 2.0
+        h[r] = h0
+        alive[r] = True
+        age[r, s] = 0
+        age[s, r] = 0
+        age[r, t] = 0
+        age[t, r] = 0
+        age[s, t] = -1
+        age[t, s] = -1
+        deg[r] = 2
+        if r >= cnt[C_HI]:
+            cnt[C_HI] = r + 1
+        cnt[C_ALIVE] += 1
+        cnt[C_INSERTED] += 1
+    else:
+        hi = cnt[C_HI]
+        e = p[P_EPS_B] * h[s]
+        for k in range(dim):
+            wt[k, s] += e * (x[k] - wt[k, s])
+        eps_n = p[P_EPS_N]
+        for j in range(hi):
+            if age[s, j] >= 0:
+                e = eps_n * h[j]
+                for k in range(dim):
+                    wt[k, j] += e * (x[k] - wt[k, j])
+    # 6. the edges of s age.
+    hi = cnt[C_HI]
+    n = 0
+    for j in range(hi):
+        if age[s, j] >= 0:
+            age[s, j] += 1
+            age[j, s] = age[s, j]
+            nb[n] = j
+            n += 1
+    # 7. habituation of the winner and its neighbours (and recovery of the rest).
+    habituate(
+        h[:hi],
+        s,
+        1.0,
+        nb,
+        ones,
+        n,
+        p[P_TAU_B],
+        p[P_TAU_N],
+        p[P_TAU_R],
+        p[P_ALPHA],
+        h0,
+        forget,
+        scratch,
+    )
+    # 8. edges older than a_max go, then nodes left without edges.
+    amax = int(p[P_AMAX])
+    for q in range(n):
+        j = nb[q]
+        if age[s, j] > amax:
+            age[s, j] = -1
+            age[j, s] = -1
+            deg[s] -= 1
+            deg[j] -= 1
+            if deg[j] == 0:
+                alive[j] = False
+                h[j] = h0
+                cnt[C_ALIVE] -= 1
+                cnt[C_REMOVED] += 1
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def step(
+    wt: np.ndarray,
+    h: np.ndarray,
+    alive: np.ndarray,
+    age: np.ndarray,
+    deg: np.ndarray,
+    cnt: np.ndarray,
+    p: np.ndarray,
+    buf: np.ndarray,
+    prev: np.ndarray,
+    x: np.ndarray,
+    learn: bool,
+    forget: bool,
+    work: np.ndarray,
+    iwork: np.ndarray,
+) -> float:
+    """One presentation; returns the novelty, read before any update.
+
+    ``work`` holds ``3 M + 4`` floats: distances ``[0, M)``, ones ``[M, 2M)`` (set once by
+    the caller), scratch ``[2M, 3M+1)`` and the outputs ``(s, D, h_s)`` at ``[3M+1, 3M+4)``;
+    ``iwork`` holds ``M + 2`` ints (neighbour list, then ``s`` and ``t``). Returns
+    :data:`BAD_INPUT` and changes nothing when ``x`` is not finite.
+    """
+    if not _all_finite(x):
+        return BAD_INPUT
+    M = h.shape[0]
+    d = work[:M]
+    st = iwork[M:]
+    _best_two(wt, alive, cnt[C_HI], x, d, st)
+    s = st[0]
+    distance = np.sqrt(d[s])
+    hs = h[s]
+    novelty = readout(distance, hs, p)
+    work[3 * M + 1] = s
+    work[3 * M + 2] = distance
+    work[3 * M + 3] = hs
+    if learn:
+        _learn(
+            wt,
+            h,
+            alive,
+            age,
+            deg,
+            cnt,
+            p,
+            buf,
+            prev,
+            x,
+            s,
+            st[1],
+            distance,
+            forget,
+            iwork[:M],
+            work[M : 2 * M],
+            work[2 * M : 3 * M + 1],
+        )
+    return novelty
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def process(
+    wt: np.ndarray,
+    h: np.ndarray,
+    alive: np.ndarray,
+    age: np.ndarray,
+    deg: np.ndarray,
+    cnt: np.ndarray,
+    p: np.ndarray,
+    buf: np.ndarray,
+    prev: np.ndarray,
+    X: np.ndarray,
+    learn: bool,
+    forget: bool,
+    novelty: np.ndarray,
+    winners: np.ndarray,
+    distance: np.ndarray,
+    efficacy: np.ndarray,
+) -> None:
+    """:func:`step` on every row of ``X`` in order (rows pre-validated)."""
+    M = h.shape[0]
+    d = np.empty(M)
+    ones = np.ones(M)
+    scratch = np.empty(M + 1)
+    nb = np.empty(M, dtype=np.int64)
+    st = np.empty(2, dtype=np.int64)
+    for i in range(X.shape[0]):
+        x = X[i]
+        _best_two(wt, alive, cnt[C_HI], x, d, st)
+        s = st[0]
+        t = st[1]
+        dist = np.sqrt(d[s])
+        hs = h[s]
+        novelty[i] = readout(dist, hs, p)
+        winners[i] = s
+        distance[i] = dist
+        efficacy[i] = hs
+        if learn:
+            _learn(
+                wt, h, alive, age, deg, cnt, p, buf, prev, x, s, t, dist, forget, nb, ones, scratch
+            )

@@ -1,0 +1,402 @@
+"""``GrowingNoveltyFilter``: the Grow When Required network as a novelty model."""
+
+from __future__ import annotations
+
+import os
+import warnings
+from dataclasses import replace
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from habsom.errors import InputError
+from habsom.models.base import Trace
+from habsom.models.gwr import _kernels as K
+from habsom.models.gwr.params import GWRParams
+
+__all__ = ["CapacityWarning", "GrowingNoveltyFilter"]
+
+
+class CapacityWarning(UserWarning):
+    """Every node slot is taken: insertions are refused (and counted) from now on."""
+
+
+class GrowingNoveltyFilter:
+    """A Grow When Required network (Marsland, Shapiro & Nehmzow 2002) as a novelty filter.
+
+    Nodes are added where the inputs need them: when the best node ``s`` matches an input
+    badly (activity ``exp(-|x - w_s|) < a_T``) although it has fired often (firing counter
+    ``h_s < h_T``), a new node joins half-way between ``w_s`` and the input. Each node's
+    firing counter habituates as the habituating SOM's synapses do, so the novelty readouts
+    of :mod:`habsom.models.base` apply unchanged. The full algorithm, with every order of
+    operations and tie-break, is in ``docs/gwr.md``.
+
+    Parameters
+    ----------
+    dim : int
+        Length of an input vector.
+    seed : int or numpy.random.Generator, optional
+        Seeds the two initial nodes' weights, uniform in ``[0, 1)``.
+    **params
+        The hyper-parameters of :class:`~habsom.models.gwr.params.GWRParams`
+        (``activity_threshold``, ``firing_threshold``, ``eps_winner``, ``eps_neighbour``,
+        ``alpha``, ``y0``, ``tau_winner``, ``tau_neighbour``, ``tau_recover``, ``max_age``,
+        ``max_nodes``, ``calibration_window``, ``novelty``, ``scale``).
+
+    Attributes
+    ----------
+    n_nodes : int
+        Nodes alive.
+    n_learned : int
+        Learning steps taken.
+    insertions_refused : int
+        Insertions the network wanted while every slot was taken (a
+        :class:`CapacityWarning` is issued the first time).
+
+    References
+    ----------
+    Marsland, S., Shapiro, J., Nehmzow, U. (2002). A self-organising network that grows when
+    required. Neural Networks 15(8-9), 1041-1058.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = GrowingNoveltyFilter(4, seed=0)
+    >>> X = np.random.default_rng(1).random((500, 4))
+    >>> nov = g.process(X)
+    >>> g.n_nodes > 2, bool(nov[-50:].mean() < nov[:50].mean())
+    (True, True)
+    """
+
+    name: ClassVar[str] = "gwr"
+
+    def __init__(
+        self,
+        dim: int,
+        *,
+        seed: int | np.random.Generator | None = None,
+        **params: Any,
+    ) -> None:
+        if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or dim < 1:
+            raise ValueError(f"dim={dim!r} must be a positive integer")
+        p = GWRParams(**params)
+        rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+        self._allocate(int(dim), p)
+        self._wt[:, :2] = rng.random((2, int(dim))).T
+        self._alive[:2] = True
+        self._cnt[K.C_HI] = 2
+        self._cnt[K.C_ALIVE] = 2
+
+    # ------------------------------------------------------------------ construction
+    def _allocate(self, dim: int, params: GWRParams) -> None:
+        M = params.max_nodes
+        self.dim = dim
+        self._params = params
+        self._p = params.vector()
+        self._wt = np.zeros((dim, M))
+        self._h = np.full(M, params.y0)
+        self._alive = np.zeros(M, dtype=np.bool_)
+        self._age = np.full((M, M), -1, dtype=np.int64)
+        self._deg = np.zeros(M, dtype=np.int64)
+        self._cnt = np.zeros(K.N_COUNTERS, dtype=np.int64)
+        self._buf = np.zeros(max(params.calibration_window - 1, 1))
+        self._prev = np.zeros(dim)
+        self._work = np.zeros(3 * M + 4)
+        self._work[M : 2 * M] = 1.0
+        self._iwork = np.zeros(M + 2, dtype=np.int64)
+        self.n_learned = 0
+        self._last_winner = -1
+        self._warned = False
+
+    @property
+    def params(self) -> GWRParams:
+        """The hyper-parameters (frozen)."""
+        return self._params
+
+    def copy(self) -> GrowingNoveltyFilter:
+        """An independent copy, state included."""
+        return GrowingNoveltyFilter.from_state(self.state_meta(), self.state_arrays())
+
+    def with_params(self, **changes: Any) -> GrowingNoveltyFilter:
+        """A copy, state included, with some hyper-parameters changed (not ``max_nodes``)."""
+        params = replace(self._params, **changes)
+        if params.max_nodes != self._params.max_nodes:
+            raise ValueError("max_nodes cannot change after construction")
+        meta = self.state_meta()
+        meta["params"] = params.to_dict()
+        # Calibrated values stay as learned unless the changed parameter makes them fixed.
+        return GrowingNoveltyFilter.from_state(meta, self.state_arrays())
+
+    # ------------------------------------------------------------------ state
+    @property
+    def n_nodes(self) -> int:
+        """Nodes alive."""
+        return int(self._cnt[K.C_ALIVE])
+
+    @property
+    def insertions(self) -> int:
+        """Nodes inserted so far."""
+        return int(self._cnt[K.C_INSERTED])
+
+    @property
+    def removals(self) -> int:
+        """Nodes removed (left without edges) so far."""
+        return int(self._cnt[K.C_REMOVED])
+
+    @property
+    def insertions_refused(self) -> int:
+        """Insertions refused because every one of ``max_nodes`` slots was taken."""
+        return int(self._cnt[K.C_REFUSED])
+
+    @property
+    def at_capacity(self) -> bool:
+        """Whether every slot holds a node."""
+        return self.n_nodes == self._params.max_nodes
+
+    @property
+    def node_ids(self) -> NDArray[np.int64]:
+        """Ids of the live nodes, ascending (a node keeps its id for its life)."""
+        return np.flatnonzero(self._alive).astype(np.int64)
+
+    @property
+    def weights(self) -> NDArray[np.float64]:
+        """A copy of the live nodes' weights, shape ``(n_nodes, dim)``, rows by :attr:`node_ids`."""
+        return self._wt[:, self._alive].T.copy()
+
+    @property
+    def efficacy(self) -> NDArray[np.float64]:
+        """A copy of the live nodes' firing counters, by :attr:`node_ids`."""
+        return self._h[self._alive].copy()
+
+    @property
+    def edges(self) -> NDArray[np.int64]:
+        """Every edge once, as rows ``(i, j, age)`` with ``i < j``, sorted."""
+        i, j = np.nonzero(np.triu(self._age >= 0, 1))
+        return np.stack([i, j, self._age[i, j]], axis=1).astype(np.int64)
+
+    @property
+    def activity_threshold(self) -> float | None:
+        """``a_T`` in use; ``None`` while ``"auto"`` is still calibrating."""
+        if self._params.activity_threshold == "auto" and not self.calibrated:
+            return None
+        return float(self._p[K.P_AT])
+
+    @property
+    def scale(self) -> float | None:
+        """The mismatch readout's distance scale; ``None`` while ``"auto"`` is calibrating."""
+        if self._params.scale == "auto" and not self.calibrated:
+            return None
+        return float(self._p[K.P_SCALE])
+
+    @property
+    def calibrated(self) -> bool:
+        """Whether every ``"auto"`` setting has been set from the data."""
+        return int(self._cnt[K.C_SEEN]) >= int(self._p[K.P_WINDOW])
+
+    @property
+    def last_winner(self) -> int | None:
+        """Id of the last scan's best node, ``None`` before any scan."""
+        return None if self._last_winner < 0 else self._last_winner
+
+    def reset_habituation(self) -> None:
+        """Every firing counter back to ``y0`` (weights and edges kept)."""
+        self._h[:] = self._params.y0
+
+    # ------------------------------------------------------------------ scoring
+    def step(self, x: ArrayLike, *, learn: bool = True, forget: bool = True) -> float:
+        """Present one scan; return its novelty, read before any update.
+
+        Parameters
+        ----------
+        x : array_like of float, shape (dim,)
+        learn : bool, default=True
+            Grow, adapt and habituate; ``False`` only reads out (nothing changes).
+        forget : bool, default=True
+            While learning, nodes other than the winner and its neighbours recover towards
+            ``y0`` with ``tau_recover`` (not in the 2002 paper: pass ``False`` for it).
+
+        Raises
+        ------
+        InputError
+            Wrong shape, non-numeric, NaN or infinite values; the state is unchanged.
+        """
+        v = x if type(x) is np.ndarray and x.dtype == np.float64 else _as_float(x, "scan")
+        if v.shape != (self.dim,):
+            raise InputError(f"scan must have shape ({self.dim},), got {v.shape}")
+        if not v.flags.c_contiguous:
+            v = np.ascontiguousarray(v)
+        refused = self._cnt[K.C_REFUSED]
+        out = K.step(
+            self._wt,
+            self._h,
+            self._alive,
+            self._age,
+            self._deg,
+            self._cnt,
+            self._p,
+            self._buf,
+            self._prev,
+            v,
+            bool(learn),
+            bool(forget),
+            self._work,
+            self._iwork,
+        )
+        if out == K.BAD_INPUT and not np.isfinite(v).all():
+            raise InputError(
+                f"scan holds NaN or infinite values at {np.flatnonzero(~np.isfinite(v)).tolist()}"
+            )
+        self._last_winner = int(self._work[3 * self._params.max_nodes + 1])
+        if learn:
+            self.n_learned += 1
+            if self._cnt[K.C_REFUSED] != refused:
+                self._capacity_warning()
+        return float(out)
+
+    def trace(self, X: ArrayLike, *, learn: bool = True, forget: bool = True) -> Trace:
+        """As :meth:`process`, with each scan's winner, distance and firing counter."""
+        A = self.check_batch(X)
+        n = A.shape[0]
+        tr = Trace(np.empty(n), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n))
+        if n:
+            refused = self._cnt[K.C_REFUSED]
+            K.process(
+                self._wt,
+                self._h,
+                self._alive,
+                self._age,
+                self._deg,
+                self._cnt,
+                self._p,
+                self._buf,
+                self._prev,
+                A,
+                bool(learn),
+                bool(forget),
+                tr.novelty,
+                tr.winners,
+                tr.distance,
+                tr.efficacy,
+            )
+            self._last_winner = int(tr.winners[-1])
+            if learn:
+                self.n_learned += n
+                if self._cnt[K.C_REFUSED] != refused:
+                    self._capacity_warning()
+        return tr
+
+    def process(
+        self,
+        X: ArrayLike,
+        *,
+        learn: bool = True,
+        forget: bool = True,
+        return_winners: bool = False,
+    ) -> Any:
+        """Present a batch of scans in order; bit for bit the numbers of a :meth:`step` loop.
+
+        Returns the novelty of each row (and the winners with ``return_winners=True``).
+        A batch with any malformed row is refused whole, before any state changes.
+        """
+        tr = self.trace(X, learn=learn, forget=forget)
+        return (tr.novelty, tr.winners) if return_winners else tr.novelty
+
+    def score(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Novelty of each row without any update (the model is unchanged)."""
+        last = self._last_winner
+        out = self.trace(X, learn=False).novelty
+        self._last_winner = last
+        return out
+
+    def check_batch(self, X: ArrayLike) -> NDArray[np.float64]:
+        """``X`` as a contiguous float64 array of shape ``(n, dim)``, or an :class:`InputError`."""
+        A = _as_float(X, "batch")
+        if A.ndim != 2:
+            raise InputError(f"batch must be 2-d, got {A.ndim}-d array of shape {A.shape}")
+        if A.shape[1] != self.dim:
+            raise InputError(f"batch must have {self.dim} columns, got shape {A.shape}")
+        bad = ~np.isfinite(A)
+        if bad.any():
+            where = tuple(np.argwhere(bad)[0].tolist())
+            raise InputError(f"batch holds NaN or infinite values (first at index {where})")
+        return np.ascontiguousarray(A)
+
+    def _capacity_warning(self) -> None:
+        if not self._warned:
+            self._warned = True
+            warnings.warn(
+                f"GrowingNoveltyFilter is full ({self._params.max_nodes} nodes): insertions "
+                "are refused from now on (counted in insertions_refused); raise max_nodes",
+                CapacityWarning,
+                stacklevel=3,
+            )
+
+    # ------------------------------------------------------------------ persistence
+    def state_arrays(self) -> dict[str, NDArray[Any]]:
+        """The state's arrays: live nodes' ids, weights and counters, the edge list and the
+        calibration buffer (copies)."""
+        return {
+            "node_ids": self.node_ids,
+            "weights": self.weights,
+            "efficacy": self.efficacy,
+            "edges": self.edges,
+            "calibration": np.concatenate([self._buf, self._prev]),
+        }
+
+    def state_meta(self) -> dict[str, Any]:
+        """Sizes, parameters, calibrated values and counters (JSON-able)."""
+        return {
+            "dim": self.dim,
+            "params": self._params.to_dict(),
+            "n_learned": self.n_learned,
+            "slots_used": int(self._cnt[K.C_HI]),
+            "insertions": self.insertions,
+            "removals": self.removals,
+            "insertions_refused": self.insertions_refused,
+            "calibration_seen": int(self._cnt[K.C_SEEN]),
+            "activity_threshold_value": float(self._p[K.P_AT]),
+            "scale_value": float(self._p[K.P_SCALE]),
+        }
+
+    @classmethod
+    def from_state(
+        cls, meta: dict[str, Any], arrays: dict[str, NDArray[Any]]
+    ) -> GrowingNoveltyFilter:
+        """Rebuild a network from :meth:`state_meta` and :meth:`state_arrays`.
+
+        Raises ``ValueError`` naming the first inconsistency (sizes, ids, edges, values).
+        """
+        from habsom.models.gwr.codec import decode
+
+        return decode(cls, meta, arrays)
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the whole state to one file, atomically (see :mod:`habsom.state`)."""
+        from habsom.state import save_state
+
+        save_state(path, self)  # type: ignore[arg-type]
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> GrowingNoveltyFilter:
+        """Read a network written by :meth:`save`; raises :class:`~habsom.errors.StateFileError`."""
+        from habsom.state import load_state
+
+        model = load_state(path)
+        if not isinstance(model, GrowingNoveltyFilter):
+            raise InputError(f"{path}: holds a {type(model).__name__}, not a GWR network")
+        return model
+
+    def __repr__(self) -> str:
+        p = self._params
+        return (
+            f"GrowingNoveltyFilter(dim={self.dim}, n_nodes={self.n_nodes}, "
+            f"max_nodes={p.max_nodes}, novelty={p.novelty!r}, n_learned={self.n_learned})"
+        )
+
+
+def _as_float(x: ArrayLike, what: str) -> NDArray[np.float64]:
+    try:
+        return np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{what} must be numeric: {exc}") from None

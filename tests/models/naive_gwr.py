@@ -1,0 +1,164 @@
+"""A slow, plain-Python reference of the GWR specification (docs/gwr.md), independent of
+habsom's code: dicts and lists of floats, explicit loops, no numpy in the arithmetic.
+
+Written from the spec's numbered steps, not from the kernels. Nodes live in a dict keyed by
+id; edges in a dict keyed by ``(i, j)`` with ``i < j``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+
+class NaiveGWR:
+    def __init__(
+        self,
+        initial: Sequence[Sequence[float]],
+        *,
+        activity_threshold: float | str = 0.95,
+        firing_threshold: float = 0.1,
+        eps_winner: float = 0.1,
+        eps_neighbour: float = 0.01,
+        alpha: float = 1.05,
+        y0: float = 1.0,
+        tau_winner: float = 1.0 / 0.3,
+        tau_neighbour: float = 10.0,
+        tau_recover: float = 100.0,
+        max_age: int = 50,
+        max_nodes: int = 1000,
+        calibration_window: int = 50,
+        novelty: str = "efficacy",
+        scale: float | str = "auto",
+    ) -> None:
+        self.w: dict[int, list[float]] = {i: [float(v) for v in u] for i, u in enumerate(initial)}
+        self.h: dict[int, float] = {i: y0 for i in self.w}
+        self.edges: dict[tuple[int, int], int] = {}
+        self.a_auto = activity_threshold == "auto"
+        self.s_auto = scale == "auto"
+        self.a_t = 0.0 if self.a_auto else float(activity_threshold)
+        self.scale = 0.0 if self.s_auto else float(scale)
+        self.h_t = firing_threshold
+        self.eps_b, self.eps_n = eps_winner, eps_neighbour
+        self.alpha, self.y0 = alpha, y0
+        self.tau_b, self.tau_n, self.tau_r = tau_winner, tau_neighbour, tau_recover
+        self.a_max = max_age
+        self.max_nodes = max_nodes
+        self.window = calibration_window if (self.a_auto or self.s_auto) else 0
+        self.seen: list[list[float]] = []
+        self.novelty = novelty
+        self.refused = 0
+
+    # -- helpers -------------------------------------------------------------------------
+    @staticmethod
+    def key(i: int, j: int) -> tuple[int, int]:
+        return (i, j) if i < j else (j, i)
+
+    def neighbours(self, s: int) -> list[int]:
+        return sorted(j for e in self.edges for j in e if s in e and j != s)
+
+    def stanley(self, h: float, stim: float, tau: float) -> float:
+        return h + (self.alpha * (self.y0 - h) - stim) / tau
+
+    def readout(self, dist: float, h: float) -> float:
+        if self.novelty == "efficacy":
+            return h
+        mismatch = 1.0 - math.exp(-dist / self.scale) if self.scale > 0.0 else 1.0
+        if self.novelty == "mismatch":
+            return mismatch
+        hmin = self.y0 - 1.0 / self.alpha
+        e = (h - hmin) / (self.y0 - hmin)
+        return 1.0 - (1.0 - mismatch) * (1.0 - e)
+
+    # -- the step ------------------------------------------------------------------------
+    def step(
+        self, x: Sequence[float], learn: bool = True, forget: bool = True
+    ) -> tuple[float, int, float, float]:
+        """Novelty, winner, distance and the winner's firing counter, read before any update."""
+        x = [float(v) for v in x]
+        # 1. squared distances; s then t in the order (d, id).
+        d = {}
+        for i, wi in self.w.items():
+            total = 0.0
+            for a, b in zip(wi, x, strict=True):
+                total += (a - b) * (a - b)
+            d[i] = total
+        order = sorted(d, key=lambda i: (d[i], i))
+        s, t = order[0], order[1]
+        dist = math.sqrt(d[s])
+        hs = self.h[s]
+        # 2. the novelty.
+        novelty = self.readout(dist, hs)
+        if not learn:
+            return novelty, s, dist, hs
+        # 3. calibration of the "auto" settings on the first learning scans.
+        if len(self.seen) < self.window:
+            self.seen.append(x)
+            if len(self.seen) == self.window:
+                steps = []
+                for u, v in zip(self.seen, self.seen[1:], strict=False):
+                    acc = 0.0
+                    for a, b in zip(v, u, strict=True):
+                        acc += (a - b) * (a - b)
+                    steps.append(math.sqrt(acc))
+                steps.sort()
+                n = len(steps)
+                m = steps[n // 2] if n % 2 else (steps[n // 2 - 1] + steps[n // 2]) / 2.0
+                m = max(m, 2.2250738585072014e-308)
+                if self.a_auto:
+                    self.a_t = math.exp(-m)
+                if self.s_auto:
+                    self.scale = m
+        # 4. the edge s-t, made or its age reset.
+        self.edges[self.key(s, t)] = 0
+        # 5. insertion, or adaptation of s and its neighbours.
+        a = math.exp(-dist)
+        inserted = False
+        if a < self.a_t and hs < self.h_t:
+            free = [i for i in range(self.max_nodes) if i not in self.w]
+            if free:
+                r = free[0]
+                self.w[r] = [(ws + xk) / 2.0 for ws, xk in zip(self.w[s], x, strict=True)]
+                self.h[r] = self.y0
+                self.edges[self.key(r, s)] = 0
+                self.edges[self.key(r, t)] = 0
+                del self.edges[self.key(s, t)]
+                inserted = True
+            else:
+                self.refused += 1
+        if not inserted:
+            old = dict(self.h)
+            e = self.eps_b * old[s]
+            self.w[s] = [ws + e * (xk - ws) for ws, xk in zip(self.w[s], x, strict=True)]
+            for j in self.neighbours(s):
+                e = self.eps_n * old[j]
+                self.w[j] = [wj + e * (xk - wj) for wj, xk in zip(self.w[j], x, strict=True)]
+        # 6. every edge of s ages by one.
+        for k in list(self.edges):
+            if s in k:
+                self.edges[k] += 1
+        # 7. habituation: s (tau_winner), its neighbours (tau_neighbour), S = 1; with
+        #    forgetting every other node recovers (S = 0, tau_recover).
+        nb = set(self.neighbours(s))
+        new = {}
+        for i, hi in self.h.items():
+            if i == s:
+                new[i] = self.stanley(hi, 1.0, self.tau_b)
+            elif i in nb:
+                new[i] = self.stanley(hi, 1.0, self.tau_n)
+            elif forget:
+                new[i] = self.stanley(hi, 0.0, self.tau_r)
+            else:
+                new[i] = hi
+        self.h = new
+        # 8. every edge older than a_max goes, then every node without an edge.
+        self.edges = {k: v for k, v in self.edges.items() if v <= self.a_max}
+        linked = {i for k in self.edges for i in k}
+        for i in list(self.w):
+            if i not in linked:
+                del self.w[i]
+                del self.h[i]
+        return novelty, s, dist, hs
+
+    def edge_list(self) -> list[tuple[int, int, int]]:
+        return sorted((i, j, a) for (i, j), a in self.edges.items())
