@@ -94,27 +94,55 @@ def _best_two(
     dim = wt.shape[0]
     for j in range(hi):
         d[j] = 0.0
-    for k in range(dim):
+    k = 0
+    while k + 8 <= dim:  # eight components a pass over the nodes, added one by one in order
+        x0, x1, x2, x3 = x[k], x[k + 1], x[k + 2], x[k + 3]
+        x4, x5, x6, x7 = x[k + 4], x[k + 5], x[k + 6], x[k + 7]
+        for j in range(hi):
+            e0 = wt[k, j] - x0
+            e1 = wt[k + 1, j] - x1
+            e2 = wt[k + 2, j] - x2
+            e3 = wt[k + 3, j] - x3
+            e4 = wt[k + 4, j] - x4
+            e5 = wt[k + 5, j] - x5
+            e6 = wt[k + 6, j] - x6
+            e7 = wt[k + 7, j] - x7
+            acc = (((d[j] + e0 * e0) + e1 * e1) + e2 * e2) + e3 * e3
+            d[j] = (((acc + e4 * e4) + e5 * e5) + e6 * e6) + e7 * e7
+        k += 8
+    while k < dim:
         xk = x[k]
         for j in range(hi):
             e = wt[k, j] - xk
             d[j] += e * e
-    s = -1
-    t = -1
+        k += 1
+    # Two passes (each a branch-free select): the first minimum, then the first minimum of
+    # the rest; strict "<" keeps the lowest id on ties.
+    s = 0
     ds = np.inf
+    for j in range(hi):
+        dj = d[j] if alive[j] else np.inf
+        if dj < ds:
+            ds = dj
+            s = j
+    t = 0
     dt = np.inf
     for j in range(hi):
-        if not alive[j]:
-            continue
-        dj = d[j]
-        if s < 0 or dj < ds:
-            t = s
-            dt = ds
-            s = j
-            ds = dj
-        elif t < 0 or dj < dt:
-            t = j
+        dj = d[j] if (alive[j] and j != s) else np.inf
+        if dj < dt:
             dt = dj
+            t = j
+    if ds == np.inf:  # every distance overflowed: the order (d, id) is the order of ids
+        s = -1
+        for j in range(hi):
+            if alive[j]:
+                s = j
+                break
+    if dt == np.inf:
+        for j in range(hi):
+            if alive[j] and j != s:
+                t = j
+                break
     out[0] = s
     out[1] = t
 
@@ -137,7 +165,7 @@ def readout(distance: float, h: float, p: np.ndarray) -> float:
     h0: float = p[P_H0]
     hmin = h0 - 1.0 / p[P_ALPHA]
     e = (h - hmin) / (h0 - hmin)
-    return 1.0 - (1.0 - mismatch) * (1.0 - e)
+    return float(1.0 - (1.0 - mismatch) * (1.0 - e))
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -234,26 +262,31 @@ def _learn(
             cnt[C_HI] = r + 1
         cnt[C_ALIVE] += 1
         cnt[C_INSERTED] += 1
+        # 6. the edges of s age (the list of its neighbours is made on the way).
+        n = 0
+        for j in range(cnt[C_HI]):
+            if age[s, j] >= 0:
+                age[s, j] += 1
+                age[j, s] = age[s, j]
+                nb[n] = j
+                n += 1
     else:
-        hi = cnt[C_HI]
         e = p[P_EPS_B] * h[s]
         for k in range(dim):
             wt[k, s] += e * (x[k] - wt[k, s])
         eps_n = p[P_EPS_N]
-        for j in range(hi):
+        # Adaptation of the neighbours, then (same pass, same set of edges) step 6.
+        n = 0
+        for j in range(cnt[C_HI]):
             if age[s, j] >= 0:
                 e = eps_n * h[j]
                 for k in range(dim):
                     wt[k, j] += e * (x[k] - wt[k, j])
-    # 6. the edges of s age.
+                age[s, j] += 1
+                age[j, s] = age[s, j]
+                nb[n] = j
+                n += 1
     hi = cnt[C_HI]
-    n = 0
-    for j in range(hi):
-        if age[s, j] >= 0:
-            age[s, j] += 1
-            age[j, s] = age[s, j]
-            nb[n] = j
-            n += 1
     # 7. habituation of the winner and its neighbours (and recovery of the rest).
     habituate(
         h[:hi],
