@@ -27,7 +27,8 @@ class NaiveGWR:
         tau_recover: float = 100.0,
         max_age: int = 50,
         max_nodes: int = 1000,
-        calibration_window: int = 50,
+        calibration_window: int = 200,
+        calibration_quantile: float = 0.9,
         novelty: str = "efficacy",
         scale: float | str = "auto",
     ) -> None:
@@ -45,6 +46,7 @@ class NaiveGWR:
         self.a_max = max_age
         self.max_nodes = max_nodes
         self.window = calibration_window if (self.a_auto or self.s_auto) else 0
+        self.quantile = calibration_quantile
         self.seen: list[list[float]] = []
         self.novelty = novelty
         self.refused = 0
@@ -102,8 +104,8 @@ class NaiveGWR:
                         acc += (a - b) * (a - b)
                     steps.append(math.sqrt(acc))
                 steps.sort()
-                n = len(steps)
-                m = steps[n // 2] if n % 2 else (steps[n // 2 - 1] + steps[n // 2]) / 2.0
+                rank = min(max(math.ceil(self.quantile * len(steps)) - 1, 0), len(steps) - 1)
+                m = steps[rank]
                 m = max(m, 2.2250738585072014e-308)
                 if self.a_auto:
                     self.a_t = math.exp(-m)

@@ -34,6 +34,7 @@ def scenario(draw: st.DrawFn) -> Scenario:
         "eps_winner": draw(st.floats(0.0, 1.0)),
         "eps_neighbour": draw(st.floats(0.0, 1.0)),
         "calibration_window": draw(st.integers(2, 10)),
+        "calibration_quantile": draw(st.floats(0.01, 1.0)),
         "novelty": draw(st.sampled_from(["efficacy", "mismatch", "combined"])),
     }
     g = GrowingNoveltyFilter(dim, seed=draw(st.integers(0, 2**32 - 1)), **params)

@@ -22,6 +22,7 @@ CASES: list[tuple[str, dict[str, Any], int]] = [
             "activity_threshold": "auto",
             "novelty": "combined",
             "calibration_window": 20,
+            "calibration_quantile": 0.75,
             "firing_threshold": 0.5,
             "max_age": 6,
             "max_nodes": 40,

@@ -58,7 +58,8 @@ P_READOUT = 11  # 0 efficacy, 1 mismatch, 2 combined
 P_SCALE = 12  # distance scale of the mismatch readout; 0 until "auto" is calibrated
 P_AT_AUTO = 13  # 1 when a_T is calibrated ("auto")
 P_SCALE_AUTO = 14  # 1 when the scale is calibrated ("auto")
-N_PARAMS = 15
+P_QUANTILE = 15  # quantile of the scan-to-scan distances that calibrates a_T
+N_PARAMS = 16
 
 # Indices into the counters ``cnt``.
 C_HI = 0  # slots ever used: every node id is below it
@@ -169,22 +170,22 @@ def readout(distance: float, h: float, p: np.ndarray) -> float:
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _median(a: np.ndarray) -> float:
+def _nearest_rank(a: np.ndarray, q: float) -> float:
+    """The nearest-rank ``q`` quantile: the ``ceil(q n)``-th smallest of the ``n`` values."""
     b = np.sort(a)
     n = b.shape[0]
-    m = n // 2
-    if n % 2 == 1:
-        return float(b[m])
-    return float((b[m - 1] + b[m]) / 2.0)
+    k = min(max(int(np.ceil(q * n)) - 1, 0), n - 1)
+    return float(b[k])
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _calibrate(
     x: np.ndarray, p: np.ndarray, cnt: np.ndarray, buf: np.ndarray, prev: np.ndarray
 ) -> None:
-    """One scan of the calibration: with ``m = median |x_t - x_{t-1}|`` over the first
-    ``window`` learning scans, ``a_T = exp(-m)`` and ``scale = m`` (each only when "auto"),
-    set when the window is complete."""
+    """One scan of the calibration: with ``m`` the nearest-rank ``quantile`` of the distances
+    ``|x_t - x_{t-1}|`` between consecutive scans of the first ``window`` learning scans,
+    ``a_T = exp(-m)`` and ``scale = m`` (each only when "auto"), set when the window is
+    complete."""
     seen = cnt[C_SEEN]
     if seen > 0:
         acc = 0.0
@@ -197,7 +198,7 @@ def _calibrate(
     seen += 1
     cnt[C_SEEN] = seen
     if seen == int(p[P_WINDOW]):
-        m = max(_median(buf[: seen - 1]), _TINY)  # constant inputs: a positive scale still
+        m = max(_nearest_rank(buf[: seen - 1], p[P_QUANTILE]), _TINY)  # constant inputs: a positive scale still
         if p[P_AT_AUTO] != 0.0:
             p[P_AT] = np.exp(-m)
         if p[P_SCALE_AUTO] != 0.0:

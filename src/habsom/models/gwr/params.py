@@ -49,8 +49,11 @@ class GWRParams:
         ``a_max``: edges older than this are removed.
     max_nodes : int, default=1000
         Capacity: slots for nodes, allocated once.
-    calibration_window : int, default=50
+    calibration_window : int, default=200
         Learning scans the ``"auto"`` settings are calibrated on.
+    calibration_quantile : float, default=0.9
+        The quantile ``q`` of the distances between consecutive calibration scans that sets
+        ``m`` (nearest rank: the ``ceil(q n)``-th smallest of ``n``).
     novelty : {"efficacy", "mismatch", "combined"}, default="efficacy"
         The readout (see :mod:`habsom.models.base`).
     scale : float or "auto", default="auto"
@@ -68,7 +71,8 @@ class GWRParams:
     tau_recover: float = 100.0
     max_age: int = 50
     max_nodes: int = 1000
-    calibration_window: int = 50
+    calibration_window: int = 200
+    calibration_quantile: float = 0.9
     novelty: NoveltyReadout = "efficacy"
     scale: float | Auto = "auto"
 
@@ -106,6 +110,9 @@ class GWRParams:
                 raise ValueError(f"{name}={value!r} must be an integer")
             if value < low:
                 raise ValueError(f"{name}={value!r} must be at least {low}")
+        q = self.calibration_quantile
+        if isinstance(q, bool) or not isinstance(q, (int, float)) or not 0.0 < q <= 1.0:
+            raise ValueError(f"calibration_quantile={q!r} must lie in (0, 1]")
         if self.novelty not in NOVELTY_READOUTS:
             raise ValueError(
                 f"novelty={self.novelty!r} must be one of {', '.join(NOVELTY_READOUTS)}"
@@ -136,6 +143,7 @@ class GWRParams:
         p[K.P_SCALE] = 0.0 if s_auto else float(self.scale)
         p[K.P_AT_AUTO] = float(a_auto)
         p[K.P_SCALE_AUTO] = float(s_auto)
+        p[K.P_QUANTILE] = self.calibration_quantile
         return p
 
     def to_dict(self) -> dict[str, Any]:
