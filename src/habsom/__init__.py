@@ -16,6 +16,7 @@ from __future__ import annotations
 from habsom import habituation
 from habsom.errors import InputError, StateFileError
 from habsom.filter import FilterParams, NoveltyFilter
+from habsom.models.gwr import GrowingNoveltyFilter
 from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
 
 __version__ = "0.1.0"
@@ -23,6 +24,7 @@ __version__ = "0.1.0"
 __all__ = [
     "DEFAULT_MAX_RANGE",
     "FilterParams",
+    "GrowingNoveltyFilter",
     "InputError",
     "NoveltyFilter",
     "StateFileError",

@@ -31,6 +31,9 @@ class NaiveGWR:
         calibration_quantile: float = 0.9,
         novelty: str = "efficacy",
         scale: float | str = "auto",
+        scale_quantile: float = 0.5,
+        scale_window: int = 1000,
+        scale_refresh: int = 100,
     ) -> None:
         self.w: dict[int, list[float]] = {i: [float(v) for v in u] for i, u in enumerate(initial)}
         self.h: dict[int, float] = {i: y0 for i in self.w}
@@ -38,14 +41,18 @@ class NaiveGWR:
         self.a_auto = activity_threshold == "auto"
         self.s_auto = scale == "auto"
         self.a_t = 0.0 if self.a_auto else float(activity_threshold)
-        self.scale = 0.0 if self.s_auto else float(scale)
+        self.scale = math.nan if self.s_auto else float(scale)
+        # the automatic scale: a ring of the last scale_window winner distances
+        self.ring: list[float] = [0.0] * scale_window
+        self.recorded = 0
+        self.s_q, self.s_refresh = scale_quantile, scale_refresh
         self.h_t = firing_threshold
         self.eps_b, self.eps_n = eps_winner, eps_neighbour
         self.alpha, self.y0 = alpha, y0
         self.tau_b, self.tau_n, self.tau_r = tau_winner, tau_neighbour, tau_recover
         self.a_max = max_age
         self.max_nodes = max_nodes
-        self.window = calibration_window if (self.a_auto or self.s_auto) else 0
+        self.window = calibration_window if self.a_auto else 0
         self.quantile = calibration_quantile
         self.seen: list[list[float]] = []
         self.novelty = novelty
@@ -65,12 +72,28 @@ class NaiveGWR:
     def readout(self, dist: float, h: float) -> float:
         if self.novelty == "efficacy":
             return h
-        mismatch = 1.0 - math.exp(-dist / self.scale) if self.scale > 0.0 else 1.0
+        if dist == 0.0:
+            mismatch = 0.0
+        elif math.isnan(self.scale):
+            mismatch = 1.0
+        else:
+            mismatch = 1.0 - math.exp(-dist / self.scale)
         if self.novelty == "mismatch":
             return mismatch
-        hmin = self.y0 - 1.0 / self.alpha
-        e = (h - hmin) / (self.y0 - hmin)
+        floor = self.y0 - 1.0 / self.alpha
+        e = min(max((h - floor) / (self.y0 - floor), 0.0), 1.0)
         return 1.0 - (1.0 - mismatch) * (1.0 - e)
+
+    def record(self, dist: float) -> None:
+        """The automatic scale: record the distance, recompute the quantile when due."""
+        w = len(self.ring)
+        self.ring[self.recorded % w] = dist
+        self.recorded += 1
+        n = self.recorded
+        if n <= self.s_refresh or n % self.s_refresh == 0:
+            m = min(n, w)
+            k = min(max(math.ceil(self.s_q * m) - 1, 0), m - 1)
+            self.scale = sorted(self.ring[:m])[k]
 
     # -- the step ------------------------------------------------------------------------
     def step(
@@ -93,6 +116,8 @@ class NaiveGWR:
         novelty = self.readout(dist, hs)
         if not learn:
             return novelty, s, dist, hs
+        if self.s_auto:
+            self.record(dist)
         # 3. calibration of the "auto" settings on the first learning scans.
         if len(self.seen) < self.window:
             self.seen.append(x)
@@ -105,12 +130,7 @@ class NaiveGWR:
                     steps.append(math.sqrt(acc))
                 steps.sort()
                 rank = min(max(math.ceil(self.quantile * len(steps)) - 1, 0), len(steps) - 1)
-                m = steps[rank]
-                m = max(m, 2.2250738585072014e-308)
-                if self.a_auto:
-                    self.a_t = math.exp(-m)
-                if self.s_auto:
-                    self.scale = m
+                self.a_t = math.exp(-steps[rank])
         # 4. the edge s-t, made or its age reset.
         self.edges[self.key(s, t)] = 0
         # 5. insertion, or adaptation of s and its neighbours.

@@ -88,10 +88,15 @@ def test_empty_batch(net: GrowingNoveltyFilter) -> None:
     assert_unchanged(net, snap)
 
 
-def test_huge_finite_input_is_handled(net: GrowingNoveltyFilter) -> None:
-    """Distances overflow to inf: the winners are then the lowest live ids (no crash)."""
-    nov = net.step(np.full(4, 1e200))
-    assert np.isfinite(nov)
+def test_values_whose_distances_would_overflow_are_refused(net: GrowingNoveltyFilter) -> None:
+    snap = snapshot(net)
+    with pytest.raises(InputError, match=r"beyond \+-1e\+150 .* at \[0, 1, 2, 3\]"):
+        net.step(np.full(4, 1e200))
+    X = np.zeros((3, 4))
+    X[2, 1] = -1e151
+    with pytest.raises(InputError, match=r"beyond .*index \(2, 1\)"):
+        net.process(X)
+    assert_unchanged(net, snap)
 
 
 @pytest.mark.parametrize(

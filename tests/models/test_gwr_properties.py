@@ -72,7 +72,7 @@ def test_invariants_after_every_learning_step(s: Scenario) -> None:
 @settings(max_examples=60, deadline=None)
 @given(scenario())
 def test_process_equals_step_loop(s: Scenario) -> None:
-    g, X, learn, forget = s
+    g, X, _, _ = s
     a, b = g.copy(), g.copy()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", CapacityWarning)

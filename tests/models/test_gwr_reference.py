@@ -23,6 +23,8 @@ CASES: list[tuple[str, dict[str, Any], int]] = [
             "novelty": "combined",
             "calibration_window": 20,
             "calibration_quantile": 0.75,
+            "scale_window": 50,
+            "scale_refresh": 7,
             "firing_threshold": 0.5,
             "max_age": 6,
             "max_nodes": 40,

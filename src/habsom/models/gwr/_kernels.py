@@ -32,7 +32,9 @@ Storage, capacity ``M`` (``max_nodes``) fixed at construction, nothing reallocat
 ``p``
     the parameter vector (``P_*``); ``p[P_AT]`` is written once when ``a_T`` is calibrated;
 ``buf``, ``prev``
-    the calibration's scan-to-scan distances and its last scan.
+    the a_T calibration's scan-to-scan distances and its last scan;
+``st``, ``ring``
+    the readout's scale and its ring of recent winner distances (:mod:`habsom.models.readout`).
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ import numpy as np
 from numba import njit
 
 from habsom.habituation import habituate
+from habsom.models.readout import ST_SCALE, readout, record_distance
 
 # Indices into the parameter vector ``p``.
 P_AT = 0  # insertion (activity) threshold; 0 (never insert) until "auto" is calibrated
@@ -53,13 +56,15 @@ P_TAU_B = 6
 P_TAU_N = 7
 P_TAU_R = 8
 P_AMAX = 9
-P_WINDOW = 10  # scans of the "auto" calibration; 0 when a_T is a number
-P_READOUT = 11  # 0 efficacy, 1 mismatch, 2 combined
-P_SCALE = 12  # distance scale of the mismatch readout; 0 until "auto" is calibrated
-P_AT_AUTO = 13  # 1 when a_T is calibrated ("auto")
-P_SCALE_AUTO = 14  # 1 when the scale is calibrated ("auto")
-P_QUANTILE = 15  # quantile of the scan-to-scan distances that calibrates a_T
-N_PARAMS = 16
+P_WINDOW = 10  # scans of the a_T = "auto" calibration; 0 when a_T is a number
+P_CAL_QUANTILE = 11  # quantile of the scan-to-scan distances that calibrates a_T
+P_READOUT = 12  # readout code (habsom.models.readout)
+P_FLOOR = 13  # h0 - 1/alpha
+P_SCALE_AUTO = 14  # 1 when the mismatch scale is learned (habsom.models.readout)
+P_SCALE_QUANTILE = 15
+P_SCALE_REFRESH = 16
+P_LIMIT = 17  # largest |x_k| accepted
+N_PARAMS = 18
 
 # Indices into the counters ``cnt``.
 C_HI = 0  # slots ever used: every node id is below it
@@ -70,16 +75,15 @@ C_REFUSED = 4  # insertions refused because every slot was taken
 C_SEEN = 5  # scans seen by the "auto" calibration
 N_COUNTERS = 6
 
-_TINY = float(np.finfo(np.float64).tiny)
-
 #: Returned by :func:`step` when the input holds a NaN or an infinity (nothing is changed).
 BAD_INPUT = -1.0
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _all_finite(v: np.ndarray) -> bool:
+def _valid(v: np.ndarray, limit: float) -> bool:
+    """Every component finite and within ``+-limit`` (so no squared distance overflows)."""
     for i in range(v.shape[0]):
-        if not np.isfinite(v[i]):
+        if not abs(v[i]) <= limit:
             return False
     return True
 
@@ -149,27 +153,6 @@ def _best_two(
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def readout(distance: float, h: float, p: np.ndarray) -> float:
-    """The novelty of a scan from its winner's distance ``D`` and firing counter ``h_s``.
-
-    efficacy: ``h_s``; mismatch: ``1 - exp(-D / scale)``; combined:
-    ``1 - (1 - mismatch) (1 - e)`` with ``e = (h_s - h_min) / (h0 - h_min)``,
-    ``h_min = h0 - 1/alpha``: the efficacy scaled to ``[0, 1]``.
-    """
-    mode = p[P_READOUT]
-    if mode == 0.0:
-        return h
-    scale = p[P_SCALE]
-    mismatch = 1.0 - np.exp(-distance / scale) if scale > 0.0 else 1.0
-    if mode == 1.0:
-        return mismatch
-    h0: float = p[P_H0]
-    hmin = h0 - 1.0 / p[P_ALPHA]
-    e = (h - hmin) / (h0 - hmin)
-    return float(1.0 - (1.0 - mismatch) * (1.0 - e))
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
 def _nearest_rank(a: np.ndarray, q: float) -> float:
     """The nearest-rank ``q`` quantile: the ``ceil(q n)``-th smallest of the ``n`` values."""
     b = np.sort(a)
@@ -182,10 +165,9 @@ def _nearest_rank(a: np.ndarray, q: float) -> float:
 def _calibrate(
     x: np.ndarray, p: np.ndarray, cnt: np.ndarray, buf: np.ndarray, prev: np.ndarray
 ) -> None:
-    """One scan of the calibration: with ``m`` the nearest-rank ``quantile`` of the distances
+    """One scan of the a_T calibration: with ``m`` the nearest-rank quantile of the distances
     ``|x_t - x_{t-1}|`` between consecutive scans of the first ``window`` learning scans,
-    ``a_T = exp(-m)`` and ``scale = m`` (each only when "auto"), set when the window is
-    complete."""
+    ``a_T = exp(-m)``, set when the window is complete."""
     seen = cnt[C_SEEN]
     if seen > 0:
         acc = 0.0
@@ -198,11 +180,7 @@ def _calibrate(
     seen += 1
     cnt[C_SEEN] = seen
     if seen == int(p[P_WINDOW]):
-        m = max(_nearest_rank(buf[: seen - 1], p[P_QUANTILE]), _TINY)  # constant inputs: a positive scale still
-        if p[P_AT_AUTO] != 0.0:
-            p[P_AT] = np.exp(-m)
-        if p[P_SCALE_AUTO] != 0.0:
-            p[P_SCALE] = m
+        p[P_AT] = np.exp(-_nearest_rank(buf[: seen - 1], p[P_CAL_QUANTILE]))
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -321,6 +299,17 @@ def _learn(
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def _novelty(p: np.ndarray, st: np.ndarray, distance: float, hs: float) -> float:
+    return readout(int(p[P_READOUT]), distance, hs, p[P_H0], p[P_FLOOR], st[ST_SCALE])
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _record(p: np.ndarray, st: np.ndarray, ring: np.ndarray, distance: float) -> None:
+    if p[P_SCALE_AUTO] != 0.0:
+        record_distance(ring, st, distance, p[P_SCALE_QUANTILE], int(p[P_SCALE_REFRESH]))
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def step(
     wt: np.ndarray,
     h: np.ndarray,
@@ -331,6 +320,8 @@ def step(
     p: np.ndarray,
     buf: np.ndarray,
     prev: np.ndarray,
+    st: np.ndarray,
+    ring: np.ndarray,
     x: np.ndarray,
     learn: bool,
     forget: bool,
@@ -339,25 +330,27 @@ def step(
 ) -> float:
     """One presentation; returns the novelty, read before any update.
 
+    ``st`` and ``ring`` are the readout's scale state (:mod:`habsom.models.readout`).
     ``work`` holds ``3 M + 4`` floats: distances ``[0, M)``, ones ``[M, 2M)`` (set once by
     the caller), scratch ``[2M, 3M+1)`` and the outputs ``(s, D, h_s)`` at ``[3M+1, 3M+4)``;
     ``iwork`` holds ``M + 2`` ints (neighbour list, then ``s`` and ``t``). Returns
-    :data:`BAD_INPUT` and changes nothing when ``x`` is not finite.
+    :data:`BAD_INPUT` and changes nothing when ``x`` is not finite or beyond the limit.
     """
-    if not _all_finite(x):
+    if not _valid(x, p[P_LIMIT]):
         return BAD_INPUT
     M = h.shape[0]
     d = work[:M]
-    st = iwork[M:]
-    _best_two(wt, alive, cnt[C_HI], x, d, st)
-    s = st[0]
+    stw = iwork[M:]
+    _best_two(wt, alive, cnt[C_HI], x, d, stw)
+    s = stw[0]
     distance = np.sqrt(d[s])
     hs = h[s]
-    novelty = readout(distance, hs, p)
+    novelty = _novelty(p, st, distance, hs)
     work[3 * M + 1] = s
     work[3 * M + 2] = distance
     work[3 * M + 3] = hs
     if learn:
+        _record(p, st, ring, distance)
         _learn(
             wt,
             h,
@@ -370,7 +363,7 @@ def step(
             prev,
             x,
             s,
-            st[1],
+            stw[1],
             distance,
             forget,
             iwork[:M],
@@ -391,6 +384,8 @@ def process(
     p: np.ndarray,
     buf: np.ndarray,
     prev: np.ndarray,
+    st: np.ndarray,
+    ring: np.ndarray,
     X: np.ndarray,
     learn: bool,
     forget: bool,
@@ -405,19 +400,35 @@ def process(
     ones = np.ones(M)
     scratch = np.empty(M + 1)
     nb = np.empty(M, dtype=np.int64)
-    st = np.empty(2, dtype=np.int64)
+    stw = np.empty(2, dtype=np.int64)
     for i in range(X.shape[0]):
         x = X[i]
-        _best_two(wt, alive, cnt[C_HI], x, d, st)
-        s = st[0]
-        t = st[1]
+        _best_two(wt, alive, cnt[C_HI], x, d, stw)
+        s = stw[0]
         dist = np.sqrt(d[s])
         hs = h[s]
-        novelty[i] = readout(dist, hs, p)
+        novelty[i] = _novelty(p, st, dist, hs)
         winners[i] = s
         distance[i] = dist
         efficacy[i] = hs
         if learn:
+            _record(p, st, ring, dist)
             _learn(
-                wt, h, alive, age, deg, cnt, p, buf, prev, x, s, t, dist, forget, nb, ones, scratch
+                wt,
+                h,
+                alive,
+                age,
+                deg,
+                cnt,
+                p,
+                buf,
+                prev,
+                x,
+                s,
+                stw[1],
+                dist,
+                forget,
+                nb,
+                ones,
+                scratch,
             )

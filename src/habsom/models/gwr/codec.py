@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 
 from habsom.models.gwr import _kernels as K
 from habsom.models.gwr.params import GWRParams
+from habsom.models.readout import ST_COUNT, ST_SCALE
 
 if TYPE_CHECKING:
     from habsom.models.gwr.model import GrowingNoveltyFilter
@@ -50,7 +51,7 @@ def decode(
         raise ValueError("state: params must be a mapping")
     try:
         params = GWRParams(**raw)
-    except TypeError as exc:
+    except (TypeError, ValueError) as exc:
         raise ValueError(f"state: bad parameters ({exc})") from None
     M = params.max_nodes
     dim = _int(meta, "dim", 1, 1 << 20)
@@ -119,10 +120,21 @@ def decode(
         if not 0.0 < a_t <= 1.0:
             raise ValueError(f"state: activity_threshold_value={a_t!r} must lie in (0, 1]")
         obj._p[K.P_AT] = a_t
-    if params.scale == "auto" and done:
-        scale = _float(meta, "scale_value")
-        if not scale > 0.0:
-            raise ValueError(f"state: scale_value={scale!r} must be positive")
-        obj._p[K.P_SCALE] = scale
+    if params.readout.auto:
+        seen_d = _int(meta, "scale_count", 0, 1 << 62)
+        ring = np.asarray(arrays.get("scale_ring"))
+        if ring.dtype != np.float64 or ring.shape != (params.scale_window,):
+            raise ValueError(f"state: scale_ring must be float64 of shape ({params.scale_window},)")
+        if not np.isfinite(ring).all() or (ring < 0).any():
+            raise ValueError("state: scale_ring must hold non-negative finite distances")
+        if seen_d:
+            scale = _float(meta, "scale")
+            if not scale >= 0.0:
+                raise ValueError(f"state: scale={scale!r} must be a distance")
+            obj._st[ST_SCALE] = scale
+        obj._st[ST_COUNT] = seen_d
+        obj._ring[:] = ring
+    elif "scale_ring" in arrays:
+        raise ValueError("state: a scale_ring for a fixed scale")
     obj.n_learned = n_learned
     return obj

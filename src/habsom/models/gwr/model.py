@@ -11,9 +11,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from habsom.errors import InputError
+from habsom.filter import INPUT_LIMIT
 from habsom.models.base import Trace
 from habsom.models.gwr import _kernels as K
 from habsom.models.gwr.params import GWRParams
+from habsom.models.readout import ST_COUNT, ST_SCALE
 
 __all__ = ["CapacityWarning", "GrowingNoveltyFilter"]
 
@@ -102,6 +104,7 @@ class GrowingNoveltyFilter:
         self._cnt = np.zeros(K.N_COUNTERS, dtype=np.int64)
         self._buf = np.zeros(max(params.calibration_window - 1, 1))
         self._prev = np.zeros(dim)
+        self._ring, self._st = params.readout.initial_state()
         self._work = np.zeros(3 * M + 4)
         self._work[M : 2 * M] = 1.0
         self._iwork = np.zeros(M + 2, dtype=np.int64)
@@ -184,14 +187,14 @@ class GrowingNoveltyFilter:
 
     @property
     def scale(self) -> float | None:
-        """The mismatch readout's distance scale; ``None`` while ``"auto"`` is calibrating."""
-        if self._params.scale == "auto" and not self.calibrated:
-            return None
-        return float(self._p[K.P_SCALE])
+        """The mismatch's distance scale now: fixed, or learned (``None`` until the first
+        learning step of an automatic scale)."""
+        s = float(self._st[ST_SCALE])
+        return None if s != s else s
 
     @property
     def calibrated(self) -> bool:
-        """Whether every ``"auto"`` setting has been set from the data."""
+        """Whether an ``"auto"`` ``activity_threshold`` has been set from the data."""
         return int(self._cnt[K.C_SEEN]) >= int(self._p[K.P_WINDOW])
 
     @property
@@ -237,16 +240,16 @@ class GrowingNoveltyFilter:
             self._p,
             self._buf,
             self._prev,
+            self._st,
+            self._ring,
             v,
             bool(learn),
             bool(forget),
             self._work,
             self._iwork,
         )
-        if out == K.BAD_INPUT and not np.isfinite(v).all():
-            raise InputError(
-                f"scan holds NaN or infinite values at {np.flatnonzero(~np.isfinite(v)).tolist()}"
-            )
+        if out == K.BAD_INPUT and not (np.abs(v) <= INPUT_LIMIT).all():
+            raise InputError(_bad_values(v, "scan"))
         self._last_winner = int(self._work[3 * self._params.max_nodes + 1])
         if learn:
             self.n_learned += 1
@@ -271,6 +274,8 @@ class GrowingNoveltyFilter:
                 self._p,
                 self._buf,
                 self._prev,
+                self._st,
+                self._ring,
                 A,
                 bool(learn),
                 bool(forget),
@@ -316,10 +321,8 @@ class GrowingNoveltyFilter:
             raise InputError(f"batch must be 2-d, got {A.ndim}-d array of shape {A.shape}")
         if A.shape[1] != self.dim:
             raise InputError(f"batch must have {self.dim} columns, got shape {A.shape}")
-        bad = ~np.isfinite(A)
-        if bad.any():
-            where = tuple(np.argwhere(bad)[0].tolist())
-            raise InputError(f"batch holds NaN or infinite values (first at index {where})")
+        if not (np.abs(A) <= INPUT_LIMIT).all():
+            raise InputError(_bad_values(A, "batch"))
         return np.ascontiguousarray(A)
 
     def _capacity_warning(self) -> None:
@@ -334,15 +337,19 @@ class GrowingNoveltyFilter:
 
     # ------------------------------------------------------------------ persistence
     def state_arrays(self) -> dict[str, NDArray[Any]]:
-        """The state's arrays: live nodes' ids, weights and counters, the edge list and the
-        calibration buffer (copies)."""
-        return {
+        """The state's arrays: live nodes' ids, weights and counters, the edge list, the
+        a_T calibration buffer and, for an automatic scale, the ring of recent winner
+        distances ``scale_ring`` (copies)."""
+        out = {
             "node_ids": self.node_ids,
             "weights": self.weights,
             "efficacy": self.efficacy,
             "edges": self.edges,
             "calibration": np.concatenate([self._buf, self._prev]),
         }
+        if self._params.readout.auto:
+            out["scale_ring"] = self._ring.copy()
+        return out
 
     def state_meta(self) -> dict[str, Any]:
         """Sizes, parameters, calibrated values and counters (JSON-able)."""
@@ -356,7 +363,8 @@ class GrowingNoveltyFilter:
             "insertions_refused": self.insertions_refused,
             "calibration_seen": int(self._cnt[K.C_SEEN]),
             "activity_threshold_value": float(self._p[K.P_AT]),
-            "scale_value": float(self._p[K.P_SCALE]),
+            "scale": self.scale,
+            "scale_count": int(self._st[ST_COUNT]),
         }
 
     @classmethod
@@ -375,7 +383,7 @@ class GrowingNoveltyFilter:
         """Write the whole state to one file, atomically (see :mod:`habsom.state`)."""
         from habsom.state import save_state
 
-        save_state(path, self)  # type: ignore[arg-type]
+        save_state(path, self)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> GrowingNoveltyFilter:
@@ -393,6 +401,18 @@ class GrowingNoveltyFilter:
             f"GrowingNoveltyFilter(dim={self.dim}, n_nodes={self.n_nodes}, "
             f"max_nodes={p.max_nodes}, novelty={p.novelty!r}, n_learned={self.n_learned})"
         )
+
+
+def _bad_values(a: NDArray[np.float64], what: str) -> str:
+    """Name the first entry that is NaN, infinite or beyond :data:`INPUT_LIMIT`."""
+    bad = ~np.isfinite(a)
+    kind = "NaN or infinite values"
+    if not bad.any():
+        bad = np.abs(a) > INPUT_LIMIT
+        kind = f"values beyond +-{INPUT_LIMIT:g} (the squared distances would overflow)"
+    if a.ndim == 1:
+        return f"{what} holds {kind} at {np.flatnonzero(bad).tolist()}"
+    return f"{what} holds {kind} (first at index {tuple(np.argwhere(bad)[0].tolist())})"
 
 
 def _as_float(x: ArrayLike, what: str) -> NDArray[np.float64]:

@@ -1,21 +1,32 @@
-"""The GWR's hyper-parameters: one declared source for every default (the 2002 paper)."""
+"""The GWR's hyper-parameters: one declared source for every default (the 2002 paper).
+
+The habituation constants are validated by the shared
+:class:`~habsom.habituation.HabituationParams` and the readout by the shared
+:class:`~habsom.models.readout.ReadoutParams` (whose defaults the GWR takes); the GWR's own
+defaults are Marsland, Shapiro & Nehmzow (2002)'s.
+"""
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.habituation import check_time_constant
-from habsom.models.base import NOVELTY_READOUTS, NoveltyReadout
+from habsom.errors import ParameterError
+from habsom.filter import INPUT_LIMIT
+from habsom.habituation import HabituationParams
+from habsom.models.base import NoveltyReadout
 from habsom.models.gwr import _kernels as K
+from habsom.models.readout import ReadoutParams, Scale
 
 __all__ = ["GWRParams"]
 
 Auto = Literal["auto"]
+_R = ReadoutParams()
+_H = HabituationParams()
 
 
 @dataclass(frozen=True)
@@ -32,8 +43,10 @@ class GWRParams:
     ----------
     activity_threshold : float or "auto", default=0.95
         ``a_T``: a node is inserted when the activity ``exp(-|x - w_s|)`` is below it (and
-        the winner is habituated). ``"auto"``: ``exp(-m)``, ``m`` the median distance between
-        consecutive scans of the first ``calibration_window`` learning scans.
+        the winner is habituated). ``"auto"``: ``exp(-m)``, ``m`` the
+        ``calibration_quantile`` quantile of the distances between consecutive scans of the
+        first ``calibration_window`` learning scans: a node is added for an input further
+        from its winner than consecutive scans nearly always are from each other.
     firing_threshold : float, default=0.1
         ``h_T``: only a winner whose firing counter is below it can spawn a node.
     eps_winner, eps_neighbour : float, default=0.1, 0.01
@@ -50,85 +63,79 @@ class GWRParams:
     max_nodes : int, default=1000
         Capacity: slots for nodes, allocated once.
     calibration_window : int, default=200
-        Learning scans the ``"auto"`` settings are calibrated on.
+        Learning scans an ``"auto"`` ``activity_threshold`` is calibrated on.
     calibration_quantile : float, default=0.9
         The quantile ``q`` of the distances between consecutive calibration scans that sets
         ``m`` (nearest rank: the ``ceil(q n)``-th smallest of ``n``).
-    novelty : {"efficacy", "mismatch", "combined"}, default="efficacy"
-        The readout (see :mod:`habsom.models.base`).
-    scale : float or "auto", default="auto"
-        Distance scale of the mismatch readout; ``"auto"``: ``m`` as for ``activity_threshold``.
+    novelty, scale, scale_quantile, scale_window, scale_refresh
+        The readout, as for every model (:class:`~habsom.models.readout.ReadoutParams`).
     """
 
     activity_threshold: float | Auto = 0.95
     firing_threshold: float = 0.1
     eps_winner: float = 0.1
     eps_neighbour: float = 0.01
-    alpha: float = 1.05
-    y0: float = 1.0
+    alpha: float = _H.alpha
+    y0: float = _H.y0
     tau_winner: float = 1.0 / 0.3
-    tau_neighbour: float = 10.0
-    tau_recover: float = 100.0
+    tau_neighbour: float = 1.0 / 0.1
+    tau_recover: float = _H.tau_recover
     max_age: int = 50
     max_nodes: int = 1000
     calibration_window: int = 200
     calibration_quantile: float = 0.9
-    novelty: NoveltyReadout = "efficacy"
-    scale: float | Auto = "auto"
+    novelty: NoveltyReadout = _R.novelty
+    scale: Scale = _R.scale
+    scale_quantile: float = _R.scale_quantile
+    scale_window: int = _R.scale_window
+    scale_refresh: int = _R.scale_refresh
 
     def __post_init__(self) -> None:
-        for name in (
-            "firing_threshold",
-            "eps_winner",
-            "eps_neighbour",
-            "alpha",
-            "y0",
-            "tau_winner",
-            "tau_neighbour",
-            "tau_recover",
-        ):
+        for name in ("firing_threshold", "eps_winner", "eps_neighbour", "calibration_quantile"):
             _number(name, getattr(self, name))
-        for name in ("activity_threshold", "scale"):
-            value = getattr(self, name)
-            if value != "auto":
-                _number(name, value)
         a_t = self.activity_threshold
-        if a_t != "auto" and not 0.0 < float(a_t) <= 1.0:
-            raise ValueError(f"activity_threshold={a_t!r} must lie in (0, 1] or be 'auto'")
-        if self.scale != "auto" and not float(self.scale) > 0.0:
-            raise ValueError(f"scale={self.scale!r} must be positive or 'auto'")
+        if a_t != "auto":
+            _number("activity_threshold", a_t)
+            if not 0.0 < float(a_t) <= 1.0:
+                raise ParameterError(f"activity_threshold={a_t!r} must lie in (0, 1] or be 'auto'")
         for name in ("eps_winner", "eps_neighbour"):
             if not 0.0 <= getattr(self, name) <= 1.0:
-                raise ValueError(f"{name}={getattr(self, name)!r} must lie in [0, 1]")
-        if self.y0 <= 0:
-            raise ValueError(f"y0={self.y0!r} must be positive")
-        for name in ("tau_winner", "tau_neighbour", "tau_recover"):
-            check_time_constant(name, getattr(self, name), self.alpha)
+                raise ParameterError(f"{name}={getattr(self, name)!r} must lie in [0, 1]")
+        if not 0.0 < self.calibration_quantile <= 1.0:
+            raise ParameterError(
+                f"calibration_quantile={self.calibration_quantile!r} must lie in (0, 1]"
+            )
         for name, low in (("max_age", 1), ("max_nodes", 2), ("calibration_window", 2)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-                raise ValueError(f"{name}={value!r} must be an integer")
-            if value < low:
-                raise ValueError(f"{name}={value!r} must be at least {low}")
-        q = self.calibration_quantile
-        if isinstance(q, bool) or not isinstance(q, (int, float)) or not 0.0 < q <= 1.0:
-            raise ValueError(f"calibration_quantile={q!r} must lie in (0, 1]")
-        if self.novelty not in NOVELTY_READOUTS:
-            raise ValueError(
-                f"novelty={self.novelty!r} must be one of {', '.join(NOVELTY_READOUTS)}"
-            )
+                raise ParameterError(f"{name}={value!r} must be an integer")
+            if not low <= value <= 1 << 24:
+                raise ParameterError(f"{name}={value!r} must be at least {low} (and below 2**24)")
+        self.habituation  # noqa: B018  (validates)
+        self.readout  # noqa: B018  (validates)
+
+    @property
+    def habituation(self) -> HabituationParams:
+        """The habituation constants, as the shared parameter object."""
+        return HabituationParams(
+            **{f.name: getattr(self, f.name) for f in fields(HabituationParams)}
+        )
+
+    @property
+    def readout(self) -> ReadoutParams:
+        """The novelty readout, as the shared parameter object."""
+        return ReadoutParams(**{f.name: getattr(self, f.name) for f in fields(ReadoutParams)})
 
     @property
     def calibrates(self) -> bool:
-        """Whether any setting is ``"auto"`` (calibrated on the first learning scans)."""
-        return self.activity_threshold == "auto" or self.scale == "auto"
+        """Whether ``activity_threshold`` is ``"auto"`` (calibrated on the first scans)."""
+        return self.activity_threshold == "auto"
 
     def vector(self) -> NDArray[np.float64]:
-        """The packed parameter vector the kernels read (``"auto"`` values start at 0)."""
+        """The packed parameter vector the kernels read (an ``"auto"`` a_T starts at 0)."""
+        r = self.readout
         p = np.zeros(K.N_PARAMS)
-        a_auto = self.activity_threshold == "auto"
-        s_auto = self.scale == "auto"
-        p[K.P_AT] = 0.0 if a_auto else float(self.activity_threshold)
+        p[K.P_AT] = 0.0 if self.calibrates else float(self.activity_threshold)
         p[K.P_HT] = self.firing_threshold
         p[K.P_EPS_B] = self.eps_winner
         p[K.P_EPS_N] = self.eps_neighbour
@@ -139,11 +146,13 @@ class GWRParams:
         p[K.P_TAU_R] = self.tau_recover
         p[K.P_AMAX] = self.max_age
         p[K.P_WINDOW] = self.calibration_window if self.calibrates else 0
-        p[K.P_READOUT] = NOVELTY_READOUTS.index(self.novelty)
-        p[K.P_SCALE] = 0.0 if s_auto else float(self.scale)
-        p[K.P_AT_AUTO] = float(a_auto)
-        p[K.P_SCALE_AUTO] = float(s_auto)
-        p[K.P_QUANTILE] = self.calibration_quantile
+        p[K.P_CAL_QUANTILE] = self.calibration_quantile
+        p[K.P_READOUT] = r.code
+        p[K.P_FLOOR] = self.habituation.floor
+        p[K.P_SCALE_AUTO] = 1.0 if r.auto else 0.0
+        p[K.P_SCALE_QUANTILE] = r.scale_quantile
+        p[K.P_SCALE_REFRESH] = r.scale_refresh
+        p[K.P_LIMIT] = INPUT_LIMIT
         return p
 
     def to_dict(self) -> dict[str, Any]:
@@ -153,6 +162,6 @@ class GWRParams:
 
 def _number(name: str, value: Any) -> None:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ValueError(f"{name}={value!r} must be a number")
+        raise ParameterError(f"{name}={value!r} must be a number")
     if not math.isfinite(value):
-        raise ValueError(f"{name}={value!r} must be finite")
+        raise ParameterError(f"{name}={value!r} must be finite")

@@ -1,0 +1,97 @@
+"""GWR state files: a resumed network continues bit for bit; hostile states are refused."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from habsom import StateFileError
+from habsom.models.gwr import CapacityWarning, GrowingNoveltyFilter
+from habsom.state import load_state
+
+PARAMS: list[dict[str, Any]] = [
+    {},
+    {"activity_threshold": "auto", "calibration_window": 30, "novelty": "combined"},
+    {"max_nodes": 6, "activity_threshold": 0.9, "firing_threshold": 0.6, "max_age": 3},
+]
+
+
+def drifting(n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    centres = rng.random((5, 4))
+    return np.asarray(centres[(np.arange(n) * 5) // n] + 0.05 * rng.standard_normal((n, 4)))
+
+
+@pytest.mark.parametrize("params", PARAMS)
+@pytest.mark.parametrize("cut", [0, 10, 300])
+def test_resume_is_bit_identical(tmp_path: Path, params: dict[str, Any], cut: int) -> None:
+    X = drifting(800, 1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CapacityWarning)
+        whole = GrowingNoveltyFilter(4, seed=2, **params)
+        full = whole.process(X)
+        first = GrowingNoveltyFilter(4, seed=2, **params)
+        head = first.process(X[:cut])
+        path = tmp_path / "gwr.npz"
+        first.save(path)
+        resumed = GrowingNoveltyFilter.load(path)
+        assert isinstance(load_state(path), GrowingNoveltyFilter)
+        tail = resumed.process(X[cut:])
+    assert np.array_equal(np.concatenate([head, tail]), full)
+    a, b = whole.state_arrays(), resumed.state_arrays()
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    assert whole.state_meta() == resumed.state_meta()
+
+
+def test_file_is_tagged_gwr_and_refused_as_som(tmp_path: Path) -> None:
+    g = GrowingNoveltyFilter(4, seed=0)
+    g.process(drifting(200, 0))
+    path = tmp_path / "g.npz"
+    g.save(path)
+    with pytest.raises(StateFileError, match="gwr"):
+        load_state(path, model="som")
+
+
+def _tamper(g: GrowingNoveltyFilter, **changes: Any) -> tuple[dict[str, Any], dict[str, Any]]:
+    meta, arrays = g.state_meta(), g.state_arrays()
+    for k, v in changes.items():
+        if k in arrays:
+            arrays[k] = v
+        else:
+            meta[k] = v
+    return meta, arrays
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        ({"node_ids": np.array([0, 0, 1])}, "node_ids"),
+        ({"node_ids": np.array([5])}, "node_ids"),
+        ({"weights": np.full((3, 4), np.nan)}, "weights"),
+        ({"efficacy": np.array([2.0, 0.5, 0.5])}, "efficacy"),
+        ({"edges": np.array([[0, 7, 1]])}, "edge"),
+        ({"edges": np.array([[0, 1, 99]])}, "ages"),
+        ({"edges": np.array([[1, 0, 1]])}, "i < j"),
+        ({"edges": np.array([[0, 1, 1], [0, 1, 2]])}, "twice"),
+        ({"edges": np.zeros((0, 3), dtype=np.int64)}, "no edge"),
+        ({"slots_used": 10**9}, "slots_used"),
+        ({"n_learned": -1}, "n_learned"),
+        ({"params": {"max_nodes": 1}}, "max_nodes"),
+        ({"params": "x"}, "params"),
+        ({"calibration": np.zeros(3)}, "calibration"),
+        ({"dim": 0}, "dim"),
+    ],
+)
+def test_hostile_states_refused(change: dict[str, Any], match: str) -> None:
+    g = GrowingNoveltyFilter(4, seed=0, max_nodes=3, activity_threshold=1.0, firing_threshold=1.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", CapacityWarning)
+        g.process(drifting(50, 0))
+    assert g.n_nodes == 3
+    meta, arrays = _tamper(g, **change)
+    with pytest.raises(ValueError, match=match):
+        GrowingNoveltyFilter.from_state(meta, arrays)
