@@ -50,6 +50,7 @@ from habsom.experiments.protocol import trial_seed
 from habsom.experiments.trials import Pass, sim_source
 from habsom.models.base import NOVELTY_READOUTS, NoveltyModel
 from habsom.models.gwr import CapacityWarning
+from habsom.models.registry import make_model
 
 ROOT = Path(__file__).resolve().parents[1]
 UCI = ROOT / "data" / "uci-wall-following" / "sensor_readings_24.data"
@@ -67,8 +68,7 @@ Key = tuple[str, str, str, str]  # config, readout, stream, regime
 
 
 def make(config: str, dim: int, seed: int, novelty: str) -> NoveltyModel:
-    from habsom.models.registry import make_model
-
+    """A fresh model of ``config`` with the readout ``novelty``."""
     name, params = CONFIGS[config]
     return make_model(name, dim, seed=seed, novelty=novelty, **params)
 
@@ -121,9 +121,7 @@ def evaluate(
             m.process(X, forget=False)
         for stream, (X, y) in tests.items():
             out[config, novelty, stream, "learn-then-score"] = auroc(m.score(X), y)
-            out[config, novelty, stream, "streaming"] = auroc(
-                m.copy().process(X, forget=False), y
-            )
+            out[config, novelty, stream, "streaming"] = auroc(m.copy().process(X, forget=False), y)
     return out
 
 
@@ -155,12 +153,8 @@ def one_seed(seed: int, *, windows: int, width: int, sonars: int) -> dict[Key, f
         sim_test[stream] = (p.inputs, new_feature_labels(p, trained))
     out: dict[Key, float] = {}
     for config in CONFIGS:
-        out |= evaluate(
-            lambda nov, c=config: make(c, 24, seed, nov), uci_train, uci_test, config
-        )
-        out |= evaluate(
-            lambda nov, c=config: make(c, 16, seed, nov), [p.inputs for p in a], sim_test, config
-        )
+        out |= evaluate(partial(make, config, 24, seed), uci_train, uci_test, config)
+        out |= evaluate(partial(make, config, 16, seed), [p.inputs for p in a], sim_test, config)
     return out
 
 
@@ -191,8 +185,10 @@ def main() -> None:
     job = partial(one_seed, windows=args.windows, width=args.width, sonars=args.sonars)
     with ProcessPoolExecutor(args.workers) as pool:
         per_seed = list(pool.map(job, range(args.seeds)))
-    print(f"Median AUROC over {args.seeds} seeds (obstacles: {args.windows} windows of "
-          f"{args.width} scans, {args.sonars} sonars)\n")
+    print(
+        f"Median AUROC over {args.seeds} seeds (obstacles: {args.windows} windows of "
+        f"{args.width} scans, {args.sonars} sonars)\n"
+    )
     print(table(per_seed))
 
 

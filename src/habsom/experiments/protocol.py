@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 from habsom.experiments.trials import Pass, TrialSource, substituted
 from habsom.experiments.variants import Variant
 from habsom.filter import NoveltyFilter
+from habsom.models.base import NoveltyModel
 
 __all__ = [
     "EXPERIMENTS",
@@ -38,6 +39,8 @@ __all__ = [
     "Learner",
     "SeedResult",
     "TrialResult",
+    "make_model",
+    "reset_habituation",
     "run_seed",
     "trial_seed",
 ]
@@ -102,20 +105,35 @@ def trial_seed(seed: int, stream: str, index: int) -> int:
     return int(ss.generate_state(1)[0])
 
 
+def make_model(v: Variant, dim: int, rows: int, cols: int, seed: int) -> NoveltyModel:
+    """A fresh model of variant ``v``: the SOM on a ``rows x cols`` map, any other model by
+    its registry name (its own defaults, then ``v.params``)."""
+    if v.model == "som":
+        return NoveltyFilter(dim, rows, cols, seed=seed, **dict(v.params))
+    from habsom.models.registry import make_model as make
+
+    return make(v.model, dim, seed=seed, **dict(v.params))
+
+
+def reset_habituation(model: NoveltyModel) -> None:
+    """Every efficacy of ``model`` back at its resting value (weights and topology kept)."""
+    model.reset_habituation()
+
+
 class Learner:
-    """A filter going through trials under a variant (its radius schedule applied).
+    """A model going through trials under a variant (its radius schedule applied).
 
     Parameters
     ----------
-    filt : NoveltyFilter
-        The filter; it is changed by learning trials.
+    filt : NoveltyModel
+        The model; it is changed by learning trials.
     variant : Variant
         Supplies the radius schedule.
     learned_trials : int, default=0
         Learning trials the filter has already been through.
     """
 
-    def __init__(self, filt: NoveltyFilter, variant: Variant, learned_trials: int = 0) -> None:
+    def __init__(self, filt: NoveltyModel, variant: Variant, learned_trials: int = 0) -> None:
         self.filt = filt
         self.variant = variant
         self.learned_trials = learned_trials
@@ -128,8 +146,9 @@ class Learner:
         """Present pass ``p`` in order; learning trials update the filter."""
         if learn:
             r = self.variant.radius_for(self.learned_trials)
-            if r is not None and r != self.filt.params.radius:
-                self.filt = self.filt.with_params(radius=r)
+            f = self.filt
+            if r is not None and isinstance(f, NoveltyFilter) and r != f.params.radius:
+                self.filt = f.with_params(radius=r)
         novelty, winners = self.filt.process(
             p.inputs, learn=learn, forget=forget, return_winners=True
         )
@@ -200,9 +219,8 @@ def run_seed(
             }
         passes = by_envs[envs]
         dim = passes["exp1"][0].inputs.shape[1]
-        params = dict(v.params)
-        a = Learner(NoveltyFilter(dim, rows, cols, seed=trial_seed(seed, "filter", 0), **params), v)
-        c = Learner(NoveltyFilter(dim, rows, cols, seed=trial_seed(seed, "filter", 1), **params), v)
+        a = Learner(make_model(v, dim, rows, cols, trial_seed(seed, "filter", 0)), v)
+        c = Learner(make_model(v, dim, rows, cols, trial_seed(seed, "filter", 1)), v)
         exps: dict[str, tuple[TrialResult, ...]] = {}
         exps["exp1"] = tuple(
             a.trial(name, p, learn=learn, forget=v.exp1_forget)
@@ -212,12 +230,12 @@ def run_seed(
             c.trial(name, p, learn=learn, forget=v.exp1_forget)
             for (name, _, learn), p in zip(plan["control"], passes["control"], strict=True)
         )
-        w_exp1, y_exp1 = a.filt.weights, a.filt.efficacy
+        w_exp1, y_exp1 = a.filt.weights, a.filt.efficacy  # type: ignore[attr-defined]
         for task in ("exp2a", "exp2b"):
             for reading in READINGS:
                 learner = a.copy()
                 if reading == "weights":
-                    learner.filt.reset_efficacy()
+                    reset_habituation(learner.filt)
                 exps[f"{task}/{reading}"] = tuple(
                     learner.trial(name, p, learn=learn, forget=True)
                     for (name, _, learn), p in zip(plan[task], passes[task], strict=True)

@@ -264,12 +264,14 @@ def write_report(
     evidence_meaning: Mapping[str, str],
     figures: Sequence[str],
     rehearsal_test: RehearsalTest | None = None,
+    extra: Sequence[Sequence[str]] = (),
 ) -> None:
     """Write ``REPORT.md``: the main variant's claims, the comparison, evidence, figures.
 
     ``results`` maps configuration names (``main.name`` among them) to their evaluated claims;
     ``evidence`` maps configuration names to median evidence quantities; ``rehearsal_test``
-    adds the section comparing the shipped corridors with the unique-door ones.
+    adds the section comparing the shipped corridors with the unique-door ones; ``extra``
+    sections (lists of lines) come after it.
     """
     claims = results[main.name]
     n_ok = sum(c.passed for c in claims)
@@ -347,6 +349,8 @@ def write_report(
         lines += ["", *_exp2_notes(evidence["paper"])]
     if rehearsal_test is not None:
         lines += ["", *_rehearsal_section(rehearsal_test)]
+    for section in extra:
+        lines += ["", *section]
     lines += ["", "## Figures", ""]
     lines += [f"- [`{f}`]({f})" for f in figures]
     lines += [

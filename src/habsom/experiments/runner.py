@@ -20,6 +20,7 @@ import numpy as np
 from habsom.experiments import evidence as ev
 from habsom.experiments.claims import ClaimResult, evaluate
 from habsom.experiments.figures import Column, plot_evidence, plot_experiment, plot_recovery
+from habsom.experiments.model_evidence import model_section
 from habsom.experiments.protocol import SeedResult, run_seed
 from habsom.experiments.report import summary, write_report, write_summary
 from habsom.experiments.trials import TrialSource, sim_source
@@ -28,6 +29,7 @@ from habsom.experiments.variants import (
     COMBINATIONS,
     CORRIDOR_ABLATIONS,
     DEFAULT_VARIANT,
+    MODEL_VARIANTS,
     VARIANTS,
     Variant,
     get,
@@ -187,6 +189,7 @@ def reproduce(
         *ABLATIONS.values(),
         *COMBINATIONS.values(),
         *CORRIDOR_ABLATIONS.values(),
+        *MODEL_VARIANTS.values(),
     ):
         configs.setdefault(v.name, v)
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
@@ -202,10 +205,10 @@ def reproduce(
     evidence_names = [main.name] + [n for n in ("paper", DEFAULT_VARIANT) if n != main.name]
     # The corridors as shipped (and the main configuration, whatever it is).
     tables = [n for n in configs if n not in CORRIDOR_ABLATIONS or n == main.name]
-    per_seed_ev = {n: [ev.measure(r) for r in results[n]] for n in tables}
-    ev_median = {
-        n: {k: _median([q[k] for q in per_seed_ev[n]]) for k in ev.EVIDENCE} for n in tables
-    }
+    # The evidence of the SOM's findings is measured on the map's grid: SOM configurations only.
+    grid = [n for n in tables if configs[n].model == "som"]
+    per_seed_ev = {n: [ev.measure(r) for r in results[n]] for n in grid}
+    ev_median = {n: {k: _median([q[k] for q in per_seed_ev[n]]) for k in ev.EVIDENCE} for n in grid}
     rehearsal = {
         n: {
             f"reach{k}": _median([ev.closed_door_shared(r, reach=k) for r in results[n]])
@@ -227,7 +230,7 @@ def reproduce(
         for n in evidence_names:
             files += _figures(outdir, n, configs[n].title, results[n])
         f = outdir / "evidence.png"
-        plot_evidence(f, {n: per_seed_ev[n] for n in tables if n not in COMBINATIONS})
+        plot_evidence(f, {n: per_seed_ev[n] for n in grid if n not in COMBINATIONS})
         files.append(f)
     elapsed = time.perf_counter() - t0
     write_summary(outdir / "summary.json", summary(main.name, seeds, elapsed, claims[main.name]))
@@ -247,7 +250,7 @@ def reproduce(
         results={n: claims[n] for n in tables if n not in COMBINATIONS or n == main.name},
         combinations={n: c for n, c in claims.items() if n in COMBINATIONS or n in VARIANTS},
         configs=configs,
-        evidence={n: ev_median[n] for n in tables if n not in COMBINATIONS},
+        evidence={n: ev_median[n] for n in grid if n not in COMBINATIONS},
         evidence_meaning=ev.EVIDENCE,
         figures=[f.name for f in files],
         rehearsal_test=(
@@ -255,6 +258,16 @@ def reproduce(
             claims,
             rehearsal,
         ),
+        extra=[
+            model_section(
+                ["paper", DEFAULT_VARIANT, m],
+                results,
+                claims,
+                {n: configs[n].title for n in configs},
+                m,
+            )
+            for m in MODEL_VARIANTS
+        ],
     )
     files += [outdir / "summary.json", outdir / "comparison.json", outdir / "REPORT.md"]
     return Reproduction(main.name, seeds, elapsed, claims, files)

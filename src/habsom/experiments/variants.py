@@ -3,6 +3,9 @@
 A :class:`Variant` is a set of changes to the paper's filter, applied through the filter's
 public parameters (:meth:`habsom.NoveltyFilter.with_params`), never by editing the filter:
 
+* ``model``: the novelty model, by registry name (``"som"``, the paper's habituating SOM;
+  ``"gwr"``, the Grow When Required network of Marsland, Shapiro & Nehmzow 2002);
+
 * ``params``: constructor keywords that differ from the paper (``eta_neighbour``,
   ``tau_recover``, ``stimulus``, ...);
 * ``radius_schedule``: the neighbourhood radius for the filter's first, second, ... learning
@@ -32,6 +35,7 @@ __all__ = [
     "COMBINATIONS",
     "CORRIDOR_ABLATIONS",
     "DEFAULT_VARIANT",
+    "MODEL_VARIANTS",
     "VARIANTS",
     "Variant",
     "combine",
@@ -56,7 +60,8 @@ class Variant:
     changes : tuple of str
         Each change from the paper, in words, for the report.
     params : mapping, optional
-        Keywords of :class:`habsom.NoveltyFilter` that differ from the paper's.
+        Keywords of the model (:class:`habsom.NoveltyFilter` for ``"som"``) that differ from
+        its defaults.
     radius_schedule : tuple of int, optional
         Radius of the k-th learning trial of a filter's life (the last value holds).
     exp1_forget : bool, default=False
@@ -64,6 +69,8 @@ class Variant:
     environments : mapping of str to str, optional
         The protocol's environment name -> the environment that replaces it (a file name, without
         ``.toml``, in ``habsom/experiments/environments/``; see :func:`~habsom.experiments.trials.sim_source`).
+    model : str, default="som"
+        The novelty model's registry name; the radius schedule applies to ``"som"`` only.
     """
 
     name: str
@@ -73,6 +80,7 @@ class Variant:
     radius_schedule: tuple[int, ...] | None = None
     exp1_forget: bool = False
     environments: Mapping[str, str] = field(default_factory=dict)
+    model: str = "som"
 
     def radius_for(self, learning_trial: int) -> int | None:
         """The radius of the filter's ``learning_trial``-th learning trial (0-based), or None."""
@@ -148,6 +156,11 @@ def combine(*parts: Variant) -> Variant:
     params: dict[str, Any] = {}
     envs: dict[str, str] = {}
     schedule: tuple[int, ...] | None = None
+    models = {v.model for v in parts}
+    if len(models) > 1:
+        raise ValueError(
+            f"variants {[p.name for p in parts]} use different models {sorted(models)}"
+        )
     for v in parts:
         for table, new in ((params, v.params), (envs, v.environments)):
             for k, x in new.items():
@@ -163,6 +176,7 @@ def combine(*parts: Variant) -> Variant:
         schedule,
         any(v.exp1_forget for v in parts),
         envs,
+        models.pop(),
     )
 
 
@@ -188,6 +202,24 @@ DEFAULT_VARIANT = "per-metre"
 
 VARIANTS: dict[str, Variant] = {"paper": PAPER, **CANDIDATES}
 
+#: Other novelty models through the same protocol (each with its own paper's defaults).
+MODEL_VARIANTS: dict[str, Variant] = {
+    v.name: v
+    for v in (
+        Variant(
+            "gwr",
+            "Grow When Required network (Marsland, Shapiro & Nehmzow 2002)",
+            (
+                "the novelty model is a GWR network with the 2002 paper's defaults (a_T = 0.95, "
+                "h_T = 0.1, eps_b = 0.1, eps_n = 0.01, a_max = 50), starting from two nodes; "
+                "novelty is the winner's firing counter, forgetting as the SOM's "
+                "(tau_recover = 100)",
+            ),
+            model="gwr",
+        ),
+    )
+}
+
 #: Corridor ablations: the paper's filter and the shipped variant in corridors changed to test
 #: an explanation (kept out of the claims tables; the report compares them with the shipped
 #: corridors in their own section).
@@ -204,7 +236,7 @@ def get(name: str) -> Variant:
     >>> get("eta-nb+per-metre").changes[0]
     'neighbour learning rate 0.05 (winner 0.25)'
     """
-    table = {**VARIANTS, **ABLATIONS, **COMBINATIONS, **CORRIDOR_ABLATIONS}
+    table = {**VARIANTS, **ABLATIONS, **COMBINATIONS, **CORRIDOR_ABLATIONS, **MODEL_VARIANTS}
     if name not in table:
         raise ValueError(f"unknown variant {name!r}; choose from {', '.join(sorted(table))}")
     return table[name]
