@@ -5,50 +5,16 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
-from numpy.typing import NDArray
 from rich.progress import Progress
 
 from habsom.cli._common import console, user_errors
 from habsom.cli.app import app
 from habsom.io.csvlog import META_COLUMNS, scan_columns
 from habsom.io.log import Kind
-from habsom.timebase import TimeBase
+from habsom.pipeline import apply_time_base
 
 __all__ = ["META_COLUMNS", "apply_time_base", "scan_columns", "score"]
-
-_CHUNK = 20_000
-
-
-def apply_time_base(
-    taus: dict[str, float | None],
-    base: TimeBase,
-    *,
-    rate: float | None,
-    spacing: float | None,
-) -> dict[str, float]:
-    """The time constants given (``None``: not given), converted to presentations."""
-    from habsom.timebase import to_presentations
-
-    return {
-        k: to_presentations(v, base, rate=rate, spacing=spacing)
-        for k, v in taus.items()
-        if v is not None
-    }
-
-
-def _measured_rate(stamp_ns: NDArray[np.int64] | None) -> float | None:
-    if stamp_ns is None or len(stamp_ns) < 2:
-        return None
-    dt = float(np.median(np.diff(stamp_ns))) / 1e9
-    return 1.0 / dt if dt > 0 else None
-
-
-def _measured_spacing(dist: NDArray[np.float64] | None) -> float | None:
-    if dist is None or len(dist) < 2 or dist[-1] <= dist[0]:
-        return None
-    return float(dist[-1] - dist[0]) / (len(dist) - 1)
 
 
 @app.command()
@@ -130,119 +96,54 @@ def score(
         habsom score sensor_readings_24.data --out n.csv --time-base second --rate 9
         --tau-recover 300
     """
-    from habsom import NoveltyFilter
-    from habsom._atomic import check_target
-    from habsom.io import ReadOptions, present, read_log
-    from habsom.io.prepare import to_inputs
-    from habsom.timebase import TIME_BASES
+    from habsom.pipeline import ScoreConfig, check_outputs, score_log, write_outputs
+
+    def say(line: str) -> None:
+        console.print(line, highlight=False)
 
     with user_errors():
-        suffix = out.suffix.lower()
-        if suffix not in (".csv", ".mcap"):
-            raise ValueError(f"--out {out}: write a .csv or a .mcap file")
-        if time_base not in TIME_BASES:
-            raise ValueError(f"--time-base {time_base!r}: one of {', '.join(TIME_BASES)}")
-        for target in (out, plot, save):  # every output, before any work
-            if target is not None:
-                check_target(target)
         kind: Kind | None = None if ranges is None else ("ranges" if ranges else "inputs")
-        opts = ReadOptions(tuple(topic or ()), odom_topic, sectors, kind)
-        log = read_log(infile, fmt, opts)
-        for note in log.notes:
-            console.print(f"note: {note}", highlight=False)
-        X = to_inputs(log, max_range=max_range, ring=ring)
-        shown = present(X, log, every_m=every, every_k=every_k)
-        taus = {
-            "tau_winner": tau_winner,
-            "tau_neighbour": tau_neighbour,
-            "tau_recover": tau_recover,
-        }
-        changes = apply_time_base(
-            taus,
-            time_base,  # type: ignore[arg-type]
-            rate=rate if rate is not None else _measured_rate(shown.stamp_ns),
-            spacing=every if every is not None else _measured_spacing(shown.distance_m),
+        config = ScoreConfig(
+            fmt=fmt,
+            topics=tuple(topic or ()),
+            odom_topic=odom_topic,
+            sectors=sectors,
+            kind=kind,
+            max_range=max_range,
+            ring=ring,
+            every_m=every,
+            every_k=every_k,
+            time_base=time_base,  # type: ignore[arg-type]  # checked by ScoreConfig
+            rate=rate,
+            tau_winner=tau_winner,
+            tau_neighbour=tau_neighbour,
+            tau_recover=tau_recover,
+            state=state,
+            seed=seed,
+            learn=learn,
+            forget=forget,
+            out=out,
+            plot=plot,
+            save=save,
         )
-        if changes:
-            console.print(
-                "time constants in presentations: "
-                + ", ".join(f"{k}={v:.4g}" for k, v in changes.items()),
-                highlight=False,
-            )
-        dim = shown.inputs.shape[1]
-        filt = NoveltyFilter.load(state) if state else NoveltyFilter(dim, seed=seed)
-        if changes:
-            filt = filt.with_params(**changes)
-        if filt.dim != dim:
-            raise ValueError(f"{infile}: scans have {dim} values, the filter expects {filt.dim}")
-        Xp = filt.check_batch(shown.inputs)  # refuses a bad log whole, before any update
-        novelty = np.empty(len(Xp))
-        winners = np.empty(len(Xp), dtype=np.int64)
-        with Progress(console=console, transient=True) as progress:
-            task = progress.add_task("scoring", total=len(Xp))
-            for lo in range(0, len(Xp), _CHUNK):
-                hi = min(lo + _CHUNK, len(Xp))
-                novelty[lo:hi], winners[lo:hi] = filt.process(
-                    Xp[lo:hi], learn=learn, forget=forget, return_winners=True
-                )
-                progress.update(task, completed=hi)
-        _write(out, shown.stamp_ns, shown.distance_m, novelty, winners, Xp)
-        if plot:
-            _plot(plot, infile, shown.stamp_ns, shown.distance_m, novelty)
-        if save:
-            filt.save(save)
+        check_outputs(config)  # every output, before any work
+        bar = Progress(console=console, transient=True)  # started once scoring starts
+        task = bar.add_task("scoring", total=None)
+
+        def step(done: int, total: int) -> None:
+            if not bar.live.is_started:
+                bar.start()
+            bar.update(task, completed=done, total=total)
+
+        try:
+            result = score_log(infile, config, report=say, progress=step)
+        finally:
+            if bar.live.is_started:
+                bar.stop()
+        write_outputs(result, config, title=infile.name, report=say)
     console.print(
-        f"scored {len(Xp)} of {len(X)} scans -> {out}"
+        f"scored {len(result.novelty)} of {result.n_scans} scans -> {out}"
         + (f"; plot {plot}" if plot else "")
         + (f"; saved filter to {save}" if save else ""),
         highlight=False,
     )
-
-
-def _write(
-    out: Path,
-    stamp: NDArray[np.int64] | None,
-    dist: NDArray[np.float64] | None,
-    novelty: NDArray[np.float64],
-    winners: NDArray[np.int64],
-    inputs: NDArray[np.float64],
-) -> None:
-    from habsom.io import write_csv
-
-    if out.suffix.lower() == ".mcap":
-        from habsom.io.mcap_out import write_mcap
-
-        if stamp is None:
-            console.print("note: the input has no time; MCAP messages are 1 s apart from 0")
-            stamp = np.arange(len(novelty), dtype=np.int64) * 10**9
-        write_mcap(out, stamp, novelty, inputs)
-        return
-    columns: dict[str, NDArray[np.generic]] = {}
-    if stamp is not None:
-        columns["time_s"] = stamp.astype(np.float64) / 1e9
-    if dist is not None:
-        columns["distance_m"] = dist
-    columns["novelty"] = novelty
-    columns["winner"] = winners
-    write_csv(out, columns)
-
-
-def _plot(
-    path: Path,
-    infile: Path,
-    stamp: NDArray[np.int64] | None,
-    dist: NDArray[np.float64] | None,
-    novelty: NDArray[np.float64],
-) -> None:
-    """Novelty over distance, else time, else presentation; written atomically."""
-    from habsom._atomic import atomic_path
-    from habsom.figures import plot_novelty
-
-    if dist is not None:
-        x, xlabel = dist, "distance travelled (m)"
-    elif stamp is not None:
-        x, xlabel = (stamp - stamp[0]).astype(np.float64) / 1e9, "time (s)"
-    else:
-        x, xlabel = np.arange(len(novelty), dtype=np.float64), "presentation"
-    with atomic_path(path) as tmp:
-        plot_novelty(tmp, [(f"novelty of {infile.name}", novelty)], x=x, xlabel=xlabel)

@@ -1,0 +1,406 @@
+"""The scoring pipeline: a log (or a stream of scans) in, novelty per presented scan out.
+
+One line of data flow: a reader yields scans, :func:`~habsom.io.prepare.to_inputs` turns
+ranges into the model's inputs, the presenter picks (and, by distance, averages) the scans
+the model sees, the model returns novelty and the winner, and sinks write it.
+
+:class:`ScoreConfig` holds every option of a run, one field per option, frozen and picklable
+(so a run can be shipped to another process or machine unchanged). :func:`score_log` scores
+a whole log; :func:`score_stream` scores scans one by one as they come (a live robot);
+:func:`write_outputs` writes a result where the configuration asks.
+
+Examples
+--------
+>>> import numpy as np
+>>> from habsom.io import ScanLog
+>>> log = ScanLog(np.full((4, 16), 1.0), "ranges")
+>>> result = score_log(log, ScoreConfig())
+>>> result.novelty.round(3).tolist()
+[1.0, 0.7, 0.494, 0.349]
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from habsom.errors import InputError
+from habsom.io.log import Kind, ScanLog
+from habsom.timebase import TIME_BASES, TimeBase
+
+if TYPE_CHECKING:
+    from habsom.filter import NoveltyFilter
+    from habsom.io.formats import ReadOptions
+
+__all__ = [
+    "OUT_SUFFIXES",
+    "ScoreConfig",
+    "ScoreResult",
+    "apply_time_base",
+    "build_model",
+    "check_outputs",
+    "measured_rate",
+    "measured_spacing",
+    "score_log",
+    "write_outputs",
+]
+
+#: Output files ``score_log`` writes, by suffix.
+OUT_SUFFIXES = (".csv", ".mcap")
+#: Scans scored per call of the model (a progress step).
+CHUNK = 20_000
+
+Report = Callable[[str], None]
+Progress = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class ScoreConfig:
+    """Every option of a scoring run, one field each (the CLI's options map one to one).
+
+    Attributes
+    ----------
+    fmt : str, default="auto"
+        Input format (``"auto"`` sniffs; else a name from :data:`habsom.io.FORMATS`).
+    topics : tuple of str
+        Scan topic(s) of a bag; empty: every Range or LaserScan topic.
+    odom_topic : str, optional
+        ``nav_msgs/Odometry`` topic (default: the only one).
+    sectors : int, default=16
+        Sectors a LaserScan is reduced to.
+    kind : {"ranges", "inputs"}, optional
+        Force the meaning of the values (default: as the format says).
+    max_range : float, default=4.0
+        Threshold for ranges (m).
+    ring : int, optional
+        Resample a full sensor ring by angle onto this many sensors.
+    every_m : float, optional
+        Present one scan per this many metres of travel (needs odometry).
+    every_k : int, default=1
+        Else present every k-th scan.
+    time_base : {"presentation", "second", "metre"}, default="presentation"
+        Unit of the ``tau_*`` fields.
+    rate : float, optional
+        Presentations per second (default: measured from the presented scans' times).
+    tau_winner, tau_neighbour, tau_recover : float, optional
+        Time constants in ``time_base`` units (``None``: the model's own).
+    model : str, default="som"
+        Model of a fresh run (ignored where ``state`` is given: the file names its model).
+    state : path, optional
+        Start from this saved model (else a fresh one).
+    seed : int, default=0
+        Seed of a fresh model's weights.
+    learn : bool, default=True
+        Learn while scoring.
+    forget : bool, default=True
+        Let unused units recover while learning.
+    out : path, optional
+        Where to write the result: ``.csv`` (a table) or ``.mcap``.
+    plot : path, optional
+        Also draw novelty over distance, time or presentation (PNG).
+    save : path, optional
+        Save the model here afterwards.
+    """
+
+    # input
+    fmt: str = "auto"
+    topics: tuple[str, ...] = ()
+    odom_topic: str | None = None
+    sectors: int = 16
+    kind: Kind | None = None
+    max_range: float = 4.0
+    ring: int | None = None
+    # presentation
+    every_m: float | None = None
+    every_k: int = 1
+    # time base
+    time_base: TimeBase = "presentation"
+    rate: float | None = None
+    tau_winner: float | None = None
+    tau_neighbour: float | None = None
+    tau_recover: float | None = None
+    # model
+    model: str = "som"
+    state: Path | None = None
+    seed: int = 0
+    learn: bool = True
+    forget: bool = True
+    # outputs
+    out: Path | None = None
+    plot: Path | None = None
+    save: Path | None = None
+
+    def __post_init__(self) -> None:
+        if self.time_base not in TIME_BASES:
+            raise ValueError(f"--time-base {self.time_base!r}: one of {', '.join(TIME_BASES)}")
+        if self.out is not None and self.out.suffix.lower() not in OUT_SUFFIXES:
+            raise ValueError(f"--out {self.out}: write a .csv or a .mcap file")
+
+    def read_options(self) -> ReadOptions:
+        """The reader's share of the options."""
+        from habsom.io.formats import ReadOptions
+
+        return ReadOptions(self.topics, self.odom_topic, self.sectors, self.kind)
+
+    def taus(self) -> dict[str, float | None]:
+        """The time constants as given (``None``: not given), by parameter name."""
+        return {
+            "tau_winner": self.tau_winner,
+            "tau_neighbour": self.tau_neighbour,
+            "tau_recover": self.tau_recover,
+        }
+
+
+@dataclass
+class ScoreResult:
+    """Novelty of every presented scan of one log, with what a user needs beside it.
+
+    Attributes
+    ----------
+    novelty : ndarray of float64, shape (n_presented,)
+    winners : ndarray of int64, shape (n_presented,)
+    inputs : ndarray of float64, shape (n_presented, dim)
+        The presented inputs (as the model saw them).
+    stamp_ns : ndarray of int64, optional
+        Time of each presentation.
+    distance_m : ndarray of float64, optional
+        Path length at each presentation.
+    n_scans : int
+        Scans in the log (before presentation).
+    changes : dict of str to float
+        The time constants set, converted to presentations.
+    notes : list of str
+        What the reader had to assume or repair.
+    model : NoveltyFilter
+        The model after the run.
+    """
+
+    novelty: NDArray[np.float64]
+    winners: NDArray[np.int64]
+    inputs: NDArray[np.float64]
+    stamp_ns: NDArray[np.int64] | None
+    distance_m: NDArray[np.float64] | None
+    n_scans: int
+    model: NoveltyFilter
+    changes: dict[str, float] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+
+def apply_time_base(
+    taus: dict[str, float | None],
+    base: TimeBase,
+    *,
+    rate: float | None,
+    spacing: float | None,
+) -> dict[str, float]:
+    """The time constants given (``None``: not given), converted to presentations."""
+    from habsom.timebase import to_presentations
+
+    return {
+        k: to_presentations(v, base, rate=rate, spacing=spacing)
+        for k, v in taus.items()
+        if v is not None
+    }
+
+
+def measured_rate(stamp_ns: NDArray[np.int64] | None) -> float | None:
+    """Presentations per second from their times (the median interval), if it can be told."""
+    if stamp_ns is None or len(stamp_ns) < 2:
+        return None
+    dt = float(np.median(np.diff(stamp_ns))) / 1e9
+    return 1.0 / dt if dt > 0 else None
+
+
+def measured_spacing(dist: NDArray[np.float64] | None) -> float | None:
+    """Metres per presentation from the path length, if it can be told."""
+    if dist is None or len(dist) < 2 or dist[-1] <= dist[0]:
+        return None
+    return float(dist[-1] - dist[0]) / (len(dist) - 1)
+
+
+def check_outputs(config: ScoreConfig) -> None:
+    """Check every output of ``config`` before any work, so that nothing is half done."""
+    from habsom._atomic import check_target
+
+    for target in (config.out, config.plot, config.save):
+        if target is not None:
+            check_target(target)
+
+
+def build_model(
+    config: ScoreConfig, dim: int, changes: dict[str, float] | None = None
+) -> NoveltyFilter:
+    """The model a run starts from: ``config.state`` loaded, else a fresh one of ``dim`` inputs.
+
+    Raises
+    ------
+    ValueError
+        An unknown model, or a saved model that expects another number of inputs.
+    """
+    from habsom.filter import NoveltyFilter
+
+    if config.state is None and config.model != "som":
+        raise ValueError(f"--model {config.model!r}: the known model is 'som'")
+    filt = (
+        NoveltyFilter.load(config.state) if config.state else NoveltyFilter(dim, seed=config.seed)
+    )
+    if changes:
+        filt = filt.with_params(**changes)
+    if filt.dim != dim:
+        raise InputError(f"scans have {dim} values, the filter expects {filt.dim}")
+    return filt
+
+
+def score_log(
+    source: str | os.PathLike[str] | ScanLog,
+    config: ScoreConfig,
+    *,
+    report: Report | None = None,
+    progress: Progress | None = None,
+) -> ScoreResult:
+    """Score a whole log: read, prepare, present, and run the model over it in order.
+
+    Parameters
+    ----------
+    source : path-like or ScanLog
+        A log in any format :func:`habsom.io.read_log` reads, or one already read.
+    config : ScoreConfig
+    report : callable, optional
+        Called with each line a user should see (reader notes, converted time constants).
+    progress : callable, optional
+        Called as ``progress(done, total)`` while scoring.
+
+    Returns
+    -------
+    ScoreResult
+        Nothing is written: see :func:`write_outputs`.
+
+    Raises
+    ------
+    InputError
+        A malformed log (refused whole, before the model changes) or one that does not fit
+        the model; the file is named.
+    """
+    from habsom.io.prepare import to_inputs
+    from habsom.io.present import present
+
+    say = report or (lambda _line: None)
+    if isinstance(source, ScanLog):
+        log, name = source, None
+    else:
+        from habsom.io.formats import read_log
+
+        log, name = read_log(source, config.fmt, config.read_options()), Path(source)
+    for note in log.notes:
+        say(f"note: {note}")
+    X = to_inputs(log, max_range=config.max_range, ring=config.ring)
+    shown = present(X, log, every_m=config.every_m, every_k=config.every_k)
+    changes = apply_time_base(
+        config.taus(),
+        config.time_base,
+        rate=config.rate if config.rate is not None else measured_rate(shown.stamp_ns),
+        spacing=config.every_m
+        if config.every_m is not None
+        else measured_spacing(shown.distance_m),
+    )
+    if changes:
+        say(
+            "time constants in presentations: "
+            + ", ".join(f"{k}={v:.4g}" for k, v in changes.items())
+        )
+    dim = shown.inputs.shape[1]
+    try:
+        model = build_model(config, dim, changes)
+    except InputError as exc:
+        raise InputError(f"{name}: {exc}" if name else str(exc)) from None
+    Xp = model.check_batch(shown.inputs)  # refuses a bad log whole, before any update
+    novelty = np.empty(len(Xp))
+    winners = np.empty(len(Xp), dtype=np.int64)
+    for lo in range(0, len(Xp), CHUNK):
+        hi = min(lo + CHUNK, len(Xp))
+        novelty[lo:hi], winners[lo:hi] = model.process(
+            Xp[lo:hi], learn=config.learn, forget=config.forget, return_winners=True
+        )
+        if progress is not None:
+            progress(hi, len(Xp))
+    return ScoreResult(
+        novelty,
+        winners,
+        Xp,
+        shown.stamp_ns,
+        shown.distance_m,
+        len(X),
+        model,
+        changes,
+        list(log.notes),
+    )
+
+
+def write_outputs(
+    result: ScoreResult,
+    config: ScoreConfig,
+    *,
+    title: str = "log",
+    report: Report | None = None,
+) -> None:
+    """Write ``result`` where ``config`` asks: the table or MCAP, the plot, the model.
+
+    Each file is written atomically; call :func:`check_outputs` before scoring so that a bad
+    path fails before any work.
+    """
+    say = report or (lambda _line: None)
+    if config.out is not None:
+        _write(config.out, result, say)
+    if config.plot is not None:
+        _plot(config.plot, title, result.stamp_ns, result.distance_m, result.novelty)
+    if config.save is not None:
+        result.model.save(config.save)
+
+
+def _write(out: Path, r: ScoreResult, say: Report) -> None:
+    from habsom.io import write_csv
+
+    stamp = r.stamp_ns
+    if out.suffix.lower() == ".mcap":
+        from habsom.io.mcap_out import write_mcap
+
+        if stamp is None:
+            say("note: the input has no time; MCAP messages are 1 s apart from 0")
+            stamp = np.arange(len(r.novelty), dtype=np.int64) * 10**9
+        write_mcap(out, stamp, r.novelty, r.inputs)
+        return
+    columns: dict[str, NDArray[Any]] = {}
+    if stamp is not None:
+        columns["time_s"] = stamp.astype(np.float64) / 1e9
+    if r.distance_m is not None:
+        columns["distance_m"] = r.distance_m
+    columns["novelty"] = r.novelty
+    columns["winner"] = r.winners
+    write_csv(out, columns)
+
+
+def _plot(
+    path: Path,
+    title: str,
+    stamp: NDArray[np.int64] | None,
+    dist: NDArray[np.float64] | None,
+    novelty: NDArray[np.float64],
+) -> None:
+    """Novelty over distance, else time, else presentation; written atomically."""
+    from habsom._atomic import atomic_path
+    from habsom.figures import plot_novelty
+
+    if dist is not None:
+        x, xlabel = dist, "distance travelled (m)"
+    elif stamp is not None:
+        x, xlabel = (stamp - stamp[0]).astype(np.float64) / 1e9, "time (s)"
+    else:
+        x, xlabel = np.arange(len(novelty), dtype=np.float64), "presentation"
+    with atomic_path(path) as tmp:
+        plot_novelty(tmp, [(f"novelty of {title}", novelty)], x=x, xlabel=xlabel)
