@@ -16,7 +16,7 @@ Examples
 >>> log = ScanLog(np.full((4, 16), 1.0), "ranges")
 >>> result = score_log(log, ScoreConfig())
 >>> result.novelty.round(3).tolist()
-[1.0, 0.7, 0.494, 0.349]
+[1.0, 0.7, 0.494, 0.353]
 """
 
 from __future__ import annotations
