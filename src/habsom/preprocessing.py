@@ -13,6 +13,7 @@ so a touching object gives 1 and anything at or beyond ``r_max`` (or no echo) gi
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -26,17 +27,24 @@ DEFAULT_MAX_RANGE = 4.0
 
 
 def ranges_to_inputs(
-    ranges: ArrayLike, max_range: float = DEFAULT_MAX_RANGE
+    ranges: ArrayLike,
+    max_range: float = DEFAULT_MAX_RANGE,
+    *,
+    nan: Literal["raise", "no-echo"] = "raise",
 ) -> NDArray[np.float64]:
     """Turn ranges in metres into the filter's inputs in ``[0, 1]``.
 
     Parameters
     ----------
     ranges : array_like of float
-        Ranges in metres, any shape (one scan or a batch). ``+inf`` means no echo (as in
-        ROS ``sensor_msgs/Range``) and maps to 0.
+        Ranges in metres, any shape (one scan or a batch), read as ROS's REP 117 says:
+        ``+inf`` means nothing in range (no echo) and maps to 0, ``-inf`` an object too
+        close to measure and maps to 1 (as a range of 0 m).
     max_range : float, default=4.0
         Threshold in metres; readings at or beyond it give 0.
+    nan : {"raise", "no-echo"}, default="raise"
+        NaN is REP 117's "no valid reading": refused by default (in a plain array it is
+        more often a bug), or read as no echo (0), as a sensor stream means it.
 
     Returns
     -------
@@ -45,23 +53,39 @@ def ranges_to_inputs(
     Raises
     ------
     InputError
-        For non-numeric values, NaN, ``-inf`` or negative ranges.
+        For non-numeric values, finite negative ranges, or NaN (unless ``nan="no-echo"``).
 
     Examples
     --------
-    >>> ranges_to_inputs([0.0, 1.0, 4.0, 6.5, float("inf")]).tolist()
-    [1.0, 0.75, 0.0, 0.0, 0.0]
+    >>> ranges_to_inputs([0.0, 1.0, 4.0, 6.5, float("inf"), -float("inf")]).tolist()
+    [1.0, 0.75, 0.0, 0.0, 0.0, 1.0]
+    >>> ranges_to_inputs([float("nan"), 2.0], nan="no-echo").tolist()
+    [0.0, 0.5]
     """
+    if nan not in ("raise", "no-echo"):
+        raise ValueError(f"nan={nan!r}: 'raise' or 'no-echo'")
     if not (isinstance(max_range, (int, float)) and math.isfinite(max_range) and max_range > 0):
         raise ValueError(f"max_range={max_range!r} must be a positive finite number of metres")
     try:
         r = np.asarray(ranges, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise InputError(f"ranges must be numeric: {exc}") from None
-    if np.isnan(r).any():
-        raise InputError(f"ranges hold NaN at index {_first(np.isnan(r))}")
-    if (r < 0).any():
-        raise InputError(f"ranges must be >= 0 m; negative value at index {_first(r < 0)}")
+    bad = np.isnan(r)
+    if nan == "raise" and bad.any():
+        raise InputError(
+            f"ranges hold NaN at index {_first(bad)} (REP 117: no valid reading; "
+            "nan='no-echo' reads it as no echo)"
+        )
+    with np.errstate(invalid="ignore"):
+        negative = (r < 0) & (r != -np.inf)
+    if negative.any():
+        raise InputError(f"ranges must be >= 0 m; negative value at index {_first(negative)}")
+    # REP 117: -inf is too close to measure (0 m); NaN (allowed here) is no echo (+inf).
+    r = (
+        np.where(r == -np.inf, 0.0, np.where(bad, np.inf, r))
+        if (bad.any() or (r == -np.inf).any())
+        else r
+    )
     return np.asarray(1.0 - np.minimum(r, max_range) / max_range, dtype=np.float64)
 
 

@@ -26,11 +26,19 @@ def test_values() -> None:
 
 @pytest.mark.parametrize(
     ("bad", "match"),
-    [([1.0, -0.1], "negative"), ([np.nan], "NaN"), (["a"], "numeric"), ([-np.inf], "negative")],
+    [([1.0, -0.1], "negative"), ([np.nan], "NaN"), (["a"], "numeric")],
 )
 def test_bad_ranges(bad: Any, match: str) -> None:
     with pytest.raises(InputError, match=match):
         ranges_to_inputs(bad)
+
+
+def test_rep117_special_values() -> None:
+    """REP 117: +inf nothing in range (0), -inf too close (1), NaN no valid reading."""
+    got = ranges_to_inputs([np.inf, -np.inf, np.nan, 1.0], nan="no-echo")
+    assert got.tolist() == [0.0, 1.0, 0.0, 0.75]
+    with pytest.raises(InputError, match="REP 117"):
+        ranges_to_inputs([1.0, np.nan])
 
 
 def test_bad_max_range() -> None:

@@ -11,14 +11,17 @@ from __future__ import annotations
 
 import importlib
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol
+from typing import Protocol, TypeVar
 
 from habsom.errors import InputError
 from habsom.io.log import Kind, ScanLog
 
-__all__ = ["FORMATS", "ReadOptions", "Reader", "detect_format", "read_log"]
+__all__ = ["FORMATS", "ReadOptions", "Reader", "detect_format", "guarded", "read_log"]
+
+T = TypeVar("T")
 
 #: Format name -> module holding its ``READER``, in the order they are sniffed.
 FORMATS: dict[str, str] = {
@@ -127,12 +130,19 @@ def read_log(
     if not p.exists():
         raise InputError(f"{p}: no such file or directory")
     reader = _reader(name)
+    opts = options or ReadOptions()
+    return guarded(p, name, lambda: reader.read(p, opts))
+
+
+def guarded(path: Path, name: str, work: Callable[[], T]) -> T:
+    """``work()``, with a third-party parser's failure on a malformed file turned into an
+    :class:`~habsom.errors.InputError` naming ``path``."""
     try:
-        return reader.read(p, options or ReadOptions())
+        return work()
     except (InputError, ImportError):
         raise
     except MemoryError:
-        raise InputError(f"{p}: too large to read into memory") from None
+        raise InputError(f"{path}: too large to read into memory") from None
     except Exception as exc:  # a third-party parser's own failure on a malformed file
         what = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
-        raise InputError(f"{p}: cannot read as {name} ({what})") from None
+        raise InputError(f"{path}: cannot read as {name} ({what})") from None

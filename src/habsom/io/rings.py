@@ -6,13 +6,23 @@ Pure NumPy, no I/O; the readers call these.
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from habsom.errors import InputError
 
-__all__ = ["assemble_rings", "resample_ring", "ring_angles", "sectors"]
+__all__ = [
+    "RingAssembler",
+    "RingStats",
+    "assemble_rings",
+    "assemble_rings_with_stats",
+    "resample_ring",
+    "ring_angles",
+    "ring_channels",
+    "sectors",
+]
 
 
 def sectors(
@@ -85,19 +95,198 @@ def resample_ring(
     return out
 
 
+@dataclass
+class RingStats:
+    """What a :class:`RingAssembler` had to do besides assembling complete rings.
+
+    Attributes
+    ----------
+    complete : int
+        Rings in which every channel reported.
+    incomplete : int
+        Rings closed with some channel missing (its reading is NaN: no valid reading).
+    missing : dict
+        Per channel, the rings it was missing from.
+    dropped : dict
+        Per unknown channel, readings dropped (a frame or topic not in the ring).
+    """
+
+    complete: int = 0
+    incomplete: int = 0
+    missing: dict[Hashable, int] = field(default_factory=dict)
+    dropped: dict[Hashable, int] = field(default_factory=dict)
+
+    def notes(self) -> list[str]:
+        """One line per thing a user should know, empty when every ring was whole."""
+        out = []
+        if self.dropped:
+            out.append(
+                "dropped readings of channels outside the ring: "
+                + ", ".join(f"{c} ({n})" for c, n in sorted(self.dropped.items(), key=_nat_item))
+            )
+        if self.incomplete:
+            total = self.complete + self.incomplete
+            out.append(
+                f"{self.incomplete} of {total} rings incomplete, their missing readings taken "
+                "as no valid reading (REP 117 NaN, input 0): "
+                + ", ".join(
+                    f"{c} missing from {n}" for c, n in sorted(self.missing.items(), key=_nat_item)
+                )
+            )
+        return out
+
+
+class RingAssembler:
+    """Assemble single-sensor readings, in time order, into rings, one reading at a time.
+
+    A ring is one cycle of the sensors: it closes complete once every channel has reported,
+    and it closes incomplete when a channel reports a second time before the others have
+    (a new cycle has begun): the missing channels read NaN (REP 117: no valid reading).
+    A ring takes the time of the reading that closed it, or, when incomplete, of its last
+    reading. Readings of a channel outside the ring are dropped and counted.
+
+    Parameters
+    ----------
+    channels : sequence of hashable, optional
+        The ring's channels. Without them, the first cycle tells: every channel that reports
+        before one of them repeats. Columns follow the channels' natural sort order
+        (``"sonar_10"`` after ``"sonar_9"``).
+
+    Examples
+    --------
+    >>> a = RingAssembler(["a", "b"])
+    >>> [a.feed(t, c, v) for t, c, v in [(1, "a", 1.0), (2, "b", 2.0), (3, "a", 3.0)]]
+    [None, (array([1., 2.]), 2), None]
+    >>> a.feed(4, "a", 4.0)  # "a" again: the ring of t=3 closes without "b"
+    (array([ 3., nan]), 3)
+    """
+
+    def __init__(self, channels: Sequence[Hashable] | None = None) -> None:
+        self.stats = RingStats()
+        self.channels: list[Hashable] = []
+        self._col: dict[Hashable, int] = {}
+        self._pending: list[tuple[int, Hashable, float]] = []
+        if channels is not None:
+            self._set_channels(channels)
+
+    def _set_channels(self, channels: Sequence[Hashable]) -> None:
+        self.channels = sorted(set(channels), key=_natural)
+        if not self.channels:
+            raise InputError("a ring needs at least one channel")
+        self._col = {c: j for j, c in enumerate(self.channels)}
+        self._current = np.full(len(self.channels), np.nan)
+        self._seen = np.zeros(len(self.channels), dtype=bool)
+        self._had = np.ones(len(self.channels), dtype=bool)  # who reported in the last ring
+        self._last_t = 0
+
+    def feed(
+        self, stamp_ns: int, channel: Hashable, value: float
+    ) -> tuple[NDArray[np.float64], int] | None:
+        """Add one reading; the ring it closes, with its time, or ``None``.
+
+        Learning the channels from the first cycle, the readings of that cycle wait until
+        it ends; a reading that closes two rings at once gives the first (call
+        :meth:`flush` at the end of a stream for the last one).
+        """
+        if not self._col:
+            if any(c == channel for _, c, _ in self._pending):
+                pending, self._pending = self._pending, []
+                self._set_channels([c for _, c, _ in pending])
+                out = None
+                for t, c, v in [*pending, (stamp_ns, channel, value)]:
+                    ring = self.feed(t, c, v)
+                    out = out or ring
+                return out
+            self._pending.append((stamp_ns, channel, value))
+            return None
+        j = self._col.get(channel)
+        if j is None:
+            self.stats.dropped[channel] = self.stats.dropped.get(channel, 0) + 1
+            return None
+        out = None
+        if self._seen[j]:
+            out = self._close()
+        self._current[j] = value
+        self._seen[j] = True
+        self._last_t = int(stamp_ns)
+        if self._seen.all():
+            ring = self._close()
+            return out or ring
+        return out
+
+    def flush(self) -> tuple[NDArray[np.float64], int] | None:
+        """The last ring of a stream, if any channel reported since the last one closed.
+
+        A ring cut off by the end of the stream is given only where it lacks no channel
+        that reported in the ring before it (a sonar that had stopped); otherwise it is
+        partial because the log ends, and is left out.
+        """
+        if not self._col and self._pending:
+            pending, self._pending = self._pending, []
+            self._set_channels([c for _, c, _ in pending])
+            for t, c, v in pending:
+                self.feed(t, c, v)
+        if not self._col or not self._seen.any():
+            return None
+        if (~self._seen & self._had).any():
+            self._current[:] = np.nan
+            self._seen[:] = False
+            return None
+        return self._close()
+
+    def _close(self) -> tuple[NDArray[np.float64], int]:
+        ring = self._current.copy()
+        self._had = self._seen.copy()
+        if self._seen.all():
+            self.stats.complete += 1
+        else:
+            self.stats.incomplete += 1
+            for j in np.flatnonzero(~self._seen):
+                c = self.channels[j]
+                self.stats.missing[c] = self.stats.missing.get(c, 0) + 1
+        self._current[:] = np.nan
+        self._seen[:] = False
+        return ring, self._last_t
+
+
+def ring_channels(
+    channels: Sequence[Hashable], *, share: float = 0.1
+) -> tuple[list[Hashable], dict[Hashable, int]]:
+    """The channels that make a ring, and the stray ones, from every reading's channel.
+
+    A channel with fewer than ``share`` times the median channel's readings is a stray
+    (an extra frame that reported a few times) and is left out of the ring, so that it
+    cannot hold every ring open.
+
+    Returns
+    -------
+    ring : list
+        The ring's channels.
+    strays : dict
+        Each stray channel and its number of readings.
+    """
+    counts: dict[Hashable, int] = {}
+    for c in channels:
+        counts[c] = counts.get(c, 0) + 1
+    if not counts:
+        return [], {}
+    median = float(np.median(list(counts.values())))
+    strays = {c: n for c, n in counts.items() if n < share * median}
+    return [c for c in counts if c not in strays], strays
+
+
 def assemble_rings(
     stamps_ns: Sequence[int], channels: Sequence[Hashable], values: Sequence[float]
 ) -> tuple[NDArray[np.float64], NDArray[np.int64], list[Hashable]]:
-    """Assemble single-sensor readings, in time order, into complete rings.
+    """Assemble single-sensor readings, in time order, into rings (see :class:`RingAssembler`).
 
-    A ring is complete once every channel has reported since the last ring; it takes the
-    time of the reading that completed it. A channel that reports twice before then keeps
-    its latest reading. Channels are ordered by their sort order (natural for ``"sonar_10"``
-    after ``"sonar_9"``).
+    The ring's channels are those of :func:`ring_channels` (strays left out). The last ring
+    of the log is kept only if complete.
 
     Returns
     -------
     rings : ndarray, shape (n_rings, n_channels)
+        NaN where an incomplete ring lacks a channel.
     stamps : ndarray of int64, shape (n_rings,)
     channels : list
         The channel of each column.
@@ -106,25 +295,34 @@ def assemble_rings(
     --------
     >>> rings, t, ch = assemble_rings([1, 2, 3, 4, 5], ["a", "b", "a", "a", "b"], [1, 2, 3, 4, 5])
     >>> rings.tolist(), t.tolist(), ch
-    ([[1.0, 2.0], [4.0, 5.0]], [2, 5], ['a', 'b'])
+    ([[1.0, 2.0], [3.0, nan], [4.0, 5.0]], [2, 3, 5], ['a', 'b'])
     """
-    order = sorted(set(channels), key=_natural)
-    col = {c: j for j, c in enumerate(order)}
-    current = np.full(len(order), np.nan)
-    seen = np.zeros(len(order), dtype=bool)
+    rings, times, order, _ = assemble_rings_with_stats(stamps_ns, channels, values)
+    return rings, times, order
+
+
+def assemble_rings_with_stats(
+    stamps_ns: Sequence[int], channels: Sequence[Hashable], values: Sequence[float]
+) -> tuple[NDArray[np.float64], NDArray[np.int64], list[Hashable], RingStats]:
+    """As :func:`assemble_rings`, with the :class:`RingStats` of the assembly."""
+    ring, _ = ring_channels(channels)
+    if not ring:
+        raise InputError("no complete ring: no channel reported")
+    asm = RingAssembler(ring)
     rings: list[NDArray[np.float64]] = []
     times: list[int] = []
     for t, c, v in zip(stamps_ns, channels, values, strict=True):
-        j = col[c]
-        current[j] = v
-        seen[j] = True
-        if seen.all():
-            rings.append(current.copy())
-            times.append(int(t))
-            seen[:] = False
-    if not rings:
-        raise InputError(f"no complete ring: {len(order)} channels never all reported")
-    return np.array(rings), np.array(times, dtype=np.int64), order
+        got = asm.feed(int(t), c, float(v))
+        if got is not None:
+            rings.append(got[0])
+            times.append(got[1])
+    if not asm.stats.complete:
+        raise InputError(f"no complete ring: {len(asm.channels)} channels never all reported")
+    return np.array(rings), np.array(times, dtype=np.int64), asm.channels, asm.stats
+
+
+def _nat_item(item: tuple[Hashable, int]) -> tuple[object, ...]:
+    return _natural(item[0])
 
 
 def _natural(key: Hashable) -> tuple[object, ...]:

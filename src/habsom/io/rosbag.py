@@ -17,8 +17,8 @@ time where a stamp is zero).
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager
+from collections.abc import Hashable, Iterator
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -32,10 +32,21 @@ from habsom.errors import InputError
 from habsom.io._ros1 import TolerantReader
 from habsom.io.formats import ReadOptions
 from habsom.io.log import ScanLog
-from habsom.io.rings import assemble_rings, sectors
+from habsom.io.rings import RingAssembler, ring_channels, sectors
 from habsom.io.sniff import check_magic, looks_like_ros
+from habsom.io.stream import OdometryJoin, Scan, ScanStream, collect
 
-__all__ = ["LASER", "ODOMETRY", "RANGE", "READER", "open_bag"]
+__all__ = [
+    "LASER",
+    "ODOMETRY",
+    "RANGE",
+    "READER",
+    "laser_angles",
+    "laser_values",
+    "open_bag",
+    "range_value",
+    "stamp_of",
+]
 
 RANGE = "sensor_msgs/msg/Range"
 LASER = "sensor_msgs/msg/LaserScan"
@@ -89,13 +100,42 @@ class _Deserialiser:
             raise
 
 
-def _range_value(msg: Any) -> float:
+def laser_angles(msg: Any, n: int) -> NDArray[np.float64]:
+    """Bearing of the centre of each of the ``n`` sectors of a LaserScan (rad)."""
+    m = len(msg.ranges)
+    edges = np.arange(n + 1) * m / n
+    return np.asarray(
+        float(msg.angle_min) + (edges[:-1] + edges[1:] - 1) / 2 * float(msg.angle_increment),
+        dtype=np.float64,
+    )
+
+
+def laser_values(msg: Any, n: int) -> NDArray[np.float64]:
+    """One LaserScan reduced to ``n`` sectors (:func:`habsom.io.rings.sectors`)."""
+    r = np.asarray(msg.ranges, dtype=np.float64)
+    return sectors(r, n, range_min=float(msg.range_min), range_max=float(msg.range_max))
+
+
+def range_value(msg: Any) -> float:
+    """One ``sensor_msgs/Range`` reading under REP 117, in metres.
+
+    ``+inf`` (nothing in range) and readings above ``max_range`` are no echo (``+inf``);
+    ``-inf`` (too close) reads 0 m; NaN (no valid reading) stays NaN, which the inputs take
+    as no echo (:func:`habsom.ranges_to_inputs` with ``nan="no-echo"``).
+    """
     r = float(msg.range)
     if r == -np.inf:
-        return 0.0  # REP 117: closer than min_range
-    if not np.isfinite(r) or r > float(msg.max_range):
+        return 0.0
+    if np.isnan(r):
+        return r
+    if r > float(msg.max_range):
         return float("inf")
     return r
+
+
+def stamp_of(msg: Any, fallback_ns: int) -> int:
+    """A message's ``header.stamp`` (ns), or ``fallback_ns`` where the stamp is zero."""
+    return _stamp(msg, fallback_ns)
 
 
 class _RosReader:
@@ -105,105 +145,152 @@ class _RosReader:
         return looks_like_ros(path)
 
     def read(self, path: Path, options: ReadOptions) -> ScanLog:
-        with open_bag(path) as (reader, repairs):
-            conns = reader.connections
-            scan = [c for c in conns if c.msgtype in (RANGE, LASER)]
-            if options.topics:
-                missing = set(options.topics) - {c.topic for c in conns}
-                if missing:
-                    raise InputError(
-                        f"{path}: no topic {', '.join(sorted(missing))}; topics are "
-                        + ", ".join(f"{c.topic} ({c.msgtype})" for c in conns)
-                    )
-                scan = [c for c in scan if c.topic in options.topics]
-            kinds = {c.msgtype for c in scan}
-            if not scan:
-                raise InputError(
-                    f"{path}: no sensor_msgs/Range or LaserScan topic"
-                    + (f" among {', '.join(options.topics)}" if options.topics else "")
-                    + "; topics are "
-                    + (", ".join(f"{c.topic} ({c.msgtype})" for c in conns) or "none")
-                )
-            if len(kinds) > 1 or (LASER in kinds and len({c.topic for c in scan}) > 1):
-                raise InputError(
-                    f"{path}: several scan topics ({', '.join(sorted({c.topic for c in scan}))}); "
-                    "choose with --topic"
-                )
-            odom = [c for c in conns if c.msgtype == ODOMETRY]
-            if options.odom_topic is not None:
-                odom = [c for c in odom if c.topic == options.odom_topic]
-                if not odom:
-                    raise InputError(f"{path}: no nav_msgs/Odometry topic {options.odom_topic}")
-            if len(odom) > 1:
-                raise InputError(f"{path}: several odometry topics; choose with --odom-topic")
+        stream = self.iter_scans(path, options)
+        with stream:
+            return collect(stream)
+
+    def iter_scans(self, path: Path, options: ReadOptions) -> ScanStream:
+        """The bag's scans one at a time, the bag open until the stream ends or closes."""
+        stack = ExitStack()
+        reader, repairs = stack.enter_context(open_bag(path))
+        try:
+            scan, odom = _select(path, reader, options)
             de = _Deserialiser(reader)
-            if LASER in kinds:
-                values, stamps, angles = self._laser(reader, scan, de, options.sectors)
-            else:
-                values, stamps = self._ranges(reader, scan, de)
-                angles = None
-            xy = self._odometry(reader, odom[0], de, stamps) if odom else None
-        notes = [f"{path.name}: {r}" for r in repairs]
-        return ScanLog(values, "ranges", angles=angles, stamp_ns=stamps, xy=xy, notes=notes)
+            laser = scan[0].msgtype == LASER
+            channels: list[Hashable] = []
+            notes = [f"{path.name}: {r}" for r in repairs]
+            if not laser:
+                channels, strays, median = _range_channels(reader, scan, de)
+                for c, k in strays.items():
+                    notes.append(
+                        f"{path.name}: {_name(c)} left out of the ring, its {k} reading"
+                        f"{'s' if k > 1 else ''} dropped: a sonar of the ring reports "
+                        f"{median:g} times"
+                    )
+        except BaseException:
+            stack.close()
+            raise
+        stream = ScanStream(iter(()), "ranges", notes=notes, _close=stack.close)
+        stream.scans = self._scans(reader, scan, odom, de, options, channels, stream, stack)
+        return stream
 
     @staticmethod
-    def _laser(
-        reader: AnyReader, conns: list[Any], de: _Deserialiser, n: int
-    ) -> tuple[NDArray[np.float64], NDArray[np.int64], NDArray[np.float64]]:
-        rows: list[NDArray[np.float64]] = []
-        stamps: list[int] = []
-        angles: NDArray[np.float64] | None = None
-        for conn, t, raw in reader.messages(connections=conns):
-            m = de(raw, conn.msgtype)
-            r = np.asarray(m.ranges, dtype=np.float64)
-            rows.append(sectors(r, n, range_min=float(m.range_min), range_max=float(m.range_max)))
-            stamps.append(_stamp(m, t))
-            if angles is None:
-                edges = np.arange(n + 1) * r.size / n
-                angles = float(m.angle_min) + (edges[:-1] + edges[1:] - 1) / 2 * float(
-                    m.angle_increment
-                )
-        if not rows or angles is None:
-            raise InputError("the LaserScan topic holds no messages")
-        return np.array(rows), np.array(stamps, dtype=np.int64), angles
+    def _scans(
+        reader: AnyReader,
+        scan: list[Any],
+        odom: list[Any],
+        de: _Deserialiser,
+        options: ReadOptions,
+        channels: list[Hashable],
+        stream: ScanStream,
+        stack: ExitStack,
+    ) -> Iterator[Scan]:
+        laser = scan[0].msgtype == LASER
+        join = OdometryJoin(wait=True, history=1 << 62) if odom else None
+        rings = None if laser else RingAssembler(channels)
+        odom_topics = {c.topic for c in odom}
+        n = 0
 
-    @staticmethod
-    def _ranges(
-        reader: AnyReader, conns: list[Any], de: _Deserialiser
-    ) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
-        stamps: list[int] = []
-        channels: list[tuple[str, str]] = []
-        values: list[float] = []
-        for conn, t, raw in reader.messages(connections=conns):
-            m = de(raw, conn.msgtype)
-            stamps.append(_stamp(m, t))
-            channels.append((conn.topic, str(m.header.frame_id)))
-            values.append(_range_value(m))
-        if not values:
-            raise InputError("the Range topics hold no messages")
-        rings, times, _ = assemble_rings(stamps, channels, values)
-        return rings, times
+        def joined(s: Scan) -> list[Scan]:
+            return [s] if join is None else join.scan(s)
 
-    @staticmethod
-    def _odometry(
-        reader: AnyReader, conn: Any, de: _Deserialiser, stamps: NDArray[np.int64]
-    ) -> NDArray[np.float64] | None:
-        t: list[int] = []
-        xy: list[tuple[float, float]] = []
-        for c, log_ns, raw in reader.messages(connections=[conn]):
-            m = de(raw, c.msgtype)
-            t.append(_stamp(m, log_ns))
-            p = m.pose.pose.position
-            xy.append((float(p.x), float(p.y)))
-        if not t:
-            return None
-        ta = np.array(t, dtype=np.float64)
-        a = np.array(xy)
-        order = np.argsort(ta, kind="stable")
-        ts = stamps.astype(np.float64)
-        return np.column_stack(
-            [np.interp(ts, ta[order], a[order, 0]), np.interp(ts, ta[order], a[order, 1])]
+        try:
+            for conn, t, raw in reader.messages(connections=[*scan, *odom]):
+                m = de(raw, conn.msgtype)
+                if conn.topic in odom_topics and conn.msgtype == ODOMETRY:
+                    assert join is not None
+                    p = m.pose.pose.position
+                    out = join.odometry(_stamp(m, t), float(p.x), float(p.y))
+                elif laser:
+                    if stream.angles is None:
+                        stream.angles = laser_angles(m, options.sectors)
+                    out = joined(Scan(laser_values(m, options.sectors), _stamp(m, t)))
+                else:
+                    assert rings is not None
+                    got = rings.feed(
+                        _stamp(m, t), (conn.topic, str(m.header.frame_id)), range_value(m)
+                    )
+                    out = [] if got is None else joined(Scan(got[0], got[1]))
+                for s in out:
+                    n += 1
+                    yield s
+            last = None if rings is None else rings.flush()
+            if last is not None:
+                for s in joined(Scan(last[0], last[1])):
+                    n += 1
+                    yield s
+            if join is not None:
+                for s in join.flush():
+                    n += 1
+                    yield s
+            if rings is not None:
+                stream.notes.extend(f"{note}" for note in rings.stats.notes())
+                if not rings.stats.complete:
+                    raise InputError(
+                        f"no complete ring: {len(rings.channels)} channels never all reported"
+                    )
+            if not n:
+                what = "LaserScan topic" if laser else "Range topics"
+                raise InputError(f"the {what} hold{'s' if laser else ''} no messages")
+        finally:
+            stack.close()
+
+
+def _select(path: Path, reader: AnyReader, options: ReadOptions) -> tuple[list[Any], list[Any]]:
+    """The scan connections and the odometry connection (or none) to read."""
+    conns = reader.connections
+    scan = [c for c in conns if c.msgtype in (RANGE, LASER)]
+    if options.topics:
+        missing = set(options.topics) - {c.topic for c in conns}
+        if missing:
+            raise InputError(
+                f"{path}: no topic {', '.join(sorted(missing))}; topics are "
+                + ", ".join(f"{c.topic} ({c.msgtype})" for c in conns)
+            )
+        scan = [c for c in scan if c.topic in options.topics]
+    kinds = {c.msgtype for c in scan}
+    if not scan:
+        raise InputError(
+            f"{path}: no sensor_msgs/Range or LaserScan topic"
+            + (f" among {', '.join(options.topics)}" if options.topics else "")
+            + "; topics are "
+            + (", ".join(f"{c.topic} ({c.msgtype})" for c in conns) or "none")
         )
+    if len(kinds) > 1 or (LASER in kinds and len({c.topic for c in scan}) > 1):
+        raise InputError(
+            f"{path}: several scan topics ({', '.join(sorted({c.topic for c in scan}))}); "
+            "choose with --topic"
+        )
+    odom = [c for c in conns if c.msgtype == ODOMETRY]
+    if options.odom_topic is not None:
+        odom = [c for c in odom if c.topic == options.odom_topic]
+        if not odom:
+            raise InputError(f"{path}: no nav_msgs/Odometry topic {options.odom_topic}")
+    if len({c.topic for c in odom}) > 1:
+        raise InputError(f"{path}: several odometry topics; choose with --odom-topic")
+    return scan, odom
+
+
+def _range_channels(
+    reader: AnyReader, scan: list[Any], de: _Deserialiser
+) -> tuple[list[Hashable], dict[Hashable, int], float]:
+    """A first pass over the Range messages: the ring's channels, the stray ones, and the
+    median channel's number of readings."""
+    seen: list[Hashable] = []
+    for conn, _t, raw in reader.messages(connections=scan):
+        seen.append((conn.topic, str(de(raw, conn.msgtype).header.frame_id)))
+    if not seen:
+        raise InputError("the Range topics hold no messages")
+    ring, strays = ring_channels(seen)
+    counts = [seen.count(c) for c in ring]
+    return ring, strays, float(np.median(counts))
+
+
+def _name(channel: Hashable) -> str:
+    if isinstance(channel, tuple) and len(channel) == 2:
+        topic, frame = channel
+        return f"{topic} (frame {frame!r})" if frame else str(topic)
+    return str(channel)
 
 
 READER = _RosReader()
