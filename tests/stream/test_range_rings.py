@@ -28,7 +28,7 @@ def _range(t: int, frame: str, r: float) -> bytes:
     msg = Range(
         header=hdr, radiation_type=0, field_of_view=0.4, min_range=0.05, max_range=5.0, range=r
     )
-    out: bytes = TS.serialize_cdr(msg, Range.__msgtype__)
+    out = bytes(TS.serialize_cdr(msg, Range.__msgtype__))
     return out
 
 
