@@ -6,8 +6,9 @@ the model sees, the model returns novelty and the winner, and sinks write it.
 
 :class:`ScoreConfig` holds every option of a run, one field per option, frozen and picklable
 (so a run can be shipped to another process or machine unchanged). :func:`score_log` scores
-a whole log; :func:`score_stream` scores scans one by one as they come (a live robot);
-:func:`write_outputs` writes a result where the configuration asks.
+a whole log; :func:`score_stream` (or a :class:`StreamScorer`) scores scans one by one as they
+come (a live robot), with the same numbers; :func:`write_outputs` writes a result where the
+configuration asks.
 
 Examples
 --------
@@ -22,7 +23,7 @@ Examples
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -37,17 +38,22 @@ from habsom.timebase import TIME_BASES, TimeBase
 if TYPE_CHECKING:
     from habsom.filter import NoveltyFilter
     from habsom.io.formats import ReadOptions
+    from habsom.io.stream import Scan
 
 __all__ = [
     "OUT_SUFFIXES",
     "ScoreConfig",
     "ScoreResult",
+    "Scored",
+    "StreamScorer",
     "apply_time_base",
     "build_model",
     "check_outputs",
     "measured_rate",
     "measured_spacing",
     "score_log",
+    "score_stream",
+    "stream_model",
     "write_outputs",
 ]
 
@@ -340,6 +346,168 @@ def score_log(
         changes,
         list(log.notes),
     )
+
+
+@dataclass(frozen=True)
+class Scored:
+    """The model's answer to one presentation of a stream.
+
+    Attributes
+    ----------
+    novelty : float
+    winner : int
+        The best-matching unit.
+    inputs : ndarray of float64, shape (dim,)
+        What the model saw.
+    index : int
+        The scan the presentation was made at (counted from 0).
+    stamp_ns : int, optional
+    distance_m : float, optional
+    """
+
+    novelty: float
+    winner: int
+    inputs: NDArray[np.float64]
+    index: int
+    stamp_ns: int | None
+    distance_m: float | None
+
+
+class StreamScorer:
+    """Score scans one at a time: inputs, presentation, one model step each.
+
+    The incremental form of :func:`score_log`: fed the same scans, it gives the same
+    novelty and winners, value for value (the model's ``step`` equals its ``process``).
+
+    Parameters
+    ----------
+    model : NoveltyFilter
+        Scored (and, with ``config.learn``, trained) in place.
+    config : ScoreConfig
+        Its input, presentation and learning options apply; ``fmt``, topics and outputs
+        do not.
+    kind : {"ranges", "inputs"}, default="ranges"
+        What the scans' values are (``config.kind`` overrides it).
+    angles : ndarray, optional
+        Bearings of the sensors, for ``config.ring`` (else an even ring is assumed).
+    """
+
+    def __init__(
+        self,
+        model: NoveltyFilter,
+        config: ScoreConfig,
+        *,
+        kind: Kind = "ranges",
+        angles: NDArray[np.float64] | None = None,
+    ) -> None:
+        from habsom.io.present import Presenter
+
+        self.model = model
+        self.config = config
+        self.kind: Kind = config.kind or kind
+        self.angles = angles
+        self.presenter = Presenter(every_m=config.every_m, every_k=config.every_k)
+        self._checked_ring = False
+
+    def inputs(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
+        """One scan's values as the model's inputs (normalised, resampled onto the ring)."""
+        from habsom.io.prepare import check_full_ring
+        from habsom.io.rings import resample_ring, ring_angles
+        from habsom.preprocessing import ranges_to_inputs
+
+        v = np.asarray(values, dtype=np.float64)
+        x = (
+            ranges_to_inputs(v, self.config.max_range, nan="no-echo")
+            if self.kind == "ranges"
+            else v
+        )
+        ring = self.config.ring
+        if ring is None or ring == x.shape[-1]:
+            return np.ascontiguousarray(x, dtype=np.float64)
+        if ring < 1:
+            raise InputError(f"--ring must be a positive number of sensors, got {ring}")
+        angles = self.angles if self.angles is not None else ring_angles(x.shape[-1])
+        if not self._checked_ring:
+            check_full_ring(angles)
+            self._checked_ring = True
+        out: NDArray[np.float64] = resample_ring(x[None, :], angles, ring, start=float(angles[0]))[
+            0
+        ]
+        return out
+
+    def feed(self, scan: Scan) -> Scored | None:
+        """Score one scan; ``None`` where the presenter holds it back.
+
+        Raises
+        ------
+        InputError
+            A scan that does not fit the model (its size) or holds bad values; the model is
+            unchanged.
+        """
+        x = self.inputs(scan.values)
+        if x.shape != (self.model.dim,):
+            raise InputError(f"scans have {x.size} values, the filter expects {self.model.dim}")
+        p = self.presenter.feed(x, stamp_ns=scan.stamp_ns, xy=scan.xy, distance_m=scan.distance_m)
+        if p is None:
+            return None
+        c = self.config
+        novelty = self.model.step(p.inputs, learn=c.learn, forget=c.forget)
+        winner = self.model.last_winner
+        assert winner is not None
+        return Scored(novelty, winner, p.inputs, p.index, p.stamp_ns, p.distance_m)
+
+
+def stream_model(config: ScoreConfig, dim: int) -> NoveltyFilter:
+    """The model of a stream: as :func:`build_model`, with the time constants converted by
+    the configuration's own rate and spacing (a stream cannot measure them in advance)."""
+    changes = apply_time_base(
+        config.taus(), config.time_base, rate=config.rate, spacing=config.every_m
+    )
+    return build_model(config, dim, changes)
+
+
+def score_stream(
+    scans: Iterable[Scan],
+    model: NoveltyFilter,
+    config: ScoreConfig,
+    *,
+    kind: Kind | None = None,
+    angles: NDArray[np.float64] | None = None,
+) -> Iterator[Scored]:
+    """Score a stream of scans as they come; one :class:`Scored` per presentation.
+
+    Parameters
+    ----------
+    scans : iterable of Scan
+        A :class:`~habsom.io.stream.ScanStream` (its ``kind`` and ``angles`` are used) or
+        any iterable of scans.
+    model : NoveltyFilter
+        Updated in place as the stream is read (see :func:`stream_model` to make one).
+    config : ScoreConfig
+    kind, angles
+        For a plain iterable: what the values are (default ``"ranges"``) and the sensors'
+        bearings.
+
+    Examples
+    --------
+    >>> from habsom import NoveltyFilter
+    >>> from habsom.io.stream import Scan
+    >>> scans = [Scan(np.full(16, 1.0)) for _ in range(3)]
+    >>> [round(s.novelty, 3) for s in score_stream(scans, NoveltyFilter(16), ScoreConfig())]
+    [1.0, 0.7, 0.494]
+    """
+    from habsom.io.stream import ScanStream
+
+    k: Kind = kind or "ranges"
+    if isinstance(scans, ScanStream):
+        k = kind or scans.kind
+    scorer = StreamScorer(model, config, kind=k, angles=angles)
+    for scan in scans:
+        if scorer.angles is None and isinstance(scans, ScanStream):
+            scorer.angles = scans.angles  # a LaserScan's bearings come with its first scan
+        got = scorer.feed(scan)
+        if got is not None:
+            yield got
 
 
 def write_outputs(

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from habsom.errors import InputError
 from habsom.io.log import ScanLog
 
-__all__ = ["Presented", "present"]
+__all__ = ["Presentation", "Presented", "Presenter", "present"]
 
 
 @dataclass
@@ -40,6 +40,113 @@ class Presented:
     distance_m: NDArray[np.float64] | None
 
 
+@dataclass(frozen=True)
+class Presentation:
+    """One presentation: the input the model sees, and where it was made.
+
+    Attributes
+    ----------
+    inputs : ndarray of float64, shape (dim,)
+    index : int
+        The scan it was made at (its last scan), counted from 0.
+    stamp_ns : int, optional
+    distance_m : float, optional
+        Path length at that scan.
+    """
+
+    inputs: NDArray[np.float64]
+    index: int
+    stamp_ns: int | None
+    distance_m: float | None
+
+
+class Presenter:
+    """Choose (and, by distance, average) the scans to present, one scan at a time.
+
+    The streaming form of :func:`present`, with the same numbers: the first scan is
+    presented, then by distance each scan that crosses the next multiple of ``every_m``
+    presents the mean of the inputs since the last presentation; else every
+    ``every_k``-th scan.
+
+    Parameters
+    ----------
+    every_m : float, optional
+        Metres of travel per presentation; every scan must then bring odometry (a position
+        or a path length).
+    every_k : int, default=1
+
+    Examples
+    --------
+    >>> p = Presenter(every_m=0.1)
+    >>> [p.feed(np.array([float(i)]), distance_m=d) is not None
+    ...  for i, d in enumerate([0, .04, .08, .12, .25])]
+    [True, False, False, True, True]
+    """
+
+    def __init__(self, *, every_m: float | None = None, every_k: int = 1) -> None:
+        if every_m is not None and not every_m > 0:
+            raise InputError(f"--every must be a positive distance in metres, got {every_m}")
+        if every_k < 1:
+            raise InputError(f"--every-k must be >= 1, got {every_k}")
+        self.every_m = every_m
+        self.every_k = every_k
+        self.n_scans = 0
+        self._s = 0.0
+        self._xy: tuple[float, float] | None = None
+        self._mark = 0
+        self._rows: list[NDArray[np.float64]] = []
+
+    def path_length(
+        self, *, xy: tuple[float, float] | None = None, distance_m: float | None = None
+    ) -> float | None:
+        """The path length at the next scan: ``distance_m``, else summed from ``xy``."""
+        if distance_m is not None:
+            return float(distance_m)
+        if xy is None:
+            return None
+        if self._xy is not None:
+            return self._s + float(np.hypot(xy[0] - self._xy[0], xy[1] - self._xy[1]))
+        return 0.0
+
+    def feed(
+        self,
+        x: NDArray[np.float64],
+        *,
+        stamp_ns: int | None = None,
+        xy: tuple[float, float] | None = None,
+        distance_m: float | None = None,
+    ) -> Presentation | None:
+        """Add one scan's inputs; the presentation it makes, or ``None``."""
+        s = self.path_length(xy=xy, distance_m=distance_m)
+        i = self.n_scans
+        if self.every_m is not None and s is None:
+            raise InputError(
+                "--every needs odometry (x, y or distance_m columns, or a nav_msgs/Odometry "
+                "topic) and this log has none; use --every-k to present every k-th scan"
+            )
+        if s is not None:
+            self._s = s
+        if xy is not None:
+            self._xy = (float(xy[0]), float(xy[1]))
+        self.n_scans += 1
+        if self.every_m is None:
+            if i % self.every_k:
+                return None
+            return Presentation(x, i, stamp_ns, s)
+        assert s is not None
+        mark = int(np.floor(s / self.every_m + 1e-9))
+        if i == 0:
+            self._mark = mark
+            return Presentation(x, i, stamp_ns, s)
+        self._rows.append(x)
+        if mark <= self._mark:
+            return None
+        mean = np.array(self._rows).mean(axis=0)
+        self._rows = []
+        self._mark = mark
+        return Presentation(mean, i, stamp_ns, s)
+
+
 def present(
     inputs: NDArray[np.float64],
     log: ScanLog,
@@ -47,7 +154,7 @@ def present(
     every_m: float | None = None,
     every_k: int = 1,
 ) -> Presented:
-    """Choose (and, by distance, average) the scans to present.
+    """Choose (and, by distance, average) the scans to present (see :class:`Presenter`).
 
     Parameters
     ----------
@@ -68,29 +175,22 @@ def present(
     >>> p.inputs[:, 0].tolist(), p.index.tolist()
     ([0.0, 2.0, 4.0], [0, 3, 4])
     """
+    presenter = Presenter(every_m=every_m, every_k=every_k)
     s = log.path_length()
     if every_m is not None:
-        if not every_m > 0:
-            raise InputError(f"--every must be a positive distance in metres, got {every_m}")
         if s is None:
-            raise InputError(
-                "--every needs odometry (x, y or distance_m columns, or a nav_msgs/Odometry "
-                "topic) and this log has none; use --every-k to present every k-th scan"
-            )
-        marks = np.floor(s / every_m + 1e-9).astype(np.int64)
-        keep = [0]
-        rows = [inputs[0]]
-        last = 0
-        for i in range(1, len(s)):
-            if marks[i] > marks[last]:
-                rows.append(inputs[last + 1 : i + 1].mean(axis=0))
-                keep.append(i)
-                last = i
+            presenter.feed(inputs[0])  # refuses with the way out named
+        assert s is not None
+        keep: list[int] = []
+        rows: list[NDArray[np.float64]] = []
+        for i in range(len(inputs)):
+            got = presenter.feed(inputs[i], distance_m=float(s[i]))
+            if got is not None:
+                keep.append(got.index)
+                rows.append(got.inputs)
         idx = np.array(keep, dtype=np.int64)
         X = np.array(rows)
-    else:
-        if every_k < 1:
-            raise InputError(f"--every-k must be >= 1, got {every_k}")
+    else:  # every k-th scan: what Presenter(every_k=k) keeps, without a loop
         idx = np.arange(0, len(inputs), every_k, dtype=np.int64)
         X = inputs[idx]
     stamp = None if log.stamp_ns is None else log.stamp_ns[idx]

@@ -156,9 +156,9 @@ class RingAssembler:
     --------
     >>> a = RingAssembler(["a", "b"])
     >>> [a.feed(t, c, v) for t, c, v in [(1, "a", 1.0), (2, "b", 2.0), (3, "a", 3.0)]]
-    [None, (array([1., 2.]), 2), None]
+    [[], [(array([1., 2.]), 2)], []]
     >>> a.feed(4, "a", 4.0)  # "a" again: the ring of t=3 closes without "b"
-    (array([ 3., nan]), 3)
+    [(array([ 3., nan]), 3)]
     """
 
     def __init__(self, channels: Sequence[Hashable] | None = None) -> None:
@@ -181,37 +181,34 @@ class RingAssembler:
 
     def feed(
         self, stamp_ns: int, channel: Hashable, value: float
-    ) -> tuple[NDArray[np.float64], int] | None:
-        """Add one reading; the ring it closes, with its time, or ``None``.
+    ) -> list[tuple[NDArray[np.float64], int]]:
+        """Add one reading; the rings it closes (none, one, or two), each with its time.
 
         Learning the channels from the first cycle, the readings of that cycle wait until
-        it ends; a reading that closes two rings at once gives the first (call
-        :meth:`flush` at the end of a stream for the last one).
+        it ends. Call :meth:`flush` at the end of a stream for the last ring.
         """
         if not self._col:
-            if any(c == channel for _, c, _ in self._pending):
-                pending, self._pending = self._pending, []
-                self._set_channels([c for _, c, _ in pending])
-                out = None
-                for t, c, v in [*pending, (stamp_ns, channel, value)]:
-                    ring = self.feed(t, c, v)
-                    out = out or ring
-                return out
-            self._pending.append((stamp_ns, channel, value))
-            return None
+            if not any(c == channel for _, c, _ in self._pending):
+                self._pending.append((stamp_ns, channel, value))
+                return []
+            pending, self._pending = self._pending, []
+            self._set_channels([c for _, c, _ in pending])
+            out: list[tuple[NDArray[np.float64], int]] = []
+            for t, c, v in [*pending, (stamp_ns, channel, value)]:
+                out += self.feed(t, c, v)
+            return out
         j = self._col.get(channel)
         if j is None:
             self.stats.dropped[channel] = self.stats.dropped.get(channel, 0) + 1
-            return None
-        out = None
+            return []
+        out = []
         if self._seen[j]:
-            out = self._close()
+            out.append(self._close())
         self._current[j] = value
         self._seen[j] = True
         self._last_t = int(stamp_ns)
         if self._seen.all():
-            ring = self._close()
-            return out or ring
+            out.append(self._close())
         return out
 
     def flush(self) -> tuple[NDArray[np.float64], int] | None:
@@ -221,11 +218,11 @@ class RingAssembler:
         that reported in the ring before it (a sonar that had stopped); otherwise it is
         partial because the log ends, and is left out.
         """
-        if not self._col and self._pending:
+        if not self._col and self._pending:  # the stream ended within its first cycle
             pending, self._pending = self._pending, []
             self._set_channels([c for _, c, _ in pending])
-            for t, c, v in pending:
-                self.feed(t, c, v)
+            rings = [r for t, c, v in pending for r in self.feed(t, c, v)]
+            return rings[-1] if rings else None
         if not self._col or not self._seen.any():
             return None
         if (~self._seen & self._had).any():
@@ -312,10 +309,9 @@ def assemble_rings_with_stats(
     rings: list[NDArray[np.float64]] = []
     times: list[int] = []
     for t, c, v in zip(stamps_ns, channels, values, strict=True):
-        got = asm.feed(int(t), c, float(v))
-        if got is not None:
-            rings.append(got[0])
-            times.append(got[1])
+        for closed, when in asm.feed(int(t), c, float(v)):
+            rings.append(closed)
+            times.append(when)
     if not asm.stats.complete:
         raise InputError(f"no complete ring: {len(asm.channels)} channels never all reported")
     return np.array(rings), np.array(times, dtype=np.int64), asm.channels, asm.stats

@@ -207,10 +207,10 @@ class _RosReader:
                     out = joined(Scan(laser_values(m, options.sectors), _stamp(m, t)))
                 else:
                     assert rings is not None
-                    got = rings.feed(
+                    closed = rings.feed(
                         _stamp(m, t), (conn.topic, str(m.header.frame_id)), range_value(m)
                     )
-                    out = [] if got is None else joined(Scan(got[0], got[1]))
+                    out = [s for ring, when in closed for s in joined(Scan(ring, when))]
                 for s in out:
                     n += 1
                     yield s

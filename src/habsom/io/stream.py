@@ -171,7 +171,8 @@ def iter_scans(
                 return
             yield got
 
-    return replace(stream, scans=checked())
+    stream.scans = checked()  # the same object: the reader fills in angles and notes
+    return stream
 
 
 class OdometryJoin:
