@@ -1,0 +1,212 @@
+"""What both transports share: ROS names, the type store, and the bounded receive queue.
+
+ROS 2 carries every message as CDR bytes; ``rosbags`` serialises and deserialises them,
+so any message type in its ROS 2 type store travels unchanged. Payloads are decoded on
+the reader's side of the queue, so a message dropped because the reader is slow is never
+decoded at all.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import re
+import threading
+import time
+from collections import deque
+from dataclasses import dataclass
+from typing import Any
+
+from habsom.transports.base import Message, TransportError
+
+__all__ = [
+    "DISTROS",
+    "Inbox",
+    "dds_type_name",
+    "resolve_topic",
+    "typestore",
+]
+
+logger = logging.getLogger("habsom.transports")
+
+#: ROS 2 distributions whose message definitions ``rosbags`` ships, by the name users know.
+DISTROS: dict[str, str] = {
+    "humble": "ROS2_HUMBLE",
+    "iron": "ROS2_IRON",
+    "jazzy": "ROS2_JAZZY",
+    "kilted": "ROS2_KILTED",
+}
+
+#: Distributions older than REP 2011's type hashes (rmw_zenoh writes a placeholder instead).
+NO_TYPE_HASH = frozenset({"humble"})
+
+_TOKEN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_TYPE = re.compile(r"([A-Za-z][A-Za-z0-9_]*)/msg/([A-Z][A-Za-z0-9]*)")
+
+
+@functools.cache
+def typestore(distro: str) -> Any:
+    """Return the ``rosbags`` type store of ROS 2 distribution ``distro`` (one per process).
+
+    Raises
+    ------
+    TransportError
+        Unknown distribution, or ``rosbags`` is missing.
+    """
+    if distro not in DISTROS:
+        raise TransportError(f"unknown ROS 2 distro {distro!r}: choose one of {', '.join(DISTROS)}")
+    try:
+        from rosbags.typesys import Stores, get_typestore
+    except ImportError as err:  # pragma: no cover - rosbags is a dependency of the extra
+        raise TransportError(f"rosbags is needed ({err}): pip install 'habsom[live]'") from err
+    return get_typestore(getattr(Stores, DISTROS[distro]))
+
+
+def resolve_topic(topic: str) -> str:
+    """Return the fully qualified ROS 2 name of ``topic`` ("scan" -> "/scan").
+
+    A node without a namespace resolves a relative name against "/", as ROS 2 does.
+
+    Raises
+    ------
+    TransportError
+        ``topic`` is not a valid ROS 2 topic name.
+
+    Examples
+    --------
+    >>> resolve_topic("scan")
+    '/scan'
+    >>> resolve_topic("/robot1/sonar_0")
+    '/robot1/sonar_0'
+    """
+    if not isinstance(topic, str):
+        raise TransportError(f"topic name must be a string, got {topic!r}")
+    name = topic if topic.startswith("/") else "/" + topic
+    tokens = name[1:].split("/")
+    if name == "/" or not all(_TOKEN.fullmatch(t) for t in tokens) or "__" in name:
+        raise TransportError(
+            f"invalid ROS 2 topic name {topic!r}: use '/'-separated tokens of letters, "
+            "digits and single underscores, each starting with a letter or '_'"
+        )
+    return name
+
+
+def split_type(msgtype: str) -> tuple[str, str]:
+    """Split ``"pkg/msg/Type"`` into ``("pkg", "Type")``.
+
+    Raises
+    ------
+    TransportError
+        Not a ROS 2 message type name.
+    """
+    match = _TYPE.fullmatch(msgtype) if isinstance(msgtype, str) else None
+    if match is None:
+        raise TransportError(
+            f"invalid ROS 2 message type {msgtype!r}: expected 'package/msg/Type', "
+            "e.g. 'sensor_msgs/msg/LaserScan'"
+        )
+    return match.group(1), match.group(2)
+
+
+def dds_type_name(msgtype: str) -> str:
+    """Return the DDS type name ROS 2 gives ``msgtype``.
+
+    Examples
+    --------
+    >>> dds_type_name("sensor_msgs/msg/LaserScan")
+    'sensor_msgs::msg::dds_::LaserScan_'
+    """
+    package, name = split_type(msgtype)
+    return f"{package}::msg::dds_::{name}_"
+
+
+def check_known(store: Any, msgtype: str, distro: str) -> None:
+    """Raise :class:`TransportError` unless ``msgtype`` is in ``store``."""
+    split_type(msgtype)
+    if msgtype not in store.fielddefs:
+        raise TransportError(
+            f"message type {msgtype!r} is not in the ROS 2 {distro} type store; "
+            "register its definition with rosbags first"
+        )
+
+
+@dataclass
+class _Raw:
+    topic: str
+    msgtype: str
+    recv_ns: int
+    payload: bytes
+
+
+class Inbox:
+    """A bounded, thread-safe queue of received payloads, decoded when taken.
+
+    Parameters
+    ----------
+    store : rosbags type store
+        Decodes the payloads.
+    maxlen : int
+        Most payloads waiting; when full, the oldest is dropped and counted.
+    """
+
+    def __init__(self, store: Any, maxlen: int) -> None:
+        if isinstance(maxlen, bool) or not isinstance(maxlen, int) or maxlen < 1:
+            raise TransportError(f"queue_size must be a positive integer, got {maxlen!r}")
+        self._store = store
+        self._queue: deque[_Raw] = deque()
+        self._maxlen = maxlen
+        self._ready = threading.Condition()
+        self.dropped = 0
+        self.malformed = 0
+        self.received = 0
+
+    def put(self, topic: str, msgtype: str, payload: bytes) -> None:
+        """Queue one payload (called from the transport's own threads)."""
+        raw = _Raw(topic, msgtype, time.monotonic_ns(), payload)
+        with self._ready:
+            self.received += 1
+            if len(self._queue) >= self._maxlen:
+                self._queue.popleft()
+                self.dropped += 1
+            self._queue.append(raw)
+            self._ready.notify()
+
+    def reject(self, topic: str, why: str) -> None:
+        """Count a payload refused before decoding (wrong type hash, bad attachment...)."""
+        with self._ready:
+            self.received += 1
+            self.malformed += 1
+        logger.warning("skipped a message on %s: %s", topic, why)
+
+    def take(self, timeout: float) -> list[Message]:
+        """Decode and return every waiting message, waiting up to ``timeout`` s for one.
+
+        Payloads that do not decode as their type are counted in :attr:`malformed`,
+        logged and skipped.
+        """
+        if not timeout >= 0:
+            raise TransportError(
+                f"timeout must be a non-negative number of seconds, got {timeout!r}"
+            )
+        with self._ready:
+            if not self._queue and timeout > 0:
+                self._ready.wait_for(lambda: bool(self._queue), timeout)
+            raws = list(self._queue)
+            self._queue.clear()
+        messages = []
+        for raw in raws:
+            try:
+                data = self._store.deserialize_cdr(raw.payload, raw.msgtype)
+            except Exception as err:  # a hostile payload may fail in any way: never crash
+                with self._ready:
+                    self.malformed += 1
+                logger.warning(
+                    "skipped a malformed %s message on %s (%d bytes): %s",
+                    raw.msgtype,
+                    raw.topic,
+                    len(raw.payload),
+                    err,
+                )
+                continue
+            messages.append(Message(raw.topic, raw.msgtype, raw.recv_ns, data))
+        return messages
