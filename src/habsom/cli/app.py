@@ -1,8 +1,14 @@
-"""The typer application; each command lives in its own module and registers itself here."""
+"""The typer application: every command is registered here, in one place.
+
+The command modules define plain functions and know nothing of ``app``, so importing one of
+them never imports this module (no import cycle); this module imports them all.
+"""
 
 from __future__ import annotations
 
 import typer
+
+from habsom.cli import curves, reproduce, score, sim, uci
 
 app = typer.Typer(
     name="habsom",
@@ -12,5 +18,9 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
-# Command modules register on ``app`` when imported (keep this list sorted).
-from habsom.cli import curves, reproduce, score, sim, uci  # noqa: E402, F401
+# Keep this list sorted by command name.
+app.command()(curves.curves)
+app.command()(reproduce.reproduce)
+app.command()(score.score)
+app.add_typer(sim.sim_app, name="sim")
+app.command()(uci.uci)

@@ -8,10 +8,8 @@ from typing import Annotated
 import typer
 
 from habsom.cli._common import console, user_errors
-from habsom.cli.app import app
 
 
-@app.command()
 def curves(
     out: Annotated[Path, typer.Option("--out", help="PNG file to write.")] = Path("fig1.png"),
     tau: Annotated[

@@ -11,7 +11,6 @@ import typer
 from rich.progress import Progress
 
 from habsom.cli._common import console, user_errors
-from habsom.cli.app import app
 
 
 def run(seeds: int, out: Path, variant: str, workers: int | None) -> int:
@@ -46,7 +45,6 @@ def run(seeds: int, out: Path, variant: str, workers: int | None) -> int:
     return 0
 
 
-@app.command()
 def reproduce(
     seeds: Annotated[
         int, typer.Option(min=1, help="Seeds: initial weights, start offsets, noise.")

@@ -11,7 +11,6 @@ from numpy.typing import NDArray
 from rich.progress import Progress
 
 from habsom.cli._common import console, user_errors
-from habsom.cli.app import app
 from habsom.io.csvlog import META_COLUMNS, scan_columns
 from habsom.io.log import Kind
 from habsom.timebase import TimeBase
@@ -51,7 +50,6 @@ def _measured_spacing(dist: NDArray[np.float64] | None) -> float | None:
     return float(dist[-1] - dist[0]) / (len(dist) - 1)
 
 
-@app.command()
 def score(
     infile: Annotated[
         Path,

@@ -8,13 +8,11 @@ from typing import Annotated
 import typer
 
 from habsom.cli._common import console, user_errors
-from habsom.cli.app import app
 
 sim_app = typer.Typer(
     help="The built-in Nomad 200 simulator: corridors A, B, A* and control (quote 'A*').",
     no_args_is_help=True,
 )
-app.add_typer(sim_app, name="sim")
 
 EnvArg = Annotated[str, typer.Argument(help="A, B, 'A*', control, or a TOML file.", metavar="ENV")]
 

@@ -22,7 +22,6 @@ import typer
 from numpy.typing import NDArray
 
 from habsom.cli._common import console, user_errors
-from habsom.cli.app import app
 
 UCI_DEFAULT = Path("data/uci-wall-following/sensor_readings_24.data")
 COMMAND = "habsom uci --out results/uci --seeds 20"
@@ -90,7 +89,6 @@ def _figure(
     plt.close(fig)
 
 
-@app.command()
 def uci(
     data: Annotated[Path, typer.Option(help="UCI sensor_readings_24.data.")] = UCI_DEFAULT,
     out: Annotated[Path, typer.Option(help="Folder for figure, table and JSON.")] = Path(
