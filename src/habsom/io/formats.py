@@ -24,6 +24,7 @@ __all__ = ["FORMATS", "ReadOptions", "Reader", "detect_format", "read_log"]
 FORMATS: dict[str, str] = {
     "ros": "habsom.io.rosbag",
     "uci": "habsom.io.uci",
+    "carmen": "habsom.io.carmen",
     "csv": "habsom.io.csvlog",
 }
 

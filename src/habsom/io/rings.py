@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from habsom.errors import InputError
 
-__all__ = ["assemble_rings", "resample_ring", "ring_angles", "sectors"]
+__all__ = ["assemble_rings", "resample_ring", "ring_angles", "sector_angles", "sectors"]
 
 
 def sectors(
@@ -41,6 +41,22 @@ def sectors(
     r = np.where(valid, r, np.inf)
     edges = (np.arange(n + 1) * m + n - 1) // n  # first beam of each sector
     return np.asarray(np.minimum.reduceat(r, edges[:-1], axis=-1), dtype=np.float64)
+
+
+def sector_angles(
+    n_beams: int, n: int, *, angle_min: float, angle_increment: float
+) -> NDArray[np.float64]:
+    """Bearing of the middle of each of the ``n`` sectors of :func:`sectors` (rad).
+
+    For a scan of ``n_beams`` beams from ``angle_min``, ``angle_increment`` apart.
+
+    Examples
+    --------
+    >>> sector_angles(4, 2, angle_min=0.0, angle_increment=1.0).tolist()
+    [0.5, 2.5]
+    """
+    edges = np.arange(n + 1) * n_beams / n
+    return np.asarray(angle_min + (edges[:-1] + edges[1:] - 1) / 2 * angle_increment)
 
 
 def ring_angles(n: int, *, start: float = 0.0, clockwise: bool = False) -> NDArray[np.float64]:

@@ -32,7 +32,7 @@ from habsom.errors import InputError
 from habsom.io._ros1 import TolerantReader
 from habsom.io.formats import ReadOptions
 from habsom.io.log import ScanLog
-from habsom.io.rings import assemble_rings, sectors
+from habsom.io.rings import assemble_rings, sector_angles, sectors
 from habsom.io.sniff import check_magic, looks_like_ros
 
 __all__ = ["LASER", "ODOMETRY", "RANGE", "READER", "open_bag"]
@@ -159,9 +159,11 @@ class _RosReader:
             rows.append(sectors(r, n, range_min=float(m.range_min), range_max=float(m.range_max)))
             stamps.append(_stamp(m, t))
             if angles is None:
-                edges = np.arange(n + 1) * r.size / n
-                angles = float(m.angle_min) + (edges[:-1] + edges[1:] - 1) / 2 * float(
-                    m.angle_increment
+                angles = sector_angles(
+                    r.size,
+                    n,
+                    angle_min=float(m.angle_min),
+                    angle_increment=float(m.angle_increment),
                 )
         if not rows or angles is None:
             raise InputError("the LaserScan topic holds no messages")
