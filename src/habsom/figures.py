@@ -12,7 +12,14 @@ from numpy.typing import ArrayLike
 
 from habsom.habituation import curve
 
-__all__ = ["figure1_stimulus", "plot_habituation_curves", "plot_novelty", "pyplot", "save_figure"]
+__all__ = [
+    "figure1_stimulus",
+    "plot_habituation_curves",
+    "plot_lap_novelty",
+    "plot_novelty",
+    "pyplot",
+    "save_figure",
+]
 
 
 def pyplot() -> Any:
@@ -92,8 +99,55 @@ def plot_novelty(
 
 
 def save_figure(fig: Any, path: str | os.PathLike[str], *, dpi: int = 120) -> None:
-    """Write ``fig`` to ``path`` (its folder made if missing) and close it."""
+    """Write ``fig`` to ``path`` atomically (its folder made if missing) and close it."""
+    from habsom._atomic import atomic_path
+
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=dpi)
-    pyplot().close(fig)
+    try:
+        with atomic_path(p) as tmp:
+            fig.savefig(tmp, dpi=dpi, format=p.suffix.lstrip(".").lower() or "png")
+    finally:
+        pyplot().close(fig)
+
+
+def plot_lap_novelty(
+    path: str | os.PathLike[str],
+    runs: dict[str, np.ndarray],
+    labels: dict[str, str],
+    *,
+    rate_hz: float,
+    laps: int = 4,
+    title: str,
+) -> None:
+    """Novelty over time of each condition (seed 0, mean over seeds) with each lap's mean.
+
+    ``runs`` maps a condition to novelty of shape ``(seeds, n)``; the laps are ``laps``
+    equal parts of the log.
+    """
+    plt = pyplot()
+    n = next(iter(runs.values())).shape[1]
+    t = np.arange(n) / rate_hz
+    parts = np.array_split(np.arange(n), laps)
+    edges = [0.0, *(p[0] / rate_hz for p in parts[1:]), n / rate_hz]
+    fig, axes = plt.subplots(len(runs), 1, figsize=(8.5, 1.2 + 1.5 * len(runs)), sharex=True)
+    for ax, (key, nov) in zip(np.atleast_1d(axes), runs.items(), strict=True):
+        ax.plot(t, nov[0], lw=0.5, color="0.7", label="seed 0")
+        ax.plot(t, nov.mean(0), lw=0.8, color="C0", label=f"mean of {nov.shape[0]} seeds")
+        for k, p in enumerate(parts):
+            m = float(nov[:, p].mean())
+            ax.hlines(m, edges[k], edges[k + 1], color="C3", lw=1.6, label="lap mean" if k == 0 else None)  # fmt: skip
+        for b in edges[1:-1]:
+            ax.axvline(b, color="k", lw=0.6, ls="--")
+        ax.set_ylim(-0.02, 1.05)
+        ax.set_ylabel("novelty")
+        ax.set_title(labels[key], fontsize=9, loc="left")
+        ax.grid(alpha=0.3)
+    np.atleast_1d(axes)[0].legend(loc="upper right", fontsize=7, ncols=3)
+    np.atleast_1d(axes)[-1].set_xlabel(
+        f"time (s) at {rate_hz:g} Hz; dashed: lap boundaries ({laps} equal parts, "
+        "laps are not marked)"
+    )
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    save_figure(fig, path)

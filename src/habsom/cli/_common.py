@@ -1,4 +1,8 @@
-"""Shared pieces of the commands: one-line errors instead of tracebacks, a console."""
+"""Shared pieces of the commands: one-line errors instead of tracebacks, stdout and stderr.
+
+Results (tables, numbers a user may pipe on) go to stdout through :func:`out`; progress,
+notes and "wrote ..." lines go to stderr through :data:`console`.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +13,13 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
+#: Progress, notes and warnings: stderr.
 console = Console(stderr=True)
+
+
+def out(text: str) -> None:
+    """Print a result on stdout, as it is (never wrapped, no markup)."""
+    typer.echo(text)
 
 
 @contextmanager

@@ -1,0 +1,1 @@
+"""Studies on real data, as library functions the CLI calls (``habsom uci``)."""
