@@ -9,7 +9,6 @@ import typer
 from rich.progress import Progress
 
 from habsom.cli._common import console, user_errors
-from habsom.cli.app import app
 from habsom.io.csvlog import META_COLUMNS, scan_columns
 from habsom.io.log import Kind
 from habsom.pipeline import apply_time_base
@@ -17,7 +16,6 @@ from habsom.pipeline import apply_time_base
 __all__ = ["META_COLUMNS", "apply_time_base", "scan_columns", "score"]
 
 
-@app.command()
 def score(
     infile: Annotated[
         Path,

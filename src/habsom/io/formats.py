@@ -27,6 +27,7 @@ T = TypeVar("T")
 FORMATS: dict[str, str] = {
     "ros": "habsom.io.rosbag",
     "uci": "habsom.io.uci",
+    "carmen": "habsom.io.carmen",
     "csv": "habsom.io.csvlog",
 }
 

@@ -32,7 +32,7 @@ from habsom.errors import InputError
 from habsom.io._ros1 import TolerantReader
 from habsom.io.formats import ReadOptions
 from habsom.io.log import ScanLog
-from habsom.io.rings import RingAssembler, ring_channels, sectors
+from habsom.io.rings import RingAssembler, ring_channels, sector_angles, sectors
 from habsom.io.sniff import check_magic, looks_like_ros
 from habsom.io.stream import OdometryJoin, Scan, ScanStream, collect
 
@@ -102,11 +102,11 @@ class _Deserialiser:
 
 def laser_angles(msg: Any, n: int) -> NDArray[np.float64]:
     """Bearing of the centre of each of the ``n`` sectors of a LaserScan (rad)."""
-    m = len(msg.ranges)
-    edges = np.arange(n + 1) * m / n
-    return np.asarray(
-        float(msg.angle_min) + (edges[:-1] + edges[1:] - 1) / 2 * float(msg.angle_increment),
-        dtype=np.float64,
+    return sector_angles(
+        len(msg.ranges),
+        n,
+        angle_min=float(msg.angle_min),
+        angle_increment=float(msg.angle_increment),
     )
 
 
