@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import typer
 
-from habsom.cli import curves, datasets, reproduce, score, sim, uci
+from habsom.cli import curves, datasets, live, reproduce, score, sim, uci
 
 app = typer.Typer(
     name="habsom",
@@ -21,6 +21,7 @@ app = typer.Typer(
 # Keep this list sorted by command name.
 app.command()(curves.curves)
 app.command()(datasets.datasets)
+app.command()(live.live)
 app.command()(reproduce.reproduce)
 app.command()(score.score)
 app.add_typer(sim.sim_app, name="sim")

@@ -1,0 +1,300 @@
+"""The live loop: a source's messages through the scorer to the sinks, the state kept safe.
+
+Sources: :class:`ReplaySource` (a log, paced at its recorded rate times ``speed``, or as
+fast as possible) and :class:`TransportSource` (ROS 2 topics over DDS or Zenoh, through
+:mod:`habsom.transports`). :class:`StateKeeper` saves the model atomically every
+``every_s`` seconds and when the loop ends, so a crash loses at most one period of
+learning. :func:`run` is the loop; :class:`LiveStats` what it measured (latency from a
+message's receipt to its novelty's publication included).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import signal
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import FrameType
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from habsom.io.stream import Scan, ScanStream
+from habsom.live.messages import LASER, ODOMETRY, RANGE
+from habsom.live.scorer import LiveResult, LiveScorer
+from habsom.live.sinks import McapRecorder, Sink
+
+if TYPE_CHECKING:
+    from habsom.filter import NoveltyFilter
+    from habsom.transports.base import Message, Transport
+
+__all__ = [
+    "LiveStats",
+    "ReplaySource",
+    "StateKeeper",
+    "TransportSource",
+    "run",
+    "stop_on_signals",
+]
+
+logger = logging.getLogger("habsom.live")
+
+
+class ReplaySource:
+    """A log's scans, released at their recorded pace times ``speed``.
+
+    Parameters
+    ----------
+    stream : ScanStream
+        From :func:`habsom.io.stream.iter_scans`.
+    speed : float, optional
+        1: real time; 2: twice as fast; ``None``: as fast as possible. A log without
+        times is replayed as fast as possible.
+    clock, sleep : callables
+        ``time.monotonic`` and ``time.sleep``, replaceable in tests.
+    """
+
+    def __init__(
+        self,
+        stream: ScanStream,
+        *,
+        speed: float | None = 1.0,
+        clock: Callable[[], float] = time.monotonic,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
+        if speed is not None and not speed > 0:
+            raise ValueError(f"--speed must be positive, got {speed}")
+        self.stream = stream
+        self.speed = speed
+        self.clock = clock
+        self.sleep = sleep
+        self.exhausted = False
+        self.dropped = 0
+        self._it: Iterator[Scan] = iter(stream)
+        self._t0: tuple[float, int] | None = None
+        self._next: Scan | None = None  # a scan whose time has not come yet
+
+    def receive(self, timeout: float) -> list[Scan]:
+        """The next scan, once its time has come (waiting at most ``timeout`` s for it)."""
+        if self.exhausted:
+            return []
+        scan = self._next or next(self._it, None)
+        self._next = None
+        if scan is None:
+            self.exhausted = True
+            return []
+        if self.speed is not None and scan.stamp_ns is not None:
+            now = self.clock()
+            if self._t0 is None:
+                self._t0 = (now, scan.stamp_ns)
+            due = self._t0[0] + (scan.stamp_ns - self._t0[1]) / 1e9 / self.speed
+            if due - now > timeout:
+                self.sleep(timeout)
+                self._next = scan
+                return []
+            if due > now:
+                self.sleep(due - now)
+        return [scan]
+
+    def close(self) -> None:
+        """Release the log."""
+        self.stream.close()
+
+
+class TransportSource:
+    """Scan and odometry topics subscribed on a transport (DDS or Zenoh)."""
+
+    def __init__(
+        self,
+        transport: Transport,
+        *,
+        scan_topics: Sequence[str],
+        scan_type: str = LASER,
+        odom_topic: str | None = None,
+    ) -> None:
+        if scan_type not in (LASER, RANGE):
+            raise ValueError(f"scan type {scan_type!r}: {LASER} or {RANGE}")
+        self.transport = transport
+        self.exhausted = False
+        for topic in scan_topics:
+            transport.subscribe(topic, scan_type)
+        if odom_topic:
+            transport.subscribe(odom_topic, ODOMETRY)
+
+    def receive(self, timeout: float) -> list[Message]:
+        """The messages waiting (oldest first), waiting at most ``timeout`` s for one."""
+        return self.transport.receive(timeout)
+
+    @property
+    def dropped(self) -> int:
+        """Messages the transport dropped because the loop fell behind."""
+        return int(self.transport.dropped)
+
+    def close(self) -> None:
+        """Close the transport."""
+        self.transport.close()
+
+
+class StateKeeper:
+    """Save a model atomically every ``every_s`` seconds, and on demand.
+
+    Parameters
+    ----------
+    path : path, optional
+        The state file (``None``: keep nothing).
+    every_s : float, default=30
+        Seconds between saves; a crash loses at most this much learning.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str] | None,
+        *,
+        every_s: float = 30.0,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
+        if not every_s > 0:
+            raise ValueError(f"--save-every must be a positive number of seconds, got {every_s}")
+        self.path = None if path is None else Path(path)
+        self.every_s = every_s
+        self.clock = clock
+        self.saves = 0
+        self._last = clock()
+        self._saved_n: int | None = None
+
+    def maybe_save(self, model: NoveltyFilter | None) -> bool:
+        """Save if a period has passed since the last save; whether it saved."""
+        if self.clock() - self._last < self.every_s:
+            return False
+        return self.save(model)
+
+    def save(self, model: NoveltyFilter | None) -> bool:
+        """Save now (when there is a model that learned since the last save)."""
+        self._last = self.clock()
+        if self.path is None or model is None or model.n_learned == self._saved_n:
+            return False
+        model.save(self.path)
+        self._saved_n = model.n_learned
+        self.saves += 1
+        return True
+
+
+@dataclass
+class LiveStats:
+    """What a run measured.
+
+    Attributes
+    ----------
+    results : int
+        Results published.
+    latency_ns : deque of int
+        The latest (up to 100,000) times from a message's receipt to the end of its
+        result's publication (ns).
+    wall_s : float
+        Duration of the run.
+    """
+
+    results: int = 0
+    latency_ns: deque[int] = field(default_factory=lambda: deque(maxlen=100_000))
+    wall_s: float = 0.0
+
+    def latency_ms(self) -> dict[str, float]:
+        """Median, 99th percentile and maximum latency (ms), empty before any result."""
+        if not self.latency_ns:
+            return {}
+        a = np.array(self.latency_ns, dtype=np.float64) / 1e6
+        return {
+            "median": float(np.median(a)),
+            "p99": float(np.percentile(a, 99)),
+            "max": float(a.max()),
+        }
+
+
+def stop_on_signals() -> threading.Event:
+    """An event set by SIGINT (Ctrl-C) or SIGTERM, so that the loop ends and saves."""
+    stop = threading.Event()
+
+    def handler(signum: int, _frame: FrameType | None) -> None:
+        logger.info("signal %d: stopping", signum)
+        stop.set()
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, handler)
+        signal.signal(signal.SIGTERM, handler)
+    return stop
+
+
+def run(
+    source: ReplaySource | TransportSource,
+    scorer: LiveScorer,
+    *,
+    sinks: Sequence[Sink] = (),
+    recorder: McapRecorder | None = None,
+    keeper: StateKeeper | None = None,
+    stop: threading.Event | None = None,
+    max_results: int | None = None,
+    duration_s: float | None = None,
+    on_result: Callable[[LiveResult], None] | None = None,
+    poll_s: float = 0.1,
+) -> LiveStats:
+    """Run until the source ends, ``stop`` is set, or a limit is reached; save; return stats.
+
+    Sinks and the recorder are closed, and the state saved, however the loop ends.
+    """
+    stats = LiveStats()
+    t0 = time.monotonic()
+    stop = stop or threading.Event()
+    try:
+        while not stop.is_set():
+            for item in source.receive(poll_s):
+                if isinstance(item, Scan):
+                    result = scorer.feed_scan(item, recv_ns=time.monotonic_ns())
+                else:
+                    if recorder is not None:
+                        recorder.message(item.topic, item.msgtype, item.data, _time_of(item))
+                    result = scorer.feed(item)
+                if result is None:
+                    continue
+                for sink in sinks:
+                    sink.write(result)
+                if result.recv_ns is not None:
+                    stats.latency_ns.append(time.monotonic_ns() - result.recv_ns)
+                if recorder is not None:
+                    recorder.write(result)
+                stats.results += 1
+                if on_result is not None:
+                    on_result(result)
+                if max_results is not None and stats.results >= max_results:
+                    stop.set()
+                    break
+            if keeper is not None:
+                keeper.maybe_save(scorer.model)
+            if source.exhausted:
+                break
+            if duration_s is not None and time.monotonic() - t0 >= duration_s:
+                break
+    finally:
+        stats.wall_s = time.monotonic() - t0
+        try:
+            if keeper is not None:
+                keeper.save(scorer.model)
+        finally:
+            for sink in sinks:
+                sink.close()
+            if recorder is not None:
+                recorder.close()
+    return stats
+
+
+def _time_of(msg: Any) -> int:
+    from habsom.live.messages import stamp_ns
+
+    try:
+        return stamp_ns(msg.data, time.time_ns())
+    except ValueError:
+        return time.time_ns()
