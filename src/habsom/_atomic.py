@@ -1,52 +1,223 @@
-"""Write a file whole or not at all: a temporary file beside it, then one rename."""
+"""The output policy: every file habsom writes is checked first, then written whole or not at all.
+
+A command calls :func:`check_outputs` with all its outputs (and its inputs) before any work,
+so a bad output path fails at once, before anything is read, computed or written:
+
+- an output must not be one of the inputs, nor inside an input folder, nor another output
+  (compared after following symbolic links, and by device and inode);
+- an existing output must be a regular file that may be written (a read-only file is
+  refused, also for root); a folder, a device, a FIFO or a socket is refused, so
+  ``--save /dev/null`` never replaces ``/dev/null``;
+- its folder must exist and take a new file (tried, not guessed from permission bits).
+
+:func:`atomic_path` then writes each output to a temporary file beside it, fsyncs it, gives
+it the target's permissions (a new file: ``0o666`` less the umask) and renames it over the
+target, so a crash leaves the old file or the new one, never half of one. A symbolic link
+has its target written; the link stays. Temporary files are named
+``.NAME.PID-RANDOM.habsom-tmp`` (plus the target's suffix); a run that was killed leaves
+one behind, and the next write into that folder removes those whose process is gone.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import os
-import tempfile
-from collections.abc import Iterator
+import re
+import secrets
+import stat
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_path", "check_target"]
+__all__ = ["OutputError", "atomic_path", "check_outputs", "check_target", "clean_stale"]
+
+_TAG = "habsom-tmp"
+_STALE = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)-[0-9a-f]{8}\." + _TAG + r"(\.[^/]*)?$")
+
+PathLike = str | os.PathLike[str]
 
 
-def check_target(target: str | os.PathLike[str]) -> Path:
-    """``target`` as a path, or a ``FileNotFoundError`` naming it if its folder is missing.
+class OutputError(ValueError):
+    """An output path that habsom refuses to write (it would lose or damage data)."""
 
-    Commands call this for every output before they start work, so that a bad output path
-    fails at once rather than after other outputs are written.
+
+def _real(path: Path) -> Path:
+    return Path(os.path.realpath(path))
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def check_target(target: PathLike) -> Path:
+    """Check one output path; return the path that will be written (a link's target).
+
+    Raises
+    ------
+    OutputError
+        The target is a folder, a device, a FIFO, a socket or a read-only file.
+    FileNotFoundError
+        Its folder does not exist.
+    PermissionError
+        Its folder does not take a new file.
     """
     t = Path(target)
-    folder = t.parent
+    real = _real(t)
+    shown = str(t) if real == t.absolute() else f"{t} (-> {real})"
+    try:
+        st = real.stat()
+    except FileNotFoundError:
+        st = None
+    except OSError as exc:
+        raise OutputError(f"cannot write {shown}: {exc.strerror}") from None
+    if st is not None:
+        if stat.S_ISDIR(st.st_mode):
+            raise OutputError(f"cannot write {shown}: it is a folder")
+        if not stat.S_ISREG(st.st_mode):
+            what = (
+                "a device"
+                if stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode)
+                else "a FIFO"
+                if stat.S_ISFIFO(st.st_mode)
+                else "a socket"
+                if stat.S_ISSOCK(st.st_mode)
+                else "not a regular file"
+            )
+            raise OutputError(f"cannot write {shown}: it is {what}, not a regular file")
+        if not st.st_mode & 0o222 or not os.access(real, os.W_OK):
+            raise OutputError(f"cannot write {shown}: the file is read-only")
+    folder = real.parent
     if not folder.is_dir():
         raise FileNotFoundError(f"cannot write {t}: the folder {folder} does not exist")
-    if t.is_dir():
-        raise IsADirectoryError(f"cannot write {t}: it is a folder")
-    return t
+    try:
+        probe = _temp_name(real)
+        fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except OSError as exc:
+        raise PermissionError(
+            f"cannot write {t}: the folder {folder} takes no new file ({exc.strerror})"
+        ) from None
+    os.close(fd)
+    probe.unlink()
+    return real
+
+
+def check_outputs(
+    outputs: Iterable[PathLike | None], *, inputs: Iterable[PathLike | None] = ()
+) -> list[Path]:
+    """Check every output of a command before it starts work (see the module docstring).
+
+    Parameters
+    ----------
+    outputs : iterable of path-like or None
+        The files the command will write (``None`` entries, options not given, are skipped).
+    inputs : iterable of path-like or None
+        The files or folders it reads; no output may be one of them or lie inside one.
+
+    Returns
+    -------
+    list of Path
+        The paths that will be written (symbolic links followed), in the order given.
+
+    Raises
+    ------
+    OutputError
+        An output is an input, another output, or not a writable regular file.
+    """
+    ins = [Path(p) for p in inputs if p is not None]
+    outs = [Path(p) for p in outputs if p is not None]
+    written: list[Path] = []
+    for out in outs:
+        real = _real(out)
+        for src in ins:
+            rsrc = _real(src)
+            if real == rsrc or _same_file(real, rsrc):
+                raise OutputError(f"{out} is also an input: writing it would destroy the input")
+            if rsrc.is_dir() and rsrc in real.parents:
+                raise OutputError(f"{out} lies inside the input folder {src}")
+        for prev_out, prev in zip(outs, written, strict=False):
+            if real == prev or _same_file(real, prev):
+                raise OutputError(f"{out} is given twice as an output (also as {prev_out})")
+        written.append(check_target(out))
+    return written
+
+
+def _temp_name(real: Path) -> Path:
+    return real.with_name(f".{real.name}.{os.getpid()}-{secrets.token_hex(4)}.{_TAG}{real.suffix}")
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # exists, owned by someone else
+        return True
+    except OverflowError:
+        return False
+    return True
+
+
+def clean_stale(folder: PathLike) -> list[Path]:
+    """Remove temporary files that killed habsom runs left in ``folder``; return them."""
+    removed: list[Path] = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        m = _STALE.match(entry.name)
+        if m is None or not entry.is_file(follow_symlinks=False):
+            continue
+        if not _alive(int(m["pid"])):
+            with contextlib.suppress(OSError):
+                os.unlink(entry.path)
+                removed.append(Path(entry.path))
+    return removed
 
 
 @contextmanager
-def atomic_path(target: str | os.PathLike[str]) -> Iterator[Path]:
+def atomic_path(target: PathLike) -> Iterator[Path]:
     """A temporary path beside ``target`` (same suffix) that replaces it on success.
 
-    On any error the temporary file is removed and ``target`` is untouched. Before the
-    rename the new file is flushed to disk, so a crash leaves the old file or the new one,
-    never half of one; it gets the permissions a plain ``open`` would give it (``0o666``
-    less the umask).
+    ``target`` is checked with :func:`check_target` first; a symbolic link has its target
+    replaced. On any error the temporary file is removed and ``target`` is untouched. Before
+    the rename the new file is flushed to disk and given the target's permissions (a new
+    file: ``0o666`` less the umask) and, where the process may, its owner.
     """
-    t = check_target(target)
-    fd, tmp = tempfile.mkstemp(prefix=f".{t.name}.", suffix=f".tmp{t.suffix}", dir=t.parent)
+    real = check_target(target)
+    clean_stale(real.parent)
+    try:
+        old: os.stat_result | None = real.stat()
+    except FileNotFoundError:
+        old = None
+    path = _temp_name(real)
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
     os.close(fd)
-    path = Path(tmp)
     try:
         yield path
         with path.open("rb") as fh:
             os.fsync(fh.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        path.chmod(0o666 & ~umask)
-        path.replace(t)
+        if old is not None:
+            path.chmod(stat.S_IMODE(old.st_mode))
+            if (old.st_uid, old.st_gid) != (os.geteuid(), os.getegid()):
+                with contextlib.suppress(OSError):
+                    os.chown(path, old.st_uid, old.st_gid)
+        else:
+            umask = os.umask(0)
+            os.umask(umask)
+            path.chmod(0o666 & ~umask)
+        path.replace(real)
+        with contextlib.suppress(OSError):  # make the rename itself durable
+            dfd = os.open(real.parent, os.O_RDONLY)
+            try:
+                os.fsync(dfd)
+            finally:
+                os.close(dfd)
     except BaseException:
         path.unlink(missing_ok=True)
         raise
