@@ -29,7 +29,30 @@ from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["OutputError", "atomic_path", "check_outputs", "check_target", "clean_stale"]
+__all__ = [
+    "FIGURE_SUFFIXES",
+    "OutputError",
+    "atomic_path",
+    "check_outputs",
+    "check_target",
+    "clean_stale",
+    "figure_path",
+]
+
+#: Picture formats habsom draws (matplotlib's, by suffix); a name without one gets ``.png``.
+FIGURE_SUFFIXES = (
+    ".png",
+    ".pdf",
+    ".svg",
+    ".svgz",
+    ".eps",
+    ".ps",
+    ".jpg",
+    ".jpeg",
+    ".tif",
+    ".tiff",
+    ".webp",
+)
 
 _TAG = "habsom-tmp"
 _STALE = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)-[0-9a-f]{8}\." + _TAG + r"(\.[^/]*)?$")
@@ -142,6 +165,27 @@ def check_outputs(
                 raise OutputError(f"{out} is given twice as an output (also as {prev_out})")
         written.append(check_target(out))
     return written
+
+
+def figure_path(path: PathLike) -> Path:
+    """The file a figure given as ``path`` is written to: ``.png`` added where it has no suffix.
+
+    Raises
+    ------
+    OutputError
+        ``path`` is a folder, or its suffix is not a picture format.
+    """
+    p = Path(path)
+    if p.is_dir():
+        raise OutputError(f"cannot write the figure {p}: it is a folder")
+    if not p.suffix:
+        return Path(f"{p}.png")
+    if p.suffix.lower() not in FIGURE_SUFFIXES:
+        raise OutputError(
+            f"cannot write the figure {p}: {p.suffix!r} is not a picture format "
+            f"({', '.join(FIGURE_SUFFIXES)})"
+        )
+    return p
 
 
 def _temp_name(real: Path) -> Path:

@@ -92,8 +92,13 @@ def plot_novelty(
 
 
 def save_figure(fig: Any, path: str | os.PathLike[str], *, dpi: int = 120) -> None:
-    """Write ``fig`` to ``path`` (its folder made if missing) and close it."""
+    """Write ``fig`` to ``path`` (its folder made if missing) atomically, and close it."""
+    from habsom._atomic import atomic_path
+
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=dpi)
-    pyplot().close(fig)
+    try:
+        with atomic_path(p) as tmp:
+            fig.savefig(tmp, dpi=dpi, format=p.suffix.lstrip(".").lower() or "png")
+    finally:
+        pyplot().close(fig)

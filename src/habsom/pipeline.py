@@ -141,6 +141,10 @@ class ScoreConfig:
             raise ValueError(f"--time-base {self.time_base!r}: one of {', '.join(TIME_BASES)}")
         if self.out is not None and self.out.suffix.lower() not in OUT_SUFFIXES:
             raise ValueError(f"--out {self.out}: write a .csv or a .mcap file")
+        if self.plot is not None:  # the file really written: "e6" draws e6.png
+            from habsom._atomic import figure_path
+
+            object.__setattr__(self, "plot", figure_path(self.plot))
 
     def read_options(self) -> ReadOptions:
         """The reader's share of the options."""
@@ -224,13 +228,20 @@ def measured_spacing(dist: NDArray[np.float64] | None) -> float | None:
     return float(dist[-1] - dist[0]) / (len(dist) - 1)
 
 
-def check_outputs(config: ScoreConfig) -> None:
-    """Check every output of ``config`` before any work, so that nothing is half done."""
-    from habsom._atomic import check_target
+def check_outputs(
+    config: ScoreConfig, *, source: str | os.PathLike[str] | ScanLog | None = None
+) -> None:
+    """Check every output of ``config`` before any work, so that nothing is half done.
 
-    for target in (config.out, config.plot, config.save):
-        if target is not None:
-            check_target(target)
+    No output may be the log ``source`` or another output; the table and the plot may not
+    be the state file read either (saving the model back over it is allowed: it is
+    written whole or not at all). See :mod:`habsom._atomic` for the rest of the policy.
+    """
+    from habsom._atomic import check_outputs as check
+
+    log = None if isinstance(source, ScanLog) else source
+    check([config.out, config.plot, config.save], inputs=[log])
+    check([config.out, config.plot], inputs=[config.state])
 
 
 def build_model(

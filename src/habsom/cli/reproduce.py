@@ -65,6 +65,12 @@ def reproduce(
     ] = None,
 ) -> None:
     """Run Figure 1 and Experiments 1 and 2 of the paper over many seeds; write the report."""
+    from habsom._atomic import check_outputs
+
     with user_errors():
+        if out.exists() and not out.is_dir():
+            raise NotADirectoryError(f"--out {out}: a file, not a folder")
+        out.mkdir(parents=True, exist_ok=True)
+        check_outputs([out / "REPORT.md", out / "summary.json"])
         code = run(seeds, out, variant, workers)
     raise typer.Exit(code)

@@ -126,7 +126,7 @@ def score(
             plot=plot,
             save=save,
         )
-        check_outputs(config)  # every output, before any work
+        check_outputs(config, source=infile)  # every output, before any work
         bar = Progress(console=console, transient=True)  # started once scoring starts
         task = bar.add_task("scoring", total=None)
 
@@ -143,7 +143,7 @@ def score(
         write_outputs(result, config, title=infile.name, report=say)
     console.print(
         f"scored {len(result.novelty)} of {result.n_scans} scans -> {out}"
-        + (f"; plot {plot}" if plot else "")
+        + (f"; plot {config.plot}" if config.plot else "")
         + (f"; saved filter to {save}" if save else ""),
         highlight=False,
     )

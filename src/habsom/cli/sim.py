@@ -35,9 +35,12 @@ def trial(
     sonar_0 faces straight ahead; the numbering turns counter-clockwise seen from above
     (sonar_4 faces left, sonar_12 right), 22.5 degrees apart.
     """
+    from habsom._atomic import check_outputs
     from habsom.sim import run_trial, write_trial_csv
+    from habsom.sim.environment import SHIPPED
 
     with user_errors():
+        check_outputs([out], inputs=[env if env not in SHIPPED else None])
         t = run_trial(env, seed=seed, length_m=length_m, spacing_m=spacing_m, noise_m=noise_m)
         write_trial_csv(t, out)
     if t.collided:
@@ -60,10 +63,14 @@ def show(
     seed: Annotated[int, typer.Option(help="Seed of the trial run when --trial is absent.")] = 0,
 ) -> None:
     """Draw the map, the route, the features and the sonar cones at one scan."""
+    from habsom._atomic import check_outputs, figure_path
     from habsom.sim import load_environment, read_trial_csv, run_trial
+    from habsom.sim.environment import SHIPPED
     from habsom.sim.plot import plot_environment
 
     with user_errors():
+        out = figure_path(out)
+        check_outputs([out], inputs=[trial, env if env not in SHIPPED else None])
         environment = load_environment(env)
         t = read_trial_csv(trial) if trial else run_trial(environment, seed=seed)
         chosen = plot_environment(environment, out, trial=t, scan=scan)

@@ -103,11 +103,16 @@ def uci(
     ] = 300.0,
 ) -> None:
     """Four laps of a real room: novelty per lap, learning, non-learning and forgetting."""
+    from habsom._atomic import check_outputs
     from habsom.io import read_log
     from habsom.io.prepare import to_inputs
     from habsom.io.uci import RATE_HZ
 
     with user_errors():
+        if out.exists() and not out.is_dir():
+            raise NotADirectoryError(f"--out {out}: a file, not a folder")
+        out.mkdir(parents=True, exist_ok=True)
+        check_outputs([out / n for n in ("novelty.png", "table.md", "results.json")], inputs=[data])
         log = read_log(data, "uci")
         X = to_inputs(log, max_range=max_range)
         runs = run_conditions(X, seeds, rate=RATE_HZ, tau_recover_s=tau_recover_s)

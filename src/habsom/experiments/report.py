@@ -15,7 +15,6 @@ import json
 import math
 import os
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 from habsom.experiments.claims import ClaimResult
@@ -56,7 +55,11 @@ def summary(
 
 def write_summary(path: str | os.PathLike[str], obj: Mapping[str, Any]) -> None:
     """Write a summary object as indented JSON (strict: no NaN)."""
-    Path(path).write_text(json.dumps(obj, indent=2, allow_nan=False) + "\n")
+    from habsom._atomic import atomic_path
+
+    text = json.dumps(obj, indent=2, allow_nan=False) + "\n"
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
 
 
 def verdict(c: ClaimResult) -> str:
@@ -355,4 +358,7 @@ def write_report(
         "`docs/reproduction.md`.",
         "",
     ]
-    Path(path).write_text("\n".join(lines))
+    from habsom._atomic import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_text("\n".join(lines))
