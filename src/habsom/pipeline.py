@@ -76,6 +76,10 @@ class ScoreConfig:
         Sectors a LaserScan is reduced to.
     kind : {"ranges", "inputs"}, optional
         Force the meaning of the values (default: as the format says).
+    time_column : str, optional
+        The time column of a CSV, by name or position (default: ``time_s``, ``time``, ``t``).
+    range_columns : tuple of str
+        The scan columns of a CSV: names, globs or position ranges (``"1-16"``, from 0).
     max_range : float, default=4.0
         Threshold for ranges (m).
     ring : int, optional
@@ -114,6 +118,8 @@ class ScoreConfig:
     odom_topic: str | None = None
     sectors: int = 16
     kind: Kind | None = None
+    time_column: str | None = None
+    range_columns: tuple[str, ...] = ()
     max_range: float = 4.0
     ring: int | None = None
     # presentation
@@ -150,7 +156,14 @@ class ScoreConfig:
         """The reader's share of the options."""
         from habsom.io.formats import ReadOptions
 
-        return ReadOptions(self.topics, self.odom_topic, self.sectors, self.kind)
+        return ReadOptions(
+            self.topics,
+            self.odom_topic,
+            self.sectors,
+            self.kind,
+            time_column=self.time_column,
+            range_columns=self.range_columns,
+        )
 
     def taus(self) -> dict[str, float | None]:
         """The time constants as given (``None``: not given), by parameter name."""
@@ -311,6 +324,12 @@ def score_log(
     for note in log.notes:
         say(f"note: {note}")
     X = to_inputs(log, max_range=config.max_range, ring=config.ring)
+    if config.ring is not None and log.angles is None and config.ring != log.values.shape[1]:
+        k = log.values.shape[1]
+        say(
+            f"note: the log has no bearings: its {k} scan columns are taken as a full ring, "
+            f"column 0 straight ahead, counter-clockwise, {360 / k:.4g} degrees apart"
+        )
     shown = present(X, log, every_m=config.every_m, every_k=config.every_k)
     changes = apply_time_base(
         config.taus(),

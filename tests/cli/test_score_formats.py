@@ -126,7 +126,7 @@ def test_csv_variants_and_options(tmp_path: Path) -> None:
     assert res.exit_code == 0, res.output
     np.testing.assert_array_equal(read_csv(n1).column("novelty"), read_csv(n2).column("novelty"))
     # no odometry: --every is refused with the way out named; --every-k works
-    res = runner.invoke(app, ["score", str(bare), "--out", str(n2), "--every", "0.1"])
+    res = runner.invoke(app, ["score", str(bare), "--out", str(n2), "--ranges", "--every", "0.1"])
     assert res.exit_code != 0 and "--every-k" in res.output
     res = runner.invoke(app, ["score", str(with_header), "--out", str(n2), "--every-k", "3"])
     assert res.exit_code == 0 and len(read_csv(n2).data) == 10

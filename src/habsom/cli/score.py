@@ -40,6 +40,21 @@ def score(
         str | None, typer.Option(help="nav_msgs/Odometry topic (default: the only one).")
     ] = None,
     sectors: Annotated[int, typer.Option(min=1, help="Sectors a LaserScan is reduced to.")] = 16,
+    time_column: Annotated[
+        str | None,
+        typer.Option(
+            help="CSV: the time column (seconds), by name or position from 0 "
+            "(default: time_s, time or t)."
+        ),
+    ] = None,
+    range_columns: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="CSV: the scan columns, ranges in metres (--inputs: inputs in [0, 1]): "
+            "names, globs ('front*') or positions from 0 ('1-16'), comma-separated or "
+            "repeated (default: range_*, sonar_*, input_*)."
+        ),
+    ] = None,
     ring: Annotated[
         int | None,
         typer.Option(min=1, help="Resample a full sensor ring by angle onto this many."),
@@ -109,6 +124,8 @@ def score(
             odom_topic=odom_topic,
             sectors=sectors,
             kind=kind,
+            time_column=time_column,
+            range_columns=tuple(range_columns or ()),
             max_range=max_range,
             ring=ring,
             every_m=every,

@@ -1,30 +1,57 @@
-"""CSV logs of ranges or normalised inputs: one scan per row, header optional, labels allowed.
+"""CSV logs of ranges or normalised inputs: which columns of a table make a scan, and what they mean.
 
 Columns are recognised by name where there is a header: ``range_*`` / ``sonar_*`` are ranges
 in metres, ``input_*`` normalised inputs; ``time_s`` / ``time`` / ``t`` the time in seconds;
-``x_m``, ``y_m`` (or ``x``, ``y``) odometry; ``distance_m`` the path length. Without those
-prefixes every numeric column that is not time or pose is part of the scan. Non-numeric
-columns (a class label) are kept aside.
+``x_m``, ``y_m`` (or ``x``, ``y``) odometry; ``distance_m`` the path length. Non-numeric
+columns (a class label) are kept aside. Other names are mapped with
+``ReadOptions(range_columns=..., time_column=...)`` (``--range-columns``, ``--time-column``):
+names, globs (``front*``) or ranges of column positions (``1-16``, counted from 0, both ends
+included, as ``col0``, ``col1``, ... of a headerless file). A header whose columns are none
+of these, and not mapped, is refused with a message that says how to map it; a file without
+a header gives every numeric column that is not time or pose to the scan.
+
+Cell by cell: an empty or ``nan`` scan cell is no echo (REP 117, as the bag reader reads
+NaN): ``+inf`` for ranges, 0 for inputs, with a note; an input outside ``[0, 1]`` is refused
+(it is most likely a range in metres); a time must be a finite number of seconds (within
++-292 years of 0, as nanoseconds in int64); a position or distance must be finite.
 """
 
 from __future__ import annotations
 
+import fnmatch
+import os
+import re
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from habsom.errors import InputError
-from habsom.io.csv import Table, read_csv
+from habsom.io.csv import BLOCK_ROWS, Table, iter_tables, read_csv
 from habsom.io.formats import ReadOptions
 from habsom.io.log import Kind, ScanLog
 
-__all__ = ["META_COLUMNS", "READER", "scan_columns", "table_to_log"]
+__all__ = [
+    "META_COLUMNS",
+    "READER",
+    "ColumnMap",
+    "iter_blocks",
+    "map_columns",
+    "scan_columns",
+    "select_columns",
+    "table_to_log",
+]
 
 #: Columns that describe a scan rather than being part of it.
 META_COLUMNS = frozenset(
     {"time_s", "time", "t", "distance_m", "x_m", "y_m", "heading_rad", "x", "y"}
 )
 _RANGE_PREFIXES = ("sonar_", "range_")
+_TIME_NAMES = ("time_s", "time", "t")
+_SPAN = re.compile(r"^(\d+)(?:-(\d+))?$")
+_MAX_TIME_S = (2**63 - 1) / 1e9
+_DEFAULT_SECTORS = 16
 
 
 def scan_columns(names: list[str]) -> list[str]:
@@ -37,26 +64,227 @@ def scan_columns(names: list[str]) -> list[str]:
     return [n for n in names if n not in META_COLUMNS]
 
 
+def select_columns(columns: Sequence[str], specs: Sequence[str], what: str) -> list[str]:
+    """Columns named by ``specs``: names, globs or ``A-B`` position ranges, in order.
+
+    Each spec may hold several, separated by commas. Positions count from 0 over every
+    column of the file; ``A-B`` includes both ends.
+
+    Examples
+    --------
+    >>> cols = ["timestamp", "front", "front_left", "left", "label"]
+    >>> select_columns(cols, ["front*", "left"], "--range-columns")
+    ['front', 'front_left', 'left']
+    >>> select_columns(cols, ["1-2"], "--range-columns")
+    ['front', 'front_left']
+    """
+    out: list[str] = []
+    for spec in (s.strip() for group in specs for s in group.split(",")):
+        if not spec:
+            continue
+        m = _SPAN.match(spec)
+        if spec in columns:
+            got = [spec]
+        elif m:
+            lo, hi = int(m[1]), int(m[2] if m[2] is not None else m[1])
+            if hi < lo or hi >= len(columns):
+                raise InputError(
+                    f"{what} {spec!r}: positions run from 0 to {len(columns) - 1} "
+                    f"(this file has {len(columns)} columns)"
+                )
+            got = list(columns[lo : hi + 1])
+        else:
+            got = [c for c in columns if fnmatch.fnmatchcase(c, spec)]
+            if not got:
+                raise InputError(
+                    f"{what} {spec!r} matches no column; columns are {_short(columns)}"
+                )
+        out += [c for c in got if c not in out]
+    return out
+
+
+def _short(names: Sequence[str], limit: int = 12) -> str:
+    shown = ", ".join(names[:limit])
+    return f"[{shown}{', ...' if len(names) > limit else ''}]"
+
+
+class ColumnMap:
+    """Which columns of a table are the scan, the time and the pose, and what the scan holds.
+
+    Built once from the first block of a file (:func:`map_columns`), then applied to every
+    block with :meth:`log`, counting what it had to read as no echo.
+    """
+
+    def __init__(
+        self,
+        source: Path,
+        scan: list[str],
+        kind: Kind,
+        time: str | None,
+        xy: tuple[str, str] | None,
+        distance: str | None,
+        notes: list[str],
+    ) -> None:
+        self.source = source
+        self.scan = scan
+        self.kind = kind
+        self.time = time
+        self.xy = xy
+        self.distance = distance
+        self.notes = notes
+        self.no_echo = 0
+
+    def log(self, table: Table) -> ScanLog:
+        """The scans of one block of the table."""
+        values = table.data[:, [table.index(c) for c in self.scan]]
+        holes = np.isnan(values)
+        if holes.any():
+            self.no_echo += int(holes.sum())
+            values[holes] = np.inf if self.kind == "ranges" else 0.0
+        if self.kind == "inputs":
+            bad = (values < 0.0) | (values > 1.0)
+            if bad.any():
+                k, m = (int(i) for i in np.argwhere(bad)[0])
+                raise InputError(
+                    f"{self.source}: line {table.line(k)}, column {self.scan[m]!r}: "
+                    f"{float(values[k, m])!r} is outside [0, 1], so not a normalised input; for "
+                    "ranges in metres name the columns range_* or sonar_*, or pass --ranges "
+                    "(Python: ReadOptions(kind='ranges'))"
+                )
+        stamp = None
+        if self.time is not None:
+            t = self._finite(table, self.time, "a time in seconds", limit=_MAX_TIME_S)
+            stamp = np.round(t * 1e9).astype(np.int64)
+        xy = None
+        if self.xy is not None:
+            xy = np.column_stack([self._finite(table, c, "a position in metres") for c in self.xy])
+        dist = self._finite(table, self.distance, "a distance in metres") if self.distance else None
+        return ScanLog(
+            values, self.kind, stamp_ns=stamp, xy=xy, distance_m=dist, labels=table.labels
+        )
+
+    def _finite(
+        self, table: Table, name: str, what: str, limit: float = np.inf
+    ) -> NDArray[np.float64]:
+        v = table.column(name)
+        bad = ~(np.abs(v) <= limit) if np.isfinite(limit) else ~np.isfinite(v)
+        if bad.any():
+            k = int(np.argmax(bad))
+            extra = f" (at most {limit:.3g} in magnitude)" if np.isfinite(limit) else ""
+            raise InputError(
+                f"{self.source}: line {table.line(k)}, column {name!r}: {float(v[k])!r} is not "
+                f"{what}{extra}"
+            )
+        return v
+
+    def final_notes(self) -> list[str]:
+        """What the user should know once every block is read."""
+        notes = list(self.notes)
+        if self.no_echo:
+            as_what = "+inf m" if self.kind == "ranges" else "input 0"
+            notes.append(
+                f"{self.no_echo} empty or NaN scan cell(s) read as no echo ({as_what}, REP 117)"
+            )
+        return notes
+
+
+def _find(table: Table, spec: str, what: str) -> str:
+    got = select_columns(table.columns, [spec], what)
+    if len(got) != 1:
+        raise InputError(f"{what} {spec!r} must name one column, it names {got}")
+    if got[0] not in table.names:
+        raise InputError(f"{what} {spec!r}: the column {got[0]!r} holds no numbers")
+    return got[0]
+
+
+def map_columns(table: Table, source: Path, options: ReadOptions) -> ColumnMap:
+    """Decide which columns make the scan (see the module docstring); refuse a header it
+    cannot map, saying how to map it."""
+    notes: list[str] = []
+    time = None
+    if options.time_column is not None:
+        time = _find(table, options.time_column, "--time-column")
+    else:
+        time = next((n for n in _TIME_NAMES if n in table.names), None)
+    if options.range_columns:
+        scan = select_columns(table.columns, options.range_columns, "--range-columns")
+        words = [c for c in scan if c not in table.names]
+        if words:
+            raise InputError(f"{source}: --range-columns: {words} hold no numbers")
+        if time in scan:
+            raise InputError(f"{source}: the time column {time!r} is also a range column")
+        kind: Kind = options.kind or "ranges"
+    else:
+        scan = scan_columns(table.names)
+        known = any(c.startswith((*_RANGE_PREFIXES, "input_")) for c in scan)
+        if table.header and not known:
+            raise InputError(_how_to_map(source, table))
+        scan = [c for c in scan if c != time]
+        kind = options.kind or (
+            "ranges" if scan and scan[0].startswith(_RANGE_PREFIXES) else "inputs"
+        )
+    if not scan:
+        raise InputError(f"{source}: no scan columns among {_short(table.names)}")
+    xy = next(
+        ((a, b) for a, b in (("x_m", "y_m"), ("x", "y")) if a in table.names and b in table.names),
+        None,
+    )
+    dist = "distance_m" if "distance_m" in table.names else None
+    if options.sectors != _DEFAULT_SECTORS:
+        notes.append(
+            f"--sectors {options.sectors} is ignored: it reduces a bag's LaserScan; a CSV's "
+            f"{len(scan)} scan columns are fed as they are (--ring N resamples a full ring)"
+        )
+    return ColumnMap(source, scan, kind, time, xy, dist, notes)
+
+
+def _how_to_map(source: Path, table: Table) -> str:
+    cols = [c for c in table.names if c not in META_COLUMNS]
+    timeish = [c for c in table.names if re.search(r"time|stamp|^t$|^sec", c, re.IGNORECASE)]
+    rest = [c for c in cols if c not in timeish]
+    pos = [table.columns.index(c) for c in rest]
+    if len(pos) > 1 and pos == list(range(pos[0], pos[-1] + 1)):
+        example = f"--range-columns {pos[0]}-{pos[-1]}"
+    else:
+        example = f"--range-columns {','.join(rest[:3]) or 'NAME'}{',...' if len(rest) > 3 else ''}"
+    hint = f" --time-column {timeish[0]}" if timeish else ""
+    return (
+        f"{source}: no column is named as part of a scan (range_*, sonar_*, input_*) among "
+        f"{_short(table.columns)}; say which are ranges in metres and which is the time, "
+        f"e.g. {example}{hint} (names, globs like 'front*', or positions from 0; Python: "
+        "ReadOptions(range_columns=..., time_column=...)), or rename them range_*"
+    )
+
+
 def table_to_log(table: Table, source: Path, kind: Kind | None = None) -> ScanLog:
     """A :class:`ScanLog` from a parsed table (see the module docstring for the columns)."""
-    cols = scan_columns(table.names)
-    if not cols:
-        raise InputError(f"{source}: no scan columns among {table.names}")
-    values = np.column_stack([table.column(c) for c in cols])
-    if kind is None:
-        kind = "ranges" if cols[0].startswith(_RANGE_PREFIXES) else "inputs"
-    stamp = None
-    for name in ("time_s", "time", "t"):
-        if name in table.names:
-            stamp = np.round(table.column(name) * 1e9).astype(np.int64)
-            break
-    xy = None
-    for xn, yn in (("x_m", "y_m"), ("x", "y")):
-        if xn in table.names and yn in table.names:
-            xy = np.column_stack([table.column(xn), table.column(yn)])
-            break
-    dist = table.column("distance_m") if "distance_m" in table.names else None
-    return ScanLog(values, kind, stamp_ns=stamp, xy=xy, distance_m=dist, labels=table.labels)
+    cmap = map_columns(table, source, ReadOptions(kind=kind))
+    log = cmap.log(table)
+    log.notes = cmap.final_notes()
+    return log
+
+
+def iter_blocks(
+    path: str | os.PathLike[str], options: ReadOptions | None = None, rows: int = BLOCK_ROWS
+) -> Iterator[ScanLog]:
+    """A CSV log in blocks of at most ``rows`` scans, read with flat memory.
+
+    The columns are mapped from the first block; each block is a :class:`ScanLog` of its
+    own rows. The notes of the whole file come with the last block.
+    """
+    p = Path(path)
+    opts = options or ReadOptions()
+    cmap: ColumnMap | None = None
+    pending: ScanLog | None = None
+    for table in iter_tables(p, rows):
+        if cmap is None:
+            cmap = map_columns(table, p, opts)
+        if pending is not None:
+            yield pending
+        pending = cmap.log(table)
+    assert pending is not None and cmap is not None  # iter_tables yields at least one block
+    pending.notes = cmap.final_notes()
+    yield pending
 
 
 class _CsvReader:
@@ -66,7 +294,11 @@ class _CsvReader:
         return path.is_file()
 
     def read(self, path: Path, options: ReadOptions) -> ScanLog:
-        return table_to_log(read_csv(path), path, options.kind)
+        table = read_csv(path)
+        cmap = map_columns(table, path, options)
+        log = cmap.log(table)
+        log.notes = cmap.final_notes()
+        return log
 
 
 READER = _CsvReader()

@@ -43,12 +43,21 @@ class ReadOptions:
     kind : {"ranges", "inputs"}, optional
         Force the meaning of CSV values; by default ``range_*`` / ``sonar_*`` columns are
         ranges in metres and anything else is already normalised input.
+    time_column : str, optional
+        The time column of a CSV (seconds), by name or position; by default ``time_s``,
+        ``time`` or ``t``.
+    range_columns : tuple of str
+        The scan columns of a CSV (ranges in metres, unless ``kind="inputs"``): names,
+        globs (``"front*"``) or position ranges (``"1-16"``, from 0, ends included); by
+        default the ``range_*`` / ``sonar_*`` / ``input_*`` columns.
     """
 
     topics: tuple[str, ...] = ()
     odom_topic: str | None = None
     sectors: int = 16
     kind: Kind | None = None
+    time_column: str | None = None
+    range_columns: tuple[str, ...] = ()
 
 
 class Reader(Protocol):
