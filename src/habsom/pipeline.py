@@ -82,6 +82,10 @@ class ScoreConfig:
         Sectors a LaserScan is reduced to.
     kind : {"ranges", "inputs"}, optional
         Force the meaning of the values (default: as the format says).
+    time_column : str, optional
+        The time column of a CSV, by name or position (default: ``time_s``, ``time``, ``t``).
+    range_columns : tuple of str
+        The scan columns of a CSV: names, globs or position ranges (``"1-16"``, from 0).
     max_range : float, default=4.0
         Threshold for ranges (m).
     ring : int, optional
@@ -120,6 +124,8 @@ class ScoreConfig:
     odom_topic: str | None = None
     sectors: int = 16
     kind: Kind | None = None
+    time_column: str | None = None
+    range_columns: tuple[str, ...] = ()
     max_range: float = 4.0
     ring: int | None = None
     # presentation
@@ -147,12 +153,23 @@ class ScoreConfig:
             raise ValueError(f"--time-base {self.time_base!r}: one of {', '.join(TIME_BASES)}")
         if self.out is not None and self.out.suffix.lower() not in OUT_SUFFIXES:
             raise ValueError(f"--out {self.out}: write a .csv or a .mcap file")
+        if self.plot is not None:  # the file really written: "e6" draws e6.png
+            from habsom._atomic import figure_path
+
+            object.__setattr__(self, "plot", figure_path(self.plot))
 
     def read_options(self) -> ReadOptions:
         """The reader's share of the options."""
         from habsom.io.formats import ReadOptions
 
-        return ReadOptions(self.topics, self.odom_topic, self.sectors, self.kind)
+        return ReadOptions(
+            self.topics,
+            self.odom_topic,
+            self.sectors,
+            self.kind,
+            time_column=self.time_column,
+            range_columns=self.range_columns,
+        )
 
     def taus(self) -> dict[str, float | None]:
         """The time constants as given (``None``: not given), by parameter name."""
@@ -230,13 +247,20 @@ def measured_spacing(dist: NDArray[np.float64] | None) -> float | None:
     return float(dist[-1] - dist[0]) / (len(dist) - 1)
 
 
-def check_outputs(config: ScoreConfig) -> None:
-    """Check every output of ``config`` before any work, so that nothing is half done."""
-    from habsom._atomic import check_target
+def check_outputs(
+    config: ScoreConfig, *, source: str | os.PathLike[str] | ScanLog | None = None
+) -> None:
+    """Check every output of ``config`` before any work, so that nothing is half done.
 
-    for target in (config.out, config.plot, config.save):
-        if target is not None:
-            check_target(target)
+    No output may be the log ``source`` or another output; the table and the plot may not
+    be the state file read either (saving the model back over it is allowed: it is
+    written whole or not at all). See :mod:`habsom._atomic` for the rest of the policy.
+    """
+    from habsom._atomic import check_outputs as check
+
+    log = None if isinstance(source, ScanLog) else source
+    check([config.out, config.plot, config.save], inputs=[log])
+    check([config.out, config.plot], inputs=[config.state])
 
 
 def build_model(
@@ -306,6 +330,12 @@ def score_log(
     for note in log.notes:
         say(f"note: {note}")
     X = to_inputs(log, max_range=config.max_range, ring=config.ring)
+    if config.ring is not None and log.angles is None and config.ring != log.values.shape[1]:
+        k = log.values.shape[1]
+        say(
+            f"note: the log has no bearings: its {k} scan columns are taken as a full ring, "
+            f"column 0 straight ahead, counter-clockwise, {360 / k:.4g} degrees apart"
+        )
     shown = present(X, log, every_m=config.every_m, every_k=config.every_k)
     changes = apply_time_base(
         config.taus(),

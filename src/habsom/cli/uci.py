@@ -59,6 +59,7 @@ def uci(
     The table goes to stdout; the figure, table and JSON to --out.
     """
     from habsom.datasets import dataset_path
+    from habsom._atomic import check_outputs
     from habsom.figures import plot_lap_novelty
     from habsom.io import read_log
     from habsom.io.prepare import to_inputs
@@ -67,6 +68,12 @@ def uci(
 
     with user_errors():
         source = data if data is not None else dataset_path("uci-24")
+        if out_dir.exists() and not out_dir.is_dir():
+            raise NotADirectoryError(f"--out {out_dir}: a file, not a folder")
+        out_dir.mkdir(parents=True, exist_ok=True)
+        check_outputs(
+            [out_dir / n for n in ("novelty.png", "table.md", "results.json")], inputs=[source]
+        )
         log = read_log(source, "uci")
         rate = RATE_HZ  # the data set's documented rate: the file records no time
         X = to_inputs(log, max_range=max_range_m)
