@@ -58,8 +58,8 @@ def uci(
 
     The table goes to stdout; the figure, table and JSON to --out.
     """
-    from habsom.datasets import dataset_path
     from habsom._atomic import check_outputs
+    from habsom.datasets import dataset_path
     from habsom.figures import plot_lap_novelty
     from habsom.io import read_log
     from habsom.io.prepare import to_inputs
