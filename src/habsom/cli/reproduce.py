@@ -11,7 +11,6 @@ import typer
 from rich.progress import Progress
 
 from habsom.cli._common import console, user_errors
-from habsom.cli.app import app
 
 
 def run(seeds: int, out: Path, variant: str, workers: int | None) -> int:
@@ -46,7 +45,6 @@ def run(seeds: int, out: Path, variant: str, workers: int | None) -> int:
     return 0
 
 
-@app.command()
 def reproduce(
     seeds: Annotated[
         int, typer.Option(min=1, help="Seeds: initial weights, start offsets, noise.")
@@ -65,6 +63,12 @@ def reproduce(
     ] = None,
 ) -> None:
     """Run Figure 1 and Experiments 1 and 2 of the paper over many seeds; write the report."""
+    from habsom._atomic import check_outputs
+
     with user_errors():
+        if out.exists() and not out.is_dir():
+            raise NotADirectoryError(f"--out {out}: a file, not a folder")
+        out.mkdir(parents=True, exist_ok=True)
+        check_outputs([out / "REPORT.md", out / "summary.json"])
         code = run(seeds, out, variant, workers)
     raise typer.Exit(code)
