@@ -19,7 +19,7 @@ Examples
 ...     ranges=np.full(31, 1.0, dtype=np.float32), intensities=np.zeros(0, dtype=np.float32))
 >>> from habsom import NoveltyFilter
 >>> from habsom.pipeline import ScoreConfig
->>> live = LiveScorer(NoveltyFilter(16), ScoreConfig())
+>>> live = LiveScorer(NoveltyFilter(16, seed=0), ScoreConfig())
 >>> [round(live.feed(scan).novelty, 3) for _ in range(3)]
 [1.0, 0.7, 0.494]
 """

@@ -1,0 +1,171 @@
+"""``habsom live --source replay``: the real bag scores as ``habsom score`` does; SIGKILL and
+restart from the state file; the live scorer on bad messages."""
+
+from __future__ import annotations
+
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from habsom import NoveltyFilter
+from habsom.io import read_csv
+from habsom.io.stream import iter_scans
+from habsom.live import LiveScorer
+from habsom.live.runner import ReplaySource, StateKeeper, run
+from habsom.pipeline import ScoreConfig
+from tests.live.helpers import habsom_cmd, laser_scans, odometry, start_live, wait_until
+
+ROOT = Path(__file__).resolve().parents[2]
+BAG = ROOT / "data/ros-laserscan/scan_tools_demo_big.bag"
+
+
+def _score(*args: str) -> None:
+    res = subprocess.run(habsom_cmd("score", *args), capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+
+
+def test_replay_of_the_real_bag_equals_habsom_score(tmp_path: Path) -> None:
+    live, ref = tmp_path / "live.csv", tmp_path / "ref.csv"
+    res = subprocess.run(
+        habsom_cmd("live", str(BAG), "--fast", "--out", str(live)),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "scored 360 scans" in res.stderr and "roslib/Header" in res.stderr
+    _score(str(BAG), "--out", str(ref))
+    a, b = read_csv(live), read_csv(ref)
+    np.testing.assert_array_equal(a.column("novelty"), b.column("novelty"))
+    np.testing.assert_array_equal(a.column("winner"), b.column("winner"))
+    np.testing.assert_array_equal(a.column("time_s"), b.column("time_s"))
+    assert b.column("novelty").min() < 0.2  # it learned: not a comparison of constants
+
+
+def test_replay_is_paced_at_the_recorded_rate() -> None:
+    clock = [0.0]
+    slept: list[float] = []
+
+    def sleep(dt: float) -> None:
+        slept.append(dt)
+        clock[0] += dt
+
+    src = ReplaySource(iter_scans(BAG), speed=4.0, clock=lambda: clock[0], sleep=sleep)
+    scorer = LiveScorer(NoveltyFilter(16, seed=0), ScoreConfig())
+    stats = run(src, scorer)
+    assert stats.results == 360
+    # 360 scans at 10 Hz span 35.8 s; at 4x speed the replay takes a quarter of that
+    assert clock[0] == pytest.approx(35.8 / 4, rel=0.01)
+
+
+def test_sigkill_then_restart_goes_on_from_the_last_save(tmp_path: Path) -> None:
+    state = tmp_path / "filter.npz"
+    proc = start_live(str(BAG), "--speed", "4", "--state", str(state), "--save-every", "0.5")
+    try:
+        assert wait_until(state.exists, 30.0), "no state saved"
+        time.sleep(1.2)  # a few more saves, mid-run (the replay takes 9 s)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == -signal.SIGKILL
+    saved = NoveltyFilter.load(state)  # the file is whole
+    assert 0 < saved.n_learned < 360
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["filter.npz"]  # nothing half-written
+    kept = tmp_path / "kept.npz"
+    shutil.copy(state, kept)
+    # the restarted run starts from the last save: the same numbers as scoring from it
+    out, ref = tmp_path / "again.csv", tmp_path / "ref.csv"
+    res = subprocess.run(
+        habsom_cmd("live", str(BAG), "--fast", "--state", str(state), "--out", str(out)),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stderr
+    _score(str(BAG), "--out", str(ref), "--state", str(kept), "--save", str(tmp_path / "s.npz"))
+    np.testing.assert_array_equal(read_csv(out).column("novelty"), read_csv(ref).column("novelty"))
+    assert NoveltyFilter.load(state).n_learned == saved.n_learned + 360
+    np.testing.assert_array_equal(
+        NoveltyFilter.load(state).weights, NoveltyFilter.load(tmp_path / "s.npz").weights
+    )
+
+
+def test_state_keeper_saves_once_a_period() -> None:
+    now = [0.0]
+    saved: list[int] = []
+
+    class Model:
+        n_learned = 0
+
+        def save(self, path: object) -> None:
+            saved.append(self.n_learned)
+
+    keeper = StateKeeper(Path("unused.npz"), every_s=10.0, clock=lambda: now[0])
+    m = Model()
+    for t in range(35):
+        now[0] = float(t)
+        m.n_learned = t
+        keeper.maybe_save(m)  # type: ignore[arg-type]
+    assert saved == [10, 20, 30]
+    with pytest.raises(ValueError, match="save-every"):
+        StateKeeper(None, every_s=0)
+
+
+def test_live_scorer_skips_bad_messages_and_counts_them() -> None:
+    scans = laser_scans(6)
+    clean = LiveScorer(NoveltyFilter(16, seed=0), ScoreConfig())
+    want = [r.novelty for m in scans if (r := clean.feed(m)) is not None]
+    scorer = LiveScorer(NoveltyFilter(16, seed=0), ScoreConfig())
+    short = laser_scans(1, beams=8)[0]  # fewer beams than sectors
+    bad = [short, odometry(0), "not a message", scans[0].header]
+    got = []
+    for i, m in enumerate(scans):
+        got.append(scorer.feed(m))
+        scorer.feed(bad[i % len(bad)])
+    assert [g.novelty for g in got if g is not None] == want
+    c = scorer.counts
+    assert c.scored == 6 and c.n_rejected == 4  # odometry is not a rejection
+    assert any("8 beams" in r for r in c.rejected)
+
+
+def test_live_scorer_restarts_when_the_clock_goes_back() -> None:
+    scans = laser_scans(4)
+    scorer = LiveScorer(NoveltyFilter(16, seed=0), ScoreConfig())
+    for m in scans:
+        scorer.feed(m)
+    assert scorer.feed(scans[2]) is not None  # 25 ms back is jitter, not a restart
+    assert scorer.counts.restarts == 0
+    late = laser_scans(1)[0]
+    late.header.stamp.sec -= 10
+    assert scorer.feed(late) is not None
+    assert scorer.counts.restarts == 1
+
+
+def test_range_rings_from_messages() -> None:
+    from tests.live.helpers import T, header
+
+    scorer = LiveScorer(lambda dim: NoveltyFilter(dim, seed=0), ScoreConfig())
+    results = []
+    for i in range(5):
+        for j in range(4):
+            msg = T["sensor_msgs/msg/Range"](
+                header=header(10**9 + i * 10**8 + j, f"sonar_{j}"),
+                radiation_type=0,
+                field_of_view=0.4,
+                min_range=0.05,
+                max_range=5.0,
+                range=1.0 + j,
+                variance=0.0,
+            )
+            r = scorer.feed(msg, topic="/sonar")
+            if r is not None:
+                results.append(r)
+    assert len(results) == 5 and scorer.model is not None and scorer.model.dim == 4
+    assert results[0].inputs.tolist() == [0.75, 0.5, 0.25, 0.0]
