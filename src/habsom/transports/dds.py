@@ -19,8 +19,10 @@ real network interface.
 
 from __future__ import annotations
 
+import atexit
 import keyword
 import threading
+import weakref
 from collections.abc import Sequence
 from typing import Any
 from xml.sax.saxutils import quoteattr
@@ -256,6 +258,17 @@ def _release_domain(domain_id: int) -> None:
     domain.__del__()
 
 
+#: Transports not closed yet: closed at exit, before Python tears down what Cyclone
+#: DDS's threads still call into (which can otherwise hang the interpreter's exit).
+_open_transports: weakref.WeakSet[DdsTransport] = weakref.WeakSet()
+
+
+@atexit.register
+def _close_all() -> None:
+    for transport in list(_open_transports):
+        transport.close()
+
+
 class DdsTransport:
     """Publish and subscribe ROS 2 topics over Cyclone DDS, as ``rmw_cyclonedds_cpp`` does.
 
@@ -332,6 +345,7 @@ class DdsTransport:
         self._topics: dict[str, tuple[str, Any]] = {}  # ROS name -> (msgtype, Topic)
         self._readers: dict[str, Any] = {}
         self._writers: dict[str, Any] = {}
+        _open_transports.add(self)
 
     # -- protocol -------------------------------------------------------------------------
 
@@ -347,12 +361,11 @@ class DdsTransport:
             reliable, _ = self._sub_qos
             # The DDS-side history only bridges the listener's wake-ups; the inbox
             # bounds what waits for receive() and counts what it drops.
-            qos = self._qos(reliable, max(self._queue_size, 16))
-            inbox, store_type = self._inbox, msgtype
+            inbox, store_type, most = self._inbox, msgtype, max(self._queue_size, 16)
 
             def on_data_available(reader: Any) -> None:
                 try:
-                    samples = reader.take(N=max(self._queue_size, 16))
+                    samples = reader.take(N=most)
                 except Exception as err:
                     inbox.reject(name, f"DDS take failed: {err}")
                     return
@@ -360,6 +373,7 @@ class DdsTransport:
                     if isinstance(sample, bytes):
                         inbox.put(name, store_type, sample)
 
+            qos = self._qos(reliable, most)
             listener = self._dds.core.Listener(on_data_available=on_data_available)
             self._readers[name] = self._dds.sub.DataReader(
                 self._participant, dds_topic, qos=qos, listener=listener
@@ -379,22 +393,25 @@ class DdsTransport:
             payload = bytes(self._store.serialize_cdr(msg, msgtype))
         except Exception as err:
             raise TransportError(f"cannot serialise a {msgtype} for {name}: {err}") from err
-        with self._lock:
-            self._check_open()
-            writer = self._writer(name, msgtype)
-            sample = object.__new__(writer.data_type)
-            sample._raw = _Raw(payload)
-            writer.write(sample)
+        self.publish_raw(name, msgtype, payload)
 
     def publish_raw(self, topic: str, msgtype: str, payload: bytes) -> None:
-        """Publish CDR bytes as they are (for bridges and for testing malformed input)."""
+        """Publish CDR bytes as they are (for bridges and for testing malformed input).
+
+        Cyclone DDS checks the bytes against the ROS 2 type and refuses a sample that is
+        cut short or whose lengths overrun it (:class:`TransportError`); it pads what it
+        sends to a multiple of 4 bytes.
+        """
         name = resolve_topic(topic)
         with self._lock:
             self._check_open()
             writer = self._writer(name, msgtype)
             sample = object.__new__(writer.data_type)
             sample._raw = _Raw(bytes(payload))
-            writer.write(sample)
+            try:
+                writer.write(sample)
+            except Exception as err:
+                raise TransportError(f"DDS refused a {msgtype} on {name}: {err}") from err
 
     def receive(self, timeout: float) -> list[Message]:
         """Return the waiting messages, oldest first, waiting up to ``timeout`` s for one."""
