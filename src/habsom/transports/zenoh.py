@@ -378,6 +378,7 @@ class ZenohTransport:
             raise TransportError("this Zenoh transport is closed")
 
     def _check_type(self, name: str, msgtype: str) -> None:
+        check_known(self._store, msgtype, self.distro)
         known = self._topics.setdefault(name, msgtype)
         if known != msgtype:
             raise TransportError(f"topic {name} is already used with type {known}, not {msgtype}")
