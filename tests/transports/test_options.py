@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from typing import Any
 
 import pytest
@@ -10,7 +11,7 @@ from habsom.transports import TransportError, open_transport
 from habsom.transports.dds import DdsTransport
 from habsom.transports.zenoh import ZenohTransport
 from tests.transports.links import next_domain
-from tests.transports.messages import FLOAT32, INT32, float32, unique_prefix
+from tests.transports.messages import FLOAT32, INT32, float32, unique_prefix, wait_until
 
 
 @pytest.mark.parametrize(
@@ -60,6 +61,8 @@ def test_misuse_is_refused(kind: str) -> None:
     finally:
         transport.close()
     transport.close()  # idempotent
+    # Nothing of it keeps running: no reader thread outlives the transport.
+    assert wait_until(lambda: not [t for t in threading.enumerate() if topic in t.name], 5.0)
     with pytest.raises(TransportError, match="is closed"):
         transport.publish(topic, FLOAT32, float32(1.0))
 

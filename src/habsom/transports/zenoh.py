@@ -24,15 +24,18 @@ has multicast scouting off: nothing leaves the machine unless endpoints say so.
 
 from __future__ import annotations
 
+import atexit
 import itertools
 import json
 import struct
 import threading
 import time
+import weakref
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import zenoh
+import zenoh.handlers
 
 from habsom.transports._ros import (
     NO_TYPE_HASH,
@@ -65,6 +68,7 @@ QOS_PROFILES: dict[str, tuple[bool, int]] = {
 
 _RMW_ZENOH_DEFAULT_DEPTH = 42  # rmw_zenoh writes every QoS field equal to its default as empty
 _MODES = ("peer", "client")
+_CHANNEL = 1024  # samples between Zenoh and the draining thread (it blocks, never drops)
 
 
 def key_expression(domain_id: int, topic: str, msgtype: str, type_hash: str) -> str:
@@ -162,6 +166,17 @@ def _endpoints(name: str, value: Sequence[str] | str) -> list[str]:
     return items
 
 
+#: Transports not closed yet: closed at exit, while Zenoh's runtime can still wind down
+#: (an open session otherwise keeps the interpreter from exiting).
+_open_transports: weakref.WeakSet[ZenohTransport] = weakref.WeakSet()
+
+
+@atexit.register
+def _close_all() -> None:
+    for transport in list(_open_transports):
+        transport.close()
+
+
 class ZenohTransport:
     """Publish and subscribe ROS 2 topics over Zenoh, as ``rmw_zenoh_cpp`` does.
 
@@ -257,6 +272,7 @@ class ZenohTransport:
         self._publishers: dict[str, list[Any]] = {}  # name -> [publisher, token, gid, seq]
         node_token = liveliness_token(domain_id, self._zid, 0, 0, "NN", node_name, namespace)
         self._node_token: Any = self._session.liveliness().declare_token(node_token)
+        _open_transports.add(self)
 
     # -- protocol -------------------------------------------------------------------------
 
@@ -283,7 +299,20 @@ class ZenohTransport:
                     return
                 inbox.put(name, msgtype, sample.payload.to_bytes())
 
-            subscriber = self._session.declare_subscriber(any_hash, on_sample)
+            # A channel drained by a daemon thread of ours: Zenoh's own callback thread
+            # would keep the interpreter from exiting while the session is open.
+            subscriber = self._session.declare_subscriber(
+                any_hash, zenoh.handlers.FifoChannel(_CHANNEL)
+            )
+
+            def drain() -> None:
+                try:
+                    for sample in subscriber:
+                        on_sample(sample)
+                except Exception as err:  # the channel closes with an error on undeclare
+                    logger.debug("Zenoh subscription to %s ended: %s", name, err)
+
+            threading.Thread(target=drain, name=f"habsom-zenoh{name}", daemon=True).start()
             reliable, depth = self._sub_qos
             token = self._declare_entity("MS", name, msgtype, qos_keyexpr(reliable, depth))[0]
             self._subscribers[name] = (subscriber, token)
