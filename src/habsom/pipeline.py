@@ -92,6 +92,11 @@ class ScoreConfig:
         Time constants in ``time_base`` units (``None``: the model's own).
     model : str, default="som"
         Model of a fresh run (ignored where ``state`` is given: the file names its model).
+    rows, cols : int, optional
+        Map size of a fresh model (``None``: the model's default; a saved model keeps its own).
+    filter_params : dict of str to float
+        Other hyper-parameters of the model (``eta``, ``radius``, ``alpha``, ...), set on a
+        fresh or a loaded model; those not given keep the model's values.
     state : path, optional
         Start from this saved model (else a fresh one).
     seed : int, default=0
@@ -127,6 +132,9 @@ class ScoreConfig:
     tau_recover: float | None = None
     # model
     model: str = "som"
+    rows: int | None = None
+    cols: int | None = None
+    filter_params: dict[str, float] = field(default_factory=dict)
     state: Path | None = None
     seed: int = 0
     learn: bool = True
@@ -247,11 +255,20 @@ def build_model(
 
     if config.state is None and config.model != "som":
         raise ValueError(f"--model {config.model!r}: the known model is 'som'")
+    size: dict[str, Any] = {
+        k: v for k, v in (("rows", config.rows), ("cols", config.cols)) if v is not None
+    }
+    if config.state is not None and size:
+        raise ValueError(
+            f"--state {config.state}: a saved filter keeps its map size; drop --rows/--cols"
+        )
     filt = (
-        NoveltyFilter.load(config.state) if config.state else NoveltyFilter(dim, seed=config.seed)
+        NoveltyFilter.load(config.state)
+        if config.state
+        else NoveltyFilter(dim, **size, seed=config.seed)
     )
-    if changes:
-        filt = filt.with_params(**changes)
+    if config.filter_params or changes:
+        filt = filt.with_params(**{**config.filter_params, **(changes or {})})
     if filt.dim != dim:
         raise InputError(f"scans have {dim} values, the filter expects {filt.dim}")
     return filt

@@ -11,7 +11,7 @@ This module states a constant in the base it is meant in and converts it::
     tau [presentations] = tau [s] * rate [presentations / s]
     tau [presentations] = tau [m] / spacing [m / presentation]
 
-For example, ``habsom score sensor_readings_24.data --out n.csv --time-base second --rate 9
+For example, ``habsom score sensor_readings_24.data --out n.csv --time-base second --rate-hz 9
 --tau-recover 300`` sets a forgetting time constant of 300 s, which is 2,700 presentations.
 
 >>> to_presentations(300.0, "second", rate=9.0)

@@ -26,7 +26,7 @@ def test_uci_reader() -> None:
 
 def test_laps_habituate_over_20_seeds() -> None:
     X = to_inputs(read_log(UCI), max_range=4.0)
-    runs = run_conditions(X, 20, rate=9.0, tau_recover_s=300.0)
+    runs = run_conditions(X, 20, rate=9.0, tau_recover=300.0, time_base="second")
     m = lap_means(runs["learn"])
     assert (m[:, 0] >= 1.5 * m[:, 1]).all()
     assert (m[:, 3] <= m[:, 1]).all()

@@ -6,6 +6,8 @@ them never imports this module (no import cycle); this module imports them all.
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import typer
 
 from habsom.cli import curves, datasets, reproduce, score, sim, uci
@@ -16,7 +18,29 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain help: no type tags, nothing lost at 80 columns
 )
+
+
+def _version(value: bool) -> None:
+    if value:
+        from importlib.metadata import version
+
+        typer.echo(f"habsom {version('habsom')}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+        ),
+    ] = False,
+) -> None:
+    """Real-time novelty detection for mobile robots (Marsland, Nehmzow & Shapiro 2000)."""
+
 
 # Keep this list sorted by command name.
 app.command()(curves.curves)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import shlex
 import sys
+from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
@@ -11,6 +12,16 @@ import typer
 from rich.progress import Progress
 
 from habsom.cli._common import console, user_errors
+from habsom.cli._common import out as print_result
+from habsom.experiments.variants import ABLATIONS, COMBINATIONS, CORRIDOR_ABLATIONS, VARIANTS
+
+#: Every configuration ``--variant`` accepts, the paper's and the candidates first.
+VariantChoice = Enum(  # type: ignore[misc]
+    "VariantChoice",
+    {k: k for k in (*VARIANTS, *ABLATIONS, *COMBINATIONS, *CORRIDOR_ABLATIONS)},
+    type=str,
+)
+_PAPER = VariantChoice("paper")
 
 
 def run(seeds: int, out: Path, variant: str, workers: int | None) -> int:
@@ -30,11 +41,8 @@ def run(seeds: int, out: Path, variant: str, workers: int | None) -> int:
             progress=lambda done, _total: bar.update(task, completed=done),
         )
     for c in r.claims[r.variant]:
-        mark = "[green]pass[/]" if c.passed else "[red]fail[/]"
-        console.print(
-            f"{mark}  {c.id:<28} {c.fraction_of_seeds:>4.0%} of seeds  ({verdict(c)})",
-            highlight=False,
-        )
+        mark = "pass" if c.passed else "fail"
+        print_result(f"{mark}  {c.id:<28} {c.fraction_of_seeds:>4.0%} of seeds  ({verdict(c)})")
     n = sum(c.passed for c in r.claims[r.variant])
     console.print(
         f"{n}/{len(r.claims[r.variant])} claims hold for the median seed ({r.variant}, "
@@ -49,20 +57,22 @@ def reproduce(
     seeds: Annotated[
         int, typer.Option(min=1, help="Seeds: initial weights, start offsets, noise.")
     ] = 20,
-    out: Annotated[Path, typer.Option(help="Folder for summary.json, REPORT.md, figures.")] = Path(
-        "results"
-    ),
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="Folder for summary.json, REPORT.md, figures.")
+    ] = Path("results"),
     variant: Annotated[
-        str,
+        VariantChoice,
         typer.Option(
-            help="paper (the exact filter), per-metre, per-trial, eta-nb, shrink, exp1-forget-on, s-equals-d."
+            metavar="NAME",
+            help="The configuration whose claims are printed (every configuration runs and "
+            f"is in the report): {', '.join(v.value for v in VariantChoice)}.",
         ),
-    ] = "paper",
+    ] = _PAPER,
     workers: Annotated[
         int | None, typer.Option(min=1, help="Processes (default: one per core).")
     ] = None,
 ) -> None:
     """Run Figure 1 and Experiments 1 and 2 of the paper over many seeds; write the report."""
     with user_errors():
-        code = run(seeds, out, variant, workers)
+        code = run(seeds, out_dir, variant.value, workers)
     raise typer.Exit(code)

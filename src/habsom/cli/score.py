@@ -2,58 +2,89 @@
 
 from __future__ import annotations
 
+from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
 import typer
 from rich.progress import Progress
 
+from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
 from habsom.io.csvlog import META_COLUMNS, scan_columns
+from habsom.io.formats import FORMATS
 from habsom.io.log import Kind
 from habsom.pipeline import apply_time_base
+from habsom.timebase import TimeBase
 
 __all__ = ["META_COLUMNS", "apply_time_base", "scan_columns", "score"]
+
+FormatChoice = Enum("FormatChoice", {k: k for k in ("auto", *FORMATS)}, type=str)  # type: ignore[misc]
+_AUTO = FormatChoice("auto")
 
 
 def score(
     infile: Annotated[
         Path,
         typer.Argument(
-            help="Log: CSV, UCI .data, ROS 1 .bag, ROS 2 bag (folder or .db3), .mcap.",
+            help="Log: CSV, UCI .data, ROS 1 .bag, ROS 2 bag (folder or .db3), .mcap, "
+            "CARMEN .log/.clf (plain or .gz).",
             metavar="IN",
         ),
     ],
     out: Annotated[
-        Path, typer.Option("--out", help="Where to write: OUT.csv (a table) or OUT.mcap.")
+        Path,
+        typer.Option(
+            "--out", metavar="FILE", help="Where to write: OUT.csv (a table) or OUT.mcap."
+        ),
     ],
     fmt: Annotated[
-        str, typer.Option("--format", help="Input format: auto, csv, uci or ros.")
-    ] = "auto",
+        FormatChoice, typer.Option("--format", help="Input format (auto: recognise it).")
+    ] = _AUTO,
     topic: Annotated[
         list[str] | None,
-        typer.Option(help="Scan topic(s) of a bag (repeat for one topic per sonar)."),
+        typer.Option(
+            metavar="TOPIC",
+            help="Scan topic(s) of a bag (repeat for one topic per sonar); a CARMEN log's "
+            "laser (FLASER, RLASER, ROBOTLASER1).",
+        ),
     ] = None,
     odom_topic: Annotated[
-        str | None, typer.Option(help="nav_msgs/Odometry topic (default: the only one).")
+        str | None,
+        typer.Option(metavar="TOPIC", help="nav_msgs/Odometry topic (default: the only one)."),
     ] = None,
-    sectors: Annotated[int, typer.Option(min=1, help="Sectors a LaserScan is reduced to.")] = 16,
+    sectors: Annotated[
+        int, typer.Option(min=1, metavar="N", help="Sectors a LaserScan is reduced to.")
+    ] = 16,
     ring: Annotated[
         int | None,
-        typer.Option(min=1, help="Resample a full sensor ring by angle onto this many."),
+        typer.Option(
+            min=1, metavar="N", help="Resample a full sensor ring by angle onto this many."
+        ),
     ] = None,
-    every: Annotated[
+    every_m: Annotated[
         float | None,
-        typer.Option(help="Present one scan per this many metres of travel (needs odometry)."),
+        typer.Option(
+            "--every-m",
+            metavar="M",
+            help="Present one scan per this many metres of travel (needs odometry).",
+        ),
     ] = None,
-    every_k: Annotated[int, typer.Option(min=1, help="Else present every k-th scan.")] = 1,
+    every_alias: Annotated[float | None, typer.Option("--every", hidden=True)] = None,
+    every_k: Annotated[
+        int, typer.Option(min=1, metavar="K", help="Else present every k-th scan.")
+    ] = 1,
     plot: Annotated[
-        Path | None, typer.Option(help="Also draw novelty over time or distance (PNG).")
+        Path | None,
+        typer.Option(metavar="PNG", help="Also draw novelty over time or distance (PNG)."),
     ] = None,
     state: Annotated[
-        Path | None, typer.Option(help="Start from this saved filter (else a fresh one).")
+        Path | None,
+        typer.Option(metavar="NPZ", help="Start from this saved filter (else a fresh one)."),
     ] = None,
-    save: Annotated[Path | None, typer.Option(help="Save the filter here afterwards.")] = None,
+    save: Annotated[
+        Path | None, typer.Option(metavar="NPZ", help="Save the filter here afterwards.")
+    ] = None,
     learn: Annotated[bool, typer.Option("--learn/--no-learn", help="Learn while scoring.")] = True,
     forget: Annotated[
         bool, typer.Option("--forget/--no-forget", help="Let unused units recover.")
@@ -67,32 +98,73 @@ def score(
             "range_*/sonar_* are ranges, others inputs.",
         ),
     ] = None,
-    max_range: Annotated[float, typer.Option(help="Threshold for ranges, metres.")] = 4.0,
-    seed: Annotated[int, typer.Option(help="Seed of a fresh filter's weights.")] = 0,
-    time_base: Annotated[
-        str,
+    max_range_m: Annotated[
+        float | None,
         typer.Option(
-            help="Unit of the --tau-* options: presentation, second or metre (converted "
-            "with --rate or --every / the odometry)."
+            "--max-range-m",
+            metavar="M",
+            help="Threshold for ranges (m). [default: 4]",
+            show_default=False,
+        ),
+    ] = None,
+    max_range_alias: Annotated[float | None, typer.Option("--max-range", hidden=True)] = None,
+    seed: Annotated[int, typer.Option(metavar="N", help="Seed of a fresh filter's weights.")] = 0,
+    time_base: Annotated[
+        TimeBase,
+        typer.Option(
+            help="Unit of the --tau-* options (converted with --rate-hz, or --every-m / the "
+            "odometry)."
         ),
     ] = "presentation",
-    rate: Annotated[
+    rate_hz: Annotated[
         float | None,
-        typer.Option(help="Presentations per second (default: measured from the times)."),
+        typer.Option(
+            "--rate-hz",
+            metavar="HZ",
+            help="Presentations per second (default: measured from the times).",
+        ),
     ] = None,
-    tau_winner: Annotated[float | None, typer.Option(help="Winner's time constant.")] = None,
-    tau_neighbour: Annotated[float | None, typer.Option(help="Neighbours' time constant.")] = None,
+    rate_alias: Annotated[float | None, typer.Option("--rate", hidden=True)] = None,
+    tau_winner: Annotated[
+        float | None,
+        typer.Option(
+            metavar="TAU",
+            help=O.tau_help("tau_winner", "Winner's time constant"),
+            show_default=False,
+        ),
+    ] = None,
+    tau_neighbour: Annotated[
+        float | None,
+        typer.Option(
+            metavar="TAU",
+            help=O.tau_help("tau_neighbour", "Neighbours' time constant"),
+            show_default=False,
+        ),
+    ] = None,
     tau_recover: Annotated[
-        float | None, typer.Option(help="Forgetting (recovery) time constant.")
+        float | None,
+        typer.Option(
+            metavar="TAU",
+            help=O.tau_help("tau_recover", "Forgetting (recovery) time constant"),
+            show_default=False,
+        ),
     ] = None,
+    rows: O.Rows = None,
+    cols: O.Cols = None,
+    eta: O.Eta = None,
+    eta_neighbour: O.EtaNeighbour = None,
+    radius: O.Radius = None,
+    alpha: O.Alpha = None,
+    y0: O.Y0 = None,
 ) -> None:
     """Score a log: one output row (or message) per presented scan, with novelty and winner.
 
-    Time constants not given keep the paper's values in presentations (3.33, 14.33, 100).
-    Example, the UCI robot at 9 Hz with forgetting over 300 s:
+    Time constants not given keep the model's values (a fresh one: the paper's, in
+    presentations). Example, the shipped UCI robot log at 9 Hz with forgetting over 300 s:
 
-        habsom score sensor_readings_24.data --out n.csv --time-base second --rate 9
-        --tau-recover 300
+    \b
+        habsom score "$(habsom datasets uci-24)" --out n.csv \\
+            --time-base second --rate-hz 9 --tau-recover 300
     """
     from habsom.pipeline import ScoreConfig, check_outputs, score_log, write_outputs
 
@@ -101,21 +173,29 @@ def score(
 
     with user_errors():
         kind: Kind | None = None if ranges is None else ("ranges" if ranges else "inputs")
+        every = O.pick(every_m, every_alias, "--every-m", "--every")
+        rate = O.pick(rate_hz, rate_alias, "--rate-hz", "--rate")
+        max_range = O.pick(max_range_m, max_range_alias, "--max-range-m", "--max-range")
         config = ScoreConfig(
-            fmt=fmt,
+            fmt=fmt.value,
             topics=tuple(topic or ()),
             odom_topic=odom_topic,
             sectors=sectors,
             kind=kind,
-            max_range=max_range,
+            max_range=max_range if max_range is not None else ScoreConfig.max_range,
             ring=ring,
             every_m=every,
             every_k=every_k,
-            time_base=time_base,  # type: ignore[arg-type]  # checked by ScoreConfig
+            time_base=time_base,
             rate=rate,
             tau_winner=tau_winner,
             tau_neighbour=tau_neighbour,
             tau_recover=tau_recover,
+            rows=rows,
+            cols=cols,
+            filter_params=O.filter_params(
+                eta=eta, eta_neighbour=eta_neighbour, radius=radius, alpha=alpha, y0=y0
+            ),
             state=state,
             seed=seed,
             learn=learn,

@@ -2,16 +2,28 @@
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from habsom.cli._common import console, user_errors
+from habsom.cli._options import pick
+from habsom.sim.sensors import SonarModel
+from habsom.sim.trial import run_trial as _run_trial
+
+#: ``run_trial``'s own defaults, shown in the help instead of copies.
+TRIAL_DEFAULTS = {
+    k: p.default
+    for k, p in inspect.signature(_run_trial).parameters.items()
+    if p.default is not p.empty
+}
 
 sim_app = typer.Typer(
     help="The built-in Nomad 200 simulator: corridors A, B, A* and control (quote 'A*').",
     no_args_is_help=True,
+    rich_markup_mode=None,
 )
 
 EnvArg = Annotated[str, typer.Argument(help="A, B, 'A*', control, or a TOML file.", metavar="ENV")]
@@ -22,10 +34,27 @@ def trial(
     env: EnvArg,
     out: Annotated[Path, typer.Option("--out", help="CSV to write, one row per presented scan.")],
     seed: Annotated[int, typer.Option(help="Seeds the start offset and the sonar noise.")] = 0,
-    length_m: Annotated[float, typer.Option(help="Distance to travel (m).")] = 10.0,
-    spacing_m: Annotated[float, typer.Option(help="Present a scan every this many m.")] = 0.1,
+    length_m: Annotated[
+        float, typer.Option("--length-m", metavar="M", help="Distance to travel (m).")
+    ] = TRIAL_DEFAULTS["length_m"],
+    every_m: Annotated[
+        float | None,
+        typer.Option(
+            "--every-m",
+            metavar="M",
+            help=f"Present one scan per this many metres of travel. [default: {TRIAL_DEFAULTS['spacing_m']:g}]",
+            show_default=False,
+        ),
+    ] = None,
+    spacing_alias: Annotated[float | None, typer.Option("--spacing-m", hidden=True)] = None,
     noise_m: Annotated[
-        float | None, typer.Option(help="Sonar noise standard deviation (m); default 0.01.")
+        float | None,
+        typer.Option(
+            "--noise-m",
+            metavar="M",
+            help=f"Sonar noise standard deviation (m). [default: {SonarModel().noise_m:g}]",
+            show_default=False,
+        ),
     ] = None,
 ) -> None:
     """Run one trial; write distance_m, x_m, y_m, heading_rad, sonar_0..sonar_15 (m), features.
@@ -36,7 +65,10 @@ def trial(
     from habsom.sim import run_trial, write_trial_csv
 
     with user_errors():
-        t = run_trial(env, seed=seed, length_m=length_m, spacing_m=spacing_m, noise_m=noise_m)
+        spacing = pick(every_m, spacing_alias, "--every-m", "--spacing-m")
+        if spacing is None:
+            spacing = TRIAL_DEFAULTS["spacing_m"]
+        t = run_trial(env, seed=seed, length_m=length_m, spacing_m=spacing, noise_m=noise_m)
         write_trial_csv(t, out)
     if t.collided:
         console.print("[yellow]warning:[/] the robot touched a wall or an object in this trial")

@@ -1,4 +1,4 @@
-"""``habsom uci``: the real-data study on the UCI wall-following robot (:mod:`habsom.studies.uci`)."""
+"""``habsom uci``: the real-data study on the UCI robot (:mod:`habsom.studies.uci`)."""
 
 from __future__ import annotations
 
@@ -10,14 +10,24 @@ from typing import Annotated
 import typer
 
 from habsom.cli._common import console, out, user_errors
+from habsom.cli._options import pick
+from habsom.timebase import TimeBase
 
 DEFAULT_OUT = Path("results/uci")
 DEFAULT_SEEDS = 20
 DEFAULT_MAX_RANGE_M = 4.0
-DEFAULT_TAU_RECOVER_S = 300.0
+DEFAULT_TAU_RECOVER = 300.0
+DEFAULT_TIME_BASE: TimeBase = "second"
 
 
-def _command(data: Path | None, out_dir: Path, seeds: int, max_range_m: float, tau_s: float) -> str:
+def _command(
+    data: Path | None,
+    out_dir: Path,
+    seeds: int,
+    max_range_m: float,
+    tau: float,
+    base: TimeBase,
+) -> str:
     """The command line that reproduces this run (options at their defaults left out)."""
     args = ["habsom", "uci"]
     if data is not None:
@@ -25,8 +35,10 @@ def _command(data: Path | None, out_dir: Path, seeds: int, max_range_m: float, t
     args += ["--out", str(out_dir), "--seeds", str(seeds)]
     if max_range_m != DEFAULT_MAX_RANGE_M:
         args += ["--max-range-m", f"{max_range_m:g}"]
-    if tau_s != DEFAULT_TAU_RECOVER_S:
-        args += ["--tau-recover-s", f"{tau_s:g}"]
+    if tau != DEFAULT_TAU_RECOVER:
+        args += ["--tau-recover", f"{tau:g}"]
+    if base != DEFAULT_TIME_BASE:
+        args += ["--time-base", base]
     return shlex.join(args)
 
 
@@ -34,30 +46,45 @@ def uci(
     data: Annotated[
         Path | None,
         typer.Option(
-            help="A UCI sensor_readings_24.data (or _4) file. Default: the copy shipped "
-            "with habsom (habsom datasets).",
+            metavar="FILE",
+            help="A UCI sensor_readings_24.data (or _4) file. [default: the copy shipped "
+            "with habsom, see habsom datasets]",
             show_default=False,
         ),
     ] = None,
     out_dir: Annotated[
-        Path, typer.Option("--out", help="Folder for novelty.png, table.md, results.json.")
+        Path,
+        typer.Option(
+            "--out", metavar="DIR", help="Folder for novelty.png, table.md, results.json."
+        ),
     ] = DEFAULT_OUT,
-    seeds: Annotated[int, typer.Option(min=1, help="Filters (seeds) per condition.")] = (
-        DEFAULT_SEEDS
-    ),
+    seeds: Annotated[
+        int, typer.Option(min=1, metavar="N", help="Filters (seeds) per condition.")
+    ] = DEFAULT_SEEDS,
     max_range_m: Annotated[
-        float,
-        typer.Option("--max-range-m", "--max-range", help="Sonar threshold (m)."),
+        float, typer.Option("--max-range-m", metavar="M", help="Sonar threshold (m).")
     ] = DEFAULT_MAX_RANGE_M,
-    tau_recover_s: Annotated[
-        float,
-        typer.Option("--tau-recover-s", help="Forgetting time constant of condition 4 (s)."),
-    ] = DEFAULT_TAU_RECOVER_S,
+    max_range_alias: Annotated[float | None, typer.Option("--max-range", hidden=True)] = None,
+    tau_recover: Annotated[
+        float | None,
+        typer.Option(
+            metavar="TAU",
+            help="Forgetting time constant of condition 4, in --time-base units. "
+            f"[default: {DEFAULT_TAU_RECOVER:g}]",
+            show_default=False,
+        ),
+    ] = None,
+    tau_recover_alias: Annotated[float | None, typer.Option("--tau-recover-s", hidden=True)] = None,
+    time_base: Annotated[
+        TimeBase,
+        typer.Option(help="Unit of --tau-recover (the log records no odometry: not metre)."),
+    ] = DEFAULT_TIME_BASE,
 ) -> None:
     """Four laps of a real room: novelty per lap, learning, non-learning and forgetting.
 
     The table goes to stdout; the figure, table and JSON to --out.
     """
+    from habsom._atomic import atomic_path
     from habsom.datasets import dataset_path
     from habsom.figures import plot_lap_novelty
     from habsom.io import read_log
@@ -66,19 +93,25 @@ def uci(
     from habsom.studies.uci import run_study
 
     with user_errors():
+        tau = pick(tau_recover, tau_recover_alias, "--tau-recover", "--tau-recover-s")
+        if tau_recover_alias is not None:
+            time_base = "second"
+        tau = DEFAULT_TAU_RECOVER if tau is None else tau
+        if max_range_alias is not None:
+            max_range_m = max_range_alias
         source = data if data is not None else dataset_path("uci-24")
         log = read_log(source, "uci")
         rate = RATE_HZ  # the data set's documented rate: the file records no time
         X = to_inputs(log, max_range=max_range_m)
-        shown = str(data) if data is not None else "the shipped UCI file (uci-24)"
         study = run_study(
             X,
             rate_hz=rate,
             seeds=seeds,
-            tau_recover_s=tau_recover_s,
+            tau_recover=tau,
+            time_base=time_base,
             max_range_m=max_range_m,
-            source=shown,
-            command=_command(data, out_dir, seeds, max_range_m, tau_recover_s),
+            source=str(data) if data is not None else "the shipped UCI file (uci-24)",
+            command=_command(data, out_dir, seeds, max_range_m, tau, time_base),
         )
         out_dir.mkdir(parents=True, exist_ok=True)
         plot_lap_novelty(
@@ -88,8 +121,6 @@ def uci(
             rate_hz=rate,
             title=f"habsom on the UCI wall-following robot: {study.sensors} real sonars, four laps",
         )
-        from habsom._atomic import atomic_path
-
         with atomic_path(out_dir / "table.md") as tmp:
             tmp.write_text(study.table(), encoding="utf-8")
         with atomic_path(out_dir / "results.json") as tmp:

@@ -71,10 +71,10 @@ def present(
     s = log.path_length()
     if every_m is not None:
         if not every_m > 0:
-            raise InputError(f"--every must be a positive distance in metres, got {every_m}")
+            raise InputError(f"--every-m must be a positive distance in metres, got {every_m}")
         if s is None:
             raise InputError(
-                "--every needs odometry (x, y or distance_m columns, or a nav_msgs/Odometry "
+                "--every-m needs odometry (x, y or distance_m columns, or a nav_msgs/Odometry "
                 "topic) and this log has none; use --every-k to present every k-th scan"
             )
         marks = np.floor(s / every_m + 1e-9).astype(np.int64)

@@ -7,8 +7,8 @@ four equal quarters of the log. Four conditions, each over many seeds:
 2. ``test``: a non-learning pass over the whole log after the four laps;
 3. ``forget``: learning with forgetting on at the filter's default ``tau_recover``
    (presentations), which at the log's rate may be far shorter than a lap;
-4. ``forget_s``: learning with forgetting on, the time constant stated in seconds
-   (see :mod:`habsom.timebase`).
+4. ``forget_s``: learning with forgetting on, the time constant stated in a time base of
+   the user's choice, seconds by default (see :mod:`habsom.timebase`).
 
 Every number the study writes (scans, sensors, rate, the time constants) is computed from
 the log and the arguments, not assumed.
@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.filter import FilterParams, NoveltyFilter
-from habsom.timebase import to_presentations
+from habsom.timebase import TimeBase, to_presentations
 
 __all__ = ["CONDITIONS", "UciStudy", "lap_means", "run_conditions", "run_study"]
 
@@ -38,10 +38,19 @@ def lap_means(novelty: NDArray[np.float64], laps: int = 4) -> NDArray[np.float64
 
 
 def run_conditions(
-    X: NDArray[np.float64], seeds: int, *, rate: float, tau_recover_s: float
+    X: NDArray[np.float64],
+    seeds: int,
+    *,
+    rate: float,
+    tau_recover: float,
+    time_base: TimeBase = "second",
 ) -> dict[str, NDArray[np.float64]]:
-    """Novelty of every scan, shape ``(seeds, n)``, under each of :data:`CONDITIONS`."""
-    tau_s = to_presentations(tau_recover_s, "second", rate=rate)
+    """Novelty of every scan, shape ``(seeds, n)``, under each of :data:`CONDITIONS`.
+
+    ``tau_recover`` (in ``time_base`` units, converted at ``rate`` scans per second) is the
+    forgetting time constant of condition ``forget_s``.
+    """
+    tau_s = to_presentations(tau_recover, time_base, rate=rate)
     out = {k: np.empty((seeds, len(X))) for k in CONDITIONS}
     for s in range(seeds):
         f = NoveltyFilter(X.shape[1], seed=s)
@@ -63,7 +72,8 @@ class UciStudy:
     rate_hz: float
     seeds: int
     max_range_m: float
-    tau_recover_s: float
+    tau_recover: float
+    time_base: TimeBase
     command: str
     runs: dict[str, NDArray[np.float64]] = field(repr=False)
 
@@ -76,14 +86,15 @@ class UciStudy:
     def labels(self) -> dict[str, str]:
         """A one-line description of each condition, with its computed time constants."""
         tau_d = self.default_tau_recover
-        tau_p = self.tau_recover_s * self.rate_hz
+        tau_p = to_presentations(self.tau_recover, self.time_base, rate=self.rate_hz)
+        unit = {"second": "s", "presentation": "presentations", "metre": "m"}[self.time_base]
         return {
             "learn": "1. learning, forgetting off",
             "test": "2. non-learning pass after the four laps",
             "forget": f"3. forgetting on, tau_recover = {tau_d:g} presentations "
             f"({tau_d / self.rate_hz:.3g} s at {self.rate_hz:g} Hz)",
-            "forget_s": f"4. forgetting on, tau_recover = {self.tau_recover_s:g} s "
-            f"({tau_p:,.0f} presentations at {self.rate_hz:g} Hz)",
+            "forget_s": f"4. forgetting on, tau_recover = {self.tau_recover:g} {unit} "
+            f"({tau_p:,.0f} presentations, {tau_p / self.rate_hz:,.4g} s at {self.rate_hz:g} Hz)",
         }
 
     @property
@@ -143,7 +154,8 @@ class UciStudy:
             "laps": "not marked in the data: four equal quarters of the log",
             "max_range_m": self.max_range_m,
             "rate_hz": self.rate_hz,
-            "tau_recover_s": self.tau_recover_s,
+            "tau_recover": self.tau_recover,
+            "time_base": self.time_base,
             "conditions": self.labels,
             "lap_means": {k: v.mean(0).round(4).tolist() for k, v in self.per_seed.items()},
             "lap_means_sd_over_seeds": {
@@ -163,13 +175,14 @@ def run_study(
     *,
     rate_hz: float,
     seeds: int,
-    tau_recover_s: float,
+    tau_recover: float,
+    time_base: TimeBase = "second",
     max_range_m: float,
     source: str,
     command: str,
 ) -> UciStudy:
     """Run the four conditions on the inputs ``X`` (scans at ``rate_hz``) over ``seeds``."""
-    runs = run_conditions(X, seeds, rate=rate_hz, tau_recover_s=tau_recover_s)
+    runs = run_conditions(X, seeds, rate=rate_hz, tau_recover=tau_recover, time_base=time_base)
     return UciStudy(
         source=source,
         scans=len(X),
@@ -177,7 +190,8 @@ def run_study(
         rate_hz=rate_hz,
         seeds=seeds,
         max_range_m=max_range_m,
-        tau_recover_s=tau_recover_s,
+        tau_recover=tau_recover,
+        time_base=time_base,
         command=command,
         runs=runs,
     )

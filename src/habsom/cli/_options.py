@@ -1,0 +1,87 @@
+"""Options shared by the commands, with one naming scheme and defaults read from the library.
+
+The scheme: an option for a physical quantity ends in its unit (``--max-range-m``,
+``--every-m``, ``--rate-hz``, ``--length-m``); the time constants ``--tau-*`` take the unit
+that ``--time-base`` names (presentation, second or metre). Older names stay as hidden
+aliases. Defaults are never copied here: they come from :class:`habsom.FilterParams` and the
+signature of :class:`habsom.NoveltyFilter`, so the help cannot drift from the library.
+"""
+
+from __future__ import annotations
+
+import inspect
+from typing import Annotated, Any
+
+import typer
+
+from habsom.filter import FilterParams, NoveltyFilter
+
+__all__ = [
+    "DEFAULTS",
+    "MAP_PANEL",
+    "filter_params",
+    "pick",
+]
+
+MAP_PANEL = "Map and filter"
+_SIGNATURE = inspect.signature(NoveltyFilter.__init__).parameters
+_PARAMS = FilterParams()
+#: The library's defaults of the map and filter options, by parameter name.
+DEFAULTS: dict[str, Any] = {
+    "rows": _SIGNATURE["rows"].default,
+    "cols": _SIGNATURE["cols"].default,
+    **{k: getattr(_PARAMS, k) for k in FilterParams.__dataclass_fields__},
+}
+
+
+def _default(name: str) -> str:
+    v = DEFAULTS[name]
+    return "eta" if v is None else f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def _opt(name: str, help_: str, **kw: Any) -> Any:
+    return typer.Option(
+        f"--{name.replace('_', '-')}",
+        help=f"{help_} [default: {_default(name)}]",
+        show_default=False,
+        rich_help_panel=MAP_PANEL,
+        **kw,
+    )
+
+
+Rows = Annotated[int | None, _opt("rows", "Map rows of a fresh filter.", min=1, metavar="N")]
+Cols = Annotated[int | None, _opt("cols", "Map columns of a fresh filter.", min=1, metavar="N")]
+Eta = Annotated[
+    float | None,
+    _opt("eta", "Winner's learning rate, in [0, 1].", min=0, max=1, metavar="ETA"),
+]
+EtaNeighbour = Annotated[
+    float | None,
+    _opt("eta_neighbour", "Neighbours' learning rate, in [0, 1].", min=0, max=1, metavar="ETA"),
+]
+Radius = Annotated[
+    int | None,
+    _opt("radius", "Neighbourhood radius (grid units, square).", min=0, metavar="N"),
+]
+Alpha = Annotated[float | None, _opt("alpha", "Habituation recovery constant α.", metavar="A")]
+Y0 = Annotated[float | None, _opt("y0", "Resting synaptic efficacy y₀.", metavar="Y0")]
+
+
+def tau_help(name: str, what: str) -> str:
+    """Help of a ``--tau-*`` option: its meaning and the library's default in presentations."""
+    return (
+        f"{what}, in --time-base units. [default: the model's own; fresh: "
+        f"{_default(name)} presentations]"
+    )
+
+
+def filter_params(**given: float | None) -> dict[str, float]:
+    """The hyper-parameters given on the command line (``None``: not given)."""
+    return {k: v for k, v in given.items() if v is not None}
+
+
+def pick(new: Any, old: Any, new_name: str, old_name: str) -> Any:
+    """The value of an option given by its name or by its older, hidden alias."""
+    if new is not None and old is not None:
+        raise typer.BadParameter(f"give {new_name} or {old_name}, not both")
+    return new if new is not None else old
