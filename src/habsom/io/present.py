@@ -85,7 +85,7 @@ class Presenter:
 
     def __init__(self, *, every_m: float | None = None, every_k: int = 1) -> None:
         if every_m is not None and not every_m > 0:
-            raise InputError(f"--every must be a positive distance in metres, got {every_m}")
+            raise InputError(f"--every-m must be a positive distance in metres, got {every_m}")
         if every_k < 1:
             raise InputError(f"--every-k must be >= 1, got {every_k}")
         self.every_m = every_m
@@ -121,7 +121,7 @@ class Presenter:
         i = self.n_scans
         if self.every_m is not None and s is None:
             raise InputError(
-                "--every needs odometry (x, y or distance_m columns, or a nav_msgs/Odometry "
+                "--every-m needs odometry (x, y or distance_m columns, or a nav_msgs/Odometry "
                 "topic) and this log has none; use --every-k to present every k-th scan"
             )
         if s is not None:
