@@ -1,8 +1,16 @@
-"""The typer application; each command lives in its own module and registers itself here."""
+"""The typer application: every command is registered here, in one place.
+
+The command modules define plain functions and know nothing of ``app``, so importing one of
+them never imports this module (no import cycle); this module imports them all.
+"""
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import typer
+
+from habsom.cli import curves, datasets, live, reproduce, score, sim, uci
 
 app = typer.Typer(
     name="habsom",
@@ -10,7 +18,35 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain help: no type tags, nothing lost at 80 columns
 )
 
-# Command modules register on ``app`` when imported (keep this list sorted).
-from habsom.cli import curves, reproduce, score, sim, uci  # noqa: E402, F401
+
+def _version(value: bool) -> None:
+    if value:
+        from importlib.metadata import version
+
+        typer.echo(f"habsom {version('habsom')}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+        ),
+    ] = False,
+) -> None:
+    """Real-time novelty detection for mobile robots (Marsland, Nehmzow & Shapiro 2000)."""
+
+
+# Keep this list sorted by command name.
+app.command()(curves.curves)
+app.command()(datasets.datasets)
+app.command()(live.live)
+app.command()(reproduce.reproduce)
+app.command()(score.score)
+app.add_typer(sim.sim_app, name="sim")
+app.command()(uci.uci)

@@ -2,94 +2,106 @@
 
 from __future__ import annotations
 
+from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
-from numpy.typing import NDArray
 from rich.progress import Progress
 
+from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
-from habsom.cli.app import app
 from habsom.io.csvlog import META_COLUMNS, scan_columns
+from habsom.io.formats import FORMATS
 from habsom.io.log import Kind
+from habsom.pipeline import apply_time_base
 from habsom.timebase import TimeBase
 
 __all__ = ["META_COLUMNS", "apply_time_base", "scan_columns", "score"]
 
-_CHUNK = 20_000
+FormatChoice = Enum("FormatChoice", {k: k for k in ("auto", *FORMATS)}, type=str)  # type: ignore[misc]
+_AUTO = FormatChoice("auto")
 
 
-def apply_time_base(
-    taus: dict[str, float | None],
-    base: TimeBase,
-    *,
-    rate: float | None,
-    spacing: float | None,
-) -> dict[str, float]:
-    """The time constants given (``None``: not given), converted to presentations."""
-    from habsom.timebase import to_presentations
-
-    return {
-        k: to_presentations(v, base, rate=rate, spacing=spacing)
-        for k, v in taus.items()
-        if v is not None
-    }
-
-
-def _measured_rate(stamp_ns: NDArray[np.int64] | None) -> float | None:
-    if stamp_ns is None or len(stamp_ns) < 2:
-        return None
-    dt = float(np.median(np.diff(stamp_ns))) / 1e9
-    return 1.0 / dt if dt > 0 else None
-
-
-def _measured_spacing(dist: NDArray[np.float64] | None) -> float | None:
-    if dist is None or len(dist) < 2 or dist[-1] <= dist[0]:
-        return None
-    return float(dist[-1] - dist[0]) / (len(dist) - 1)
-
-
-@app.command()
 def score(
     infile: Annotated[
         Path,
         typer.Argument(
-            help="Log: CSV, UCI .data, ROS 1 .bag, ROS 2 bag (folder or .db3), .mcap.",
+            help="Log: CSV, UCI .data, ROS 1 .bag, ROS 2 bag (folder or .db3), .mcap, "
+            "CARMEN .log/.clf (plain or .gz).",
             metavar="IN",
         ),
     ],
     out: Annotated[
-        Path, typer.Option("--out", help="Where to write: OUT.csv (a table) or OUT.mcap.")
+        Path,
+        typer.Option(
+            "--out", metavar="FILE", help="Where to write: OUT.csv (a table) or OUT.mcap."
+        ),
     ],
     fmt: Annotated[
-        str, typer.Option("--format", help="Input format: auto, csv, uci or ros.")
-    ] = "auto",
+        FormatChoice, typer.Option("--format", help="Input format (auto: recognise it).")
+    ] = _AUTO,
     topic: Annotated[
         list[str] | None,
-        typer.Option(help="Scan topic(s) of a bag (repeat for one topic per sonar)."),
+        typer.Option(
+            metavar="TOPIC",
+            help="Scan topic(s) of a bag (repeat for one topic per sonar); a CARMEN log's "
+            "laser (FLASER, RLASER, ROBOTLASER1).",
+        ),
     ] = None,
     odom_topic: Annotated[
-        str | None, typer.Option(help="nav_msgs/Odometry topic (default: the only one).")
+        str | None,
+        typer.Option(metavar="TOPIC", help="nav_msgs/Odometry topic (default: the only one)."),
     ] = None,
-    sectors: Annotated[int, typer.Option(min=1, help="Sectors a LaserScan is reduced to.")] = 16,
+    sectors: Annotated[
+        int, typer.Option(min=1, metavar="N", help="Sectors a LaserScan is reduced to.")
+    ] = 16,
+    time_column: Annotated[
+        str | None,
+        typer.Option(
+            metavar="COLUMN",
+            help="CSV: the time column (seconds), by name or position from 0 "
+            "(default: time_s, time or t).",
+        ),
+    ] = None,
+    range_columns: Annotated[
+        list[str] | None,
+        typer.Option(
+            metavar="COLUMNS",
+            help="CSV: the scan columns, ranges in metres (--inputs: inputs in [0, 1]): "
+            "names, globs ('front*') or positions from 0 ('1-16'), comma-separated or "
+            "repeated (default: range_*, sonar_*, input_*).",
+        ),
+    ] = None,
     ring: Annotated[
         int | None,
-        typer.Option(min=1, help="Resample a full sensor ring by angle onto this many."),
+        typer.Option(
+            min=1, metavar="N", help="Resample a full sensor ring by angle onto this many."
+        ),
     ] = None,
-    every: Annotated[
+    every_m: Annotated[
         float | None,
-        typer.Option(help="Present one scan per this many metres of travel (needs odometry)."),
+        typer.Option(
+            "--every-m",
+            metavar="M",
+            help="Present one scan per this many metres of travel (needs odometry).",
+        ),
     ] = None,
-    every_k: Annotated[int, typer.Option(min=1, help="Else present every k-th scan.")] = 1,
+    every_alias: Annotated[float | None, typer.Option("--every", hidden=True)] = None,
+    every_k: Annotated[
+        int, typer.Option(min=1, metavar="K", help="Else present every k-th scan.")
+    ] = 1,
     plot: Annotated[
-        Path | None, typer.Option(help="Also draw novelty over time or distance (PNG).")
+        Path | None,
+        typer.Option(metavar="PNG", help="Also draw novelty over time or distance (PNG)."),
     ] = None,
     state: Annotated[
-        Path | None, typer.Option(help="Start from this saved filter (else a fresh one).")
+        Path | None,
+        typer.Option(metavar="NPZ", help="Start from this saved filter (else a fresh one)."),
     ] = None,
-    save: Annotated[Path | None, typer.Option(help="Save the filter here afterwards.")] = None,
+    save: Annotated[
+        Path | None, typer.Option(metavar="NPZ", help="Save the filter here afterwards.")
+    ] = None,
     learn: Annotated[bool, typer.Option("--learn/--no-learn", help="Learn while scoring.")] = True,
     forget: Annotated[
         bool, typer.Option("--forget/--no-forget", help="Let unused units recover.")
@@ -103,146 +115,132 @@ def score(
             "range_*/sonar_* are ranges, others inputs.",
         ),
     ] = None,
-    max_range: Annotated[float, typer.Option(help="Threshold for ranges, metres.")] = 4.0,
-    seed: Annotated[int, typer.Option(help="Seed of a fresh filter's weights.")] = 0,
-    time_base: Annotated[
-        str,
+    max_range_m: Annotated[
+        float | None,
         typer.Option(
-            help="Unit of the --tau-* options: presentation, second or metre (converted "
-            "with --rate or --every / the odometry)."
+            "--max-range-m",
+            metavar="M",
+            help="Threshold for ranges (m). [default: 4]",
+            show_default=False,
+        ),
+    ] = None,
+    max_range_alias: Annotated[float | None, typer.Option("--max-range", hidden=True)] = None,
+    seed: Annotated[int, typer.Option(metavar="N", help="Seed of a fresh filter's weights.")] = 0,
+    time_base: Annotated[
+        TimeBase,
+        typer.Option(
+            help="Unit of the --tau-* options (converted with --rate-hz, or --every-m / the "
+            "odometry)."
         ),
     ] = "presentation",
-    rate: Annotated[
+    rate_hz: Annotated[
         float | None,
-        typer.Option(help="Presentations per second (default: measured from the times)."),
+        typer.Option(
+            "--rate-hz",
+            metavar="HZ",
+            help="Presentations per second (default: measured from the times).",
+        ),
     ] = None,
-    tau_winner: Annotated[float | None, typer.Option(help="Winner's time constant.")] = None,
-    tau_neighbour: Annotated[float | None, typer.Option(help="Neighbours' time constant.")] = None,
+    rate_alias: Annotated[float | None, typer.Option("--rate", hidden=True)] = None,
+    tau_winner: Annotated[
+        float | None,
+        typer.Option(
+            metavar="TAU",
+            help=O.tau_help("tau_winner", "Winner's time constant"),
+            show_default=False,
+        ),
+    ] = None,
+    tau_neighbour: Annotated[
+        float | None,
+        typer.Option(
+            metavar="TAU",
+            help=O.tau_help("tau_neighbour", "Neighbours' time constant"),
+            show_default=False,
+        ),
+    ] = None,
     tau_recover: Annotated[
-        float | None, typer.Option(help="Forgetting (recovery) time constant.")
+        float | None,
+        typer.Option(
+            metavar="TAU",
+            help=O.tau_help("tau_recover", "Forgetting (recovery) time constant"),
+            show_default=False,
+        ),
     ] = None,
+    rows: O.Rows = None,
+    cols: O.Cols = None,
+    eta: O.Eta = None,
+    eta_neighbour: O.EtaNeighbour = None,
+    radius: O.Radius = None,
+    alpha: O.Alpha = None,
+    y0: O.Y0 = None,
 ) -> None:
     """Score a log: one output row (or message) per presented scan, with novelty and winner.
 
-    Time constants not given keep the paper's values in presentations (3.33, 14.33, 100).
-    Example, the UCI robot at 9 Hz with forgetting over 300 s:
+    Time constants not given keep the model's values (a fresh one: the paper's, in
+    presentations). Example, the shipped UCI robot log at 9 Hz with forgetting over 300 s:
 
-        habsom score sensor_readings_24.data --out n.csv --time-base second --rate 9
-        --tau-recover 300
+    \b
+        habsom score "$(habsom datasets uci-24)" --out n.csv \\
+            --time-base second --rate-hz 9 --tau-recover 300
     """
-    from habsom import NoveltyFilter
-    from habsom._atomic import check_target
-    from habsom.io import ReadOptions, present, read_log
-    from habsom.io.prepare import to_inputs
-    from habsom.timebase import TIME_BASES
+    from habsom.pipeline import ScoreConfig, check_outputs, score_log, write_outputs
+
+    def say(line: str) -> None:
+        console.print(line, highlight=False)
 
     with user_errors():
-        suffix = out.suffix.lower()
-        if suffix not in (".csv", ".mcap"):
-            raise ValueError(f"--out {out}: write a .csv or a .mcap file")
-        if time_base not in TIME_BASES:
-            raise ValueError(f"--time-base {time_base!r}: one of {', '.join(TIME_BASES)}")
-        for target in (out, plot, save):  # every output, before any work
-            if target is not None:
-                check_target(target)
         kind: Kind | None = None if ranges is None else ("ranges" if ranges else "inputs")
-        opts = ReadOptions(tuple(topic or ()), odom_topic, sectors, kind)
-        log = read_log(infile, fmt, opts)
-        for note in log.notes:
-            console.print(f"note: {note}", highlight=False)
-        X = to_inputs(log, max_range=max_range, ring=ring)
-        shown = present(X, log, every_m=every, every_k=every_k)
-        taus = {
-            "tau_winner": tau_winner,
-            "tau_neighbour": tau_neighbour,
-            "tau_recover": tau_recover,
-        }
-        changes = apply_time_base(
-            taus,
-            time_base,  # type: ignore[arg-type]
-            rate=rate if rate is not None else _measured_rate(shown.stamp_ns),
-            spacing=every if every is not None else _measured_spacing(shown.distance_m),
+        every = O.pick(every_m, every_alias, "--every-m", "--every")
+        rate = O.pick(rate_hz, rate_alias, "--rate-hz", "--rate")
+        max_range = O.pick(max_range_m, max_range_alias, "--max-range-m", "--max-range")
+        config = ScoreConfig(
+            fmt=fmt.value,
+            topics=tuple(topic or ()),
+            odom_topic=odom_topic,
+            sectors=sectors,
+            kind=kind,
+            time_column=time_column,
+            range_columns=tuple(range_columns or ()),
+            max_range=max_range if max_range is not None else ScoreConfig.max_range,
+            ring=ring,
+            every_m=every,
+            every_k=every_k,
+            time_base=time_base,
+            rate=rate,
+            tau_winner=tau_winner,
+            tau_neighbour=tau_neighbour,
+            tau_recover=tau_recover,
+            rows=rows,
+            cols=cols,
+            filter_params=O.filter_params(
+                eta=eta, eta_neighbour=eta_neighbour, radius=radius, alpha=alpha, y0=y0
+            ),
+            state=state,
+            seed=seed,
+            learn=learn,
+            forget=forget,
+            out=out,
+            plot=plot,
+            save=save,
         )
-        if changes:
-            console.print(
-                "time constants in presentations: "
-                + ", ".join(f"{k}={v:.4g}" for k, v in changes.items()),
-                highlight=False,
-            )
-        dim = shown.inputs.shape[1]
-        filt = NoveltyFilter.load(state) if state else NoveltyFilter(dim, seed=seed)
-        if changes:
-            filt = filt.with_params(**changes)
-        if filt.dim != dim:
-            raise ValueError(f"{infile}: scans have {dim} values, the filter expects {filt.dim}")
-        Xp = filt.check_batch(shown.inputs)  # refuses a bad log whole, before any update
-        novelty = np.empty(len(Xp))
-        winners = np.empty(len(Xp), dtype=np.int64)
-        with Progress(console=console, transient=True) as progress:
-            task = progress.add_task("scoring", total=len(Xp))
-            for lo in range(0, len(Xp), _CHUNK):
-                hi = min(lo + _CHUNK, len(Xp))
-                novelty[lo:hi], winners[lo:hi] = filt.process(
-                    Xp[lo:hi], learn=learn, forget=forget, return_winners=True
-                )
-                progress.update(task, completed=hi)
-        _write(out, shown.stamp_ns, shown.distance_m, novelty, winners, Xp)
-        if plot:
-            _plot(plot, infile, shown.stamp_ns, shown.distance_m, novelty)
-        if save:
-            filt.save(save)
+        check_outputs(config, source=infile)  # every output, before any work
+        bar = Progress(console=console, transient=True)  # started once scoring starts
+        task = bar.add_task("scoring", total=None)
+
+        def step(done: int, total: int) -> None:
+            if not bar.live.is_started:
+                bar.start()
+            bar.update(task, completed=done, total=total)
+
+        try:
+            result = score_log(infile, config, report=say, progress=step)
+        finally:
+            if bar.live.is_started:
+                bar.stop()
+        write_outputs(result, config, title=infile.name, report=say)
     console.print(
-        f"scored {len(Xp)} of {len(X)} scans -> {out}"
-        + (f"; plot {plot}" if plot else "")
+        f"scored {len(result.novelty)} of {result.n_scans} scans -> {out}"
+        + (f"; plot {config.plot}" if config.plot else "")
         + (f"; saved filter to {save}" if save else ""),
         highlight=False,
     )
-
-
-def _write(
-    out: Path,
-    stamp: NDArray[np.int64] | None,
-    dist: NDArray[np.float64] | None,
-    novelty: NDArray[np.float64],
-    winners: NDArray[np.int64],
-    inputs: NDArray[np.float64],
-) -> None:
-    from habsom.io import write_csv
-
-    if out.suffix.lower() == ".mcap":
-        from habsom.io.mcap_out import write_mcap
-
-        if stamp is None:
-            console.print("note: the input has no time; MCAP messages are 1 s apart from 0")
-            stamp = np.arange(len(novelty), dtype=np.int64) * 10**9
-        write_mcap(out, stamp, novelty, inputs)
-        return
-    columns: dict[str, NDArray[np.generic]] = {}
-    if stamp is not None:
-        columns["time_s"] = stamp.astype(np.float64) / 1e9
-    if dist is not None:
-        columns["distance_m"] = dist
-    columns["novelty"] = novelty
-    columns["winner"] = winners
-    write_csv(out, columns)
-
-
-def _plot(
-    path: Path,
-    infile: Path,
-    stamp: NDArray[np.int64] | None,
-    dist: NDArray[np.float64] | None,
-    novelty: NDArray[np.float64],
-) -> None:
-    """Novelty over distance, else time, else presentation; written atomically."""
-    from habsom._atomic import atomic_path
-    from habsom.figures import plot_novelty
-
-    if dist is not None:
-        x, xlabel = dist, "distance travelled (m)"
-    elif stamp is not None:
-        x, xlabel = (stamp - stamp[0]).astype(np.float64) / 1e9, "time (s)"
-    else:
-        x, xlabel = np.arange(len(novelty), dtype=np.float64), "presentation"
-    with atomic_path(path) as tmp:
-        plot_novelty(tmp, [(f"novelty of {infile.name}", novelty)], x=x, xlabel=xlabel)
