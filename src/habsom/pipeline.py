@@ -33,10 +33,10 @@ from numpy.typing import NDArray
 
 from habsom.errors import InputError
 from habsom.io.log import Kind, ScanLog
+from habsom.models.base import NOVELTY_READOUTS, NoveltyModel, NoveltyReadout
 from habsom.timebase import TIME_BASES, TimeBase
 
 if TYPE_CHECKING:
-    from habsom.filter import NoveltyFilter
     from habsom.io.formats import ReadOptions
     from habsom.io.stream import Scan
 
@@ -101,7 +101,10 @@ class ScoreConfig:
     tau_winner, tau_neighbour, tau_recover : float, optional
         Time constants in ``time_base`` units (``None``: the model's own).
     model : str, default="som"
-        Model of a fresh run (ignored where ``state`` is given: the file names its model).
+        Model of a fresh run, by registry name (ignored where ``state`` is given: the file
+        names its model).
+    novelty : {"efficacy", "mismatch", "combined"}, optional
+        The model's readout (``None``: its own; a fresh model's: the efficacy).
     rows, cols : int, optional
         Map size of a fresh model (``None``: the model's default; a saved model keeps its own).
     filter_params : dict of str to float
@@ -144,6 +147,7 @@ class ScoreConfig:
     tau_recover: float | None = None
     # model
     model: str = "som"
+    novelty: NoveltyReadout | None = None
     rows: int | None = None
     cols: int | None = None
     filter_params: dict[str, float] = field(default_factory=dict)
@@ -159,6 +163,8 @@ class ScoreConfig:
     def __post_init__(self) -> None:
         if self.time_base not in TIME_BASES:
             raise ValueError(f"--time-base {self.time_base!r}: one of {', '.join(TIME_BASES)}")
+        if self.novelty is not None and self.novelty not in NOVELTY_READOUTS:
+            raise ValueError(f"--novelty {self.novelty!r}: one of {', '.join(NOVELTY_READOUTS)}")
         if self.out is not None and self.out.suffix.lower() not in OUT_SUFFIXES:
             raise ValueError(f"--out {self.out}: write a .csv or a .mcap file")
         if self.plot is not None:  # the file really written: "e6" draws e6.png
@@ -204,11 +210,13 @@ class ScoreResult:
         Path length at each presentation.
     n_scans : int
         Scans in the log (before presentation).
+    winner_distance : ndarray of float64, shape (n_presented,), optional
+        Distance ``|x - w_c|`` of each presented input to its winner, before the update.
     changes : dict of str to float
         The time constants set, converted to presentations.
     notes : list of str
         What the reader had to assume or repair.
-    model : NoveltyFilter
+    model : NoveltyModel
         The model after the run.
     """
 
@@ -218,9 +226,10 @@ class ScoreResult:
     stamp_ns: NDArray[np.int64] | None
     distance_m: NDArray[np.float64] | None
     n_scans: int
-    model: NoveltyFilter
+    model: NoveltyModel
     changes: dict[str, float] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    winner_distance: NDArray[np.float64] | None = None
 
 
 def apply_time_base(
@@ -273,18 +282,18 @@ def check_outputs(
 
 def build_model(
     config: ScoreConfig, dim: int, changes: dict[str, float] | None = None
-) -> NoveltyFilter:
-    """The model a run starts from: ``config.state`` loaded, else a fresh one of ``dim`` inputs.
+) -> NoveltyModel:
+    """The model a run starts from: ``config.state`` loaded (any model), else a fresh
+    ``config.model`` of ``dim`` inputs; then the hyper-parameters and readout asked for.
 
     Raises
     ------
     ValueError
         An unknown model, or a saved model that expects another number of inputs.
     """
-    from habsom.filter import NoveltyFilter
+    from habsom.models.registry import make_model
+    from habsom.state import load_state
 
-    if config.state is None and config.model != "som":
-        raise ValueError(f"--model {config.model!r}: the known model is 'som'")
     size: dict[str, Any] = {
         k: v for k, v in (("rows", config.rows), ("cols", config.cols)) if v is not None
     }
@@ -292,13 +301,18 @@ def build_model(
         raise ValueError(
             f"--state {config.state}: a saved filter keeps its map size; drop --rows/--cols"
         )
+    if size and config.state is None and config.model != "som":
+        raise ValueError(f"--rows/--cols: the {config.model!r} model has no map size")
     filt = (
-        NoveltyFilter.load(config.state)
+        load_state(config.state)
         if config.state
-        else NoveltyFilter(dim, **size, seed=config.seed)
+        else make_model(config.model, dim, seed=config.seed, **size)
     )
-    if config.filter_params or changes:
-        filt = filt.with_params(**{**config.filter_params, **(changes or {})})
+    params: dict[str, Any] = {**config.filter_params, **(changes or {})}
+    if config.novelty is not None:
+        params["novelty"] = config.novelty
+    if params:
+        filt = filt.with_params(**params)
     if filt.dim != dim:
         raise InputError(f"scans have {dim} values, the filter expects {filt.dim}")
     return filt
@@ -375,11 +389,11 @@ def score_log(
     Xp = model.check_batch(shown.inputs)  # refuses a bad log whole, before any update
     novelty = np.empty(len(Xp))
     winners = np.empty(len(Xp), dtype=np.int64)
+    delta = np.empty(len(Xp))
     for lo in range(0, len(Xp), CHUNK):
         hi = min(lo + CHUNK, len(Xp))
-        novelty[lo:hi], winners[lo:hi] = model.process(
-            Xp[lo:hi], learn=config.learn, forget=config.forget, return_winners=True
-        )
+        t = model.trace(Xp[lo:hi], learn=config.learn, forget=config.forget)
+        novelty[lo:hi], winners[lo:hi], delta[lo:hi] = t.novelty, t.winners, t.distance
         if progress is not None:
             progress(hi, len(Xp))
     return ScoreResult(
@@ -392,6 +406,7 @@ def score_log(
         model,
         changes,
         list(log.notes),
+        delta,
     )
 
 
@@ -428,7 +443,7 @@ class StreamScorer:
 
     Parameters
     ----------
-    model : NoveltyFilter
+    model : NoveltyModel
         Scored (and, with ``config.learn``, trained) in place.
     config : ScoreConfig
         Its input, presentation and learning options apply; ``fmt``, topics and outputs
@@ -441,7 +456,7 @@ class StreamScorer:
 
     def __init__(
         self,
-        model: NoveltyFilter,
+        model: NoveltyModel,
         config: ScoreConfig,
         *,
         kind: Kind = "ranges",
@@ -504,7 +519,7 @@ class StreamScorer:
         return Scored(novelty, winner, p.inputs, p.index, p.stamp_ns, p.distance_m)
 
 
-def stream_model(config: ScoreConfig, dim: int) -> NoveltyFilter:
+def stream_model(config: ScoreConfig, dim: int) -> NoveltyModel:
     """The model of a stream: as :func:`build_model`, with the time constants converted by
     the configuration's own rate and spacing (a stream cannot measure them in advance)."""
     changes = apply_time_base(
@@ -515,7 +530,7 @@ def stream_model(config: ScoreConfig, dim: int) -> NoveltyFilter:
 
 def score_stream(
     scans: Iterable[Scan],
-    model: NoveltyFilter,
+    model: NoveltyModel,
     config: ScoreConfig,
     *,
     kind: Kind | None = None,
@@ -528,7 +543,7 @@ def score_stream(
     scans : iterable of Scan
         A :class:`~habsom.io.stream.ScanStream` (its ``kind`` and ``angles`` are used) or
         any iterable of scans.
-    model : NoveltyFilter
+    model : NoveltyModel
         Updated in place as the stream is read (see :func:`stream_model` to make one).
     config : ScoreConfig
     kind, angles
@@ -597,6 +612,8 @@ def _write(out: Path, r: ScoreResult, say: Report) -> None:
         columns["distance_m"] = r.distance_m
     columns["novelty"] = r.novelty
     columns["winner"] = r.winners
+    if r.winner_distance is not None:
+        columns["winner_distance"] = r.winner_distance
     write_csv(out, columns)
 
 

@@ -192,7 +192,7 @@ def test_own_column_names_score_like_the_standard_names_once_mapped(
             "right",
         ]
         return
-    assert b.names == ["time_s", "novelty", "winner"]
+    assert b.names == ["time_s", "novelty", "winner", "winner_distance"]
     np.testing.assert_array_equal(a.data, b.data)
     np.testing.assert_allclose(b.column("time_s"), T)
 

@@ -113,6 +113,7 @@ def test_bag_stream_equals_whole_log_and_score() -> None:
     live = list(score_stream(iter_scans(BAG), model, config))
     np.testing.assert_array_equal([s.novelty for s in live], batch.novelty)
     np.testing.assert_array_equal([s.winner for s in live], batch.winners)
+    assert isinstance(batch.model, NoveltyFilter)
     np.testing.assert_array_equal(model.weights, batch.model.weights)
 
 

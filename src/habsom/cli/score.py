@@ -14,6 +14,8 @@ from habsom.cli._common import console, user_errors
 from habsom.io.csvlog import META_COLUMNS, scan_columns
 from habsom.io.formats import FORMATS
 from habsom.io.log import Kind
+from habsom.models.base import NOVELTY_READOUTS
+from habsom.models.registry import MODELS
 from habsom.pipeline import apply_time_base
 from habsom.timebase import TimeBase
 
@@ -21,6 +23,9 @@ __all__ = ["META_COLUMNS", "apply_time_base", "scan_columns", "score"]
 
 FormatChoice = Enum("FormatChoice", {k: k for k in ("auto", *FORMATS)}, type=str)  # type: ignore[misc]
 _AUTO = FormatChoice("auto")
+ModelChoice = Enum("ModelChoice", {k: k for k in MODELS}, type=str)  # type: ignore[misc]
+_SOM = ModelChoice("som")
+NoveltyChoice = Enum("NoveltyChoice", {k: k for k in NOVELTY_READOUTS}, type=str)  # type: ignore[misc]
 
 
 def score(
@@ -166,6 +171,24 @@ def score(
             show_default=False,
         ),
     ] = None,
+    model: Annotated[
+        ModelChoice,
+        typer.Option(
+            help="Model of a fresh run: som (the paper's map) or gwr (grows when required); "
+            "a saved one (--state) keeps its own.",
+            rich_help_panel=O.MAP_PANEL,
+        ),
+    ] = _SOM,
+    novelty: Annotated[
+        NoveltyChoice | None,
+        typer.Option(
+            help="Readout: efficacy (the paper's: the winner's habituation), mismatch (how "
+            "badly the winner matches) or combined (novel when either says so). [default: "
+            f"the model's own; fresh: {O.DEFAULTS['novelty']}]",
+            show_default=False,
+            rich_help_panel=O.MAP_PANEL,
+        ),
+    ] = None,
     rows: O.Rows = None,
     cols: O.Cols = None,
     eta: O.Eta = None,
@@ -174,7 +197,8 @@ def score(
     alpha: O.Alpha = None,
     y0: O.Y0 = None,
 ) -> None:
-    """Score a log: one output row (or message) per presented scan, with novelty and winner.
+    """Score a log: one output row (or message) per presented scan, with novelty, winner and
+    the winner's distance.
 
     Time constants not given keep the model's values (a fresh one: the paper's, in
     presentations). Example, the shipped UCI robot log at 9 Hz with forgetting over 300 s:
@@ -210,6 +234,8 @@ def score(
             tau_winner=tau_winner,
             tau_neighbour=tau_neighbour,
             tau_recover=tau_recover,
+            model=model.value,
+            novelty=novelty.value if novelty is not None else None,
             rows=rows,
             cols=cols,
             filter_params=O.filter_params(

@@ -30,7 +30,7 @@ from habsom.live.scorer import LiveResult, LiveScorer
 from habsom.live.sinks import McapRecorder, Sink
 
 if TYPE_CHECKING:
-    from habsom.filter import NoveltyFilter
+    from habsom.models.base import NoveltyModel
     from habsom.transports.base import Message, Transport
 
 __all__ = [
@@ -167,13 +167,13 @@ class StateKeeper:
         self._last = clock()
         self._saved_n: int | None = None
 
-    def maybe_save(self, model: NoveltyFilter | None) -> bool:
+    def maybe_save(self, model: NoveltyModel | None) -> bool:
         """Save if a period has passed since the last save; whether it saved."""
         if self.clock() - self._last < self.every_s:
             return False
         return self.save(model)
 
-    def save(self, model: NoveltyFilter | None) -> bool:
+    def save(self, model: NoveltyModel | None) -> bool:
         """Save now (when there is a model that learned since the last save)."""
         self._last = self.clock()
         if self.path is None or model is None or model.n_learned == self._saved_n:

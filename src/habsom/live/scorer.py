@@ -52,7 +52,7 @@ from habsom.live.messages import (
 from habsom.pipeline import ScoreConfig, StreamScorer
 
 if TYPE_CHECKING:
-    from habsom.filter import NoveltyFilter
+    from habsom.models.base import NoveltyModel
 
 __all__ = ["LiveCounts", "LiveResult", "LiveScorer"]
 
@@ -125,7 +125,7 @@ class LiveScorer:
 
     Parameters
     ----------
-    model : NoveltyFilter or callable
+    model : NoveltyModel or callable
         Scored and (with ``config.learn``) trained in place; or a function of the number of
         inputs that makes one, called at the first scan (a ring's size is known only then).
     config : ScoreConfig
@@ -144,14 +144,14 @@ class LiveScorer:
 
     def __init__(
         self,
-        model: NoveltyFilter | Callable[[int], NoveltyFilter],
+        model: NoveltyModel | Callable[[int], NoveltyModel],
         config: ScoreConfig,
         *,
         threshold: float = 0.5,
         scan_topics: tuple[str, ...] = (),
     ) -> None:
         self._factory = None if hasattr(model, "step") else model
-        self.model: NoveltyFilter | None = None if self._factory else model  # type: ignore[assignment]
+        self.model: NoveltyModel | None = None if self._factory else model  # type: ignore[assignment]
         self.config = config
         self.threshold = float(threshold)
         self.scan_topics = tuple(scan_topics)

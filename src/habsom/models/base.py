@@ -66,6 +66,19 @@ class NoveltyModel(Protocol):
     dim: int
     n_learned: int
 
+    @property
+    def last_winner(self) -> int | None:
+        """The last step's winner (unit or node id), ``None`` before any step."""
+        ...
+
+    def check_batch(self, X: ArrayLike) -> NDArray[np.float64]:
+        """``X`` as a valid float64 batch of shape ``(n, dim)``, else an ``InputError``."""
+        ...
+
+    def with_params(self, **changes: Any) -> NoveltyModel:
+        """A copy, state included, with some hyper-parameters changed."""
+        ...
+
     def step(self, x: ArrayLike, *, learn: bool = True, forget: bool = True) -> float:
         """Present one scan; its novelty, read before any update."""
         ...
