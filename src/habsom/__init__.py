@@ -14,10 +14,21 @@ model), and the winner's efficacy is the novelty of a scan.
 from __future__ import annotations
 
 from habsom import habituation
-from habsom.errors import InputError, StateFileError
+from habsom.errors import (
+    HabsomError,
+    InputError,
+    ModelNotAvailableError,
+    ParameterError,
+    StateFileError,
+)
 from habsom.filter import FilterParams, NoveltyFilter
+from habsom.habituation import HabituationParams
+from habsom.models.base import NoveltyModel, Trace
 from habsom.models.gwr import GrowingNoveltyFilter
+from habsom.models.readout import ReadoutParams
+from habsom.models.registry import available_models, make_model
 from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
+from habsom.state import load_state as load_model
 
 __version__ = "0.1.0"
 
@@ -25,10 +36,20 @@ __all__ = [
     "DEFAULT_MAX_RANGE",
     "FilterParams",
     "GrowingNoveltyFilter",
+    "HabituationParams",
+    "HabsomError",
     "InputError",
+    "ModelNotAvailableError",
     "NoveltyFilter",
+    "NoveltyModel",
+    "ParameterError",
+    "ReadoutParams",
     "StateFileError",
+    "Trace",
     "__version__",
+    "available_models",
     "habituation",
+    "load_model",
+    "make_model",
     "ranges_to_inputs",
 ]

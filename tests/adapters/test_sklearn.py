@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import MinMaxScaler
 
@@ -55,3 +56,37 @@ def test_every_filter_parameter_reaches_the_filter() -> None:
     assert (est.filter_.rows, est.filter_.cols) == (3, 4)
     assert (p.eta_neighbour, p.stimulus, p.tau_winner) == (0.05, "distance", 7.0)
     assert {f.name for f in fields(FilterParams)} <= set(est.get_params())
+
+
+def test_contamination_sets_the_threshold_from_the_training_scores() -> None:
+    rng = np.random.default_rng(4)
+    X = np.vstack([rng.normal(0.5, 0.05, (400, 6)), rng.random((40, 6))])
+    for c in (0.05, 0.1, 0.25):
+        est = HabSOMNovelty(rows=5, cols=5, random_state=0, novelty="combined", contamination=c)
+        est.fit(X)
+        n = est.novelty_samples(X)
+        assert est.threshold_ == -est.offset_
+        assert est.offset_ == np.percentile(-n, 100 * c)
+        assert abs((est.predict(X) == -1).mean() - c) < 0.02
+    with pytest.raises(ValueError, match="contamination"):
+        HabSOMNovelty(contamination=0.7).fit(X)
+
+
+def test_other_models_through_the_registry() -> None:
+    from habsom import GrowingNoveltyFilter
+
+    X = np.random.default_rng(5).random((200, 4))
+    est = HabSOMNovelty(model="gwr", novelty="mismatch", random_state=1).fit(X)
+    assert isinstance(est.filter_, GrowingNoveltyFilter)
+    assert est.filter_.params.novelty == "mismatch"
+    want = GrowingNoveltyFilter(4, seed=1, novelty="mismatch")
+    want.process(X)
+    np.testing.assert_array_equal(est.novelty_samples(X), want.score(X))
+    est = HabSOMNovelty(model="gwr", model_params={"max_nodes": 30}, random_state=1).fit(X)
+    assert est.filter_.params.max_nodes == 30  # type: ignore[attr-defined]
+    with pytest.raises(ValueError, match="rows, eta set with model='gwr'"):
+        HabSOMNovelty(model="gwr", rows=3, eta=0.1).fit(X)
+    with pytest.raises(ValueError, match="model='hopfield' must be one of"):
+        HabSOMNovelty(model="hopfield").fit(X)
+    with pytest.raises(ValueError, match="the 'som' model takes its parameters directly"):
+        HabSOMNovelty(model_params={"eta": 0.1}).fit(X)

@@ -14,6 +14,7 @@ from habsom.adapters.sklearn import HabSOMNovelty
     [
         HabSOMNovelty(rows=4, cols=4, random_state=0, contamination=0.1),
         HabSOMNovelty(rows=4, cols=4, random_state=0, contamination=0.1, novelty="combined"),
+        HabSOMNovelty(model="gwr", random_state=0, contamination=0.1, novelty="combined"),
     ],
 )
 def test_sklearn_compatible(estimator: Any, check: Callable[[Any], None]) -> None:

@@ -52,3 +52,9 @@ def test_the_adapters(adapter: str) -> None:
 def test_the_naive_reference() -> None:
     d = defaults(NaiveFilter)
     assert d == {k: SOM[k] for k in d}
+
+
+def test_the_command_line() -> None:
+    from habsom.cli import _options
+
+    assert {k: _options.DEFAULTS[k] for k in SOM} == SOM
