@@ -44,8 +44,22 @@ def test_gwr_is_reported_until_it_exists() -> None:
 
 
 def test_errors_share_one_base() -> None:
-    for cls in (InputError, StateFileError, ModelNotAvailableError):
+    from habsom._atomic import OutputError
+    from habsom.errors import ParameterError
+    from habsom.sim.errors import EnvironmentFileError, SimulationParameterError
+    from habsom.transports.base import TransportError
+
+    for cls in (
+        InputError,
+        StateFileError,
+        ModelNotAvailableError,
+        ParameterError,
+        OutputError,
+        EnvironmentFileError,
+        SimulationParameterError,
+    ):
         assert issubclass(cls, HabsomError) and issubclass(cls, ValueError)
+    assert issubclass(TransportError, HabsomError) and issubclass(TransportError, RuntimeError)
     with pytest.raises(HabsomError):
         NoveltyFilter(2, seed=0).step([0.0])
 

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from habsom.errors import HabsomError
+
 __all__ = ["EnvironmentFileError", "SimulationParameterError"]
 
 
-class EnvironmentFileError(ValueError):
+class EnvironmentFileError(HabsomError, ValueError):
     """An environment cannot be loaded: unknown name, unreadable or malformed TOML."""
 
 
-class SimulationParameterError(ValueError):
+class SimulationParameterError(HabsomError, ValueError):
     """A parameter of a sensor, the robot or a trial is out of its valid range."""

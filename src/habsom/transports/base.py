@@ -17,6 +17,8 @@ import importlib
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
+from habsom.errors import HabsomError
+
 __all__ = ["Message", "Transport", "TransportError", "open_transport"]
 
 
@@ -27,7 +29,7 @@ _KINDS: dict[str, tuple[str, str]] = {
 }
 
 
-class TransportError(RuntimeError):
+class TransportError(HabsomError, RuntimeError):
     """A transport cannot be opened or used: bad option, unknown type, missing package."""
 
 
