@@ -117,7 +117,7 @@ def _distances(wt: np.ndarray, v: np.ndarray, d: np.ndarray) -> int:
     return best
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _learn(
     wt: np.ndarray,
     y: np.ndarray,
