@@ -39,6 +39,7 @@ if TYPE_CHECKING:
     from habsom.io.formats import ReadOptions
 
 __all__ = [
+    "MAX_RING",
     "OUT_SUFFIXES",
     "ScoreConfig",
     "ScoreResult",
@@ -53,6 +54,8 @@ __all__ = [
 
 #: Output files ``score_log`` writes, by suffix.
 OUT_SUFFIXES = (".csv", ".mcap")
+#: Most sensors ``ring`` resamples onto (the model's input dimension).
+MAX_RING = 4096
 #: Scans scored per call of the model (a progress step).
 CHUNK = 20_000
 
@@ -147,6 +150,8 @@ class ScoreConfig:
             raise ValueError(f"--time-base {self.time_base!r}: one of {', '.join(TIME_BASES)}")
         if self.out is not None and self.out.suffix.lower() not in OUT_SUFFIXES:
             raise ValueError(f"--out {self.out}: write a .csv or a .mcap file")
+        if self.ring is not None and not 1 <= self.ring <= MAX_RING:
+            raise ValueError(f"--ring {self.ring}: resample onto 1 to {MAX_RING} sensors")
         if self.plot is not None:  # the file really written: "e6" draws e6.png
             from habsom._atomic import figure_path
 

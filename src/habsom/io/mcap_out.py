@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom._atomic import atomic_path
+from habsom.errors import InputError
 
 __all__ = ["INPUTS_TOPIC", "NOVELTY_TOPIC", "write_mcap"]
 
@@ -41,9 +42,21 @@ def write_mcap(
     novelty: NDArray[np.float64],
     inputs: NDArray[np.float64] | None = None,
 ) -> None:
-    """Write novelty (and inputs) to ``path`` atomically (temporary file, then rename)."""
+    """Write novelty (and inputs) to ``path`` atomically (temporary file, then rename).
+
+    Raises
+    ------
+    InputError
+        A time before 0 ns (MCAP times are unsigned nanoseconds since 1970).
+    """
     from mcap.writer import CompressionType
     from mcap_ros2.writer import Writer
+
+    if len(stamp_ns) and int(np.min(stamp_ns)) < 0:
+        raise InputError(
+            f"cannot write {path}: MCAP times are nanoseconds from 0 (1970), and this log's "
+            f"times start at {int(np.min(stamp_ns)) / 1e9:.6g} s: write a .csv instead"
+        )
 
     with atomic_path(path) as tmp, tmp.open("wb") as fh:
         w = Writer(fh, compression=CompressionType.NONE)

@@ -35,11 +35,14 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
+
+import numpy as np
 
 from habsom.sim.errors import EnvironmentFileError
 
@@ -53,6 +56,14 @@ __all__ = [
     "Wall",
     "load_environment",
 ]
+
+#: Deepest nesting of arrays and inline tables read (an environment needs 3: points).
+MAX_DEPTH = 32
+#: Most wall vertices in one environment (the shipped corridors have under 100); each
+#: vertex is ray-cast at every scan, so a trial's time grows with them.
+MAX_VERTICES = 20_000
+#: Largest environment file read (bytes of text).
+MAX_BYTES = 8 * 2**20
 
 #: Shipped environments: name -> file in ``habsom/sim/environments/``.
 SHIPPED = {"A": "A.toml", "B": "B.toml", "A*": "A_star.toml", "control": "control.toml"}
@@ -179,6 +190,8 @@ def load_environment(name_or_path: str | os.PathLike[str]) -> Environment:
             f"unknown environment {key!r}: use one of {', '.join(SHIPPED)} or a .toml file"
         )
     try:
+        if path.is_file() and path.stat().st_size > MAX_BYTES:
+            raise EnvironmentFileError(_too_big(str(path), path.stat().st_size))
         text = path.read_text("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise EnvironmentFileError(f"{path}: cannot read environment file ({exc})") from None
@@ -187,10 +200,13 @@ def load_environment(name_or_path: str | os.PathLike[str]) -> Environment:
 
 def parse_environment(text: str, *, source: str = "<string>") -> Environment:
     """Build an :class:`Environment` from TOML text (see the module docstring)."""
+    _check_depth(text, source)
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise EnvironmentFileError(f"{source}: malformed TOML ({exc})") from None
+    except RecursionError:
+        raise EnvironmentFileError(f"{source}: nested too deeply to read") from None
     r = _Reader(doc, source)
     surfaces = _surfaces(r)
     features = _features(r, surfaces)
@@ -211,6 +227,36 @@ def parse_environment(text: str, *, source: str = "<string>") -> Environment:
         behaviour=behaviour,
         source=source,
     )
+
+
+_STRINGS_AND_COMMENTS = re.compile(
+    r'"""[\s\S]*?"""|\'\'\'[\s\S]*?\'\'\'|"(?:\\.|[^"\\\n])*"|\'[^\'\n]*\'|#[^\n]*'
+)
+
+
+def _too_big(source: str, size: int) -> str:
+    return (
+        f"{source}: {size / 2**20:.1f} MiB, over the limit of {MAX_BYTES / 2**20:.0f} MiB for "
+        "an environment (habsom.sim.environment.MAX_BYTES)"
+    )
+
+
+def _check_depth(text: str, source: str) -> None:
+    """Refuse a text over :data:`MAX_BYTES`, or with arrays or inline tables nested deeper
+    than :data:`MAX_DEPTH` (before parsing: the parser recurses once per level)."""
+    if len(text) > MAX_BYTES:
+        raise EnvironmentFileError(_too_big(source, len(text)))
+    bare = _STRINGS_AND_COMMENTS.sub(lambda m: "\n" * m.group().count("\n"), text)
+    b = np.frombuffer(bare.encode("utf-8", "replace"), dtype=np.uint8)
+    step = np.isin(b, (0x5B, 0x7B)).astype(np.int64) - np.isin(b, (0x5D, 0x7D))
+    depth = np.cumsum(step)
+    if depth.size and depth.max() > MAX_DEPTH:
+        at = int(np.argmax(depth > MAX_DEPTH))
+        line = int(np.count_nonzero(b[:at] == 0x0A)) + 1
+        raise EnvironmentFileError(
+            f"{source}: line {line}: arrays or tables nested deeper than {MAX_DEPTH} levels "
+            "(habsom.sim.environment.MAX_DEPTH)"
+        )
 
 
 class _Reader:
@@ -299,6 +345,13 @@ def _walls(r: _Reader, surfaces: dict[str, Surface], features: set[str]) -> tupl
     raw = r.doc.get("walls")
     if not isinstance(raw, list) or not raw:
         raise r.fail("[[walls]]", "define at least one wall")
+    vertices = sum(len(w.get("points") or ()) for w in raw if isinstance(w, dict))
+    if vertices > MAX_VERTICES:
+        raise r.fail(
+            "[[walls]]",
+            f"{vertices} vertices, over the limit of {MAX_VERTICES} "
+            "(habsom.sim.environment.MAX_VERTICES: every vertex is ray-cast at every scan)",
+        )
     out = []
     for i, w in enumerate(raw):
         where = f"walls[{i}]"
