@@ -105,7 +105,7 @@ def live(
         habsom live data/ros-laserscan/scan_tools_demo_big.bag --speed 2 --out n.csv
     """
     from habsom.io.log import Kind
-    from habsom.live.runner import run, stop_on_signals
+    from habsom.live.runner import run, stop_on_signals, warm_up
     from habsom.live.scorer import LiveScorer
     from habsom.pipeline import ScoreConfig, stream_model
     from habsom.transports.base import TransportError
@@ -170,6 +170,7 @@ def live(
                     + "; publishing /habsom/novelty, /habsom/winner, /habsom/novel",
                     highlight=False,
                 )
+            warm_up()
             stats = run(
                 sources,
                 scorer,

@@ -40,6 +40,7 @@ __all__ = [
     "TransportSource",
     "run",
     "stop_on_signals",
+    "warm_up",
 ]
 
 logger = logging.getLogger("habsom.live")
@@ -213,6 +214,15 @@ class LiveStats:
             "p99": float(np.percentile(a, 99)),
             "max": float(a.max()),
         }
+
+
+def warm_up() -> None:
+    """Compile the model's kernels now (numba, about a second), not on the first scan."""
+    from habsom.filter import NoveltyFilter
+
+    f = NoveltyFilter(2, seed=0)
+    f.step(np.zeros(2))
+    f.step(np.zeros(2), learn=False)
 
 
 def stop_on_signals() -> threading.Event:
