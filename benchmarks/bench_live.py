@@ -119,9 +119,6 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=10.0, help="per rate")
     ap.add_argument("--max-rate", type=float, default=5120.0)
     args = ap.parse_args()
-    from threadpoolctl import threadpool_limits
-
-    threadpool_limits(1)
     from habsom.live.runner import warm_up
 
     warm_up()
