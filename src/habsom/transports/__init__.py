@@ -7,6 +7,7 @@ Traceback (most recent call last):
 habsom.transports.base.TransportError: unknown transport 'carrier-pigeon': choose 'dds' or 'zenoh'
 """
 
+from habsom.transports._ros import typestore
 from habsom.transports.base import Message, Transport, TransportError, open_transport
 
-__all__ = ["Message", "Transport", "TransportError", "open_transport"]
+__all__ = ["Message", "Transport", "TransportError", "open_transport", "typestore"]
