@@ -15,7 +15,6 @@ import json
 import math
 import os
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 from habsom.experiments.claims import ClaimResult
@@ -56,7 +55,11 @@ def summary(
 
 def write_summary(path: str | os.PathLike[str], obj: Mapping[str, Any]) -> None:
     """Write a summary object as indented JSON (strict: no NaN)."""
-    Path(path).write_text(json.dumps(obj, indent=2, allow_nan=False) + "\n")
+    from habsom._atomic import atomic_path
+
+    text = json.dumps(obj, indent=2, allow_nan=False) + "\n"
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
 
 
 def verdict(c: ClaimResult) -> str:
@@ -264,12 +267,14 @@ def write_report(
     evidence_meaning: Mapping[str, str],
     figures: Sequence[str],
     rehearsal_test: RehearsalTest | None = None,
+    extra: Sequence[Sequence[str]] = (),
 ) -> None:
     """Write ``REPORT.md``: the main variant's claims, the comparison, evidence, figures.
 
     ``results`` maps configuration names (``main.name`` among them) to their evaluated claims;
     ``evidence`` maps configuration names to median evidence quantities; ``rehearsal_test``
-    adds the section comparing the shipped corridors with the unique-door ones.
+    adds the section comparing the shipped corridors with the unique-door ones; ``extra``
+    sections (lists of lines) come after it.
     """
     claims = results[main.name]
     n_ok = sum(c.passed for c in claims)
@@ -347,6 +352,8 @@ def write_report(
         lines += ["", *_exp2_notes(evidence["paper"])]
     if rehearsal_test is not None:
         lines += ["", *_rehearsal_section(rehearsal_test)]
+    for section in extra:
+        lines += ["", *section]
     lines += ["", "## Figures", ""]
     lines += [f"- [`{f}`]({f})" for f in figures]
     lines += [
@@ -355,4 +362,7 @@ def write_report(
         "`docs/reproduction.md`.",
         "",
     ]
-    Path(path).write_text("\n".join(lines))
+    from habsom._atomic import atomic_path
+
+    with atomic_path(path) as tmp:
+        tmp.write_text("\n".join(lines))
