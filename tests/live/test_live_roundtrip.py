@@ -97,7 +97,7 @@ def test_live_publishes_the_novelty_habsom_score_gives(tmp_path: Path, kind: str
             "/t/scan",
             "--odom-topic",
             "/t/odom",
-            "--duration",
+            "--duration-s",
             "90",
             "--threshold",
             "0.6",

@@ -37,7 +37,7 @@ def live(
         str, typer.Option(help="laser (sensor_msgs/LaserScan) or range (sensor_msgs/Range).")
     ] = "laser",
     odom_topic: Annotated[
-        str | None, typer.Option(help="nav_msgs/Odometry topic (needed for --every).")
+        str | None, typer.Option(help="nav_msgs/Odometry topic (needed for --every-m).")
     ] = None,
     domain_id: Annotated[
         int, typer.Option(min=0, max=232, help="ROS 2 domain id (ROS_DOMAIN_ID).")
@@ -75,22 +75,22 @@ def live(
         bool, typer.Option("--forget/--no-forget", help="Let unused units recover.")
     ] = True,
     sectors: Annotated[int, typer.Option(min=1, help="Sectors a LaserScan is reduced to.")] = 16,
-    max_range: Annotated[float, typer.Option(help="Threshold for ranges, metres.")] = 4.0,
+    max_range_m: Annotated[float, typer.Option(help="Threshold for ranges, metres.")] = 4.0,
     ring: Annotated[
         int | None, typer.Option(min=1, help="Resample a full sensor ring onto this many.")
     ] = None,
-    every: Annotated[
+    every_m: Annotated[
         float | None, typer.Option(help="Present one scan per this many metres (odometry).")
     ] = None,
     every_k: Annotated[int, typer.Option(min=1, help="Else present every k-th scan.")] = 1,
     time_base: Annotated[
-        str, typer.Option(help="Unit of --tau-*: presentation, second (needs --rate) or metre.")
+        str, typer.Option(help="Unit of --tau-*: presentation, second (needs --rate-hz) or metre.")
     ] = "presentation",
-    rate: Annotated[float | None, typer.Option(help="Presentations per second.")] = None,
+    rate_hz: Annotated[float | None, typer.Option(help="Presentations per second.")] = None,
     tau_winner: Annotated[float | None, typer.Option(help="Winner's time constant.")] = None,
     tau_neighbour: Annotated[float | None, typer.Option(help="Neighbours' time constant.")] = None,
     tau_recover: Annotated[float | None, typer.Option(help="Forgetting time constant.")] = None,
-    duration: Annotated[float | None, typer.Option(help="Stop after this many seconds.")] = None,
+    duration_s: Annotated[float | None, typer.Option(help="Stop after this many seconds.")] = None,
     max_results: Annotated[
         int | None, typer.Option(min=1, help="Stop after this many results.")
     ] = None,
@@ -127,12 +127,12 @@ def live(
             kind: Kind | None = None
             config = ScoreConfig(
                 sectors=sectors,
-                max_range=max_range,
+                max_range=max_range_m,
                 ring=ring,
-                every_m=every,
+                every_m=every_m,
                 every_k=every_k,
                 time_base=time_base,  # type: ignore[arg-type]  # checked by ScoreConfig
-                rate=rate,
+                rate=rate_hz,
                 tau_winner=tau_winner,
                 tau_neighbour=tau_neighbour,
                 tau_recover=tau_recover,
@@ -179,7 +179,7 @@ def live(
                 keeper=keeper,
                 stop=stop_on_signals(),
                 max_results=max_results,
-                duration_s=duration,
+                duration_s=duration_s,
             )
         except TransportError as exc:
             raise ValueError(str(exc)) from None
