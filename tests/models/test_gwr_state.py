@@ -95,3 +95,19 @@ def test_hostile_states_refused(change: dict[str, Any], match: str) -> None:
     meta, arrays = _tamper(g, **change)
     with pytest.raises(ValueError, match=match):
         GrowingNoveltyFilter.from_state(meta, arrays)
+
+
+def test_with_params_keeps_what_still_applies() -> None:
+    g = GrowingNoveltyFilter(4, seed=0, activity_threshold="auto", calibration_window=20)
+    g.process(drifting(300, 3))
+    a_t, scale = g.activity_threshold, g.scale
+    assert a_t is not None and scale is not None
+    same = g.with_params(novelty="combined")
+    assert same.activity_threshold == a_t and same.scale == scale
+    assert np.array_equal(same.weights, g.weights) and np.array_equal(same.edges, g.edges)
+    fixed = g.with_params(activity_threshold=0.5, scale=0.2)
+    assert fixed.activity_threshold == 0.5 and fixed.scale == 0.2
+    again = g.with_params(calibration_window=30)
+    assert again.activity_threshold is None and not again.calibrated
+    with pytest.raises(ValueError, match="max_nodes"):
+        g.with_params(max_nodes=5)

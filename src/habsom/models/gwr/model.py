@@ -10,7 +10,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from habsom.errors import InputError
+from habsom.errors import InputError, ParameterError
 from habsom.filter import INPUT_LIMIT
 from habsom.models.base import Trace
 from habsom.models.gwr import _kernels as K
@@ -122,14 +122,28 @@ class GrowingNoveltyFilter:
         return GrowingNoveltyFilter.from_state(self.state_meta(), self.state_arrays())
 
     def with_params(self, **changes: Any) -> GrowingNoveltyFilter:
-        """A copy, state included, with some hyper-parameters changed (not ``max_nodes``)."""
-        params = replace(self._params, **changes)
-        if params.max_nodes != self._params.max_nodes:
-            raise ValueError("max_nodes cannot change after construction")
-        meta = self.state_meta()
+        """A copy, state included, with some hyper-parameters changed (not ``max_nodes``).
+
+        A calibrated ``a_T`` and a learned scale are kept while their settings stay; a fixed
+        ``a_T`` or a new ``calibration_window`` starts the calibration again, and a new
+        ``scale_window`` the automatic scale.
+        """
+        old = self._params
+        params = replace(old, **changes)
+        if params.max_nodes != old.max_nodes:
+            raise ParameterError("max_nodes cannot change after construction")
+        meta, arrays = self.state_meta(), self.state_arrays()
         meta["params"] = params.to_dict()
-        # Calibrated values stay as learned unless the changed parameter makes them fixed.
-        return GrowingNoveltyFilter.from_state(meta, self.state_arrays())
+        if not params.calibrates or params.calibration_window != old.calibration_window:
+            meta["calibration_seen"] = 0
+            arrays["calibration"] = np.zeros(max(params.calibration_window - 1, 1) + self.dim)
+        new_r, old_r = params.readout, old.readout
+        if not new_r.auto:
+            arrays.pop("scale_ring", None)
+        elif not (old_r.auto and new_r.scale_window == old_r.scale_window):
+            arrays["scale_ring"] = np.zeros(new_r.scale_window)
+            meta["scale_count"] = 0
+        return GrowingNoveltyFilter.from_state(meta, arrays)
 
     # ------------------------------------------------------------------ state
     @property
