@@ -88,7 +88,7 @@ def _valid(v: np.ndarray, limit: float) -> bool:
     return True
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _best_two(
     wt: np.ndarray, alive: np.ndarray, hi: int, x: np.ndarray, d: np.ndarray, out: np.ndarray
 ) -> None:
@@ -161,7 +161,7 @@ def _nearest_rank(a: np.ndarray, q: float) -> float:
     return float(b[k])
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _calibrate(
     x: np.ndarray, p: np.ndarray, cnt: np.ndarray, buf: np.ndarray, prev: np.ndarray
 ) -> None:
@@ -183,7 +183,7 @@ def _calibrate(
         p[P_AT] = np.exp(-_nearest_rank(buf[: seen - 1], p[P_CAL_QUANTILE]))
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _learn(
     wt: np.ndarray,
     h: np.ndarray,
@@ -298,12 +298,12 @@ def _learn(
                 cnt[C_REMOVED] += 1
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _novelty(p: np.ndarray, st: np.ndarray, distance: float, hs: float) -> float:
     return readout(int(p[P_READOUT]), distance, hs, p[P_H0], p[P_FLOOR], st[ST_SCALE])
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _record(p: np.ndarray, st: np.ndarray, ring: np.ndarray, distance: float) -> None:
     if p[P_SCALE_AUTO] != 0.0:
         record_distance(ring, st, distance, p[P_SCALE_QUANTILE], int(p[P_SCALE_REFRESH]))
