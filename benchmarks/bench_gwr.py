@@ -1,10 +1,11 @@
 """Speed of habsom's Grow When Required network, against the obvious NumPy version, in one run.
 
-Run: ``.venv/bin/python benchmarks/bench_gwr.py``. A network of 100 nodes on 16 inputs (full:
-``max_nodes=100``, grown on the same stream first) learns a stream of scans; the baseline is
-the obvious per-step NumPy implementation of the same algorithm (docs/gwr.md), vectorised
-over nodes within each step. Prints a Markdown table of medians over interleaved rounds and
-the targets:
+Run: ``.venv/bin/python -m benchmarks.bench_gwr``. A network of 100 nodes on 16 inputs (full:
+``max_nodes=100``, grown first) learns a stream of scans: uniform random scans (the hardest
+case for the GWR: every node has about 25 edges) and the UCI robot's real sonars resampled onto
+16 inputs. The baseline is the obvious per-step NumPy implementation of the same algorithm
+(docs/gwr.md), vectorised over nodes within each step, run from the same network on the same
+scans. Prints a Markdown table of medians over interleaved rounds and the targets:
 
 * learning ``process`` >= 50x the obvious NumPy step;
 * learning ``process`` >= 200,000 scans/s.
@@ -82,27 +83,39 @@ class NumpyGWR:
         return novelty
 
 
-def cases(n: int) -> tuple[list[Case], dict[str, object]]:
-    rng = np.random.default_rng(0)
-    X = rng.random((n, 16))
+def uci16() -> NDArray[np.float64]:
+    """The UCI wall-following robot's 24 real sonars, resampled by angle onto 16."""
+    from pathlib import Path
+
+    from habsom.io import read_log
+    from habsom.io.prepare import to_inputs
+
+    path = Path(__file__).resolve().parents[1] / "data/uci-wall-following/sensor_readings_24.data"
+    return to_inputs(read_log(path, "uci"), max_range=4.0, ring=16)
+
+
+def cases(
+    label: str, X: NDArray[np.float64], grow: NDArray[np.float64]
+) -> tuple[list[Case], dict[str, object]]:
+    """Both implementations learning ``X`` from the same network, grown full on ``grow``."""
+    n = len(X)
     grown = GrowingNoveltyFilter(16, seed=0, max_nodes=100, firing_threshold=0.3)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", CapacityWarning)
-        grown.process(rng.random((5000, 16)))
-    info: dict[str, object] = {"nodes": grown.n_nodes, "edges": len(grown.edges)}
+    grown.process(grow)
+    info: dict[str, object] = {
+        "nodes": grown.n_nodes,
+        "mean degree": round(2 * len(grown.edges) / grown.n_nodes, 1),
+    }
     g_proc, g_step = grown.copy(), grown.copy()
     base = NumpyGWR(grown)
     m = max(n // 50, 200)
     out: list[Case] = [
-        ("habsom GWR process (learning)", lambda: g_proc.process(X), n),
-        ("habsom GWR step (streaming)", lambda: [g_step.step(x) for x in X], n),
-        ("obvious NumPy GWR step", lambda: [base.step(x) for x in X[:m]], m),
+        (f"{label}: habsom GWR process (learning)", lambda: g_proc.process(X), n),
+        (f"{label}: habsom GWR step (streaming)", lambda: [g_step.step(x) for x in X], n),
+        (f"{label}: obvious NumPy GWR step", lambda: [base.step(x) for x in X[:m]], m),
     ]
     # The two implementations agree on the same stream (a sanity check, not a timing).
     check, ref = grown.copy(), NumpyGWR(grown)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", CapacityWarning)
-        got = check.process(X[:500])
+    got = check.process(X[:500])
     want = np.array([ref.step(x) for x in X[:500]])
     info["max |novelty difference| vs NumPy over 500 scans"] = float(np.abs(got - want).max())
     return out, info
@@ -113,23 +126,39 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=20_000, help="scans per round")
     ap.add_argument("--rounds", type=int, default=7)
     args = ap.parse_args()
+    rng = np.random.default_rng(0)
+    real = uci16()
+    streams = {
+        "uniform": (rng.random((args.n, 16)), rng.random((5000, 16))),
+        "UCI sonars": (np.resize(real, (args.n, 16)), real),
+    }
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", CapacityWarning)
-        cs, info = cases(args.n)
-        rates = measure(cs, rounds=args.rounds)
+        all_cases: list[Case] = []
+        infos = {}
+        for label, (X, grow) in streams.items():
+            cs, infos[label] = cases(label, X, grow)
+            all_cases += cs
+        rates = measure(all_cases, rounds=args.rounds)
     print("## GWR, 100 nodes (full), 16 inputs, learning (medians of interleaved rounds)\n")
-    for k, v in info.items():
-        print(f"- {k}: {v}")
-    print()
-    print(table(rates, "obvious NumPy GWR step"))
-    learn = rates["habsom GWR process (learning)"]
-    npy = rates["obvious NumPy GWR step"]
-    print("\n## Targets\n")
-    print("| measure | measured | target | met |\n|---|---:|---:|---|")
     print(
-        f"| learning process / obvious NumPy step | {learn / npy:.0f}x | 50x | {learn / npy >= 50} |"
+        "Streams: `uniform`, uniform random scans (the hardest case: about 25 edges a node); "
+        "`UCI sonars`, the UCI wall-following robot's real sonars resampled onto 16.\n"
     )
-    print(f"| learning process, scans/s | {learn:,.0f} | 200,000 | {learn >= 200_000} |")
+    for label, info in infos.items():
+        print(f"- {label}: " + ", ".join(f"{k} {v}" for k, v in info.items()))
+    print()
+    print(table(rates, "uniform: obvious NumPy GWR step"))
+    print("\n## Targets\n")
+    print("| stream | learning process / obvious NumPy step (50x) | learning scans/s (200,000) |")
+    print("|---|---:|---:|")
+    for label in streams:
+        learn = rates[f"{label}: habsom GWR process (learning)"]
+        npy = rates[f"{label}: obvious NumPy GWR step"]
+        print(
+            f"| {label} | {learn / npy:.0f}x ({'met' if learn / npy >= 50 else 'not met'}) | "
+            f"{learn:,.0f} ({'met' if learn >= 200_000 else 'not met'}) |"
+        )
 
 
 if __name__ == "__main__":
