@@ -240,12 +240,14 @@ def sim_scenario(
 class Injection:
     """How obstacles are added to real scans (every length in metres, angles in radians).
 
-    An obstacle is a post of radius ``radius_m`` that the robot passes on one side (left or
+    An obstacle is a post of radius ``radius_m`` (by default 50 cm across, a person or a bin) that the robot passes on one side (left or
     right at random) at a lateral distance drawn from ``lateral_m``, during a window of
     consecutive scans: along the robot's heading it goes from ``reach_m`` ahead to
     ``reach_m`` behind, linearly over the window (the robot's speed is not recorded). A
     sensor whose beam (centre bearing +- ``half_beam``) overlaps the post's angular extent
-    reads ``min(reading, distance - radius_m)``.
+    reads ``distance - radius_m`` where that is at least ``clear_m`` shorter than its reading
+    (an obstacle too close to what the sensor already saw, a wall behind it, is not drawn),
+    so every changed reading changed by ``clear_m`` or more.
 
     Attributes
     ----------
@@ -253,16 +255,17 @@ class Injection:
         Obstacles (windows) in the test phase.
     window : tuple of int
         Smallest and largest window, in scans.
-    lateral_m, reach_m, radius_m : see above.
+    lateral_m, reach_m, radius_m, clear_m : see above.
     half_beam : float
         Half the angle a sensor sees.
     """
 
     events: int = 8
     window: tuple[int, int] = (20, 60)
-    lateral_m: tuple[float, float] = (0.4, 1.0)
-    reach_m: float = 1.5
-    radius_m: float = 0.15
+    lateral_m: tuple[float, float] = (0.3, 0.6)
+    reach_m: float = 1.0
+    radius_m: float = 0.25
+    clear_m: float = 0.20
     half_beam: float = math.radians(7.5)
 
 
@@ -342,7 +345,8 @@ def inject_obstacles(
         diff = np.angle(np.exp(1j * (angles[None, :] - bearing[:, None])))
         hit = np.abs(diff) <= spread[:, None]
         block = R[a:b]
-        R[a:b] = np.where(hit, np.minimum(block, (dist - inj.radius_m)[:, None]), block)
+        seen = (dist - inj.radius_m)[:, None]
+        R[a:b] = np.where(hit & (seen <= block - inj.clear_m), seen, block)
     before = ranges_to_inputs(np.asarray(ranges, dtype=np.float64), max_range)
     labels = np.any(ranges_to_inputs(R, max_range) != before, axis=1)
     return R, labels, windows
@@ -414,13 +418,17 @@ def _real_scenario(
     )
 
 
-def uci_scenario(seed: int, *, data: str | os.PathLike[str] | None = None) -> Scenario:
+def uci_scenario(
+    seed: int, *, data: str | os.PathLike[str] | None = None, stride: int = 1
+) -> Scenario:
     """UCI wall-following: learn laps 1-3 (three quarters of the log), test lap 4 + obstacles.
 
     The 24 sensors' bearings are the reader's (:mod:`habsom.io.uci`); the beams are taken
-    15 degrees wide (the sensors' spacing).
+    15 degrees wide (the sensors' spacing). ``stride``: keep every ``stride``-th scan (the
+    obstacle windows shrink with it).
     """
     ranges, angles = _cached_log(data_dir(data) / UCI_FILE, "uci")
+    ranges = ranges[::stride]
     split = np.array_split(np.arange(len(ranges)), 4)[3][0]
     return _real_scenario(
         "uci",
@@ -428,7 +436,7 @@ def uci_scenario(seed: int, *, data: str | os.PathLike[str] | None = None) -> Sc
         angles,
         int(split),
         seed,
-        Injection(events=8, window=(20, 60), half_beam=math.radians(7.5)),
+        Injection(events=8, window=(20 // stride, 60 // stride), half_beam=math.radians(7.5)),
         f"UCI wall-following, 24 sonars: learn laps 1-3 ({split} scans), test lap 4 "
         f"({len(ranges) - split} scans)",
     )
@@ -451,18 +459,27 @@ def laser_scenario(seed: int, *, data: str | os.PathLike[str] | None = None) -> 
     )
 
 
-#: Scenario key -> builder ``(seed, data) -> Scenario``, in the report's order.
-SCENARIOS: dict[str, Callable[[int, str | os.PathLike[str] | None], Scenario]] = {
-    "object": lambda s, d: sim_scenario("object", "A", "A+object", s),
-    "door": lambda s, d: sim_scenario("door", "A", "A*", s),
-    "corridor": lambda s, d: sim_scenario("corridor", "A", "B", s),
-    "uci": lambda s, d: uci_scenario(s, data=d),
-    "laser": lambda s, d: laser_scenario(s, data=d),
+#: Scenario key -> builder ``(seed, data, quick) -> Scenario``, in the report's order.
+SCENARIOS: dict[str, Callable[[int, str | os.PathLike[str] | None, bool], Scenario]] = {
+    "object": lambda s, d, q: sim_scenario("object", "A", "A+object", s, **_short(q)),
+    "door": lambda s, d, q: sim_scenario("door", "A", "A*", s, **_short(q)),
+    "corridor": lambda s, d, q: sim_scenario("corridor", "A", "B", s, **_short(q)),
+    "uci": lambda s, d, q: uci_scenario(s, data=d, stride=4 if q else 1),
+    "laser": lambda s, d, q: laser_scenario(s, data=d),
 }
 
 
-def build_scenario(name: str, seed: int, *, data: str | os.PathLike[str] | None = None) -> Scenario:
+def _short(quick: bool) -> dict[str, int]:
+    return {"learn_passes": 1, "test_passes": 1} if quick else {}
+
+
+def build_scenario(
+    name: str, seed: int, *, data: str | os.PathLike[str] | None = None, quick: bool = False
+) -> Scenario:
     """Build scenario ``name`` (a key of :data:`SCENARIOS`) for ``seed``.
+
+    ``quick``: a smaller version for smoke tests (one learning and one test pass in the
+    simulator; every fourth UCI scan).
 
     Raises
     ------
@@ -475,4 +492,4 @@ def build_scenario(name: str, seed: int, *, data: str | os.PathLike[str] | None 
         builder = SCENARIOS[name]
     except KeyError:
         raise ValueError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}") from None
-    return builder(seed, data)
+    return builder(seed, data, quick)

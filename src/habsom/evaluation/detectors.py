@@ -1,0 +1,452 @@
+"""Every detector behind one small protocol in which a higher score means more novel.
+
+A :class:`Detector` has three methods:
+
+``fit(X)``
+    learn the learning phase;
+``score(X)``
+    score scans with the model frozen (nothing changes);
+``stream(X)``
+    each scan scored, then learned, in order (how a robot uses a detector), starting from
+    the detector's current state.
+
+Batch detectors (scikit-learn, PyOD, the nearest-neighbour ceiling) have no online update;
+their ``stream`` refits on a sliding window (:class:`Refit`): the scans of each block of
+``block`` are scored by a model fitted on the last ``window`` scans before the block, then
+the model is refitted. The first block has nothing to be scored against and scores NaN.
+
+Settings are each library's defaults, or set from what is known without labels (inputs lie
+in ``[0, 1]``; a seed for every random choice). A peer that cannot be imported is reported
+by :func:`make_detector` as :class:`~habsom.evaluation.errors.DetectorUnavailableError`
+with the reason.
+"""
+
+from __future__ import annotations
+
+import importlib
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from habsom.evaluation.errors import DetectorUnavailableError
+
+__all__ = [
+    "DETECTORS",
+    "Detector",
+    "DetectorSpec",
+    "Refit",
+    "make_detector",
+]
+
+Array = NDArray[np.float64]
+
+
+@runtime_checkable
+class Detector(Protocol):
+    """What the benchmark needs of a detector (higher score = more novel)."""
+
+    def fit(self, X: Array) -> None:
+        """Learn ``X`` (the learning phase), from a fresh state."""
+        ...
+
+    def score(self, X: Array) -> Array:
+        """Novelty of each row, the model frozen."""
+        ...
+
+    def stream(self, X: Array) -> Array:
+        """Each row scored, then learned, in order."""
+        ...
+
+
+@dataclass(frozen=True)
+class Refit:
+    """How a batch detector streams: refit every ``block`` scans on the last ``window``."""
+
+    block: int = 50
+    window: int = 2000
+
+
+# ------------------------------------------------------------------------------ habsom
+
+
+def _habsom_model(model: str, dim: int, seed: int, novelty: str) -> Any:
+    """A habsom model by registry name and readout (the registry where it exists)."""
+    try:
+        registry = importlib.import_module("habsom.models.registry")
+    except ImportError:
+        registry = None
+    if registry is not None:
+        return registry.make_model(model, dim, seed=seed, novelty=novelty)
+    if model == "som" and novelty == "efficacy":
+        from habsom.filter import NoveltyFilter
+
+        return NoveltyFilter(dim, seed=seed)
+    raise DetectorUnavailableError(
+        f"habsom model {model!r} with novelty={novelty!r} needs habsom.models.registry"
+    )
+
+
+class HabsomDetector:
+    """A habsom novelty model (any registry name, any readout), through the model protocol.
+
+    ``fit`` learns one pass with forgetting off (the paper's learning trials of Experiment 1);
+    ``score`` is a non-learning pass; ``stream`` learns with forgetting on (the robot in use).
+    """
+
+    def __init__(self, model: str, novelty: str, seed: int) -> None:
+        self.model, self.novelty, self.seed = model, novelty, seed
+        self._m: Any = None
+
+    def _fresh(self, dim: int) -> Any:
+        if self._m is None or self._m.dim != dim:
+            self._m = _habsom_model(self.model, dim, self.seed, self.novelty)
+        return self._m
+
+    def fit(self, X: Array) -> None:
+        self._m = None
+        self._fresh(X.shape[1]).process(X, learn=True, forget=False)
+
+    def score(self, X: Array) -> Array:
+        return np.asarray(self._m.process(X, learn=False), dtype=np.float64)
+
+    def stream(self, X: Array) -> Array:
+        return np.asarray(self._fresh(X.shape[1]).process(X, learn=True, forget=True))
+
+
+# ------------------------------------------------------------------------------ batch
+
+
+class BatchDetector:
+    """Base of detectors that only fit in batches; ``stream`` refits as :class:`Refit` says."""
+
+    refit: ClassVar[Refit] = Refit()
+
+    def __init__(self, seed: int) -> None:
+        self.seed = seed
+
+    def fit(self, X: Array) -> None:
+        raise NotImplementedError
+
+    def score(self, X: Array) -> Array:
+        raise NotImplementedError
+
+    def stream(self, X: Array) -> Array:
+        n = len(X)
+        block = max(self.refit.block, n // 20)
+        out = np.full(n, np.nan)
+        for a in range(block, n, block):
+            self.fit(X[max(0, a - self.refit.window) : a])
+            out[a : a + block] = self.score(X[a : a + block])
+        return out
+
+
+class _Sklearn(BatchDetector):
+    """A scikit-learn estimator scored by ``-score_samples`` (its own "higher is normal")."""
+
+    def estimator(self) -> Any:
+        """A fresh estimator, the library's defaults (and this detector's seed)."""
+        raise NotImplementedError
+
+    def fit(self, X: Array) -> None:
+        self._est = self.estimator().fit(X)
+
+    def score(self, X: Array) -> Array:
+        return -np.asarray(self._est.score_samples(X), dtype=np.float64)
+
+
+class IsolationForestDetector(_Sklearn):
+    def estimator(self) -> Any:
+        from sklearn.ensemble import IsolationForest
+
+        return IsolationForest(random_state=self.seed)
+
+
+class LocalOutlierFactorDetector(_Sklearn):
+    def estimator(self) -> Any:
+        from sklearn.neighbors import LocalOutlierFactor
+
+        return LocalOutlierFactor(novelty=True)
+
+
+class OneClassSVMDetector(_Sklearn):
+    def estimator(self) -> Any:
+        from sklearn.svm import OneClassSVM
+
+        return OneClassSVM()
+
+
+class _PyOD(BatchDetector):
+    """A PyOD detector scored by ``decision_function`` (higher is more outlying)."""
+
+    cls: ClassVar[str]
+
+    def fit(self, X: Array) -> None:
+        module, name = self.cls.rsplit(".", 1)
+        self._est = getattr(importlib.import_module(module), name)()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            self._est.fit(X)
+
+    def score(self, X: Array) -> Array:
+        return np.asarray(self._est.decision_function(X), dtype=np.float64)
+
+
+class ECODDetector(_PyOD):
+    cls = "pyod.models.ecod.ECOD"
+
+
+class COPODDetector(_PyOD):
+    cls = "pyod.models.copod.COPOD"
+
+
+class KNNDetector(_PyOD):
+    cls = "pyod.models.knn.KNN"
+
+
+class NearestNeighbourDetector(BatchDetector):
+    """Distance to the nearest scan learned so far: the reference ceiling.
+
+    It keeps every scan, so its memory and time grow without bound; ``stream`` is exact
+    (every earlier scan, no window).
+    """
+
+    def fit(self, X: Array) -> None:
+        self._X = np.array(X, dtype=np.float64)
+
+    def score(self, X: Array) -> Array:
+        return _nearest(X, self._X)
+
+    def stream(self, X: Array) -> Array:
+        out = np.full(len(X), np.nan)
+        for a in range(1, len(X), 256):
+            b = min(a + 256, len(X))
+            out[a:b] = _nearest(X[a:b], X[:a])
+            within = _pairwise(X[a:b], X[a:b])
+            within[np.triu_indices(b - a)] = np.inf
+            out[a:b] = np.minimum(out[a:b], within.min(axis=1))
+        return out
+
+
+def _pairwise(A: Array, B: Array) -> Array:
+    from scipy.spatial.distance import cdist
+
+    return np.asarray(cdist(A, B), dtype=np.float64)
+
+
+def _nearest(A: Array, B: Array) -> Array:
+    out = np.empty(len(A))
+    for a in range(0, len(A), 256):
+        out[a : a + 256] = _pairwise(A[a : a + 256], B).min(axis=1)
+    return out
+
+
+# ------------------------------------------------------------------------------ online
+
+
+class MiniSomDetector:
+    """MiniSom's 10 x 10 map (its defaults), scored by the quantisation error of each scan.
+
+    ``fit`` trains one pass in order (``train(X, len(X))``); ``stream`` scores each scan by its
+    distance to the winner, then calls ``update`` with MiniSom's decay over the stream.
+    """
+
+    def __init__(self, seed: int) -> None:
+        self.seed = seed
+
+    def _fresh(self, dim: int) -> Any:
+        from minisom import MiniSom
+
+        return MiniSom(10, 10, dim, random_seed=self.seed)
+
+    def fit(self, X: Array) -> None:
+        self._som = self._fresh(X.shape[1])
+        self._som.train(X, len(X))
+
+    def score(self, X: Array) -> Array:
+        return np.asarray(np.linalg.norm(X - self._som.quantization(X), axis=1), dtype=np.float64)
+
+    def stream(self, X: Array) -> Array:
+        som = self._fresh(X.shape[1])
+        w = som._weights
+        out = np.empty(len(X))
+        for t, x in enumerate(X):
+            win = som.winner(x)
+            out[t] = np.linalg.norm(x - w[win])
+            som.update(x, win, t, len(X))
+        return out
+
+
+class HalfSpaceTreesDetector:
+    """River's ``HalfSpaceTrees`` (its defaults; inputs already in ``[0, 1]``)."""
+
+    def __init__(self, seed: int) -> None:
+        self.seed = seed
+
+    def _fresh(self) -> Any:
+        from river.anomaly import HalfSpaceTrees
+
+        return HalfSpaceTrees(seed=self.seed)
+
+    def fit(self, X: Array) -> None:
+        self._m = self._fresh()
+        for x in _dicts(X):
+            self._m.learn_one(x)
+
+    def score(self, X: Array) -> Array:
+        return np.array([self._m.score_one(x) for x in _dicts(X)])
+
+    def stream(self, X: Array) -> Array:
+        m = self._fresh()
+        out = np.empty(len(X))
+        for i, x in enumerate(_dicts(X)):
+            out[i] = m.score_one(x)
+            m.learn_one(x)
+        return out
+
+
+def _dicts(X: Array) -> list[dict[int, float]]:
+    return [dict(enumerate(row)) for row in X.tolist()]
+
+
+class PySADDetector:
+    """A PySAD streaming model: ``score_partial`` then ``fit_partial`` for each scan."""
+
+    def __init__(self, cls: str, seed: int, **kwargs: Any) -> None:
+        self.cls, self.seed, self.kwargs = cls, seed, kwargs
+
+    def _fresh(self, dim: int) -> Any:
+        models = importlib.import_module("pysad.models")
+        kw = dict(self.kwargs)
+        if self.cls == "RSHash":  # needs the inputs' bounds: [0, 1] by construction
+            kw.update(feature_mins=np.zeros(dim), feature_maxes=np.ones(dim))
+        return getattr(models, self.cls)(random_state=self.seed, **kw)
+
+    def fit(self, X: Array) -> None:
+        self._m = self._fresh(X.shape[1])
+        for x in X:
+            self._m.fit_partial(x)
+
+    def score(self, X: Array) -> Array:
+        return np.array([float(self._m.score_partial(x)) for x in X])
+
+    def stream(self, X: Array) -> Array:
+        m = self._fresh(X.shape[1])
+        out = np.empty(len(X))
+        for i, x in enumerate(X):
+            out[i] = float(m.score_partial(x))
+            m.fit_partial(x)
+        return out
+
+
+# ------------------------------------------------------------------------------ registry
+
+
+@dataclass(frozen=True)
+class DetectorSpec:
+    """A detector of the benchmark: its name, family, the module it needs, and a factory.
+
+    Attributes
+    ----------
+    name : str
+        Row name in the report (``"som-efficacy"``, ``"IsolationForest"``, ...).
+    family : str
+        ``"habsom"``, ``"scikit-learn"``, ``"River"``, ``"PySAD"``, ``"PyOD"``, ``"MiniSom"``
+        or ``"reference"``.
+    requires : str
+        Module that must import (a missing one skips the detector with the reason).
+    online : bool
+        Whether ``stream`` learns scan by scan (else it refits windows, :class:`Refit`).
+    build : callable
+        ``build(seed) -> Detector``.
+    """
+
+    name: str
+    family: str
+    requires: str
+    online: bool
+    build: Callable[[int], Detector]
+
+
+def _habsom(model: str, novelty: str) -> DetectorSpec:
+    return DetectorSpec(
+        f"{model}-{novelty}",
+        "habsom",
+        "habsom",
+        True,
+        lambda s: HabsomDetector(model, novelty, s),
+    )
+
+
+def _pysad(name: str, **kwargs: Any) -> DetectorSpec:
+    return DetectorSpec(
+        name, "PySAD", "pysad.models", True, lambda s: PySADDetector(name, s, **kwargs)
+    )
+
+
+#: Every detector, in the report's order: habsom's models and readouts, then the peers.
+DETECTORS: dict[str, DetectorSpec] = {
+    d.name: d
+    for d in (
+        _habsom("som", "efficacy"),
+        _habsom("som", "mismatch"),
+        _habsom("som", "combined"),
+        _habsom("gwr", "efficacy"),
+        _habsom("gwr", "mismatch"),
+        _habsom("gwr", "combined"),
+        DetectorSpec(
+            "IsolationForest", "scikit-learn", "sklearn.ensemble", False, IsolationForestDetector
+        ),
+        DetectorSpec(
+            "LocalOutlierFactor",
+            "scikit-learn",
+            "sklearn.neighbors",
+            False,
+            LocalOutlierFactorDetector,
+        ),
+        DetectorSpec("OneClassSVM", "scikit-learn", "sklearn.svm", False, OneClassSVMDetector),
+        DetectorSpec("HalfSpaceTrees", "River", "river.anomaly", True, HalfSpaceTreesDetector),
+        _pysad("xStream"),
+        _pysad("LODA"),
+        _pysad("RSHash"),
+        _pysad("RobustRandomCutForest"),
+        DetectorSpec("ECOD", "PyOD", "pyod.models.ecod", False, ECODDetector),
+        DetectorSpec("COPOD", "PyOD", "pyod.models.copod", False, COPODDetector),
+        DetectorSpec("KNN", "PyOD", "pyod.models.knn", False, KNNDetector),
+        DetectorSpec("MiniSom", "MiniSom", "minisom", True, MiniSomDetector),
+        DetectorSpec(
+            "nearest-neighbour", "reference", "scipy.spatial", False, NearestNeighbourDetector
+        ),
+    )
+}
+
+
+def make_detector(name: str, seed: int, dim: int = 16) -> Detector:
+    """Build detector ``name`` for ``seed``.
+
+    Raises
+    ------
+    ValueError
+        Unknown name.
+    DetectorUnavailableError
+        Its library does not import here, or the habsom model or readout does not exist; the
+        message says why.
+    """
+    try:
+        spec = DETECTORS[name]
+    except KeyError:
+        raise ValueError(f"unknown detector {name!r}; known: {', '.join(DETECTORS)}") from None
+    try:
+        importlib.import_module(spec.requires)
+    except ImportError as exc:
+        raise DetectorUnavailableError(
+            f"{spec.family} is not installed ({exc.name or spec.requires} missing): "
+            "pip install 'habsom[benchmark]'"
+        ) from None
+    det = spec.build(seed)
+    if isinstance(det, HabsomDetector):
+        det._fresh(dim)  # an unknown model or readout is reported now, not mid-run
+    return det
