@@ -12,7 +12,7 @@ A :class:`Detector` has three methods:
 
 Batch detectors (scikit-learn, PyOD, the nearest-neighbour ceiling) have no online update;
 their ``stream`` refits on a sliding window (:class:`Refit`): the scans of each block of
-``block`` are scored by a model fitted on the last ``window`` scans before the block, then
+``max(block, n/10)`` are scored by a model fitted on the last ``window`` scans before it, then
 the model is refitted. The first block has nothing to be scored against and scores NaN.
 
 Settings are each library's defaults, or set from what is known without labels (inputs lie
@@ -136,7 +136,7 @@ class BatchDetector:
 
     def stream(self, X: Array) -> Array:
         n = len(X)
-        block = max(self.refit.block, n // 20)
+        block = max(self.refit.block, n // 10)
         out = np.full(n, np.nan)
         for a in range(block, n, block):
             self.fit(X[max(0, a - self.refit.window) : a])

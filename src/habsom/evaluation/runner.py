@@ -1,0 +1,472 @@
+"""Run detectors on scenarios under both protocols and collect one row per run.
+
+Protocols (:data:`PROTOCOLS`):
+
+``learn-then-score``
+    ``fit`` the learning phase, then ``score`` the test phase with the model frozen.
+``streaming``
+    ``stream`` the learning phase and then the test phase: each scan scored, then learned.
+
+The alarm threshold of a run is the ``quantile`` (0.99) of scores of plain scans, taken
+without labels from the learning phase's last third: in the streaming protocol the scores
+the stream gave it; in learn-then-score the scores of a second copy of the detector fitted
+on the first two thirds (a model's scores on its own training scans would be biased low).
+
+Timing and memory are measured side by side in the same run: every detector of a scenario
+and seed runs in the same process one after the other. Throughput is scans per second of
+``score`` (learn-then-score) or of ``stream``; peak memory is ``tracemalloc``'s peak
+during a second, untimed run of the first seed (Python and NumPy allocations; memory that
+compiled libraries allocate on their own is not seen).
+
+A detector whose library is missing, or whose probe (streaming the first 50 scans, after a
+warm-up that compiles and imports) says the run would take longer than ``budget_s``, gives
+a row with ``status="skipped"`` and the reason. Peak memory is measured only where the run
+is predicted to take under a third of the budget (``None`` otherwise).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import platform
+import time
+import tracemalloc
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import Executor
+from dataclasses import dataclass, field
+from functools import partial
+
+import msgspec
+import numpy as np
+from numpy.typing import NDArray
+
+from habsom.evaluation.detectors import DETECTORS, BatchDetector, Detector, make_detector
+from habsom.evaluation.errors import DetectorUnavailableError, ScenarioUnavailableError
+from habsom.evaluation.metrics import alarm_stats, auprc, auroc, threshold
+from habsom.evaluation.scenarios import SCENARIOS, Scenario, build_scenario
+
+__all__ = [
+    "PROTOCOLS",
+    "SCHEMA_VERSION",
+    "Benchmark",
+    "Config",
+    "Result",
+    "Row",
+    "Trace",
+    "encode_benchmark",
+    "read_benchmark",
+    "run_benchmark",
+    "run_task",
+]
+
+PROTOCOLS = ("learn-then-score", "streaming")
+SCHEMA_VERSION = 1
+_PROBE = 50
+
+
+class Row(msgspec.Struct, kw_only=True):
+    """One run: a detector on one scenario, one protocol, one seed (``benchmark.json``)."""
+
+    detector: str
+    family: str
+    scenario: str
+    protocol: str
+    seed: int
+    status: str  # "ok" or "skipped"
+    reason: str = ""
+    stream_mode: str = ""
+    n_learn: int = 0
+    n_test: int = 0
+    n_novel: int = 0
+    n_events: int = 0
+    auroc: float | None = None
+    auprc: float | None = None
+    threshold: float | None = None
+    detected: float | None = None
+    median_delay_scans: float | None = None
+    false_alarms: int | None = None
+    false_alarm_rate: float | None = None
+    false_alarms_per_10m: float | None = None
+    fit_s: float | None = None
+    run_s: float | None = None
+    throughput_scans_s: float | None = None
+    peak_memory_kib: float | None = None
+
+
+class Benchmark(msgspec.Struct, kw_only=True):
+    """The whole of ``benchmark.json``."""
+
+    schema_version: int
+    command: str
+    habsom_version: str
+    machine: dict[str, str]
+    seeds: int
+    quick: bool
+    quantile: float
+    budget_s: float
+    detectors: list[str]
+    scenarios: list[str]
+    protocols: list[str]
+    elapsed_s: float
+    rows: list[Row]
+    scenario_notes: dict[str, str] = msgspec.field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Trace:
+    """The scores of one run, kept for the figures (first seed only)."""
+
+    detector: str
+    scenario: str
+    protocol: str
+    scores: NDArray[np.float64]
+    threshold: float
+
+
+@dataclass(frozen=True)
+class Config:
+    """What to run.
+
+    Attributes
+    ----------
+    seeds : int
+        Seeds ``0 .. seeds-1``: each gives its own scenario data and detector seeds.
+    quick : bool
+        Smaller scenarios (a smoke test).
+    detectors, scenarios : tuple of str
+        Names from :data:`~habsom.evaluation.detectors.DETECTORS` and
+        :data:`~habsom.evaluation.scenarios.SCENARIOS`.
+    protocols : tuple of str
+    quantile : float
+        Of learning-phase scores: the alarm threshold.
+    budget_s : float
+        Longest predicted run (one detector, scenario, protocol, seed) that is attempted.
+    memory : bool
+        Measure peak memory (one untimed extra run per detector, scenario and protocol).
+    data : str, optional
+        Folder with the real data sets (see :func:`~habsom.evaluation.scenarios.data_dir`).
+    """
+
+    seeds: int = 3
+    quick: bool = False
+    detectors: tuple[str, ...] = tuple(DETECTORS)
+    scenarios: tuple[str, ...] = tuple(SCENARIOS)
+    protocols: tuple[str, ...] = PROTOCOLS
+    quantile: float = 0.99
+    budget_s: float = 20.0
+    memory: bool = True
+    data: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.seeds < 1:
+            raise ValueError(f"seeds={self.seeds} must be at least 1")
+        for kind, names, known in (
+            ("detector", self.detectors, DETECTORS),
+            ("scenario", self.scenarios, SCENARIOS),
+            ("protocol", self.protocols, PROTOCOLS),
+        ):
+            bad = [n for n in names if n not in known]
+            if bad:
+                raise ValueError(f"unknown {kind} {bad[0]!r}; known: {', '.join(known)}")
+            if not names:
+                raise ValueError(f"no {kind} to run")
+        if not 0.0 < self.quantile < 1.0:
+            raise ValueError(f"quantile={self.quantile} must lie in (0, 1)")
+        if not self.budget_s > 0:
+            raise ValueError(f"budget_s={self.budget_s} must be positive")
+
+
+@dataclass
+class Result:
+    """What :func:`run_benchmark` returns: the JSON document and the first seed's traces."""
+
+    benchmark: Benchmark
+    traces: list[Trace] = field(default_factory=list)
+    scenarios: dict[str, Scenario] = field(default_factory=dict)
+
+
+# ---------------------------------------------------------------------------- one run
+
+
+def _stream_mode(det: Detector) -> str:
+    if isinstance(det, BatchDetector):
+        if type(det).stream is not BatchDetector.stream:
+            return "exact: every earlier scan"
+        r = det.refit
+        return f"refit: blocks of max({r.block}, n/10) scans, last {r.window} scans"
+    return "online"
+
+
+def _learn_then_score(
+    det: Detector, build: Callable[[], Detector], sc: Scenario
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float, float]:
+    """Scores of the test phase, calibration scores, fit and score seconds."""
+    cut = (2 * len(sc.learn)) // 3
+    cal = build()
+    cal.fit(sc.learn[:cut])
+    calibration = cal.score(sc.learn[cut:])
+    t0 = time.perf_counter()
+    det.fit(sc.learn)
+    t1 = time.perf_counter()
+    scores = det.score(sc.test)
+    t2 = time.perf_counter()
+    return scores, calibration, t1 - t0, t2 - t1
+
+
+def _streaming(
+    det: Detector, sc: Scenario
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float, float]:
+    n = len(sc.learn)
+    X = np.concatenate([sc.learn, sc.test])
+    t0 = time.perf_counter()
+    s = det.stream(X)
+    t1 = time.perf_counter()
+    return s[n:], s[(2 * n) // 3 : n], 0.0, t1 - t0
+
+
+def _probe(build: Callable[[], Detector], sc: Scenario) -> float:
+    """Seconds per scan of a detector, streaming the first scans of the learning phase.
+
+    A first, short stream warms up imports and compilation; the second is timed.
+    """
+    build().stream(sc.learn[:10])
+    X = sc.learn[:_PROBE]
+    t0 = time.perf_counter()
+    build().stream(X)
+    return (time.perf_counter() - t0) / len(X)
+
+
+def _predicted(per_scan: float, sc: Scenario, protocol: str) -> float:
+    n = len(sc.learn) + len(sc.test)
+    return per_scan * (n * 5 / 3 if protocol == "learn-then-score" else n)
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def _one(
+    name: str,
+    sc: Scenario,
+    protocol: str,
+    seed: int,
+    cfg: Config,
+    measure_memory: bool,
+    per_scan: dict[str, float],
+) -> tuple[Row, Trace | None]:
+    spec = DETECTORS[name]
+    base = Row(
+        detector=name,
+        family=spec.family,
+        scenario=sc.name,
+        protocol=protocol,
+        seed=seed,
+        status="ok",
+        n_learn=len(sc.learn),
+        n_test=len(sc.test),
+        n_novel=int(sc.labels.sum()),
+        n_events=len(sc.events()),
+    )
+    replace = msgspec.structs.replace
+    dim = sc.learn.shape[1]
+    build = partial(make_detector, name, seed, dim)
+    try:
+        det = build()
+    except DetectorUnavailableError as exc:
+        return replace(base, status="skipped", reason=str(exc)), None
+    if name not in per_scan:
+        per_scan[name] = _probe(build, sc)
+    predicted = _predicted(per_scan[name], sc, protocol)
+    if predicted > cfg.budget_s:
+        return replace(
+            base,
+            status="skipped",
+            stream_mode=_stream_mode(det),
+            reason=f"too slow for the time budget: this run would take about {predicted:.0f} s "
+            f"(from a {_PROBE}-scan probe), over --budget {cfg.budget_s:g} s",
+        ), None
+    if protocol == "learn-then-score":
+        scores, calibration, fit_s, run_s = _learn_then_score(det, build, sc)
+        rate = len(sc.test) / run_s if run_s > 0 else math.inf
+    else:
+        scores, calibration, fit_s, run_s = _streaming(det, sc)
+        rate = (len(sc.learn) + len(sc.test)) / run_s if run_s > 0 else math.inf
+    peak = None
+    # The memory run is untimed but not free (tracemalloc slows Python code several-fold).
+    if measure_memory and 3 * predicted < cfg.budget_s:
+        tracemalloc.start()
+        try:
+            again = build()
+            if protocol == "learn-then-score":
+                again.fit(sc.learn)
+                again.score(sc.test)
+            else:
+                again.stream(np.concatenate([sc.learn, sc.test]))
+            peak = tracemalloc.get_traced_memory()[1] / 1024
+        finally:
+            tracemalloc.stop()
+    thr = threshold(calibration, cfg.quantile)
+    step = np.diff(np.concatenate([[0.0], sc.position])) if sc.metres else None
+    if step is not None:
+        for s in sc.segments:  # the first scan of a run stands for one spacing
+            step[s] = step[s + 1] if s + 1 < len(step) else step[s]
+    al = alarm_stats(sc.labels, scores, thr, sc.events(), step_m=step)
+    row = replace(
+        base,
+        stream_mode=_stream_mode(det),
+        auroc=_finite(auroc(sc.labels, scores)),
+        auprc=_finite(auprc(sc.labels, scores)),
+        threshold=_finite(thr),
+        detected=_finite(al.detected),
+        median_delay_scans=_finite(al.median_delay),
+        false_alarms=al.false_alarms,
+        false_alarm_rate=_finite(al.false_alarm_rate),
+        false_alarms_per_10m=None
+        if al.false_alarms_per_10m is None
+        else _finite(al.false_alarms_per_10m),
+        fit_s=fit_s if protocol == "learn-then-score" else None,
+        run_s=run_s,
+        throughput_scans_s=_finite(rate),
+        peak_memory_kib=peak,
+    )
+    return row, Trace(name, sc.name, protocol, np.asarray(scores, dtype=np.float64), thr)
+
+
+@dataclass(frozen=True)
+class TaskResult:
+    """One scenario and seed: its rows, and (first seed) the scenario and the traces."""
+
+    scenario: str
+    seed: int
+    rows: list[Row]
+    traces: list[Trace]
+    data: Scenario | None
+    note: str = ""
+
+
+def run_task(scenario: str, seed: int, cfg: Config) -> TaskResult:
+    """Every detector and protocol of ``cfg`` on one scenario and seed (one process)."""
+    try:
+        sc = build_scenario(scenario, seed, data=cfg.data, quick=cfg.quick)
+    except ScenarioUnavailableError as exc:
+        rows = [
+            Row(
+                detector=d,
+                family=DETECTORS[d].family,
+                scenario=scenario,
+                protocol=p,
+                seed=seed,
+                status="skipped",
+                reason=f"scenario unavailable: {exc}",
+            )
+            for d in cfg.detectors
+            for p in cfg.protocols
+        ]
+        return TaskResult(scenario, seed, rows, [], None, note=f"skipped: {exc}")
+    rows, traces = [], []
+    first = seed == 0
+    per_scan: dict[str, float] = {}
+    for name in cfg.detectors:
+        for protocol in cfg.protocols:
+            row, trace = _one(name, sc, protocol, seed, cfg, cfg.memory and first, per_scan)
+            rows.append(row)
+            if first and trace is not None:
+                traces.append(trace)
+    note = f"{sc.description}; labels: {sc.label_source}"
+    return TaskResult(scenario, seed, rows, traces, sc if first else None, note=note)
+
+
+# ---------------------------------------------------------------------------- all runs
+
+
+def _tasks(cfg: Config) -> list[tuple[str, int]]:
+    # The largest scenario first, so that two workers finish together.
+    order = sorted(cfg.scenarios, key=lambda s: s != "uci")
+    return [(s, seed) for seed in range(cfg.seeds) for s in order]
+
+
+def run_benchmark(
+    cfg: Config,
+    *,
+    executor: Executor | None = None,
+    command: str = "habsom benchmark",
+    progress: Callable[[int, int, str], None] | None = None,
+) -> Result:
+    """Run every scenario and seed of ``cfg`` (on ``executor`` when given) and collect rows.
+
+    ``progress(done, total, what)`` is called as each scenario-seed task finishes. The rows
+    come out in a fixed order (scenario, detector, protocol, seed) whatever the executor.
+    """
+    from habsom import __version__
+
+    t0 = time.perf_counter()
+    tasks = _tasks(cfg)
+    job = partial(_run_pair, cfg=cfg)
+    results: list[TaskResult] = []
+    it: Iterable[TaskResult] = map(job, tasks) if executor is None else executor.map(job, tasks)
+    for r in _announce(it, len(tasks), progress):
+        results.append(r)
+    rank_s = {s: i for i, s in enumerate(cfg.scenarios)}
+    rank_d = {d: i for i, d in enumerate(cfg.detectors)}
+    rank_p = {p: i for i, p in enumerate(cfg.protocols)}
+    rows = sorted(
+        (row for r in results for row in r.rows),
+        key=lambda w: (rank_s[w.scenario], rank_d[w.detector], rank_p[w.protocol], w.seed),
+    )
+    notes = {r.scenario: r.note for r in results if r.seed == 0}
+    bench = Benchmark(
+        schema_version=SCHEMA_VERSION,
+        command=command,
+        habsom_version=__version__,
+        machine=_machine(),
+        seeds=cfg.seeds,
+        quick=cfg.quick,
+        quantile=cfg.quantile,
+        budget_s=cfg.budget_s,
+        detectors=list(cfg.detectors),
+        scenarios=list(cfg.scenarios),
+        protocols=list(cfg.protocols),
+        elapsed_s=round(time.perf_counter() - t0, 2),
+        rows=rows,
+        scenario_notes={s: notes[s] for s in cfg.scenarios if s in notes},
+    )
+    return Result(
+        benchmark=bench,
+        traces=[t for r in results for t in r.traces],
+        scenarios={r.scenario: r.data for r in results if r.data is not None},
+    )
+
+
+def _run_pair(task: tuple[str, int], cfg: Config) -> TaskResult:
+    return run_task(task[0], task[1], cfg)
+
+
+def _announce(
+    it: Iterable[TaskResult], total: int, progress: Callable[[int, int, str], None] | None
+) -> Iterator[TaskResult]:
+    for done, r in enumerate(it, 1):
+        if progress is not None:
+            progress(done, total, f"{r.scenario} seed {r.seed}")
+        yield r
+
+
+def _machine() -> dict[str, str]:
+    import numpy
+
+    return {
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "processor": platform.processor() or platform.machine(),
+        "cpus": str(os.cpu_count() or 1),
+        "numpy": numpy.__version__,
+    }
+
+
+def read_benchmark(text: str | bytes) -> Benchmark:
+    """Parse and validate ``benchmark.json`` (``msgspec.ValidationError`` names the problem)."""
+    return msgspec.json.decode(text, type=Benchmark)
+
+
+def encode_benchmark(bench: Benchmark) -> bytes:
+    """``benchmark.json``'s bytes (indented)."""
+    return msgspec.json.format(msgspec.json.encode(bench), indent=2) + b"\n"
