@@ -1,0 +1,434 @@
+"""The Grow When Required network's numerics, compiled (Marsland, Shapiro & Nehmzow 2002).
+
+The one module that computes the GWR; :class:`~habsom.models.gwr.GrowingNoveltyFilter`
+validates its input and calls in here. Symbols follow the paper (docs/gwr.md is the spec):
+
+* input ``x`` (length N), node weights ``w_i``, squared distance
+  ``d_i = sum_k (w_ik - x_k)^2`` summed in the order ``k = 0, 1, ..., N-1``;
+* the best node ``s`` and the second ``t`` (lowest id on ties), ``D = sqrt(d_s)``;
+* the activity ``a = exp(-D)``, the insertion threshold ``a_T``, the firing (habituation)
+  threshold ``h_T``, the learning rates ``eps_b`` (winner) and ``eps_n`` (neighbours), the
+  edge age limit ``a_max``;
+* the firing counters ``h_i``, one Euler step of Stanley's
+  ``tau dh/dt = alpha (h0 - h) - S`` per learning step, through
+  :func:`habsom.habituation.habituate`.
+
+Storage, capacity ``M`` (``max_nodes``) fixed at construction, nothing reallocated:
+
+``wt``
+    ``(N, M)`` weights, transposed (``wt[k, i] = w_ik``) so the distance loop runs across
+    nodes with unit stride;
+``h``
+    ``(M,)`` firing counters (``h0`` in free slots);
+``alive``
+    ``(M,)`` whether slot ``i`` holds a node (a node's id is its slot: stable for its life);
+``age``
+    ``(M, M)`` symmetric edge ages, ``-1`` where there is no edge;
+``deg``
+    ``(M,)`` edges per node;
+``cnt``
+    counters (``C_*``): slots ever used, nodes alive, insertions, removals, insertions
+    refused at capacity, scans seen by the ``a_T = "auto"`` calibration;
+``p``
+    the parameter vector (``P_*``); ``p[P_AT]`` is written once when ``a_T`` is calibrated;
+``buf``, ``prev``
+    the a_T calibration's scan-to-scan distances and its last scan;
+``st``, ``ring``
+    the readout's scale and its ring of recent winner distances (:mod:`habsom.models.readout`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from habsom.habituation import habituate
+from habsom.models.readout import ST_SCALE, readout, record_distance
+
+# Indices into the parameter vector ``p``.
+P_AT = 0  # insertion (activity) threshold; 0 (never insert) until "auto" is calibrated
+P_HT = 1  # firing-counter threshold
+P_EPS_B = 2
+P_EPS_N = 3
+P_ALPHA = 4
+P_H0 = 5
+P_TAU_B = 6
+P_TAU_N = 7
+P_TAU_R = 8
+P_AMAX = 9
+P_WINDOW = 10  # scans of the a_T = "auto" calibration; 0 when a_T is a number
+P_CAL_QUANTILE = 11  # quantile of the scan-to-scan distances that calibrates a_T
+P_READOUT = 12  # readout code (habsom.models.readout)
+P_FLOOR = 13  # h0 - 1/alpha
+P_SCALE_AUTO = 14  # 1 when the mismatch scale is learned (habsom.models.readout)
+P_SCALE_QUANTILE = 15
+P_SCALE_REFRESH = 16
+P_LIMIT = 17  # largest |x_k| accepted
+N_PARAMS = 18
+
+# Indices into the counters ``cnt``.
+C_HI = 0  # slots ever used: every node id is below it
+C_ALIVE = 1
+C_INSERTED = 2
+C_REMOVED = 3
+C_REFUSED = 4  # insertions refused because every slot was taken
+C_SEEN = 5  # scans seen by the "auto" calibration
+N_COUNTERS = 6
+
+#: Returned by :func:`step` when the input holds a NaN or an infinity (nothing is changed).
+BAD_INPUT = -1.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _valid(v: np.ndarray, limit: float) -> bool:
+    """Every component finite and within ``+-limit`` (so no squared distance overflows)."""
+    for i in range(v.shape[0]):
+        if not abs(v[i]) <= limit:
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _best_two(
+    wt: np.ndarray, alive: np.ndarray, hi: int, x: np.ndarray, d: np.ndarray, out: np.ndarray
+) -> None:
+    """``d_i`` for every slot below ``hi``; ``out[0] = s``, ``out[1] = t`` among live nodes.
+
+    Ties go to the lowest id: ``s`` is the first node in the order (d, id), ``t`` the second.
+    """
+    dim = wt.shape[0]
+    for j in range(hi):
+        d[j] = 0.0
+    k = 0
+    while k + 8 <= dim:  # eight components a pass over the nodes, added one by one in order
+        x0, x1, x2, x3 = x[k], x[k + 1], x[k + 2], x[k + 3]
+        x4, x5, x6, x7 = x[k + 4], x[k + 5], x[k + 6], x[k + 7]
+        for j in range(hi):
+            e0 = wt[k, j] - x0
+            e1 = wt[k + 1, j] - x1
+            e2 = wt[k + 2, j] - x2
+            e3 = wt[k + 3, j] - x3
+            e4 = wt[k + 4, j] - x4
+            e5 = wt[k + 5, j] - x5
+            e6 = wt[k + 6, j] - x6
+            e7 = wt[k + 7, j] - x7
+            acc = (((d[j] + e0 * e0) + e1 * e1) + e2 * e2) + e3 * e3
+            d[j] = (((acc + e4 * e4) + e5 * e5) + e6 * e6) + e7 * e7
+        k += 8
+    while k < dim:
+        xk = x[k]
+        for j in range(hi):
+            e = wt[k, j] - xk
+            d[j] += e * e
+        k += 1
+    # Two passes (each a branch-free select): the first minimum, then the first minimum of
+    # the rest; strict "<" keeps the lowest id on ties.
+    s = 0
+    ds = np.inf
+    for j in range(hi):
+        dj = d[j] if alive[j] else np.inf
+        if dj < ds:
+            ds = dj
+            s = j
+    t = 0
+    dt = np.inf
+    for j in range(hi):
+        dj = d[j] if (alive[j] and j != s) else np.inf
+        if dj < dt:
+            dt = dj
+            t = j
+    if ds == np.inf:  # every distance overflowed: the order (d, id) is the order of ids
+        s = -1
+        for j in range(hi):
+            if alive[j]:
+                s = j
+                break
+    if dt == np.inf:
+        for j in range(hi):
+            if alive[j] and j != s:
+                t = j
+                break
+    out[0] = s
+    out[1] = t
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _nearest_rank(a: np.ndarray, q: float) -> float:
+    """The nearest-rank ``q`` quantile: the ``ceil(q n)``-th smallest of the ``n`` values."""
+    b = np.sort(a)
+    n = b.shape[0]
+    k = min(max(int(np.ceil(q * n)) - 1, 0), n - 1)
+    return float(b[k])
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _calibrate(
+    x: np.ndarray, p: np.ndarray, cnt: np.ndarray, buf: np.ndarray, prev: np.ndarray
+) -> None:
+    """One scan of the a_T calibration: with ``m`` the nearest-rank quantile of the distances
+    ``|x_t - x_{t-1}|`` between consecutive scans of the first ``window`` learning scans,
+    ``a_T = exp(-m)``, set when the window is complete."""
+    seen = cnt[C_SEEN]
+    if seen > 0:
+        acc = 0.0
+        for k in range(x.shape[0]):
+            e = x[k] - prev[k]
+            acc += e * e
+        buf[seen - 1] = np.sqrt(acc)
+    for k in range(x.shape[0]):
+        prev[k] = x[k]
+    seen += 1
+    cnt[C_SEEN] = seen
+    if seen == int(p[P_WINDOW]):
+        p[P_AT] = np.exp(-_nearest_rank(buf[: seen - 1], p[P_CAL_QUANTILE]))
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _learn(
+    wt: np.ndarray,
+    h: np.ndarray,
+    alive: np.ndarray,
+    age: np.ndarray,
+    deg: np.ndarray,
+    cnt: np.ndarray,
+    p: np.ndarray,
+    buf: np.ndarray,
+    prev: np.ndarray,
+    x: np.ndarray,
+    s: int,
+    t: int,
+    distance: float,
+    forget: bool,
+    nb: np.ndarray,
+    ones: np.ndarray,
+    scratch: np.ndarray,
+) -> None:
+    """One learning step after the winners are known (docs/gwr.md, steps 4-9)."""
+    dim = wt.shape[0]
+    M = h.shape[0]
+    h0 = p[P_H0]
+    # 4. the edge s-t: made, or its age reset.
+    if age[s, t] < 0:
+        deg[s] += 1
+        deg[t] += 1
+    age[s, t] = 0
+    age[t, s] = 0
+    # 5. insertion or adaptation.
+    if cnt[C_SEEN] < int(p[P_WINDOW]):
+        _calibrate(x, p, cnt, buf, prev)
+    a = np.exp(-distance)
+    r = -1
+    if a < p[P_AT] and h[s] < p[P_HT]:
+        for j in range(M):
+            if not alive[j]:
+                r = j
+                break
+        if r < 0:
+            cnt[C_REFUSED] += 1
+    if r >= 0:
+        for k in range(dim):
+            wt[k, r] = (wt[k, s] + x[k]) / 2.0
+        h[r] = h0
+        alive[r] = True
+        age[r, s] = 0
+        age[s, r] = 0
+        age[r, t] = 0
+        age[t, r] = 0
+        age[s, t] = -1
+        age[t, s] = -1
+        deg[r] = 2
+        if r >= cnt[C_HI]:
+            cnt[C_HI] = r + 1
+        cnt[C_ALIVE] += 1
+        cnt[C_INSERTED] += 1
+        # 6. the edges of s age (the list of its neighbours is made on the way).
+        n = 0
+        for j in range(cnt[C_HI]):
+            if age[s, j] >= 0:
+                age[s, j] += 1
+                age[j, s] = age[s, j]
+                nb[n] = j
+                n += 1
+    else:
+        e = p[P_EPS_B] * h[s]
+        for k in range(dim):
+            wt[k, s] += e * (x[k] - wt[k, s])
+        eps_n = p[P_EPS_N]
+        # Adaptation of the neighbours, then (same pass, same set of edges) step 6.
+        n = 0
+        for j in range(cnt[C_HI]):
+            if age[s, j] >= 0:
+                e = eps_n * h[j]
+                for k in range(dim):
+                    wt[k, j] += e * (x[k] - wt[k, j])
+                age[s, j] += 1
+                age[j, s] = age[s, j]
+                nb[n] = j
+                n += 1
+    hi = cnt[C_HI]
+    # 7. habituation of the winner and its neighbours (and recovery of the rest).
+    habituate(
+        h[:hi],
+        s,
+        1.0,
+        nb,
+        ones,
+        n,
+        p[P_TAU_B],
+        p[P_TAU_N],
+        p[P_TAU_R],
+        p[P_ALPHA],
+        h0,
+        forget,
+        scratch,
+    )
+    # 8. edges older than a_max go, then nodes left without edges.
+    amax = int(p[P_AMAX])
+    for q in range(n):
+        j = nb[q]
+        if age[s, j] > amax:
+            age[s, j] = -1
+            age[j, s] = -1
+            deg[s] -= 1
+            deg[j] -= 1
+            if deg[j] == 0:
+                alive[j] = False
+                h[j] = h0
+                cnt[C_ALIVE] -= 1
+                cnt[C_REMOVED] += 1
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _novelty(p: np.ndarray, st: np.ndarray, distance: float, hs: float) -> float:
+    return readout(int(p[P_READOUT]), distance, hs, p[P_H0], p[P_FLOOR], st[ST_SCALE])
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _record(p: np.ndarray, st: np.ndarray, ring: np.ndarray, distance: float) -> None:
+    if p[P_SCALE_AUTO] != 0.0:
+        record_distance(ring, st, distance, p[P_SCALE_QUANTILE], int(p[P_SCALE_REFRESH]))
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def step(
+    wt: np.ndarray,
+    h: np.ndarray,
+    alive: np.ndarray,
+    age: np.ndarray,
+    deg: np.ndarray,
+    cnt: np.ndarray,
+    p: np.ndarray,
+    buf: np.ndarray,
+    prev: np.ndarray,
+    st: np.ndarray,
+    ring: np.ndarray,
+    x: np.ndarray,
+    learn: bool,
+    forget: bool,
+    work: np.ndarray,
+    iwork: np.ndarray,
+) -> float:
+    """One presentation; returns the novelty, read before any update.
+
+    ``st`` and ``ring`` are the readout's scale state (:mod:`habsom.models.readout`).
+    ``work`` holds ``3 M + 4`` floats: distances ``[0, M)``, ones ``[M, 2M)`` (set once by
+    the caller), scratch ``[2M, 3M+1)`` and the outputs ``(s, D, h_s)`` at ``[3M+1, 3M+4)``;
+    ``iwork`` holds ``M + 2`` ints (neighbour list, then ``s`` and ``t``). Returns
+    :data:`BAD_INPUT` and changes nothing when ``x`` is not finite or beyond the limit.
+    """
+    if not _valid(x, p[P_LIMIT]):
+        return BAD_INPUT
+    M = h.shape[0]
+    d = work[:M]
+    stw = iwork[M:]
+    _best_two(wt, alive, cnt[C_HI], x, d, stw)
+    s = stw[0]
+    distance = np.sqrt(d[s])
+    hs = h[s]
+    novelty = _novelty(p, st, distance, hs)
+    work[3 * M + 1] = s
+    work[3 * M + 2] = distance
+    work[3 * M + 3] = hs
+    if learn:
+        _record(p, st, ring, distance)
+        _learn(
+            wt,
+            h,
+            alive,
+            age,
+            deg,
+            cnt,
+            p,
+            buf,
+            prev,
+            x,
+            s,
+            stw[1],
+            distance,
+            forget,
+            iwork[:M],
+            work[M : 2 * M],
+            work[2 * M : 3 * M + 1],
+        )
+    return novelty
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def process(
+    wt: np.ndarray,
+    h: np.ndarray,
+    alive: np.ndarray,
+    age: np.ndarray,
+    deg: np.ndarray,
+    cnt: np.ndarray,
+    p: np.ndarray,
+    buf: np.ndarray,
+    prev: np.ndarray,
+    st: np.ndarray,
+    ring: np.ndarray,
+    X: np.ndarray,
+    learn: bool,
+    forget: bool,
+    novelty: np.ndarray,
+    winners: np.ndarray,
+    distance: np.ndarray,
+    efficacy: np.ndarray,
+) -> None:
+    """:func:`step` on every row of ``X`` in order (rows pre-validated)."""
+    M = h.shape[0]
+    d = np.empty(M)
+    ones = np.ones(M)
+    scratch = np.empty(M + 1)
+    nb = np.empty(M, dtype=np.int64)
+    stw = np.empty(2, dtype=np.int64)
+    for i in range(X.shape[0]):
+        x = X[i]
+        _best_two(wt, alive, cnt[C_HI], x, d, stw)
+        s = stw[0]
+        dist = np.sqrt(d[s])
+        hs = h[s]
+        novelty[i] = _novelty(p, st, dist, hs)
+        winners[i] = s
+        distance[i] = dist
+        efficacy[i] = hs
+        if learn:
+            _record(p, st, ring, dist)
+            _learn(
+                wt,
+                h,
+                alive,
+                age,
+                deg,
+                cnt,
+                p,
+                buf,
+                prev,
+                x,
+                s,
+                stw[1],
+                dist,
+                forget,
+                nb,
+                ones,
+                scratch,
+            )
