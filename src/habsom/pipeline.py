@@ -6,8 +6,9 @@ the model sees, the model returns novelty and the winner, and sinks write it.
 
 :class:`ScoreConfig` holds every option of a run, one field per option, frozen and picklable
 (so a run can be shipped to another process or machine unchanged). :func:`score_log` scores
-a whole log; :func:`score_stream` scores scans one by one as they come (a live robot);
-:func:`write_outputs` writes a result where the configuration asks.
+a whole log; :func:`score_stream` (or a :class:`StreamScorer`) scores scans one by one as they
+come (a live robot), with the same numbers; :func:`write_outputs` writes a result where the
+configuration asks.
 
 Examples
 --------
@@ -22,7 +23,7 @@ Examples
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -37,17 +38,22 @@ from habsom.timebase import TIME_BASES, TimeBase
 if TYPE_CHECKING:
     from habsom.filter import NoveltyFilter
     from habsom.io.formats import ReadOptions
+    from habsom.io.stream import Scan
 
 __all__ = [
     "OUT_SUFFIXES",
     "ScoreConfig",
     "ScoreResult",
+    "Scored",
+    "StreamScorer",
     "apply_time_base",
     "build_model",
     "check_outputs",
     "measured_rate",
     "measured_spacing",
     "score_log",
+    "score_stream",
+    "stream_model",
     "write_outputs",
 ]
 
@@ -76,6 +82,10 @@ class ScoreConfig:
         Sectors a LaserScan is reduced to.
     kind : {"ranges", "inputs"}, optional
         Force the meaning of the values (default: as the format says).
+    time_column : str, optional
+        The time column of a CSV, by name or position (default: ``time_s``, ``time``, ``t``).
+    range_columns : tuple of str
+        The scan columns of a CSV: names, globs or position ranges (``"1-16"``, from 0).
     max_range : float, default=4.0
         Threshold for ranges (m).
     ring : int, optional
@@ -119,6 +129,8 @@ class ScoreConfig:
     odom_topic: str | None = None
     sectors: int = 16
     kind: Kind | None = None
+    time_column: str | None = None
+    range_columns: tuple[str, ...] = ()
     max_range: float = 4.0
     ring: int | None = None
     # presentation
@@ -149,12 +161,23 @@ class ScoreConfig:
             raise ValueError(f"--time-base {self.time_base!r}: one of {', '.join(TIME_BASES)}")
         if self.out is not None and self.out.suffix.lower() not in OUT_SUFFIXES:
             raise ValueError(f"--out {self.out}: write a .csv or a .mcap file")
+        if self.plot is not None:  # the file really written: "e6" draws e6.png
+            from habsom._atomic import figure_path
+
+            object.__setattr__(self, "plot", figure_path(self.plot))
 
     def read_options(self) -> ReadOptions:
         """The reader's share of the options."""
         from habsom.io.formats import ReadOptions
 
-        return ReadOptions(self.topics, self.odom_topic, self.sectors, self.kind)
+        return ReadOptions(
+            self.topics,
+            self.odom_topic,
+            self.sectors,
+            self.kind,
+            time_column=self.time_column,
+            range_columns=self.range_columns,
+        )
 
     def taus(self) -> dict[str, float | None]:
         """The time constants as given (``None``: not given), by parameter name."""
@@ -232,13 +255,20 @@ def measured_spacing(dist: NDArray[np.float64] | None) -> float | None:
     return float(dist[-1] - dist[0]) / (len(dist) - 1)
 
 
-def check_outputs(config: ScoreConfig) -> None:
-    """Check every output of ``config`` before any work, so that nothing is half done."""
-    from habsom._atomic import check_target
+def check_outputs(
+    config: ScoreConfig, *, source: str | os.PathLike[str] | ScanLog | None = None
+) -> None:
+    """Check every output of ``config`` before any work, so that nothing is half done.
 
-    for target in (config.out, config.plot, config.save):
-        if target is not None:
-            check_target(target)
+    No output may be the log ``source`` or another output; the table and the plot may not
+    be the state file read either (saving the model back over it is allowed: it is
+    written whole or not at all). See :mod:`habsom._atomic` for the rest of the policy.
+    """
+    from habsom._atomic import check_outputs as check
+
+    log = None if isinstance(source, ScanLog) else source
+    check([config.out, config.plot, config.save], inputs=[log])
+    check([config.out, config.plot], inputs=[config.state])
 
 
 def build_model(
@@ -317,6 +347,12 @@ def score_log(
     for note in log.notes:
         say(f"note: {note}")
     X = to_inputs(log, max_range=config.max_range, ring=config.ring)
+    if config.ring is not None and log.angles is None and config.ring != log.values.shape[1]:
+        k = log.values.shape[1]
+        say(
+            f"note: the log has no bearings: its {k} scan columns are taken as a full ring, "
+            f"column 0 straight ahead, counter-clockwise, {360 / k:.4g} degrees apart"
+        )
     shown = present(X, log, every_m=config.every_m, every_k=config.every_k)
     changes = apply_time_base(
         config.taus(),
@@ -357,6 +393,168 @@ def score_log(
         changes,
         list(log.notes),
     )
+
+
+@dataclass(frozen=True)
+class Scored:
+    """The model's answer to one presentation of a stream.
+
+    Attributes
+    ----------
+    novelty : float
+    winner : int
+        The best-matching unit.
+    inputs : ndarray of float64, shape (dim,)
+        What the model saw.
+    index : int
+        The scan the presentation was made at (counted from 0).
+    stamp_ns : int, optional
+    distance_m : float, optional
+    """
+
+    novelty: float
+    winner: int
+    inputs: NDArray[np.float64]
+    index: int
+    stamp_ns: int | None
+    distance_m: float | None
+
+
+class StreamScorer:
+    """Score scans one at a time: inputs, presentation, one model step each.
+
+    The incremental form of :func:`score_log`: fed the same scans, it gives the same
+    novelty and winners, value for value (the model's ``step`` equals its ``process``).
+
+    Parameters
+    ----------
+    model : NoveltyFilter
+        Scored (and, with ``config.learn``, trained) in place.
+    config : ScoreConfig
+        Its input, presentation and learning options apply; ``fmt``, topics and outputs
+        do not.
+    kind : {"ranges", "inputs"}, default="ranges"
+        What the scans' values are (``config.kind`` overrides it).
+    angles : ndarray, optional
+        Bearings of the sensors, for ``config.ring`` (else an even ring is assumed).
+    """
+
+    def __init__(
+        self,
+        model: NoveltyFilter,
+        config: ScoreConfig,
+        *,
+        kind: Kind = "ranges",
+        angles: NDArray[np.float64] | None = None,
+    ) -> None:
+        from habsom.io.present import Presenter
+
+        self.model = model
+        self.config = config
+        self.kind: Kind = config.kind or kind
+        self.angles = angles
+        self.presenter = Presenter(every_m=config.every_m, every_k=config.every_k)
+        self._checked_ring = False
+
+    def inputs(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
+        """One scan's values as the model's inputs (normalised, resampled onto the ring)."""
+        from habsom.io.prepare import check_full_ring
+        from habsom.io.rings import resample_ring, ring_angles
+        from habsom.preprocessing import ranges_to_inputs
+
+        v = np.asarray(values, dtype=np.float64)
+        x = (
+            ranges_to_inputs(v, self.config.max_range, nan="no-echo")
+            if self.kind == "ranges"
+            else v
+        )
+        ring = self.config.ring
+        if ring is None or ring == x.shape[-1]:
+            return np.ascontiguousarray(x, dtype=np.float64)
+        if ring < 1:
+            raise InputError(f"--ring must be a positive number of sensors, got {ring}")
+        angles = self.angles if self.angles is not None else ring_angles(x.shape[-1])
+        if not self._checked_ring:
+            check_full_ring(angles)
+            self._checked_ring = True
+        out: NDArray[np.float64] = resample_ring(x[None, :], angles, ring, start=float(angles[0]))[
+            0
+        ]
+        return out
+
+    def feed(self, scan: Scan) -> Scored | None:
+        """Score one scan; ``None`` where the presenter holds it back.
+
+        Raises
+        ------
+        InputError
+            A scan that does not fit the model (its size) or holds bad values; the model is
+            unchanged.
+        """
+        x = self.inputs(scan.values)
+        if x.shape != (self.model.dim,):
+            raise InputError(f"scans have {x.size} values, the filter expects {self.model.dim}")
+        p = self.presenter.feed(x, stamp_ns=scan.stamp_ns, xy=scan.xy, distance_m=scan.distance_m)
+        if p is None:
+            return None
+        c = self.config
+        novelty = self.model.step(p.inputs, learn=c.learn, forget=c.forget)
+        winner = self.model.last_winner
+        assert winner is not None
+        return Scored(novelty, winner, p.inputs, p.index, p.stamp_ns, p.distance_m)
+
+
+def stream_model(config: ScoreConfig, dim: int) -> NoveltyFilter:
+    """The model of a stream: as :func:`build_model`, with the time constants converted by
+    the configuration's own rate and spacing (a stream cannot measure them in advance)."""
+    changes = apply_time_base(
+        config.taus(), config.time_base, rate=config.rate, spacing=config.every_m
+    )
+    return build_model(config, dim, changes)
+
+
+def score_stream(
+    scans: Iterable[Scan],
+    model: NoveltyFilter,
+    config: ScoreConfig,
+    *,
+    kind: Kind | None = None,
+    angles: NDArray[np.float64] | None = None,
+) -> Iterator[Scored]:
+    """Score a stream of scans as they come; one :class:`Scored` per presentation.
+
+    Parameters
+    ----------
+    scans : iterable of Scan
+        A :class:`~habsom.io.stream.ScanStream` (its ``kind`` and ``angles`` are used) or
+        any iterable of scans.
+    model : NoveltyFilter
+        Updated in place as the stream is read (see :func:`stream_model` to make one).
+    config : ScoreConfig
+    kind, angles
+        For a plain iterable: what the values are (default ``"ranges"``) and the sensors'
+        bearings.
+
+    Examples
+    --------
+    >>> from habsom import NoveltyFilter
+    >>> from habsom.io.stream import Scan
+    >>> scans = [Scan(np.full(16, 1.0)) for _ in range(3)]
+    >>> [round(s.novelty, 3) for s in score_stream(scans, NoveltyFilter(16), ScoreConfig())]
+    [1.0, 0.7, 0.494]
+    """
+    from habsom.io.stream import ScanStream
+
+    k: Kind = kind or "ranges"
+    if isinstance(scans, ScanStream):
+        k = kind or scans.kind
+    scorer = StreamScorer(model, config, kind=k, angles=angles)
+    for scan in scans:
+        if scorer.angles is None and isinstance(scans, ScanStream):
+            scorer.angles = scans.angles  # a LaserScan's bearings come with its first scan
+        got = scorer.feed(scan)
+        if got is not None:
+            yield got
 
 
 def write_outputs(

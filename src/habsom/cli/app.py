@@ -10,7 +10,7 @@ from typing import Annotated
 
 import typer
 
-from habsom.cli import curves, datasets, reproduce, score, sim, uci
+from habsom.cli import curves, datasets, live, reproduce, score, sim, uci
 
 app = typer.Typer(
     name="habsom",
@@ -45,6 +45,7 @@ def _main(
 # Keep this list sorted by command name.
 app.command()(curves.curves)
 app.command()(datasets.datasets)
+app.command()(live.live)
 app.command()(reproduce.reproduce)
 app.command()(score.score)
 app.add_typer(sim.sim_app, name="sim")

@@ -73,6 +73,12 @@ def reproduce(
     ] = None,
 ) -> None:
     """Run Figure 1 and Experiments 1 and 2 of the paper over many seeds; write the report."""
+    from habsom._atomic import check_outputs
+
     with user_errors():
+        if out_dir.exists() and not out_dir.is_dir():
+            raise NotADirectoryError(f"--out {out_dir}: a file, not a folder")
+        out_dir.mkdir(parents=True, exist_ok=True)
+        check_outputs([out_dir / "REPORT.md", out_dir / "summary.json"])
         code = run(seeds, out_dir, variant.value, workers)
     raise typer.Exit(code)

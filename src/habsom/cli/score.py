@@ -56,6 +56,23 @@ def score(
     sectors: Annotated[
         int, typer.Option(min=1, metavar="N", help="Sectors a LaserScan is reduced to.")
     ] = 16,
+    time_column: Annotated[
+        str | None,
+        typer.Option(
+            metavar="COLUMN",
+            help="CSV: the time column (seconds), by name or position from 0 "
+            "(default: time_s, time or t).",
+        ),
+    ] = None,
+    range_columns: Annotated[
+        list[str] | None,
+        typer.Option(
+            metavar="COLUMNS",
+            help="CSV: the scan columns, ranges in metres (--inputs: inputs in [0, 1]): "
+            "names, globs ('front*') or positions from 0 ('1-16'), comma-separated or "
+            "repeated (default: range_*, sonar_*, input_*).",
+        ),
+    ] = None,
     ring: Annotated[
         int | None,
         typer.Option(
@@ -182,6 +199,8 @@ def score(
             odom_topic=odom_topic,
             sectors=sectors,
             kind=kind,
+            time_column=time_column,
+            range_columns=tuple(range_columns or ()),
             max_range=max_range if max_range is not None else ScoreConfig.max_range,
             ring=ring,
             every_m=every,
@@ -204,7 +223,7 @@ def score(
             plot=plot,
             save=save,
         )
-        check_outputs(config)  # every output, before any work
+        check_outputs(config, source=infile)  # every output, before any work
         bar = Progress(console=console, transient=True)  # started once scoring starts
         task = bar.add_task("scoring", total=None)
 
@@ -221,7 +240,7 @@ def score(
         write_outputs(result, config, title=infile.name, report=say)
     console.print(
         f"scored {len(result.novelty)} of {result.n_scans} scans -> {out}"
-        + (f"; plot {plot}" if plot else "")
+        + (f"; plot {config.plot}" if config.plot else "")
         + (f"; saved filter to {save}" if save else ""),
         highlight=False,
     )

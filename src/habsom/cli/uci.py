@@ -84,7 +84,7 @@ def uci(
 
     The table goes to stdout; the figure, table and JSON to --out.
     """
-    from habsom._atomic import atomic_path
+    from habsom._atomic import atomic_path, check_outputs
     from habsom.datasets import dataset_path
     from habsom.figures import plot_lap_novelty
     from habsom.io import read_log
@@ -100,6 +100,12 @@ def uci(
         if max_range_alias is not None:
             max_range_m = max_range_alias
         source = data if data is not None else dataset_path("uci-24")
+        if out_dir.exists() and not out_dir.is_dir():
+            raise NotADirectoryError(f"--out {out_dir}: a file, not a folder")
+        out_dir.mkdir(parents=True, exist_ok=True)
+        check_outputs(
+            [out_dir / n for n in ("novelty.png", "table.md", "results.json")], inputs=[source]
+        )
         log = read_log(source, "uci")
         rate = RATE_HZ  # the data set's documented rate: the file records no time
         X = to_inputs(log, max_range=max_range_m)
