@@ -13,12 +13,12 @@ from rich.progress import Progress
 
 from habsom.cli._common import console, user_errors
 from habsom.cli._common import out as print_result
-from habsom.experiments.variants import ABLATIONS, COMBINATIONS, CORRIDOR_ABLATIONS, VARIANTS
+from habsom.experiments.variants import all_variants
 
 #: Every configuration ``--variant`` accepts, the paper's and the candidates first.
 VariantChoice = Enum(  # type: ignore[misc]
     "VariantChoice",
-    {k: k for k in (*VARIANTS, *ABLATIONS, *COMBINATIONS, *CORRIDOR_ABLATIONS)},
+    {k: k for k in all_variants()},
     type=str,
 )
 _PAPER = VariantChoice("paper")

@@ -228,6 +228,12 @@ CORRIDOR_ABLATIONS: dict[str, Variant] = {
 }
 
 
+def all_variants() -> dict[str, Variant]:
+    """Every configuration by name: the paper's, the candidates, ablations, combinations,
+    corridor ablations and other models (the choices of ``habsom reproduce --variant``)."""
+    return {**VARIANTS, **ABLATIONS, **COMBINATIONS, **CORRIDOR_ABLATIONS, **MODEL_VARIANTS}
+
+
 def get(name: str) -> Variant:
     """The variant (or ablation) called ``name``; ``ValueError`` naming the choices otherwise.
 
@@ -236,7 +242,7 @@ def get(name: str) -> Variant:
     >>> get("eta-nb+per-metre").changes[0]
     'neighbour learning rate 0.05 (winner 0.25)'
     """
-    table = {**VARIANTS, **ABLATIONS, **COMBINATIONS, **CORRIDOR_ABLATIONS, **MODEL_VARIANTS}
+    table = all_variants()
     if name not in table:
         raise ValueError(f"unknown variant {name!r}; choose from {', '.join(sorted(table))}")
     return table[name]
