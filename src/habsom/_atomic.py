@@ -29,6 +29,8 @@ from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+from habsom.errors import HabsomError
+
 __all__ = [
     "FIGURE_SUFFIXES",
     "OutputError",
@@ -60,7 +62,7 @@ _STALE = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)-[0-9a-f]{8}\." + _TAG + r"(\
 PathLike = str | os.PathLike[str]
 
 
-class OutputError(ValueError):
+class OutputError(HabsomError, ValueError):
     """An output path that habsom refuses to write (it would lose or damage data)."""
 
 
