@@ -151,9 +151,8 @@ def test_habsom_score_on_a_mutated_log_exits_cleanly(tmp_path: Path, seed: int) 
     before = _digest(src)
     out = tmp_path / "n.csv"
     r = runner.invoke(app, ["score", str(src), "--out", str(out), "--ranges"])
-    assert ("Traceback" not in r.output and r.exception is None) or isinstance(
-        r.exception, SystemExit
-    )
+    assert "Traceback" not in r.output
+    assert r.exception is None or isinstance(r.exception, SystemExit), r.exception
     assert _digest(src) == before
     if r.exit_code == 0:
         assert out.read_text().startswith(("time_s,", "novelty,"))

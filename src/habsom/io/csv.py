@@ -50,7 +50,7 @@ __all__ = [
 #: Widest table read (columns); a LaserScan of 0.1 degree beams has 3,600.
 MAX_COLUMNS = 65_536
 #: Rows per block of :func:`iter_tables`.
-BLOCK_ROWS = 50_000
+BLOCK_ROWS = 10_000
 #: Rows looked at to tell label columns from numeric ones.
 SNIFF_ROWS = 1_000
 
@@ -214,7 +214,8 @@ def _blocks(src: _Rows, p: Path, rows: int) -> Iterator[Table]:
     names = header if header is not None else [f"col{j}" for j in range(width)]
     _check_width(head, lines, width, p)
     numeric = [j for j in range(width) if any(_is_number(r[j]) for r in head)]
-    label_cols = [j for j in range(width) if j not in set(numeric)]
+    is_numeric = set(numeric)
+    label_cols = [j for j in range(width) if j not in is_numeric]
     kept = [names[j] for j in numeric]
 
     def table(block: list[list[str]], at: list[int]) -> Table:
@@ -226,16 +227,20 @@ def _blocks(src: _Rows, p: Path, rows: int) -> Iterator[Table]:
     block, at = head, lines
     for r in src:
         if len(block) >= rows:
-            yield table(block, at)
-            block, at = [], []
+            done = table(block, at)
+            block, at = [], []  # the raw rows go before the block is handed on
+            yield done
         if len(r) != width:
             raise InputError(f"{p}: line {src.line} has {len(r)} fields, expected {width}")
         block.append(r)
         at.append(src.line)
     while len(block) > rows:
-        yield table(block[:rows], at[:rows])
+        done = table(block[:rows], at[:rows])
         block, at = block[rows:], at[rows:]
-    yield table(block, at)
+        yield done
+    done = table(block, at)
+    del block, at
+    yield done
 
 
 def _check_width(block: list[list[str]], lines: list[int], width: int, p: Path) -> None:

@@ -79,6 +79,7 @@ def select_columns(columns: Sequence[str], specs: Sequence[str], what: str) -> l
     ['front', 'front_left']
     """
     out: list[str] = []
+    seen: set[str] = set()
     for spec in (s.strip() for group in specs for s in group.split(",")):
         if not spec:
             continue
@@ -99,7 +100,10 @@ def select_columns(columns: Sequence[str], specs: Sequence[str], what: str) -> l
                 raise InputError(
                     f"{what} {spec!r} matches no column; columns are {_short(columns)}"
                 )
-        out += [c for c in got if c not in out]
+        for c in got:
+            if c not in seen:
+                seen.add(c)
+                out.append(c)
     return out
 
 
@@ -208,7 +212,8 @@ def map_columns(table: Table, source: Path, options: ReadOptions) -> ColumnMap:
         time = next((n for n in _TIME_NAMES if n in table.names), None)
     if options.range_columns:
         scan = select_columns(table.columns, options.range_columns, "--range-columns")
-        words = [c for c in scan if c not in table.names]
+        numeric = set(table.names)
+        words = [c for c in scan if c not in numeric]
         if words:
             raise InputError(f"{source}: --range-columns: {words} hold no numbers")
         if time in scan:
@@ -242,7 +247,8 @@ def _how_to_map(source: Path, table: Table) -> str:
     cols = [c for c in table.names if c not in META_COLUMNS]
     timeish = [c for c in table.names if re.search(r"time|stamp|^t$|^sec", c, re.IGNORECASE)]
     rest = [c for c in cols if c not in timeish]
-    pos = [table.columns.index(c) for c in rest]
+    where = {c: j for j, c in enumerate(table.columns)}
+    pos = [where[c] for c in rest]
     if len(pos) > 1 and pos == list(range(pos[0], pos[-1] + 1)):
         example = f"--range-columns {pos[0]}-{pos[-1]}"
     else:

@@ -1,0 +1,170 @@
+"""Memory of CSV scoring, streamed in blocks against read whole, and the width limit's cost.
+
+Run: ``python benchmarks/bench_memory.py`` (about 5 minutes: it writes a 5-million-scan CSV
+of 16 ranges and a time, about 0.5 GB, into a temporary folder, then removes it), or
+``--scans 1000000`` for a shorter run.
+
+Each measurement runs in a fresh process and reports its peak resident memory
+(``ru_maxrss``) above the same process's memory once everything is imported, so imports and
+compiled kernels do not count and the two paths compare side by side:
+
+- **streamed**: :func:`habsom.io.csvlog.iter_blocks` -> :func:`habsom.io.prepare.to_inputs`
+  -> ``NoveltyFilter.process`` -> :class:`habsom.io.csv.CsvSink`, block by block, for a
+  fifth of the scans and for all of them: flat memory means the two peaks differ by little.
+- **whole**: ``habsom score`` (reads the whole log, keeps every result) on a few smaller
+  logs, for the growth per million scans.
+- **width**: a header of a million columns (refused at its first line) and a table of
+  :data:`habsom.io.csv.MAX_COLUMNS` columns (read), timed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+SENSORS = 16
+GEN_BLOCK = 200_000
+
+
+def write_log(path: Path, scans: int, seed: int = 0) -> None:
+    """A CSV of ``scans`` rows: ``time_s`` at 10 Hz and 16 ranges (m), written in blocks."""
+    rng = np.random.default_rng(seed)
+    with path.open("w") as fh:
+        fh.write("time_s," + ",".join(f"range_{j}" for j in range(SENSORS)) + "\n")
+        for lo in range(0, scans, GEN_BLOCK):
+            n = min(GEN_BLOCK, scans - lo)
+            block = np.column_stack(
+                [0.1 * np.arange(lo, lo + n), rng.uniform(0.2, 4.5, size=(n, SENSORS))]
+            )
+            np.savetxt(fh, block, fmt="%.3f", delimiter=",")
+
+
+_CHILD = r"""
+import json, resource, sys, time
+mode, src, out = sys.argv[1:4]
+import numpy as np
+from habsom import NoveltyFilter
+from habsom.io.csv import CsvSink
+from habsom.io.csvlog import iter_blocks
+from habsom.io.prepare import to_inputs
+from habsom.pipeline import ScoreConfig, score_log, write_outputs
+NoveltyFilter(16, seed=0).process(np.zeros((2, 16)))  # compile before the baseline
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+t0 = time.perf_counter()
+if mode == "streamed":
+    model, n = NoveltyFilter(16, seed=0), 0
+    with CsvSink(out, ["time_s", "novelty", "winner"]) as sink:
+        for block in iter_blocks(src):
+            x = to_inputs(block, max_range=4.0)
+            nov, win = model.process(x, return_winners=True)
+            sink.write({"time_s": block.stamp_ns / 1e9, "novelty": nov, "winner": win})
+            n += len(x)
+else:
+    from pathlib import Path
+    config = ScoreConfig(out=Path(out))
+    result = score_log(src, config)
+    write_outputs(result, config)
+    n = len(result.novelty)
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+print(json.dumps({"scans": n, "base_mb": base / 1024, "peak_mb": peak / 1024,
+                  "above_mb": (peak - base) / 1024, "seconds": time.perf_counter() - t0}))
+"""
+
+
+def run_child(mode: str, src: Path, out: Path) -> dict[str, float]:
+    r = subprocess.run(
+        [sys.executable, "-c", _CHILD, mode, str(src), str(out)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    result: dict[str, float] = json.loads(r.stdout.strip().splitlines()[-1])
+    return result
+
+
+def width(folder: Path) -> dict[str, float]:
+    """Seconds to refuse a million-column header, and to read a table at the limit."""
+    from habsom.errors import InputError
+    from habsom.io.csv import MAX_COLUMNS, read_csv
+
+    wide = folder / "million.csv"
+    wide.write_text(",".join(f"range_{j}" for j in range(1_000_000)) + "\n1\n")
+    t0 = time.perf_counter()
+    try:
+        read_csv(wide)
+        refused = False
+    except InputError:
+        refused = True
+    t_million = time.perf_counter() - t0
+    at_limit = folder / "limit.csv"
+    rows = np.random.default_rng(0).uniform(0.2, 4.5, size=(3, MAX_COLUMNS))
+    with at_limit.open("w") as fh:
+        fh.write(",".join(f"range_{j}" for j in range(MAX_COLUMNS)) + "\n")
+        np.savetxt(fh, rows, fmt="%.3f", delimiter=",")
+    t0 = time.perf_counter()
+    table = read_csv(at_limit)
+    t_limit = time.perf_counter() - t0
+    assert table.data.shape == (3, MAX_COLUMNS)
+    return {"million_refused": refused, "million_s": t_million, "limit_s": t_limit}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scans", type=int, default=5_000_000, help="Scans in the large CSV.")
+    ap.add_argument(
+        "--whole", type=int, nargs="+", default=[250_000, 500_000], help="Sizes read whole."
+    )
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory(prefix="habsom-bench-memory-") as tmp:
+        d = Path(tmp)
+        rows = []
+        small = max(args.scans // 5, 1)
+        for n in (small, args.scans):
+            src = d / f"log{n}.csv"
+            t0 = time.perf_counter()
+            write_log(src, n)
+            gen_s = time.perf_counter() - t0
+            r = run_child("streamed", src, d / "out.csv")
+            rows.append(("streamed", r))
+            print(f"  wrote {n} scans in {gen_s:.0f} s; streamed: {json.dumps(r)}", file=sys.stderr)
+            src.unlink()
+        for n in args.whole:
+            src = d / f"whole{n}.csv"
+            write_log(src, n)
+            r = run_child("whole", src, d / "out.csv")
+            rows.append(("whole", r))
+            print(f"  whole: {json.dumps(r)}", file=sys.stderr)
+            src.unlink()
+        w = width(d)
+    print("| path | scans | peak above imports (MB) | seconds |")
+    print("|---|---:|---:|---:|")
+    for mode, r in rows:
+        print(f"| {mode} | {r['scans']:,.0f} | {r['above_mb']:.0f} | {r['seconds']:.1f} |")
+    s_small, s_big = rows[0][1], rows[1][1]
+    growth = s_big["above_mb"] - s_small["above_mb"]
+    flat = abs(growth) <= 100 and s_big["above_mb"] <= 100
+    print(
+        f"\nstreamed: {s_big['above_mb']:.0f} MB above imports for {s_big['scans']:,.0f} scans, "
+        f"{growth:+.0f} MB against {s_small['scans']:,.0f} scans: memory "
+        + ("stays flat (within 100 MB)" if flat else "is NOT flat (over 100 MB)")
+    )
+    wholes = [r for m, r in rows if m == "whole"]
+    if len(wholes) >= 2:
+        a, b = wholes[0], wholes[-1]
+        per_m = (b["above_mb"] - a["above_mb"]) / ((b["scans"] - a["scans"]) / 1e6)
+        print(f"read whole (habsom score): {per_m:.0f} MB more per million scans")
+    print(
+        f"a million-column header: {'refused' if w['million_refused'] else 'read'} in "
+        f"{w['million_s']:.2f} s; a table at the 65,536-column limit read in {w['limit_s']:.2f} s"
+    )
+
+
+if __name__ == "__main__":
+    main()
