@@ -240,3 +240,21 @@ def test_a_sink_that_fails_leaves_the_target(tmp_path: Path) -> None:
         raise RuntimeError
     assert t.read_text() == "old\n"
     assert [p.name for p in tmp_path.iterdir()] == ["o.csv"]
+
+
+def test_csv_streams_scan_by_scan_with_the_notes_at_the_end(tmp_path: Path) -> None:
+    from habsom.io.stream import collect, iter_scans
+
+    holes = R.copy()
+    holes[30, 3] = np.nan
+    p = tmp_path / "s.csv"
+    p.write_text(_text(["time_s", *[f"range_{j}" for j in range(8)]], np.column_stack([T, holes])))
+    stream = iter_scans(p)
+    assert stream.kind == "ranges"
+    streamed = collect(stream)
+    whole = read_log(p)
+    np.testing.assert_array_equal(streamed.values, whole.values)
+    np.testing.assert_array_equal(streamed.stamp_ns, whole.stamp_ns)
+    assert any("1 empty or NaN" in n for n in stream.notes)
+    with pytest.raises(InputError, match="no column is named"):
+        iter_scans(_user(tmp_path))

@@ -19,10 +19,12 @@ NaN): ``+inf`` for ranges, 0 for inputs, with a note; an input outside ``[0, 1]`
 from __future__ import annotations
 
 import fnmatch
+import itertools
 import os
 import re
 from collections.abc import Iterator, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -31,6 +33,9 @@ from habsom.errors import InputError
 from habsom.io.csv import BLOCK_ROWS, Table, iter_tables, read_csv
 from habsom.io.formats import ReadOptions
 from habsom.io.log import Kind, ScanLog
+
+if TYPE_CHECKING:
+    from habsom.io.stream import ScanStream
 
 __all__ = [
     "META_COLUMNS",
@@ -298,6 +303,30 @@ class _CsvReader:
 
     def sniff(self, path: Path) -> bool:
         return path.is_file()
+
+    def iter_scans(self, path: Path, options: ReadOptions) -> ScanStream:
+        """The file's scans one at a time, read in blocks (flat memory); label columns are
+        not kept, and the notes are complete once the stream is exhausted."""
+        from habsom.io.stream import Scan, ScanStream
+
+        blocks = iter_blocks(path, options)
+        first = next(blocks)  # maps the columns (and fails) now, not at the first scan
+        stream = ScanStream(iter(()), first.kind, notes=list(first.notes))
+
+        def scans() -> Iterator[Scan]:
+            for block in itertools.chain([first], blocks):
+                st, xy, d = block.stamp_ns, block.xy, block.distance_m
+                for i in range(len(block.values)):
+                    yield Scan(
+                        block.values[i],
+                        None if st is None else int(st[i]),
+                        None if xy is None else (float(xy[i, 0]), float(xy[i, 1])),
+                        None if d is None else float(d[i]),
+                    )
+                stream.notes[:] = block.notes or stream.notes
+
+        stream.scans = scans()
+        return stream
 
     def read(self, path: Path, options: ReadOptions) -> ScanLog:
         table = read_csv(path)
