@@ -255,10 +255,15 @@ def _declared_arrays(
 
 
 def _read_header(fh: IO[bytes], version: tuple[int, int]) -> tuple[tuple[int, ...], bool, Any]:
-    if version == (1, 0):
-        return np.lib.format.read_array_header_1_0(fh)
-    if version == (2, 0):
-        return np.lib.format.read_array_header_2_0(fh)
+    import tokenize
+
+    try:
+        if version == (1, 0):
+            return np.lib.format.read_array_header_1_0(fh)
+        if version == (2, 0):
+            return np.lib.format.read_array_header_2_0(fh)
+    except (tokenize.TokenError, SyntaxError) as exc:  # numpy parses the header as Python
+        raise ValueError(f"malformed .npy header ({exc})") from None
     raise ValueError(f"unsupported .npy version {version}")
 
 
