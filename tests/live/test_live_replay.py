@@ -169,3 +169,63 @@ def test_range_rings_from_messages() -> None:
                 results.append(r)
     assert len(results) == 5 and scorer.model is not None and scorer.model.dim == 4
     assert results[0].inputs.tolist() == [0.75, 0.5, 0.25, 0.0]
+
+
+class _BusyTransport:
+    """A transport whose queue overflowed: it hands over what it kept and counts the rest."""
+
+    def __init__(self, messages: list[object]) -> None:
+        self.waiting = list(messages)
+        self.subscribed: list[tuple[str, str]] = []
+        self.closed = False
+
+    def subscribe(self, topic: str, msgtype: str) -> None:
+        self.subscribed.append((topic, msgtype))
+
+    def receive(self, timeout: float) -> list[object]:
+        out, self.waiting = self.waiting[:10], self.waiting[10:]
+        return out
+
+    @property
+    def dropped(self) -> int:
+        return 17
+
+    def close(self) -> None:
+        self.closed = True
+
+
+def test_transport_source_reports_drops_and_scores_what_arrived() -> None:
+    from habsom.live.runner import TransportSource
+    from habsom.transports import Message
+
+    scans = laser_scans(25)
+    bus = _BusyTransport(
+        [Message("/scan", "sensor_msgs/msg/LaserScan", time.monotonic_ns(), m) for m in scans]
+    )
+    src = TransportSource(bus, scan_topics=["/scan"], odom_topic="/odom")  # type: ignore[arg-type]
+    assert bus.subscribed == [
+        ("/scan", "sensor_msgs/msg/LaserScan"),
+        ("/odom", "nav_msgs/msg/Odometry"),
+    ]
+    scorer = LiveScorer(NoveltyFilter(16, seed=0), ScoreConfig())
+    stats = run(src, scorer, max_results=25)
+    assert stats.results == 25 and src.dropped == 17
+    assert len(stats.latency_ns) == 25 and stats.latency_ms()["median"] >= 0
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--source", "carrier-pigeon"], "replay, dds or zenoh"),
+        ([], "needs a LOG"),
+        ([str(BAG), "--source", "dds"], "takes no LOG"),
+        ([str(BAG), "--scan-type", "sonar"], "laser or range"),
+        ([str(BAG), "--out", "x.txt"], ".csv"),
+        ([str(BAG), "--speed", "0"], "--speed"),
+    ],
+)
+def test_live_refuses_bad_options_in_one_line(args: list[str], message: str) -> None:
+    res = subprocess.run(habsom_cmd("live", *args), capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.startswith("error:") and message in res.stderr
+    assert "Traceback" not in res.stderr
