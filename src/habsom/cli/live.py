@@ -68,7 +68,11 @@ def live(
     save_every: Annotated[
         float, typer.Option(help="Seconds between saves of --state (and on exit).")
     ] = 30.0,
-    model: Annotated[str, typer.Option(help="Model of a fresh run.")] = "som",
+    model: Annotated[str, typer.Option(help="Model of a fresh run: som or gwr.")] = "som",
+    novelty: Annotated[
+        str | None,
+        typer.Option(help="Readout: efficacy (the paper's), mismatch or combined."),
+    ] = None,
     seed: Annotated[int, typer.Option(help="Seed of a fresh model's weights.")] = 0,
     learn: Annotated[bool, typer.Option("--learn/--no-learn", help="Learn while scoring.")] = True,
     forget: Annotated[
@@ -137,6 +141,7 @@ def live(
                 tau_neighbour=tau_neighbour,
                 tau_recover=tau_recover,
                 model=model,
+                novelty=novelty,  # type: ignore[arg-type]  # checked by ScoreConfig
                 state=state if state is not None and state.exists() else None,
                 seed=seed,
                 learn=learn,
@@ -170,7 +175,7 @@ def live(
                     + "; publishing /habsom/novelty, /habsom/winner, /habsom/novel",
                     highlight=False,
                 )
-            warm_up()
+            warm_up(model)
             stats = run(
                 sources,
                 scorer,

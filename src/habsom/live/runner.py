@@ -216,13 +216,14 @@ class LiveStats:
         }
 
 
-def warm_up() -> None:
-    """Compile the model's kernels now (numba, about a second), not on the first scan."""
-    from habsom.filter import NoveltyFilter
+def warm_up(model: str = "som") -> None:
+    """Compile the model's kernels now (numba, a second or more), not on the first scan."""
+    from habsom.models.registry import make_model
 
-    f = NoveltyFilter(2, seed=0)
-    f.step(np.zeros(2))
-    f.step(np.zeros(2), learn=False)
+    m = make_model(model, 2, seed=0)
+    for _ in range(3):
+        m.step(np.zeros(2))
+    m.step(np.zeros(2), learn=False)
 
 
 def stop_on_signals() -> threading.Event:
