@@ -80,12 +80,9 @@ def ranges_to_inputs(
         negative = (r < 0) & (r != -np.inf)
     if negative.any():
         raise InputError(f"ranges must be >= 0 m; negative value at index {_first(negative)}")
-    # REP 117: -inf is too close to measure (0 m); NaN (allowed here) is no echo (+inf).
-    r = (
-        np.where(r == -np.inf, 0.0, np.where(bad, np.inf, r))
-        if (bad.any() or (r == -np.inf).any())
-        else r
-    )
+    close = r == -np.inf
+    if bad.any() or close.any():  # REP 117: -inf too close (0 m); NaN, allowed here, no echo
+        r = np.where(close, 0.0, np.where(bad, np.inf, r))
     return np.asarray(1.0 - np.minimum(r, max_range) / max_range, dtype=np.float64)
 
 

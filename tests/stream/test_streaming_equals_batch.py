@@ -133,3 +133,13 @@ def test_log_scans_round_trip() -> None:
     back = collect(log_scans(log))
     np.testing.assert_array_equal(back.values, log.values)
     np.testing.assert_array_equal(back.distance_m, log.distance_m)
+
+
+def test_gwr_stream_equals_score_log() -> None:
+    from habsom.pipeline import stream_model
+
+    config = ScoreConfig(model="gwr", novelty="combined")
+    batch = score_log(BAG, config)
+    live = list(score_stream(iter_scans(BAG), stream_model(config, 16), config))
+    np.testing.assert_array_equal([s.novelty for s in live], batch.novelty)
+    np.testing.assert_array_equal([s.winner for s in live], batch.winners)
