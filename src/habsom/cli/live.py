@@ -195,7 +195,7 @@ def live(
     lat = stats.latency_ms()
     console.print(
         f"scored {c.scored} scans from {c.received or c.scored} messages in {stats.wall_s:.1f} s"
-        f"; rejected {c.n_rejected}; dropped {sources.dropped}"
+        f"; rejected {c.n_rejected}; malformed {sources.malformed}; dropped {sources.dropped}"
         + (f"; latency median {lat['median']:.3f} ms, p99 {lat['p99']:.3f} ms" if lat else "")
         + (f"; state saved to {state} ({keeper.saves} saves)" if state else ""),
         highlight=False,

@@ -76,6 +76,7 @@ class ReplaySource:
         self.sleep = sleep
         self.exhausted = False
         self.dropped = 0
+        self.malformed = 0
         self._it: Iterator[Scan] = iter(stream)
         self._t0: tuple[float, int] | None = None
         self._next: Scan | None = None  # a scan whose time has not come yet
@@ -135,6 +136,11 @@ class TransportSource:
     def dropped(self) -> int:
         """Messages the transport dropped because the loop fell behind."""
         return int(self.transport.dropped)
+
+    @property
+    def malformed(self) -> int:
+        """Payloads that did not decode as their type (counted, logged, skipped)."""
+        return int(getattr(self.transport, "malformed", 0))
 
     def close(self) -> None:
         """Close the transport."""
