@@ -76,6 +76,7 @@ class ReplaySource:
         self.sleep = sleep
         self.exhausted = False
         self.dropped = 0
+        self.malformed = 0
         self._it: Iterator[Scan] = iter(stream)
         self._t0: tuple[float, int] | None = None
         self._next: Scan | None = None  # a scan whose time has not come yet
@@ -135,6 +136,11 @@ class TransportSource:
     def dropped(self) -> int:
         """Messages the transport dropped because the loop fell behind."""
         return int(self.transport.dropped)
+
+    @property
+    def malformed(self) -> int:
+        """Payloads that did not decode as their type (counted, logged, skipped)."""
+        return int(getattr(self.transport, "malformed", 0))
 
     def close(self) -> None:
         """Close the transport."""
@@ -216,13 +222,14 @@ class LiveStats:
         }
 
 
-def warm_up() -> None:
-    """Compile the model's kernels now (numba, about a second), not on the first scan."""
-    from habsom.filter import NoveltyFilter
+def warm_up(model: str = "som") -> None:
+    """Compile the model's kernels now (numba, a second or more), not on the first scan."""
+    from habsom.models.registry import make_model
 
-    f = NoveltyFilter(2, seed=0)
-    f.step(np.zeros(2))
-    f.step(np.zeros(2), learn=False)
+    m = make_model(model, 2, seed=0)
+    for _ in range(3):
+        m.step(np.zeros(2))
+    m.step(np.zeros(2), learn=False)
 
 
 def stop_on_signals() -> threading.Event:
