@@ -101,6 +101,21 @@ def test_a_slow_reader_drops_the_oldest_and_counts_them(link: str) -> None:
         assert habsom.receive(0.0) == []
 
 
+@pytest.mark.parametrize("link", LINKS)
+def test_a_burst_is_counted_whole(link: str) -> None:
+    """300 messages back to back: every one reaches the queue, the newest 8 stay."""
+    prefix = unique_prefix("burst")
+    with pair(link, queue_size=8, subscribe_qos="default") as (robot, habsom):
+        topic = f"{prefix}/count"
+        join(robot, habsom, topic, INT32, T[INT32](data=-1))
+        start, dropped = habsom.received, habsom.dropped
+        for i in range(300):
+            robot.publish(topic, INT32, T[INT32](data=i))
+        assert wait_until(lambda: habsom.received - start >= 300, 10.0), habsom.received - start
+        assert [m.data.data for m in habsom.receive(0.0)] == list(range(292, 300))
+        assert habsom.dropped - dropped == 292
+
+
 def _bad_payloads() -> dict[str, bytes]:
     good = bytes(STORE.serialize_cdr(BUILDERS[SCAN](1), SCAN))
     return {

@@ -225,6 +225,11 @@ def _raw_type(store: Any, msgtype: str) -> Any:
 
 # -- one Cyclone DDS domain per domain id and process -------------------------------------
 
+#: Depth of a DDS reader's own history: it only bridges the listener's wake-ups (the
+#: listener moves every sample into the counted inbox at once), so it is deep enough
+#: that a burst is not lost there uncounted.
+_DDS_HISTORY = 1024
+
 _domains_lock = threading.Lock()
 _domains: dict[int, tuple[Any, str, int]] = {}  # domain id -> (Domain, config, users)
 
@@ -361,17 +366,20 @@ class DdsTransport:
             reliable, _ = self._sub_qos
             # The DDS-side history only bridges the listener's wake-ups; the inbox
             # bounds what waits for receive() and counts what it drops.
-            inbox, store_type, most = self._inbox, msgtype, max(self._queue_size, 16)
+            inbox, store_type, most = self._inbox, msgtype, max(self._queue_size, _DDS_HISTORY)
 
             def on_data_available(reader: Any) -> None:
-                try:
-                    samples = reader.take(N=most)
-                except Exception as err:
-                    inbox.reject(name, f"DDS take failed: {err}")
-                    return
-                for sample in samples:
-                    if isinstance(sample, bytes):
-                        inbox.put(name, store_type, sample)
+                while True:  # take until empty: a burst may exceed one take
+                    try:
+                        samples = reader.take(N=most)
+                    except Exception as err:
+                        inbox.reject(name, f"DDS take failed: {err}")
+                        return
+                    for sample in samples:
+                        if isinstance(sample, bytes):  # not a dispose/unregister notice
+                            inbox.put(name, store_type, sample)
+                    if len(samples) < most:
+                        return
 
             qos = self._qos(reliable, most)
             listener = self._dds.core.Listener(on_data_available=on_data_available)
