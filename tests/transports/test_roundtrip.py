@@ -270,6 +270,37 @@ def test_zenoh_another_type_hash_is_refused_with_the_reason(
         assert any("another ROS 2 distro" in r.getMessage() for r in caplog.records)
 
 
+def test_zenoh_gaps_in_sequence_numbers_are_counted_as_lost() -> None:
+    from habsom.transports.zenoh import ATTACHMENT, key_expression
+
+    prefix = unique_prefix("lost")
+    with pair("zenoh-peer", subscribe_qos="default") as (robot, habsom):
+        topic = f"{prefix}/count"
+        join(robot, habsom, topic, INT32, T[INT32](data=-1))
+        assert habsom.lost == 0
+        key = key_expression(0, topic, INT32, STORE.hash_rihs01(INT32))
+        payload = bytes(STORE.serialize_cdr(T[INT32](data=1), INT32))
+        # One robot publisher: 1, 2, 5 (3 and 4 lost), then it restarts: 1, 2.
+        for number in (1, 2, 5, 1, 2):
+            attachment = ATTACHMENT.pack(number, time.time_ns(), 16, b"\x05" * 16)
+            robot._session.put(key, payload, attachment=attachment)
+        got = receive_n(habsom, 5, 5.0)
+        assert len(got) == 5
+        assert habsom.lost == 2
+        assert habsom.malformed == 0
+
+
+def test_dds_tells_how_many_publishers_it_hears() -> None:
+    prefix = unique_prefix("matched")
+    with pair("dds") as (robot, habsom):
+        topic = f"{prefix}/scan"
+        habsom.subscribe(topic, SCAN)
+        assert habsom.matched_publishers(topic) == 0
+        robot.advertise(topic, SCAN)
+        assert wait_until(lambda: habsom.matched_publishers(topic) == 1, 10.0)
+        assert habsom.matched_publishers(f"{prefix}/other") == 0
+
+
 def test_dds_wire_bytes_are_rosbags_cdr() -> None:
     """A plain Cyclone DDS reader of the ROS 2 type decodes what we send, and the bytes are rosbags'."""
     from cyclonedds.sub import DataReader

@@ -267,6 +267,7 @@ class ZenohTransport:
         self._lock = threading.Lock()
         self._closed = False
         self._ids = itertools.count(1)
+        self._lost = 0
         self._topics: dict[str, str] = {}  # ROS name -> msgtype
         self._subscribers: dict[str, tuple[Any, Any]] = {}  # name -> (subscriber, token)
         self._publishers: dict[str, list[Any]] = {}  # name -> [publisher, token, gid, seq]
@@ -287,6 +288,7 @@ class ZenohTransport:
             expected = self.type_hash(msgtype)
             any_hash = key_expression(self._domain_id, name, msgtype, "*")
             inbox = self._inbox
+            last_seen: dict[bytes, int] = {}  # publisher GID -> its last sequence number
 
             def on_sample(sample: zenoh.Sample) -> None:
                 got = str(sample.key_expr).rsplit("/", 1)[-1]
@@ -297,6 +299,7 @@ class ZenohTransport:
                         f"{self.distro}): is the robot on another ROS 2 distro?",
                     )
                     return
+                self._count_gaps(last_seen, sample.attachment)
                 inbox.put(name, msgtype, sample.payload.to_bytes())
 
             # A channel drained by a daemon thread of ours: Zenoh's own callback thread
@@ -361,6 +364,26 @@ class ZenohTransport:
     def received(self) -> int:
         """Messages taken in from the network, dropped and malformed ones included."""
         return self._inbox.received
+
+    @property
+    def lost(self) -> int:
+        """Messages lost on the way: gaps in a publisher's sequence numbers.
+
+        Read from ``rmw_zenoh``'s attachment; a publisher that starts again from 1 (it
+        restarted) is not counted as a loss.
+        """
+        return self._lost
+
+    def _count_gaps(self, last_seen: dict[bytes, int], attachment: Any) -> None:
+        raw = attachment.to_bytes() if attachment is not None else b""
+        if len(raw) != ATTACHMENT.size:
+            return  # not from rmw_zenoh (or habsom): nothing to count against
+        number, _stamp, _length, gid = ATTACHMENT.unpack(raw)
+        previous = last_seen.get(gid)
+        if previous is not None and number > previous + 1:
+            with self._lock:
+                self._lost += number - previous - 1
+        last_seen[gid] = number
 
     @property
     def zid(self) -> str:
