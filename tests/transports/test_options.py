@@ -7,7 +7,7 @@ from typing import Any
 
 import pytest
 
-from habsom.transports import TransportError, open_transport
+from habsom.transports import Transport, TransportError, open_transport
 from habsom.transports.dds import DdsTransport
 from habsom.transports.zenoh import ZenohTransport
 from tests.transports.links import next_domain
@@ -79,3 +79,17 @@ def test_one_process_one_dds_configuration_per_domain() -> None:
         first.close()
     # Once every transport on it is closed, the domain may be opened anew, differently.
     DdsTransport(domain_id=domain, peers=["127.0.0.1", "127.0.0.1"]).close()
+
+
+def _as_transport(transport: DdsTransport | ZenohTransport) -> Transport:
+    return transport  # mypy --strict checks that both kinds satisfy the protocol
+
+
+@pytest.mark.parametrize("kind", ["dds", "zenoh"])
+def test_both_kinds_are_transports(kind: str) -> None:
+    transport = _transport(kind)
+    try:
+        assert isinstance(_as_transport(transport), Transport)
+        assert type(transport) is (DdsTransport if kind == "dds" else ZenohTransport)
+    finally:
+        transport.close()
