@@ -28,7 +28,8 @@ Simulator (16 sonars, 10 cm a scan)
     the box in its doorway).
 
 Run: ``.venv/bin/python scripts/gwr_detection.py`` (10 seeds, about a minute on 2 cores);
-the table printed is quoted in docs/gwr.md.
+the table printed is quoted in docs/gwr.md. ``--growth`` prints instead the label-free
+diagnostics behind the choice of the ``a_T = "auto"`` rule: nodes added per lap or pass.
 """
 
 from __future__ import annotations
@@ -158,6 +159,55 @@ def one_seed(seed: int, *, windows: int, width: int, sonars: int) -> dict[Key, f
     return out
 
 
+#: The two label-free calibration rules compared by :func:`growth` (window, quantile).
+RULES = {"median of the first 50": (50, 0.5), "90% quantile of the first 200 (default)": (200, 0.9)}
+
+
+def growth(seed: int = 0) -> str:
+    """Label-free diagnostics: GWR nodes added per lap (UCI) and per pass (simulator, A),
+    for a_T = 0.95 and for each calibration rule of a_T = "auto" (no test data, no labels)."""
+    from habsom.io import read_log
+    from habsom.models.gwr import GrowingNoveltyFilter
+
+    warnings.simplefilter("ignore", CapacityWarning)
+    X = ranges_to_inputs(read_log(UCI, "uci").values)
+    uci_laps = [X[lap] for lap in np.array_split(np.arange(X.shape[0]), 4)[:3]]
+    sim = [sim_source("A", trial_seed(seed, "detect-A", i)).inputs for i in range(3)]
+    steps = {
+        "UCI": np.linalg.norm(np.diff(np.concatenate(uci_laps), axis=0), axis=1),
+        "sim A": np.linalg.norm(np.diff(np.concatenate(sim), axis=0), axis=1),
+    }
+    lines = [
+        "| data | a_T | nodes added per lap (UCI) / pass (sim) | nodes after |",
+        "|---|---|---|---:|",
+    ]
+    configs: dict[str, dict[str, Any]] = {"0.95 (the paper)": {}}
+    for name, (window, q) in RULES.items():
+        configs[f"auto, {name}"] = {
+            "activity_threshold": "auto",
+            "calibration_window": window,
+            "calibration_quantile": q,
+        }
+    for data, parts in (("UCI", uci_laps), ("sim A", sim)):
+        for name, params in configs.items():
+            g = GrowingNoveltyFilter(parts[0].shape[1], seed=seed, **params)
+            added = []
+            for part in parts:
+                before = g.insertions
+                g.process(part, forget=False)
+                added.append(g.insertions - before)
+            a_t = g.activity_threshold
+            lines.append(
+                f"| {data} | {name} (= {a_t:.3g}) | {', '.join(map(str, added))} | {g.n_nodes} |"
+            )
+    for data, d in steps.items():
+        lines.append(
+            f"\n{data}: distance between consecutive training scans, median {np.median(d):.3f}, "
+            f"median of the first 49 {np.median(d[:49]):.3f}"
+        )
+    return "\n".join(lines)
+
+
 def table(per_seed: list[dict[Key, float]]) -> str:
     """Median AUROC over seeds, one row per model and readout, one column per stream/regime."""
     head = [f"{s}, {r}" for s in STREAMS for r in REGIMES]
@@ -181,7 +231,13 @@ def main() -> None:
     ap.add_argument("--windows", type=int, default=8, help="obstacle windows in UCI lap 4")
     ap.add_argument("--width", type=int, default=15, help="scans per window (9 Hz)")
     ap.add_argument("--sonars", type=int, default=3, help="adjacent sonars a box shortens")
+    ap.add_argument(
+        "--growth", action="store_true", help="only the label-free growth diagnostics (seed 0)"
+    )
     args = ap.parse_args()
+    if args.growth:
+        print(growth())
+        return
     job = partial(one_seed, windows=args.windows, width=args.width, sonars=args.sonars)
     with ProcessPoolExecutor(args.workers) as pool:
         per_seed = list(pool.map(job, range(args.seeds)))
