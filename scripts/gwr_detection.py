@@ -208,6 +208,45 @@ def growth(seed: int = 0) -> str:
     return "\n".join(lines)
 
 
+def figure(path: Path, seed: int, *, windows: int, width: int, sonars: int) -> None:
+    """UCI lap 4 with obstacles, seed ``seed``: the paper's readout and the GWR's combined one,
+    learning then scoring, the obstacle windows shaded."""
+    from habsom.figures import pyplot, save_figure
+    from habsom.io import read_log
+
+    warnings.simplefilter("ignore", CapacityWarning)
+    ranges = read_log(UCI, "uci").values
+    split = int(np.array_split(np.arange(ranges.shape[0]), 4)[3][0])
+    rng = np.random.default_rng(trial_seed(seed, "uci-obstacles", 0))
+    test, y = inject_obstacles(ranges[split:], rng, windows=windows, width=width, sonars=sonars)
+    Xtr, Xte = ranges_to_inputs(ranges[:split]), ranges_to_inputs(test)
+    rows = [
+        ("som (paper defaults)", "efficacy", "the paper's filter and readout (efficacy)"),
+        ("gwr (a_T auto)", "combined", "GWR, a_T auto, combined readout"),
+    ]
+    plt = pyplot()
+    fig, axes = plt.subplots(len(rows), 1, figsize=(9, 4.6), sharex=True)
+    t = np.arange(len(y)) / 9.0
+    for ax, (config, novelty, title) in zip(axes, rows, strict=True):
+        m = make(config, Xtr.shape[1], seed, novelty)
+        m.process(Xtr, forget=False)
+        score = m.score(Xte)
+        edges = np.diff(np.concatenate([[0], y.astype(int), [0]]))
+        for lo, hi in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True):
+            ax.axvspan(lo / 9.0, hi / 9.0, color="C3", alpha=0.2, lw=0)
+        ax.plot(t, score, lw=0.7, color="C0")
+        ax.set_ylim(-0.02, 1.05)
+        ax.set_ylabel("novelty")
+        ax.set_title(f"{title}: AUROC {auroc(score, y):.3f}", fontsize=9, loc="left")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time in lap 4 (s, 9 Hz); shaded: the injected obstacles")
+    fig.suptitle(
+        f"UCI wall-following robot, lap 4 after learning laps 1-3 (seed {seed})", fontsize=10
+    )
+    fig.tight_layout()
+    save_figure(fig, path)
+
+
 def table(per_seed: list[dict[Key, float]]) -> str:
     """Median AUROC over seeds, one row per model and readout, one column per stream/regime."""
     head = [f"{s}, {r}" for s in STREAMS for r in REGIMES]
@@ -234,7 +273,10 @@ def main() -> None:
     ap.add_argument(
         "--growth", action="store_true", help="only the label-free growth diagnostics (seed 0)"
     )
+    ap.add_argument("--figure", type=Path, help="also draw UCI lap 4 of seed 0 into this PNG")
     args = ap.parse_args()
+    if args.figure is not None:
+        figure(args.figure, 0, windows=args.windows, width=args.width, sonars=args.sonars)
     if args.growth:
         print(growth())
         return
