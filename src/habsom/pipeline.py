@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -310,6 +310,7 @@ def score_log(
     *,
     report: Report | None = None,
     progress: Progress | None = None,
+    read_progress: Progress | None = None,
 ) -> ScoreResult:
     """Score a whole log: read, prepare, present, and run the model over it in order.
 
@@ -322,6 +323,9 @@ def score_log(
         Called with each line a user should see (reader notes, converted time constants).
     progress : callable, optional
         Called as ``progress(done, total)`` while scoring.
+    read_progress : callable, optional
+        Called as ``read_progress(done, total)`` while reading, by readers that know their
+        size (the messages of a bag).
 
     Returns
     -------
@@ -343,7 +347,8 @@ def score_log(
     else:
         from habsom.io.formats import read_log
 
-        log, name = read_log(source, config.fmt, config.read_options()), Path(source)
+        options = replace(config.read_options(), progress=read_progress)
+        log, name = read_log(source, config.fmt, options), Path(source)
     for note in log.notes:
         say(f"note: {note}")
     X = to_inputs(log, max_range=config.max_range, ring=config.ring)

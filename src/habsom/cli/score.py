@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.progress import Progress
+from rich.progress import Progress, TaskID
 
 from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
@@ -224,16 +225,27 @@ def score(
             save=save,
         )
         check_outputs(config, source=infile)  # every output, before any work
-        bar = Progress(console=console, transient=True)  # started once scoring starts
-        task = bar.add_task("scoring", total=None)
+        bar = Progress(console=console, transient=True)  # started once work starts
+        tasks: dict[str, TaskID] = {}
 
-        def step(done: int, total: int) -> None:
-            if not bar.live.is_started:
-                bar.start()
-            bar.update(task, completed=done, total=total)
+        def stepper(what: str) -> Callable[[int, int], None]:
+            def step(done: int, total: int) -> None:
+                if not bar.live.is_started:
+                    bar.start()
+                if what not in tasks:
+                    tasks[what] = bar.add_task(what, total=total)
+                bar.update(tasks[what], completed=done, total=total)
+
+            return step
 
         try:
-            result = score_log(infile, config, report=say, progress=step)
+            result = score_log(
+                infile,
+                config,
+                report=say,
+                progress=stepper("scoring"),
+                read_progress=stepper(f"reading {infile.name}"),
+            )
         finally:
             if bar.live.is_started:
                 bar.stop()

@@ -12,7 +12,7 @@ from __future__ import annotations
 import importlib
 import os
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol, TypeVar
 
@@ -54,6 +54,9 @@ class ReadOptions:
         The scan columns of a CSV (ranges in metres, unless ``kind="inputs"``): names,
         globs (``"front*"``) or position ranges (``"1-16"``, from 0, ends included); by
         default the ``range_*`` / ``sonar_*`` / ``input_*`` columns.
+    progress : callable, optional
+        Called as ``progress(done, total)`` while a reader that knows its size reads (the
+        messages of a bag), so that a long read can show how far it has got.
     """
 
     topics: tuple[str, ...] = ()
@@ -62,6 +65,7 @@ class ReadOptions:
     kind: Kind | None = None
     time_column: str | None = None
     range_columns: tuple[str, ...] = ()
+    progress: Callable[[int, int], None] | None = field(default=None, compare=False)
 
 
 class Reader(Protocol):

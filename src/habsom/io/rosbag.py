@@ -154,11 +154,11 @@ class _RosReader:
         stack = ExitStack()
         reader, repairs = stack.enter_context(open_bag(path))
         try:
-            scan, odom = _select(path, reader, options)
+            notes = [f"{path.name}: {r}" for r in repairs]
+            scan, odom = _select(path, reader, options, notes)
             de = _Deserialiser(reader)
             laser = scan[0].msgtype == LASER
             channels: list[Hashable] = []
-            notes = [f"{path.name}: {r}" for r in repairs]
             if not laser:
                 channels, strays, median = _range_channels(reader, scan, de)
                 for c, k in strays.items():
@@ -190,12 +190,17 @@ class _RosReader:
         rings = None if laser else RingAssembler(channels)
         odom_topics = {c.topic for c in odom}
         n = 0
+        total = sum(int(getattr(c, "msgcount", 0) or 0) for c in [*scan, *odom])
+        every = max(1, total // 200)
+        report = options.progress if total else None
 
         def joined(s: Scan) -> list[Scan]:
             return [s] if join is None else join.scan(s)
 
         try:
-            for conn, t, raw in reader.messages(connections=[*scan, *odom]):
+            for k, (conn, t, raw) in enumerate(reader.messages(connections=[*scan, *odom])):
+                if report is not None and k % every == 0:
+                    report(k, total)
                 m = de(raw, conn.msgtype)
                 if conn.topic in odom_topics and conn.msgtype == ODOMETRY:
                     assert join is not None
@@ -223,6 +228,8 @@ class _RosReader:
                 for s in join.flush():
                     n += 1
                     yield s
+            if report is not None:
+                report(total, total)
             if rings is not None:
                 stream.notes.extend(f"{note}" for note in rings.stats.notes())
                 if not rings.stats.complete:
@@ -236,8 +243,14 @@ class _RosReader:
             stack.close()
 
 
-def _select(path: Path, reader: AnyReader, options: ReadOptions) -> tuple[list[Any], list[Any]]:
-    """The scan connections and the odometry connection (or none) to read."""
+def _select(
+    path: Path, reader: AnyReader, options: ReadOptions, notes: list[str]
+) -> tuple[list[Any], list[Any]]:
+    """The scan connections and the odometry connection (or none) to read.
+
+    Several odometry topics and none chosen: no odometry is read (it may not be needed) and
+    a note lists them; the one read is named in a note.
+    """
     conns = reader.connections
     scan = [c for c in conns if c.msgtype in (RANGE, LASER)]
     if options.topics:
@@ -262,12 +275,22 @@ def _select(path: Path, reader: AnyReader, options: ReadOptions) -> tuple[list[A
             "choose with --topic"
         )
     odom = [c for c in conns if c.msgtype == ODOMETRY]
+    odom_topics = sorted({c.topic for c in odom})
     if options.odom_topic is not None:
         odom = [c for c in odom if c.topic == options.odom_topic]
         if not odom:
-            raise InputError(f"{path}: no nav_msgs/Odometry topic {options.odom_topic}")
-    if len({c.topic for c in odom}) > 1:
-        raise InputError(f"{path}: several odometry topics; choose with --odom-topic")
+            raise InputError(
+                f"{path}: no nav_msgs/Odometry topic {options.odom_topic}; odometry topics "
+                f"are {', '.join(odom_topics) or 'none'}"
+            )
+    elif len(odom_topics) > 1:
+        notes.append(
+            f"{path.name}: several nav_msgs/Odometry topics ({', '.join(odom_topics)}): none "
+            "read; choose one with --odom-topic where odometry is needed (--every-m)"
+        )
+        odom = []
+    if odom:
+        notes.append(f"{path.name}: odometry from {odom[0].topic}")
     return scan, odom
 
 
