@@ -19,7 +19,8 @@ def test_sim_trial_writes_the_documented_columns(tmp_path: Path) -> None:
     t = read_csv(out)
     sonars = [f"sonar_{i}" for i in range(16)]
     assert t.names == ["distance_m", "x_m", "y_m", "heading_rad", *sonars]
-    assert list(t.labels) == ["features"]
+    assert list(t.labels) == ["features", "environment"]
+    assert set(t.labels["environment"]) == {"A*"}
     assert len(t.data) == 100
     assert any("door_2" in cell.split(";") for cell in t.labels["features"])
 
@@ -46,3 +47,19 @@ def test_bad_input_gives_one_line_and_exit_2(tmp_path: Path) -> None:
         assert res.exit_code == 2, (args, res.output)
         assert "Traceback" not in res.output
         assert res.output.strip().startswith("error:") and len(res.output.strip().splitlines()) <= 2
+
+
+def test_sim_show_warns_when_the_trial_is_from_another_environment(tmp_path: Path) -> None:
+    csv = tmp_path / "trial.csv"
+    assert runner.invoke(app, ["sim", "trial", "A", "--out", str(csv)]).exit_code == 0
+    same = runner.invoke(
+        app, ["sim", "show", "A", "--out", str(tmp_path / "a.png"), "--trial", str(csv)]
+    )
+    assert same.exit_code == 0 and "warning" not in same.output
+    other = runner.invoke(
+        app, ["sim", "show", "A*", "--out", str(tmp_path / "s.png"), "--trial", str(csv)]
+    )
+    assert other.exit_code == 0
+    assert (
+        "warning" in other.stderr and "recorded in 'A'" in other.stderr and "'A*'" in other.stderr
+    )

@@ -103,5 +103,13 @@ def show(
         check_outputs([out], inputs=[trial, env if env not in SHIPPED else None])
         environment = load_environment(env)
         t = read_trial_csv(trial) if trial else run_trial(environment, seed=seed)
+        if trial and t.env_name != environment.name:
+            recorded = f"in {t.env_name!r}" if t.env_name else "in an unrecorded environment"
+            console.print(
+                f"[yellow]warning:[/] {trial} was recorded {recorded}, drawn here on "
+                f"{environment.name!r}: its route and features may not fit this map",
+                highlight=False,
+                soft_wrap=True,
+            )
         chosen = plot_environment(environment, out, trial=t, scan=scan)
     console.print(f"wrote {out} (cones at scan {chosen})")

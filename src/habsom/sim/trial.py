@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, replace
-from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
@@ -265,7 +264,8 @@ def run_trial(
 
 
 def trial_columns(trial: Trial) -> dict[str, list[str] | NDArray[np.float64]]:
-    """The CSV columns of a trial: pose, ``sonar_0 .. sonar_15`` (m) and ``features``."""
+    """The CSV columns of a trial: pose, ``sonar_0 .. sonar_15`` (m), ``features`` and
+    ``environment`` (the environment's name on every row, so that a drawing can check it)."""
     cols: dict[str, list[str] | NDArray[np.float64]] = {
         "distance_m": trial.distance_m,
         "x_m": trial.x_m,
@@ -277,6 +277,7 @@ def trial_columns(trial: Trial) -> dict[str, list[str] | NDArray[np.float64]]:
     if trial.novelty is not None:
         cols["novelty"] = trial.novelty
     cols["features"] = [";".join(lab) for lab in trial.labels]
+    cols["environment"] = [trial.env_name] * len(trial.labels)
     return cols
 
 
@@ -288,7 +289,11 @@ def write_trial_csv(trial: Trial, path: str | os.PathLike[str]) -> None:
 
 
 def read_trial_csv(path: str | os.PathLike[str], max_range: float = DEFAULT_MAX_RANGE) -> Trial:
-    """Read a trial CSV written by :func:`write_trial_csv` (the path is the presented poses)."""
+    """Read a trial CSV written by :func:`write_trial_csv` (the path is the presented poses).
+
+    The trial's ``env_name`` is the ``environment`` column's; a file without one (written
+    before the column existed) gets ``""``: the environment is unknown.
+    """
     from habsom.io.csv import read_csv
 
     t = read_csv(path)
@@ -301,7 +306,7 @@ def read_trial_csv(path: str | os.PathLike[str], max_range: float = DEFAULT_MAX_
     feats = t.labels.get("features", [""] * len(ranges))
     x, y, hd = t.column("x_m"), t.column("y_m"), t.column("heading_rad")
     return Trial(
-        env_name=Path(path).stem,
+        env_name=_one_environment(path, t.labels.get("environment")),
         seed=None,
         distance_m=t.column("distance_m"),
         x_m=x,
@@ -314,3 +319,14 @@ def read_trial_csv(path: str | os.PathLike[str], max_range: float = DEFAULT_MAX_
         path=np.column_stack([x, y, hd]),
         max_range_m=max_range,
     )
+
+
+def _one_environment(path: str | os.PathLike[str], names: list[str] | None) -> str:
+    if not names:
+        return ""
+    found = sorted(set(names))
+    if len(found) > 1:
+        raise SimulationParameterError(
+            f"{path}: rows from several environments ({', '.join(found)}); one trial a file"
+        )
+    return found[0]
