@@ -1,7 +1,7 @@
 """Speed of habsom's filter against its peers, measured side by side in one run.
 
 Run: ``.venv/bin/python benchmarks/bench_filter.py`` (or ``make bench``). Prints Markdown
-tables of medians over interleaved rounds and the ratios the core issue sets as targets:
+tables of medians over interleaved rounds and the ratios set as targets:
 
 * learning ``process`` >= 40x the obvious NumPy step and >= 50x MiniSom;
 * streaming ``step`` >= 5x MiniSom;

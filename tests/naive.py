@@ -1,6 +1,6 @@
 """A slow, plain-Python reference of the filter's specification, independent of habsom's code.
 
-Written from the specification (issue 2), not from the kernels: lists of floats, explicit
+Written from the specification (docs/filter.md), not from the kernels: lists of floats, explicit
 loops, no numpy in the arithmetic.
 """
 

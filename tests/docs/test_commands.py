@@ -130,6 +130,8 @@ def _run(cmd: Command, cwd: Path, env: dict[str, str]) -> str | None:
         return f"{cmd.where}: `{shown}` exited {r.returncode}:\n    " + "\n    ".join(tail)
     if "Traceback (most recent call last)" in r.stderr:
         return f"{cmd.where}: `{shown}` printed a traceback"
+    if re.search(r"^warning:", r.stderr, re.M):
+        return f"{cmd.where}: `{shown}` warned: {r.stderr.strip().splitlines()[-1]}"
     return None
 
 

@@ -1,6 +1,6 @@
 """``summary.json`` and ``REPORT.md`` from evaluated claims.
 
-``summary.json`` (the issue's schema)::
+``summary.json`` (its schema)::
 
     {"variant": "paper", "seeds": N, "elapsed_s": T,
      "claims": [{"id", "claim", "measured", "threshold", "passed", "fraction_of_seeds"}, ...]}
