@@ -614,7 +614,7 @@ def _plot(
 ) -> None:
     """Novelty over distance, else time, else presentation; written atomically."""
     from habsom._atomic import atomic_path
-    from habsom.figures import plot_novelty
+    from habsom.viz.figures import plot_novelty
 
     if dist is not None:
         x, xlabel = dist, "distance travelled (m)"

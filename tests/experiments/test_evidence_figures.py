@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from habsom.experiments import evidence as ev
-from habsom.experiments.figures import on_grid, plot_evidence, plot_experiment, plot_recovery
 from habsom.experiments.protocol import run_seed
 from habsom.experiments.runner import _exp1_columns, _exp2_columns
 from habsom.experiments.variants import VARIANTS
+from habsom.viz.experiments import on_grid, plot_evidence, plot_experiment, plot_recovery
 from tests.experiments.synthetic import source as synthetic
 
 short = partial(synthetic, length_m=8.0)

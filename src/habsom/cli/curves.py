@@ -30,7 +30,7 @@ def curves(
 ) -> None:
     """Draw habituation curves (paper's Figure 1): S=1 until t=60, 0 until t=100, then 1."""
     from habsom._atomic import check_outputs, figure_path
-    from habsom.figures import plot_habituation_curves
+    from habsom.viz.figures import plot_habituation_curves
 
     with user_errors():
         out = figure_path(out)

@@ -96,7 +96,7 @@ def show(
     from habsom._atomic import check_outputs, figure_path
     from habsom.sim import load_environment, read_trial_csv, run_trial
     from habsom.sim.environment import SHIPPED
-    from habsom.sim.plot import plot_environment
+    from habsom.viz.environment import plot_environment
 
     with user_errors():
         out = figure_path(out)

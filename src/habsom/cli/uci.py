@@ -86,11 +86,11 @@ def uci(
     """
     from habsom._atomic import atomic_path, check_outputs
     from habsom.datasets import dataset_path
-    from habsom.figures import plot_lap_novelty
     from habsom.io import read_log
     from habsom.io.prepare import to_inputs
     from habsom.io.uci import RATE_HZ
     from habsom.studies.uci import run_study
+    from habsom.viz.figures import plot_lap_novelty
 
     with user_errors():
         tau = pick(tau_recover, tau_recover_alias, "--tau-recover", "--tau-recover-s")

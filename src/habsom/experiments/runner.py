@@ -217,7 +217,7 @@ def reproduce(
     outdir.mkdir(parents=True, exist_ok=True)
     files: list[Path] = []
     if figures:
-        from habsom.figures import plot_habituation_curves
+        from habsom.viz.figures import plot_habituation_curves
 
         f1 = outdir / "fig1_habituation.png"
         plot_habituation_curves(f1)

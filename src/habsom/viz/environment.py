@@ -47,7 +47,7 @@ def plot_environment(
     Returns the index of the scan whose cones were drawn (``None`` without a trial).
     Walls lower than the sonar ring are dashed; each feature's extent is a shaded box.
     """
-    from habsom.figures import pyplot, save_figure
+    from habsom.viz.figures import pyplot, save_figure
 
     plt = pyplot()
     from matplotlib.patches import Circle, Rectangle, Wedge
