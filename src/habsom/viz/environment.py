@@ -10,13 +10,12 @@ import numpy as np
 
 from habsom.sim.environment import Environment
 from habsom.sim.geometry import compile_geometry
+from habsom.sim.robot import RobotParams
 from habsom.sim.sensors import SonarModel
 from habsom.sim.trial import Trial
+from habsom.viz.colours import CONE, ROUTE, SURFACE_COLOURS, feature_colour
 
 __all__ = ["default_scan", "plot_environment"]
-
-_SURFACE_COLOURS = ["0.25", "#8b5a2b", "#c8a165", "#4a7bb7", "#7a4ab7"]
-_FEATURE_COLOURS = {"door": "#d98b2b", "crack": "#c0392b", "open_door": "#27ae60", "box": "#8e44ad"}
 
 
 def default_scan(env: Environment, trial: Trial) -> int:
@@ -41,11 +40,13 @@ def plot_environment(
     trial: Trial | None = None,
     scan: int | None = None,
     sonar: SonarModel | None = None,
+    robot: RobotParams | None = None,
 ) -> int | None:
     """Draw ``env`` to ``path`` (PNG); with a trial, its route and the cones at ``scan``.
 
     Returns the index of the scan whose cones were drawn (``None`` without a trial).
-    Walls lower than the sonar ring are dashed; each feature's extent is a shaded box.
+    Walls lower than the sonar ring are dashed; each feature's extent is a shaded box. The
+    robot is drawn at ``robot.radius_m`` (default: :class:`~habsom.sim.robot.RobotParams`).
     """
     from habsom.viz.figures import pyplot, save_figure
 
@@ -53,17 +54,18 @@ def plot_environment(
     from matplotlib.patches import Circle, Rectangle, Wedge
 
     sonar = sonar or SonarModel()
+    radius = (robot or RobotParams()).radius_m
     x0, y0, x1, y1 = env.bounds()
     w, h = x1 - x0, y1 - y0
     if trial is not None and len(trial):
         w = min(w, float(np.ptp(trial.path[:, 0])) + 3.0)
     fig_w = 14.0
     fig, ax = plt.subplots(figsize=(fig_w, max(3.0, min(9.0, 0.8 * fig_w * h / w + 1.4))))
-    colours = {s: _SURFACE_COLOURS[i % len(_SURFACE_COLOURS)] for i, s in enumerate(env.surfaces)}
+    colours = {s: SURFACE_COLOURS[i % len(SURFACE_COLOURS)] for i, s in enumerate(env.surfaces)}
     geo = compile_geometry(env, sonar)
     for f in env.feature_list:
         fx0, fy0, fx1, fy1 = f.extent
-        c = _FEATURE_COLOURS.get(f.kind, "#16a085")
+        c = feature_colour(f.kind)
         ax.add_patch(Rectangle((fx0, fy0), fx1 - fx0, fy1 - fy0, color=c, alpha=0.18, lw=0))
         ax.annotate(
             f"{f.name}\n({f.kind})",
@@ -129,8 +131,8 @@ def plot_environment(
 
     chosen: int | None = None
     if trial is not None and len(trial):
-        ax.plot(trial.path[:, 0], trial.path[:, 1], color="#2980b9", lw=1.0, label="route")
-        ax.plot(trial.x_m, trial.y_m, ".", color="#2980b9", ms=2.5)
+        ax.plot(trial.path[:, 0], trial.path[:, 1], color=ROUTE, lw=1.0, label="route")
+        ax.plot(trial.x_m, trial.y_m, ".", color=ROUTE, ms=2.5)
         labelled = np.array([bool(lab) for lab in trial.labels])
         ax.plot(
             trial.x_m[labelled],
@@ -143,9 +145,9 @@ def plot_environment(
         chosen = default_scan(env, trial) if scan is None else scan
         if not 0 <= chosen < len(trial):
             raise ValueError(f"scan {chosen} outside 0..{len(trial) - 1}")
-        _cones(ax, trial, chosen, sonar, Wedge, Circle)
+        _cones(ax, trial, chosen, sonar, radius, Wedge, Circle)
         ax.add_patch(
-            Wedge((0, 0), 0, 0, 1, color="#f39c12", alpha=0.5, label="sonar cone to its reading")
+            Wedge((0, 0), 0, 0, 1, color=CONE, alpha=0.5, label="sonar cone to its reading")
         )
         ax.add_patch(Wedge((0, 0), 0, 0, 1, fill=False, color="0.6", label="sonar without echo"))
         lab = ";".join(trial.labels[chosen]) or "plain wall"
@@ -156,7 +158,7 @@ def plot_environment(
         )
     else:
         st = env.start
-        ax.add_patch(Circle((st.x_m, st.y_m), 0.26, fill=False, color="#2980b9"))
+        ax.add_patch(Circle((st.x_m, st.y_m), radius, fill=False, color=ROUTE))
         ax.set_title(f"{env.name}: {env.description}", fontsize=9)
     ax.set_aspect("equal")
     if trial is not None and len(trial):  # the part of the map the route runs through
@@ -172,9 +174,11 @@ def plot_environment(
     return chosen
 
 
-def _cones(ax: Any, trial: Trial, i: int, sonar: SonarModel, wedge: Any, circle: Any) -> None:
+def _cones(
+    ax: Any, trial: Trial, i: int, sonar: SonarModel, radius: float, wedge: Any, circle: Any
+) -> None:
     x, y, h = float(trial.x_m[i]), float(trial.y_m[i]), float(trial.heading_rad[i])
-    ax.add_patch(circle((x, y), 0.26, fill=False, color="black", lw=0.8))
+    ax.add_patch(circle((x, y), radius, fill=False, color="black", lw=0.8))
     ax.arrow(x, y, 0.3 * math.cos(h), 0.3 * math.sin(h), width=0.01, color="black")
     half = math.degrees(sonar.half_cone)
     for s, a in enumerate(sonar.angles):
@@ -185,7 +189,7 @@ def _cones(ax: Any, trial: Trial, i: int, sonar: SonarModel, wedge: Any, circle:
         echo = r < trial.max_range_m
         if echo:  # the cone out to the (smoothed) reading
             ax.add_patch(
-                wedge((cx, cy), r, theta - half, theta + half, color="#f39c12", alpha=0.5, lw=0)
+                wedge((cx, cy), r, theta - half, theta + half, color=CONE, alpha=0.5, lw=0)
             )
         else:  # no echo within the threshold: a short grey outline shows the direction
             ax.add_patch(

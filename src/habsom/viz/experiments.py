@@ -14,16 +14,11 @@ from numpy.typing import NDArray
 
 from habsom.experiments.claims import QUIET
 from habsom.experiments.protocol import TrialResult
+from habsom.viz.colours import FEATURE_COLOURS, feature_colour
 
 __all__ = ["KIND_COLOURS", "on_grid", "plot_evidence", "plot_experiment", "plot_recovery"]
 
-KIND_COLOURS = {
-    "door": "#8c510a",
-    "open_door": "#f28e2b",
-    "crack": "#222222",
-    "box": "#7f7f7f",
-}
-_OTHER = "#7b3294"
+KIND_COLOURS = FEATURE_COLOURS  # the one table, under the name this module has exported
 
 #: A column of panels: (column heading, [(panel title, the trial over seeds), ...]).
 Column = tuple[str, Sequence[tuple[str, Sequence[TrialResult]]]]
@@ -104,7 +99,7 @@ def _panel(
     ax_strip.set_ylim(len(lanes) or 1, 0)
     for name, kind, a, b in spans:
         k = lanes.index(name)
-        ax_strip.barh(k + 0.5, b - a, left=a, height=0.8, color=KIND_COLOURS.get(kind, _OTHER))
+        ax_strip.barh(k + 0.5, b - a, left=a, height=0.8, color=feature_colour(kind))
     for k, name in enumerate(lanes):
         a = min(a for m, _, a, _ in spans if m == name)
         ax_strip.text(a - 0.05, k + 0.5, name, ha="right", va="center", fontsize=6)
@@ -178,7 +173,7 @@ def plot_experiment(
         )
         from matplotlib.patches import Patch
 
-        handles += [Patch(color=KIND_COLOURS.get(k, _OTHER)) for k in kinds]
+        handles += [Patch(color=feature_colour(k)) for k in kinds]
         labels += [k.replace("_", " ") for k in kinds]
         fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=11)
