@@ -30,16 +30,12 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.io.rings import ring_angles
 from habsom.sim.errors import SimulationParameterError
 
 __all__ = ["EchoModel", "InfraredModel", "SonarModel", "ring_angles"]
 
 EchoModel = Literal["aperture", "every_edge"]
-
-
-def ring_angles(n: int) -> NDArray[np.float64]:
-    """Sensor axes (rad) relative to the heading: ``i * 2 pi / n``, counter-clockwise."""
-    return np.arange(n, dtype=np.float64) * (2.0 * math.pi / n)
 
 
 def _positive(name: str, value: float, *, allow_zero: bool = False) -> None:
