@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 import os
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
@@ -147,7 +147,6 @@ class Environment:
     behaviour: Behaviour
     description: str = ""
     source: str = ""
-    _cache: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def features(self) -> dict[str, str]:

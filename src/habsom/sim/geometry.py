@@ -10,6 +10,7 @@ Layouts of the arrays: see :mod:`habsom.sim._raycast`.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,11 +63,25 @@ def _merged(wall: Wall) -> list[tuple[float, float]]:
     return p
 
 
+#: Compiled geometry by (id of a live environment, sonar settings); an environment's entries
+#: go when it is collected, so the frozen :class:`Environment` itself holds no cache.
+_COMPILED: dict[tuple[int, tuple[object, ...]], Geometry] = {}
+
+
+def _forget(env_id: int) -> None:
+    for k in [k for k in _COMPILED if k[0] == env_id]:
+        del _COMPILED[k]
+
+
 def compile_geometry(env: Environment, sonar: SonarModel) -> Geometry:
-    """Segments and reflectors of ``env`` with detection ranges from ``sonar``'s echo model."""
-    key = ("geometry", sonar.echo_model, sonar.max_range_m, sonar.weak_range_m, sonar.edge_size_m)
-    cached = env._cache.get(key)
-    if isinstance(cached, Geometry):
+    """Segments and reflectors of ``env`` with detection ranges from ``sonar``'s echo model.
+
+    The result is kept while ``env`` lives, one per sonar setting, so a trial's scans do
+    not compile the same environment again.
+    """
+    key = (id(env), (sonar.echo_model, sonar.max_range_m, sonar.weak_range_m, sonar.edge_size_m))
+    cached = _COMPILED.get(key)
+    if cached is not None:
         return cached
     names = tuple(f.name for f in env.feature_list)
 
@@ -141,5 +156,7 @@ def compile_geometry(env: Environment, sonar: SonarModel) -> Geometry:
         np.ascontiguousarray(pts, dtype=np.float64).reshape(-1, 8),
         names,
     )
-    env._cache[key] = geo
+    if not any(k[0] == key[0] for k in _COMPILED):
+        weakref.finalize(env, _forget, key[0])
+    _COMPILED[key] = geo
     return geo
