@@ -130,7 +130,7 @@ def closed_door_shared(r: SeedResult, reading: str = "state", *, reach: int = 0)
 #: Quantities reported in the evidence table, with their meaning.
 EVIDENCE = {
     "neighbour_ratio": "neighbour / all-pairs weight distance after Experiment 1 (1 = unordered)",
-    "habituated_units": "units habituated (y < 0.5) after Experiment 1, of 100",
+    "habituated_units": "units habituated (y < 0.5) after Experiment 1",
     "open_door_units": "distinct units winning the open door's scans in A* L1 (whole state)",
     "open_door_winner_y": "mean novelty of the open door's scans in A* L1 (whole state)",
     "closed_door_shared": "share of the closed door's own scans in A (N1) won by a unit that also "

@@ -121,8 +121,27 @@ def _why(c: ClaimResult) -> str:
     return line
 
 
-def _exp2_notes(e: Mapping[str, float]) -> list[str]:
-    """The measured reasons behind Experiment 2, with the paper's filter (numbers of this run)."""
+#: Efficacy below which a unit counts as habituated, as in the evidence (y < 0.5).
+_HABITUATED = 0.5
+#: A share of scans above which a rehearsal is "most" of them.
+_MOST = 0.5
+
+
+def _exp2_notes(
+    e: Mapping[str, float], *, units: int, tau_recover: float, scans_per_trial: float
+) -> list[str]:
+    """The measured reasons behind Experiment 2, with the paper's filter (numbers of this run).
+
+    Every sentence that states a conclusion is chosen by the numbers it rests on.
+    """
+    habituated = e["open_door_winner_y"] < _HABITUATED
+    forgot = e["open_door_first_L3"] >= e["open_door_first_L1"]
+    door_rehearsed = e["closed_door_shared"] > _MOST
+    a_rehearsed = e["a_features_shared"] > _MOST
+    works = (
+        e["closed_door_rise_unrehearsed"] > e["closed_door_rise_rehearsed"]
+        and e["a_features_rise_unrehearsed"] > e["a_features_rise_rehearsed"]
+    )
     return [
         "## What the evidence says about Experiment 2 (the paper's filter, this run)",
         "",
@@ -130,23 +149,40 @@ def _exp2_notes(e: Mapping[str, float]) -> list[str]:
         "everywhere (see the `_exp2_weights` figures) and nothing habituated is there to be "
         "forgotten; learning in A* or B habituates the units A shares with them.",
         f"- *Whole state*: Experiment 1 (forgetting off) leaves {_fmt(e['habituated_units'])} "
-        "of 100 units habituated (y < 0.5): winners and their neighbours, which learn at the "
-        "winner's rate (neighbour / all-pairs weight distance "
+        f"of {units} units habituated (y < {_HABITUATED:g}): winners and their neighbours, which "
+        "learn at the winner's rate (neighbour / all-pairs weight distance "
         f"{_fmt(e['neighbour_ratio'])}). The open door's scans in A* L1 are won by "
-        f"{_fmt(e['open_door_units'])} distinct units, already habituated: their mean novelty is "
-        f"{_fmt(e['open_door_winner_y'])}, so the open door is not initially novel.",
+        f"{_fmt(e['open_door_units'])} distinct units"
+        + (
+            f", already habituated: their mean novelty is {_fmt(e['open_door_winner_y'])}, so "
+            "the open door is not initially novel."
+            if habituated
+            else f"; their mean novelty is {_fmt(e['open_door_winner_y'])}, so the open door "
+            "is initially novel."
+        ),
         "- *Forgetting between passes*: a winning unit wins a median of "
         f"{_fmt(e['wins_per_unit_exp2a'])} times per A* trial; the open door's first scan reads "
         f"{_fmt(e['open_door_first_L1'])} in L1 and {_fmt(e['open_door_first_L3'])} in L3: with "
-        "tau_recover = 100 presentations what is learned in one 100-scan pass is largely "
-        "forgotten before the next.",
+        f"tau_recover = {tau_recover:g} presentations what is learned in one "
+        f"{scans_per_trial:g}-scan pass is "
+        + ("largely forgotten before the next." if forgot else "partly kept to the next."),
         f"- *The closed door*: {_fmt(100 * e['closed_door_shared'])}% of its own scans in N1 are "
-        "won by units that also won in the A* trial before: A*'s other doors are closed and look "
-        "alike to the sonars, so learning in A* rehearses the closed door.",
+        "won by units that also won in the A* trial before"
+        + (
+            ": A*'s other doors are closed and look alike to the sonars, so learning in A* "
+            "rehearses the closed door."
+            if door_rehearsed
+            else ", fewer than half: learning in A* rehearses only part of the closed door."
+        ),
         f"- *A's features*: {_fmt(100 * e['a_features_shared'])}% of their own scans in N1 of "
         "Experiment 2b are won by units that also won in the B trial before: learning B "
-        "rehearses them.",
-        "- *Forgetting does work where nothing rehearses*: from N1 to N3 the closed door's scans "
+        + ("rehearses them." if a_rehearsed else "rehearses fewer than half of them."),
+        (
+            "- *Forgetting does work where nothing rehearses*"
+            if works
+            else "- *Forgetting is not clearly stronger where nothing rehearses*"
+        )
+        + ": from N1 to N3 the closed door's scans "
         "whose units A* learning never uses change by "
         f"{e['closed_door_rise_unrehearsed']:+.3f} (the rehearsed ones by "
         f"{e['closed_door_rise_rehearsed']:+.3f}); A's features whose units B learning never "
@@ -213,6 +249,8 @@ def _rehearsal_section(test: RehearsalTest) -> list[str]:
                 f"{who} | {x} | {y} |"
             )
     s, u = shares[pairs[0][0]], shares[pairs[0][1]]
+    distinct = u["reach0"] < s["reach0"]
+    covered = u["reach1"] > _MOST
     verdict_line = (
         "**The prediction held** for " + ", ".join(held) + "."
         if held
@@ -221,19 +259,49 @@ def _rehearsal_section(test: RehearsalTest) -> list[str]:
     )
     lines += [
         "",
-        f"{verdict_line} The double door does make door_2 perceptually distinct: the share of "
-        f"the closed door's own scans won by a unit A* learning also wins falls from "
-        f"{_fmt(100 * s['reach0'])}% to {_fmt(100 * u['reach0'])}%. But the map's neighbours "
-        "learn at the winner's rate (radius 1), and "
-        f"{_fmt(100 * u['reach1'])}% of those scans (shipped: {_fmt(100 * s['reach1'])}%) are "
-        "still won by an A* winner or one of its grid neighbours, so A* learning keeps "
-        "rehearsing most of the closed door through the neighbourhood. Compare the changes "
-        "above: if they barely move, winner-level rehearsal of identical doors is not, by "
-        "itself, what stops the closed door being forgotten. The rehearsal argument stands only in its wider form (A* learning, winners "
-        "and neighbours, touches almost every unit the closed door uses); a door that differs "
-        "more, or a map whose neighbours learn less, would be the next test.",
+        f"{verdict_line} "
+        + (
+            "The double door does make door_2 perceptually distinct: the share"
+            if distinct
+            else "The double door does not make door_2 more distinct to the map: the share"
+        )
+        + " of the closed door's own scans won by a unit A* learning also wins goes from "
+        f"{_fmt(100 * s['reach0'])}% to {_fmt(100 * u['reach0'])}%. The map's neighbours learn "
+        f"at the winner's rate (radius 1), and {_fmt(100 * u['reach1'])}% of those scans "
+        f"(shipped: {_fmt(100 * s['reach1'])}%) are won by an A* winner or one of its grid "
+        "neighbours"
+        + (
+            ", so A* learning keeps rehearsing most of the closed door through the neighbourhood."
+            if covered
+            else ", so the neighbourhood rehearses less than half of the closed door."
+        )
+        + " "
+        + (
+            "The rehearsal argument is supported in its narrow form: a distinct door is forgotten."
+            if held
+            else "The rehearsal argument stands only in its wider form (A* learning, winners "
+            "and neighbours, touches most units the closed door uses); a door that differs "
+            "more, or a map whose neighbours learn less, would be the next test."
+            if covered
+            else "Neither form of the rehearsal argument explains this run: the closed door is "
+            "neither forgotten nor mostly rehearsed."
+        ),
     ]
     return lines
+
+
+def _paper_sizes(v: Variant) -> dict[str, Any]:
+    """The map size, forgetting constant and trial length behind Experiment 2's sentences."""
+    import inspect
+
+    from habsom.experiments.variants import PRESENTATIONS_PER_TRIAL
+    from habsom.filter import FilterParams, NoveltyFilter
+
+    sig = inspect.signature(NoveltyFilter.__init__).parameters
+    rows = int(v.params.get("rows", sig["rows"].default))
+    cols = int(v.params.get("cols", sig["cols"].default))
+    tau = float(v.params.get("tau_recover", FilterParams().tau_recover))
+    return {"units": rows * cols, "tau_recover": tau, "scans_per_trial": PRESENTATIONS_PER_TRIAL}
 
 
 def _claims_table(claims: Sequence[ClaimResult]) -> list[str]:
@@ -319,14 +387,17 @@ def write_report(
         v = configs[n]
         ch = "; ".join(v.changes) if v.changes else "none (the paper's filter)"
         lines.append(f"- `{n}`: {v.title}. Changes: {ch}.")
+    n_e1 = sum(not i.startswith("e2") for i in ids)
+    n_w = sum(i.endswith(":weights") for i in ids)
+    n_st = sum(i.endswith(":state") for i in ids)
     lines += [
         "",
         "## Every combination of the candidate changes",
         "",
         "Claims holding for the median seed, by group; then the claims that fail.",
         "",
-        "| configuration | all (of 13) | Figure 1 + Exp. 1 (of 5) | Exp. 2 `:weights` (of 4) | "
-        "Exp. 2 `:state` (of 4) | failing |",
+        f"| configuration | all (of {len(ids)}) | Figure 1 + Exp. 1 (of {n_e1}) | "
+        f"Exp. 2 `:weights` (of {n_w}) | Exp. 2 `:state` (of {n_st}) | failing |",
         "|---|---|---|---|---|---|",
     ]
     for n, cs in combinations.items():
@@ -347,7 +418,7 @@ def write_report(
     for k, meaning in evidence_meaning.items():
         lines.append(f"| {meaning} | " + " | ".join(_fmt(evidence[n][k]) for n in evidence) + " |")
     if "paper" in evidence:
-        lines += ["", *_exp2_notes(evidence["paper"])]
+        lines += ["", *_exp2_notes(evidence["paper"], **_paper_sizes(configs.get("paper", main)))]
     if rehearsal_test is not None:
         lines += ["", *_rehearsal_section(rehearsal_test)]
     lines += ["", "## Figures", ""]
