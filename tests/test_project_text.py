@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import re
-import subprocess
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests.checkout import ROOT, checkout_files
+
 FORBIDDEN = re.compile(
     r"\(owned by|<!--[^>]*owned by|\bissue\s*#?\s*\d+|\bthe issue's\b|\bissue tracker\b"
     r"|<!--\s*section:",
@@ -15,14 +15,8 @@ FORBIDDEN = re.compile(
 
 
 def _files() -> list[Path]:
-    out = subprocess.run(
-        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
-        cwd=ROOT,
-        capture_output=True,
-        check=True,
-    ).stdout.split(b"\0")
     keep = (".py", ".md", ".toml", ".cfg", ".txt", ".yml", ".yaml")
-    return [ROOT / f.decode() for f in out if f and f.decode().endswith(keep)]
+    return [ROOT / f for f in checkout_files(ROOT) if f.endswith(keep)]
 
 
 def test_no_tracker_references_or_ownership_notes() -> None:

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.checkout import checkout_files
 from tests.docs.extract import Command, extract, pages
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -66,19 +67,11 @@ INPUTS: dict[str, Callable[[Path, int], None]] = {
 
 def _checkout_copy(dest: Path) -> Path:
     """The files a fresh clone would have (tracked, plus new files git does not ignore)."""
-    listed = subprocess.run(
-        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
-        cwd=ROOT,
-        capture_output=True,
-        check=True,
-    ).stdout.split(b"\0")
-    for raw in listed:
-        if not raw:
-            continue
-        src = ROOT / raw.decode()
+    for name in checkout_files(ROOT):
+        src = ROOT / name
         if not src.exists() and not src.is_symlink():
             continue  # deleted in the working tree
-        target = dest / raw.decode()
+        target = dest / name
         target.parent.mkdir(parents=True, exist_ok=True)
         if src.is_symlink():
             target.symlink_to(os.readlink(src))
