@@ -49,6 +49,7 @@ def run(seeds: int, out: Path, variant: str, workers: int | None) -> int:
         f"{r.seeds} seeds, {r.elapsed_s:.1f} s); wrote {out / 'REPORT.md'} and "
         f"{out / 'summary.json'}",
         highlight=False,
+        soft_wrap=True,
     )
     return 0
 
