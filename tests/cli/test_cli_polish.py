@@ -18,6 +18,7 @@ runner = CliRunner()
 COMMANDS = [
     ["curves"],
     ["datasets"],
+    ["live"],
     ["reproduce"],
     ["score"],
     ["sim"],

@@ -31,7 +31,10 @@ def live(
     ] = False,
     scan_topic: Annotated[
         list[str] | None,
-        typer.Option(help="Scan topic (repeat for one Range topic per sonar). Default /scan."),
+        typer.Option(
+            metavar="TOPIC",
+            help="Scan topic (repeat for one Range topic per sonar). Default /scan.",
+        ),
     ] = None,
     scan_type: Annotated[
         str, typer.Option(help="laser (sensor_msgs/LaserScan) or range (sensor_msgs/Range).")
@@ -46,11 +49,14 @@ def live(
         str, typer.Option(help="DDS: network interface (lo keeps everything on this machine).")
     ] = "lo",
     peer: Annotated[
-        list[str] | None, typer.Option(help="DDS: a unicast discovery peer (repeatable).")
+        list[str] | None,
+        typer.Option(metavar="PEER", help="DDS: a unicast discovery peer (repeatable)."),
     ] = None,
     connect: Annotated[
         list[str] | None,
-        typer.Option(help="Zenoh: endpoint to connect to (default tcp/127.0.0.1:7447)."),
+        typer.Option(
+            metavar="ENDPOINT", help="Zenoh: endpoint to connect to (default tcp/127.0.0.1:7447)."
+        ),
     ] = None,
     zenoh_mode: Annotated[str, typer.Option(help="Zenoh: peer or client.")] = "peer",
     distro: Annotated[str, typer.Option(help="ROS 2 distribution of the robot.")] = "jazzy",
