@@ -37,7 +37,7 @@ import math
 import os
 import re
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
@@ -158,7 +158,6 @@ class Environment:
     behaviour: Behaviour
     description: str = ""
     source: str = ""
-    _cache: dict[Any, Any] = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def features(self) -> dict[str, str]:
