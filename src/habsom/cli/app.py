@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import typer
 
-from habsom.cli import curves, datasets, live, reproduce, score, sim, uci
+from habsom.cli import benchmark, curves, datasets, live, reproduce, score, sim, uci
 
 app = typer.Typer(
     name="habsom",
@@ -19,6 +19,7 @@ app = typer.Typer(
 )
 
 # Keep this list sorted by command name.
+app.command()(benchmark.benchmark)
 app.command()(curves.curves)
 app.command()(datasets.datasets)
 app.command()(live.live)

@@ -74,20 +74,14 @@ class Refit:
 
 
 def _habsom_model(model: str, dim: int, seed: int, novelty: str) -> Any:
-    """A habsom model by registry name and readout (the registry where it exists)."""
-    try:
-        registry = importlib.import_module("habsom.models.registry")
-    except ImportError:
-        registry = None
-    if registry is not None:
-        return registry.make_model(model, dim, seed=seed, novelty=novelty)
-    if model == "som" and novelty == "efficacy":
-        from habsom.filter import NoveltyFilter
+    """A habsom model from the registry, its defaults and the readout ``novelty``."""
+    from habsom.errors import ModelNotAvailableError
+    from habsom.models.registry import make_model
 
-        return NoveltyFilter(dim, seed=seed)
-    raise DetectorUnavailableError(
-        f"habsom model {model!r} with novelty={novelty!r} needs habsom.models.registry"
-    )
+    try:
+        return make_model(model, dim, seed=seed, novelty=novelty)
+    except ModelNotAvailableError as exc:
+        raise DetectorUnavailableError(str(exc)) from None
 
 
 class HabsomDetector:
@@ -108,13 +102,18 @@ class HabsomDetector:
 
     def fit(self, X: Array) -> None:
         self._m = None
-        self._fresh(X.shape[1]).process(X, learn=True, forget=False)
+        with warnings.catch_warnings():  # a GWR at capacity says so, and keeps working
+            warnings.simplefilter("ignore")
+            self._fresh(X.shape[1]).process(X, learn=True, forget=False)
 
     def score(self, X: Array) -> Array:
-        return np.asarray(self._m.process(X, learn=False), dtype=np.float64)
+        return np.asarray(self._m.score(X), dtype=np.float64)
 
     def stream(self, X: Array) -> Array:
-        return np.asarray(self._fresh(X.shape[1]).process(X, learn=True, forget=True))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out = self._fresh(X.shape[1]).process(X, learn=True, forget=True)
+        return np.asarray(out, dtype=np.float64)
 
 
 # ------------------------------------------------------------------------------ batch

@@ -425,9 +425,17 @@ def uci_scenario(
 
     The 24 sensors' bearings are the reader's (:mod:`habsom.io.uci`); the beams are taken
     15 degrees wide (the sensors' spacing). ``stride``: keep every ``stride``-th scan (the
-    obstacle windows shrink with it).
+    obstacle windows shrink with it). ``data``: a folder holding
+    ``uci-wall-following/sensor_readings_24.data``; by default the copy inside the package
+    (:mod:`habsom.datasets`).
     """
-    ranges, angles = _cached_log(data_dir(data) / UCI_FILE, "uci")
+    if data is None:  # the copy shipped inside the package: found from any folder
+        from habsom.datasets import DATASETS
+
+        path = DATASETS["uci-24"].path
+    else:
+        path = Path(data) / UCI_FILE
+    ranges, angles = _cached_log(path, "uci")
     ranges = ranges[::stride]
     split = np.array_split(np.arange(len(ranges)), 4)[3][0]
     return _real_scenario(

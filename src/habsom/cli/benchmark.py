@@ -1,0 +1,163 @@
+"""``habsom benchmark``: every detector side by side on labelled robot data.
+
+A thin layer over :mod:`habsom.evaluation`: it parses the options, starts the worker
+processes, draws the progress bar (stderr) and writes what the runner measured.
+"""
+
+from __future__ import annotations
+
+import shlex
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from habsom.cli._common import console, user_errors
+
+
+def _names(values: list[str] | None) -> tuple[str, ...] | None:
+    """Options given once with commas or several times: one flat tuple."""
+    if not values:
+        return None
+    return tuple(n.strip() for v in values for n in v.split(",") if n.strip())
+
+
+def run(
+    out: Path,
+    *,
+    seeds: int | None = None,
+    quick: bool = False,
+    detectors: tuple[str, ...] | None = None,
+    scenarios: tuple[str, ...] | None = None,
+    jobs: int = 2,
+    budget: float = 20.0,
+    data: Path | None = None,
+    memory: bool = True,
+    command: str = "habsom benchmark",
+) -> int:
+    """Run the benchmark and write ``benchmark.json``, ``BENCHMARK.md`` and figures into ``out``.
+
+    ``seeds``: 3 by default, 1 with ``quick``.
+
+    Returns the exit code (0). Raises ``ValueError`` for bad options and ``OSError`` when
+    ``out`` cannot be written.
+    """
+    from concurrent.futures import Executor, ProcessPoolExecutor
+
+    from habsom._atomic import atomic_path
+    from habsom.evaluation.detectors import DETECTORS
+    from habsom.evaluation.report import summarise, verdicts, write_report
+    from habsom.evaluation.runner import Config, encode_benchmark, run_benchmark
+    from habsom.evaluation.scenarios import SCENARIOS
+
+    cfg = Config(
+        seeds=seeds if seeds is not None else (1 if quick else 3),
+        quick=quick,
+        detectors=detectors or tuple(DETECTORS),
+        scenarios=scenarios or tuple(SCENARIOS),
+        budget_s=budget,
+        memory=memory,
+        data=None if data is None else str(data),
+    )
+    if jobs < 1:
+        raise ValueError(f"--jobs {jobs} must be at least 1")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} is a file, not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    n_tasks = cfg.seeds * len(cfg.scenarios)
+    executor: Executor | None = (
+        ProcessPoolExecutor(max_workers=min(jobs, n_tasks)) if jobs > 1 and n_tasks > 1 else None
+    )
+    columns = (
+        TextColumn("[progress.description]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+    )
+    try:
+        with Progress(*columns, console=console, transient=True) as bar:
+            task = bar.add_task(
+                f"{len(cfg.detectors)} detectors x {len(cfg.scenarios)} scenarios x "
+                f"{cfg.seeds} seeds",
+                total=n_tasks,
+            )
+            result = run_benchmark(
+                cfg,
+                executor=executor,
+                command=command,
+                progress=lambda done, _n, what: bar.update(
+                    task, completed=done, description=f"done: {what}"
+                ),
+            )
+    finally:
+        if executor is not None:
+            executor.shutdown(cancel_futures=True)
+    with atomic_path(out / "benchmark.json") as tmp:
+        tmp.write_bytes(encode_benchmark(result.benchmark))
+    files = write_report(result, out)
+    summaries, skipped = summarise(result.benchmark.rows)
+    for v in verdicts(summaries, result.benchmark):
+        console.print(v.sentence().removeprefix("- ").replace("**", ""), highlight=False)
+    console.print(
+        f"{len(result.benchmark.rows)} rows ({len(skipped)} detector-scenario-protocol "
+        f"skipped) in {result.benchmark.elapsed_s:.1f} s; wrote {out / 'benchmark.json'}, "
+        + ", ".join(str(f) for f in files),
+        highlight=False,
+    )
+    return 0
+
+
+def benchmark(
+    out: Annotated[
+        Path, typer.Option(help="Folder for benchmark.json, BENCHMARK.md and the figures.")
+    ] = Path("results/benchmark"),
+    seeds: Annotated[
+        int | None,
+        typer.Option(
+            min=1,
+            help="Seeds, each its own scenario data and detector seeds [default: 3; 1 with --quick].",
+        ),
+    ] = None,
+    quick: Annotated[
+        bool, typer.Option(help="Small scenarios and one seed: a smoke test in seconds.")
+    ] = False,
+    detectors: Annotated[
+        list[str] | None,
+        typer.Option(help="Detectors to run (comma-separated or repeated); default: all."),
+    ] = None,
+    scenarios: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Scenarios: object, door, corridor, uci, laser (comma-separated or repeated)."
+        ),
+    ] = None,
+    jobs: Annotated[int, typer.Option(min=1, help="Worker processes.")] = 2,
+    budget: Annotated[
+        float,
+        typer.Option(help="Seconds one run may be predicted to take; slower ones are skipped."),
+    ] = 20.0,
+    data: Annotated[
+        Path | None, typer.Option(help="Folder holding the real data sets (default: data/).")
+    ] = None,
+    memory: Annotated[
+        bool, typer.Option(help="Measure peak memory (an extra, untimed run of the first seed).")
+    ] = True,
+) -> None:
+    """Every detector on labelled robot scenarios: AUROC, delay, false alarms, speed."""
+    command = "habsom benchmark" + (" " + shlex.join(sys.argv[2:]) if len(sys.argv) > 2 else "")
+    with user_errors():
+        code = run(
+            out,
+            seeds=seeds,
+            quick=quick,
+            detectors=_names(detectors),
+            scenarios=_names(scenarios),
+            jobs=jobs,
+            budget=budget,
+            data=data,
+            memory=memory,
+            command=command,
+        )
+    raise typer.Exit(code)

@@ -1,0 +1,431 @@
+"""The benchmark's report: ranked tables, computed conclusions, ROC curves and traces.
+
+Every sentence that states a result is built from the rows (:func:`verdicts`); nothing in
+the report is fixed text about the outcome.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from habsom.evaluation.metrics import roc_curve
+from habsom.evaluation.runner import Benchmark, Result, Row
+
+__all__ = ["Summary", "Verdict", "headline_table", "summarise", "verdicts", "write_report"]
+
+#: AUROC gap within which habsom's best counts as level with the first.
+TIE = 0.01
+#: Throughput ratio the target asks of habsom over the fastest peer of equal AUROC.
+SPEED = 10.0
+PROTOCOL_SHORT = {"learn-then-score": "LtS", "streaming": "str"}
+
+
+@dataclass(frozen=True)
+class Summary:
+    """One detector on one scenario and protocol, over seeds (medians and ranges)."""
+
+    detector: str
+    family: str
+    scenario: str
+    protocol: str
+    seeds: int
+    auroc: float
+    auroc_min: float
+    auroc_max: float
+    auprc: float
+    detected: float
+    delay: float
+    false_alarms_per_10m: float | None
+    false_alarm_rate: float
+    throughput: float
+    memory_kib: float | None
+    stream_mode: str
+
+
+def _med(values: Sequence[float | None]) -> float:
+    v = [x for x in values if x is not None and math.isfinite(x)]
+    return float(np.median(v)) if v else math.nan
+
+
+def summarise(rows: Sequence[Row]) -> tuple[list[Summary], dict[tuple[str, str, str], str]]:
+    """Summaries of the ``ok`` rows, and the reason of each detector-scenario-protocol skipped."""
+    groups: dict[tuple[str, str, str], list[Row]] = defaultdict(list)
+    skipped: dict[tuple[str, str, str], str] = {}
+    for r in rows:
+        key = (r.detector, r.scenario, r.protocol)
+        if r.status == "ok":
+            groups[key].append(r)
+        else:
+            skipped.setdefault(key, r.reason)
+    out = []
+    for (det, sc, pr), rs in groups.items():
+        skipped.pop((det, sc, pr), None)
+        au = [r.auroc for r in rs if r.auroc is not None]
+        per10 = [r.false_alarms_per_10m for r in rs]
+        out.append(
+            Summary(
+                detector=det,
+                family=rs[0].family,
+                scenario=sc,
+                protocol=pr,
+                seeds=len(rs),
+                auroc=_med(au),
+                auroc_min=min(au) if au else math.nan,
+                auroc_max=max(au) if au else math.nan,
+                auprc=_med([r.auprc for r in rs]),
+                detected=_med([r.detected for r in rs]),
+                delay=_med([r.median_delay_scans for r in rs]),
+                false_alarms_per_10m=None if all(p is None for p in per10) else _med(per10),
+                false_alarm_rate=_med([r.false_alarm_rate for r in rs]),
+                throughput=_med([r.throughput_scans_s for r in rs]),
+                memory_kib=None
+                if all(r.peak_memory_kib is None for r in rs)
+                else _med([r.peak_memory_kib for r in rs]),
+                stream_mode=rs[0].stream_mode,
+            )
+        )
+    return out, skipped
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """habsom's best detector against the best peer on one scenario and protocol."""
+
+    scenario: str
+    protocol: str
+    habsom: Summary | None
+    peer: Summary | None
+    reference: Summary | None
+    rival: Summary | None  # the fastest peer within TIE of habsom's best AUROC, if any
+
+    @property
+    def gap(self) -> float:
+        """habsom's best AUROC minus the best peer's (positive: habsom ahead)."""
+        if self.habsom is None or self.peer is None:
+            return math.nan
+        return self.habsom.auroc - self.peer.auroc
+
+    @property
+    def speedup(self) -> float:
+        """habsom's best throughput over the rival's (NaN without a rival)."""
+        if self.habsom is None or self.rival is None or not self.rival.throughput > 0:
+            return math.nan
+        return self.habsom.throughput / self.rival.throughput
+
+    @property
+    def met(self) -> bool:
+        """The target: first or within TIE, and SPEED x the rival's throughput (if one)."""
+        if self.habsom is None or self.peer is None:
+            return False
+        level = self.gap >= -TIE
+        fast = self.rival is None or self.speedup >= SPEED
+        return bool(level and fast)
+
+    def sentence(self) -> str:
+        """The verdict in words, from the numbers."""
+        h, p = self.habsom, self.peer
+        where = f"**{self.scenario}, {self.protocol}**"
+        if h is None or p is None:
+            return f"- {where}: not comparable (habsom or every peer was skipped)."
+        if self.gap > 0:
+            rank = f"first, {self.gap:.3f} AUROC above the best peer, {p.detector} ({p.auroc:.3f})"
+        elif self.gap >= -TIE:
+            rank = f"{-self.gap:.3f} AUROC below the best peer, {p.detector} ({p.auroc:.3f}): within {TIE}"
+        else:
+            rank = f"{-self.gap:.3f} AUROC below the best peer, {p.detector} ({p.auroc:.3f})"
+        text = f"- {where}: habsom's best, {h.detector} (AUROC {h.auroc:.3f}), is {rank}."
+        if self.rival is not None:
+            text += (
+                f" The fastest peer of equal AUROC (within {TIE}), {self.rival.detector}, "
+                f"runs at {self.rival.throughput:,.0f} scans/s; habsom's best at "
+                f"{h.throughput:,.0f} scans/s, {self.speedup:.1f}x."
+            )
+        else:
+            text += " No peer comes within 0.01 of it."
+        ref = self.reference
+        if ref is not None:
+            text += f" The nearest-neighbour ceiling reaches {ref.auroc:.3f}."
+        text += " Target met." if self.met else " Target not met."
+        return text
+
+
+def verdicts(summaries: Sequence[Summary], bench: Benchmark) -> list[Verdict]:
+    """One :class:`Verdict` per scenario and protocol, in the benchmark's order."""
+    out = []
+    for sc in bench.scenarios:
+        for pr in bench.protocols:
+            here = [
+                s
+                for s in summaries
+                if s.scenario == sc and s.protocol == pr and math.isfinite(s.auroc)
+            ]
+            mine = [s for s in here if s.family == "habsom"]
+            peers = [s for s in here if s.family not in ("habsom", "reference")]
+            refs = [s for s in here if s.family == "reference"]
+            best = max(mine, key=lambda s: s.auroc, default=None)
+            peer = max(peers, key=lambda s: s.auroc, default=None)
+            rival = None
+            if best is not None:
+                equal = [s for s in peers if s.auroc >= best.auroc - TIE]
+                rival = max(equal, key=lambda s: s.throughput, default=None)
+            out.append(Verdict(sc, pr, best, peer, refs[0] if refs else None, rival))
+    return out
+
+
+def _fmt(x: float | None, spec: str = ".3f") -> str:
+    return "-" if x is None or not math.isfinite(x) else format(x, spec)
+
+
+def headline_table(summaries: Sequence[Summary], bench: Benchmark) -> str:
+    """Median AUROC of every detector (rows, ranked) on every scenario and protocol."""
+    cols = [(sc, pr) for sc in bench.scenarios for pr in bench.protocols]
+    cell = {(s.detector, s.scenario, s.protocol): s for s in summaries}
+    ranked = sorted(
+        bench.detectors,
+        key=lambda d: (
+            -_med([cell[d, sc, pr].auroc for sc, pr in cols if (d, sc, pr) in cell] or [math.nan])
+            if any((d, sc, pr) in cell for sc, pr in cols)
+            else math.inf
+        ),
+    )
+    head = "| detector | " + " | ".join(f"{sc} {PROTOCOL_SHORT[pr]}" for sc, pr in cols) + " |"
+    lines = [head, "|---|" + "---:|" * len(cols)]
+    best = {
+        c: max(
+            (s.auroc for s in summaries if (s.scenario, s.protocol) == c),
+            default=math.nan,
+        )
+        for c in cols
+    }
+    for d in ranked:
+        cells = []
+        for c in cols:
+            s = cell.get((d, *c))
+            if s is None:
+                cells.append("skip")
+            elif math.isfinite(s.auroc) and s.auroc == best[c]:
+                cells.append(f"**{s.auroc:.3f}**")
+            else:
+                cells.append(_fmt(s.auroc))
+        lines.append(f"| {d} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _detail(summaries: Sequence[Summary], sc: str, pr: str, metres: bool) -> str:
+    here = sorted(
+        (s for s in summaries if s.scenario == sc and s.protocol == pr),
+        key=lambda s: -s.auroc if math.isfinite(s.auroc) else math.inf,
+    )
+    fa = "false alarms / 10 m" if metres else "false-alarm rate"
+    lines = [
+        f"| detector | AUROC [min, max] | AUPRC | events found | delay (scans) | {fa} "
+        "| scans/s | peak KiB |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for s in here:
+        fav = _fmt(s.false_alarms_per_10m, ".2f") if metres else _fmt(s.false_alarm_rate, ".3f")
+        lines.append(
+            f"| {s.detector} | {_fmt(s.auroc)} [{_fmt(s.auroc_min)}, {_fmt(s.auroc_max)}] "
+            f"| {_fmt(s.auprc)} | {_fmt(s.detected, '.0%')} | {_fmt(s.delay, '.0f')} | {fav} "
+            f"| {_fmt(s.throughput, ',.0f')} | {_fmt(s.memory_kib, ',.0f')} |"
+        )
+    return "\n".join(lines)
+
+
+def write_report(result: Result, out: Path) -> list[Path]:
+    """Write ``BENCHMARK.md`` and the figures into ``out``; return the files written."""
+    from habsom._atomic import atomic_path
+
+    bench = result.benchmark
+    summaries, skipped = summarise(bench.rows)
+    vs = verdicts(summaries, bench)
+    figures = _figures(result, summaries, out)
+    metres = {sc: result.scenarios[sc].metres for sc in bench.scenarios if sc in result.scenarios}
+    n_met = sum(v.met for v in vs)
+    parts = [
+        "# Novelty detectors side by side on labelled robot data",
+        "",
+        f"Command: `{bench.command}` ({bench.seeds} seed{'s' * (bench.seeds != 1)}"
+        f"{', quick' if bench.quick else ''}; {bench.elapsed_s:.0f} s on "
+        f"{bench.machine.get('cpus', '?')} CPUs, Python {bench.machine.get('python', '?')}, "
+        f"habsom {bench.habsom_version}). Every number below is a median over seeds.",
+        "",
+        "## Median AUROC (bold: the best on the column; LtS: learn-then-score, str: streaming)",
+        "",
+        headline_table(summaries, bench),
+        "",
+        f"## habsom against the best peer ({n_met} of {len(vs)} scenario-protocol pairs meet "
+        f"the target: first or within {TIE} AUROC, at {SPEED:g}x the throughput of the "
+        "fastest peer of equal AUROC)",
+        "",
+        *[v.sentence() for v in vs],
+        "",
+        "## Per scenario",
+        "",
+        f"Alarm threshold: the {bench.quantile:g} quantile of learning-phase scores (no "
+        "labels). Delay: scans from an event's first labelled scan to the first alarm, over "
+        "the events found. Throughput: scans/s of scoring (learn-then-score) or of "
+        "score-then-learn (streaming), measured in the same run for every detector.",
+    ]
+    for sc in bench.scenarios:
+        parts += ["", f"### {sc}", "", bench.scenario_notes.get(sc, "")]
+        for pr in bench.protocols:
+            parts += ["", f"{pr}:", "", _detail(summaries, sc, pr, metres.get(sc, False))]
+    modes = sorted({(s.detector, s.stream_mode) for s in summaries if s.protocol == "streaming"})
+    if modes:
+        parts += ["", "## How each detector streams", ""]
+        parts += [f"- {d}: {m}" for d, m in modes]
+    if skipped:
+        parts += [
+            "",
+            "## Skipped",
+            "",
+            "| detector | scenario | protocol | reason |",
+            "|---|---|---|---|",
+        ]
+        parts += [f"| {d} | {s} | {p} | {why} |" for (d, s, p), why in sorted(skipped.items())]
+    if figures:
+        parts += ["", "## Figures", ""]
+        parts += [f"![{f.stem}]({f.name})" for f in figures]
+    md = out / "BENCHMARK.md"
+    with atomic_path(md) as tmp:
+        tmp.write_text("\n".join(parts) + "\n", encoding="utf-8")
+    return [md, *figures]
+
+
+# ---------------------------------------------------------------------------- figures
+
+
+def _best(
+    summaries: Sequence[Summary], sc: str, pr: str, fams: set[str], exclude: bool
+) -> str | None:
+    here = [
+        s
+        for s in summaries
+        if s.scenario == sc
+        and s.protocol == pr
+        and math.isfinite(s.auroc)
+        and ((s.family not in fams) if exclude else (s.family in fams))
+    ]
+    return max(here, key=lambda s: s.auroc).detector if here else None
+
+
+def _figures(result: Result, summaries: Sequence[Summary], out: Path) -> list[Path]:
+    try:
+        from habsom.figures import pyplot, save_figure
+    except ImportError:  # matplotlib missing: the tables are still written
+        return []
+    plt = pyplot()
+    bench = result.benchmark
+    traces = {(t.detector, t.scenario, t.protocol): t for t in result.traces}
+    scen = [s for s in bench.scenarios if s in result.scenarios]
+    if not scen:
+        return []
+    files = []
+    fig, axes = plt.subplots(
+        len(bench.protocols),
+        len(scen),
+        figsize=(3.0 * len(scen), 3.0 * len(bench.protocols)),
+        squeeze=False,
+        sharex=True,
+        sharey=True,
+    )
+    for i, pr in enumerate(bench.protocols):
+        for j, sc in enumerate(scen):
+            ax = axes[i][j]
+            labels = result.scenarios[sc].labels
+            hab = _best(summaries, sc, pr, {"habsom"}, exclude=False)
+            peer = _best(summaries, sc, pr, {"habsom", "reference"}, exclude=True)
+            for d in bench.detectors:
+                t = traces.get((d, sc, pr))
+                if t is None or not np.isfinite(t.scores).all():
+                    continue
+                fpr, tpr = roc_curve(labels, t.scores)
+                fam = next((s.family for s in summaries if s.detector == d), "")
+                if d == hab:
+                    ax.plot(fpr, tpr, color="C3", lw=1.8, label=f"{d} (habsom best)")
+                elif d == peer:
+                    ax.plot(fpr, tpr, color="C0", lw=1.8, label=f"{d} (best peer)")
+                elif fam == "reference":
+                    ax.plot(fpr, tpr, color="k", lw=1.0, ls="--", label=d)
+                elif fam == "habsom":
+                    ax.plot(fpr, tpr, color="C3", lw=0.6, alpha=0.5)
+                else:
+                    ax.plot(fpr, tpr, color="0.6", lw=0.5, alpha=0.7)
+            ax.plot([0, 1], [0, 1], color="0.85", lw=0.6)
+            ax.set_title(f"{sc}, {pr}", fontsize=8)
+            ax.legend(fontsize=5.5, loc="lower right")
+            if i == len(bench.protocols) - 1:
+                ax.set_xlabel("false positive rate", fontsize=7)
+            if j == 0:
+                ax.set_ylabel("true positive rate", fontsize=7)
+            ax.tick_params(labelsize=6)
+    fig.suptitle(
+        "ROC curves, first seed (red: habsom, thick = its best; blue: best peer; grey: other "
+        "peers; dashed: nearest-neighbour ceiling)",
+        fontsize=8,
+    )
+    fig.tight_layout()
+    path = out / "roc.png"
+    save_figure(fig, path, dpi=130)
+    files.append(path)
+    for sc in scen:
+        path = out / f"trace-{sc}.png"
+        _trace_figure(plt, result, summaries, sc, traces, path, save_figure)
+        files.append(path)
+    return files
+
+
+def _trace_figure(plt, result, summaries, sc, traces, path, save_figure) -> None:  # type: ignore[no-untyped-def]
+    bench = result.benchmark
+    data = result.scenarios[sc]
+    pr = "learn-then-score" if "learn-then-score" in bench.protocols else bench.protocols[0]
+    picks = [
+        (_best(summaries, sc, pr, {"habsom"}, exclude=False), "C3", "habsom's best"),
+        (_best(summaries, sc, pr, {"habsom", "reference"}, exclude=True), "C0", "best peer"),
+        ("nearest-neighbour", "k", "ceiling"),
+    ]
+    picks = [(d, c, w) for d, c, w in picks if d is not None and (d, sc, pr) in traces]
+    if not picks:
+        return
+    fig, axes = plt.subplots(
+        len(picks), 1, figsize=(9, 1.9 * len(picks) + 0.4), sharex=True, squeeze=False
+    )
+    x = data.position
+    for ax, (d, colour, what) in zip(axes[:, 0], picks, strict=True):
+        t = traces[(d, sc, pr)]
+        lo, hi = float(np.min(t.scores)), float(np.max(t.scores))
+        span = hi - lo if hi > lo else 1.0
+        band = lo - 0.18 * span
+        ax.plot(x, t.scores, color=colour, lw=0.8)
+        ax.axhline(t.threshold, color="0.4", lw=0.7, ls=":", label="alarm threshold")
+        ax.fill_between(
+            x,
+            band,
+            lo - 0.05 * span,
+            where=data.labels,
+            color="C1",
+            step="mid",
+            lw=0,
+            label="labelled novel",
+        )
+        for s in data.segments[1:]:
+            ax.axvline(x[s], color="0.7", lw=0.6, ls="--")
+        ax.set_ylim(band - 0.02 * span, hi + 0.05 * span)
+        ax.set_ylabel("score", fontsize=7)
+        ax.set_title(f"{d} ({what})", fontsize=8, loc="left")
+        ax.tick_params(labelsize=6)
+        ax.legend(fontsize=6, loc="upper right")
+    unit = "distance along the test route (m)" if data.metres else "test scan"
+    axes[-1, 0].set_xlabel(unit, fontsize=7)
+    fig.suptitle(
+        f"{sc}: {data.description} ({pr}, seed {data.seed}); orange: labelled novel", fontsize=8
+    )
+    fig.tight_layout()
+    save_figure(fig, path, dpi=130)
