@@ -7,7 +7,6 @@ processes, draws the progress bar (stderr) and writes what the runner measured.
 from __future__ import annotations
 
 import shlex
-import sys
 from pathlib import Path
 from typing import Annotated
 
@@ -146,7 +145,16 @@ def benchmark(
     ] = True,
 ) -> None:
     """Every detector on labelled robot scenarios: AUROC, delay, false alarms, speed."""
-    command = "habsom benchmark" + (" " + shlex.join(sys.argv[2:]) if len(sys.argv) > 2 else "")
+    words = ["habsom", "benchmark", "--out", str(out)]
+    words += ["--seeds", str(seeds)] if seeds is not None else []
+    words += ["--quick"] if quick else []
+    words += ["--detectors", ",".join(_names(detectors) or ())] if detectors else []
+    words += ["--scenarios", ",".join(_names(scenarios) or ())] if scenarios else []
+    words += ["--jobs", str(jobs)] if jobs != 2 else []
+    words += ["--budget", f"{budget:g}"] if budget != 20.0 else []
+    words += ["--data", str(data)] if data is not None else []
+    words += ["--no-memory"] if not memory else []
+    command = shlex.join(words)
     with user_errors():
         code = run(
             out,

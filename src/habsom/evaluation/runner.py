@@ -8,15 +8,20 @@ Protocols (:data:`PROTOCOLS`):
     ``stream`` the learning phase and then the test phase: each scan scored, then learned.
 
 The alarm threshold of a run is the ``quantile`` (0.99) of scores of plain scans, taken
-without labels from the learning phase's last third: in the streaming protocol the scores
-the stream gave it; in learn-then-score the scores of a second copy of the detector fitted
-on the first two thirds (a model's scores on its own training scans would be biased low).
+without labels from the learning phase's last run (its last pass or lap; its last third
+when it is one run, :attr:`Scenario.calibration_start`): in the streaming protocol the
+scores the stream gave them; in learn-then-score the scores of a second copy of the
+detector fitted on the runs before (a model's scores on its own training scans would be
+biased low).
 
 Timing and memory are measured side by side in the same run: every detector of a scenario
-and seed runs in the same process one after the other. Throughput is scans per second of
-``score`` (learn-then-score) or of ``stream``; peak memory is ``tracemalloc``'s peak
-during a second, untimed run of the first seed (Python and NumPy allocations; memory that
-compiled libraries allocate on their own is not seen).
+and seed runs in the same process one after the other, on one thread (BLAS and OpenMP
+pools limited by ``threadpoolctl``). Times are CPU seconds of the process
+(``time.process_time``), so a machine shared with other work skews them far less than wall
+time. Throughput is scans per CPU second of ``score`` (learn-then-score) or of ``stream``; peak memory is ``tracemalloc``'s peak
+during a second, untimed run on the first seed of the largest scenario (UCI when it runs;
+Python and NumPy allocations; memory that compiled libraries allocate on their own is not
+seen).
 
 A detector whose library is missing, or whose probe (streaming the first 50 scans, after a
 warm-up that compiles and imports) says the run would take longer than ``budget_s``, gives
@@ -39,6 +44,7 @@ from functools import partial
 import msgspec
 import numpy as np
 from numpy.typing import NDArray
+from threadpoolctl import threadpool_limits
 
 from habsom.evaluation.detectors import DETECTORS, BatchDetector, Detector, make_detector
 from habsom.evaluation.errors import DetectorUnavailableError, ScenarioUnavailableError
@@ -91,6 +97,7 @@ class Row(msgspec.Struct, kw_only=True):
     run_s: float | None = None
     throughput_scans_s: float | None = None
     peak_memory_kib: float | None = None
+    total_s: float | None = None  # everything this row cost: probe, calibration, memory run
 
 
 class Benchmark(msgspec.Struct, kw_only=True):
@@ -108,6 +115,7 @@ class Benchmark(msgspec.Struct, kw_only=True):
     scenarios: list[str]
     protocols: list[str]
     elapsed_s: float
+    cpu_s: float  # CPU seconds of every task, summed over processes
     rows: list[Row]
     scenario_notes: dict[str, str] = msgspec.field(default_factory=dict)
 
@@ -140,7 +148,8 @@ class Config:
     quantile : float
         Of learning-phase scores: the alarm threshold.
     budget_s : float
-        Longest predicted run (one detector, scenario, protocol, seed) that is attempted.
+        Longest predicted run (one detector, scenario, protocol, seed; CPU seconds) that is
+        attempted.
     memory : bool
         Measure peak memory (one untimed extra run per detector, scenario and protocol).
     data : str, optional
@@ -197,19 +206,24 @@ def _stream_mode(det: Detector) -> str:
     return "online"
 
 
+def _clock() -> float:
+    """CPU seconds of this process, all threads: a busy machine slows it far less than wall."""
+    return time.process_time()
+
+
 def _learn_then_score(
     det: Detector, build: Callable[[], Detector], sc: Scenario
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], float, float]:
     """Scores of the test phase, calibration scores, fit and score seconds."""
-    cut = (2 * len(sc.learn)) // 3
+    cut = sc.calibration_start
     cal = build()
     cal.fit(sc.learn[:cut])
     calibration = cal.score(sc.learn[cut:])
-    t0 = time.perf_counter()
+    t0 = _clock()
     det.fit(sc.learn)
-    t1 = time.perf_counter()
+    t1 = _clock()
     scores = det.score(sc.test)
-    t2 = time.perf_counter()
+    t2 = _clock()
     return scores, calibration, t1 - t0, t2 - t1
 
 
@@ -218,10 +232,10 @@ def _streaming(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], float, float]:
     n = len(sc.learn)
     X = np.concatenate([sc.learn, sc.test])
-    t0 = time.perf_counter()
+    t0 = _clock()
     s = det.stream(X)
-    t1 = time.perf_counter()
-    return s[n:], s[(2 * n) // 3 : n], 0.0, t1 - t0
+    t1 = _clock()
+    return s[n:], s[sc.calibration_start : n], 0.0, t1 - t0
 
 
 def _probe(build: Callable[[], Detector], sc: Scenario) -> float:
@@ -231,9 +245,9 @@ def _probe(build: Callable[[], Detector], sc: Scenario) -> float:
     """
     build().stream(sc.learn[:10])
     X = sc.learn[:_PROBE]
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     build().stream(X)
-    return (time.perf_counter() - t0) / len(X)
+    return (time.process_time() - t0) / len(X)
 
 
 def _predicted(per_scan: float, sc: Scenario, protocol: str) -> float:
@@ -282,8 +296,8 @@ def _one(
             base,
             status="skipped",
             stream_mode=_stream_mode(det),
-            reason=f"too slow for the time budget: this run would take about {predicted:.0f} s "
-            f"(from a {_PROBE}-scan probe), over --budget {cfg.budget_s:g} s",
+            reason=f"too slow for the time budget: this run would take about {predicted:.0f} "
+            f"CPU s (from a {_PROBE}-scan probe), over --budget {cfg.budget_s:g} s",
         ), None
     if protocol == "learn-then-score":
         scores, calibration, fit_s, run_s = _learn_then_score(det, build, sc)
@@ -342,6 +356,7 @@ class TaskResult:
     traces: list[Trace]
     data: Scenario | None
     note: str = ""
+    cpu_s: float = 0.0
 
 
 def run_task(scenario: str, seed: int, cfg: Config) -> TaskResult:
@@ -366,17 +381,28 @@ def run_task(scenario: str, seed: int, cfg: Config) -> TaskResult:
     rows, traces = [], []
     first = seed == 0
     per_scan: dict[str, float] = {}
-    for name in cfg.detectors:
-        for protocol in cfg.protocols:
-            row, trace = _one(name, sc, protocol, seed, cfg, cfg.memory and first, per_scan)
-            rows.append(row)
-            if first and trace is not None:
-                traces.append(trace)
+    cpu0 = time.process_time()
+    with threadpool_limits(1):  # one thread each: the workers already fill the cores
+        for name in cfg.detectors:
+            for protocol in cfg.protocols:
+                t0 = time.perf_counter()
+                measure = cfg.memory and first and scenario == _largest(cfg)
+                row, trace = _one(name, sc, protocol, seed, cfg, measure, per_scan)
+                row.total_s = round(time.perf_counter() - t0, 4)
+                rows.append(row)
+                if first and trace is not None:
+                    traces.append(trace)
     note = f"{sc.description}; labels: {sc.label_source}"
-    return TaskResult(scenario, seed, rows, traces, sc if first else None, note=note)
+    cpu = time.process_time() - cpu0
+    return TaskResult(scenario, seed, rows, traces, sc if first else None, note=note, cpu_s=cpu)
 
 
 # ---------------------------------------------------------------------------- all runs
+
+
+def _largest(cfg: Config) -> str:
+    """The scenario whose first seed carries the memory measurements (UCI, if it runs)."""
+    return "uci" if "uci" in cfg.scenarios else cfg.scenarios[0]
 
 
 def _tasks(cfg: Config) -> list[tuple[str, int]]:
@@ -427,6 +453,7 @@ def run_benchmark(
         scenarios=list(cfg.scenarios),
         protocols=list(cfg.protocols),
         elapsed_s=round(time.perf_counter() - t0, 2),
+        cpu_s=round(sum(r.cpu_s for r in results), 2),
         rows=rows,
         scenario_notes={s: notes[s] for s in cfg.scenarios if s in notes},
     )

@@ -92,6 +92,8 @@ class Scenario:
         run); events never span two runs.
     label_source : str
         What the labels come from, in words.
+    learn_segments : tuple of int
+        Index of the first scan of each run (pass, lap) of the learning phase.
     """
 
     name: str
@@ -104,6 +106,7 @@ class Scenario:
     position_unit: str
     segments: tuple[int, ...]
     label_source: str
+    learn_segments: tuple[int, ...] = (0,)
 
     def __post_init__(self) -> None:
         n = self.test.shape[0]
@@ -114,6 +117,15 @@ class Scenario:
             )
         if self.labels.shape != (n,) or self.position.shape != (n,):
             raise ValueError(f"scenario {self.name!r}: labels and positions must have {n} rows")
+
+    @property
+    def calibration_start(self) -> int:
+        """First scan of the learning phase's calibration part: its last run, when it has
+        several, else its last third. Alarm thresholds come from scores of these scans, by a
+        model that learned only the scans before them."""
+        if len(self.learn_segments) > 1:
+            return self.learn_segments[-1]
+        return (2 * len(self.learn)) // 3
 
     @property
     def metres(self) -> bool:
@@ -230,6 +242,7 @@ def sim_scenario(
         position_unit="m",
         segments=tuple(int(s) for s in starts),
         label_source=f"simulator: a sonar echoed from {', '.join(sorted(new))}",
+        learn_segments=tuple(range(0, learn_passes * len(learn[0]), len(learn[0]))),
     )
 
 
@@ -400,6 +413,7 @@ def _real_scenario(
     seed: int,
     injection: Injection,
     description: str,
+    learn_segments: tuple[int, ...] = (0,),
 ) -> Scenario:
     test, labels, windows = inject_obstacles(
         ranges[split:], angles, scenario_seed(seed, f"{name}/inject"), injection
@@ -415,6 +429,7 @@ def _real_scenario(
         position_unit="scan",
         segments=(0,),
         label_source="injection: an added obstacle changed an input",
+        learn_segments=learn_segments,
     )
 
 
@@ -437,7 +452,8 @@ def uci_scenario(
         path = Path(data) / UCI_FILE
     ranges, angles = _cached_log(path, "uci")
     ranges = ranges[::stride]
-    split = np.array_split(np.arange(len(ranges)), 4)[3][0]
+    laps = [int(p[0]) for p in np.array_split(np.arange(len(ranges)), 4)]
+    split = laps[3]
     return _real_scenario(
         "uci",
         ranges,
@@ -447,6 +463,7 @@ def uci_scenario(
         Injection(events=8, window=(20 // stride, 60 // stride), half_beam=math.radians(7.5)),
         f"UCI wall-following, 24 sonars: learn laps 1-3 ({split} scans), test lap 4 "
         f"({len(ranges) - split} scans)",
+        learn_segments=tuple(laps[:3]),
     )
 
 
@@ -478,7 +495,7 @@ SCENARIOS: dict[str, Callable[[int, str | os.PathLike[str] | None, bool], Scenar
 
 
 def _short(quick: bool) -> dict[str, int]:
-    return {"learn_passes": 1, "test_passes": 1} if quick else {}
+    return {"learn_passes": 2, "test_passes": 1} if quick else {}
 
 
 def build_scenario(
@@ -486,8 +503,8 @@ def build_scenario(
 ) -> Scenario:
     """Build scenario ``name`` (a key of :data:`SCENARIOS`) for ``seed``.
 
-    ``quick``: a smaller version for smoke tests (one learning and one test pass in the
-    simulator; every fourth UCI scan).
+    ``quick``: a smaller version for smoke tests (two learning passes and one test pass in
+    the simulator; every fourth UCI scan).
 
     Raises
     ------
