@@ -31,14 +31,14 @@ def run(
     detectors: tuple[str, ...] | None = None,
     scenarios: tuple[str, ...] | None = None,
     jobs: int = 2,
-    budget: float = 20.0,
+    budget: float | None = None,
     data: Path | None = None,
     memory: bool = True,
     command: str = "habsom benchmark",
 ) -> int:
     """Run the benchmark and write ``benchmark.json``, ``BENCHMARK.md`` and figures into ``out``.
 
-    ``seeds``: 3 by default, 1 with ``quick``.
+    ``seeds``: 3 by default, 1 with ``quick``; ``budget`` (CPU s): 20, 3 with ``quick``.
 
     Returns the exit code (0). Raises ``ValueError`` for bad options and ``OSError`` when
     ``out`` cannot be written.
@@ -56,7 +56,7 @@ def run(
         quick=quick,
         detectors=detectors or tuple(DETECTORS),
         scenarios=scenarios or tuple(SCENARIOS),
-        budget_s=budget,
+        budget_s=budget if budget is not None else (3.0 if quick else 20.0),
         memory=memory,
         data=None if data is None else str(data),
     )
@@ -116,11 +116,14 @@ def benchmark(
         int | None,
         typer.Option(
             min=1,
-            help="Seeds, each its own scenario data and detector seeds [default: 3; 1 with --quick].",
+            help="Seeds, each its own scenario data and detector seeds (default 3; 1 with --quick).",
         ),
     ] = None,
     quick: Annotated[
-        bool, typer.Option(help="Small scenarios and one seed: a smoke test in seconds.")
+        bool,
+        typer.Option(
+            help="Small scenarios, one seed and a 3 s budget per run (default): a smoke test."
+        ),
     ] = False,
     detectors: Annotated[
         list[str] | None,
@@ -134,14 +137,18 @@ def benchmark(
     ] = None,
     jobs: Annotated[int, typer.Option(min=1, help="Worker processes.")] = 2,
     budget: Annotated[
-        float,
-        typer.Option(help="Seconds one run may be predicted to take; slower ones are skipped."),
-    ] = 20.0,
+        float | None,
+        typer.Option(
+            help="CPU seconds one run may be predicted to take; slower ones are skipped "
+            "(default 20; 3 with --quick)."
+        ),
+    ] = None,
     data: Annotated[
         Path | None, typer.Option(help="Folder holding the real data sets (default: data/).")
     ] = None,
     memory: Annotated[
-        bool, typer.Option(help="Measure peak memory (an extra, untimed run of the first seed).")
+        bool,
+        typer.Option(help="Measure peak memory (an extra, untimed run on the first seed of UCI)."),
     ] = True,
 ) -> None:
     """Every detector on labelled robot scenarios: AUROC, delay, false alarms, speed."""
@@ -151,7 +158,7 @@ def benchmark(
     words += ["--detectors", ",".join(_names(detectors) or ())] if detectors else []
     words += ["--scenarios", ",".join(_names(scenarios) or ())] if scenarios else []
     words += ["--jobs", str(jobs)] if jobs != 2 else []
-    words += ["--budget", f"{budget:g}"] if budget != 20.0 else []
+    words += ["--budget", f"{budget:g}"] if budget is not None else []
     words += ["--data", str(data)] if data is not None else []
     words += ["--no-memory"] if not memory else []
     command = shlex.join(words)
