@@ -41,6 +41,7 @@ if TYPE_CHECKING:
     from habsom.io.stream import Scan
 
 __all__ = [
+    "MAX_RING",
     "OUT_SUFFIXES",
     "ScoreConfig",
     "ScoreResult",
@@ -59,6 +60,8 @@ __all__ = [
 
 #: Output files ``score_log`` writes, by suffix.
 OUT_SUFFIXES = (".csv", ".mcap")
+#: Most sensors ``ring`` resamples onto (the model's input dimension).
+MAX_RING = 4096
 #: Scans scored per call of the model (a progress step).
 CHUNK = 20_000
 
@@ -102,6 +105,11 @@ class ScoreConfig:
         Time constants in ``time_base`` units (``None``: the model's own).
     model : str, default="som"
         Model of a fresh run (ignored where ``state`` is given: the file names its model).
+    rows, cols : int, optional
+        Map size of a fresh model (``None``: the model's default; a saved model keeps its own).
+    filter_params : dict of str to float
+        Other hyper-parameters of the model (``eta``, ``radius``, ``alpha``, ...), set on a
+        fresh or a loaded model; those not given keep the model's values.
     state : path, optional
         Start from this saved model (else a fresh one).
     seed : int, default=0
@@ -139,6 +147,9 @@ class ScoreConfig:
     tau_recover: float | None = None
     # model
     model: str = "som"
+    rows: int | None = None
+    cols: int | None = None
+    filter_params: dict[str, float] = field(default_factory=dict)
     state: Path | None = None
     seed: int = 0
     learn: bool = True
@@ -153,6 +164,8 @@ class ScoreConfig:
             raise ValueError(f"--time-base {self.time_base!r}: one of {', '.join(TIME_BASES)}")
         if self.out is not None and self.out.suffix.lower() not in OUT_SUFFIXES:
             raise ValueError(f"--out {self.out}: write a .csv or a .mcap file")
+        if self.ring is not None and not 1 <= self.ring <= MAX_RING:
+            raise ValueError(f"--ring {self.ring}: resample onto 1 to {MAX_RING} sensors")
         if self.plot is not None:  # the file really written: "e6" draws e6.png
             from habsom._atomic import figure_path
 
@@ -277,11 +290,20 @@ def build_model(
 
     if config.state is None and config.model != "som":
         raise ValueError(f"--model {config.model!r}: the known model is 'som'")
+    size: dict[str, Any] = {
+        k: v for k, v in (("rows", config.rows), ("cols", config.cols)) if v is not None
+    }
+    if config.state is not None and size:
+        raise ValueError(
+            f"--state {config.state}: a saved filter keeps its map size; drop --rows/--cols"
+        )
     filt = (
-        NoveltyFilter.load(config.state) if config.state else NoveltyFilter(dim, seed=config.seed)
+        NoveltyFilter.load(config.state)
+        if config.state
+        else NoveltyFilter(dim, **size, seed=config.seed)
     )
-    if changes:
-        filt = filt.with_params(**changes)
+    if config.filter_params or changes:
+        filt = filt.with_params(**{**config.filter_params, **(changes or {})})
     if filt.dim != dim:
         raise InputError(f"scans have {dim} values, the filter expects {filt.dim}")
     return filt
