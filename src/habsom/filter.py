@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from habsom import _kernels as K
+from habsom import _kernels_learn as KL
 from habsom.errors import InputError
 from habsom.habituation import check_time_constant
 
@@ -228,12 +229,11 @@ class NoveltyFilter:
         rows, cols, dim = w.shape
         self.rows, self.cols, self.dim = int(rows), int(cols), int(dim)
         self._params = params
-        self._p = params.vector()
-        # Transposed, contiguous storage: wt[i, j] = w_ji (see habsom._kernels).
-        self._wt = np.ascontiguousarray(w.reshape(rows * cols, dim).T, dtype=np.float64)
-        self._y = np.ascontiguousarray(y.reshape(rows * cols), dtype=np.float64).copy()
-        self._d = np.empty(rows * cols)
-        self._winner = np.full(1, -1, dtype=np.int64)
+        # Transposed, contiguous storage: wt[i, j] = w_ji (see habsom._kernels), in one flat
+        # buffer with the parameters and the efficacies (see habsom._kernels_learn.State).
+        st = KL.State(w.reshape(rows * cols, dim).T, y.reshape(rows * cols), params.vector(), cols)
+        self._st, self._kl = st, KL.kernels(self.dim)  # None: no kernels for this length
+        self._p, self._wt, self._y, self._d, self._winner = st.p, st.wt, st.y, st.d, st.winner
         self.n_learned = int(n)
 
     def copy(self) -> NoveltyFilter:
@@ -294,17 +294,20 @@ class NoveltyFilter:
             raise InputError(f"scan must have shape ({self.dim},), got {v.shape}")
         if not v.flags.c_contiguous:
             v = np.ascontiguousarray(v)
-        out = K.step(
-            self._wt,
-            self._y,
-            v,
-            self.cols,
-            self._p,
-            bool(learn),
-            bool(forget),
-            self._d,
-            self._winner,
-        )
+        if self._kl is not None:
+            out = self._kl.step(self._st.f, self._st.i, v, bool(learn), bool(forget))
+        else:
+            out = K.step(
+                self._wt,
+                self._y,
+                v,
+                self.cols,
+                self._p,
+                bool(learn),
+                bool(forget),
+                self._d,
+                self._winner,
+            )
         if out == K.BAD_INPUT and not np.isfinite(v).all():
             raise InputError(
                 f"scan holds NaN or infinite values at {np.flatnonzero(~np.isfinite(v)).tolist()}"
@@ -347,7 +350,10 @@ class NoveltyFilter:
         novelty = np.empty(n)
         winners = np.empty(n, dtype=np.int64)
         if n:
-            if learn:
+            if learn and self._kl is not None:
+                kl_args = (self._wt, self._y, A, self.cols, self._p, bool(forget))
+                self._kl.process(*kl_args, novelty, winners, *self._st.scratch)
+            elif learn:
                 K.process_learning(
                     self._wt, self._y, A, self.cols, self._p, bool(forget), novelty, winners
                 )

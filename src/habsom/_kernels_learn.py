@@ -1,0 +1,342 @@
+"""The SOM's kernels specialised on the input length: the same numbers, faster.
+
+:mod:`habsom._kernels` defines the filter's arithmetic. The kernels here perform exactly the
+same floating-point operations on the same values (novelty, winners, weights and efficacies
+bit for bit, exact ties included); only the schedule differs:
+
+* The input length ``N`` is a compile-time constant: :func:`kernels` generates one set of
+  kernels per ``N`` (up to :data:`MAX_DIM`; longer inputs keep :mod:`habsom._kernels`). Each unit's distance ``d_j = sum_i (w_ji - v_i)^2`` is
+  summed in a register in the order ``i = 0, 1, ..., N-1``, and LLVM vectorises across units,
+  one unit per vector lane.
+* The winner's search is folded into the distance loop as an integer minimum of the
+  distances' bit patterns: for non-negative floats ``a < b`` exactly when
+  ``bits(a) < bits(b)``, and a distance is never ``-0.0`` or NaN (inputs are finite), so the
+  minimum vectorises where a float minimum without ``fastmath`` does not. A second,
+  branch-free pass takes the lowest index holding that minimum (the tie rule).
+* In :func:`process <kernels>`, the recovery of step ``t`` (every unit but the
+  neighbourhood takes ``stanley_step(y, 0, tau_recover)``) runs inside the distance loop of
+  step ``t + 1``, where the divisions overlap the distance arithmetic; the stimulated units'
+  new values, computed by :func:`habsom.habituation.habituate` from the old ones, are then
+  written back over their recovered values, as :func:`~habsom.habituation.habituate` itself
+  does. Nothing reads an efficacy in between, and the last step's recovery is applied before
+  returning, so every step sees, and the caller gets, the same numbers.
+* The hot loop takes no array views; the state lives in two flat buffers (:class:`State`),
+  so that a call from Python unboxes few arrays (the streaming ``step``'s cost is mostly the
+  call itself).
+
+The habituation arithmetic is :mod:`habsom.habituation`'s: the stimulated units go through
+its :func:`~habsom.habituation.habituate` and the recovery through its
+:func:`~habsom.habituation.stanley_step`.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from typing import Any, NamedTuple, cast
+
+import numpy as np
+from llvmlite import ir  # type: ignore[import-untyped]
+from numba import njit, types
+from numba.extending import intrinsic
+from numpy.typing import NDArray
+
+from habsom import _kernels as K
+from habsom.habituation import habituate, stanley_step
+
+__all__ = ["MAX_DIM", "Kernels", "State", "kernels"]
+
+#: Longest input with generated kernels; longer inputs use :mod:`habsom._kernels` (the
+#: unrolled sum, and its compile time, grow with the length; long inputs are memory-bound).
+MAX_DIM = 64
+
+# Layout of the integer buffer: units, cols, then room for the neighbour list, then the winner.
+_I_UNITS = 0
+_I_COLS = 1
+_I_NB = 2
+
+
+class State:
+    """The filter's state in two flat buffers, with the views the rest of the filter uses.
+
+    ``f`` (float64): the parameter vector ``p`` (``habsom._kernels.N_PARAMS`` values), the
+    transposed weights ``wt`` (``N x units``, row-major), the efficacies ``y``, then scratch:
+    the distances ``d``, the neighbours' stimuli and the habituation's scratch.
+    ``i`` (int64): ``units``, ``cols``, room for the neighbour list, the last winner.
+
+    Attributes ``p``, ``wt``, ``y``, ``d`` and ``winner`` are views into the buffers
+    (``winner`` has length 1), laid out as :mod:`habsom._kernels` expects them.
+    """
+
+    def __init__(
+        self, wt: NDArray[np.float64], y: NDArray[np.float64], p: NDArray[np.float64], cols: int
+    ) -> None:
+        dim, units = wt.shape
+        sizes = _sizes(dim, units)
+        self.f = np.zeros(sizes[-1])
+        self.i = np.zeros(_I_NB + units + 1, dtype=np.int64)
+        self.i[_I_UNITS] = units
+        self.i[_I_COLS] = cols
+        self.i[-1] = -1
+        f = self.f
+        self.p = f[: sizes[0]]
+        self.wt = f[sizes[0] : sizes[1]].reshape(dim, units)
+        self.y = f[sizes[1] : sizes[2]]
+        self.d = f[sizes[2] : sizes[3]]
+        self.winner = self.i[-1:]
+        s_end = sizes[4]
+        #: The scratch arrays :func:`kernels`' ``process`` takes after ``winners``.
+        self.scratch = (self.d, self.i[_I_NB : _I_NB + units], f[sizes[3] : s_end], f[s_end:])
+        self.p[:] = p
+        self.wt[:] = wt
+        self.y[:] = y
+
+
+def _sizes(dim: int, units: int) -> tuple[int, int, int, int, int, int]:
+    """Cumulative ends of ``p``, ``wt``, ``y``, ``d``, the stimuli and the scratch in ``f``."""
+    p_end = K.N_PARAMS
+    w_end = p_end + dim * units
+    y_end = w_end + units
+    d_end = y_end + units
+    s_end = d_end + units
+    return p_end, w_end, y_end, d_end, s_end, s_end + units + 1
+
+
+@intrinsic
+def _bits_intrinsic(typingctx: Any, x: Any) -> Any:
+    sig = types.int64(types.float64)
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return sig, codegen
+
+
+#: The IEEE-754 bit pattern of a float64 as an int64 (a register move, inside kernels).
+_bits = cast(Callable[[float], int], _bits_intrinsic)
+
+
+class Kernels(NamedTuple):
+    """The compiled kernels for one input length (see :func:`kernels`).
+
+    ``process(wt, y, X, cols, p, forget, novelty, winners, *scratch)`` learns every row of
+    ``X`` in order (pre-validated, contiguous), with a :class:`State`'s views and ``scratch``,
+    as :func:`habsom._kernels.process_learning` does. ``step(f, i, v, learn, forget)``
+    presents one scan (``f``, ``i``: the :class:`State`'s buffers, so that a call unboxes
+    three arrays); it returns the novelty and stores the winner, or returns
+    ``habsom._kernels.BAD_INPUT``, changing nothing, when ``v`` is not finite.
+    """
+
+    dim: int
+    process: Callable[..., None]
+    step: Callable[..., float]
+
+
+@functools.cache
+def kernels(dim: int) -> Kernels | None:
+    """The kernels specialised on input length ``dim``; ``None`` outside ``1..MAX_DIM``.
+
+    Compiled on first use (a few seconds), then loaded from numba's on-disk cache. That
+    cache names its index after a function's qualified name and source line and keys each
+    entry on the pickled values the function closes over; so each length's kernels get their
+    own names and close over ``D`` alone (the helpers they inline are module globals: a
+    compiled function held in a closure pickles differently in every process, which would
+    make every lookup miss).
+    """
+    if not 1 <= dim <= MAX_DIM:
+        return None
+    return _make(dim)
+
+
+_P_ETA, _P_ETA_NB, _P_ALPHA, _P_Y0 = K.P_ETA, K.P_ETA_NB, K.P_ALPHA, K.P_Y0
+_P_TW, _P_TN, _P_TR = K.P_TAU_WINNER, K.P_TAU_NEIGHBOUR, K.P_TAU_RECOVER
+_P_RADIUS, _P_STIMULUS = K.P_RADIUS, K.P_STIMULUS
+_I64_MAX = np.iinfo(np.int64).max
+_BAD = float(K.BAD_INPUT)
+
+
+# The helpers take the input length D as an argument; the generated kernels pass their
+# compile-time constant, and since the helpers are inlined (numba IR), LLVM sees a constant.
+@njit(inline="always", nogil=True, error_model="numpy")
+def _views(f: np.ndarray, i: np.ndarray, D: int) -> tuple[np.ndarray, ...]:
+    units = i[_I_UNITS]
+    w_end = K.N_PARAMS + D * units
+    p = f[: K.N_PARAMS]
+    wt = f[K.N_PARAMS : w_end].reshape((D, units))
+    y = f[w_end : w_end + units]
+    d = f[w_end + units : w_end + 2 * units]
+    snb = f[w_end + 2 * units : w_end + 3 * units]
+    scratch = f[w_end + 3 * units : w_end + 4 * units + 1]
+    nb = i[_I_NB : _I_NB + units]
+    return p, wt, y, d, snb, scratch, nb
+
+
+@njit(inline="always", nogil=True, error_model="numpy")
+def _distances(wt: np.ndarray, X: np.ndarray, t: int, d: np.ndarray, D: int) -> int:
+    """Fill ``d`` for row ``t`` of ``X``; return the winner."""
+    units = wt.shape[1]
+    m = _I64_MAX
+    for j in range(units):
+        s = 0.0
+        for i in range(D):
+            e = wt[i, j] - X[t, i]
+            s += e * e
+        d[j] = s
+        m = min(m, _bits(s))
+    c: int = units
+    for j in range(units):  # the lowest index holding the minimum, branch-free
+        c = min(c, j if _bits(d[j]) == m else units)
+    return c
+
+
+@njit(inline="always", nogil=True, error_model="numpy")
+def _distances_recover(
+    wt: np.ndarray,
+    y: np.ndarray,
+    X: np.ndarray,
+    t: int,
+    d: np.ndarray,
+    tau_r: float,
+    alpha: float,
+    y0: float,
+    D: int,
+) -> int:
+    """:func:`_distances`, and every efficacy takes one recovery step on the way."""
+    units = wt.shape[1]
+    m = _I64_MAX
+    for j in range(units):
+        s = 0.0
+        for i in range(D):
+            e = wt[i, j] - X[t, i]
+            s += e * e
+        d[j] = s
+        m = min(m, _bits(s))
+        y[j] = stanley_step(y[j], 0.0, tau_r, alpha, y0)
+    c: int = units
+    for j in range(units):
+        c = min(c, j if _bits(d[j]) == m else units)
+    return c
+
+
+@njit(inline="always", nogil=True, error_model="numpy")
+def _learn(
+    wt: np.ndarray,
+    y: np.ndarray,
+    X: np.ndarray,
+    t: int,
+    c: int,
+    cols: int,
+    p: np.ndarray,
+    forget: bool,
+    d: np.ndarray,
+    nb: np.ndarray,
+    snb: np.ndarray,
+    scratch: np.ndarray,
+    D: int,
+) -> int:
+    """Eq. 2 on N(c) and the stimulated units' habituation; return the neighbour count."""
+    units = wt.shape[1]
+    rows = units // cols
+    radius = int(p[_P_RADIUS])
+    literal = p[_P_STIMULUS] != 0.0
+    cr = c // cols
+    cc = c - cr * cols
+    r_lo = max(cr - radius, 0)
+    r_hi = min(cr + radius, rows - 1)
+    c_lo = max(cc - radius, 0)
+    c_hi = min(cc + radius, cols - 1)
+    eta = p[_P_ETA]
+    eta_nb = p[_P_ETA_NB]
+    n = 0
+    for r in range(r_lo, r_hi + 1):
+        for q in range(c_lo, c_hi + 1):
+            j = r * cols + q
+            e = eta
+            if j != c:
+                nb[n] = j
+                snb[n] = d[j] if literal else 1.0
+                n += 1
+                e = eta_nb
+            for i in range(D):
+                wt[i, j] += e * (X[t, i] - wt[i, j])
+    habituate(
+        y,
+        c,
+        d[c] if literal else 1.0,
+        nb,
+        snb,
+        n,
+        p[_P_TW],
+        p[_P_TN],
+        p[_P_TR],
+        p[_P_ALPHA],
+        p[_P_Y0],
+        forget,
+        scratch,
+    )
+    return n
+
+
+def _make(D: int) -> Kernels:
+    """The kernels for input length ``D``: closures over ``D`` alone (numba's cache key)."""
+
+    def process(
+        wt: np.ndarray,
+        y: np.ndarray,
+        X: np.ndarray,
+        cols: int,
+        p: np.ndarray,
+        forget: bool,
+        novelty: np.ndarray,
+        winners: np.ndarray,
+        d: np.ndarray,
+        nb: np.ndarray,
+        snb: np.ndarray,
+        scratch: np.ndarray,
+    ) -> None:
+        T = X.shape[0]
+        if T == 0:
+            return
+        tau_r = p[_P_TR]
+        alpha = p[_P_ALPHA]
+        y0 = p[_P_Y0]
+        c = _distances(wt, X, 0, d, D)
+        novelty[0] = y[c]
+        winners[0] = c
+        n = _learn(wt, y, X, 0, c, cols, p, False, d, nb, snb, scratch, D)
+        for t in range(1, T):
+            if forget:  # step t - 1's recovery, then its stimulated units' values
+                c_new = _distances_recover(wt, y, X, t, d, tau_r, alpha, y0, D)
+                y[c] = scratch[0]
+                for k in range(n):
+                    y[nb[k]] = scratch[k + 1]
+            else:
+                c_new = _distances(wt, X, t, d, D)
+            c = c_new
+            novelty[t] = y[c]
+            winners[t] = c
+            n = _learn(wt, y, X, t, c, cols, p, False, d, nb, snb, scratch, D)
+        if forget:  # the last step's recovery
+            for j in range(y.shape[0]):
+                y[j] = stanley_step(y[j], 0.0, tau_r, alpha, y0)
+            y[c] = scratch[0]
+            for k in range(n):
+                y[nb[k]] = scratch[k + 1]
+
+    def step(f: np.ndarray, i: np.ndarray, v: np.ndarray, learn: bool, forget: bool) -> float:
+        for k in range(D):
+            if not np.isfinite(v[k]):
+                return _BAD
+        p, wt, y, d, snb, scratch, nb = _views(f, i, D)
+        X = v.reshape((1, D))
+        c = _distances(wt, X, 0, d, D)
+        novelty: float = y[c]
+        if learn:
+            _learn(wt, y, X, 0, c, i[_I_COLS], p, forget, d, nb, snb, scratch, D)
+        i[i.shape[0] - 1] = c
+        return novelty
+
+    process.__qualname__ = f"process_dim{D}"
+    step.__qualname__ = f"step_dim{D}"
+    opts: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
+    return Kernels(D, njit(**opts)(process), njit(**opts)(step))
