@@ -12,6 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from habsom import _kernels as K
 from habsom import _kernels_learn as KL
+from habsom._blas import blas_threads
 from habsom.errors import InputError
 from habsom.habituation import check_time_constant
 
@@ -385,12 +386,13 @@ class NoveltyFilter:
         wt = self._wt
         w2 = np.einsum("ij,ij->j", wt, wt)
         w2max = float(w2.max())
-        for lo in range(0, A.shape[0], _CHUNK):
-            Xc = A[lo : lo + _CHUNK]
-            x2 = np.einsum("ij,ij->i", Xc, Xc)
-            # Rounding bound of |w|^2 - 2 w.x for two units compared (generous factor).
-            tol = 16.0 * (self.dim + 4) * _EPS * (w2max + x2) + 1e-300
-            K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[lo : lo + _CHUNK])
+        with blas_threads(A.shape[0], wt.size):  # small maps: one BLAS thread is faster
+            for lo in range(0, A.shape[0], _CHUNK):
+                Xc = A[lo : lo + _CHUNK]
+                x2 = np.einsum("ij,ij->i", Xc, Xc)
+                # Rounding bound of |w|^2 - 2 w.x for two units compared (generous factor).
+                tol = 16.0 * (self.dim + 4) * _EPS * (w2max + x2) + 1e-300
+                K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[lo : lo + _CHUNK])
 
     # ------------------------------------------------------------------ persistence
     def save(self, path: str | os.PathLike[str]) -> None:
