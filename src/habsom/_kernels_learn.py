@@ -13,25 +13,25 @@ bit for bit, exact ties included); only the schedule differs:
   ``bits(a) < bits(b)``, and a distance is never ``-0.0`` or NaN (inputs are finite), so the
   minimum vectorises where a float minimum without ``fastmath`` does not. A second,
   branch-free pass takes the lowest index holding that minimum (the tie rule).
-* In :func:`process <kernels>`, the recovery of step ``t`` (every unit but the
+* In ``process``, the recovery of step ``t`` (every unit but the
   neighbourhood takes ``stanley_step(y, 0, tau_recover)``) runs inside the distance loop of
   step ``t + 1``, where the divisions overlap the distance arithmetic; the stimulated units'
   new values, computed by :func:`habsom.habituation.habituate` from the old ones, are then
   written back over their recovered values, as :func:`~habsom.habituation.habituate` itself
   does. Nothing reads an efficacy in between, and the last step's recovery is applied before
   returning, so every step sees, and the caller gets, the same numbers.
-* The hot loop takes no array views; the state lives in two flat buffers (:class:`State`),
-  so that a call from Python unboxes few arrays (the streaming ``step``'s cost is mostly the
-  call itself).
+* The hot loop takes no array views and calls only inlined helpers.
 
 The habituation arithmetic is :mod:`habsom.habituation`'s: the stimulated units go through
 its :func:`~habsom.habituation.habituate` and the recovery through its
-:func:`~habsom.habituation.stanley_step`.
+:func:`~habsom.habituation.stanley_step`; the novelty readouts are
+:mod:`habsom.models.readout`'s. The kernels take the arguments of the generic ones.
 """
 
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Callable
 from typing import Any, NamedTuple, cast
 
@@ -39,67 +39,16 @@ import numpy as np
 from llvmlite import ir  # type: ignore[import-untyped]
 from numba import njit, types
 from numba.extending import intrinsic
-from numpy.typing import NDArray
 
 from habsom import _kernels as K
 from habsom.habituation import habituate, stanley_step
+from habsom.models.readout import readout, record_distance
 
-__all__ = ["MAX_DIM", "Kernels", "State", "kernels"]
+__all__ = ["MAX_DIM", "Kernels", "kernels"]
 
 #: Longest input with generated kernels; longer inputs use :mod:`habsom._kernels` (the
 #: unrolled sum, and its compile time, grow with the length; long inputs are memory-bound).
 MAX_DIM = 64
-
-# Layout of the integer buffer: units, cols, then room for the neighbour list, then the winner.
-_I_UNITS = 0
-_I_COLS = 1
-_I_NB = 2
-
-
-class State:
-    """The filter's state in two flat buffers, with the views the rest of the filter uses.
-
-    ``f`` (float64): the parameter vector ``p`` (``habsom._kernels.N_PARAMS`` values), the
-    transposed weights ``wt`` (``N x units``, row-major), the efficacies ``y``, then scratch:
-    the distances ``d``, the neighbours' stimuli and the habituation's scratch.
-    ``i`` (int64): ``units``, ``cols``, room for the neighbour list, the last winner.
-
-    Attributes ``p``, ``wt``, ``y``, ``d`` and ``winner`` are views into the buffers
-    (``winner`` has length 1), laid out as :mod:`habsom._kernels` expects them.
-    """
-
-    def __init__(
-        self, wt: NDArray[np.float64], y: NDArray[np.float64], p: NDArray[np.float64], cols: int
-    ) -> None:
-        dim, units = wt.shape
-        sizes = _sizes(dim, units)
-        self.f = np.zeros(sizes[-1])
-        self.i = np.zeros(_I_NB + units + 1, dtype=np.int64)
-        self.i[_I_UNITS] = units
-        self.i[_I_COLS] = cols
-        self.i[-1] = -1
-        f = self.f
-        self.p = f[: sizes[0]]
-        self.wt = f[sizes[0] : sizes[1]].reshape(dim, units)
-        self.y = f[sizes[1] : sizes[2]]
-        self.d = f[sizes[2] : sizes[3]]
-        self.winner = self.i[-1:]
-        s_end = sizes[4]
-        #: The scratch arrays :func:`kernels`' ``process`` takes after ``winners``.
-        self.scratch = (self.d, self.i[_I_NB : _I_NB + units], f[sizes[3] : s_end], f[s_end:])
-        self.p[:] = p
-        self.wt[:] = wt
-        self.y[:] = y
-
-
-def _sizes(dim: int, units: int) -> tuple[int, int, int, int, int, int]:
-    """Cumulative ends of ``p``, ``wt``, ``y``, ``d``, the stimuli and the scratch in ``f``."""
-    p_end = K.N_PARAMS
-    w_end = p_end + dim * units
-    y_end = w_end + units
-    d_end = y_end + units
-    s_end = d_end + units
-    return p_end, w_end, y_end, d_end, s_end, s_end + units + 1
 
 
 @intrinsic
@@ -119,12 +68,8 @@ _bits = cast(Callable[[float], int], _bits_intrinsic)
 class Kernels(NamedTuple):
     """The compiled kernels for one input length (see :func:`kernels`).
 
-    ``process(wt, y, X, cols, p, forget, novelty, winners, *scratch)`` learns every row of
-    ``X`` in order (pre-validated, contiguous), with a :class:`State`'s views and ``scratch``,
-    as :func:`habsom._kernels.process_learning` does. ``step(f, i, v, learn, forget)``
-    presents one scan (``f``, ``i``: the :class:`State`'s buffers, so that a call unboxes
-    three arrays); it returns the novelty and stores the winner, or returns
-    ``habsom._kernels.BAD_INPUT``, changing nothing, when ``v`` is not finite.
+    ``process`` and ``step`` take the arguments of :func:`habsom._kernels.process_learning`
+    and :func:`habsom._kernels.step` and give the same numbers, bit for bit.
     """
 
     dim: int
@@ -151,26 +96,15 @@ def kernels(dim: int) -> Kernels | None:
 _P_ETA, _P_ETA_NB, _P_ALPHA, _P_Y0 = K.P_ETA, K.P_ETA_NB, K.P_ALPHA, K.P_Y0
 _P_TW, _P_TN, _P_TR = K.P_TAU_WINNER, K.P_TAU_NEIGHBOUR, K.P_TAU_RECOVER
 _P_RADIUS, _P_STIMULUS = K.P_RADIUS, K.P_STIMULUS
+_P_READOUT, _P_AUTO, _P_QUANTILE, _P_REFRESH = K.P_READOUT, K.P_AUTO, K.P_QUANTILE, K.P_REFRESH
+_P_FLOOR, _P_LIMIT = K.P_FLOOR, K.P_LIMIT
+_A_SCALE, _A_DELTA, _A_EFFICACY, _A_RING = K.A_SCALE, K.A_DELTA, K.A_EFFICACY, K.A_RING
 _I64_MAX = np.iinfo(np.int64).max
 _BAD = float(K.BAD_INPUT)
 
 
-# The helpers take the input length D as an argument; the generated kernels pass their
+# The helpers take the input length D as an argument: the generated kernels pass their
 # compile-time constant, and since the helpers are inlined (numba IR), LLVM sees a constant.
-@njit(inline="always", nogil=True, error_model="numpy")
-def _views(f: np.ndarray, i: np.ndarray, D: int) -> tuple[np.ndarray, ...]:
-    units = i[_I_UNITS]
-    w_end = K.N_PARAMS + D * units
-    p = f[: K.N_PARAMS]
-    wt = f[K.N_PARAMS : w_end].reshape((D, units))
-    y = f[w_end : w_end + units]
-    d = f[w_end + units : w_end + 2 * units]
-    snb = f[w_end + 2 * units : w_end + 3 * units]
-    scratch = f[w_end + 3 * units : w_end + 4 * units + 1]
-    nb = i[_I_NB : _I_NB + units]
-    return p, wt, y, d, snb, scratch, nb
-
-
 @njit(inline="always", nogil=True, error_model="numpy")
 def _distances(wt: np.ndarray, X: np.ndarray, t: int, d: np.ndarray, D: int) -> int:
     """Fill ``d`` for row ``t`` of ``X``; return the winner."""
@@ -287,25 +221,37 @@ def _make(D: int) -> Kernels:
         cols: int,
         p: np.ndarray,
         forget: bool,
+        work: np.ndarray,
+        iwork: np.ndarray,
+        aux: np.ndarray,
         novelty: np.ndarray,
         winners: np.ndarray,
-        d: np.ndarray,
-        nb: np.ndarray,
-        snb: np.ndarray,
-        scratch: np.ndarray,
+        delta: np.ndarray,
+        efficacy: np.ndarray,
     ) -> None:
         T = X.shape[0]
         if T == 0:
             return
+        units = wt.shape[1]
+        d = work[:units]
+        snb = work[units : 2 * units]
+        scratch = work[2 * units :]
+        nb = iwork[1:]
+        ring = aux[_A_RING:]
+        code = int(p[_P_READOUT])
+        auto = p[_P_AUTO] != 0.0
+        quantile = p[_P_QUANTILE]
+        refresh = int(p[_P_REFRESH])
+        floor = p[_P_FLOOR]
         tau_r = p[_P_TR]
         alpha = p[_P_ALPHA]
         y0 = p[_P_Y0]
-        c = _distances(wt, X, 0, d, D)
-        novelty[0] = y[c]
-        winners[0] = c
-        n = _learn(wt, y, X, 0, c, cols, p, False, d, nb, snb, scratch, D)
-        for t in range(1, T):
-            if forget:  # step t - 1's recovery, then its stimulated units' values
+        c = 0
+        n = 0
+        dc = 0.0
+        yc = 0.0
+        for t in range(T):
+            if forget and t > 0:  # step t - 1's recovery, then its stimulated units' values
                 c_new = _distances_recover(wt, y, X, t, d, tau_r, alpha, y0, D)
                 y[c] = scratch[0]
                 for k in range(n):
@@ -313,30 +259,63 @@ def _make(D: int) -> Kernels:
             else:
                 c_new = _distances(wt, X, t, d, D)
             c = c_new
-            novelty[t] = y[c]
+            dc = math.sqrt(d[c])
+            yc = y[c]
+            novelty[t] = readout(code, dc, yc, y0, floor, aux[_A_SCALE])
             winners[t] = c
+            delta[t] = dc
+            efficacy[t] = yc
+            if auto:
+                record_distance(ring, aux, dc, quantile, refresh)
             n = _learn(wt, y, X, t, c, cols, p, False, d, nb, snb, scratch, D)
         if forget:  # the last step's recovery
-            for j in range(y.shape[0]):
+            for j in range(units):
                 y[j] = stanley_step(y[j], 0.0, tau_r, alpha, y0)
             y[c] = scratch[0]
             for k in range(n):
                 y[nb[k]] = scratch[k + 1]
+        iwork[0] = c
+        aux[_A_DELTA] = dc
+        aux[_A_EFFICACY] = yc
 
-    def step(f: np.ndarray, i: np.ndarray, v: np.ndarray, learn: bool, forget: bool) -> float:
+    def step(
+        wt: np.ndarray,
+        y: np.ndarray,
+        v: np.ndarray,
+        cols: int,
+        p: np.ndarray,
+        learn: bool,
+        forget: bool,
+        work: np.ndarray,
+        iwork: np.ndarray,
+        aux: np.ndarray,
+    ) -> float:
+        limit = p[_P_LIMIT]
         for k in range(D):
-            if not np.isfinite(v[k]):
+            if not abs(v[k]) <= limit:  # also for NaN
                 return _BAD
-        p, wt, y, d, snb, scratch, nb = _views(f, i, D)
+        units = wt.shape[1]
+        d = work[:units]
         X = v.reshape((1, D))
         c = _distances(wt, X, 0, d, D)
-        novelty: float = y[c]
+        dc = math.sqrt(d[c])
+        yc = y[c]
+        novelty: float = readout(int(p[_P_READOUT]), dc, yc, p[_P_Y0], p[_P_FLOOR], aux[_A_SCALE])
         if learn:
-            _learn(wt, y, X, 0, c, i[_I_COLS], p, forget, d, nb, snb, scratch, D)
-        i[i.shape[0] - 1] = c
+            if p[_P_AUTO] != 0.0:
+                record_distance(aux[_A_RING:], aux, dc, p[_P_QUANTILE], int(p[_P_REFRESH]))
+            snb = work[units : 2 * units]
+            scratch = work[2 * units :]
+            _learn(wt, y, X, 0, c, cols, p, forget, d, iwork[1:], snb, scratch, D)
+        iwork[0] = c
+        aux[_A_DELTA] = dc
+        aux[_A_EFFICACY] = yc
         return novelty
 
     process.__qualname__ = f"process_dim{D}"
     step.__qualname__ = f"step_dim{D}"
-    opts: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy"}
-    return Kernels(D, njit(**opts)(process), njit(**opts)(step))
+    return Kernels(
+        D,
+        njit(cache=True, nogil=True, error_model="numpy")(process),
+        njit(cache=True, nogil=True, error_model="numpy")(step),
+    )

@@ -173,34 +173,49 @@ def test_quantised_streams_match_the_generic_kernels(
     assert np.array_equal(f.weights, g.weights) and np.array_equal(f.efficacy, g.efficacy)
 
 
-def test_state_views_share_one_buffer() -> None:
-    f = NoveltyFilter(16, seed=1)
-    st_ = f._st
-    for view in (f._p, f._wt, f._y, f._d):
-        assert np.shares_memory(view, st_.f)
-    assert np.shares_memory(f._winner, st_.i)
-    w = f.weights
-    f.process(uniform(100, 16, 8))
-    assert not np.array_equal(f.weights, w)  # the views see what the kernels wrote
-    assert f.weights.shape == (10, 10, 16) and f.efficacy.shape == (10, 10)
+@pytest.mark.parametrize("novelty", ["mismatch", "combined"])
+@pytest.mark.parametrize("scale", [0.3, "auto"])
+def test_readouts_match_the_generic_kernels(novelty: str, scale: float | str) -> None:
+    """Every readout, fixed or learned scale: novelty, distances and efficacies, bit for bit."""
+    w0 = np.random.default_rng(9).random((10, 10, 16))
+    params: dict[str, Any] = {"novelty": novelty, "scale": scale, "scale_refresh": 7}
+    f = NoveltyFilter.from_weights(w0, **params)
+    g = _generic(f)
+    X = np.vstack([uci(1500), piecewise(1500, 16, 9)])
+    for part, forget in ((X[:2000], True), (X[2000:], False)):
+        a, b = f.trace(part, forget=forget), g.trace(part, forget=forget)
+        for name in ("novelty", "winners", "distance", "efficacy"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert [f.step(x) for x in X[:300]] == [g.step(x) for x in X[:300]]
+    assert f.scale == g.scale and f.last_distance == g.last_distance
+    assert np.array_equal(f.weights, g.weights) and np.array_equal(f.efficacy, g.efficacy)
+    assert np.array_equal(
+        f.state_arrays().get("scale_ring", []), g.state_arrays().get("scale_ring", [])
+    )
 
 
 def test_each_length_has_its_own_cache_entry(tmp_path: Path) -> None:
     """Kernels for two lengths, compiled in one process and loaded from numba's cache in
     another, in the other order, each give the generic kernels' numbers."""
+    want = {}
+    for dim in (2, 3):
+        rng = np.random.default_rng(dim)
+        g = NoveltyFilter.from_weights(rng.random((3, 4, dim)))
+        g._kl = None
+        want[f"n{dim}"] = g.process(rng.random((400, dim)))
+        want[f"w{dim}"] = g.weights
+    np.savez(tmp_path / "want.npz", **want)
     script = textwrap.dedent(
         """
         import sys
         import numpy as np
         from habsom import NoveltyFilter
-        for dim in map(int, sys.argv[1:]):
+        want = np.load(sys.argv[1])
+        for dim in map(int, sys.argv[2:]):
             rng = np.random.default_rng(dim)
             f = NoveltyFilter.from_weights(rng.random((3, 4, dim)))
-            g = f.copy()
-            g._kl = None
-            X = rng.random((400, dim))
-            assert np.array_equal(f.process(X), g.process(X)), dim
-            assert np.array_equal(f.weights, g.weights), dim
+            assert np.array_equal(f.process(rng.random((400, dim))), want[f"n{dim}"]), dim
+            assert np.array_equal(f.weights, want[f"w{dim}"]), dim
             stats = f._kl.process.stats
             print(dim, sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))
         """
@@ -209,7 +224,7 @@ def test_each_length_has_its_own_cache_entry(tmp_path: Path) -> None:
     runs = []
     for order in (["2", "3"], ["3", "2"]):
         out = subprocess.run(
-            [sys.executable, "-c", script, *order],
+            [sys.executable, "-c", script, str(tmp_path / "want.npz"), *order],
             env=env,
             capture_output=True,
             text=True,
