@@ -10,8 +10,17 @@ from collections.abc import Callable
 Case = tuple[str, Callable[[], object], int]  # name, function, items processed per call
 
 
-def measure(cases: list[Case], rounds: int = 7, seed: int = 0) -> dict[str, float]:
-    """Median items/s of each case over ``rounds`` shuffled, interleaved rounds."""
+#: Clocks a benchmark may time with: wall time, or the CPU time of the whole process (all
+#: its threads), which on a machine shared with other work counts the work done, not the
+#: time spent waiting for a core.
+CLOCKS: dict[str, Callable[[], float]] = {"wall": time.perf_counter, "cpu": time.process_time}
+
+
+def samples(
+    cases: list[Case], rounds: int = 7, seed: int = 0, clock: str = "wall"
+) -> dict[str, list[float]]:
+    """Items/s of each case in each of ``rounds`` shuffled, interleaved rounds (round order)."""
+    now = CLOCKS[clock]
     rng = random.Random(seed)
     for _, fn, _ in cases:  # warm up (compilation, caches)
         fn()
@@ -20,10 +29,23 @@ def measure(cases: list[Case], rounds: int = 7, seed: int = 0) -> dict[str, floa
         order = list(cases)
         rng.shuffle(order)
         for name, fn, items in order:
-            t0 = time.perf_counter()
+            t0 = now()
             fn()
-            rates[name].append(items / (time.perf_counter() - t0))
-    return {name: statistics.median(r) for name, r in rates.items()}
+            rates[name].append(items / (now() - t0))
+    return rates
+
+
+def measure(
+    cases: list[Case], rounds: int = 7, seed: int = 0, clock: str = "wall"
+) -> dict[str, float]:
+    """Median items/s of each case over ``rounds`` shuffled, interleaved rounds."""
+    return {name: statistics.median(r) for name, r in samples(cases, rounds, seed, clock).items()}
+
+
+def paired_ratio(a: list[float], b: list[float]) -> tuple[float, float, float]:
+    """Median, lowest and highest of the per-round ratios ``a / b`` (same rounds)."""
+    r = [x / y for x, y in zip(a, b, strict=True)]
+    return statistics.median(r), min(r), max(r)
 
 
 def table(rates: dict[str, float], baseline: str, unit: str = "scans/s") -> str:

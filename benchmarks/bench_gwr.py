@@ -16,11 +16,14 @@ Neither side calls BLAS (no matrix products), so there are no BLAS threads to pi
 from __future__ import annotations
 
 import argparse
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from any folder
 from benchmarks._timing import Case, measure, table
 from habsom.models.gwr import CapacityWarning, GrowingNoveltyFilter
 

@@ -42,7 +42,7 @@ from numba.extending import intrinsic
 
 from habsom import _kernels as K
 from habsom.habituation import habituate, stanley_step
-from habsom.models.readout import readout, record_distance
+from habsom.models.readout import EFFICACY, ST_COUNT, ST_SCALE, readout, record_distance
 
 __all__ = ["MAX_DIM", "Kernels", "kernels"]
 
@@ -211,6 +211,36 @@ def _learn(
     return n
 
 
+@njit(nogil=True, error_model="numpy")
+def _record_batch(
+    buf: np.ndarray, st: np.ndarray, delta: np.ndarray, quantile: float, refresh: int
+) -> None:
+    """:func:`~habsom.models.readout.record_distance` of every entry of ``delta`` in turn,
+    done at once: the ring, the count and the scale come out the same.
+
+    The scale is recomputed at each count ``n`` with ``n <= refresh`` or
+    ``n % refresh == 0``; only the last such recomputation in the batch survives, and it is
+    the ``ceil(q m)``-th smallest of the last ``m = min(n, window)`` distances recorded by
+    then, a value that depends on those distances alone, not on their order in the ring.
+    """
+    window = buf.shape[0]
+    n0 = int(st[ST_COUNT])
+    T = delta.shape[0]
+    n1 = n0 + T
+    r = n1 if n1 <= refresh else (n1 // refresh) * refresh  # the last recomputation
+    if r > n0:
+        m = min(r, window)
+        last = np.empty(m)
+        for k in range(r - m + 1, r + 1):  # counts; count k sits at buf[(k - 1) % window]
+            last[k - (r - m + 1)] = delta[k - n0 - 1] if k > n0 else buf[(k - 1) % window]
+        q = math.ceil(quantile * m) - 1
+        q = min(max(q, 0), m - 1)
+        st[ST_SCALE] = np.partition(last, q)[q]
+    for k in range(max(n0 + 1, n1 - window + 1), n1 + 1):
+        buf[(k - 1) % window] = delta[k - n0 - 1]
+    st[ST_COUNT] = n1
+
+
 def _make(D: int) -> Kernels:
     """The kernels for input length ``D``: closures over ``D`` alone (numba's cache key)."""
 
@@ -246,10 +276,11 @@ def _make(D: int) -> Kernels:
         tau_r = p[_P_TR]
         alpha = p[_P_ALPHA]
         y0 = p[_P_Y0]
+        # An automatic scale that the readout reads is updated step by step; one that it does
+        # not read (the efficacy readout) is brought up to date once, after the loop.
+        eager = auto and code != EFFICACY
         c = 0
         n = 0
-        dc = 0.0
-        yc = 0.0
         for t in range(T):
             if forget and t > 0:  # step t - 1's recovery, then its stimulated units' values
                 c_new = _distances_recover(wt, y, X, t, d, tau_r, alpha, y0, D)
@@ -259,14 +290,12 @@ def _make(D: int) -> Kernels:
             else:
                 c_new = _distances(wt, X, t, d, D)
             c = c_new
-            dc = math.sqrt(d[c])
-            yc = y[c]
-            novelty[t] = readout(code, dc, yc, y0, floor, aux[_A_SCALE])
             winners[t] = c
-            delta[t] = dc
-            efficacy[t] = yc
-            if auto:
-                record_distance(ring, aux, dc, quantile, refresh)
+            delta[t] = d[c]  # squared for now
+            efficacy[t] = y[c]
+            if eager:  # the scale this step reads, then this step's distance recorded
+                novelty[t] = aux[_A_SCALE]
+                record_distance(ring, aux, math.sqrt(d[c]), quantile, refresh)
             n = _learn(wt, y, X, t, c, cols, p, False, d, nb, snb, scratch, D)
         if forget:  # the last step's recovery
             for j in range(units):
@@ -274,9 +303,19 @@ def _make(D: int) -> Kernels:
             y[c] = scratch[0]
             for k in range(n):
                 y[nb[k]] = scratch[k + 1]
+        # The readouts, after the loop (the same numbers; the loop stays free of calls).
+        for t in range(T):
+            delta[t] = math.sqrt(delta[t])
+        if auto and not eager:
+            _record_batch(ring, aux, delta, quantile, refresh)
+        scale = aux[_A_SCALE]
+        for t in range(T):
+            novelty[t] = readout(
+                code, delta[t], efficacy[t], y0, floor, novelty[t] if eager else scale
+            )
         iwork[0] = c
-        aux[_A_DELTA] = dc
-        aux[_A_EFFICACY] = yc
+        aux[_A_DELTA] = delta[T - 1]
+        aux[_A_EFFICACY] = efficacy[T - 1]
 
     def step(
         wt: np.ndarray,

@@ -173,25 +173,53 @@ def test_quantised_streams_match_the_generic_kernels(
     assert np.array_equal(f.weights, g.weights) and np.array_equal(f.efficacy, g.efficacy)
 
 
-@pytest.mark.parametrize("novelty", ["mismatch", "combined"])
+@pytest.mark.parametrize("novelty", ["efficacy", "mismatch", "combined"])
 @pytest.mark.parametrize("scale", [0.3, "auto"])
 def test_readouts_match_the_generic_kernels(novelty: str, scale: float | str) -> None:
-    """Every readout, fixed or learned scale: novelty, distances and efficacies, bit for bit."""
+    """Every readout, fixed or learned scale, batches of every size against the ring and the
+    refresh: novelty, distances, efficacies and the readout's state, bit for bit."""
     w0 = np.random.default_rng(9).random((10, 10, 16))
-    params: dict[str, Any] = {"novelty": novelty, "scale": scale, "scale_refresh": 7}
+    params: dict[str, Any] = {"novelty": novelty, "scale": scale}
+    if scale == "auto":
+        params |= {"scale_window": 50, "scale_refresh": 7}
     f = NoveltyFilter.from_weights(w0, **params)
     g = _generic(f)
     X = np.vstack([uci(1500), piecewise(1500, 16, 9)])
-    for part, forget in ((X[:2000], True), (X[2000:], False)):
+    lo = 0
+    for size in (1, 3, 6, 7, 8, 49, 50, 51, 100, 13, 1000, 1, 2, 1500):
+        part = X[lo : lo + size]
+        lo += size
+        forget = size % 2 == 0
         a, b = f.trace(part, forget=forget), g.trace(part, forget=forget)
         for name in ("novelty", "winners", "distance", "efficacy"):
-            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+            assert np.array_equal(getattr(a, name), getattr(b, name)), (name, size)
+        assert np.array_equal(f._aux, g._aux), size  # scale, count, last distance, ring
     assert [f.step(x) for x in X[:300]] == [g.step(x) for x in X[:300]]
     assert f.scale == g.scale and f.last_distance == g.last_distance
+    assert np.array_equal(f._aux, g._aux)
     assert np.array_equal(f.weights, g.weights) and np.array_equal(f.efficacy, g.efficacy)
-    assert np.array_equal(
-        f.state_arrays().get("scale_ring", []), g.state_arrays().get("scale_ring", [])
-    )
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    sizes=st.lists(st.integers(1, 120), min_size=1, max_size=8),
+    window=st.integers(1, 60),
+    refresh=st.integers(1, 30),
+)
+def test_learned_scale_bookkeeping_matches_step_by_step(
+    sizes: list[int], window: int, refresh: int
+) -> None:
+    """The efficacy readout's automatic scale, brought up to date once per batch, equals the
+    one kept step by step, whatever the batch sizes, the ring's length and the refresh."""
+    X = uci(sum(sizes))
+    params = {"scale_window": window, "scale_refresh": refresh}
+    f = NoveltyFilter.from_weights(np.random.default_rng(2).random((4, 5, 16)), **params)
+    g = _generic(f)
+    lo = 0
+    for size in sizes:
+        assert np.array_equal(f.process(X[lo : lo + size]), g.process(X[lo : lo + size]))
+        lo += size
+        assert np.array_equal(f._aux, g._aux)
 
 
 def test_each_length_has_its_own_cache_entry(tmp_path: Path) -> None:
