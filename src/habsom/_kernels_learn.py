@@ -99,6 +99,7 @@ _P_RADIUS, _P_STIMULUS = K.P_RADIUS, K.P_STIMULUS
 _P_READOUT, _P_AUTO, _P_QUANTILE, _P_REFRESH = K.P_READOUT, K.P_AUTO, K.P_QUANTILE, K.P_REFRESH
 _P_FLOOR, _P_LIMIT = K.P_FLOOR, K.P_LIMIT
 _A_SCALE, _A_DELTA, _A_EFFICACY, _A_RING = K.A_SCALE, K.A_DELTA, K.A_EFFICACY, K.A_RING
+_A_NOVELTY = K.A_NOVELTY
 _I64_MAX = np.iinfo(np.int64).max
 _BAD = float(K.BAD_INPUT)
 
@@ -314,6 +315,7 @@ def _make(D: int) -> Kernels:
                 code, delta[t], efficacy[t], y0, floor, novelty[t] if eager else scale
             )
         iwork[0] = c
+        aux[_A_NOVELTY] = novelty[T - 1]
         aux[_A_DELTA] = delta[T - 1]
         aux[_A_EFFICACY] = efficacy[T - 1]
 
@@ -347,6 +349,7 @@ def _make(D: int) -> Kernels:
             scratch = work[2 * units :]
             _learn(wt, y, X, 0, c, cols, p, forget, d, iwork[1:], snb, scratch, D)
         iwork[0] = c
+        aux[_A_NOVELTY] = novelty
         aux[_A_DELTA] = dc
         aux[_A_EFFICACY] = yc
         return novelty
