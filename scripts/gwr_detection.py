@@ -211,8 +211,8 @@ def growth(seed: int = 0) -> str:
 def figure(path: Path, seed: int, *, windows: int, width: int, sonars: int) -> None:
     """UCI lap 4 with obstacles, seed ``seed``: the paper's readout and the GWR's combined one,
     learning then scoring, the obstacle windows shaded."""
-    from habsom.figures import pyplot, save_figure
     from habsom.io import read_log
+    from habsom.viz.figures import pyplot, save_figure
 
     warnings.simplefilter("ignore", CapacityWarning)
     ranges = read_log(UCI, "uci").values

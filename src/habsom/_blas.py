@@ -14,7 +14,7 @@ import functools
 from contextlib import AbstractContextManager, nullcontext
 from typing import Any, cast
 
-from threadpoolctl import ThreadpoolController  # type: ignore[import-untyped]
+from threadpoolctl import ThreadpoolController
 
 __all__ = ["MIN_ROWS", "SMALL_MAP", "blas_threads"]
 

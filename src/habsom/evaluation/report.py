@@ -318,7 +318,7 @@ def _best(
 
 def _figures(result: Result, summaries: Sequence[Summary], out: Path) -> list[Path]:
     try:
-        from habsom.figures import pyplot, save_figure
+        from habsom.viz.figures import pyplot, save_figure
     except ImportError:  # matplotlib missing: the tables are still written
         return []
     plt = pyplot()
