@@ -1,0 +1,264 @@
+"""Score many logs: one task per log on any ``concurrent.futures`` executor or a Dask client.
+
+Each task is a plain function of picklable arguments (a path, a frozen
+:class:`~habsom.pipeline.ScoreConfig`, the result's path), so it runs unchanged in a
+process pool, on a Dask worker of this machine or on one of another machine.
+"""
+
+from __future__ import annotations
+
+import glob
+import os
+import time
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import Executor, Future, as_completed
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from habsom.fleet.index import (
+    SCHEMA_VERSION,
+    FleetError,
+    FleetIndex,
+    LogEntry,
+    Mode,
+    config_fingerprint,
+    read_entry,
+    result_name,
+    write_entry,
+    write_index,
+)
+from habsom.pipeline import ScoreConfig
+
+__all__ = ["FleetRun", "expand_paths", "mode_of", "score_many", "score_one"]
+
+Progress = Callable[[int, int], None]
+#: Least seconds between two rewrites of ``index.json`` while a run goes on.
+INDEX_EVERY_S = 2.0
+
+
+def expand_paths(specs: Iterable[str | os.PathLike[str]]) -> list[str]:
+    """The logs named by ``specs``: paths, globs (``logs/**/*.mcap``, recursive) or
+    ``@list.txt`` (a text file, one path or glob a line; blank lines and ``#`` comments
+    skipped; relative paths taken from the list's folder). Duplicates are dropped, order kept.
+
+    Raises
+    ------
+    FleetError
+        A glob that matches nothing, a missing list file, or no logs at all.
+    """
+    out: dict[str, None] = {}
+    for spec in specs:
+        s = os.fspath(spec)
+        if s.startswith("@"):
+            listing = Path(s[1:])
+            try:
+                lines = listing.read_text().splitlines()
+            except OSError as exc:
+                raise FleetError(f"cannot read the list {listing}: {exc.strerror}") from None
+            items = [ln.strip() for ln in lines]
+            names = [
+                str(listing.parent / i) if not Path(i).is_absolute() else i
+                for i in items
+                if i and not i.startswith("#")
+            ]
+            out.update(dict.fromkeys(expand_paths(names)))
+        elif glob.has_magic(s):
+            hits = sorted(glob.glob(s, recursive=True))
+            if not hits:
+                raise FleetError(f"{s}: no file matches")
+            out.update(dict.fromkeys(hits))
+        else:
+            out[s] = None
+    if not out:
+        raise FleetError("no logs given")
+    return list(out)
+
+
+def mode_of(config: ScoreConfig) -> Mode:
+    """``"frozen"`` (one reference model, no learning) or ``"per-log learning"``."""
+    return "per-log learning" if config.learn else "frozen"
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    msg = text[0] if text else ""
+    return f"{type(exc).__name__}: {msg}" if msg else type(exc).__name__
+
+
+def score_one(
+    log: str, config: ScoreConfig, result: str, out_dir: str, fingerprint: str
+) -> LogEntry:
+    """Score one log, write its result and its entry (each atomically); never raises for a
+    bad log: the entry says ``failed`` with the one-line error.
+
+    A top-level function of picklable arguments: the task every executor runs.
+    """
+    from habsom.pipeline import score_log, write_outputs
+
+    t0 = time.perf_counter()
+    folder = Path(out_dir)
+    try:
+        r = score_log(log, config)
+        write_outputs(r, replace(config, out=folder / result, plot=None, save=None))
+        nov = r.novelty
+        entry = LogEntry(
+            log=log,
+            status="done",
+            result=result,
+            fingerprint=fingerprint,
+            n_scans=r.n_scans,
+            n_presented=len(nov),
+            mean_novelty=float(np.mean(nov)) if len(nov) else None,
+            peak_novelty=float(np.max(nov)) if len(nov) else None,
+            seconds=time.perf_counter() - t0,
+        )
+    except Exception as exc:  # a failing log never stops the others
+        entry = LogEntry(
+            log=log,
+            status="failed",
+            result=result,
+            fingerprint=fingerprint,
+            error=_one_line(exc),
+            seconds=time.perf_counter() - t0,
+        )
+    write_entry(folder, entry)
+    return entry
+
+
+@dataclass(frozen=True)
+class FleetRun:
+    """What :func:`score_many` did.
+
+    Attributes
+    ----------
+    index : FleetIndex
+        Every log's entry (also in ``out_dir/index.json``).
+    scored : list of str
+        The logs scored by this call (the others were done already).
+    index_path : Path
+    """
+
+    index: FleetIndex
+    scored: list[str]
+    index_path: Path
+
+
+def score_many(
+    paths: Sequence[str | os.PathLike[str]],
+    config: ScoreConfig,
+    *,
+    out_dir: str | os.PathLike[str],
+    executor: Executor | None = None,
+    client: Any | None = None,
+    redo: bool = False,
+    progress: Progress | None = None,
+) -> FleetRun:
+    """Score every log of ``paths`` with ``config``: one result per log in ``out_dir`` and an
+    index, ``out_dir/index.json``.
+
+    Two modes, by ``config.learn``: with ``learn=False`` every log is scored against one
+    frozen reference model (``config.state``), so logs are independent and the run is
+    embarrassingly parallel; with ``learn=True`` each log starts from the same state (a saved
+    one, or a fresh model of ``config.seed``) and learns on its own. Either way each log's
+    numbers equal those of :func:`~habsom.pipeline.score_log` on that log alone.
+
+    Parameters
+    ----------
+    paths : sequence of path-like
+        The logs (see :func:`expand_paths` for globs and list files).
+    config : ScoreConfig
+        Its ``out``, ``plot`` and ``save`` are ignored (each log's result goes to ``out_dir``).
+    out_dir : path-like
+        Made if missing. A rerun into it skips the logs already done with the same
+        configuration (and retries those that failed).
+    executor : concurrent.futures.Executor, optional
+        Runs the tasks (a ``ProcessPoolExecutor``, a Dask client's ``get_executor()``, ...);
+        it is used, never shut down. Default: in this process, one log after another.
+    client : distributed.Client, optional
+        A Dask client: the same as ``executor=client.get_executor()``.
+    redo : bool, default=False
+        Score every log again, done or not.
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each log (``total``: every log).
+
+    Returns
+    -------
+    FleetRun
+
+    Raises
+    ------
+    FleetError
+        Both an executor and a client, or an out folder that cannot be made.
+    """
+    if executor is not None and client is not None:
+        raise FleetError("give an executor or a Dask client, not both")
+    if client is not None:
+        executor = client.get_executor(pure=False)
+    folder = Path(out_dir)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise FleetError(f"cannot make the out folder {folder}: {exc.strerror}") from None
+    logs = [os.fspath(p) for p in paths]
+    fp = config_fingerprint(config)
+    names = {log: result_name(log) for log in logs}
+    if len(set(names.values())) != len(names):
+        raise FleetError("two logs map to the same result name")  # a hash collision
+    entries: dict[str, LogEntry] = {}
+    todo: list[str] = []
+    for log in logs:
+        old = None if redo else read_entry(folder, names[log])
+        if (
+            old is not None
+            and old.status == "done"
+            and old.fingerprint == fp
+            and old.log == log
+            and (folder / old.result).is_file()
+        ):
+            entries[log] = old
+        else:
+            todo.append(log)
+    total = len(logs)
+    mode = mode_of(config)
+
+    def index() -> FleetIndex:
+        return FleetIndex(
+            SCHEMA_VERSION,
+            mode,
+            fp,
+            [entries[k] for k in logs if k in entries],
+        )
+
+    if progress is not None:
+        progress(len(entries), total)
+    last = time.monotonic()
+    if executor is None:
+        for log in todo:
+            entries[log] = score_one(log, config, names[log], str(folder), fp)
+            if progress is not None:
+                progress(len(entries), total)
+            if time.monotonic() - last > INDEX_EVERY_S:
+                write_index(folder, index())
+                last = time.monotonic()
+    else:
+        futures: dict[Future[LogEntry], str] = {
+            executor.submit(score_one, log, config, names[log], str(folder), fp): log
+            for log in todo
+        }
+        for fut in as_completed(futures):
+            log = futures[fut]
+            try:
+                entries[log] = fut.result()
+            except Exception as exc:  # the worker died, or the task could not be shipped
+                entries[log] = LogEntry(log, "failed", names[log], fp, error=_one_line(exc))
+                write_entry(folder, entries[log])
+            if progress is not None:
+                progress(len(entries), total)
+            if time.monotonic() - last > INDEX_EVERY_S:
+                write_index(folder, index())
+                last = time.monotonic()
+    final = index()
+    return FleetRun(final, todo, write_index(folder, final))
