@@ -34,16 +34,21 @@ def score(
         Path,
         typer.Argument(
             help="Log: CSV, UCI .data, ROS 1 .bag, ROS 2 bag (folder or .db3), .mcap, "
-            "CARMEN .log/.clf (plain or .gz).",
+            "CARMEN .log/.clf (plain or .gz). Many logs: several paths, globs "
+            "('logs/**/*.mcap') or @list.txt, with --out DIR.",
             metavar="IN",
         ),
     ],
     out: Annotated[
         Path,
         typer.Option(
-            "--out", metavar="FILE", help="Where to write: OUT.csv (a table) or OUT.mcap."
+            "--out",
+            metavar="FILE",
+            help="Where to write: OUT.csv (a table) or OUT.mcap; many logs: a folder "
+            "(one result per log, index.json, fleet.md).",
         ),
     ],
+    more: Annotated[list[Path] | None, typer.Argument(hidden=True)] = None,
     fmt: Annotated[
         FormatChoice, typer.Option("--format", help="Input format (auto: recognise it).")
     ] = _AUTO,
@@ -197,6 +202,30 @@ def score(
     radius: O.Radius = None,
     alpha: O.Alpha = None,
     y0: O.Y0 = None,
+    dask: Annotated[
+        bool,
+        typer.Option(
+            "--dask", help="Many logs: run on a local Dask cluster sized to this machine."
+        ),
+    ] = False,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            metavar="ADDRESS", help="Many logs: run on this Dask scheduler (tcp://host:8786)."
+        ),
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            min=1, metavar="N", help="Many logs: worker processes (default: one per core)."
+        ),
+    ] = None,
+    top: Annotated[
+        int, typer.Option(min=1, metavar="N", help="Many logs: segments in the fleet report.")
+    ] = 10,
+    redo: Annotated[
+        bool, typer.Option("--redo", help="Many logs: score again the logs already done.")
+    ] = False,
 ) -> None:
     """Score a log: one output row (or message) per presented scan, with novelty, winner and
     the winner's distance.
@@ -213,6 +242,10 @@ def score(
     def say(line: str) -> None:
         console.print(line, highlight=False)
 
+    from habsom.cli.fleet import is_fleet, run_fleet
+
+    infiles = [str(p) for p in (infile, *(more or ()))]
+    many = is_fleet(infiles, out)
     with user_errors():
         kind: Kind | None = None if ranges is None else ("ranges" if ranges else "inputs")
         every = O.pick(every_m, every_alias, "--every-m", "--every")
@@ -246,10 +279,24 @@ def score(
             seed=seed,
             learn=learn,
             forget=forget,
-            out=out,
+            out=None if many else out,
             plot=plot,
             save=save,
         )
+        if many:
+            run_fleet(
+                infiles,
+                config,
+                out,
+                dask=dask,
+                scheduler=scheduler,
+                workers=workers,
+                top=top,
+                redo=redo,
+            )
+            return
+        if dask or scheduler or workers is not None:
+            raise ValueError("--dask, --scheduler and --workers are for many logs (--out DIR)")
         check_outputs(config, source=infile)  # every output, before any work
         bar = Progress(console=console, transient=True)  # started once work starts
         tasks: dict[str, TaskID] = {}

@@ -248,7 +248,7 @@ def _figure(
         return np.arange(len(d["novelty"]), dtype=np.float64)
 
     span = max(float(xs(d)[-1]) if len(d["novelty"]) else 0.0 for d in data.values()) or 1.0
-    bins = 600
+    bins = max(1, min(600, max(len(d["novelty"]) for d in data.values())))
     grid = np.full((len(logs), bins), np.nan)
     for i, log in enumerate(logs):
         d = data[log]
@@ -291,7 +291,9 @@ def _figure(
             va="center",
         )
     if len(logs) <= 40:
-        ax.set_yticks(range(len(logs)), [Path(log).name for log in logs], fontsize=6)
+        ax.set_yticks(
+            range(len(logs)), ["/".join(Path(log).parts[-2:]) for log in logs], fontsize=6
+        )
     else:
         ax.set_ylabel("log")
     ax.set_xlabel("time since the log's start (s)" if timed else "presentation")
