@@ -132,6 +132,8 @@ def write_report(out_dir: str | Path, *, top: int = 10, quantile: float = QUANTI
                 if utc
                 else (f"t = {start:.3f} s" if start is not None else f"presentation {a}")
             )
+            if dist is not None:
+                where += f" ({float(dist[a]):.2f} m travelled)"
             segments.append(
                 Segment(
                     log=e.log,
