@@ -178,3 +178,18 @@ def test_reproduce_refuses_a_read_only_report_before_running(tmp_path: Path) -> 
     (tmp_path / "REPORT.md").chmod(0o444)
     _refused(["reproduce", "--out", str(tmp_path), "--seeds", "1"], tmp_path, "read-only")
     _refused(["reproduce", "--out", str(tmp_path / "REPORT.md")], tmp_path, "not a folder")
+
+
+def test_live_replay_refuses_to_write_over_the_log_it_replays(tmp_path: Path) -> None:
+    src = _log(tmp_path / "in.csv")
+    _refused(["live", str(src), "--fast", "--out", str(src)], tmp_path, "also an input")
+    state = tmp_path / "s.npz"
+    NoveltyFilter(16, seed=0).save(state)
+    args = ["live", str(src), "--fast", "--state", str(state), "--out", str(state)]
+    _refused(args, tmp_path, "given twice")
+
+
+def test_benchmark_refuses_a_read_only_result_before_running(tmp_path: Path) -> None:
+    (tmp_path / "benchmark.json").write_text("{}")
+    (tmp_path / "benchmark.json").chmod(0o444)
+    _refused(["benchmark", "--out", str(tmp_path), "--quick"], tmp_path, "read-only")

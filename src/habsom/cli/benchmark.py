@@ -65,6 +65,9 @@ def run(
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is a file, not a folder")
     out.mkdir(parents=True, exist_ok=True)
+    from habsom._atomic import check_outputs
+
+    check_outputs([out / "benchmark.json", out / "BENCHMARK.md"], inputs=[data])
     n_tasks = cfg.seeds * len(cfg.scenarios)
     executor: Executor | None = (
         ProcessPoolExecutor(max_workers=min(jobs, n_tasks)) if jobs > 1 and n_tasks > 1 else None

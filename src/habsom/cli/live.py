@@ -229,15 +229,15 @@ def _open(
     opened: list[Any],
 ) -> tuple[Any, list[Any], Any, Any]:
     """Open the source, the sinks, the recorder and the state keeper (outputs checked first)."""
-    from habsom._atomic import check_target
+    from habsom._atomic import check_outputs
     from habsom.io.stream import iter_scans
     from habsom.live.runner import ReplaySource, StateKeeper, TransportSource
     from habsom.live.sinks import CsvSink, McapRecorder, TransportSink
     from habsom.transports import open_transport
 
-    for target in (out, record, state):
-        if target is not None:
-            check_target(target)
+    # the state is read and saved back (allowed); no output may be the replayed log
+    check_outputs([out, record, state], inputs=[log])
+    check_outputs([out, record], inputs=[state])
     if out is not None and out.suffix.lower() != ".csv":
         raise ValueError(f"--out {out}: write a .csv file")
     if record is not None and record.suffix.lower() != ".mcap":
