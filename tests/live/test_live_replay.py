@@ -229,3 +229,19 @@ def test_live_refuses_bad_options_in_one_line(args: list[str], message: str) -> 
     assert res.returncode == 2, res.stderr
     assert res.stderr.startswith("error:") and message in res.stderr
     assert "Traceback" not in res.stderr
+
+
+def test_a_state_of_another_size_stops_the_run_with_one_line(tmp_path: Path) -> None:
+    state = tmp_path / "small.npz"
+    NoveltyFilter(8, seed=0).save(state)
+    before = state.read_bytes()
+    res = subprocess.run(
+        habsom_cmd("live", str(BAG), "--fast", "--state", str(state)),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    last = res.stderr.strip().splitlines()[-1]
+    assert res.returncode == 2 and last.startswith("error:"), res.stderr
+    assert "16 inputs" in last and "expects 8" in last and "Traceback" not in res.stderr
+    assert state.read_bytes() == before  # the saved model is untouched

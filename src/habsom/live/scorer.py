@@ -54,12 +54,16 @@ from habsom.pipeline import ScoreConfig, StreamScorer
 if TYPE_CHECKING:
     from habsom.models.base import NoveltyModel
 
-__all__ = ["LiveCounts", "LiveResult", "LiveScorer"]
+__all__ = ["LiveCounts", "LiveResult", "LiveScorer", "ModelMismatchError"]
 
 logger = logging.getLogger("habsom.live")
 
 #: A scan whose time is this far behind the last one restarts the stream (ns).
 RESTART_NS = 2 * 10**9
+
+
+class ModelMismatchError(ValueError):
+    """The model cannot take the stream's scans at all (a saved model of another size)."""
 
 
 @dataclass(frozen=True)
@@ -266,7 +270,11 @@ class LiveScorer:
         if self._stream is None:
             if self.model is None:
                 assert self._factory is not None
-                self.model = self._factory(self.config.ring or scan.values.size)
+                dim = self.config.ring or scan.values.size
+                try:
+                    self.model = self._factory(dim)
+                except InputError as exc:  # the run cannot go on: not one message's fault
+                    raise ModelMismatchError(f"the first scan has {dim} inputs: {exc}") from None
             self._stream = StreamScorer(
                 self.model, self.config, kind=self.scan_kind, angles=self._angles
             )
