@@ -79,6 +79,11 @@ def test_no_evidence_during_the_grace_period() -> None:
     assert det.score_one({"a": 0.9}) == pytest.approx(0.8)  # an unvisited unit: y0
 
 
+def test_grace_period_validated() -> None:
+    with pytest.raises(ValueError, match="grace_period=-1 must be a non-negative integer"):
+        HabSOMAnomaly(grace_period=-1).learn_one({"a": 0.3})
+
+
 def scaled_places(n: int, seed: int = 0) -> list[dict[str, float]]:
     rng = np.random.default_rng(seed)
     places = rng.random((3, 8))

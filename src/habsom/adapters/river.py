@@ -9,6 +9,7 @@ import numpy as np
 from river import base
 
 from habsom.adapters._params import new_model
+from habsom.errors import ParameterError
 from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
 from habsom.models.base import NoveltyModel, NoveltyReadout
 from habsom.models.readout import Scale
@@ -140,6 +141,9 @@ class HabSOMAnomaly(base.AnomalyDetector):
     def learn_one(self, x: dict[Any, Any]) -> None:
         """One learning trial on ``x``."""
         if self._filter is None:
+            g = self.grace_period
+            if isinstance(g, bool) or not isinstance(g, int) or g < 0:
+                raise ParameterError(f"grace_period={g!r} must be a non-negative integer")
             self._features = sorted(x, key=str)
             self._filter = new_model(self, len(self._features), self.seed)
         self._filter.step(self._vector(x), forget=self.forget)
