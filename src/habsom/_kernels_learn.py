@@ -5,9 +5,9 @@ same floating-point operations on the same values (novelty, winners, weights and
 bit for bit, exact ties included); only the schedule differs:
 
 * The input length ``N`` is a compile-time constant: :func:`kernels` generates one set of
-  kernels per ``N`` (up to :data:`MAX_DIM`; longer inputs keep :mod:`habsom._kernels`). Each unit's distance ``d_j = sum_i (w_ji - v_i)^2`` is
-  summed in a register in the order ``i = 0, 1, ..., N-1``, and LLVM vectorises across units,
-  one unit per vector lane.
+  kernels per ``N`` (up to :data:`MAX_DIM`; longer inputs keep :mod:`habsom._kernels`).
+  Each unit's distance ``d_j = sum_i (w_ji - v_i)^2`` is summed in a register in the order
+  ``i = 0, 1, ..., N-1``, and LLVM vectorises across units, one unit per vector lane.
 * The winner's search is folded into the distance loop as an integer minimum of the
   distances' bit patterns: for non-negative floats ``a < b`` exactly when
   ``bits(a) < bits(b)``, and a distance is never ``-0.0`` or NaN (inputs are finite), so the
@@ -20,7 +20,10 @@ bit for bit, exact ties included); only the schedule differs:
   written back over their recovered values, as :func:`~habsom.habituation.habituate` itself
   does. Nothing reads an efficacy in between, and the last step's recovery is applied before
   returning, so every step sees, and the caller gets, the same numbers.
-* The hot loop takes no array views and calls only inlined helpers.
+* The hot loop takes no array views and calls only inlined helpers. The readouts are
+  computed after it, from the distances and efficacies it recorded; an automatic scale that
+  the readout reads is kept step by step inside it, one that it does not read (the
+  efficacy readout) is brought up to date once, after it (:func:`_record_batch`).
 
 The habituation arithmetic is :mod:`habsom.habituation`'s: the stimulated units go through
 its :func:`~habsom.habituation.habituate` and the recovery through its
