@@ -327,8 +327,13 @@ def report(args: argparse.Namespace, command: str) -> tuple[str, str]:
     return "\n".join(out) + "\n", summary
 
 
+SLOW = "<!-- docs-test: slow a benchmark: timing rounds and a million-step exactness check take minutes -->"
+
+
 def write_docs(page: Path, text: str) -> None:
-    """Replace the text between the page's ``bench_filter`` markers with ``text``."""
+    """Replace the text between the page's ``bench_filter`` markers with ``text`` (marked for
+    the docs test as a slow command: the report names the command it came from)."""
+    text = f"{SLOW}\n{text}"
     body = page.read_text(encoding="utf-8")
     pattern = re.compile(re.escape(BEGIN) + r".*?" + re.escape(END), re.S)
     if not pattern.search(body):
