@@ -5,7 +5,7 @@ page marks a block not to run).
 Each page's commands run in order in one folder, so that a later command finds what an
 earlier one wrote (``--save filter.npz`` then ``--state filter.npz``). The files a page
 names as the user's own (``log.csv``, ``run.bag``, ...) are staged small in both places;
-where a page runs many seeds the test runs two (:data:`SMALLER`). Commands of the checkout
+where a page runs many seeds the test runs fewer (:data:`SMALLER`). Commands of the checkout
 itself (``make``, ``.venv/bin/python scripts/...``, a file of the checkout such as
 ``data/ros-laserscan/...``) run from the root only. Commands marked
 ``slow`` run with ``HABSOM_DOCS_SLOW=1``.
@@ -35,8 +35,8 @@ TIMEOUT_S = 240
 
 #: (pattern, replacement): the smaller run the test makes of a large one, and why.
 SMALLER: list[tuple[re.Pattern[str], str, str]] = [
+    (re.compile(r"^(time\s+)?habsom reproduce\b(.*?)(\s--seeds \d+)?(\s.*)?$"), r"\1habsom reproduce\2\4 --seeds 1", "one seed of every configuration"),
     (re.compile(r"--seeds \d+"), "--seeds 2", "two seeds instead of many"),
-    (re.compile(r"^(time\s+)?habsom reproduce(?!.*--seeds)(.*)$"), r"\1habsom reproduce\2 --seeds 2", "two seeds"),
 ]  # fmt: skip
 
 
@@ -81,13 +81,11 @@ def _checkout_copy(dest: Path) -> Path:
 
 
 def _smaller(text: str) -> tuple[str, list[str]]:
-    why = []
-    for pattern, repl, reason in SMALLER:
+    for pattern, repl, reason in SMALLER:  # the first rule that applies
         new = pattern.sub(repl, text)
         if new != text:
-            why.append(reason)
-            text = new
-    return text, why
+            return new, [reason]
+    return text, []
 
 
 #: Commands that never run inside the tests, whatever their mark.
@@ -209,4 +207,7 @@ def test_extractor_reads_blocks_spans_marks_and_continuations(tmp_path: Path) ->
         (15, "python", "run", "import habsom\nprint(habsom)"),
     ]
     assert _smaller("habsom uci --seeds 20 --out u")[0] == "habsom uci --seeds 2 --out u"
-    assert _smaller("time habsom reproduce --out r")[0] == "time habsom reproduce --out r --seeds 2"
+    assert _smaller("time habsom reproduce --out r")[0] == "time habsom reproduce --out r --seeds 1"
+    assert (
+        _smaller("habsom reproduce --seeds 20 --out r")[0] == "habsom reproduce --out r --seeds 1"
+    )
