@@ -11,6 +11,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from habsom import _kernels as K
+from habsom import _kernels_learn as KL
+from habsom._blas import blas_threads
 from habsom.errors import InputError, ParameterError
 from habsom.habituation import HabituationParams
 from habsom.models.base import NoveltyReadout, Trace
@@ -310,6 +312,7 @@ class NoveltyFilter:
             self._aux[K.A_SCALE] = float(r.scale)
         self.n_learned = int(n)
         self._lock = threading.Lock()
+        self._kl = KL.kernels(self.dim)  # kernels for this input length; None: the generic ones
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -407,7 +410,7 @@ class NoveltyFilter:
         if not v.flags.c_contiguous:
             v = np.ascontiguousarray(v)
         with self._lock:
-            out = K.step(
+            out = (K.step if self._kl is None else self._kl.step)(
                 self._wt,
                 self._y,
                 v,
@@ -481,7 +484,7 @@ class NoveltyFilter:
         eff = np.empty(n)
         with self._lock:
             if n and learn:
-                K.process_learning(
+                (K.process_learning if self._kl is None else self._kl.process)(
                     self._wt,
                     self._y,
                     A,
@@ -541,12 +544,13 @@ class NoveltyFilter:
         wt = self._wt
         w2 = np.einsum("ij,ij->j", wt, wt)
         w2max = float(w2.max())
-        for lo in range(0, A.shape[0], _CHUNK):
-            Xc = A[lo : lo + _CHUNK]
-            x2 = np.einsum("ij,ij->i", Xc, Xc)
-            # Rounding bound of |w|^2 - 2 w.x for two units compared (generous factor).
-            tol = 16.0 * (self.dim + 4) * _EPS * (w2max + x2) + 1e-300
-            K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[lo : lo + _CHUNK])
+        with blas_threads(A.shape[0], wt.size):  # small maps: one BLAS thread is faster
+            for lo in range(0, A.shape[0], _CHUNK):
+                Xc = A[lo : lo + _CHUNK]
+                x2 = np.einsum("ij,ij->i", Xc, Xc)
+                # Rounding bound of |w|^2 - 2 w.x for two units compared (generous factor).
+                tol = 16.0 * (self.dim + 4) * _EPS * (w2max + x2) + 1e-300
+                K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[lo : lo + _CHUNK])
 
     # ------------------------------------------------------------------ persistence
     def state_arrays(self) -> dict[str, NDArray[Any]]:

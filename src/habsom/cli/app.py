@@ -10,7 +10,7 @@ from typing import Annotated
 
 import typer
 
-from habsom.cli import curves, datasets, live, reproduce, score, sim, uci
+from habsom.cli import benchmark, curves, datasets, live, reproduce, score, sim, uci
 
 app = typer.Typer(
     name="habsom",
@@ -43,6 +43,7 @@ def _main(
 
 
 # Keep this list sorted by command name.
+app.command()(benchmark.benchmark)
 app.command()(curves.curves)
 app.command()(datasets.datasets)
 app.command()(live.live)

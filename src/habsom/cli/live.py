@@ -74,7 +74,11 @@ def live(
     save_every: Annotated[
         float, typer.Option(help="Seconds between saves of --state (and on exit).")
     ] = 30.0,
-    model: Annotated[str, typer.Option(help="Model of a fresh run.")] = "som",
+    model: Annotated[str, typer.Option(help="Model of a fresh run: som or gwr.")] = "som",
+    novelty: Annotated[
+        str | None,
+        typer.Option(help="Readout: efficacy (the paper's), mismatch or combined."),
+    ] = None,
     seed: Annotated[int, typer.Option(help="Seed of a fresh model's weights.")] = 0,
     learn: Annotated[bool, typer.Option("--learn/--no-learn", help="Learn while scoring.")] = True,
     forget: Annotated[
@@ -143,6 +147,7 @@ def live(
                 tau_neighbour=tau_neighbour,
                 tau_recover=tau_recover,
                 model=model,
+                novelty=novelty,  # type: ignore[arg-type]  # checked by ScoreConfig
                 state=state if state is not None and state.exists() else None,
                 seed=seed,
                 learn=learn,
@@ -176,7 +181,7 @@ def live(
                     + "; publishing /habsom/novelty, /habsom/winner, /habsom/novel",
                     highlight=False,
                 )
-            warm_up()
+            warm_up(model)
             stats = run(
                 sources,
                 scorer,
@@ -196,7 +201,7 @@ def live(
     lat = stats.latency_ms()
     console.print(
         f"scored {c.scored} scans from {c.received or c.scored} messages in {stats.wall_s:.1f} s"
-        f"; rejected {c.n_rejected}; dropped {sources.dropped}"
+        f"; rejected {c.n_rejected}; malformed {sources.malformed}; dropped {sources.dropped}"
         + (f"; latency median {lat['median']:.3f} ms, p99 {lat['p99']:.3f} ms" if lat else "")
         + (f"; state saved to {state} ({keeper.saves} saves)" if state else ""),
         highlight=False,

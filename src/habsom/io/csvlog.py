@@ -19,10 +19,12 @@ NaN): ``+inf`` for ranges, 0 for inputs, with a note; an input outside ``[0, 1]`
 from __future__ import annotations
 
 import fnmatch
+import itertools
 import os
 import re
 from collections.abc import Iterator, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -31,6 +33,9 @@ from habsom.errors import InputError
 from habsom.io.csv import BLOCK_ROWS, Table, iter_tables, read_csv
 from habsom.io.formats import ReadOptions
 from habsom.io.log import Kind, ScanLog
+
+if TYPE_CHECKING:
+    from habsom.io.stream import ScanStream
 
 __all__ = [
     "META_COLUMNS",
@@ -79,6 +84,7 @@ def select_columns(columns: Sequence[str], specs: Sequence[str], what: str) -> l
     ['front', 'front_left']
     """
     out: list[str] = []
+    seen: set[str] = set()
     for spec in (s.strip() for group in specs for s in group.split(",")):
         if not spec:
             continue
@@ -99,7 +105,10 @@ def select_columns(columns: Sequence[str], specs: Sequence[str], what: str) -> l
                 raise InputError(
                     f"{what} {spec!r} matches no column; columns are {_short(columns)}"
                 )
-        out += [c for c in got if c not in out]
+        for c in got:
+            if c not in seen:
+                seen.add(c)
+                out.append(c)
     return out
 
 
@@ -208,7 +217,8 @@ def map_columns(table: Table, source: Path, options: ReadOptions) -> ColumnMap:
         time = next((n for n in _TIME_NAMES if n in table.names), None)
     if options.range_columns:
         scan = select_columns(table.columns, options.range_columns, "--range-columns")
-        words = [c for c in scan if c not in table.names]
+        numeric = set(table.names)
+        words = [c for c in scan if c not in numeric]
         if words:
             raise InputError(f"{source}: --range-columns: {words} hold no numbers")
         if time in scan:
@@ -242,7 +252,8 @@ def _how_to_map(source: Path, table: Table) -> str:
     cols = [c for c in table.names if c not in META_COLUMNS]
     timeish = [c for c in table.names if re.search(r"time|stamp|^t$|^sec", c, re.IGNORECASE)]
     rest = [c for c in cols if c not in timeish]
-    pos = [table.columns.index(c) for c in rest]
+    where = {c: j for j, c in enumerate(table.columns)}
+    pos = [where[c] for c in rest]
     if len(pos) > 1 and pos == list(range(pos[0], pos[-1] + 1)):
         example = f"--range-columns {pos[0]}-{pos[-1]}"
     else:
@@ -292,6 +303,30 @@ class _CsvReader:
 
     def sniff(self, path: Path) -> bool:
         return path.is_file()
+
+    def iter_scans(self, path: Path, options: ReadOptions) -> ScanStream:
+        """The file's scans one at a time, read in blocks (flat memory); label columns are
+        not kept, and the notes are complete once the stream is exhausted."""
+        from habsom.io.stream import Scan, ScanStream
+
+        blocks = iter_blocks(path, options)
+        first = next(blocks)  # maps the columns (and fails) now, not at the first scan
+        stream = ScanStream(iter(()), first.kind, notes=list(first.notes))
+
+        def scans() -> Iterator[Scan]:
+            for block in itertools.chain([first], blocks):
+                st, xy, d = block.stamp_ns, block.xy, block.distance_m
+                for i in range(len(block.values)):
+                    yield Scan(
+                        block.values[i],
+                        None if st is None else int(st[i]),
+                        None if xy is None else (float(xy[i, 0]), float(xy[i, 1])),
+                        None if d is None else float(d[i]),
+                    )
+                stream.notes[:] = block.notes or stream.notes
+
+        stream.scans = scans()
+        return stream
 
     def read(self, path: Path, options: ReadOptions) -> ScanLog:
         table = read_csv(path)

@@ -30,7 +30,7 @@ from habsom.live.scorer import LiveResult, LiveScorer
 from habsom.live.sinks import McapRecorder, Sink
 
 if TYPE_CHECKING:
-    from habsom.filter import NoveltyFilter
+    from habsom.models.base import NoveltyModel
     from habsom.transports.base import Message, Transport
 
 __all__ = [
@@ -76,6 +76,7 @@ class ReplaySource:
         self.sleep = sleep
         self.exhausted = False
         self.dropped = 0
+        self.malformed = 0
         self._it: Iterator[Scan] = iter(stream)
         self._t0: tuple[float, int] | None = None
         self._next: Scan | None = None  # a scan whose time has not come yet
@@ -136,6 +137,11 @@ class TransportSource:
         """Messages the transport dropped because the loop fell behind."""
         return int(self.transport.dropped)
 
+    @property
+    def malformed(self) -> int:
+        """Payloads that did not decode as their type (counted, logged, skipped)."""
+        return int(getattr(self.transport, "malformed", 0))
+
     def close(self) -> None:
         """Close the transport."""
         self.transport.close()
@@ -168,13 +174,13 @@ class StateKeeper:
         self._last = clock()
         self._saved_n: int | None = None
 
-    def maybe_save(self, model: NoveltyFilter | None) -> bool:
+    def maybe_save(self, model: NoveltyModel | None) -> bool:
         """Save if a period has passed since the last save; whether it saved."""
         if self.clock() - self._last < self.every_s:
             return False
         return self.save(model)
 
-    def save(self, model: NoveltyFilter | None) -> bool:
+    def save(self, model: NoveltyModel | None) -> bool:
         """Save now (when there is a model that learned since the last save)."""
         self._last = self.clock()
         if self.path is None or model is None or model.n_learned == self._saved_n:
@@ -216,13 +222,14 @@ class LiveStats:
         }
 
 
-def warm_up() -> None:
-    """Compile the model's kernels now (numba, about a second), not on the first scan."""
-    from habsom.filter import NoveltyFilter
+def warm_up(model: str = "som") -> None:
+    """Compile the model's kernels now (numba, a second or more), not on the first scan."""
+    from habsom.models.registry import make_model
 
-    f = NoveltyFilter(2, seed=0)
-    f.step(np.zeros(2))
-    f.step(np.zeros(2), learn=False)
+    m = make_model(model, 2, seed=0)
+    for _ in range(3):
+        m.step(np.zeros(2))
+    m.step(np.zeros(2), learn=False)
 
 
 def stop_on_signals() -> threading.Event:
