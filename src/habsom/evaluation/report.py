@@ -133,7 +133,9 @@ class Verdict:
         where = f"**{self.scenario}, {self.protocol}**"
         if h is None or p is None:
             return f"- {where}: not comparable (habsom or every peer was skipped)."
-        if self.gap > 0:
+        if abs(self.gap) < 0.0005:
+            rank = f"level with the best peer, {p.detector} ({p.auroc:.3f})"
+        elif self.gap > 0:
             rank = f"first, {self.gap:.3f} AUROC above the best peer, {p.detector} ({p.auroc:.3f})"
         elif self.gap >= -TIE:
             rank = f"{-self.gap:.3f} AUROC below the best peer, {p.detector} ({p.auroc:.3f}): within {TIE}"
