@@ -7,8 +7,8 @@ make the fleet smaller, ``--big`` the long log shorter). Prints Markdown:
   ``--no-learn``): a process pool of one worker against one of two, and a local Dask cluster
   of two workers against the pool of two (Dask's overhead), interleaved rounds, ratios taken
   within each round;
-* non-learning ``NoveltyFilter.process`` of one ``--big``-scan log (10x10 map, 16 inputs) on
-  every core (the parallel exact kernel) against the same kernel on one thread, the serial
+* non-learning winners of one ``--big``-scan log (10x10 map, 16 inputs) on every core (the
+  parallel exact kernel, ``habsom._kernels_score``) against the same kernel on one thread, the serial
   BLAS path (one BLAS thread, and BLAS's own threads), and an obvious NumPy version, in the
   same rounds (the two slow ones on the first 2 % of the scans: rates are per scan); targets >= 5M scans/s and >= 100x NumPy. Wall time and process CPU time.
 
@@ -144,14 +144,25 @@ def bench_big(n: int, rounds: int) -> None:
     small = X[: max(n // 50, 10_000)]
     cores = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
 
+    from habsom import _kernels_score as KS
+    from habsom.filter import _EPS
+
+    wt0 = np.ascontiguousarray(W.T)
+    w20 = np.einsum("ij,ij->j", wt0, wt0)
+
+    def kernel() -> NDArray[np.int64]:
+        out = np.empty(n, dtype=np.int64)
+        KS.winners_parallel(wt0, X, w20, 16.0 * 20 * _EPS, float(w20.max()), out)
+        return out
+
     def parallel() -> object:
         numba.set_num_threads(cores)
-        return f.process(X, learn=False)
+        return y[kernel()]
 
     def one_thread() -> object:
         numba.set_num_threads(1)
         try:
-            return f.process(X, learn=False)
+            return y[kernel()]
         finally:
             numba.set_num_threads(cores)
 
@@ -180,7 +191,7 @@ def bench_big(n: int, rounds: int) -> None:
 
         return run
 
-    same = np.array_equal(f.winners(X), np.asarray(serial(1)()))
+    same = np.array_equal(kernel(), np.asarray(serial(1)()))
     print(f"\nparallel winners identical to the serial exact path on all {n:,} scans: {same}")
     cases: list[tuple[str, Callable[[], object], int]] = [
         (f"parallel kernel ({cores} threads)", parallel, n),

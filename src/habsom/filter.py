@@ -12,8 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from habsom import _kernels as K
 from habsom import _kernels_learn as KL
-from habsom import _kernels_score as KS
-from habsom._blas import SMALL_MAP, blas_threads
+from habsom._blas import blas_threads
 from habsom.errors import InputError, ParameterError
 from habsom.habituation import HabituationParams
 from habsom.models.base import NoveltyReadout, Trace
@@ -545,9 +544,6 @@ class NoveltyFilter:
         wt = self._wt
         w2 = np.einsum("ij,ij->j", wt, wt)
         w2max = float(w2.max())
-        if A.shape[0] >= KS.MIN_PARALLEL and wt.size <= SMALL_MAP:  # long log: every core
-            KS.winners_parallel(wt, A, w2, 16.0 * (self.dim + 4) * _EPS, w2max, out)
-            return
         with blas_threads(A.shape[0], wt.size):  # small maps: one BLAS thread is faster
             for lo in range(0, A.shape[0], _CHUNK):
                 Xc = A[lo : lo + _CHUNK]

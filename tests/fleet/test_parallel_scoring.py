@@ -1,4 +1,4 @@
-"""Non-learning scoring of a long log on every core: the same winners as ``step``, ties included."""
+"""The parallel exact-winner kernel: the same winners as ``step`` and the serial path, ties included."""
 
 from __future__ import annotations
 
@@ -10,23 +10,30 @@ from habsom import NoveltyFilter
 from habsom import _kernels_score as KS
 
 
-def test_long_log_takes_the_parallel_path_and_equals_serial_steps() -> None:
+def _parallel(f: NoveltyFilter, X: np.ndarray) -> np.ndarray:
+    wt = f.state_arrays()["weights"].reshape(-1, f.dim).T.copy()
+    w2 = np.einsum("ij,ij->j", wt, wt)
+    out = np.empty(len(X), dtype=np.int64)
+    eps = float(np.finfo(np.float64).eps)
+    KS.winners_parallel(
+        wt, np.ascontiguousarray(X), w2, 16.0 * (f.dim + 4) * eps, float(w2.max()), out
+    )
+    return out
+
+
+def test_parallel_kernel_equals_serial_path_and_steps() -> None:
     rng = np.random.default_rng(0)
     f = NoveltyFilter(16, rows=10, cols=10, seed=1)
     f.process(rng.random((3000, 16)))
     n = KS.MIN_PARALLEL + 777  # a ragged last chunk
     X = rng.random((n, 16))
     X[::97] = X[0]  # repeated scans
-    before = f.state_arrays()
-    nov, win = f.process(X, learn=False, return_winners=True)
-    after = f.state_arrays()
-    for k in before:
-        np.testing.assert_array_equal(before[k], after[k])  # nothing learned
+    win = _parallel(f, X)
+    np.testing.assert_array_equal(win, f.winners(X))  # the serial exact path
     g = NoveltyFilter.from_state(f.state_meta(), f.state_arrays())
     for t in range(0, n, 211):  # the streaming step, no learning, row by row
         g.step(X[t], learn=False, forget=False)
         assert g.last_winner == win[t]
-    np.testing.assert_array_equal(nov, f.state_arrays()["efficacy"].ravel()[win])
 
 
 @settings(max_examples=15, deadline=None)
@@ -41,7 +48,8 @@ def test_exact_ties_go_to_the_lowest_index(seed: int, levels: int) -> None:
     arrays["weights"] = w
     f = NoveltyFilter.from_state(meta, arrays)
     X = np.round(rng.random((KS.MIN_PARALLEL + 5, 16)) * levels) / max(levels, 1)
-    got = f.winners(X)
+    got = _parallel(f, X)
+    np.testing.assert_array_equal(got, f.winners(X))
     W = w.reshape(100, 16)
     for t in range(0, len(X), 503):
         d = np.array([sum((W[j, i] - X[t, i]) ** 2 for i in range(16)) for j in range(100)])
