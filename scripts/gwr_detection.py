@@ -48,7 +48,7 @@ from sklearn.metrics import roc_auc_score
 
 from habsom import ranges_to_inputs
 from habsom.experiments.protocol import trial_seed
-from habsom.experiments.trials import Pass, sim_source
+from habsom.experiments.trials import ScanPass, sim_source
 from habsom.models.base import NOVELTY_READOUTS, NoveltyModel
 from habsom.models.gwr import CapacityWarning
 from habsom.models.registry import make_model
@@ -126,7 +126,7 @@ def evaluate(
     return out
 
 
-def new_feature_labels(p: Pass, trained: dict[str, str]) -> NDArray[np.bool_]:
+def new_feature_labels(p: ScanPass, trained: dict[str, str]) -> NDArray[np.bool_]:
     """Scans that see a feature absent from, or of another kind than in, the trained corridor."""
     new = {n for n, k in p.kinds.items() if trained.get(n) != k}
     return np.array([bool(new.intersection(lab)) for lab in p.labels], dtype=bool)

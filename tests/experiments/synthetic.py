@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from habsom.experiments.trials import Pass
+from habsom.experiments.trials import ScanPass
 
 DIM = 16
 _rng = np.random.default_rng(12345)
@@ -39,7 +39,7 @@ ENVS["A-unique"] = [
 ENVS["A_star-unique"] = ENVS["A*"]
 
 
-def source(env: str, seed: int, *, length_m: float = 10.0, noise: float = 0.02) -> Pass:
+def source(env: str, seed: int, *, length_m: float = 10.0, noise: float = 0.02) -> ScanPass:
     """A pass of ``length_m`` metres, a scan every 10 cm, start offset and noise from ``seed``."""
     rng = np.random.default_rng(seed)
     n = round(length_m / 0.1)
@@ -57,4 +57,4 @@ def source(env: str, seed: int, *, length_m: float = 10.0, noise: float = 0.02) 
     if env == "control":  # an open area: nothing like a corridor wall
         X = np.tile(_PATTERNS["ctrl"], (n, 1))
     X = np.clip(X + noise * rng.standard_normal(X.shape), 0.0, 1.0)
-    return Pass(env, seed, d, X, tuple(labels), kinds)
+    return ScanPass(env, seed, d, X, tuple(labels), kinds)

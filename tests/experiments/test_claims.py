@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from habsom.experiments import claims as C
-from habsom.experiments.protocol import EXPERIMENTS, SeedResult, TrialResult
+from habsom.experiments.protocol import EXPERIMENTS, NoveltyTrace, SeedResult
 
 KINDS_A = {"crack": "crack", "door_1": "door"}
 KINDS_ASTAR = {"crack": "crack", "door_1": "open_door"}
@@ -21,10 +21,10 @@ def trial(
     labels: Sequence[tuple[str, ...]] | None = None,
     kinds: dict[str, str] | None = None,
     learn: bool = False,
-) -> TrialResult:
+) -> NoveltyTrace:
     nov = np.asarray(novelty, dtype=float)
     n = nov.size
-    return TrialResult(
+    return NoveltyTrace(
         name,
         "X",
         learn,
@@ -47,7 +47,7 @@ def with_door(base: float, door: float, n: int = 100, lo: int = 40, hi: int = 50
     return v
 
 
-def seed_result(**over: tuple[TrialResult, ...]) -> SeedResult:
+def seed_result(**over: tuple[NoveltyTrace, ...]) -> SeedResult:
     """A seed on which every claim holds; ``over`` replaces whole experiments."""
     n = 100
     lab = door_labels(n, 40, 50)

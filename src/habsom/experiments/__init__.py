@@ -4,7 +4,7 @@
 The modules, one job each:
 
 :mod:`~habsom.experiments.trials`
-    What one pass of the robot presents (:class:`Pass`) and where passes come from.
+    What one pass of the robot presents (:class:`ScanPass`) and where passes come from.
 :mod:`~habsom.experiments.variants`
     The paper's filter, the shipped variant and the ablations, as named configurations.
 :mod:`~habsom.experiments.protocol`
@@ -22,8 +22,8 @@ The modules, one job each:
 from __future__ import annotations
 
 from habsom.experiments.claims import CLAIM_IDS, QUIET, ClaimResult, evaluate
-from habsom.experiments.protocol import SeedResult, TrialResult, run_seed
-from habsom.experiments.trials import Pass, TrialSource
+from habsom.experiments.protocol import NoveltyTrace, SeedResult, run_seed
+from habsom.experiments.trials import ScanPass, ScanPassSource
 from habsom.experiments.variants import ABLATIONS, VARIANTS, Variant
 
 __all__ = [
@@ -32,10 +32,10 @@ __all__ = [
     "QUIET",
     "VARIANTS",
     "ClaimResult",
-    "Pass",
+    "NoveltyTrace",
+    "ScanPass",
+    "ScanPassSource",
     "SeedResult",
-    "TrialResult",
-    "TrialSource",
     "Variant",
     "evaluate",
     "run_seed",

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.experiments.protocol import READINGS, SeedResult, TrialResult
+from habsom.experiments.protocol import READINGS, NoveltyTrace, SeedResult
 from habsom.habituation import curve
 
 __all__ = [
@@ -54,12 +54,12 @@ Quantities = dict[str, float]
 
 
 # ---------------------------------------------------------------- primitives
-def plain_mask(t: TrialResult) -> NDArray[np.bool_]:
+def plain_mask(t: NoveltyTrace) -> NDArray[np.bool_]:
     """Scans that see no feature."""
     return np.array([len(lab) == 0 for lab in t.labels], dtype=bool)
 
 
-def feature_mask(t: TrialResult, names: Sequence[str]) -> NDArray[np.bool_]:
+def feature_mask(t: NoveltyTrace, names: Sequence[str]) -> NDArray[np.bool_]:
     """Scans that see any of the features ``names``."""
     want = set(names)
     return np.array([bool(want.intersection(lab)) for lab in t.labels], dtype=bool)
@@ -74,7 +74,7 @@ def quiet_fraction(novelty: NDArray[np.float64]) -> float:
     return float(np.mean(novelty < QUIET)) if novelty.size else math.nan
 
 
-def response(t: TrialResult, names: Sequence[str]) -> tuple[float, float]:
+def response(t: NoveltyTrace, names: Sequence[str]) -> tuple[float, float]:
     """``(mean, peak)`` novelty at the features ``names`` in trial ``t`` (NaN if unseen).
 
     The mean is over every scan labelled with any of them; the peak is each seen feature's
@@ -102,7 +102,7 @@ def recovery_from_curve(tau: float = 100.0, alpha: float = 1.05, y0: float = 1.0
 
 
 def _series(
-    trials: Sequence[TrialResult], measure: Callable[[TrialResult], tuple[float, float]]
+    trials: Sequence[NoveltyTrace], measure: Callable[[NoveltyTrace], tuple[float, float]]
 ) -> Quantities:
     first, last = measure(trials[0]), measure(trials[-1])
     return {
@@ -115,7 +115,7 @@ def _series(
     }
 
 
-def _trials(r: SeedResult, exp: str, prefix: str) -> list[TrialResult]:
+def _trials(r: SeedResult, exp: str, prefix: str) -> list[NoveltyTrace]:
     return [t for t in r.experiments[exp] if t.name.startswith(prefix) and t.name != "N0"]
 
 
@@ -200,7 +200,7 @@ def _door_forgotten(reading: str) -> Callable[[SeedResult], Quantities]:
 
 def _b_learned(reading: str) -> Callable[[SeedResult], Quantities]:
     def q(r: SeedResult) -> Quantities:
-        def whole(t: TrialResult) -> tuple[float, float]:
+        def whole(t: NoveltyTrace) -> tuple[float, float]:
             return float(t.novelty.mean()), float(t.novelty.max())
 
         return _series(_trials(r, f"exp2b/{reading}", "L"), whole)

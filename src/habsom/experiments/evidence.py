@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.experiments.claims import feature_mask, names_of_kind, plain_mask
-from habsom.experiments.protocol import SeedResult, TrialResult
+from habsom.experiments.protocol import NoveltyTrace, SeedResult
 
 __all__ = [
     "EVIDENCE",
@@ -47,18 +47,18 @@ def neighbour_ratio(weights: NDArray[np.float64]) -> float:
     return float(nb / allp)
 
 
-def wall_units(t: TrialResult) -> int:
+def wall_units(t: NoveltyTrace) -> int:
     """Distinct units that win the plain-wall scans of trial ``t``."""
     return int(np.unique(t.winners[plain_mask(t)]).size)
 
 
-def wins_per_unit(trials: Sequence[TrialResult]) -> float:
+def wins_per_unit(trials: Sequence[NoveltyTrace]) -> float:
     """Median, over units that win at all, of their wins per trial (over ``trials``)."""
     counts = [np.bincount(t.winners)[np.bincount(t.winners) > 0] for t in trials]
     return float(np.median(np.concatenate(counts)))
 
 
-def first_encounter(trials: Sequence[TrialResult], names: Sequence[str]) -> list[float]:
+def first_encounter(trials: Sequence[NoveltyTrace], names: Sequence[str]) -> list[float]:
     """Novelty of the first scan that sees any of ``names`` in each trial (NaN if unseen)."""
     out = []
     for t in trials:

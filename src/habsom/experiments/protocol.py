@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.experiments.trials import Pass, TrialSource, substituted
+from habsom.experiments.trials import ScanPass, ScanPassSource, substituted
 from habsom.experiments.variants import Variant
 from habsom.filter import NoveltyFilter
 from habsom.models.base import NoveltyModel
@@ -37,8 +37,8 @@ __all__ = [
     "EXPERIMENTS",
     "READINGS",
     "Learner",
+    "NoveltyTrace",
     "SeedResult",
-    "TrialResult",
     "make_model",
     "reset_habituation",
     "run_seed",
@@ -60,8 +60,8 @@ EXPERIMENTS = (
 
 
 @dataclass(frozen=True)
-class TrialResult:
-    """One trial: the pass presented and the novelty of each scan.
+class NoveltyTrace:
+    """The novelty of each scan of one pass, as one trial of an experiment presented it.
 
     ``name`` is the trial's name in its experiment (``"L1"``, ``"N1"``, ``"B"``, ...).
     """
@@ -83,11 +83,11 @@ class SeedResult:
 
     variant: str
     seed: int
-    experiments: Mapping[str, tuple[TrialResult, ...]]
+    experiments: Mapping[str, tuple[NoveltyTrace, ...]]
     weights_after_exp1: NDArray[np.float64]
     efficacy_after_exp1: NDArray[np.float64]
 
-    def trial(self, experiment: str, name: str) -> TrialResult:
+    def trial(self, experiment: str, name: str) -> NoveltyTrace:
         """The trial called ``name`` in ``experiment``."""
         for t in self.experiments[experiment]:
             if t.name == name:
@@ -142,8 +142,8 @@ class Learner:
         """An independent copy (filter state included)."""
         return Learner(self.filt.copy(), self.variant, self.learned_trials)
 
-    def trial(self, name: str, p: Pass, *, learn: bool, forget: bool) -> TrialResult:
-        """Present pass ``p`` in order; learning trials update the filter."""
+    def run_pass(self, name: str, p: ScanPass, *, learn: bool, forget: bool) -> NoveltyTrace:
+        """Present pass ``p`` in order as trial ``name``; learning trials update the filter."""
         if learn:
             r = self.variant.radius_for(self.learned_trials)
             f = self.filt
@@ -154,12 +154,12 @@ class Learner:
         )
         if learn:
             self.learned_trials += 1
-        return TrialResult(
+        return NoveltyTrace(
             name, p.env, learn, forget and learn, p.distance_m, novelty, p.labels, p.kinds, winners
         )
 
 
-def _passes(source: TrialSource, seed: int, stream: str, envs: Sequence[str]) -> list[Pass]:
+def _passes(source: ScanPassSource, seed: int, stream: str, envs: Sequence[str]) -> list[ScanPass]:
     return [source(env, trial_seed(seed, stream, i)) for i, env in enumerate(envs)]
 
 
@@ -179,7 +179,7 @@ def _plan(n_learning: int) -> dict[str, list[tuple[str, str, bool]]]:
 
 def run_seed(
     seed: int,
-    source: TrialSource,
+    source: ScanPassSource,
     variants: Sequence[Variant],
     *,
     n_learning: int = 3,
@@ -192,8 +192,8 @@ def run_seed(
     ----------
     seed : int
         Seeds the filters' initial weights and every pass (start offset, sensor noise).
-    source : TrialSource
-        ``source(env, seed) -> Pass``: the simulator, or a synthetic stand-in in tests.
+    source : ScanPassSource
+        ``source(env, seed) -> ScanPass``: the simulator, or a synthetic stand-in in tests.
     variants : sequence of Variant
         Configurations to run; all see identical passes and identical initial weights (those
         that swap a corridor see its passes from the same seeds instead).
@@ -208,7 +208,7 @@ def run_seed(
         One per variant, in order.
     """
     plan = _plan(n_learning)
-    by_envs: dict[tuple[tuple[str, str], ...], dict[str, list[Pass]]] = {}
+    by_envs: dict[tuple[tuple[str, str], ...], dict[str, list[ScanPass]]] = {}
     out = []
     for v in variants:
         envs = tuple(sorted(v.environments.items()))
@@ -221,13 +221,13 @@ def run_seed(
         dim = passes["exp1"][0].inputs.shape[1]
         a = Learner(make_model(v, dim, rows, cols, trial_seed(seed, "filter", 0)), v)
         c = Learner(make_model(v, dim, rows, cols, trial_seed(seed, "filter", 1)), v)
-        exps: dict[str, tuple[TrialResult, ...]] = {}
+        exps: dict[str, tuple[NoveltyTrace, ...]] = {}
         exps["exp1"] = tuple(
-            a.trial(name, p, learn=learn, forget=v.exp1_forget)
+            a.run_pass(name, p, learn=learn, forget=v.exp1_forget)
             for (name, _, learn), p in zip(plan["exp1"], passes["exp1"], strict=True)
         )
         exps["control"] = tuple(
-            c.trial(name, p, learn=learn, forget=v.exp1_forget)
+            c.run_pass(name, p, learn=learn, forget=v.exp1_forget)
             for (name, _, learn), p in zip(plan["control"], passes["control"], strict=True)
         )
         w_exp1, y_exp1 = a.filt.weights, a.filt.efficacy  # type: ignore[attr-defined]
@@ -237,7 +237,7 @@ def run_seed(
                 if reading == "weights":
                     reset_habituation(learner.filt)
                 exps[f"{task}/{reading}"] = tuple(
-                    learner.trial(name, p, learn=learn, forget=True)
+                    learner.run_pass(name, p, learn=learn, forget=True)
                     for (name, _, learn), p in zip(plan[task], passes[task], strict=True)
                 )
         out.append(SeedResult(v.name, seed, exps, w_exp1, y_exp1))

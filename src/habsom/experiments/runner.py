@@ -23,7 +23,7 @@ from habsom.experiments.figures import Column, plot_evidence, plot_experiment, p
 from habsom.experiments.model_evidence import model_section
 from habsom.experiments.protocol import SeedResult, run_seed
 from habsom.experiments.report import summary, write_report, write_summary
-from habsom.experiments.trials import TrialSource, sim_source
+from habsom.experiments.trials import ScanPassSource, sim_source
 from habsom.experiments.variants import (
     ABLATIONS,
     COMBINATIONS,
@@ -49,13 +49,15 @@ class Reproduction:
     files: list[Path]
 
 
-def _job(seed: int, source: TrialSource, names: Sequence[str], n_learning: int) -> list[SeedResult]:
+def _job(
+    seed: int, source: ScanPassSource, names: Sequence[str], n_learning: int
+) -> list[SeedResult]:
     return run_seed(seed, source, [get(n) for n in names], n_learning=n_learning)
 
 
 def run_seeds(
     seeds: Sequence[int],
-    source: TrialSource,
+    source: ScanPassSource,
     variants: Sequence[Variant],
     *,
     workers: int = 1,
@@ -150,7 +152,7 @@ def reproduce(
     out: str | os.PathLike[str] = "results",
     variant: str = "paper",
     workers: int | None = None,
-    source: TrialSource = sim_source,
+    source: ScanPassSource = sim_source,
     n_learning: int = 3,
     figures: bool = True,
     command: str = "habsom reproduce",
@@ -168,7 +170,7 @@ def reproduce(
         The configuration ``summary.json`` and the claims table describe.
     workers : int, optional
         Processes; the machine's core count when omitted.
-    source : TrialSource, default=habsom's simulator
+    source : ScanPassSource, default=habsom's simulator
         Where passes come from.
     n_learning : int, default=3
         Learning trials per experiment.

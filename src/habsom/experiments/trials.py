@@ -1,6 +1,6 @@
 """What one pass of the robot presents to the filter, and where passes come from.
 
-A :class:`Pass` is the filter-independent part of a trial: the robot's route does not depend
+A :class:`ScanPass` is the filter-independent part of a trial: the robot's route does not depend
 on the novelty filter, so each pass is simulated once per seed and presented to every filter
 configuration (paper, variant, ablations) that needs it. This keeps the comparisons paired:
 two configurations see exactly the same scans.
@@ -17,15 +17,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["ENVIRONMENTS", "Pass", "TrialSource", "sim_source", "substituted"]
+__all__ = ["ENVIRONMENTS", "ScanPass", "ScanPassSource", "sim_source", "substituted"]
 
 #: The ablation corridors (``NAME.toml``), loaded by :func:`sim_source` by ``NAME``.
 ENVIRONMENTS = Path(__file__).with_name("environments")
 
 
 @dataclass(frozen=True)
-class Pass:
-    """The scans of one trial, before any filter sees them.
+class ScanPass:
+    """The scans of one pass of the robot through an environment, before any filter sees them.
 
     Attributes
     ----------
@@ -59,8 +59,8 @@ class Pass:
             )
 
 
-#: ``source(env, seed) -> Pass``: one pass of the robot through an environment.
-TrialSource = Callable[[str, int], Pass]
+#: ``source(env, seed) -> ScanPass``: one pass of the robot through an environment.
+ScanPassSource = Callable[[str, int], ScanPass]
 
 
 @lru_cache(maxsize=8)
@@ -71,7 +71,7 @@ def _environment(name: str) -> Any:
     return load_environment(ablation if ablation.is_file() else name)
 
 
-def sim_source(env: str, seed: int) -> Pass:
+def sim_source(env: str, seed: int) -> ScanPass:
     """One 10 m pass through an environment, from habsom's simulator (defaults).
 
     ``env``: a shipped environment ("A", "B", "A*", "control") or an ablation corridor of
@@ -81,7 +81,7 @@ def sim_source(env: str, seed: int) -> Pass:
 
     e = _environment(env)
     t = run_trial(e, seed=seed)
-    return Pass(
+    return ScanPass(
         env=env,
         seed=seed,
         distance_m=np.asarray(t.distance_m, dtype=np.float64),
@@ -91,7 +91,7 @@ def sim_source(env: str, seed: int) -> Pass:
     )
 
 
-def substituted(source: TrialSource, environments: Mapping[str, str]) -> TrialSource:
+def substituted(source: ScanPassSource, environments: Mapping[str, str]) -> ScanPassSource:
     """``source`` with the environments named in ``environments`` replaced (same seeds).
 
     The passes keep the protocol's environment name (``env``), so a trial in "A" run in
@@ -102,7 +102,7 @@ def substituted(source: TrialSource, environments: Mapping[str, str]) -> TrialSo
         return source
     table = dict(environments)
 
-    def src(env: str, seed: int) -> Pass:
+    def src(env: str, seed: int) -> ScanPass:
         if env not in table:
             return source(env, seed)
         return replace(source(table[env], seed), env=env)

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.experiments.claims import QUIET
-from habsom.experiments.protocol import TrialResult
+from habsom.experiments.protocol import NoveltyTrace
 from habsom.viz.colours import FEATURE_COLOURS, feature_colour
 
 __all__ = ["KIND_COLOURS", "on_grid", "plot_evidence", "plot_experiment", "plot_recovery"]
@@ -21,10 +21,10 @@ __all__ = ["KIND_COLOURS", "on_grid", "plot_evidence", "plot_experiment", "plot_
 KIND_COLOURS = FEATURE_COLOURS  # the one table, under the name this module has exported
 
 #: A column of panels: (column heading, [(panel title, the trial over seeds), ...]).
-Column = tuple[str, Sequence[tuple[str, Sequence[TrialResult]]]]
+Column = tuple[str, Sequence[tuple[str, Sequence[NoveltyTrace]]]]
 
 
-def on_grid(trials: Sequence[TrialResult], spacing_m: float = 0.1) -> NDArray[np.float64]:
+def on_grid(trials: Sequence[NoveltyTrace], spacing_m: float = 0.1) -> NDArray[np.float64]:
     """Novelty of each seed's trial on a common distance grid, shape ``(seeds, bins)`` (NaN gaps)."""
     idx = [np.rint(t.distance_m / spacing_m).astype(int) for t in trials]
     n = max(int(i.max()) + 1 for i in idx if i.size) if trials else 0
@@ -35,7 +35,7 @@ def on_grid(trials: Sequence[TrialResult], spacing_m: float = 0.1) -> NDArray[np
 
 
 def _feature_spans(
-    trials: Sequence[TrialResult], spacing_m: float
+    trials: Sequence[NoveltyTrace], spacing_m: float
 ) -> list[tuple[str, str, float, float]]:
     """``(name, kind, start m, end m)`` of where at least half of the seeds' scans see a feature."""
     kinds = trials[0].kinds
@@ -55,7 +55,12 @@ def _feature_spans(
 
 
 def _panel(
-    ax_strip: Any, ax: Any, title: str, trials: Sequence[TrialResult], spacing_m: float, xmax: float
+    ax_strip: Any,
+    ax: Any,
+    title: str,
+    trials: Sequence[NoveltyTrace],
+    spacing_m: float,
+    xmax: float,
 ) -> None:
     grid = on_grid(trials, spacing_m)
     x = spacing_m * np.arange(grid.shape[1])
