@@ -1,7 +1,9 @@
-"""CSV tables: numeric columns and label columns, read whole or in blocks of rows, written atomically.
+"""The CSV text format: parsing, sniffing and writing tables of numeric and label columns.
 
-This module knows tables, not scans (:mod:`habsom.io.csvlog` says which columns make a scan).
-The rules, for every reader here:
+This module's job is the text: how a file's cells become a :class:`Table` (delimiter and
+header sniffed, numbers parsed, read whole or in blocks of rows) and how rows become a file
+(written atomically). It knows tables, not scans: which columns of a table make a scan, and
+what they mean, is :mod:`habsom.io.csvlog`'s job. The rules, for every reader here:
 
 - UTF-8, with or without a byte-order mark; comma-, semicolon- or tab-separated (told from
   the first line: ``;`` where it holds one and no more commas than semicolons, else a tab
@@ -57,7 +59,7 @@ SNIFF_ROWS = 1_000
 
 @dataclass
 class Table:
-    """Numeric columns of a log, with the names and the label columns kept apart.
+    """Numeric columns of a table, with the names and the label columns kept apart.
 
     Attributes
     ----------
@@ -95,7 +97,7 @@ class Table:
         """One numeric column by name."""
         j = self._index.get(name)
         if j is None:
-            raise InputError(f"no column {name!r}; columns are {_short(self.names)}")
+            raise InputError(f"no column {name!r}; columns are {short_columns(self.names)}")
         return self.data[:, j]
 
     def index(self, name: str) -> int:
@@ -103,9 +105,17 @@ class Table:
         return self._index[name]
 
 
-def _short(names: Sequence[str], limit: int = 12) -> str:
+def short_columns(names: Sequence[str], limit: int = 12, *, count: bool = True) -> str:
+    """Column names for a message: the first ``limit``, then ``...``; with ``count``, how many.
+
+    >>> short_columns(["a", "b", "c"], 2)
+    '[a, b, ...] (3 columns)'
+    >>> short_columns(["a", "b"], count=False)
+    '[a, b]'
+    """
     shown = ", ".join(names[:limit])
-    return f"[{shown}{', ...' if len(names) > limit else ''}] ({len(names)} columns)"
+    listed = f"[{shown}{', ...' if len(names) > limit else ''}]"
+    return f"{listed} ({len(names)} columns)" if count else listed
 
 
 def _is_number(s: str) -> bool:

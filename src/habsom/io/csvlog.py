@@ -1,4 +1,9 @@
-"""CSV logs of ranges or normalised inputs: which columns of a table make a scan, and what they mean.
+"""A CSV table as a scan log: which columns make a scan, what they mean, and the CSV reader.
+
+This module's job is the meaning of a table's columns: it maps them (:func:`map_columns`,
+:class:`ColumnMap`), turns a table into a :class:`~habsom.io.log.ScanLog`, and is the ``csv``
+reader of :func:`habsom.io.read_log`. The text itself (delimiters, header, cells, writing)
+is :mod:`habsom.io.csv`'s job.
 
 Columns are recognised by name where there is a header: ``range_*`` / ``sonar_*`` are ranges
 in metres, ``input_*`` normalised inputs; ``time_s`` / ``time`` / ``t`` the time in seconds;
@@ -30,7 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.errors import InputError
-from habsom.io.csv import BLOCK_ROWS, Table, iter_tables, read_csv
+from habsom.io.csv import BLOCK_ROWS, Table, iter_tables, read_csv, short_columns
 from habsom.io.formats import ReadOptions
 from habsom.io.log import Kind, ScanLog
 
@@ -103,18 +108,14 @@ def select_columns(columns: Sequence[str], specs: Sequence[str], what: str) -> l
             got = [c for c in columns if fnmatch.fnmatchcase(c, spec)]
             if not got:
                 raise InputError(
-                    f"{what} {spec!r} matches no column; columns are {_short(columns)}"
+                    f"{what} {spec!r} matches no column; "
+                    f"columns are {short_columns(columns, count=False)}"
                 )
         for c in got:
             if c not in seen:
                 seen.add(c)
                 out.append(c)
     return out
-
-
-def _short(names: Sequence[str], limit: int = 12) -> str:
-    shown = ", ".join(names[:limit])
-    return f"[{shown}{', ...' if len(names) > limit else ''}]"
 
 
 class ColumnMap:
@@ -234,7 +235,9 @@ def map_columns(table: Table, source: Path, options: ReadOptions) -> ColumnMap:
             "ranges" if scan and scan[0].startswith(_RANGE_PREFIXES) else "inputs"
         )
     if not scan:
-        raise InputError(f"{source}: no scan columns among {_short(table.names)}")
+        raise InputError(
+            f"{source}: no scan columns among {short_columns(table.names, count=False)}"
+        )
     xy = next(
         ((a, b) for a, b in (("x_m", "y_m"), ("x", "y")) if a in table.names and b in table.names),
         None,
@@ -261,7 +264,8 @@ def _how_to_map(source: Path, table: Table) -> str:
     hint = f" --time-column {timeish[0]}" if timeish else ""
     return (
         f"{source}: no column is named as part of a scan (range_*, sonar_*, input_*) among "
-        f"{_short(table.columns)}; say which are ranges in metres and which is the time, "
+        f"{short_columns(table.columns, count=False)}; say which are ranges in metres and "
+        "which is the time, "
         f"e.g. {example}{hint} (names, globs like 'front*', or positions from 0; Python: "
         "ReadOptions(range_columns=..., time_column=...)), or rename them range_*"
     )
