@@ -10,7 +10,7 @@ from typing import Annotated
 
 import typer
 
-from habsom.cli import benchmark, curves, datasets, live, reproduce, score, sim, uci
+from habsom.cli import benchmark, curves, datasets, live, reproduce, score, show_map, sim, uci
 
 app = typer.Typer(
     name="habsom",
@@ -49,5 +49,6 @@ app.command()(datasets.datasets)
 app.command()(live.live)
 app.command()(reproduce.reproduce)
 app.command()(score.score)
+app.command(name="show-map")(show_map.show_map)
 app.add_typer(sim.sim_app, name="sim")
 app.command()(uci.uci)
