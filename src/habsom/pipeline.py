@@ -123,6 +123,10 @@ class ScoreConfig:
         Let unused units recover while learning.
     out : path, optional
         Where to write the result: ``.csv`` (a table) or ``.mcap``.
+    threshold : float, default=0.5
+        Novelty flagged novel from here up (an MCAP's ``/habsom/novel``).
+    copy_topics : bool, default=False
+        Copy the input's own messages (a bag's or an MCAP's) into an ``.mcap`` output.
     plot : path, optional
         Also draw novelty over distance, time or presentation (PNG).
     save : path, optional
@@ -160,6 +164,8 @@ class ScoreConfig:
     forget: bool = True
     # outputs
     out: Path | None = None
+    threshold: float = 0.5
+    copy_topics: bool = False
     plot: Path | None = None
     save: Path | None = None
 
@@ -281,6 +287,14 @@ def check_outputs(
     from habsom._atomic import check_outputs as check
 
     log = None if isinstance(source, ScanLog) else source
+    if config.copy_topics:
+        from habsom.io.formats import detect_format
+
+        if config.out is None or config.out.suffix.lower() != ".mcap":
+            raise ValueError("--copy-topics copies the input's messages into an .mcap --out")
+        fmt = config.fmt if config.fmt != "auto" or log is None else detect_format(log)
+        if log is None or fmt != "ros":
+            raise ValueError("--copy-topics: only a bag or an MCAP file has topics to copy")
     check([config.out, config.plot, config.save], inputs=[log])
     check([config.out, config.plot], inputs=[config.state])
 
@@ -588,22 +602,31 @@ def write_outputs(
     *,
     title: str = "log",
     report: Report | None = None,
+    source: str | os.PathLike[str] | None = None,
 ) -> None:
     """Write ``result`` where ``config`` asks: the table or MCAP, the plot, the model.
 
     Each file is written atomically; call :func:`check_outputs` before scoring so that a bad
-    path fails before any work.
+    path fails before any work. ``source``: the log, for ``config.copy_topics``.
     """
     say = report or (lambda _line: None)
     if config.out is not None:
-        _write(config.out, result, say)
+        copy = source if config.copy_topics else None
+        _write(config.out, result, say, threshold=config.threshold, copy=copy)
     if config.plot is not None:
         _plot(config.plot, title, result.stamp_ns, result.distance_m, result.novelty)
     if config.save is not None:
         result.model.save(config.save)
 
 
-def _write(out: Path, r: ScoreResult, say: Report) -> None:
+def _write(
+    out: Path,
+    r: ScoreResult,
+    say: Report,
+    *,
+    threshold: float = 0.5,
+    copy: str | os.PathLike[str] | None = None,
+) -> None:
     from habsom.io import write_csv
 
     stamp = r.stamp_ns
@@ -613,7 +636,21 @@ def _write(out: Path, r: ScoreResult, say: Report) -> None:
         if stamp is None:
             say("note: the input has no time; MCAP messages are 1 s apart from 0")
             stamp = np.arange(len(r.novelty), dtype=np.int64) * 10**9
-        write_mcap(out, stamp, r.novelty, r.inputs)
+        from habsom.io.bag_copy import bag_records
+
+        write_mcap(
+            out,
+            stamp,
+            r.novelty,
+            r.inputs,
+            winners=r.winners,
+            winner_distance=r.winner_distance,
+            threshold=threshold,
+            efficacy=np.asarray(getattr(r.model, "efficacy", None), dtype=np.float64)
+            if getattr(r.model, "efficacy", None) is not None
+            else None,
+            copy=bag_records(copy, say=say) if copy is not None else (),
+        )
         return
     columns: dict[str, NDArray[Any]] = {}
     if stamp is not None:

@@ -92,10 +92,8 @@ def test_mcap_out_reads_back_with_rosbags_and_mcap(tmp_path: Path) -> None:
 
     with AnyReader([mcap_out]) as r:
         topics = {c.topic: c.msgtype for c in r.connections}
-        assert topics == {
-            "/habsom/novelty": "std_msgs/msg/Float32",
-            "/habsom/inputs": "std_msgs/msg/Float32MultiArray",
-        }
+        assert topics["/habsom/novelty"] == "std_msgs/msg/Float32"
+        assert topics["/habsom/inputs"] == "std_msgs/msg/Float32MultiArray"
         conns = [c for c in r.connections if c.topic == "/habsom/novelty"]
         got = [
             (t, cast(Any, r.deserialize(raw, c.msgtype)).data) for c, t, raw in r.messages(conns)

@@ -44,6 +44,17 @@ def score(
             "--out", metavar="FILE", help="Where to write: OUT.csv (a table) or OUT.mcap."
         ),
     ],
+    threshold: Annotated[
+        float, typer.Option(metavar="T", help="Novelty flagged novel from here up (MCAP).")
+    ] = 0.5,
+    copy_topics: Annotated[
+        bool,
+        typer.Option(
+            "--copy-topics",
+            help="Copy the input bag's own topics (its scans, odometry) into the .mcap --out, "
+            "beside the novelty.",
+        ),
+    ] = False,
     fmt: Annotated[
         FormatChoice, typer.Option("--format", help="Input format (auto: recognise it).")
     ] = _AUTO,
@@ -247,6 +258,8 @@ def score(
             learn=learn,
             forget=forget,
             out=out,
+            threshold=threshold,
+            copy_topics=copy_topics,
             plot=plot,
             save=save,
         )
@@ -275,7 +288,7 @@ def score(
         finally:
             if bar.live.is_started:
                 bar.stop()
-        write_outputs(result, config, title=infile.name, report=say)
+        write_outputs(result, config, title=infile.name, report=say, source=infile)
     console.print(
         f"scored {len(result.novelty)} of {result.n_scans} scans -> {out}"
         + (f"; plot {config.plot}" if config.plot else "")

@@ -1,14 +1,31 @@
-"""Novelty out as a bare MCAP file of ROS 2 messages (``mcap`` + ``mcap-ros2-support``).
+"""Novelty out as an MCAP file of ROS 2 messages (CDR, ``ros2msg`` schemas, ``rosbags``).
 
-Topics: ``/habsom/novelty`` (``std_msgs/msg/Float32``, one message a presented scan) and
-``/habsom/inputs`` (``std_msgs/msg/Float32MultiArray``, the presented inputs), both stamped
-with the input's own timestamps (log and publish time, ns), so Foxglove or
-``ros2 bag play`` shows the novelty in line with the robot's data.
+Channels, each message stamped with its scan's own time (log and publish time, ns), so
+Foxglove or ``ros2 bag play`` shows the novelty in line with the robot's data:
+
+=========================  ==================================  ==============================
+topic                      type                                what
+=========================  ==================================  ==============================
+``/habsom/novelty``        ``std_msgs/msg/Float32``            novelty of each presented scan
+``/habsom/winner``         ``std_msgs/msg/Int32``              the winning unit or node
+``/habsom/winner_distance`` ``std_msgs/msg/Float32``           ``|x - w_c|`` to the winner
+``/habsom/novel``          ``std_msgs/msg/Bool``               novelty at or above threshold
+``/habsom/inputs``         ``std_msgs/msg/Float32MultiArray``  what the model saw
+``/habsom/efficacy``       ``sensor_msgs/msg/Image``           the map's efficacies (32FC1)
+=========================  ==================================  ==============================
+
+With ``copy`` the input's own messages (a bag's ``/scan``, its odometry) go beside them,
+converted to ROS 2 messages (:mod:`habsom.io.bag_copy`), so one file holds the scan and its
+novelty together. ``habsom live --foxglove`` serves the same channels, encoded alike.
 """
 
 from __future__ import annotations
 
+import heapq
 import os
+from collections.abc import Iterable, Iterator
+from functools import cache
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -16,24 +33,130 @@ from numpy.typing import NDArray
 from habsom._atomic import atomic_path
 from habsom.errors import InputError
 
-__all__ = ["INPUTS_TOPIC", "NOVELTY_TOPIC", "write_mcap"]
+__all__ = [
+    "CHANNELS",
+    "EFFICACY_TOPIC",
+    "INPUTS_TOPIC",
+    "NOVELTY_TOPIC",
+    "Record",
+    "efficacy_image",
+    "msgdef",
+    "result_records",
+    "ros2_store",
+    "write_mcap",
+]
 
 NOVELTY_TOPIC = "/habsom/novelty"
+WINNER_TOPIC = "/habsom/winner"
+DISTANCE_TOPIC = "/habsom/winner_distance"
+NOVEL_TOPIC = "/habsom/novel"
 INPUTS_TOPIC = "/habsom/inputs"
+EFFICACY_TOPIC = "/habsom/efficacy"
 
-_FLOAT32 = "float32 data\n"
-_FLOAT32_MULTI = """std_msgs/MultiArrayLayout layout
-float32[] data
-================================================================================
-MSG: std_msgs/MultiArrayLayout
-std_msgs/MultiArrayDimension[] dim
-uint32 data_offset
-================================================================================
-MSG: std_msgs/MultiArrayDimension
-string label
-uint32 size
-uint32 stride
-"""
+#: Every channel habsom writes: topic -> ROS 2 type.
+CHANNELS: dict[str, str] = {
+    NOVELTY_TOPIC: "std_msgs/msg/Float32",
+    WINNER_TOPIC: "std_msgs/msg/Int32",
+    DISTANCE_TOPIC: "std_msgs/msg/Float32",
+    NOVEL_TOPIC: "std_msgs/msg/Bool",
+    INPUTS_TOPIC: "std_msgs/msg/Float32MultiArray",
+    EFFICACY_TOPIC: "sensor_msgs/msg/Image",
+}
+
+
+class Record(NamedTuple):
+    """One message to write: its time first (records sort by time)."""
+
+    time_ns: int
+    topic: str
+    msgtype: str
+    schema: str
+    data: bytes
+
+
+@cache
+def ros2_store() -> Any:
+    """The ROS 2 type store habsom writes with (Jazzy)."""
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def msgdef(msgtype: str, store: Any | None = None) -> str:
+    """The ``ros2msg`` schema text of ``msgtype`` (its dependencies appended)."""
+    text, _ = (store or ros2_store()).generate_msgdef(msgtype, ros_version=2)
+    return str(text)
+
+
+def _record(t: int, topic: str, msgtype: str, msg: Any) -> Record:
+    store = ros2_store()
+    data = bytes(store.serialize_cdr(msg, msgtype))
+    return Record(int(t), topic, msgtype, msgdef(msgtype), data)
+
+
+def _header(store: Any, t: int, frame: str = "habsom") -> Any:
+    T = store.types
+    stamp = T["builtin_interfaces/msg/Time"](sec=int(t) // 10**9, nanosec=int(t) % 10**9)
+    return T["std_msgs/msg/Header"](stamp=stamp, frame_id=frame)
+
+
+def efficacy_image(efficacy: NDArray[np.float64], t: int) -> Any:
+    """The map's efficacies as a ``sensor_msgs/Image`` (``32FC1``): a SOM's grid row by row,
+    a GWR's nodes as one row."""
+    T = ros2_store().types
+    e = np.asarray(efficacy, dtype="<f4")
+    e = e.reshape(1, -1) if e.ndim != 2 else e
+    rows, cols = e.shape
+    return T["sensor_msgs/msg/Image"](
+        header=_header(ros2_store(), t),
+        height=rows,
+        width=cols,
+        encoding="32FC1",
+        is_bigendian=0,
+        step=4 * cols,
+        data=np.frombuffer(np.ascontiguousarray(e).tobytes(), dtype=np.uint8),
+    )
+
+
+def result_records(
+    t: int,
+    novelty: float,
+    *,
+    winner: int | None = None,
+    distance: float | None = None,
+    novel: bool | None = None,
+    inputs: NDArray[np.float64] | None = None,
+    efficacy: NDArray[np.float64] | None = None,
+) -> list[Record]:
+    """The messages of one presented scan, serialised (what is not given is left out)."""
+    T = ros2_store().types
+    out = [
+        _record(t, NOVELTY_TOPIC, CHANNELS[NOVELTY_TOPIC], T["std_msgs/msg/Float32"](data=novelty))
+    ]
+    if winner is not None:
+        out.append(
+            _record(
+                t, WINNER_TOPIC, CHANNELS[WINNER_TOPIC], T["std_msgs/msg/Int32"](data=int(winner))
+            )
+        )
+    if distance is not None:
+        msg = T["std_msgs/msg/Float32"](data=float(distance))
+        out.append(_record(t, DISTANCE_TOPIC, CHANNELS[DISTANCE_TOPIC], msg))
+    if novel is not None:
+        out.append(
+            _record(t, NOVEL_TOPIC, CHANNELS[NOVEL_TOPIC], T["std_msgs/msg/Bool"](data=bool(novel)))
+        )
+    if inputs is not None:
+        layout = T["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0)
+        arr = T["std_msgs/msg/Float32MultiArray"](
+            layout=layout, data=np.asarray(inputs, dtype=np.float32)
+        )
+        out.append(_record(t, INPUTS_TOPIC, CHANNELS[INPUTS_TOPIC], arr))
+    if efficacy is not None:
+        out.append(
+            _record(t, EFFICACY_TOPIC, CHANNELS[EFFICACY_TOPIC], efficacy_image(efficacy, t))
+        )
+    return out
 
 
 def write_mcap(
@@ -41,16 +164,34 @@ def write_mcap(
     stamp_ns: NDArray[np.int64],
     novelty: NDArray[np.float64],
     inputs: NDArray[np.float64] | None = None,
+    *,
+    winners: NDArray[np.int64] | None = None,
+    winner_distance: NDArray[np.float64] | None = None,
+    threshold: float | None = None,
+    efficacy: NDArray[np.float64] | None = None,
+    copy: Iterable[Record] = (),
 ) -> None:
-    """Write novelty (and inputs) to ``path`` atomically (temporary file, then rename).
+    """Write novelty (and what is given beside it) to ``path`` atomically.
+
+    Parameters
+    ----------
+    stamp_ns, novelty : ndarray
+        Time and novelty of each presented scan.
+    inputs : ndarray of shape (n, dim), optional
+    winners, winner_distance : ndarray, optional
+    threshold : float, optional
+        Write ``/habsom/novel``: ``novelty >= threshold``.
+    efficacy : ndarray, optional
+        The map's efficacies after the run, written once at the last scan's time.
+    copy : iterable of Record
+        Messages of the input to copy beside the outputs, in time order.
 
     Raises
     ------
     InputError
         A time before 0 ns (MCAP times are unsigned nanoseconds since 1970).
     """
-    from mcap.writer import CompressionType
-    from mcap_ros2.writer import Writer
+    from mcap.writer import CompressionType, Writer
 
     if len(stamp_ns) and int(np.min(stamp_ns)) < 0:
         raise InputError(
@@ -58,14 +199,40 @@ def write_mcap(
             f"times start at {int(np.min(stamp_ns)) / 1e9:.6g} s: write a .csv instead"
         )
 
+    def outputs() -> Iterator[Record]:
+        n = len(novelty)
+        for k, (t, v) in enumerate(zip(stamp_ns.tolist(), novelty.tolist(), strict=True)):
+            yield from result_records(
+                t,
+                v,
+                winner=None if winners is None else int(winners[k]),
+                distance=None if winner_distance is None else float(winner_distance[k]),
+                novel=None if threshold is None else bool(v >= threshold),
+                inputs=None if inputs is None else inputs[k],
+                efficacy=efficacy if (efficacy is not None and k == n - 1) else None,
+            )
+
     with atomic_path(path) as tmp, tmp.open("wb") as fh:
         w = Writer(fh, compression=CompressionType.NONE)
-        s_nov = w.register_msgdef("std_msgs/msg/Float32", _FLOAT32)
-        s_in = w.register_msgdef("std_msgs/msg/Float32MultiArray", _FLOAT32_MULTI)
-        for k, (t, v) in enumerate(zip(stamp_ns.tolist(), novelty.tolist(), strict=True)):
-            w.write_message(NOVELTY_TOPIC, s_nov, {"data": v}, t, t, sequence=k)
-            if inputs is not None:
-                layout = {"dim": [], "data_offset": 0}
-                msg = {"layout": layout, "data": inputs[k].tolist()}
-                w.write_message(INPUTS_TOPIC, s_in, msg, t, t, sequence=k)
-        w.finish()  # type: ignore[no-untyped-call]  # mcap-ros2 ships no annotation here
+        w.start(profile="ros2", library="habsom")
+        schemas: dict[tuple[str, str], int] = {}
+        channels: dict[tuple[str, int], int] = {}
+        seq: dict[int, int] = {}
+        for rec in heapq.merge(outputs(), copy, key=lambda r: r.time_ns):
+            sid = schemas.get((rec.msgtype, rec.schema))
+            if sid is None:
+                sid = w.register_schema(rec.msgtype, "ros2msg", rec.schema.encode())
+                schemas[(rec.msgtype, rec.schema)] = sid
+            cid = channels.get((rec.topic, sid))
+            if cid is None:
+                cid = w.register_channel(rec.topic, "cdr", sid)
+                channels[(rec.topic, sid)] = cid
+            seq[cid] = seq.get(cid, -1) + 1
+            w.add_message(
+                cid,
+                log_time=rec.time_ns,
+                data=rec.data,
+                publish_time=rec.time_ns,
+                sequence=seq[cid],
+            )
+        w.finish()  # type: ignore[no-untyped-call]  # mcap ships no annotation here
