@@ -67,6 +67,16 @@ def live(
     record: Annotated[
         Path | None, typer.Option(help="Record inputs and outputs into this MCAP file.")
     ] = None,
+    foxglove: Annotated[
+        bool,
+        typer.Option("--foxglove", help="Serve the scan, novelty and map to Foxglove (WebSocket)."),
+    ] = False,
+    foxglove_port: Annotated[
+        int, typer.Option(min=0, max=65535, help="Port of --foxglove (0: any free one).")
+    ] = 8765,
+    host: Annotated[
+        str, typer.Option(help="Address --foxglove and --view bind (this machine only by default).")
+    ] = "127.0.0.1",
     state: Annotated[
         Path | None,
         typer.Option(help="Model state: loaded at start if it exists, saved as it learns."),
@@ -169,6 +179,24 @@ def live(
                 threshold=threshold,
                 scan_topics=topics if source != "replay" else (),
             )
+            if foxglove:
+                from habsom.live.foxglove import FoxgloveSink
+
+                angles = sources.stream.angles if source == "replay" else None
+                fox = FoxgloveSink(
+                    lambda: scorer.model,
+                    host=host,
+                    port=foxglove_port,
+                    angles=lambda: angles,
+                    max_range=max_range_m,
+                )
+                opened.append(fox)
+                sinks.append(fox)
+                console.print(
+                    f"serving Foxglove on ws://{host}:{fox.port} (open it in Foxglove: "
+                    "Open connection, Foxglove WebSocket)",
+                    highlight=False,
+                )
             if source == "replay":
                 scorer.scan_kind = sources.stream.kind
                 scorer.set_angles(sources.stream.angles)

@@ -269,6 +269,10 @@ def run(
     try:
         while not stop.is_set():
             for item in source.receive(poll_s):
+                for sink in sinks:  # a sink that shows the inputs too (Foxglove, the view)
+                    observe = getattr(sink, "observe", None)
+                    if observe is not None:
+                        observe(item)
                 if isinstance(item, Scan):
                     result = scorer.feed_scan(item, recv_ns=time.monotonic_ns())
                 else:

@@ -1,0 +1,172 @@
+"""Foxglove, live: a Foxglove WebSocket server (``foxglove-sdk``) that a live run feeds.
+
+Channels (ROS 2 messages, CDR, ``ros2msg`` schemas, the same as in the MCAP that
+``habsom score --out x.mcap`` writes, so a recording and a live connection look alike):
+``/scan`` (``sensor_msgs/LaserScan``), ``/habsom/novelty``, ``/habsom/winner``,
+``/habsom/winner_distance``, ``/habsom/novel``, ``/habsom/inputs`` and
+``/habsom/efficacy`` (the map's efficacies, a ``32FC1`` image, at most every
+``efficacy_every_s`` seconds), each stamped with its scan's time.
+
+The server binds ``127.0.0.1`` unless another host is asked for.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from habsom.io.mcap_out import CHANNELS, Record, msgdef, result_records, ros2_store
+from habsom.io.stream import Scan
+from habsom.live.messages import LASER
+from habsom.live.scorer import LiveResult
+
+if TYPE_CHECKING:
+    from habsom.models.base import NoveltyModel
+
+__all__ = ["DEFAULT_PORT", "SCAN_TOPIC", "FoxgloveSink", "scan_message"]
+
+#: The port Foxglove connects to by default.
+DEFAULT_PORT = 8765
+SCAN_TOPIC = "/scan"
+
+
+def scan_message(
+    ranges: NDArray[np.float64], angles: NDArray[np.float64] | None, t: int, max_range: float
+) -> Any:
+    """A ``sensor_msgs/LaserScan`` of sector ranges (m) at evenly spaced bearings (rad).
+
+    Without bearings, the sectors are taken as a full ring from straight ahead.
+    """
+    store = ros2_store()
+    T = store.types
+    r = np.asarray(ranges, dtype=np.float32)
+    n = r.size
+    if angles is not None and len(angles) == n and n > 1:
+        a0, da = float(angles[0]), float((angles[-1] - angles[0]) / (n - 1))
+    else:
+        a0, da = 0.0, 2 * math.pi / max(n, 1)
+    stamp = T["builtin_interfaces/msg/Time"](sec=int(t) // 10**9, nanosec=int(t) % 10**9)
+    return T[LASER](
+        header=T["std_msgs/msg/Header"](stamp=stamp, frame_id="laser"),
+        angle_min=a0,
+        angle_max=a0 + da * (n - 1),
+        angle_increment=da,
+        time_increment=0.0,
+        scan_time=0.0,
+        range_min=0.0,
+        range_max=float(max_range),
+        ranges=np.where(np.isfinite(r), r, np.float32(np.inf)).astype(np.float32),
+        intensities=np.zeros(0, dtype=np.float32),
+    )
+
+
+class FoxgloveSink:
+    """Serve every result (and the scans it came from) to Foxglove over WebSocket.
+
+    Parameters
+    ----------
+    model : callable
+        Returns the live model (``None`` before the first scan), for its efficacies.
+    host : str, default="127.0.0.1"
+    port : int, default=8765
+        0: any free port (see :attr:`port`).
+    angles : callable, optional
+        Returns the sensors' bearings, for the ``/scan`` of a replayed log.
+    max_range : float, default=4.0
+        ``range_max`` of that ``/scan``.
+    efficacy_every_s : float, default=0.2
+        Least time between two ``/habsom/efficacy`` images.
+    """
+
+    def __init__(
+        self,
+        model: Callable[[], NoveltyModel | None],
+        *,
+        host: str = "127.0.0.1",
+        port: int = DEFAULT_PORT,
+        angles: Callable[[], NDArray[np.float64] | None] | None = None,
+        max_range: float = 4.0,
+        efficacy_every_s: float = 0.2,
+    ) -> None:
+        import foxglove
+
+        self._model = model
+        self._angles = angles or (lambda: None)
+        self.max_range = float(max_range)
+        self.efficacy_every_s = float(efficacy_every_s)
+        self._ctx = foxglove.Context()
+        self._channels: dict[str, Any] = {}
+        for topic, msgtype in {SCAN_TOPIC: LASER, **CHANNELS}.items():
+            schema = foxglove.Schema(
+                name=msgtype, encoding="ros2msg", data=msgdef(msgtype).encode()
+            )
+            self._channels[topic] = foxglove.Channel(
+                topic, schema=schema, message_encoding="cdr", context=self._ctx
+            )
+        try:
+            self._server: Any = foxglove.start_server(
+                name="habsom", host=host, port=port, context=self._ctx
+            )
+        except Exception as exc:  # the sdk raises its own error types
+            raise OSError(f"cannot serve Foxglove on {host}:{port}: {exc}") from None
+        self.host = host
+        self._last_eff = -math.inf
+
+    @property
+    def port(self) -> int:
+        """The port served."""
+        return int(self._server.port)
+
+    def _log(self, rec: Record) -> None:
+        self._channels[rec.topic].log(rec.data, log_time=rec.time_ns)
+
+    def observe(self, item: Any) -> None:
+        """Take an input before it is scored: a replayed :class:`Scan` or a transport's
+        LaserScan is served on ``/scan``."""
+        if isinstance(item, Scan):
+            if item.stamp_ns is None:
+                return
+            msg = scan_message(item.values, self._angles(), item.stamp_ns, self.max_range)
+            t = item.stamp_ns
+        elif getattr(item, "msgtype", None) == LASER:
+            from habsom.io.bag_copy import to_store
+            from habsom.live.messages import stamp_ns
+
+            msg = to_store(item.data, ros2_store())
+            t = stamp_ns(item.data, time.time_ns())
+        else:
+            return
+        data = bytes(ros2_store().serialize_cdr(msg, LASER))
+        self._channels[SCAN_TOPIC].log(data, log_time=max(int(t), 0))
+
+    def write(self, result: LiveResult) -> None:
+        """Serve one result."""
+        model = self._model()
+        eff = None
+        now = time.monotonic()
+        if model is not None and now - self._last_eff >= self.efficacy_every_s:
+            eff = np.asarray(getattr(model, "efficacy", None), dtype=np.float64)
+            self._last_eff = now
+        dist = getattr(model, "last_distance", None) if model is not None else None
+        t = max(int(result.stamp_ns), 0)
+        for rec in result_records(
+            t,
+            result.novelty,
+            winner=result.winner,
+            distance=None if dist is None else float(dist),
+            novel=result.novel,
+            inputs=result.inputs,
+            efficacy=eff,
+        ):
+            self._log(rec)
+
+    def close(self) -> None:
+        """Stop the server; idempotent."""
+        if self._server is not None:
+            self._server.stop()
+            self._server = None
