@@ -110,3 +110,14 @@ def test_foxglove_server_serves_the_stream(tmp_path: Path) -> None:
     img = store.deserialize_cdr(got["/habsom/efficacy"][-1][1], "sensor_msgs/msg/Image")
     eff = np.frombuffer(img.data.tobytes(), dtype="<f4").reshape(img.height, img.width)
     assert eff.shape == (10, 10) and 0.0 <= eff.min() < 1.0
+
+
+def test_the_shipped_layout_is_the_generated_one_and_names_served_topics() -> None:
+    from habsom.live.foxglove import SCAN_TOPIC, layout_json
+
+    shipped = json.loads((ROOT / "foxglove" / "habsom.json").read_text())
+    assert shipped == json.loads(layout_json())
+    text = json.dumps(shipped)
+    named = set(re.findall(r'"(/[a-z_/]+?)(?:\.data)?"', text))
+    assert named and named <= {*CHANNELS, SCAN_TOPIC}, named
+    assert {"/habsom/novelty", "/habsom/efficacy", SCAN_TOPIC} <= named

@@ -28,7 +28,7 @@ from habsom.live.scorer import LiveResult
 if TYPE_CHECKING:
     from habsom.models.base import NoveltyModel
 
-__all__ = ["DEFAULT_PORT", "SCAN_TOPIC", "FoxgloveSink", "scan_message"]
+__all__ = ["DEFAULT_PORT", "SCAN_TOPIC", "FoxgloveSink", "layout_json", "scan_message"]
 
 #: The port Foxglove connects to by default.
 DEFAULT_PORT = 8765
@@ -170,3 +170,71 @@ class FoxgloveSink:
         if self._server is not None:
             self._server.stop()
             self._server = None
+
+
+def layout_json(*, threshold: float = 0.5) -> str:
+    """The Foxglove layout habsom ships (``foxglove/habsom.json``), built with the sdk's
+    :mod:`foxglove.layouts`: the scan in 3-D, novelty over time with the novel flag, the
+    winner, and the map's efficacies as an image."""
+    import foxglove.layouts as fl
+
+    scan = fl.ThreeDeePanel(
+        title="scan",
+        config=fl.ThreeDeeConfig(
+            topics={SCAN_TOPIC: fl.BaseRendererLaserScanTopicSettings(visible=True, point_size=6)},
+            follow_tf="laser",
+        ),
+    )
+    plot = fl.PlotPanel(
+        title=f"novelty (novel from {threshold:g} up)",
+        config=fl.PlotConfig(
+            paths=[
+                fl.PlotSeries(value="/habsom/novelty.data", label="novelty"),
+                fl.PlotSeries(value="/habsom/winner_distance.data", label="distance to winner"),
+            ],
+            min_y_value=0.0,
+            show_legend=True,
+        ),
+    )
+    novel = fl.IndicatorPanel(
+        title="novel?",
+        config=fl.IndicatorConfig(
+            path="/habsom/novel.data",
+            rules=[
+                fl.IndicatorRule(raw_value="true", operator="=", color="#d62728", label="NOVEL")
+            ],
+            fallback_color="#2ca02c",
+            fallback_label="familiar",
+        ),
+    )
+    winner = fl.PlotPanel(
+        title="winner", config=fl.PlotConfig(paths=[fl.PlotSeries(value="/habsom/winner.data")])
+    )
+    efficacy = fl.ImagePanel(
+        title="map efficacy (1 = not habituated)",
+        config=fl.ImageConfig(
+            image_mode=fl.ImageModeConfig(
+                image_topic="/habsom/efficacy", min_value=0.0, max_value=1.0
+            )
+        ),
+    )
+    right = fl.SplitContainer(
+        direction="column",
+        items=[
+            fl.SplitItem(proportion=3, content=plot),
+            fl.SplitItem(proportion=1, content=novel),
+            fl.SplitItem(proportion=2, content=winner),
+        ],
+    )
+    left = fl.SplitContainer(
+        direction="column",
+        items=[
+            fl.SplitItem(proportion=3, content=scan),
+            fl.SplitItem(proportion=2, content=efficacy),
+        ],
+    )
+    root = fl.SplitContainer(
+        direction="row",
+        items=[fl.SplitItem(proportion=1, content=left), fl.SplitItem(proportion=1, content=right)],
+    )
+    return str(fl.Layout(content=root).to_json())
