@@ -74,6 +74,17 @@ def live(
     foxglove_port: Annotated[
         int, typer.Option(min=0, max=65535, help="Port of --foxglove (0: any free one).")
     ] = 8765,
+    view: Annotated[
+        bool,
+        typer.Option(
+            "--view",
+            help="Serve a page with the novelty, the scan and the map, live (a replay's page "
+            "stays up with a slider until Ctrl-C).",
+        ),
+    ] = False,
+    view_port: Annotated[
+        int, typer.Option(min=0, max=65535, help="Port of --view (0: any free one).")
+    ] = 8050,
     host: Annotated[
         str, typer.Option(help="Address --foxglove and --view bind (this machine only by default).")
     ] = "127.0.0.1",
@@ -197,6 +208,22 @@ def live(
                     "Open connection, Foxglove WebSocket)",
                     highlight=False,
                 )
+            page = None
+            if view:
+                from habsom.live.view import ViewServer, ViewSink
+
+                bearings = sources.stream.angles if source == "replay" else None
+                header = {
+                    "threshold": threshold,
+                    "max_range": max_range_m,
+                    "x": "distance" if every_m is not None else "time",
+                }
+                page = ViewServer(header, host=host, port=view_port)
+                opened.append(page)
+                sinks.append(
+                    ViewSink(page, lambda: scorer.model, angles=lambda: bearings, sectors=sectors)
+                )
+                console.print(f"view at {page.url}", highlight=False)
             if source == "replay":
                 scorer.scan_kind = sources.stream.kind
                 scorer.set_angles(sources.stream.angles)
@@ -210,16 +237,25 @@ def live(
                     highlight=False,
                 )
             warm_up(model)
+            stop = stop_on_signals()
             stats = run(
                 sources,
                 scorer,
                 sinks=sinks,
                 recorder=recorder,
                 keeper=keeper,
-                stop=stop_on_signals(),
+                stop=stop,
                 max_results=max_results,
                 duration_s=duration_s,
             )
+            if page is not None and not stop.is_set():
+                console.print(
+                    f"replay done ({stats.results} results): the view stays at {page.url} "
+                    "until Ctrl-C",
+                    highlight=False,
+                )
+                while not stop.wait(0.5):  # a signal handler sets it
+                    pass
         except TransportError as exc:
             raise ValueError(str(exc)) from None
         finally:

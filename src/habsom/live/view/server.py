@@ -1,0 +1,160 @@
+"""An HTTP + WebSocket server for the browser view (``websockets``, in a thread of its own).
+
+``GET /`` is the page, ``/app.js`` its script, ``/plotly.min.js`` plotly's bundle from the
+installed ``plotly`` package; ``/ws`` is the WebSocket: on connecting, a client gets the
+header (``{"type": "init", ...}``) and every frame so far, then each frame as it comes.
+It binds ``127.0.0.1`` unless another host is asked for.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import threading
+from http import HTTPStatus
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+__all__ = ["DEFAULT_PORT", "ViewServer"]
+
+#: The view's default port.
+DEFAULT_PORT = 8050
+
+
+def _plotly_js() -> bytes:
+    try:
+        import plotly
+    except ImportError:
+        raise ImportError("the view needs plotly: pip install 'habsom[view]'") from None
+    return (Path(plotly.__file__).parent / "package_data" / "plotly.min.js").read_bytes()
+
+
+def _static(name: str) -> bytes:
+    return (resources.files("habsom.live.view") / "static" / name).read_bytes()
+
+
+class ViewServer:
+    """Serve the page and stream frames to every connected page.
+
+    Parameters
+    ----------
+    header : dict
+        What the page needs first (threshold, the map's kind and size, the x axis, whether
+        this is a finished run with a slider).
+    host : str, default="127.0.0.1"
+    port : int, default=8050
+        0: any free port (see :attr:`port`).
+    """
+
+    def __init__(
+        self, header: dict[str, Any], *, host: str = "127.0.0.1", port: int = DEFAULT_PORT
+    ) -> None:
+        self._files = {
+            "/": (_static("index.html"), "text/html; charset=utf-8"),
+            "/index.html": (_static("index.html"), "text/html; charset=utf-8"),
+            "/app.js": (_static("app.js"), "text/javascript; charset=utf-8"),
+            "/plotly.min.js": (_plotly_js(), "text/javascript; charset=utf-8"),
+        }
+        self.header = dict(header, type="init")
+        self.host = host
+        self._frames: list[str] = []
+        self._clients: set[Any] = set()
+        self._lock = threading.Lock()
+        self._loop = asyncio.new_event_loop()
+        self._ready = threading.Event()
+        self._stop: asyncio.Event | None = None
+        self._error: BaseException | None = None
+        self._port = port
+        self._thread = threading.Thread(target=self._run, name="habsom-view", daemon=True)
+        self._thread.start()
+        self._ready.wait(30)
+        if self._error is not None:
+            raise OSError(f"cannot serve the view on {host}:{port}: {self._error}") from None
+
+    @property
+    def port(self) -> int:
+        """The port served."""
+        return self._port
+
+    @property
+    def url(self) -> str:
+        """The page's address."""
+        return f"http://{self.host}:{self.port}/"
+
+    def _run(self) -> None:
+        asyncio.set_event_loop(self._loop)
+        try:
+            self._loop.run_until_complete(self._main())
+        except BaseException as exc:  # reported to the constructor
+            self._error = exc
+            self._ready.set()
+
+    async def _main(self) -> None:
+        from websockets.asyncio.server import serve
+        from websockets.datastructures import Headers
+        from websockets.http11 import Response
+
+        def process_request(connection: Any, request: Any) -> Any:
+            path = request.path.split("?", 1)[0]
+            if path == "/ws":
+                return None
+            if path not in self._files:
+                return connection.respond(HTTPStatus.NOT_FOUND, "not found\n")
+            body, ctype = self._files[path]
+            headers = Headers([("Content-Type", ctype), ("Content-Length", str(len(body))),
+                               ("Cache-Control", "no-store")])  # fmt: skip
+            return Response(200, "OK", headers, body)
+
+        self._stop = asyncio.Event()
+        async with serve(
+            self._handler, self.host, self._port, process_request=process_request
+        ) as srv:
+            self._port = int(next(iter(srv.sockets)).getsockname()[1])
+            self._ready.set()
+            await self._stop.wait()
+
+    async def _handler(self, ws: Any) -> None:
+        try:
+            await ws.send(json.dumps(self.header))
+            sent = 0
+            while True:  # the frames so far, then the live ones, in order
+                with self._lock:
+                    backlog = self._frames[sent:]
+                    if not backlog:
+                        self._clients.add(ws)
+                        break
+                for frame in backlog:
+                    await ws.send(frame)
+                sent += len(backlog)
+            await ws.wait_closed()
+        finally:
+            with self._lock:
+                self._clients.discard(ws)
+
+    def publish(self, frame: dict[str, Any]) -> None:
+        """Send one frame to every page (and keep it for pages that connect later)."""
+        text = json.dumps(frame, allow_nan=False)
+        with self._lock:
+            self._frames.append(text)
+            clients = list(self._clients)
+        for ws in clients:
+            asyncio.run_coroutine_threadsafe(self._send(ws, text), self._loop)
+
+    @staticmethod
+    async def _send(ws: Any, text: str) -> None:
+        try:
+            await ws.send(text)
+        except Exception:  # a page that went away
+            return
+
+    def finish(self) -> None:
+        """Tell the pages the run is over (they show the slider)."""
+        self.publish({"type": "end"})
+
+    def close(self) -> None:
+        """Stop serving; idempotent."""
+        if self._stop is not None and self._thread.is_alive():
+            self._loop.call_soon_threadsafe(self._stop.set)
+            self._thread.join(10)
+        self._stop = None

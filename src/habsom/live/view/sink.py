@@ -1,0 +1,137 @@
+"""Frames for the browser view, from a live run (:class:`ViewSink`) or a model (:func:`map_frame`)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from habsom.io.stream import Scan
+from habsom.live.messages import LASER
+from habsom.live.scorer import LiveResult
+
+if TYPE_CHECKING:
+    from habsom.live.view.server import ViewServer
+    from habsom.models.base import NoveltyModel
+
+__all__ = ["ViewSink", "map_frame", "map_header", "scan_frame"]
+
+
+def _finite(a: NDArray[np.float64]) -> list[float | None]:
+    return [float(v) if math.isfinite(v) else None for v in np.asarray(a, dtype=np.float64)]
+
+
+def map_header(model: NoveltyModel | None) -> dict[str, Any]:
+    """The map's kind and size, for the page's header."""
+    if model is None:
+        return {"kind": None}
+    if model.name == "som":
+        rows, cols = np.shape(model.efficacy)  # type: ignore[attr-defined]
+        return {"kind": "som", "rows": int(rows), "cols": int(cols)}
+    return {"kind": model.name}
+
+
+def map_frame(model: NoveltyModel | None) -> dict[str, Any] | None:
+    """The map now: a SOM's efficacy grid (``z``, row by row), or a GWR's nodes projected to
+    2-D by PCA (``x``, ``y``), their efficacy (``c``), ids and edges (index pairs)."""
+    if model is None:
+        return None
+    from habsom.viz.mapview import map_layout
+
+    lay = map_layout(model)
+    if lay.kind == "som":
+        return {"kind": "som", "z": [_finite(row) for row in lay.efficacy]}
+    assert lay.positions is not None and lay.edges is not None and lay.ids is not None
+    return {
+        "kind": lay.kind,
+        "x": _finite(lay.positions[:, 0]),
+        "y": _finite(lay.positions[:, 1]),
+        "c": _finite(lay.efficacy),
+        "ids": lay.ids.tolist(),
+        "edges": lay.edges.tolist(),
+    }
+
+
+def scan_frame(ranges: NDArray[np.float64], angles: NDArray[np.float64] | None) -> dict[str, Any]:
+    """A scan for the polar plot: bearings (degrees, counter-clockwise from ahead) and ranges
+    (m; ``None``: no echo)."""
+    r = np.asarray(ranges, dtype=np.float64)
+    a = (
+        angles
+        if angles is not None and len(angles) == r.size
+        else np.arange(r.size) * 2 * math.pi / max(r.size, 1)
+    )
+    return {"theta": _finite(np.degrees(a)), "r": _finite(r)}
+
+
+class ViewSink:
+    """Feed every result of a live run to a :class:`ViewServer`.
+
+    Parameters
+    ----------
+    server : ViewServer
+    model : callable
+        Returns the live model (``None`` before the first scan).
+    angles : callable, optional
+        Returns the sensors' bearings (rad).
+    sectors : int, default=16
+        Sectors a transport's LaserScan is reduced to for the polar plot.
+    """
+
+    def __init__(
+        self,
+        server: ViewServer,
+        model: Callable[[], NoveltyModel | None],
+        *,
+        angles: Callable[[], NDArray[np.float64] | None] | None = None,
+        sectors: int = 16,
+    ) -> None:
+        self.server = server
+        self._model = model
+        self._angles = angles or (lambda: None)
+        self.sectors = sectors
+        self._scan: dict[str, Any] | None = None
+        self._t0: int | None = None
+        self._n = 0
+
+    def observe(self, item: Any) -> None:
+        """Keep the latest scan for the next frame."""
+        if isinstance(item, Scan):
+            self._scan = scan_frame(item.values, self._angles())
+        elif getattr(item, "msgtype", None) == LASER:
+            from habsom.live.messages import MessageError, laser_scan
+
+            try:
+                values, angles = laser_scan(item.data, self.sectors)
+            except MessageError:
+                return
+            self._scan = scan_frame(values, angles)
+
+    def write(self, result: LiveResult) -> None:
+        """Publish one frame: the result, the scan it came from, the map now."""
+        if self._t0 is None:
+            self._t0 = result.stamp_ns
+        self.server.publish(
+            {
+                "type": "frame",
+                "i": self._n,
+                "t": (result.stamp_ns - self._t0) / 1e9,
+                "stamp_ns": int(result.stamp_ns),
+                "d": _finite(np.array([result.distance_m]))[0]
+                if result.distance_m is not None
+                else None,
+                "novelty": float(result.novelty),
+                "winner": int(result.winner),
+                "novel": bool(result.novel),
+                "scan": self._scan,
+                "map": map_frame(self._model()),
+            }
+        )
+        self._n += 1
+
+    def close(self) -> None:
+        """Tell the pages the run is over."""
+        self.server.finish()

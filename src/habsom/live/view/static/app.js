@@ -1,0 +1,110 @@
+// habsom's browser view: novelty over time (or distance) with the threshold, the current scan
+// as a polar plot, the map's efficacy (a SOM's grid as a heat map, a GWR's graph in 2-D).
+// Frames arrive over the WebSocket /ws; window.habsom holds what the page shows (for tests).
+"use strict";
+const view = { header: null, frames: [], shown: -1, ended: false };
+window.habsom = view;
+
+function xOf(f) { return (view.header && view.header.x === "distance" && f.d !== null) ? f.d : f.t; }
+
+function setup(h) {
+  view.header = h;
+  view.maxRange = h.max_range || 4;
+  const xlabel = h.x === "distance" ? "distance travelled (m)" : "time (s)";
+  Plotly.newPlot("novelty", [
+    { x: [], y: [], mode: "lines", name: "novelty", line: { color: "#1f77b4" } },
+    { x: [], y: [], mode: "markers", name: "novel", marker: { color: "#d62728", size: 6 } },
+    { x: [], y: [], mode: "markers", name: "now", marker: { color: "#000", size: 10, symbol: "x" }, showlegend: false },
+  ], {
+    margin: { t: 30, r: 10, b: 45, l: 50 }, title: { text: "novelty", font: { size: 14 } },
+    xaxis: { title: { text: xlabel } }, yaxis: { title: { text: "novelty" }, rangemode: "tozero" },
+    shapes: [{ type: "line", xref: "paper", x0: 0, x1: 1, y0: h.threshold, y1: h.threshold,
+               line: { color: "#d62728", dash: "dash", width: 1 } }],
+    annotations: [{ xref: "paper", x: 1, y: h.threshold, text: "threshold " + h.threshold, showarrow: false,
+                    xanchor: "right", yanchor: "bottom", font: { color: "#d62728", size: 11 } }],
+  }, { responsive: true });
+  Plotly.newPlot("scan", [{ type: "scatterpolar", theta: [], r: [], mode: "markers+lines",
+                            fill: "toself", marker: { size: 5 }, name: "scan" }], {
+    margin: { t: 40, r: 30, b: 30, l: 30 }, title: { text: "scan (m)", font: { size: 14 } },
+    polar: { angularaxis: { rotation: 90, direction: "counterclockwise" },
+             radialaxis: { range: [0, h.max_range || 4] } }, showlegend: false,
+  }, { responsive: true });
+}
+
+function setupMap(kind) {
+  view.mapKind = kind;
+  if (kind === "gwr") {
+    Plotly.newPlot("map", [
+      { x: [], y: [], mode: "lines", line: { color: "#999", width: 1 }, hoverinfo: "skip", name: "edges" },
+      { x: [], y: [], mode: "markers", name: "nodes",
+        marker: { color: [], cmin: 0, cmax: 1, colorscale: "Viridis", size: 11, colorbar: { title: { text: "efficacy" } },
+                  line: { color: "#000", width: 0.5 } } },
+    ], { margin: { t: 40, r: 10, b: 40, l: 40 }, title: { text: "GWR nodes (PCA), efficacy", font: { size: 14 } },
+         showlegend: false }, { responsive: true });
+  } else {
+    Plotly.newPlot("map", [{ type: "heatmap", z: [[]], zmin: 0, zmax: 1, colorscale: "Viridis",
+                             colorbar: { title: { text: "efficacy" } } },
+                           { x: [], y: [], mode: "markers", marker: { color: "#d62728", size: 14, symbol: "x" },
+                             name: "winner", showlegend: false }], {
+      margin: { t: 40, r: 10, b: 40, l: 40 }, title: { text: "map efficacy (winner: x)", font: { size: 14 } },
+      yaxis: { autorange: "reversed", title: { text: "row" } }, xaxis: { title: { text: "column" } },
+    }, { responsive: true });
+  }
+}
+
+function showMap(f) {
+  if (!f.map) return;
+  if (view.mapKind !== f.map.kind) setupMap(f.map.kind);
+  if (f.map.kind === "som") {
+    const cols = f.map.z[0].length;
+    Plotly.restyle("map", { z: [f.map.z] }, [0]);
+    Plotly.restyle("map", { x: [[f.winner % cols]], y: [[Math.floor(f.winner / cols)]] }, [1]);
+  } else {
+    const ex = [], ey = [];
+    for (const [a, b] of f.map.edges) { ex.push(f.map.x[a], f.map.x[b], null); ey.push(f.map.y[a], f.map.y[b], null); }
+    Plotly.restyle("map", { x: [ex], y: [ey] }, [0]);
+    Plotly.restyle("map", { x: [f.map.x], y: [f.map.y], "marker.color": [f.map.c] }, [1]);
+  }
+}
+
+function showFrame(k) {
+  const f = view.frames[k];
+  if (!f) return;
+  view.shown = k;
+  if (f.scan) {
+    const top = Math.max(view.maxRange || 0, ...f.scan.r.filter((v) => v !== null));
+    if (top > (view.maxRange || 0)) { view.maxRange = top; Plotly.relayout("scan", { "polar.radialaxis.range": [0, top] }); }
+    Plotly.restyle("scan", { theta: [f.scan.theta], r: [f.scan.r] }, [0]);
+  }
+  showMap(f);
+  Plotly.restyle("novelty", { x: [[xOf(f)]], y: [[f.novelty]] }, [2]);
+  document.getElementById("slider-label").textContent =
+    `${k + 1} of ${view.frames.length}: t = ${f.t.toFixed(2)} s, novelty ${f.novelty.toFixed(3)}, winner ${f.winner}`;
+}
+
+function addFrame(f) {
+  view.frames.push(f);
+  Plotly.extendTraces("novelty", { x: [[xOf(f)]], y: [[f.novelty]] }, [0]);
+  if (f.novel) Plotly.extendTraces("novelty", { x: [[xOf(f)]], y: [[f.novelty]] }, [1]);
+  const s = document.getElementById("slider");
+  s.max = String(view.frames.length - 1);
+  if (!view.ended) { s.value = s.max; showFrame(view.frames.length - 1); }
+}
+
+function end() {
+  view.ended = true;
+  document.getElementById("status").textContent = `finished: ${view.frames.length} presentations; slide through time`;
+  document.getElementById("slider-box").style.display = "block";
+}
+
+document.getElementById("slider").addEventListener("input", (e) => showFrame(Number(e.target.value)));
+
+const ws = new WebSocket(`ws://${location.host}/ws`);
+ws.onopen = () => { document.getElementById("status").textContent = "live"; };
+ws.onmessage = (ev) => {
+  const m = JSON.parse(ev.data);
+  if (m.type === "init") setup(m);
+  else if (m.type === "frame") addFrame(m);
+  else if (m.type === "end") end();
+};
+ws.onclose = () => { if (!view.ended) document.getElementById("status").textContent = `disconnected after ${view.frames.length} presentations`; };

@@ -1,0 +1,102 @@
+"""`habsom live ... --view` in Debian's Chromium (Playwright): a replay of the repository's bag
+updates the page's novelty trace and heat map as it runs, with the stream's own values."""
+
+from __future__ import annotations
+
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from habsom.io import read_csv
+from habsom.state import load_state
+
+ROOT = Path(__file__).resolve().parents[2]
+BAG = ROOT / "data" / "ros-laserscan" / "scan_tools_demo_big.bag"
+HABSOM = Path(sys.executable).parent / "habsom"
+CHROMIUM = "/usr/bin/chromium"  # Debian's; `make system-deps` installs it
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync", "--no-first-run"]  # fmt: skip
+PNG = b"\x89PNG\r\n\x1a\n"
+
+_STATE = """() => ({
+  n: window.habsom.frames.length,
+  ended: window.habsom.ended,
+  x: document.getElementById('novelty').data[0].x,
+  y: document.getElementById('novelty').data[0].y,
+  z: document.getElementById('map').data ? document.getElementById('map').data[0].z : null,
+  now: document.getElementById('novelty').data[2].y[0],
+})"""
+
+
+def _start(tmp: Path, *extra: str) -> tuple[subprocess.Popen[str], str]:
+    cmd = [str(HABSOM), "live", str(BAG), "--view", "--view-port", "0", *extra]
+    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, cwd=tmp)
+    assert proc.stderr is not None
+    for line in proc.stderr:
+        m = re.search(r"view at (http://127\.0\.0\.1:\d+/)", line)
+        if m:
+            return proc, m.group(1)
+    proc.kill()
+    raise AssertionError("the view's address was not printed")
+
+
+def test_replay_updates_the_page_with_the_stream_s_values(tmp_path: Path) -> None:
+    from playwright.sync_api import sync_playwright
+
+    table, state = tmp_path / "v.csv", tmp_path / "s.npz"
+    proc, url = _start(tmp_path, "--speed", "2", "--out", str(table), "--state", str(state))
+    snaps: list[dict[str, Any]] = []
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+            page = browser.new_page(viewport={"width": 1300, "height": 820})
+            page.goto(url)
+            page.wait_for_function("window.habsom.frames.length > 0", timeout=60_000)
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline:
+                snap = page.evaluate(_STATE)
+                if snap["ended"]:
+                    break
+                snaps.append(snap)
+                time.sleep(0.7)
+            page.wait_for_function("window.habsom.ended", timeout=60_000)
+            final = page.evaluate(_STATE)
+            frames = page.evaluate("window.habsom.frames")
+            page.screenshot(path=str(tmp_path / "view.png"))
+            # the slider shows any presentation of the finished run
+            page.evaluate(
+                "() => { const s = document.getElementById('slider'); s.value = '100';"
+                " s.dispatchEvent(new Event('input')); }"
+            )
+            at100 = page.evaluate(_STATE)
+            browser.close()
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=60) == 0
+    finally:
+        proc.kill()
+
+    # it updated while the replay ran: more points and another heat map, before the end
+    live = [s for s in snaps if s["z"] is not None]
+    assert len(live) >= 2, "the page saw the run only once it had ended"
+    first, last = live[0], live[-1]
+    assert first["n"] < last["n"] < 360
+    assert len(first["y"]) == first["n"] and first["z"] != last["z"]
+
+    # the values on the page are the stream's: novelty as in the run's CSV, the last heat map
+    # the model's efficacy as saved when the run ended
+    t = read_csv(table)
+    assert final["n"] == len(t.data) == 360
+    np.testing.assert_array_equal(final["y"], t.column("novelty"))
+    np.testing.assert_allclose(final["x"], t.column("time_s") - t.column("time_s")[0], atol=1e-6)
+    np.testing.assert_allclose(final["z"], load_state(state).efficacy, rtol=0, atol=1e-12)
+    for s in live:  # every snapshot is a prefix of the stream
+        np.testing.assert_array_equal(s["y"], t.column("novelty")[: s["n"]])
+    assert at100["now"] == t.column("novelty")[100]
+    assert at100["z"] == frames[100]["map"]["z"] != final["z"]
+    assert (tmp_path / "view.png").read_bytes()[:8] == PNG
