@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: run test install install-dev lint bench clean
+.PHONY: run test install install-dev system-deps lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -17,7 +17,18 @@ install-dev: $(BIN)/python
 run: install
 	$(BIN)/habsom reproduce --out results
 
-test: install-dev
+# Debian's Chromium, for the browser view's test (installed once, as root, only if missing)
+system-deps:
+	@if [ ! -x /usr/bin/chromium ]; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    export DEBIAN_FRONTEND=noninteractive; \
+    apt-get install -y -q chromium || (apt-get update -q && apt-get install -y -q chromium); \
+	  else \
+	    echo "the browser test needs /usr/bin/chromium: run 'sudo apt-get install chromium'" >&2; exit 1; \
+	  fi; \
+	fi
+
+test: install-dev system-deps
 	$(BIN)/python -m pytest -n 2 -p no:cacheprovider
 	$(MAKE) lint
 

@@ -94,7 +94,12 @@ def test_replay_updates_the_page_with_the_stream_s_values(tmp_path: Path) -> Non
     assert final["n"] == len(t.data) == 360
     np.testing.assert_array_equal(final["y"], t.column("novelty"))
     np.testing.assert_allclose(final["x"], t.column("time_s") - t.column("time_s")[0], atol=1e-6)
-    np.testing.assert_allclose(final["z"], load_state(state).efficacy, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        final["z"],
+        load_state(state).efficacy,  # type: ignore[attr-defined]
+        rtol=0,
+        atol=1e-12,
+    )
     for s in live:  # every snapshot is a prefix of the stream
         np.testing.assert_array_equal(s["y"], t.column("novelty")[: s["n"]])
     assert at100["now"] == t.column("novelty")[100]
