@@ -105,3 +105,57 @@ def test_replay_updates_the_page_with_the_stream_s_values(tmp_path: Path) -> Non
     assert at100["now"] == t.column("novelty")[100]
     assert at100["z"] == frames[100]["map"]["z"] != final["z"]
     assert (tmp_path / "view.png").read_bytes()[:8] == PNG
+
+
+def _serve(tmp: Path, *args: str) -> tuple[subprocess.Popen[str], str]:
+    proc = subprocess.Popen(
+        [str(HABSOM), "view", *args, "--port", "0"], stderr=subprocess.PIPE, text=True, cwd=tmp
+    )
+    assert proc.stderr is not None
+    for line in proc.stderr:
+        m = re.search(r"view at (http://127\.0\.0\.1:\d+/)", line)
+        if m:
+            return proc, m.group(1)
+    proc.kill()
+    raise AssertionError("the view's address was not printed")
+
+
+def test_view_of_a_finished_log_and_of_a_score_output_has_a_slider(tmp_path: Path) -> None:
+    from playwright.sync_api import sync_playwright
+
+    table, scored = tmp_path / "n.csv", tmp_path / "n.mcap"
+    for out in (table, scored):
+        r = subprocess.run(
+            [str(HABSOM), "score", str(BAG), "--out", str(out)], capture_output=True, text=True
+        )
+        assert r.returncode == 0, r.stderr
+    want = read_csv(table).column("novelty")
+    procs = [_serve(tmp_path, str(BAG)), _serve(tmp_path, str(scored))]
+    try:
+        with sync_playwright() as pw:
+            browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+            got = []
+            for _, url in procs:
+                page = browser.new_page()
+                page.goto(url)
+                page.wait_for_function("window.habsom.ended", timeout=60_000)
+                assert page.is_visible("#slider")
+                page.evaluate(
+                    "() => { const s = document.getElementById('slider'); s.value = '50';"
+                    " s.dispatchEvent(new Event('input')); }"
+                )
+                got.append((page.evaluate(_STATE), page.evaluate("window.habsom.frames")))
+            browser.close()
+    finally:
+        for proc, _ in procs:
+            proc.send_signal(signal.SIGTERM)
+            proc.wait(timeout=30)
+    (log_state, log_frames), (out_state, out_frames) = got
+    # the log, scored now, gives the score command's novelty, and a map at every presentation
+    np.testing.assert_array_equal(log_state["y"], want)
+    assert log_state["now"] == want[50]
+    assert log_state["z"] == log_frames[50]["map"]["z"] != log_frames[-1]["map"]["z"]
+    # the score output gives its novelty (float32 in the MCAP) and its final map
+    np.testing.assert_allclose(out_state["y"], want, rtol=1e-6)
+    assert out_frames[50]["map"]["z"] == out_frames[-1]["map"]["z"] == out_state["z"]
+    np.testing.assert_allclose(out_state["z"], log_frames[-1]["map"]["z"], atol=1e-6)

@@ -10,7 +10,7 @@ from typing import Annotated
 
 import typer
 
-from habsom.cli import benchmark, curves, datasets, live, reproduce, score, show_map, sim, uci
+from habsom.cli import benchmark, curves, datasets, live, reproduce, score, show_map, sim, uci, view
 
 app = typer.Typer(
     name="habsom",
@@ -52,3 +52,4 @@ app.command()(score.score)
 app.command(name="show-map")(show_map.show_map)
 app.add_typer(sim.sim_app, name="sim")
 app.command()(uci.uci)
+app.command()(view.view)

@@ -99,6 +99,8 @@ class ViewServer:
             path = request.path.split("?", 1)[0]
             if path == "/ws":
                 return None
+            if path == "/favicon.ico":
+                return Response(204, "No Content", Headers([("Content-Length", "0")]), b"")
             if path not in self._files:
                 return connection.respond(HTTPStatus.NOT_FOUND, "not found\n")
             body, ctype = self._files[path]

@@ -82,16 +82,38 @@ function showFrame(k) {
     `${k + 1} of ${view.frames.length}: t = ${f.t.toFixed(2)} s, novelty ${f.novelty.toFixed(3)}, winner ${f.winner}`;
 }
 
+// Frames are drawn once per animation frame, however many came in between (a backlog).
+const pending = [];
+let drawing = false;
 function addFrame(f) {
-  view.frames.push(f);
-  Plotly.extendTraces("novelty", { x: [[xOf(f)]], y: [[f.novelty]] }, [0]);
-  if (f.novel) Plotly.extendTraces("novelty", { x: [[xOf(f)]], y: [[f.novelty]] }, [1]);
+  pending.push(f);
+  if (!drawing) { drawing = true; requestAnimationFrame(flush); }
+}
+
+function flush() {
+  drawing = false;
+  if (!view.header || pending.length === 0) return;
+  const batch = pending.splice(0, pending.length);
+  const xs = [], ys = [], nx = [], ny = [];
+  for (const f of batch) {
+    view.frames.push(f);
+    xs.push(xOf(f)); ys.push(f.novelty);
+    if (f.novel) { nx.push(xOf(f)); ny.push(f.novelty); }
+  }
+  Plotly.extendTraces("novelty", { x: [xs, nx], y: [ys, ny] }, [0, 1]);
   const s = document.getElementById("slider");
   s.max = String(view.frames.length - 1);
   if (!view.ended) { s.value = s.max; showFrame(view.frames.length - 1); }
+  if (view.endPending) finishEnd();
 }
 
 function end() {
+  view.endPending = true;
+  if (pending.length === 0 && !drawing) finishEnd();
+}
+
+function finishEnd() {
+  view.endPending = false;
   view.ended = true;
   document.getElementById("status").textContent = `finished: ${view.frames.length} presentations; slide through time`;
   document.getElementById("slider-box").style.display = "block";

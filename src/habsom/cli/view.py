@@ -1,0 +1,100 @@
+"""``habsom view``: the browser view of a finished log or ``habsom score`` output, with a slider."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from habsom.cli._common import console, user_errors
+
+
+def view(
+    file: Annotated[
+        Path,
+        typer.Argument(
+            help="A log (any format habsom reads: it is scored now) or a habsom score output "
+            "(.csv or .mcap).",
+            metavar="FILE",
+        ),
+    ],
+    port: Annotated[int, typer.Option(min=0, max=65535, help="Port (0: any free one).")] = 8050,
+    host: Annotated[
+        str, typer.Option(help="Address to bind (this machine only by default).")
+    ] = "127.0.0.1",
+    state: Annotated[
+        Path | None, typer.Option(help="Score a log starting from this saved model.")
+    ] = None,
+    model: Annotated[str, typer.Option(help="Model of a fresh run: som or gwr.")] = "som",
+    sectors: Annotated[int, typer.Option(min=1, help="Sectors a LaserScan is reduced to.")] = 16,
+    threshold: Annotated[float, typer.Option(help="Novelty flagged novel from here up.")] = 0.5,
+    learn: Annotated[bool, typer.Option("--learn/--no-learn", help="Learn while scoring.")] = True,
+    max_range_m: Annotated[float, typer.Option(help="Threshold for ranges, metres.")] = 4.0,
+) -> None:
+    """Serve a page with the novelty over time, the scan and the map of a finished run, and a
+    slider through time, until Ctrl-C. A log is scored (replayed as fast as possible), so
+    the map is shown at every presentation; a score output's MCAP holds the map at its end."""
+    from habsom.live.runner import stop_on_signals
+    from habsom.live.view import ViewServer
+    from habsom.live.view.frames import is_score_output, output_frames
+
+    opened: list[Any] = []
+    with user_errors():
+        if not file.exists():
+            raise FileNotFoundError(f"{file}: no such file or folder")
+        header = {"threshold": threshold, "max_range": max_range_m, "x": "time"}
+        try:
+            if is_score_output(file):
+                frames = output_frames(file, threshold=threshold)
+                page = ViewServer(header, host=host, port=port)
+                opened.append(page)
+                for f in frames:
+                    page.publish(f)
+                page.finish()
+                n = len(frames)
+            else:
+                page = ViewServer(header, host=host, port=port)
+                opened.append(page)
+                n = _replay(file, page, state, model, sectors, threshold, learn, max_range_m)
+            console.print(
+                f"{n} presentations of {file.name}: view at {page.url} (Ctrl-C ends)",
+                highlight=False,
+            )
+            stop = stop_on_signals()
+            while not stop.wait(0.5):
+                pass
+        finally:
+            for thing in reversed(opened):
+                thing.close()
+
+
+def _replay(
+    file: Path,
+    page: Any,
+    state: Path | None,
+    model: str,
+    sectors: int,
+    threshold: float,
+    learn: bool,
+    max_range: float,
+) -> int:
+    from habsom.io.stream import iter_scans
+    from habsom.live.runner import ReplaySource, run
+    from habsom.live.scorer import LiveScorer
+    from habsom.live.view import ViewSink
+    from habsom.pipeline import ScoreConfig, stream_model
+
+    config = ScoreConfig(
+        sectors=sectors, max_range=max_range, model=model, state=state, learn=learn
+    )
+    src = ReplaySource(iter_scans(file, config.fmt, config.read_options()), speed=None)
+    try:
+        scorer = LiveScorer(lambda dim: stream_model(config, dim), config, threshold=threshold)
+        scorer.scan_kind = src.stream.kind
+        scorer.set_angles(src.stream.angles)
+        angles = src.stream.angles
+        sink = ViewSink(page, lambda: scorer.model, angles=lambda: angles, sectors=sectors)
+        return run(src, scorer, sinks=[sink]).results
+    finally:
+        src.close()
