@@ -34,6 +34,17 @@ _STATE = """() => ({
 })"""
 
 
+def _listening(port: int) -> set[str]:
+    """Local IPv4 addresses listening on ``port`` (from /proc/net/tcp)."""
+    found = set()
+    for line in Path("/proc/net/tcp").read_text().splitlines()[1:]:
+        local, state = line.split()[1], line.split()[3]
+        addr, p = local.split(":")
+        if int(p, 16) == port and state == "0A":
+            found.add(".".join(str(b) for b in reversed(bytes.fromhex(addr))))
+    return found
+
+
 def _start(tmp: Path, *extra: str) -> tuple[subprocess.Popen[str], str]:
     cmd = [str(HABSOM), "live", str(BAG), "--view", "--view-port", "0", *extra]
     proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, cwd=tmp)
@@ -53,6 +64,7 @@ def test_replay_updates_the_page_with_the_stream_s_values(tmp_path: Path) -> Non
     proc, url = _start(tmp_path, "--speed", "2", "--out", str(table), "--state", str(state))
     snaps: list[dict[str, Any]] = []
     try:
+        assert _listening(int(url.rsplit(":", 1)[1].strip("/"))) == {"127.0.0.1"}
         with sync_playwright() as pw:
             browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
             page = browser.new_page(viewport={"width": 1300, "height": 820})
