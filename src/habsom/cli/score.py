@@ -49,6 +49,17 @@ def score(
         ),
     ],
     more: Annotated[list[Path] | None, typer.Argument(hidden=True)] = None,
+    threshold: Annotated[
+        float, typer.Option(metavar="T", help="Novelty flagged novel from here up (MCAP).")
+    ] = 0.5,
+    copy_topics: Annotated[
+        bool,
+        typer.Option(
+            "--copy-topics",
+            help="Copy the input bag's own topics (its scans, odometry) into the .mcap --out, "
+            "beside the novelty.",
+        ),
+    ] = False,
     fmt: Annotated[
         FormatChoice, typer.Option("--format", help="Input format (auto: recognise it).")
     ] = _AUTO,
@@ -280,6 +291,8 @@ def score(
             learn=learn,
             forget=forget,
             out=None if many else out,
+            threshold=threshold,
+            copy_topics=copy_topics,
             plot=plot,
             save=save,
         )
@@ -322,7 +335,7 @@ def score(
         finally:
             if bar.live.is_started:
                 bar.stop()
-        write_outputs(result, config, title=infile.name, report=say)
+        write_outputs(result, config, title=infile.name, report=say, source=infile)
     console.print(
         f"scored {len(result.novelty)} of {result.n_scans} scans -> {out}"
         + (f"; plot {config.plot}" if config.plot else "")
