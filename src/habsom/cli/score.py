@@ -208,7 +208,8 @@ def score(
         habsom score "$(habsom datasets uci-24)" --out n.csv \\
             --time-base second --rate-hz 9 --tau-recover 300
     """
-    from habsom.pipeline import ScoreConfig, check_outputs, score_log, write_outputs
+    from habsom.pipeline import ScoreConfig, check_outputs
+    from habsom.scoring import score_file
 
     def say(line: str) -> None:
         console.print(line, highlight=False)
@@ -265,9 +266,10 @@ def score(
             return step
 
         try:
-            result = score_log(
+            result = score_file(
                 infile,
                 config,
+                title=infile.name,
                 report=say,
                 progress=stepper("scoring"),
                 read_progress=stepper(f"reading {infile.name}"),
@@ -275,9 +277,8 @@ def score(
         finally:
             if bar.live.is_started:
                 bar.stop()
-        write_outputs(result, config, title=infile.name, report=say)
     console.print(
-        f"scored {len(result.novelty)} of {result.n_scans} scans -> {out}"
+        f"scored {result.n_presented} of {result.n_scans} scans -> {out}"
         + (f"; plot {config.plot}" if config.plot else "")
         + (f"; saved filter to {save}" if save else ""),
         highlight=False,
