@@ -33,7 +33,7 @@ def _log(path: Path, n: int = 400, *, xy: bool = True, seed: int = 1) -> Path:
     for row in table:
         cells = [repr(float(v)) for v in row]
         lines.append(",".join(cells))
-    lines[5] = ",".join(lines[5].split(",")[:-1] + [""])  # an empty cell: no echo
+    lines[5] = ",".join([*lines[5].split(",")[:-1], ""])  # an empty cell: no echo
     path.write_text("\n".join(lines) + "\n")
     return path
 
