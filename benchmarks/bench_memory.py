@@ -1,18 +1,19 @@
-"""Memory of CSV scoring, streamed in blocks against read whole, and the width limit's cost.
+"""Memory of ``habsom score`` on long CSV logs: streamed in blocks, against the log read whole.
 
-Run: ``python benchmarks/bench_memory.py`` (about 5 minutes: it writes a 5-million-scan CSV
+Run: ``python benchmarks/bench_memory.py`` (several minutes: it writes a 5-million-scan CSV
 of 16 ranges and a time, about 0.5 GB, into a temporary folder, then removes it), or
 ``--scans 1000000`` for a shorter run.
 
 Each measurement runs in a fresh process and reports its peak resident memory
-(``ru_maxrss``) above the same process's memory once everything is imported, so imports and
-compiled kernels do not count and the two paths compare side by side:
+(``ru_maxrss``) above the same process's memory once everything is imported and the command
+has run once on a tiny log (so imports and compiled kernels do not count):
 
-- **streamed**: :func:`habsom.io.csvlog.iter_blocks` -> :func:`habsom.io.prepare.to_inputs`
-  -> ``NoveltyFilter.process`` -> :class:`habsom.io.csv.CsvSink`, block by block, for a
-  fifth of the scans and for all of them: flat memory means the two peaks differ by little.
-- **whole**: ``habsom score`` (reads the whole log, keeps every result) on a few smaller
-  logs, for the growth per million scans.
+- **habsom score**: the command itself (``habsom score LOG --out OUT.csv``, called in the
+  process), which streams a CSV log in blocks, on a fifth of the scans and on all of them:
+  flat memory means the two peaks differ by little, and both stay within 100 MB.
+- **read whole**: :func:`habsom.pipeline.score_log` then ``write_outputs`` (the log and every
+  result held at once, as ``habsom score`` did before it streamed) on a few smaller logs, for
+  the growth per million scans.
 - **width**: a header of a million columns (refused at its first line) and a table of
   :data:`habsom.io.csv.MAX_COLUMNS` columns (read), timed.
 """
@@ -31,6 +32,7 @@ import numpy as np
 
 SENSORS = 16
 GEN_BLOCK = 200_000
+_ROW = "%.1f," + ",".join(["%.3f"] * SENSORS) + "\n"
 
 
 def write_log(path: Path, scans: int, seed: int = 0) -> None:
@@ -43,44 +45,42 @@ def write_log(path: Path, scans: int, seed: int = 0) -> None:
             block = np.column_stack(
                 [0.1 * np.arange(lo, lo + n), rng.uniform(0.2, 4.5, size=(n, SENSORS))]
             )
-            np.savetxt(fh, block, fmt="%.3f", delimiter=",")
+            fh.write((_ROW * n) % tuple(block.ravel().tolist()))  # one format call a block
 
 
 _CHILD = r"""
 import json, resource, sys, time
-mode, src, out = sys.argv[1:4]
-import numpy as np
-from habsom import NoveltyFilter
-from habsom.io.csv import CsvSink
-from habsom.io.csvlog import iter_blocks
-from habsom.io.prepare import to_inputs
+from pathlib import Path
+mode, src, out, tiny = sys.argv[1:5]
+from habsom.cli import app
 from habsom.pipeline import ScoreConfig, score_log, write_outputs
-NoveltyFilter(16, seed=0).process(np.zeros((2, 16)))  # compile before the baseline
+
+def cli(log):
+    app.app(["score", log, "--out", out], standalone_mode=False)
+
+def whole(log):
+    config = ScoreConfig(out=Path(out))
+    result = score_log(log, config)
+    write_outputs(result, config)
+    return len(result.novelty)
+
+run = cli if mode == "score" else whole
+run(tiny)  # imports, compiled kernels, first-call caches: before the baseline
 base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 t0 = time.perf_counter()
-if mode == "streamed":
-    model, n = NoveltyFilter(16, seed=0), 0
-    with CsvSink(out, ["time_s", "novelty", "winner"]) as sink:
-        for block in iter_blocks(src):
-            x = to_inputs(block, max_range=4.0)
-            nov, win = model.process(x, return_winners=True)
-            sink.write({"time_s": block.stamp_ns / 1e9, "novelty": nov, "winner": win})
-            n += len(x)
-else:
-    from pathlib import Path
-    config = ScoreConfig(out=Path(out))
-    result = score_log(src, config)
-    write_outputs(result, config)
-    n = len(result.novelty)
+run(src)
+seconds = time.perf_counter() - t0
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+with open(out) as fh:
+    n = sum(1 for _ in fh) - 1
 print(json.dumps({"scans": n, "base_mb": base / 1024, "peak_mb": peak / 1024,
-                  "above_mb": (peak - base) / 1024, "seconds": time.perf_counter() - t0}))
+                  "above_mb": (peak - base) / 1024, "seconds": seconds}))
 """
 
 
-def run_child(mode: str, src: Path, out: Path) -> dict[str, float]:
+def run_child(mode: str, src: Path, out: Path, tiny: Path) -> dict[str, float]:
     r = subprocess.run(
-        [sys.executable, "-c", _CHILD, mode, str(src), str(out)],
+        [sys.executable, "-c", _CHILD, mode, str(src), str(out), str(tiny)],
         capture_output=True,
         text=True,
         check=True,
@@ -124,6 +124,8 @@ def main() -> None:
     args = ap.parse_args()
     with tempfile.TemporaryDirectory(prefix="habsom-bench-memory-") as tmp:
         d = Path(tmp)
+        tiny = d / "tiny.csv"
+        write_log(tiny, 100)
         rows = []
         small = max(args.scans // 5, 1)
         for n in (small, args.scans):
@@ -131,16 +133,19 @@ def main() -> None:
             t0 = time.perf_counter()
             write_log(src, n)
             gen_s = time.perf_counter() - t0
-            r = run_child("streamed", src, d / "out.csv")
-            rows.append(("streamed", r))
-            print(f"  wrote {n} scans in {gen_s:.0f} s; streamed: {json.dumps(r)}", file=sys.stderr)
+            r = run_child("score", src, d / "out.csv", tiny)
+            rows.append(("habsom score", r))
+            print(
+                f"  wrote {n} scans in {gen_s:.0f} s; habsom score: {json.dumps(r)}",
+                file=sys.stderr,
+            )
             src.unlink()
         for n in args.whole:
             src = d / f"whole{n}.csv"
             write_log(src, n)
-            r = run_child("whole", src, d / "out.csv")
-            rows.append(("whole", r))
-            print(f"  whole: {json.dumps(r)}", file=sys.stderr)
+            r = run_child("whole", src, d / "out.csv", tiny)
+            rows.append(("read whole", r))
+            print(f"  read whole: {json.dumps(r)}", file=sys.stderr)
             src.unlink()
         w = width(d)
     print("| path | scans | peak above imports (MB) | seconds |")
@@ -151,15 +156,15 @@ def main() -> None:
     growth = s_big["above_mb"] - s_small["above_mb"]
     flat = abs(growth) <= 100 and s_big["above_mb"] <= 100
     print(
-        f"\nstreamed: {s_big['above_mb']:.0f} MB above imports for {s_big['scans']:,.0f} scans, "
+        f"\nhabsom score: {s_big['above_mb']:.0f} MB above imports for {s_big['scans']:,.0f} scans, "
         f"{growth:+.0f} MB against {s_small['scans']:,.0f} scans: memory "
         + ("stays flat (within 100 MB)" if flat else "is NOT flat (over 100 MB)")
     )
-    wholes = [r for m, r in rows if m == "whole"]
+    wholes = [r for m, r in rows if m == "read whole"]
     if len(wholes) >= 2:
         a, b = wholes[0], wholes[-1]
         per_m = (b["above_mb"] - a["above_mb"]) / ((b["scans"] - a["scans"]) / 1e6)
-        print(f"read whole (habsom score): {per_m:.0f} MB more per million scans")
+        print(f"read whole (score_log): {per_m:.0f} MB more per million scans")
     print(
         f"a million-column header: {'refused' if w['million_refused'] else 'read'} in "
         f"{w['million_s']:.2f} s; a table at the 65,536-column limit read in {w['limit_s']:.2f} s"
