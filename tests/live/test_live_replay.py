@@ -3,6 +3,7 @@ restart from the state file; the live scorer on bad messages."""
 
 from __future__ import annotations
 
+import re
 import shutil
 import signal
 import subprocess
@@ -77,7 +78,13 @@ def test_sigkill_then_restart_goes_on_from_the_last_save(tmp_path: Path) -> None
     assert proc.returncode == -signal.SIGKILL
     saved = NoveltyFilter.load(state)  # the file is whole
     assert 0 < saved.n_learned < 360
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["filter.npz"]  # nothing half-written
+    # A kill that lands mid-save (likelier the slower the disk's fsync) leaves that save's
+    # temporary file, named by the killed run's pid; the target itself is never half-written,
+    # and the next write into the folder removes the dead run's temporaries.
+    stale = rf"\.filter\.npz\.{proc.pid}-[0-9a-f]+\.habsom-tmp\.npz"
+    left = [p.name for p in tmp_path.iterdir() if p.name != "filter.npz"]
+    assert all(re.fullmatch(stale, n) for n in left), left
+    (tmp_path / f".filter.npz.{proc.pid}-deadbeef.habsom-tmp.npz").write_bytes(b"half")
     kept = tmp_path / "kept.npz"
     shutil.copy(state, kept)
     # the restarted run starts from the last save: the same numbers as scoring from it
@@ -89,6 +96,7 @@ def test_sigkill_then_restart_goes_on_from_the_last_save(tmp_path: Path) -> None
         timeout=120,
     )
     assert res.returncode == 0, res.stderr
+    assert not [p.name for p in tmp_path.iterdir() if "habsom-tmp" in p.name]
     _score(str(BAG), "--out", str(ref), "--state", str(kept), "--save", str(tmp_path / "s.npz"))
     np.testing.assert_array_equal(read_csv(out).column("novelty"), read_csv(ref).column("novelty"))
     assert NoveltyFilter.load(state).n_learned == saved.n_learned + 360
