@@ -6,7 +6,9 @@ of 16 ranges and a time, about 0.5 GB, into a temporary folder, then removes it)
 
 Each measurement runs in a fresh process and reports its peak resident memory
 (``ru_maxrss``) above the same process's memory once everything is imported and the command
-has run once on a tiny log (so imports and compiled kernels do not count):
+has run once on a tiny log (so imports and compiled kernels do not count). The high-water
+mark of imports can hide a smaller peak, so the verdict uses the stricter figure: the peak
+above the memory resident just before the measured run (an upper bound on what it added):
 
 - **habsom score**: the command itself (``habsom score LOG --out OUT.csv``, called in the
   process), which streams a CSV log in blocks, on a fifth of the scans and on all of them:
@@ -67,14 +69,17 @@ def whole(log):
 run = cli if mode == "score" else whole
 run(tiny)  # imports, compiled kernels, first-call caches: before the baseline
 base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+with open("/proc/self/statm") as fh:  # resident now (pages): below the high-water mark
+    now = int(fh.read().split()[1]) * resource.getpagesize() / 1024
 t0 = time.perf_counter()
 run(src)
 seconds = time.perf_counter() - t0
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 with open(out) as fh:
     n = sum(1 for _ in fh) - 1
-print(json.dumps({"scans": n, "base_mb": base / 1024, "peak_mb": peak / 1024,
-                  "above_mb": (peak - base) / 1024, "seconds": seconds}))
+print(json.dumps({"scans": n, "base_mb": base / 1024, "resident_mb": now / 1024,
+                  "peak_mb": peak / 1024, "above_mb": (peak - base) / 1024,
+                  "above_resident_mb": (peak - now) / 1024, "seconds": seconds}))
 """
 
 
@@ -148,15 +153,20 @@ def main() -> None:
             print(f"  read whole: {json.dumps(r)}", file=sys.stderr)
             src.unlink()
         w = width(d)
-    print("| path | scans | peak above imports (MB) | seconds |")
-    print("|---|---:|---:|---:|")
-    for mode, r in rows:
-        print(f"| {mode} | {r['scans']:,.0f} | {r['above_mb']:.0f} | {r['seconds']:.1f} |")
-    s_small, s_big = rows[0][1], rows[1][1]
-    growth = s_big["above_mb"] - s_small["above_mb"]
-    flat = abs(growth) <= 100 and s_big["above_mb"] <= 100
     print(
-        f"\nhabsom score: {s_big['above_mb']:.0f} MB above imports for {s_big['scans']:,.0f} scans, "
+        "| path | scans | peak above imports (MB) | peak above resident after imports (MB) | seconds |"
+    )
+    print("|---|---:|---:|---:|---:|")
+    for mode, r in rows:
+        print(
+            f"| {mode} | {r['scans']:,.0f} | {r['above_mb']:.0f} | "
+            f"{r['above_resident_mb']:.0f} | {r['seconds']:.1f} |"
+        )
+    s_small, s_big = rows[0][1], rows[1][1]
+    growth = s_big["above_resident_mb"] - s_small["above_resident_mb"]
+    flat = abs(growth) <= 100 and s_big["above_resident_mb"] <= 100
+    print(
+        f"\nhabsom score: {s_big['above_resident_mb']:.0f} MB above the resident memory after imports for {s_big['scans']:,.0f} scans, "
         f"{growth:+.0f} MB against {s_small['scans']:,.0f} scans: memory "
         + ("stays flat (within 100 MB)" if flat else "is NOT flat (over 100 MB)")
     )
