@@ -7,8 +7,9 @@ of 16 ranges and a time, about 0.5 GB, into a temporary folder, then removes it)
 Each measurement runs in a fresh process and reports its peak resident memory
 (``ru_maxrss``) above the same process's memory once everything is imported and the command
 has run once on a tiny log (so imports and compiled kernels do not count). The high-water
-mark of imports can hide a smaller peak, so the verdict uses the stricter figure: the peak
-above the memory resident just before the measured run (an upper bound on what it added):
+mark of imports can hide a smaller peak, so the verdict uses the run's own peak (Linux's
+``VmHWM``, reset through ``/proc/self/clear_refs`` just before the run) above the memory
+resident then:
 
 - **habsom score**: the command itself (``habsom score LOG --out OUT.csv``, called in the
   process), which streams a CSV log in blocks, on a fifth of the scans and on all of them:
@@ -69,17 +70,24 @@ def whole(log):
 run = cli if mode == "score" else whole
 run(tiny)  # imports, compiled kernels, first-call caches: before the baseline
 base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-with open("/proc/self/statm") as fh:  # resident now (pages): below the high-water mark
-    now = int(fh.read().split()[1]) * resource.getpagesize() / 1024
+
+def status(key):  # kB, from Linux's /proc/self/status
+    with open("/proc/self/status") as fh:
+        return next(int(l.split()[1]) for l in fh if l.startswith(key + ":"))
+
+with open("/proc/self/clear_refs", "w") as fh:  # reset the peak (VmHWM) to what is resident
+    fh.write("5")
+now = status("VmRSS")
 t0 = time.perf_counter()
 run(src)
 seconds = time.perf_counter() - t0
+hwm = status("VmHWM")
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 with open(out) as fh:
     n = sum(1 for _ in fh) - 1
 print(json.dumps({"scans": n, "base_mb": base / 1024, "resident_mb": now / 1024,
                   "peak_mb": peak / 1024, "above_mb": (peak - base) / 1024,
-                  "above_resident_mb": (peak - now) / 1024, "seconds": seconds}))
+                  "above_resident_mb": (hwm - now) / 1024, "seconds": seconds}))
 """
 
 
