@@ -204,7 +204,7 @@ def exact_median(chunks: list[NDArray[np.int64]]) -> float:
 
     Examples
     --------
-    >>> exact_median([np.array([5, 1]), np.array([3, 9])]) == np.median([5, 1, 3, 9])
+    >>> bool(exact_median([np.array([5, 1]), np.array([3, 9])]) == np.median([5, 1, 3, 9]))
     True
     """
     n = sum(len(c) for c in chunks)

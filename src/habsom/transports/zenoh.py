@@ -265,6 +265,9 @@ class ZenohTransport:
             raise TransportError(f"cannot open a Zenoh session ({mode}): {err}") from err
         self._zid = str(self._session.zid())
         self._lock = threading.Lock()
+        # The draining threads, joined on close: a daemon thread still inside Zenoh when the
+        # interpreter finalises is torn down mid-call, which aborts the process.
+        self._drains: list[threading.Thread] = []
         self._closed = False
         self._ids = itertools.count(1)
         self._lost = 0
@@ -315,7 +318,9 @@ class ZenohTransport:
                 except Exception as err:  # the channel closes with an error on undeclare
                     logger.debug("Zenoh subscription to %s ended: %s", name, err)
 
-            threading.Thread(target=drain, name=f"habsom-zenoh{name}", daemon=True).start()
+            thread = threading.Thread(target=drain, name=f"habsom-zenoh{name}", daemon=True)
+            thread.start()
+            self._drains.append(thread)
             reliable, depth = self._sub_qos
             token = self._declare_entity("MS", name, msgtype, qos_keyexpr(reliable, depth))[0]
             self._subscribers[name] = (subscriber, token)
@@ -416,6 +421,10 @@ class ZenohTransport:
             publisher.undeclare()
         self._node_token.undeclare()
         self._session.close()
+        for thread in self._drains:  # undeclaring ended their channels
+            if thread is not threading.current_thread():
+                thread.join(timeout=5.0)
+        self._drains.clear()
 
     def __enter__(self) -> ZenohTransport:
         return self
