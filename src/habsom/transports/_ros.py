@@ -1,4 +1,5 @@
-"""What both transports share: ROS names, the type store, and the bounded receive queue.
+"""What both transports share: ROS names, QoS profiles, the type store, the bounded receive
+queue, and the part of the transport protocol that is the same over DDS and Zenoh.
 
 ROS 2 carries every message as CDR bytes; ``rosbags`` serialises and deserialises them,
 so any message type in its ROS 2 type store travels unchanged. Payloads are decoded on
@@ -13,15 +14,18 @@ import logging
 import re
 import threading
 import time
+from abc import ABC, abstractmethod
 from collections import deque
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar, Self
 
 from habsom.transports.base import Message, TransportError
 
 __all__ = [
     "DISTROS",
+    "QOS_PROFILES",
     "Inbox",
+    "RosTransport",
     "dds_type_name",
     "resolve_topic",
     "typestore",
@@ -35,6 +39,12 @@ DISTROS: dict[str, str] = {
     "iron": "ROS2_IRON",
     "jazzy": "ROS2_JAZZY",
     "kilted": "ROS2_KILTED",
+}
+
+#: ROS 2's QoS profiles by name: (reliable, history depth).
+QOS_PROFILES: dict[str, tuple[bool, int]] = {
+    "sensor_data": (False, 5),  # rmw_qos_profile_sensor_data
+    "default": (True, 10),  # rmw_qos_profile_default
 }
 
 #: Distributions older than REP 2011's type hashes (rmw_zenoh writes a placeholder instead).
@@ -60,6 +70,22 @@ def typestore(distro: str) -> Any:
     except ImportError as err:  # pragma: no cover - rosbags is a dependency of the extra
         raise TransportError(f"rosbags is needed ({err}): pip install 'habsom[live]'") from err
     return get_typestore(getattr(Stores, DISTROS[distro]))
+
+
+def qos_profiles(subscribe_qos: str, publish_qos: str) -> tuple[tuple[bool, int], ...]:
+    """The ``(reliable, depth)`` of the subscription and publication profiles named.
+
+    Raises
+    ------
+    TransportError
+        A name that is not one of :data:`QOS_PROFILES`.
+    """
+    for name, profile in (("subscribe_qos", subscribe_qos), ("publish_qos", publish_qos)):
+        if profile not in QOS_PROFILES:
+            raise TransportError(
+                f"{name} must be one of {', '.join(QOS_PROFILES)}, got {profile!r}"
+            )
+    return QOS_PROFILES[subscribe_qos], QOS_PROFILES[publish_qos]
 
 
 def resolve_topic(topic: str) -> str:
@@ -210,3 +236,81 @@ class Inbox:
                 continue
             messages.append(Message(raw.topic, raw.msgtype, raw.recv_ns, data))
         return messages
+
+
+class RosTransport(ABC):
+    """The transport protocol's methods that are the same over DDS and Zenoh.
+
+    A subclass sets up its network entities, calls :meth:`_start` from its ``__init__``
+    and declares its publishers in :meth:`_publisher` (called holding the lock); payloads
+    go out through its :meth:`publish_raw` and come in through the shared :class:`Inbox`.
+    """
+
+    #: The transport's name in messages ("DDS", "Zenoh").
+    wire: ClassVar[str]
+
+    def _start(self, distro: str, queue_size: int, subscribe_qos: str, publish_qos: str) -> None:
+        """Check and keep what both transports take: distribution, queue, QoS profiles."""
+        self._sub_qos, self._pub_qos = qos_profiles(subscribe_qos, publish_qos)
+        self.distro = distro
+        self._store: Any = typestore(distro)
+        self._inbox = Inbox(self._store, queue_size)
+        self._lock = threading.Lock()
+        self._closed = False
+
+    @abstractmethod
+    def _publisher(self, name: str, msgtype: str) -> Any:
+        """Declare (once) what publishes ``msgtype`` on the ROS name ``name``."""
+
+    @abstractmethod
+    def publish_raw(self, topic: str, msgtype: str, payload: bytes) -> None:
+        """Publish CDR bytes as they are."""
+
+    @abstractmethod
+    def close(self) -> None:
+        """Release every network entity; idempotent."""
+
+    def advertise(self, topic: str, msgtype: str) -> None:
+        """Declare the publisher of ``topic`` now, so that subscribers can match it early."""
+        name = resolve_topic(topic)
+        with self._lock:
+            self._check_open()
+            self._publisher(name, msgtype)
+
+    def publish(self, topic: str, msgtype: str, msg: Any) -> None:
+        """Publish ``msg``, a ``rosbags`` message object of type ``msgtype``."""
+        name = resolve_topic(topic)
+        try:
+            payload = bytes(self._store.serialize_cdr(msg, msgtype))
+        except Exception as err:
+            raise TransportError(f"cannot serialise a {msgtype} for {name}: {err}") from err
+        self.publish_raw(name, msgtype, payload)
+
+    def receive(self, timeout: float) -> list[Message]:
+        """Return the waiting messages, oldest first, waiting up to ``timeout`` s for one."""
+        return self._inbox.take(timeout)
+
+    @property
+    def dropped(self) -> int:
+        """Messages dropped because :meth:`receive` was not called often enough."""
+        return self._inbox.dropped
+
+    @property
+    def malformed(self) -> int:
+        """Messages that did not decode as their type (logged and skipped)."""
+        return self._inbox.malformed
+
+    @property
+    def received(self) -> int:
+        """Messages taken in from the network, dropped and malformed ones included."""
+        return self._inbox.received
+
+    def __enter__(self) -> Self:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise TransportError(f"this {self.wire} transport is closed")

@@ -28,23 +28,17 @@ from typing import Any
 from xml.sax.saxutils import quoteattr
 
 from habsom.transports._ros import (
-    Inbox,
+    QOS_PROFILES,
+    RosTransport,
     check_known,
     dds_type_name,
     logger,
     resolve_topic,
     split_type,
-    typestore,
 )
-from habsom.transports.base import Message, TransportError
+from habsom.transports.base import TransportError
 
 __all__ = ["QOS_PROFILES", "DdsTransport", "dds_topic_name", "loopback_config", "network_config"]
-
-#: ROS 2's QoS profiles by name: (reliable, history depth).
-QOS_PROFILES: dict[str, tuple[bool, int]] = {
-    "sensor_data": (False, 5),  # rmw_qos_profile_sensor_data
-    "default": (True, 10),  # rmw_qos_profile_default
-}
 
 
 def dds_topic_name(topic: str) -> str:
@@ -274,7 +268,7 @@ def _close_all() -> None:
         transport.close()
 
 
-class DdsTransport:
+class DdsTransport(RosTransport):
     """Publish and subscribe ROS 2 topics over Cyclone DDS, as ``rmw_cyclonedds_cpp`` does.
 
     Parameters
@@ -306,6 +300,8 @@ class DdsTransport:
     ...     messages = bus.receive(timeout=1.0)
     """
 
+    wire = "DDS"
+
     def __init__(
         self,
         *,
@@ -319,11 +315,7 @@ class DdsTransport:
         subscribe_qos: str = "sensor_data",
         publish_qos: str = "default",
     ) -> None:
-        for name, profile in (("subscribe_qos", subscribe_qos), ("publish_qos", publish_qos)):
-            if profile not in QOS_PROFILES:
-                raise TransportError(
-                    f"{name} must be one of {', '.join(QOS_PROFILES)}, got {profile!r}"
-                )
+        self._start(distro, queue_size, subscribe_qos, publish_qos)
         if config is None:
             loopback = interface == "lo"
             config = network_config(
@@ -331,17 +323,10 @@ class DdsTransport:
                 peers=(("127.0.0.1",) if loopback else ()) if peers is None else tuple(peers),
                 multicast=(not loopback) if multicast is None else bool(multicast),
             )
-        self.distro = distro
-        self._store = typestore(distro)
-        self._inbox = Inbox(self._store, queue_size)
         self._queue_size = queue_size
-        self._sub_qos = QOS_PROFILES[subscribe_qos]
-        self._pub_qos = QOS_PROFILES[publish_qos]
         self._dds = _cyclonedds()
         self._domain_id = domain_id
         _acquire_domain(domain_id, config)
-        self._lock = threading.Lock()
-        self._closed = False
         try:
             self._participant = self._dds.domain.DomainParticipant(domain_id)
         except Exception as err:
@@ -387,22 +372,6 @@ class DdsTransport:
                 self._participant, dds_topic, qos=qos, listener=listener
             )
 
-    def advertise(self, topic: str, msgtype: str) -> None:
-        """Create the DDS writer for ``topic`` now, so subscribers can match it early."""
-        name = resolve_topic(topic)
-        with self._lock:
-            self._check_open()
-            self._writer(name, msgtype)
-
-    def publish(self, topic: str, msgtype: str, msg: Any) -> None:
-        """Publish ``msg``, a ``rosbags`` message object of type ``msgtype``."""
-        name = resolve_topic(topic)
-        try:
-            payload = bytes(self._store.serialize_cdr(msg, msgtype))
-        except Exception as err:
-            raise TransportError(f"cannot serialise a {msgtype} for {name}: {err}") from err
-        self.publish_raw(name, msgtype, payload)
-
     def publish_raw(self, topic: str, msgtype: str, payload: bytes) -> None:
         """Publish CDR bytes as they are (for bridges and for testing malformed input).
 
@@ -413,32 +382,13 @@ class DdsTransport:
         name = resolve_topic(topic)
         with self._lock:
             self._check_open()
-            writer = self._writer(name, msgtype)
+            writer = self._publisher(name, msgtype)
             sample = object.__new__(writer.data_type)
             sample._raw = _Raw(bytes(payload))
             try:
                 writer.write(sample)
             except Exception as err:
                 raise TransportError(f"DDS refused a {msgtype} on {name}: {err}") from err
-
-    def receive(self, timeout: float) -> list[Message]:
-        """Return the waiting messages, oldest first, waiting up to ``timeout`` s for one."""
-        return self._inbox.take(timeout)
-
-    @property
-    def dropped(self) -> int:
-        """Messages dropped because :meth:`receive` was not called often enough."""
-        return self._inbox.dropped
-
-    @property
-    def malformed(self) -> int:
-        """Messages that did not decode as their type (logged and skipped)."""
-        return self._inbox.malformed
-
-    @property
-    def received(self) -> int:
-        """Messages taken in from the network, dropped and malformed ones included."""
-        return self._inbox.received
 
     def matched_publishers(self, topic: str) -> int:
         """How many DDS writers our subscription to ``topic`` is matched with now."""
@@ -463,17 +413,7 @@ class DdsTransport:
             entity.__del__()
         _release_domain(self._domain_id)
 
-    def __enter__(self) -> DdsTransport:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
     # -- helpers --------------------------------------------------------------------------
-
-    def _check_open(self) -> None:
-        if self._closed:
-            raise TransportError("this DDS transport is closed")
 
     def _check_same_type(self, name: str, msgtype: str) -> None:
         known = self._topics[name][0]
@@ -491,7 +431,7 @@ class DdsTransport:
         self._topics[name] = (msgtype, dds_topic)
         return dds_topic
 
-    def _writer(self, name: str, msgtype: str) -> Any:
+    def _publisher(self, name: str, msgtype: str) -> Any:
         if name in self._writers:
             self._check_same_type(name, msgtype)
             return self._writers[name]

@@ -39,14 +39,13 @@ import zenoh.handlers
 
 from habsom.transports._ros import (
     NO_TYPE_HASH,
-    Inbox,
+    RosTransport,
     check_known,
     dds_type_name,
     logger,
     resolve_topic,
-    typestore,
 )
-from habsom.transports.base import Message, TransportError
+from habsom.transports.base import TransportError
 
 __all__ = [
     "ATTACHMENT",
@@ -59,12 +58,6 @@ __all__ = [
 
 #: rmw_zenoh's attachment: sequence number, source timestamp, GID length, GID.
 ATTACHMENT = struct.Struct("<qqB16s")
-
-#: ROS 2 QoS profiles as (reliable, depth), as in the DDS transport.
-QOS_PROFILES: dict[str, tuple[bool, int]] = {
-    "sensor_data": (False, 5),
-    "default": (True, 10),
-}
 
 _RMW_ZENOH_DEFAULT_DEPTH = 42  # rmw_zenoh writes every QoS field equal to its default as empty
 _MODES = ("peer", "client")
@@ -177,7 +170,7 @@ def _close_all() -> None:
         transport.close()
 
 
-class ZenohTransport:
+class ZenohTransport(RosTransport):
     """Publish and subscribe ROS 2 topics over Zenoh, as ``rmw_zenoh_cpp`` does.
 
     Parameters
@@ -208,6 +201,8 @@ class ZenohTransport:
         publication is sent best effort.
     """
 
+    wire = "Zenoh"
+
     def __init__(
         self,
         *,
@@ -226,11 +221,7 @@ class ZenohTransport:
     ) -> None:
         if mode not in _MODES:
             raise TransportError(f"mode must be 'peer' or 'client', got {mode!r}")
-        for name, profile in (("subscribe_qos", subscribe_qos), ("publish_qos", publish_qos)):
-            if profile not in QOS_PROFILES:
-                raise TransportError(
-                    f"{name} must be one of {', '.join(QOS_PROFILES)}, got {profile!r}"
-                )
+        self._start(distro, queue_size, subscribe_qos, publish_qos)
         if namespace != "/":
             namespace = resolve_topic(namespace)
         resolve_topic(node_name)
@@ -251,11 +242,6 @@ class ZenohTransport:
             except Exception as err:
                 raise TransportError(f"invalid Zenoh setting {key}={value!r}: {err}") from err
 
-        self.distro = distro
-        self._store = typestore(distro)
-        self._inbox = Inbox(self._store, queue_size)
-        self._sub_qos = QOS_PROFILES[subscribe_qos]
-        self._pub_qos = QOS_PROFILES[publish_qos]
         self._domain_id = domain_id
         self._node_name = node_name
         self._namespace = namespace
@@ -264,11 +250,9 @@ class ZenohTransport:
         except Exception as err:
             raise TransportError(f"cannot open a Zenoh session ({mode}): {err}") from err
         self._zid = str(self._session.zid())
-        self._lock = threading.Lock()
         # The draining threads, joined on close: a daemon thread still inside Zenoh when the
         # interpreter finalises is torn down mid-call, which aborts the process.
         self._drains: list[threading.Thread] = []
-        self._closed = False
         self._ids = itertools.count(1)
         self._lost = 0
         self._topics: dict[str, str] = {}  # ROS name -> msgtype
@@ -325,22 +309,6 @@ class ZenohTransport:
             token = self._declare_entity("MS", name, msgtype, qos_keyexpr(reliable, depth))[0]
             self._subscribers[name] = (subscriber, token)
 
-    def advertise(self, topic: str, msgtype: str) -> None:
-        """Declare the Zenoh publisher and its ROS 2 liveliness token now."""
-        name = resolve_topic(topic)
-        with self._lock:
-            self._check_open()
-            self._publisher(name, msgtype)
-
-    def publish(self, topic: str, msgtype: str, msg: Any) -> None:
-        """Publish ``msg``, a ``rosbags`` message object of type ``msgtype``."""
-        name = resolve_topic(topic)
-        try:
-            payload = bytes(self._store.serialize_cdr(msg, msgtype))
-        except Exception as err:
-            raise TransportError(f"cannot serialise a {msgtype} for {name}: {err}") from err
-        self.publish_raw(name, msgtype, payload)
-
     def publish_raw(self, topic: str, msgtype: str, payload: bytes) -> None:
         """Publish CDR bytes as they are, with ``rmw_zenoh``'s attachment."""
         name = resolve_topic(topic)
@@ -351,24 +319,10 @@ class ZenohTransport:
             attachment = ATTACHMENT.pack(entry[3], time.time_ns(), 16, entry[2])
             entry[0].put(bytes(payload), attachment=attachment)
 
-    def receive(self, timeout: float) -> list[Message]:
-        """Return the waiting messages, oldest first, waiting up to ``timeout`` s for one."""
-        return self._inbox.take(timeout)
-
-    @property
-    def dropped(self) -> int:
-        """Messages dropped because :meth:`receive` was not called often enough."""
-        return self._inbox.dropped
-
     @property
     def malformed(self) -> int:
         """Messages refused: undecodable payload or another type hash (logged, skipped)."""
         return self._inbox.malformed
-
-    @property
-    def received(self) -> int:
-        """Messages taken in from the network, dropped and malformed ones included."""
-        return self._inbox.received
 
     @property
     def lost(self) -> int:
@@ -426,17 +380,7 @@ class ZenohTransport:
                 thread.join(timeout=5.0)
         self._drains.clear()
 
-    def __enter__(self) -> ZenohTransport:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
     # -- helpers --------------------------------------------------------------------------
-
-    def _check_open(self) -> None:
-        if self._closed:
-            raise TransportError("this Zenoh transport is closed")
 
     def _check_type(self, name: str, msgtype: str) -> None:
         check_known(self._store, msgtype, self.distro)
