@@ -1,22 +1,26 @@
-"""The one place where an adapter's parameters become a model, through the registry.
+"""The one place where an adapter's parameters are declared and become a model.
 
 Both adapters mirror every parameter of the SOM (:class:`~habsom.FilterParams`, plus the
 map size) as a parameter of their own, with the defaults read from there, and take
-``model=`` (a registry name) and ``model_params=`` (keywords of another model).
+``model=`` (a registry name), ``model_params=`` (keywords of another model) and ``forget=``.
+These shared keywords are declared once, as the fields of :class:`AdapterParams`; each
+adapter is a dataclass over it, so its ``__init__`` only stores what it is given (as
+scikit-learn and River expect) and its signature, which their ``get_params`` and ``clone``
+read, lists every parameter with its default.
 """
 
 from __future__ import annotations
 
-from dataclasses import fields
+from dataclasses import dataclass, fields
 from typing import Any
 
 from habsom.errors import ParameterError
-from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS, FilterParams
-from habsom.models.base import NoveltyModel
-from habsom.models.readout import ReadoutParams
+from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
+from habsom.models.base import NoveltyModel, NoveltyReadout
+from habsom.models.readout import ReadoutParams, Scale
 from habsom.models.registry import MODELS, make_model
 
-__all__ = ["DEFAULTS", "FILTER_PARAMS", "READOUT_PARAMS", "new_model"]
+__all__ = ["DEFAULTS", "FILTER_PARAMS", "READOUT_PARAMS", "AdapterParams", "new_model"]
 
 #: Names of the SOM's hyper-parameters, each mirrored as an adapter parameter.
 FILTER_PARAMS = tuple(f.name for f in fields(FilterParams))
@@ -28,6 +32,35 @@ DEFAULTS: dict[str, Any] = {
     "cols": DEFAULT_COLS,
     **{name: getattr(FilterParams(), name) for name in FILTER_PARAMS},
 }
+
+_F = FilterParams()
+
+
+@dataclass(eq=False, repr=False, kw_only=True)
+class AdapterParams:
+    """The keyword parameters both adapters take (see either adapter for their meaning).
+
+    A base of dataclasses only: ``__init__`` stores the values as given; they are checked
+    when a model is made (:func:`new_model`), as scikit-learn asks.
+    """
+
+    model: str = "som"
+    novelty: NoveltyReadout = _F.novelty
+    scale: Scale = _F.scale
+    scale_quantile: float = _F.scale_quantile
+    scale_window: int = _F.scale_window
+    scale_refresh: int = _F.scale_refresh
+    forget: bool = True
+    eta: float = _F.eta
+    eta_neighbour: float | None = _F.eta_neighbour
+    radius: int = _F.radius
+    alpha: float = _F.alpha
+    y0: float = _F.y0
+    tau_winner: float = _F.tau_winner
+    tau_neighbour: float = _F.tau_neighbour
+    tau_recover: float = _F.tau_recover
+    stimulus: Stimulus = _F.stimulus
+    model_params: dict[str, Any] | None = None
 
 
 def new_model(adapter: Any, dim: int, seed: int | None) -> NoveltyModel:

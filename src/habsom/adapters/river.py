@@ -3,23 +3,22 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
+from dataclasses import KW_ONLY, dataclass
 from typing import Any
 
 import numpy as np
 from river import base
 
-from habsom.adapters._params import new_model
+from habsom.adapters._params import AdapterParams, new_model
 from habsom.errors import ParameterError
-from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
-from habsom.models.base import NoveltyModel, NoveltyReadout
-from habsom.models.readout import Scale
+from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS
+from habsom.models.base import NoveltyModel
 
 __all__ = ["HabSOMAnomaly"]
 
-_F = FilterParams()
 
-
-class HabSOMAnomaly(base.AnomalyDetector):
+@dataclass(eq=False, repr=False)
+class HabSOMAnomaly(base.AnomalyDetector, AdapterParams):
     """A habsom novelty model (the habituating SOM of Marsland et al. 2000 by default) as a
     River anomaly detector.
 
@@ -76,52 +75,13 @@ class HabSOMAnomaly(base.AnomalyDetector):
     robot. EUREL Advanced Robotics Systems Masterclass and Conference.
     """
 
-    def __init__(
-        self,
-        rows: int = DEFAULT_ROWS,
-        cols: int = DEFAULT_COLS,
-        *,
-        model: str = "som",
-        novelty: NoveltyReadout = _F.novelty,
-        scale: Scale = _F.scale,
-        scale_quantile: float = _F.scale_quantile,
-        scale_window: int = _F.scale_window,
-        scale_refresh: int = _F.scale_refresh,
-        grace_period: int = 100,
-        forget: bool = True,
-        eta: float = _F.eta,
-        eta_neighbour: float | None = _F.eta_neighbour,
-        radius: int = _F.radius,
-        alpha: float = _F.alpha,
-        y0: float = _F.y0,
-        tau_winner: float = _F.tau_winner,
-        tau_neighbour: float = _F.tau_neighbour,
-        tau_recover: float = _F.tau_recover,
-        stimulus: Stimulus = _F.stimulus,
-        model_params: dict[str, Any] | None = None,
-        seed: int | None = None,
-    ) -> None:
-        self.rows = rows
-        self.cols = cols
-        self.model = model
-        self.novelty = novelty
-        self.scale = scale
-        self.scale_quantile = scale_quantile
-        self.scale_window = scale_window
-        self.scale_refresh = scale_refresh
-        self.grace_period = grace_period
-        self.forget = forget
-        self.eta = eta
-        self.eta_neighbour = eta_neighbour
-        self.radius = radius
-        self.alpha = alpha
-        self.y0 = y0
-        self.tau_winner = tau_winner
-        self.tau_neighbour = tau_neighbour
-        self.tau_recover = tau_recover
-        self.stimulus = stimulus
-        self.model_params = model_params
-        self.seed = seed
+    rows: int = DEFAULT_ROWS
+    cols: int = DEFAULT_COLS
+    _: KW_ONLY
+    grace_period: int = 100
+    seed: int | None = None
+
+    def __post_init__(self) -> None:
         self._features: list[Any] | None = None
         self._filter: NoveltyModel | None = None
 

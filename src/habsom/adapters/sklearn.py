@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numbers
+from dataclasses import KW_ONLY, dataclass
 from typing import Any, Literal, Self
 
 import numpy as np
@@ -10,18 +11,16 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, OutlierMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from habsom.adapters._params import new_model
+from habsom.adapters._params import AdapterParams, new_model
 from habsom.errors import ParameterError
-from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
-from habsom.models.base import NoveltyModel, NoveltyReadout
-from habsom.models.readout import Scale
+from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS
+from habsom.models.base import NoveltyModel
 
 __all__ = ["HabSOMNovelty"]
 
-_F = FilterParams()
 
-
-class HabSOMNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]  # sklearn is untyped
+@dataclass(eq=False, repr=False)
+class HabSOMNovelty(OutlierMixin, BaseEstimator, AdapterParams):  # type: ignore[misc]  # sklearn is untyped
     """A habsom novelty model (the habituating SOM of Marsland et al. 2000 by default) with
     scikit-learn's outlier interface.
 
@@ -87,54 +86,12 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator):  # type: ignore[misc]  # sklea
     [1, 1, 1, -1]
     """
 
-    def __init__(
-        self,
-        rows: int = DEFAULT_ROWS,
-        cols: int = DEFAULT_COLS,
-        *,
-        model: str = "som",
-        novelty: NoveltyReadout = _F.novelty,
-        scale: Scale = _F.scale,
-        scale_quantile: float = _F.scale_quantile,
-        scale_window: int = _F.scale_window,
-        scale_refresh: int = _F.scale_refresh,
-        contamination: float | Literal["auto"] = "auto",
-        threshold: float = 0.5,
-        forget: bool = True,
-        eta: float = _F.eta,
-        eta_neighbour: float | None = _F.eta_neighbour,
-        radius: int = _F.radius,
-        alpha: float = _F.alpha,
-        y0: float = _F.y0,
-        tau_winner: float = _F.tau_winner,
-        tau_neighbour: float = _F.tau_neighbour,
-        tau_recover: float = _F.tau_recover,
-        stimulus: Stimulus = _F.stimulus,
-        model_params: dict[str, Any] | None = None,
-        random_state: int | None = None,
-    ) -> None:
-        self.rows = rows
-        self.cols = cols
-        self.model = model
-        self.novelty = novelty
-        self.scale = scale
-        self.scale_quantile = scale_quantile
-        self.scale_window = scale_window
-        self.scale_refresh = scale_refresh
-        self.contamination = contamination
-        self.threshold = threshold
-        self.forget = forget
-        self.eta = eta
-        self.eta_neighbour = eta_neighbour
-        self.radius = radius
-        self.alpha = alpha
-        self.y0 = y0
-        self.tau_winner = tau_winner
-        self.tau_neighbour = tau_neighbour
-        self.tau_recover = tau_recover
-        self.stimulus = stimulus
-        self.model_params = model_params
-        self.random_state = random_state
+    rows: int = DEFAULT_ROWS
+    cols: int = DEFAULT_COLS
+    _: KW_ONLY
+    contamination: float | Literal["auto"] = "auto"
+    threshold: float = 0.5
+    random_state: int | None = None
 
     def _new_model(self, dim: int) -> NoveltyModel:
         c = self.contamination
