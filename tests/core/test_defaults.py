@@ -12,7 +12,7 @@ from habsom import FilterParams, NoveltyFilter
 from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS
 from habsom.habituation import HabituationParams
 from habsom.models.readout import ReadoutParams
-from tests.naive import NaiveFilter
+from tests.naive import Spec
 
 SOM = {"rows": DEFAULT_ROWS, "cols": DEFAULT_COLS} | {
     f.name: f.default for f in fields(FilterParams)
@@ -50,8 +50,8 @@ def test_the_adapters(adapter: str) -> None:
 
 
 def test_the_naive_reference() -> None:
-    d = defaults(NaiveFilter)
-    assert d == {k: SOM[k] for k in d}
+    d = defaults(Spec)
+    assert d and d == {k: SOM[k] for k in d}
 
 
 def test_the_command_line() -> None:

@@ -8,17 +8,9 @@ import numpy as np
 import pytest
 
 from habsom import NoveltyFilter
-from tests.naive import NaiveFilter
+from tests.naive import PARAMS, NaiveFilter
 
 SHAPES = [(10, 10, 16), (1, 1, 3), (1, 7, 4), (3, 5, 2), (6, 4, 24)]
-PARAMS: list[dict[str, Any]] = [
-    {},
-    {"radius": 0},
-    {"radius": 2, "eta": 0.6},
-    {"eta_neighbour": 0.05},
-    {"stimulus": "distance", "tau_winner": 30.0, "tau_neighbour": 60.0},
-    {"alpha": 2.0, "y0": 0.7, "tau_winner": 2.5, "tau_neighbour": 9.0, "tau_recover": 40.0},
-]
 
 
 @pytest.mark.parametrize("shape", SHAPES, ids=lambda s: "x".join(map(str, s)))

@@ -19,6 +19,7 @@ from habsom import NoveltyFilter
 from habsom import _kernels_learn as KL
 from tests.kernels.streams import piecewise, uci, uniform
 from tests.kernels.vector_reference import VectorReference
+from tests.naive import PARAMS
 
 N = 12_000  # steps per stream here; the benchmark checks a million of each
 
@@ -78,14 +79,6 @@ def test_step_is_bit_identical_to_the_reference() -> None:
 
 
 SHAPES = [(1, 1, 3), (1, 7, 4), (3, 5, 2), (6, 4, 24), (2, 3, 1), (7, 7, 16)]
-PARAMS: list[dict[str, Any]] = [
-    {},
-    {"radius": 0},
-    {"radius": 2, "eta": 0.6},
-    {"eta_neighbour": 0.05},
-    {"stimulus": "distance", "tau_winner": 30.0, "tau_neighbour": 60.0},
-    {"alpha": 2.0, "y0": 0.7, "tau_winner": 2.5, "tau_neighbour": 9.0, "tau_recover": 40.0},
-]
 
 
 @pytest.mark.parametrize("shape", SHAPES, ids=lambda s: "x".join(map(str, s)))

@@ -11,23 +11,6 @@ from tests.kernels.streams import piecewise
 from tests.kernels.vector_reference import VectorReference
 from tests.naive import NaiveFilter
 
-
-class _ProductSquare(float):
-    """A float for which ``w - x`` stays one, and whose ``** 2`` is the product ``x * x``.
-
-    ``tests/naive.py`` writes ``(w_i - v_i) ** 2``; on floats that is the C library's ``pow``,
-    which is not always correctly rounded. Fed inputs of this type, the same code squares by
-    multiplying, like the reference and the kernels, and computes everything else unchanged.
-    """
-
-    def __rsub__(self, other: float) -> _ProductSquare:
-        return _ProductSquare(float(other) - float(self))
-
-    def __pow__(self, k: Any, mod: None = None) -> float:
-        assert k == 2
-        return float(self) * float(self)
-
-
 CASES: list[tuple[tuple[int, int, int], dict[str, Any]]] = [
     ((10, 10, 16), {}),
     ((3, 5, 2), {"radius": 2, "eta": 0.6}),
@@ -52,7 +35,7 @@ def test_vector_reference_is_the_naive_arithmetic(
     naive = NaiveFilter(w0.tolist(), **params)
     ref = VectorReference(w0, **params)
     for t in range(n):
-        want = naive.step([_ProductSquare(x) for x in X[t]], bool(learn[t]), bool(forget[t]))
+        want = naive.step(X[t].tolist(), bool(learn[t]), bool(forget[t]))
         assert ref.step(X[t], bool(learn[t]), bool(forget[t])) == want
     assert np.array_equal(ref.weights, np.array(naive.w))
     assert np.array_equal(ref.efficacy, np.array(naive.y))

@@ -1,17 +1,13 @@
-"""The filter's specification as plain NumPy, one step at a time: the same arithmetic as
+"""The filter's specification as plain NumPy, one step at a time: the arithmetic of
 ``tests/naive.py``, vectorised across units.
 
 Every number is produced by the same IEEE-754 operations, on the same operands, in the same
-order as in ``tests/naive.py``: per unit the distance is ``0.0 + e_0^2 + e_1^2 + ...`` added
-left to right (``np.cumsum`` along the inputs, whose last column is that sequential sum; the
-leading ``0.0 +`` changes nothing because a square is never ``-0.0``), each ``e_i^2`` is the
-correctly rounded product ``e_i * e_i``, the winner is the first minimum (``np.argmin``), and
-the updates are the elementwise ``w + eta (v - w)`` and ``y + (alpha (y0 - y) - S) / tau``.
-The one deliberate difference: ``tests/naive.py`` squares with Python's ``** 2``, which calls
-the C library's ``pow``, and that is not always correctly rounded (here it differs from
-``e * e`` in about one square in a thousand); this reference squares by multiplying, as the
-kernels do. ``test_vector_reference.py`` checks it against ``tests/naive.py`` run with squares
-as products, bit for bit.
+order as in ``tests/naive.py``: per unit the distance is ``0.0 + e_0 * e_0 + e_1 * e_1 + ...``
+added left to right (``np.cumsum`` along the inputs, whose last column is that sequential sum;
+the leading ``0.0 +`` changes nothing because a square is never ``-0.0``), the winner is the
+first minimum (``np.argmin``), and the updates are the elementwise ``w + eta (v - w)`` and
+``y + (alpha (y0 - y) - S) / tau``. ``test_vector_reference.py`` checks it against
+``tests/naive.py``, bit for bit.
 
 No numba, no habsom code: an independent statement of the arithmetic.
 """
@@ -23,34 +19,29 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from tests.naive import Spec
+
 
 class VectorReference:
-    """The filter of ``tests/naive.py``: ``weights`` of shape (rows, cols, dim)."""
+    """The filter of ``tests/naive.py``: ``weights`` of shape (rows, cols, dim), parameters as
+    in :class:`tests.naive.Spec`."""
 
-    def __init__(
-        self,
-        weights: NDArray[np.float64],
-        *,
-        eta: float = 0.25,
-        eta_neighbour: float | None = None,
-        radius: int = 1,
-        alpha: float = 1.05,
-        y0: float = 1.0,
-        tau_winner: float = 3.33,
-        tau_neighbour: float = 14.33,
-        tau_recover: float = 100.0,
-        stimulus: str = "unit",
-    ) -> None:
+    def __init__(self, weights: NDArray[np.float64], **params: Any) -> None:
+        p = Spec(**params)
         rows, cols, dim = weights.shape
         self.rows, self.cols, self.dim = rows, cols, dim
         self.w = np.array(weights, dtype=np.float64).reshape(rows * cols, dim)
-        self.y = np.full(rows * cols, float(y0))
-        self.eta = float(eta)
-        self.eta_nb = float(eta if eta_neighbour is None else eta_neighbour)
-        self.radius = int(radius)
-        self.alpha, self.y0 = float(alpha), float(y0)
-        self.tw, self.tn, self.tr = float(tau_winner), float(tau_neighbour), float(tau_recover)
-        self.literal = stimulus == "distance"
+        self.y = np.full(rows * cols, float(p.y0))
+        self.eta = float(p.eta)
+        self.eta_nb = float(p.eta_nb)
+        self.radius = int(p.radius)
+        self.alpha, self.y0 = float(p.alpha), float(p.y0)
+        self.tw, self.tn, self.tr = (
+            float(p.tau_winner),
+            float(p.tau_neighbour),
+            float(p.tau_recover),
+        )
+        self.literal = p.stimulus == "distance"
         self.R, self.C = np.divmod(np.arange(rows * cols), cols)
         #: Steps so far whose smallest distance was shared by two or more units (exact ties).
         self.ties = 0
