@@ -1,30 +1,38 @@
-"""Bad input gets a clear error naming the problem, and the state is unchanged."""
+"""Bad input gets a clear error naming the problem, and the state is unchanged.
+
+The input checks are the model protocol's, so they run over every registered model; the
+checks of each model's own parameters follow (the GWR's: ``tests/models/test_gwr_bad_input.py``).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import pytest
 
 from habsom import InputError, NoveltyFilter
+from habsom.models.base import NoveltyModel
+from habsom.models.registry import MODELS, make_model
+from tests.unchanged import assert_unchanged, snapshot
+
+#: A fresh model of each registered kind, on inputs of length 4 (the fixture trains it a little).
+TRAINED: dict[str, Callable[[], NoveltyModel]] = {
+    "som": lambda: NoveltyFilter(4, 3, 3, seed=1),
+    "gwr": lambda: make_model("gwr", 4, seed=1, activity_threshold="auto", calibration_window=5),
+}
 
 
-def snapshot(f: NoveltyFilter) -> tuple[np.ndarray, np.ndarray, int]:
-    return f.weights, f.efficacy, f.n_learned
+def test_every_model_is_checked() -> None:
+    assert TRAINED.keys() == MODELS.keys()
 
 
-def assert_unchanged(f: NoveltyFilter, snap: tuple[np.ndarray, np.ndarray, int]) -> None:
-    assert np.array_equal(f.weights, snap[0])
-    assert np.array_equal(f.efficacy, snap[1])
-    assert f.n_learned == snap[2]
-
-
-@pytest.fixture
-def filt() -> NoveltyFilter:
-    f = NoveltyFilter(4, 3, 3, seed=1)
-    f.process(np.random.default_rng(0).random((20, 4)))
-    return f
+@pytest.fixture(params=list(TRAINED))
+def model(request: pytest.FixtureRequest) -> NoveltyModel:
+    m = TRAINED[request.param]()
+    m.process(np.random.default_rng(0).random((60, 4)))
+    return m
 
 
 @pytest.mark.parametrize(
@@ -41,11 +49,12 @@ def filt() -> NoveltyFilter:
         (np.zeros((2, 2, 4)), "shape"),
     ],
 )
-def test_step_refuses(filt: NoveltyFilter, x: Any, match: str) -> None:
-    snap = snapshot(filt)
+@pytest.mark.parametrize("learn", [True, False])
+def test_step_refuses(model: NoveltyModel, x: Any, match: str, learn: bool) -> None:
+    snap = snapshot(model)
     with pytest.raises(InputError, match=match):
-        filt.step(x)
-    assert_unchanged(filt, snap)
+        model.step(x, learn=learn)
+    assert_unchanged(model, snap)
 
 
 @pytest.mark.parametrize(
@@ -58,29 +67,30 @@ def test_step_refuses(filt: NoveltyFilter, x: Any, match: str) -> None:
         ([[0.0] * 4, [0.0] * 3], "numeric"),  # ragged
     ],
 )
-def test_process_refuses(filt: NoveltyFilter, X: Any, match: str) -> None:
-    snap = snapshot(filt)
-    with pytest.raises(InputError, match=match):
-        filt.process(X)
-    assert_unchanged(filt, snap)
+def test_process_refuses(model: NoveltyModel, X: Any, match: str) -> None:
+    snap = snapshot(model)
+    for call in (model.process, model.trace, model.score):
+        with pytest.raises(InputError, match=match):
+            call(X)
+    assert_unchanged(model, snap)
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 @pytest.mark.parametrize("row", [0, 57, 99])
-def test_one_bad_row_refuses_whole_batch(filt: NoveltyFilter, bad: float, row: int) -> None:
+def test_one_bad_row_refuses_whole_batch(model: NoveltyModel, bad: float, row: int) -> None:
     X = np.random.default_rng(2).random((100, 4))
     X[row, 2] = bad
-    snap = snapshot(filt)
+    snap = snapshot(model)
     for learn in (True, False):
         with pytest.raises(InputError, match=f"index \\({row}, 2\\)"):
-            filt.process(X, learn=learn)
-    assert_unchanged(filt, snap)
+            model.process(X, learn=learn)
+    assert_unchanged(model, snap)
 
 
-def test_process_empty_batch(filt: NoveltyFilter) -> None:
-    snap = snapshot(filt)
-    assert filt.process(np.empty((0, 4))).shape == (0,)
-    assert_unchanged(filt, snap)
+def test_process_empty_batch(model: NoveltyModel) -> None:
+    snap = snapshot(model)
+    assert model.process(np.empty((0, 4))).shape == (0,)
+    assert_unchanged(model, snap)
 
 
 @pytest.mark.parametrize(

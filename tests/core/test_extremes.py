@@ -11,17 +11,7 @@ import pytest
 from habsom import InputError, NoveltyFilter
 from habsom.filter import INPUT_LIMIT
 from habsom.habituation import HabituationParams, curve, recovery_presentations
-
-
-def snapshot(f: NoveltyFilter) -> tuple[np.ndarray, np.ndarray, int, float | None]:
-    return f.weights, f.efficacy, f.n_learned, f.scale
-
-
-def assert_unchanged(
-    f: NoveltyFilter, snap: tuple[np.ndarray, np.ndarray, int, float | None]
-) -> None:
-    assert np.array_equal(f.weights, snap[0]) and np.array_equal(f.efficacy, snap[1])
-    assert (f.n_learned, f.scale) == snap[2:]
+from tests.unchanged import assert_unchanged, snapshot
 
 
 @pytest.mark.parametrize("name", ["tau_winner", "tau_neighbour", "tau_recover"])
