@@ -224,10 +224,8 @@ def test_transport_source_reports_drops_and_scores_what_arrived() -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--source", "carrier-pigeon"], "replay, dds or zenoh"),
         ([], "needs a LOG"),
         ([str(BAG), "--source", "dds"], "takes no LOG"),
-        ([str(BAG), "--scan-type", "sonar"], "laser or range"),
         ([str(BAG), "--out", "x.txt"], ".csv"),
         ([str(BAG), "--speed", "0"], "--speed"),
     ],
@@ -237,6 +235,33 @@ def test_live_refuses_bad_options_in_one_line(args: list[str], message: str) -> 
     assert res.returncode == 2, res.stderr
     assert res.stderr.startswith("error:") and message in res.stderr
     assert "Traceback" not in res.stderr
+
+
+@pytest.mark.parametrize(
+    ("option", "bad", "choices"),
+    [
+        ("--source", "carrier-pigeon", "'replay', 'dds', 'zenoh'"),
+        ("--scan-type", "sonar", "'laser', 'range'"),
+        ("--zenoh-mode", "router", "'peer', 'client'"),
+        ("--time-base", "fortnight", "'presentation', 'second', 'metre'"),
+        ("--distro", "rolling", "'humble', 'iron', 'jazzy', 'kilted'"),
+        ("--model", "kmeans", "'som', 'gwr'"),
+        ("--novelty", "surprise", "'efficacy', 'mismatch', 'combined'"),
+    ],
+)
+def test_live_options_of_a_closed_set_name_the_choices(option: str, bad: str, choices: str) -> None:
+    from typer.testing import CliRunner
+
+    from habsom.cli.app import app
+
+    res = CliRunner().invoke(app, ["live", str(BAG), option, bad])
+    assert res.exit_code == 2
+    last = res.output.strip().splitlines()[-1]
+    assert last.startswith(f"Error: Invalid value for '{option}'"), res.output
+    assert last.endswith(f"{bad!r} is not one of {choices}."), res.output
+    shown = "<" + choices.replace("'", "").replace(", ", "|") + ">"
+    help_text = CliRunner().invoke(app, ["live", "--help"], terminal_width=200).output
+    assert f"{option} {shown}" in " ".join(help_text.split())
 
 
 def test_a_state_of_another_size_stops_the_run_with_one_line(tmp_path: Path) -> None:

@@ -10,18 +10,24 @@ signature of :class:`habsom.NoveltyFilter`, so the help cannot drift from the li
 from __future__ import annotations
 
 import inspect
+from enum import Enum
 from typing import Annotated, Any
 
 import typer
 
 from habsom.filter import FilterParams, NoveltyFilter
+from habsom.models.registry import MODELS
 
 __all__ = [
     "DEFAULTS",
     "MAP_PANEL",
+    "ModelChoice",
     "filter_params",
     "pick",
 ]
+
+#: ``--model``'s choices: the registry's names.
+ModelChoice = Enum("ModelChoice", {k: k for k in MODELS}, type=str)  # type: ignore[misc]
 
 MAP_PANEL = "Map and filter"
 _SIGNATURE = inspect.signature(NoveltyFilter.__init__).parameters

@@ -3,16 +3,24 @@
 from __future__ import annotations
 
 import logging
+from enum import Enum
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import typer
 
+from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
+from habsom.models.base import NoveltyReadout
+from habsom.timebase import TimeBase
+from habsom.transports._ros import DISTROS
 
 __all__ = ["live"]
 
 _SCAN_TYPES = {"laser": "sensor_msgs/msg/LaserScan", "range": "sensor_msgs/msg/Range"}
+DistroChoice = Enum("DistroChoice", {k: k for k in DISTROS}, type=str)  # type: ignore[misc]
+_JAZZY = DistroChoice("jazzy")
+_SOM = O.ModelChoice("som")
 
 
 def live(
@@ -21,7 +29,8 @@ def live(
         typer.Argument(help="The log to replay (with --source replay): any format.", metavar="LOG"),
     ] = None,
     source: Annotated[
-        str, typer.Option(help="replay (a log), dds (ROS 2 over Cyclone DDS) or zenoh (rmw_zenoh).")
+        Literal["replay", "dds", "zenoh"],
+        typer.Option(help="replay (a log), dds (ROS 2 over Cyclone DDS) or zenoh (rmw_zenoh)."),
     ] = "replay",
     speed: Annotated[
         float, typer.Option(help="Replay at the log's recorded rate times this.")
@@ -37,7 +46,8 @@ def live(
         ),
     ] = None,
     scan_type: Annotated[
-        str, typer.Option(help="laser (sensor_msgs/LaserScan) or range (sensor_msgs/Range).")
+        Literal["laser", "range"],
+        typer.Option(help="laser (sensor_msgs/LaserScan) or range (sensor_msgs/Range)."),
     ] = "laser",
     odom_topic: Annotated[
         str | None, typer.Option(help="nav_msgs/Odometry topic (needed for --every-m).")
@@ -58,8 +68,10 @@ def live(
             metavar="ENDPOINT", help="Zenoh: endpoint to connect to (default tcp/127.0.0.1:7447)."
         ),
     ] = None,
-    zenoh_mode: Annotated[str, typer.Option(help="Zenoh: peer or client.")] = "peer",
-    distro: Annotated[str, typer.Option(help="ROS 2 distribution of the robot.")] = "jazzy",
+    zenoh_mode: Annotated[
+        Literal["peer", "client"], typer.Option(help="Zenoh: peer or client.")
+    ] = "peer",
+    distro: Annotated[DistroChoice, typer.Option(help="ROS 2 distribution of the robot.")] = _JAZZY,
     threshold: Annotated[float, typer.Option(help="Novelty flagged novel from here up.")] = 0.5,
     out: Annotated[
         Path | None, typer.Option(help="Also write every result to this CSV as it comes.")
@@ -95,9 +107,9 @@ def live(
     save_every: Annotated[
         float, typer.Option(help="Seconds between saves of --state (and on exit).")
     ] = 30.0,
-    model: Annotated[str, typer.Option(help="Model of a fresh run: som or gwr.")] = "som",
+    model: Annotated[O.ModelChoice, typer.Option(help="Model of a fresh run: som or gwr.")] = _SOM,
     novelty: Annotated[
-        str | None,
+        NoveltyReadout | None,
         typer.Option(help="Readout: efficacy (the paper's), mismatch or combined."),
     ] = None,
     seed: Annotated[int, typer.Option(help="Seed of a fresh model's weights.")] = 0,
@@ -115,7 +127,8 @@ def live(
     ] = None,
     every_k: Annotated[int, typer.Option(min=1, help="Else present every k-th scan.")] = 1,
     time_base: Annotated[
-        str, typer.Option(help="Unit of --tau-*: presentation, second (needs --rate-hz) or metre.")
+        TimeBase,
+        typer.Option(help="Unit of --tau-*: presentation, second (needs --rate-hz) or metre."),
     ] = "presentation",
     rate_hz: Annotated[float | None, typer.Option(help="Presentations per second.")] = None,
     tau_winner: Annotated[float | None, typer.Option(help="Winner's time constant.")] = None,
@@ -145,10 +158,6 @@ def live(
     opened: list[Any] = []
     with user_errors():
         try:
-            if source not in ("replay", "dds", "zenoh"):
-                raise ValueError(f"--source {source!r}: replay, dds or zenoh")
-            if scan_type not in _SCAN_TYPES:
-                raise ValueError(f"--scan-type {scan_type!r}: laser or range")
             if (source == "replay") != (log is not None):
                 raise ValueError(
                     "--source replay needs a LOG to replay"
@@ -162,13 +171,13 @@ def live(
                 ring=ring,
                 every_m=every_m,
                 every_k=every_k,
-                time_base=time_base,  # type: ignore[arg-type]  # checked by ScoreConfig
+                time_base=time_base,
                 rate=rate_hz,
                 tau_winner=tau_winner,
                 tau_neighbour=tau_neighbour,
                 tau_recover=tau_recover,
-                model=model,
-                novelty=novelty,  # type: ignore[arg-type]  # checked by ScoreConfig
+                model=model.value,
+                novelty=novelty,
                 state=state if state is not None and state.exists() else None,
                 seed=seed,
                 learn=learn,
@@ -181,7 +190,7 @@ def live(
             sources, sinks, recorder, keeper = _open(
                 source, log, config, speed=None if fast else speed, topics=topics,
                 scan_type=_SCAN_TYPES[scan_type], domain_id=domain_id, interface=interface,
-                peer=peer, connect=connect, zenoh_mode=zenoh_mode, distro=distro, out=out,
+                peer=peer, connect=connect, zenoh_mode=zenoh_mode, distro=distro.value, out=out,
                 record=record, state=state, save_every=save_every, opened=opened,
             )  # fmt: skip
             scorer = LiveScorer(
@@ -236,7 +245,7 @@ def live(
                     + "; publishing /habsom/novelty, /habsom/winner, /habsom/novel",
                     highlight=False,
                 )
-            warm_up(model)
+            warm_up(model.value)
             stop = stop_on_signals()
             stats = run(
                 sources,

@@ -16,7 +16,6 @@ from habsom.io.csvlog import META_COLUMNS, scan_columns
 from habsom.io.formats import FORMATS
 from habsom.io.log import Kind
 from habsom.models.base import NOVELTY_READOUTS
-from habsom.models.registry import MODELS
 from habsom.pipeline import apply_time_base
 from habsom.timebase import TimeBase
 
@@ -24,8 +23,7 @@ __all__ = ["META_COLUMNS", "apply_time_base", "scan_columns", "score"]
 
 FormatChoice = Enum("FormatChoice", {k: k for k in ("auto", *FORMATS)}, type=str)  # type: ignore[misc]
 _AUTO = FormatChoice("auto")
-ModelChoice = Enum("ModelChoice", {k: k for k in MODELS}, type=str)  # type: ignore[misc]
-_SOM = ModelChoice("som")
+_SOM = O.ModelChoice("som")
 NoveltyChoice = Enum("NoveltyChoice", {k: k for k in NOVELTY_READOUTS}, type=str)  # type: ignore[misc]
 
 
@@ -189,7 +187,7 @@ def score(
         ),
     ] = None,
     model: Annotated[
-        ModelChoice,
+        O.ModelChoice,
         typer.Option(
             help="Model of a fresh run: som (the paper's map) or gwr (grows when required); "
             "a saved one (--state) keeps its own.",
