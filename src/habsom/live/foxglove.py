@@ -152,13 +152,12 @@ class FoxgloveSink:
         if model is not None and now - self._last_eff >= self.efficacy_every_s:
             eff = np.asarray(getattr(model, "efficacy", None), dtype=np.float64)
             self._last_eff = now
-        dist = getattr(model, "last_distance", None) if model is not None else None
         t = max(int(result.stamp_ns), 0)
         for rec in result_records(
             t,
             result.novelty,
             winner=result.winner,
-            distance=None if dist is None else float(dist),
+            distance=result.winner_distance,
             novel=result.novel,
             inputs=result.inputs,
             efficacy=eff,

@@ -308,7 +308,7 @@ def run(
             for sink in sinks:
                 sink.close()
             if recorder is not None:
-                recorder.close()
+                recorder.close(scorer.model)
     return stats
 
 

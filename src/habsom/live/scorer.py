@@ -85,6 +85,8 @@ class LiveResult:
     index : int
         Scans fed since the stream (re)started.
     distance_m : float, optional
+    winner_distance : float, optional
+        ``|x - w_c|``, the inputs' distance to the winner, where the model reports it.
     """
 
     novelty: float
@@ -95,6 +97,7 @@ class LiveResult:
     inputs: NDArray[np.float64]
     index: int
     distance_m: float | None = None
+    winner_distance: float | None = None
 
 
 @dataclass
@@ -282,6 +285,7 @@ class LiveScorer:
         if got is None:
             return None
         self.counts.scored += 1
+        distance = getattr(self.model, "last_distance", None)
         return LiveResult(
             got.novelty,
             got.winner,
@@ -291,4 +295,5 @@ class LiveScorer:
             got.inputs,
             got.index,
             got.distance_m,
+            None if distance is None else float(distance),
         )

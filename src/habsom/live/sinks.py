@@ -11,6 +11,9 @@ import os
 from pathlib import Path
 from typing import IO, Any, Protocol
 
+import numpy as np
+
+from habsom.io.mcap_out import CHANNELS, EFFICACY_TOPIC, Record, efficacy_image, result_records
 from habsom.live.messages import BOOL, FLOAT32, INT32, OUTPUT_TOPICS
 from habsom.live.scorer import LiveResult
 
@@ -95,11 +98,13 @@ class CsvSink:
 class McapRecorder:
     """Record what came in and what went out into one MCAP file (ROS 2 messages, CDR).
 
-    Inputs are recorded under their own topics and types, outputs under the
-    ``/habsom/...`` topics, and the model's inputs as ``/habsom/inputs``
-    (``std_msgs/msg/Float32MultiArray``), each at its scan's time. The file can be opened in
-    Foxglove, read with ``rosbags`` or ``mcap``; one recorded from ROS topics holds the
-    scans, so ``habsom score`` scores it again.
+    Inputs are recorded under their own topics and types; outputs on the channels of
+    ``habsom score --out x.mcap`` (:data:`habsom.io.mcap_out.CHANNELS`), encoded alike, each
+    at its scan's time: novelty, winner, the winner's distance (where the model reports it),
+    the novel flag, the model's inputs, and the map's efficacies once, at the last result's
+    time, when the recording is closed with its model. The file can be opened in Foxglove,
+    read with ``rosbags`` or ``mcap``; one recorded from ROS topics holds the scans, so
+    ``habsom score`` scores it again.
     """
 
     def __init__(self, path: str | os.PathLike[str], *, distro: str = "jazzy") -> None:
@@ -114,44 +119,55 @@ class McapRecorder:
         self._w.start(profile="ros2", library="habsom")
         self._channels: dict[tuple[str, str], int] = {}
         self._seq = 0
+        self._last_ns: int | None = None
 
-    def _channel(self, topic: str, msgtype: str) -> int:
-        key = (topic, msgtype)
+    def _add(self, rec: Record) -> None:
+        if self._fh is None:
+            return
+        key = (rec.topic, rec.msgtype)
         if key not in self._channels:
-            text, _ = self.store.generate_msgdef(msgtype, ros_version=2)
-            schema = self._w.register_schema(msgtype, "ros2msg", text.encode())
-            self._channels[key] = self._w.register_channel(topic, "cdr", schema)
-        return self._channels[key]
+            schema = self._w.register_schema(rec.msgtype, "ros2msg", rec.schema.encode())
+            self._channels[key] = self._w.register_channel(rec.topic, "cdr", schema)
+        self._seq += 1
+        self._w.add_message(
+            self._channels[key],
+            log_time=rec.time_ns,
+            data=rec.data,
+            publish_time=rec.time_ns,
+            sequence=self._seq,
+        )
 
     def message(self, topic: str, msgtype: str, msg: Any, time_ns: int) -> None:
         """Record one message (a ``rosbags`` message object)."""
         if self._fh is None:
             return
+        text, _ = self.store.generate_msgdef(msgtype, ros_version=2)
         data = bytes(self.store.serialize_cdr(msg, msgtype))
-        self._seq += 1
-        self._w.add_message(
-            self._channel(topic, msgtype),
-            log_time=max(int(time_ns), 0),
-            data=data,
-            publish_time=max(int(time_ns), 0),
-            sequence=self._seq,
-        )
+        self._add(Record(max(int(time_ns), 0), topic, msgtype, str(text), data))
 
     def write(self, result: LiveResult) -> None:
         """Record one result and the inputs it was made from."""
-        t = result.stamp_ns
-        for topic, msg in output_messages(result, self.store).items():
-            self.message(topic, OUTPUT_TOPICS[topic], msg, t)
-        T = self.store.types
-        layout = T["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0)
-        arr = T["std_msgs/msg/Float32MultiArray"](
-            layout=layout, data=result.inputs.astype("float32")
-        )
-        self.message("/habsom/inputs", "std_msgs/msg/Float32MultiArray", arr, t)
+        t = max(int(result.stamp_ns), 0)
+        self._last_ns = t
+        for rec in result_records(
+            t,
+            result.novelty,
+            winner=result.winner,
+            distance=result.winner_distance,
+            novel=result.novel,
+            inputs=result.inputs,
+        ):
+            self._add(rec)
 
-    def close(self) -> None:
-        """Write the summary and close the file."""
-        if self._fh is not None:
-            self._w.finish()  # type: ignore[no-untyped-call]  # mcap ships no annotation
-            self._fh.close()
-            self._fh = None
+    def close(self, model: Any = None) -> None:
+        """Record ``model``'s efficacies at the last result's time (where there was a result
+        and the model has them), write the summary and close the file."""
+        if self._fh is None:
+            return
+        efficacy = getattr(model, "efficacy", None)
+        if efficacy is not None and self._last_ns is not None:
+            image = efficacy_image(np.asarray(efficacy, dtype=np.float64), self._last_ns)
+            self.message(EFFICACY_TOPIC, CHANNELS[EFFICACY_TOPIC], image, self._last_ns)
+        self._w.finish()  # type: ignore[no-untyped-call]  # mcap ships no annotation
+        self._fh.close()
+        self._fh = None

@@ -1,0 +1,57 @@
+"""``habsom live --record``: the recording holds the channels ``habsom score --out x.mcap``
+writes, with the same messages at the same times."""
+
+from __future__ import annotations
+
+import subprocess
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from habsom.io.mcap_out import CHANNELS, EFFICACY_TOPIC
+from tests.live.helpers import habsom_cmd
+
+ROOT = Path(__file__).resolve().parents[2]
+BAG = ROOT / "data/ros-laserscan/scan_tools_demo_big.bag"
+
+
+def _read(path: Path) -> tuple[dict[str, str], dict[str, list[tuple[int, Any]]]]:
+    from rosbags.highlevel import AnyReader
+
+    got: dict[str, list[tuple[int, Any]]] = defaultdict(list)
+    with AnyReader([path]) as r:
+        topics = {c.topic: c.msgtype for c in r.connections}
+        for c, t, raw in r.messages():
+            got[c.topic].append((t, r.deserialize(raw, c.msgtype)))
+    return topics, got
+
+
+def _values(msg: Any) -> Any:
+    if hasattr(msg, "height"):  # an Image: its shape, encoding and pixels
+        return (msg.height, msg.width, msg.encoding, msg.data.tobytes())
+    data = msg.data
+    return data.tobytes() if isinstance(data, np.ndarray) else data
+
+
+def test_the_live_recording_has_the_channels_and_messages_of_score(tmp_path: Path) -> None:
+    rec, ref = tmp_path / "rec.mcap", tmp_path / "ref.mcap"
+    for cmd in (
+        habsom_cmd("live", str(BAG), "--fast", "--threshold", "0.6", "--record", str(rec)),
+        habsom_cmd("score", str(BAG), "--threshold", "0.6", "--out", str(ref)),
+    ):
+        res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+        assert res.returncode == 0, res.stderr
+    live_topics, live = _read(rec)
+    score_topics, score = _read(ref)
+    assert live_topics == score_topics == CHANNELS
+    for topic in CHANNELS:
+        assert len(live[topic]) == len(score[topic]) > 0, topic
+        assert [t for t, _ in live[topic]] == [t for t, _ in score[topic]], topic
+        assert [_values(m) for _, m in live[topic]] == [_values(m) for _, m in score[topic]], topic
+    assert len(live["/habsom/novelty"]) == 360
+    ((t_eff, _),) = live[EFFICACY_TOPIC]  # once, at the last scan's time
+    assert t_eff == live["/habsom/novelty"][-1][0]
+    flags = [m.data for _, m in live["/habsom/novel"]]
+    assert any(flags) and not all(flags)  # the values compared say something
