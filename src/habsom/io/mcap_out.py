@@ -35,9 +35,12 @@ from habsom.errors import InputError
 
 __all__ = [
     "CHANNELS",
+    "DISTANCE_TOPIC",
     "EFFICACY_TOPIC",
     "INPUTS_TOPIC",
     "NOVELTY_TOPIC",
+    "NOVEL_TOPIC",
+    "WINNER_TOPIC",
     "Record",
     "efficacy_image",
     "msgdef",

@@ -20,10 +20,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.io.mcap_out import CHANNELS, Record, msgdef, result_records, ros2_store
+from habsom.io.mcap_out import CHANNELS, Record, msgdef, ros2_store
 from habsom.io.stream import Scan
 from habsom.live.messages import LASER
 from habsom.live.scorer import LiveResult
+from habsom.live.sinks import live_records
 
 if TYPE_CHECKING:
     from habsom.models.base import NoveltyModel
@@ -150,18 +151,9 @@ class FoxgloveSink:
         eff = None
         now = time.monotonic()
         if model is not None and now - self._last_eff >= self.efficacy_every_s:
-            eff = np.asarray(getattr(model, "efficacy", None), dtype=np.float64)
+            eff = getattr(model, "efficacy", None)
             self._last_eff = now
-        t = max(int(result.stamp_ns), 0)
-        for rec in result_records(
-            t,
-            result.novelty,
-            winner=result.winner,
-            distance=result.winner_distance,
-            novel=result.novel,
-            inputs=result.inputs,
-            efficacy=eff,
-        ):
+        for rec in live_records(result, efficacy=eff):
             self._log(rec)
 
     def close(self) -> None:

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.errors import InputError
+from habsom.io.mcap_out import CHANNELS, NOVEL_TOPIC, NOVELTY_TOPIC, WINNER_TOPIC
 
 __all__ = [
     "BOOL",
@@ -40,12 +41,8 @@ FLOAT32 = "std_msgs/msg/Float32"
 INT32 = "std_msgs/msg/Int32"
 BOOL = "std_msgs/msg/Bool"
 
-#: What ``habsom live`` publishes: topic -> type (novelty, winner, novel flag).
-OUTPUT_TOPICS: dict[str, str] = {
-    "/habsom/novelty": FLOAT32,
-    "/habsom/winner": INT32,
-    "/habsom/novel": BOOL,
-}
+#: What ``habsom live`` publishes: topic -> type (novelty, winner, novel flag), as recorded.
+OUTPUT_TOPICS: dict[str, str] = {t: CHANNELS[t] for t in (NOVELTY_TOPIC, WINNER_TOPIC, NOVEL_TOPIC)}
 
 _SHORT = {
     "LaserScan": LASER,

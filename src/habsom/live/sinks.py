@@ -17,7 +17,7 @@ from habsom.io.mcap_out import CHANNELS, EFFICACY_TOPIC, Record, efficacy_image,
 from habsom.live.messages import BOOL, FLOAT32, INT32, OUTPUT_TOPICS
 from habsom.live.scorer import LiveResult
 
-__all__ = ["CsvSink", "McapRecorder", "Sink", "TransportSink", "output_messages"]
+__all__ = ["CsvSink", "McapRecorder", "Sink", "TransportSink", "live_records", "output_messages"]
 
 _NOVELTY, _WINNER, _NOVEL = OUTPUT_TOPICS
 
@@ -36,6 +36,21 @@ def output_messages(result: LiveResult, store: Any) -> dict[str, Any]:
         _WINNER: T[INT32](data=int(result.winner)),
         _NOVEL: T[BOOL](data=bool(result.novel)),
     }
+
+
+def live_records(result: LiveResult, *, efficacy: Any = None) -> list[Record]:
+    """The result as the messages of :data:`habsom.io.mcap_out.CHANNELS`, serialised, at its
+    scan's time: novelty, winner, winner's distance (where known), novel flag, inputs, and
+    ``efficacy`` (the map's, where given)."""
+    return result_records(
+        max(int(result.stamp_ns), 0),
+        result.novelty,
+        winner=result.winner,
+        distance=result.winner_distance,
+        novel=result.novel,
+        inputs=result.inputs,
+        efficacy=None if efficacy is None else np.asarray(efficacy, dtype=np.float64),
+    )
 
 
 class Sink(Protocol):
@@ -147,16 +162,9 @@ class McapRecorder:
 
     def write(self, result: LiveResult) -> None:
         """Record one result and the inputs it was made from."""
-        t = max(int(result.stamp_ns), 0)
-        self._last_ns = t
-        for rec in result_records(
-            t,
-            result.novelty,
-            winner=result.winner,
-            distance=result.winner_distance,
-            novel=result.novel,
-            inputs=result.inputs,
-        ):
+        records = live_records(result)
+        self._last_ns = records[0].time_ns
+        for rec in records:
             self._add(rec)
 
     def close(self, model: Any = None) -> None:
