@@ -1,7 +1,8 @@
-"""Write small ROS bags and MCAP files with rosbags, for the round-trip tests."""
+"""Write small ROS bags and MCAP files with rosbags, for the round-trip tests; read them back."""
 
 from __future__ import annotations
 
+from collections import defaultdict
 from pathlib import Path
 from typing import Any, Literal
 
@@ -16,11 +17,27 @@ T0 = 1_700_000_000 * 10**9
 DT = 100_000_000  # 10 Hz
 
 
-def _hdr(ts: Any, t: int, frame: str) -> Any:
+def _hdr(ts: Any, t: int, frame: str, seq: int = 0) -> Any:
     Time = ts.types["builtin_interfaces/msg/Time"]
     Header = ts.types["std_msgs/msg/Header"]
-    seq = {"seq": 0} if "seq" in Header.__dataclass_fields__ else {}
-    return Header(stamp=Time(sec=t // 10**9, nanosec=t % 10**9), frame_id=frame, **seq)
+    number = {"seq": seq} if "seq" in Header.__dataclass_fields__ else {}
+    return Header(stamp=Time(sec=t // 10**9, nanosec=t % 10**9), frame_id=frame, **number)
+
+
+def laser_scan(ts: Any, t: int, ranges: NDArray[Any], seq: int = 0) -> Any:
+    """A ``sensor_msgs/LaserScan`` of ``ts`` at time ``t`` (ns): beams over -2..2 rad, 0.1..5 m."""
+    return ts.types["sensor_msgs/msg/LaserScan"](
+        header=_hdr(ts, t, "laser", seq),
+        angle_min=-2.0,
+        angle_max=2.0,
+        angle_increment=4.0 / (len(ranges) - 1),
+        time_increment=0.0,
+        scan_time=0.1,
+        range_min=0.1,
+        range_max=5.0,
+        ranges=np.asarray(ranges, dtype=np.float32),
+        intensities=np.zeros(0, dtype=np.float32),
+    )
 
 
 def _open(
@@ -109,21 +126,21 @@ def write_scans(
     ts = ts1 or get_typestore(Stores.ROS2_HUMBLE)
     Scan = ts.types["sensor_msgs/msg/LaserScan"]
     ser = ts.serialize_ros1 if ros == "1" else ts.serialize_cdr
-    n = scans.shape[1]
     with writer:
         conn = writer.add_connection("/scan", Scan.__msgtype__, typestore=ts)
         for i, r in enumerate(scans):
             t = T0 + i * DT
-            msg = Scan(
-                header=_hdr(ts, t, "laser"),
-                angle_min=-2.0,
-                angle_max=2.0,
-                angle_increment=4.0 / (n - 1),
-                time_increment=0.0,
-                scan_time=0.1,
-                range_min=0.1,
-                range_max=5.0,
-                ranges=r.astype(np.float32),
-                intensities=np.zeros(0, dtype=np.float32),
-            )
-            writer.write(conn, t, ser(msg, Scan.__msgtype__))
+            writer.write(conn, t, ser(laser_scan(ts, t, r), Scan.__msgtype__))
+
+
+def read_messages(path: Path) -> tuple[dict[str, str], dict[str, list[tuple[int, Any]]]]:
+    """A bag's or an MCAP file's topics (topic -> type) and messages (topic -> [(time ns,
+    message)]), read with rosbags."""
+    from rosbags.highlevel import AnyReader
+
+    got: dict[str, list[tuple[int, Any]]] = defaultdict(list)
+    with AnyReader([path]) as r:
+        topics = {c.topic: c.msgtype for c in r.connections}
+        for c, t, raw in r.messages():
+            got[c.topic].append((t, r.deserialize(raw, c.msgtype)))
+    return topics, got

@@ -15,6 +15,7 @@ from rosbags.typesys import Stores, get_typestore
 from habsom.errors import InputError
 from habsom.io import read_log
 from habsom.io._ros1 import MAX_CHUNK_BYTES
+from tests.io.bags import laser_scan
 
 T0 = 1_700_000_000 * 10**9
 DT = 100_000_000
@@ -24,33 +25,17 @@ def write_laser_bag(path: Path, scans: np.ndarray, compression: str | None, chun
     """LaserScans over -2..2 rad; ``chunk`` bytes per chunk (small: several chunks)."""
     ts: Any = get_typestore(Stores.ROS1_NOETIC)
     Scan = ts.types["sensor_msgs/msg/LaserScan"]
-    Header = ts.types["std_msgs/msg/Header"]
-    Time = ts.types["builtin_interfaces/msg/Time"]
     w = Writer(path)
     if compression == "bz2":
         w.set_compression(Writer.CompressionFormat.BZ2)
     elif compression == "lz4":
         w.set_compression(Writer.CompressionFormat.LZ4)
     w.chunk_threshold = chunk
-    n = scans.shape[1]
     with w:
         conn = w.add_connection("/scan", Scan.__msgtype__, typestore=ts)
         for i, r in enumerate(scans):
             t = T0 + i * DT
-            hdr = Header(seq=i, stamp=Time(sec=t // 10**9, nanosec=t % 10**9), frame_id="laser")
-            msg = Scan(
-                header=hdr,
-                angle_min=-2.0,
-                angle_max=2.0,
-                angle_increment=4.0 / (n - 1),
-                time_increment=0.0,
-                scan_time=0.1,
-                range_min=0.1,
-                range_max=5.0,
-                ranges=r.astype(np.float32),
-                intensities=np.zeros(0, dtype=np.float32),
-            )
-            w.write(conn, t, ts.serialize_ros1(msg, Scan.__msgtype__))
+            w.write(conn, t, ts.serialize_ros1(laser_scan(ts, t, r, seq=i), Scan.__msgtype__))
 
 
 @pytest.fixture(scope="module")

@@ -4,28 +4,17 @@ writes, with the same messages at the same times."""
 from __future__ import annotations
 
 import subprocess
-from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from habsom.io.mcap_out import CHANNELS, EFFICACY_TOPIC
+from tests.io.bags import read_messages
 from tests.live.helpers import habsom_cmd
 
 ROOT = Path(__file__).resolve().parents[2]
 BAG = ROOT / "data/ros-laserscan/scan_tools_demo_big.bag"
-
-
-def _read(path: Path) -> tuple[dict[str, str], dict[str, list[tuple[int, Any]]]]:
-    from rosbags.highlevel import AnyReader
-
-    got: dict[str, list[tuple[int, Any]]] = defaultdict(list)
-    with AnyReader([path]) as r:
-        topics = {c.topic: c.msgtype for c in r.connections}
-        for c, t, raw in r.messages():
-            got[c.topic].append((t, r.deserialize(raw, c.msgtype)))
-    return topics, got
 
 
 def _values(msg: Any) -> Any:
@@ -43,8 +32,8 @@ def test_the_live_recording_has_the_channels_and_messages_of_score(tmp_path: Pat
     ):
         res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
         assert res.returncode == 0, res.stderr
-    live_topics, live = _read(rec)
-    score_topics, score = _read(ref)
+    live_topics, live = read_messages(rec)
+    score_topics, score = read_messages(ref)
     assert live_topics == score_topics == CHANNELS
     for topic in CHANNELS:
         assert len(live[topic]) == len(score[topic]) > 0, topic

@@ -3,7 +3,6 @@ updates the page's novelty trace and heat map as it runs, with the stream's own 
 
 from __future__ import annotations
 
-import re
 import signal
 import subprocess
 import sys
@@ -15,6 +14,7 @@ import numpy as np
 
 from habsom.io import read_csv
 from habsom.state import load_state
+from tests.viz.servers import listening, start
 
 ROOT = Path(__file__).resolve().parents[2]
 BAG = ROOT / "data" / "ros-laserscan" / "scan_tools_demo_big.bag"
@@ -34,27 +34,13 @@ _STATE = """() => ({
 })"""
 
 
-def _listening(port: int) -> set[str]:
-    """Local IPv4 addresses listening on ``port`` (from /proc/net/tcp)."""
-    found = set()
-    for line in Path("/proc/net/tcp").read_text().splitlines()[1:]:
-        local, state = line.split()[1], line.split()[3]
-        addr, p = local.split(":")
-        if int(p, 16) == port and state == "0A":
-            found.add(".".join(str(b) for b in reversed(bytes.fromhex(addr))))
-    return found
+VIEW_AT = r"view at (http://127\.0\.0\.1:\d+/)"
 
 
 def _start(tmp: Path, *extra: str) -> tuple[subprocess.Popen[str], str]:
-    cmd = [str(HABSOM), "live", str(BAG), "--view", "--view-port", "0", *extra]
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, cwd=tmp)
-    assert proc.stderr is not None
-    for line in proc.stderr:
-        m = re.search(r"view at (http://127\.0\.0\.1:\d+/)", line)
-        if m:
-            return proc, m.group(1)
-    proc.kill()
-    raise AssertionError("the view's address was not printed")
+    return start(
+        [str(HABSOM), "live", str(BAG), "--view", "--view-port", "0", *extra], VIEW_AT, tmp
+    )
 
 
 def test_replay_updates_the_page_with_the_stream_s_values(tmp_path: Path) -> None:
@@ -64,7 +50,7 @@ def test_replay_updates_the_page_with_the_stream_s_values(tmp_path: Path) -> Non
     proc, url = _start(tmp_path, "--speed", "2", "--out", str(table), "--state", str(state))
     snaps: list[dict[str, Any]] = []
     try:
-        assert _listening(int(url.rsplit(":", 1)[1].strip("/"))) == {"127.0.0.1"}
+        assert listening(int(url.rsplit(":", 1)[1].strip("/"))) == {"127.0.0.1"}
         with sync_playwright() as pw:
             browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
             page = browser.new_page(viewport={"width": 1300, "height": 820})
@@ -120,16 +106,7 @@ def test_replay_updates_the_page_with_the_stream_s_values(tmp_path: Path) -> Non
 
 
 def _serve(tmp: Path, *args: str) -> tuple[subprocess.Popen[str], str]:
-    proc = subprocess.Popen(
-        [str(HABSOM), "view", *args, "--port", "0"], stderr=subprocess.PIPE, text=True, cwd=tmp
-    )
-    assert proc.stderr is not None
-    for line in proc.stderr:
-        m = re.search(r"view at (http://127\.0\.0\.1:\d+/)", line)
-        if m:
-            return proc, m.group(1)
-    proc.kill()
-    raise AssertionError("the view's address was not printed")
+    return start([str(HABSOM), "view", *args, "--port", "0"], VIEW_AT, tmp)
 
 
 def test_view_of_a_finished_log_and_of_a_score_output_has_a_slider(tmp_path: Path) -> None:

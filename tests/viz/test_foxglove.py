@@ -18,22 +18,12 @@ from websockets.typing import Subprotocol
 
 from habsom.io import read_csv
 from habsom.io.mcap_out import CHANNELS, ros2_store
+from tests.viz.servers import listening, start
 
 ROOT = Path(__file__).resolve().parents[2]
 BAG = ROOT / "data" / "ros-laserscan" / "scan_tools_demo_big.bag"
 HABSOM = Path(sys.executable).parent / "habsom"
 SUBPROTOCOL = Subprotocol("foxglove.sdk.v1")  # the sdk's name of the Foxglove WebSocket protocol
-
-
-def _listening(port: int) -> set[str]:
-    """Local addresses listening on ``port`` (IPv4, from /proc/net/tcp)."""
-    found = set()
-    for line in Path("/proc/net/tcp").read_text().splitlines()[1:]:
-        local, state = line.split()[1], line.split()[3]
-        addr, p = local.split(":")
-        if int(p, 16) == port and state == "0A":
-            found.add(".".join(str(b) for b in reversed(bytes.fromhex(addr))))
-    return found
 
 
 async def _client(
@@ -66,17 +56,11 @@ def test_foxglove_server_serves_the_stream(tmp_path: Path) -> None:
     table_path = tmp_path / "live.csv"
     cmd = [str(HABSOM), "live", str(BAG), "--foxglove", "--foxglove-port", "0", "--speed", "4",
            "--out", str(table_path)]  # fmt: skip
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    proc, printed = start(cmd, r"ws://127\.0\.0\.1:(\d+)", tmp_path)
     try:
         assert proc.stderr is not None
-        port = None
-        for line in proc.stderr:
-            m = re.search(r"ws://127\.0\.0\.1:(\d+)", line)
-            if m:
-                port = int(m.group(1))
-                break
-        assert port is not None, "the server's address was not printed"
-        assert _listening(port) == {"127.0.0.1"}  # loopback only, by default
+        port = int(printed)
+        assert listening(port) == {"127.0.0.1"}  # loopback only, by default
         channels, got = asyncio.run(asyncio.wait_for(_client(port, proc), timeout=120))
         rest = proc.stderr.read()
         assert proc.wait(timeout=60) == 0, rest

@@ -14,6 +14,7 @@ from typer.testing import CliRunner
 from habsom.cli.app import app
 from habsom.io import read_csv
 from habsom.io.mcap_out import CHANNELS
+from tests.io.bags import read_messages
 
 ROOT = Path(__file__).resolve().parents[2]
 BAG = ROOT / "data" / "ros-laserscan" / "scan_tools_demo_big.bag"
@@ -33,20 +34,9 @@ def scored(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Any]:
     return out, read_csv(table)
 
 
-def _rosbags(path: Path) -> tuple[dict[str, str], dict[str, list[tuple[int, Any]]]]:
-    from rosbags.highlevel import AnyReader
-
-    got: dict[str, list[tuple[int, Any]]] = defaultdict(list)
-    with AnyReader([path]) as r:
-        topics = {c.topic: c.msgtype for c in r.connections}
-        for c, t, raw in r.messages():
-            got[c.topic].append((t, r.deserialize(raw, c.msgtype)))
-    return topics, got
-
-
-def test_every_channel_reads_back_with_rosbags(scored: tuple[Path, Any]) -> None:
+def test_every_channel_reads_back_withread_messages(scored: tuple[Path, Any]) -> None:
     out, table = scored
-    topics, got = _rosbags(out)
+    topics, got = read_messages(out)
     assert {k: topics[k] for k in CHANNELS} == CHANNELS
     assert topics["/scan"] == "sensor_msgs/msg/LaserScan"
     want_ns = np.round(table.column("time_s") * 1e9).astype(np.int64)
@@ -77,7 +67,7 @@ def test_copied_scans_equal_the_bag_s_own(scored: tuple[Path, Any]) -> None:
     from habsom.io.rosbag import open_bag
 
     out, _ = scored
-    _, got = _rosbags(out)
+    _, got = read_messages(out)
     with open_bag(BAG) as (reader, _):
         conns = [c for c in reader.connections if c.topic == "/scan"]
         original: list[tuple[int, Any]] = [
