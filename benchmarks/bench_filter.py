@@ -10,8 +10,9 @@ round, and the targets:
   rounds;
 * learning ``process`` >= 40x the obvious NumPy step and >= 50x MiniSom;
 * streaming ``step`` not slower than with the generic kernel, and >= 5x MiniSom;
-* non-learning ``process`` >= 100x the obvious NumPy step, with BLAS pinned to one thread
-  against OpenBLAS's own threads;
+* non-learning ``process`` >= 100x the obvious NumPy step (its default path: the exact direct
+  kernel on every core, ``habsom._kernels_score``), against the matrix-product path with
+  OpenBLAS's own threads;
 * exactness: a million learning steps of each of a uniform, a piecewise-constant (exact
   ties) and the real UCI stream, bit-identical to the plain NumPy reference
   (``tests/kernels/vector_reference.py``: novelty, winners, weights and efficacies);
@@ -38,7 +39,7 @@ from numpy.typing import NDArray
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # run from any folder: `benchmarks` and `tests` importable
 from benchmarks._timing import Case, measure, paired_ratio, samples  # noqa: E402
-from habsom import NoveltyFilter, _blas  # noqa: E402
+from habsom import NoveltyFilter, _blas, _kernels_score  # noqa: E402
 from tests.kernels.streams import piecewise, uci, uniform  # noqa: E402
 from tests.kernels.vector_reference import VectorReference  # noqa: E402
 
@@ -50,7 +51,7 @@ LEARN_OLD = "generic kernel: process (learning)"
 STEP = "habsom step (streaming)"
 STEP_OLD = "generic kernel: step (streaming)"
 RO = "habsom process (learn=False)"
-RO_FREE = "habsom process (learn=False), BLAS threads not pinned"
+RO_FREE = "matrix-product path (learn=False), BLAS threads not pinned"
 NPY = "obvious NumPy step"
 NPY_RO = "obvious NumPy step (learn=False)"
 MINISOM = "MiniSom winner + update"
@@ -86,12 +87,15 @@ def _generic(f: NoveltyFilter) -> NoveltyFilter:
 
 
 def _unpinned(run: Callable[[], object]) -> Callable[[], object]:
+    """``run`` on the matrix-product path with BLAS's own threads (how it ran before pinning)."""
+
     def call() -> object:
-        old, _blas.THREADS = _blas.THREADS, None
+        old = (_blas.THREADS, _kernels_score.DIRECT_MAX_DIM)
+        _blas.THREADS, _kernels_score.DIRECT_MAX_DIM = None, 0
         try:
             return run()
         finally:
-            _blas.THREADS = old
+            _blas.THREADS, _kernels_score.DIRECT_MAX_DIM = old
 
     return call
 
@@ -254,7 +258,7 @@ def report(args: argparse.Namespace, command: str) -> tuple[str, str]:
         ("learning process / obvious NumPy step", ratio(LEARN, NPY), 40, "x"),
         ("streaming step / generic kernel's step", step_old, 1.0, "x"),
         ("learn=False process / obvious NumPy step (learning)", ratio(RO, NPY), 100, "x"),
-        ("learn=False process, BLAS on one thread / BLAS's own threads", pin, 1.0, "x"),
+        ("learn=False process / matrix-product path, BLAS's own threads", pin, 1.0, "x"),
     ]
     if MINISOM in s:
         rows.insert(3, ("learning process / MiniSom", ratio(LEARN, MINISOM), 50, "x"))
@@ -284,7 +288,7 @@ def report(args: argparse.Namespace, command: str) -> tuple[str, str]:
         summary += f" and ~{med[LEARN] / med[MINISOM]:.0f}x MiniSom"
     summary += (
         f"; streaming `step` {step_old[0]:.2f}x the generic kernel's; non-learning `process` "
-        f"~{med[RO] / med[NPY]:.0f}x the NumPy step, {pin[0]:.0f}x faster with BLAS on one thread"
+        f"~{med[RO] / med[NPY]:.0f}x the NumPy step, {pin[0]:.0f}x the matrix-product path with BLAS's own threads"
     )
 
     if args.exact_steps:

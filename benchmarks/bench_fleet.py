@@ -7,10 +7,12 @@ make the fleet smaller, ``--big`` the long log shorter). Prints Markdown:
   ``--no-learn``): a process pool of one worker against one of two, and a local Dask cluster
   of two workers against the pool of two (Dask's overhead), interleaved rounds, ratios taken
   within each round;
-* non-learning winners of one ``--big``-scan log (10x10 map, 16 inputs) on every core (the
-  parallel exact kernel, ``habsom._kernels_score``) against the same kernel on one thread, the serial
-  BLAS path (one BLAS thread, and BLAS's own threads), and an obvious NumPy version, in the
-  same rounds (the two slow ones on the first 2 % of the scans: rates are per scan); targets >= 5M scans/s and >= 100x NumPy. Wall time and process CPU time.
+* non-learning scoring of one ``--big``-scan log (10x10 map, 16 inputs) with
+  ``NoveltyFilter.score``: its default (the exact direct kernel on every core, see
+  ``habsom._kernels_score``) against the same on one thread, the matrix-product path that was
+  the default before (one BLAS thread; and BLAS's own threads) and an obvious NumPy version, in
+  the same rounds (the two slow ones on the first 2 % of the scans: rates are per scan);
+  targets >= 5M scans/s and >= 100x NumPy. Wall time and process CPU time.
 
 The machine's load average is printed beside the numbers: on a shared machine, ratios taken
 in the same rounds are what count.
@@ -24,8 +26,9 @@ import statistics
 import sys
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -129,11 +132,32 @@ def numpy_scores(
     return out
 
 
-def bench_big(n: int, rounds: int) -> None:
-    import numba
-    from threadpoolctl import threadpool_limits
+@contextmanager
+def _setting(threads: int | None, direct: bool = True, blas: int | None = 1) -> Iterator[None]:
+    """Scoring with ``threads`` threads, the direct kernel or not, BLAS pinned or not."""
+    from habsom import _blas
+    from habsom import _kernels_score as KS
 
-    from habsom import NoveltyFilter, _blas
+    old = (os.environ.get(KS.THREADS_ENV), KS.DIRECT_MAX_DIM, _blas.THREADS)
+    if threads is None:
+        os.environ.pop(KS.THREADS_ENV, None)
+    else:
+        os.environ[KS.THREADS_ENV] = str(threads)
+    KS.DIRECT_MAX_DIM = old[1] if direct else 0
+    _blas.THREADS = blas
+    try:
+        yield
+    finally:
+        if old[0] is None:
+            os.environ.pop(KS.THREADS_ENV, None)
+        else:
+            os.environ[KS.THREADS_ENV] = old[0]
+        KS.DIRECT_MAX_DIM, _blas.THREADS = old[1], old[2]
+
+
+def bench_big(n: int, rounds: int) -> None:
+    from habsom import NoveltyFilter
+    from habsom import _kernels_score as KS
 
     rng = np.random.default_rng(0)
     f = NoveltyFilter(16, rows=10, cols=10, seed=0)
@@ -142,62 +166,34 @@ def bench_big(n: int, rounds: int) -> None:
     W = f.state_arrays()["weights"].reshape(100, 16)
     y = f.state_arrays()["efficacy"].reshape(100)
     small = X[: max(n // 50, 10_000)]
-    cores = int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]
+    cores = KS.threads()
 
-    from habsom import _kernels_score as KS
-    from habsom.filter import _EPS
+    def run(
+        threads: int | None, direct: bool = True, blas: int | None = 1, X: NDArray[np.float64] = X
+    ) -> Callable[[], object]:
+        def go() -> object:
+            with _setting(threads, direct, blas):
+                return f.score(X)
 
-    wt0 = np.ascontiguousarray(W.T)
-    w20 = np.einsum("ij,ij->j", wt0, wt0)
+        return go
 
-    def kernel() -> NDArray[np.int64]:
-        out = np.empty(n, dtype=np.int64)
-        KS.winners_parallel(wt0, X, w20, 16.0 * 20 * _EPS, float(w20.max()), out)
-        return out
-
-    def parallel() -> object:
-        numba.set_num_threads(cores)
-        return y[kernel()]
-
-    def one_thread() -> object:
-        numba.set_num_threads(1)
-        try:
-            return y[kernel()]
-        finally:
-            numba.set_num_threads(cores)
-
-    def serial(threads: int | None, X: NDArray[np.float64] = X) -> Callable[[], object]:
-        n = len(X)
-
-        def run() -> object:
-            old = _blas.THREADS
-            _blas.THREADS = threads
-            try:
-                out = np.empty(n, dtype=np.int64)
-                wt = f._wt  # the serial exact path, chunk by chunk, as before
-                from habsom import _kernels as K
-                from habsom.filter import _CHUNK, _EPS
-
-                w2 = np.einsum("ij,ij->j", wt, wt)
-                with _blas.blas_threads(n, wt.size) if threads else threadpool_limits(None):
-                    for lo in range(0, n, _CHUNK):
-                        Xc = X[lo : lo + _CHUNK]
-                        x2 = np.einsum("ij,ij->i", Xc, Xc)
-                        tol = 16.0 * 20 * _EPS * (w2.max() + x2) + 1e-300
-                        K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[lo : lo + _CHUNK])
-                return out
-            finally:
-                _blas.THREADS = old
-
-        return run
-
-    same = np.array_equal(kernel(), np.asarray(serial(1)()))
-    print(f"\nparallel winners identical to the serial exact path on all {n:,} scans: {same}")
+    with _setting(None):
+        first = f.score(X)
+    with _setting(1, direct=False):
+        same = bool(np.array_equal(first, f.score(X)))
+    print(
+        f"\n`NoveltyFilter.score` on all {cores} threads gives the same novelty as the "
+        f"one-thread matrix-product path on all {n:,} scans: {same}"
+    )
     cases: list[tuple[str, Callable[[], object], int]] = [
-        (f"parallel kernel ({cores} threads)", parallel, n),
-        ("parallel kernel, 1 thread", one_thread, n),
-        ("serial BLAS path, 1 BLAS thread", serial(1), n),
-        ("serial BLAS path, BLAS's own threads", serial(None, small), len(small)),
+        (f"`score`, {cores} threads (default)", run(None), n),
+        ("`score`, 1 thread", run(1), n),
+        ("matrix-product path, 1 BLAS thread, 1 thread", run(1, direct=False), n),
+        (
+            "matrix-product path, BLAS's own threads",
+            run(1, direct=False, blas=None, X=small),
+            len(small),
+        ),
         ("obvious NumPy", lambda: numpy_scores(W, y, small), len(small)),
     ]
     wall: dict[str, list[float]] = {c[0]: [] for c in cases}
@@ -219,17 +215,20 @@ def bench_big(n: int, rounds: int) -> None:
         )
     p = cases[0][0]
     vs_np = paired_ratio(wall[p], wall["obvious NumPy"])
-    vs_one = paired_ratio(wall[p], wall["parallel kernel, 1 thread"])
-    vs_blas = paired_ratio(wall[p], wall["serial BLAS path, BLAS's own threads"])
+    vs_one = paired_ratio(wall[p], wall["`score`, 1 thread"])
+    vs_old = paired_ratio(wall[p], wall["matrix-product path, 1 BLAS thread, 1 thread"])
+    vs_blas = paired_ratio(wall[p], wall["matrix-product path, BLAS's own threads"])
     rate = statistics.median(wall[p])
     print(
-        f"\nparallel / NumPy: {vs_np[0]:.0f}x (range {vs_np[1]:.0f}-{vs_np[2]:.0f}); target >= 100x: {'met' if vs_np[0] >= 100 else 'NOT met'}"
+        f"\ndefault / NumPy: {vs_np[0]:.0f}x (range {vs_np[1]:.0f}-{vs_np[2]:.0f}); target >= 100x: {'met' if vs_np[0] >= 100 else 'NOT met'}"
     )
     print(
-        f"parallel / one thread: {vs_one[0]:.2f}x; parallel / BLAS's own threads: {vs_blas[0]:.2f}x"
+        f"default / 1 thread: {vs_one[0]:.2f}x; default / matrix-product path: {vs_old[0]:.2f}x; "
+        f"default / BLAS's own threads: {vs_blas[0]:.1f}x"
     )
     print(
-        f"parallel rate {rate / 1e6:.2f}M scans/s; target >= 5M: {'met' if rate >= 5e6 else 'NOT met'} (wall time on a machine with {_load()})"
+        f"default rate {rate / 1e6:.2f}M scans/s (range {min(wall[p]) / 1e6:.2f}-{max(wall[p]) / 1e6:.2f}M); "
+        f"target >= 5M: {'met' if rate >= 5e6 else 'NOT met'} (wall time; {_load()})"
     )
 
 

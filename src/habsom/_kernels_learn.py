@@ -78,6 +78,7 @@ class Kernels(NamedTuple):
     dim: int
     process: Callable[..., None]
     step: Callable[..., float]
+    winners: Callable[..., None]
 
 
 @functools.cache
@@ -357,10 +358,20 @@ def _make(D: int) -> Kernels:
         aux[_A_EFFICACY] = yc
         return novelty
 
+    def winners(wt: np.ndarray, X: np.ndarray, out: np.ndarray, sqd: np.ndarray) -> None:
+        # No update: each row's winner and its squared distance (eq. 1's sequential sum).
+        d = np.empty(wt.shape[1])
+        for t in range(X.shape[0]):
+            c = _distances(wt, X, t, d, D)
+            out[t] = c
+            sqd[t] = d[c]
+
     process.__qualname__ = f"process_dim{D}"
     step.__qualname__ = f"step_dim{D}"
+    winners.__qualname__ = f"winners_dim{D}"
     return Kernels(
         D,
         njit(cache=True, nogil=True, error_model="numpy")(process),
         njit(cache=True, nogil=True, error_model="numpy")(step),
+        njit(cache=True, nogil=True, error_model="numpy")(winners),
     )

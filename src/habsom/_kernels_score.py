@@ -1,62 +1,175 @@
-"""Parallel exact winners for non-learning scoring of one large log (numba ``prange``).
+"""Exact winners of many scans without learning, on every core.
 
-Without learning every scan is independent, so a long log splits into chunks scored on all
-cores at once. Each chunk does what :meth:`habsom.NoveltyFilter.winners` does on one core:
-the ranking ``|w_j|^2 - 2 w_j.x`` from a small product computed here (no BLAS, so no BLAS
-threads to fight the chunks' own), then the exact re-measurement of near ties by
-:func:`habsom._kernels.winners_from_products`: the same winner as ``step``, ties included.
+Without learning every scan is independent: :func:`winners` finds each row's winner (the unit
+:func:`habsom._kernels.step` would pick, ties to the lowest index) by one of two exact paths,
+and splits a long log into contiguous parts scored at once on :func:`threads` threads.
+
+* **Direct** (small maps with short inputs): the length-specialised kernel of
+  :mod:`habsom._kernels_learn` sums eq. 1 unit by unit in the order ``i = 0, 1, ...``,
+  vectorised across units. These are the bits ``step`` compares, so there is nothing to
+  re-measure, and each row's squared winner distance comes for free.
+* **Matrix product** (larger maps or longer inputs, where a BLAS product is faster): the
+  ranking ``|w_j|^2 - 2 w_j.x`` from one product per chunk, then the exact re-measurement of
+  near ties by :func:`habsom._kernels.winners_from_products`. BLAS is pinned to one thread
+  for a small map (:mod:`habsom._blas`).
+
+The parts run on plain threads started for the call and joined before it returns (the numba
+kernels release the GIL): nothing is left running, so a process that forks afterwards, as a
+process pool does, is safe, which numba's own parallel loops under OpenMP are not. The
+threads only read the weights and write disjoint parts of the outputs.
 """
 
 from __future__ import annotations
 
+import os
+import threading
+from collections.abc import Callable
+from contextlib import nullcontext
+
 import numpy as np
-from numba import njit, prange
+from numpy.typing import NDArray
 
-from habsom._kernels import winners_from_products
+from habsom import _kernels as K
+from habsom import _kernels_learn as KL
+from habsom._blas import SMALL_MAP, blas_threads
 
-__all__ = ["CHUNK", "MIN_PARALLEL", "winners_parallel"]
+__all__ = [
+    "DIRECT_MAX_DIM",
+    "DIRECT_MAX_WEIGHTS",
+    "MIN_PARALLEL",
+    "THREADS_ENV",
+    "threads",
+    "uses_direct",
+    "winners",
+]
 
-#: Scans per chunk of the parallel loop.
-CHUNK = 2048
-#: Fewer scans than this go to the serial path (thread start-up costs more than it gives).
-MIN_PARALLEL = 8 * CHUNK
+#: Longest input scored by the direct kernel (measured: beyond about 32 inputs a BLAS product
+#: and the re-measurement of near ties is faster).
+DIRECT_MAX_DIM = 32
+#: Largest map (units x inputs) scored by the direct kernel (a 30x30 map of 16 inputs is).
+DIRECT_MAX_WEIGHTS = 16_384
+#: Fewer rows than this are scored on the calling thread alone (a thread costs ~0.1 ms).
+MIN_PARALLEL = 16_384
+#: Environment variable that sets the number of threads (a positive integer).
+THREADS_ENV = "HABSOM_THREADS"
+
+_CHUNK = 1024
+_EPS = float(np.finfo(np.float64).eps)
 
 
-@njit(cache=True, nogil=True, error_model="numpy", fastmath=False)
-def _products(wt: np.ndarray, X: np.ndarray, G: np.ndarray) -> None:
-    """``G = X wt`` for a small map, written out (units innermost, contiguous)."""
-    dim, units = wt.shape
-    for t in range(X.shape[0]):
-        for j in range(units):
-            G[t, j] = 0.0
-        for i in range(dim):
-            x = X[t, i]
-            for j in range(units):
-                G[t, j] += x * wt[i, j]
+def threads() -> int:
+    """Threads for scoring one long log: ``$HABSOM_THREADS``, else every core this process may use.
 
-
-@njit(cache=True, parallel=True, error_model="numpy")
-def winners_parallel(
-    wt: np.ndarray, X: np.ndarray, w2: np.ndarray, coef: float, w2max: float, out: np.ndarray
-) -> None:
-    """Exact winners of every row of ``X`` (shape ``(n, dim)``) into ``out``, chunks in parallel.
-
-    ``coef`` scales the rounding bound ``coef * (w2max + |x|^2)`` within which units are
-    re-measured exactly (as in the serial path).
+    Raises
+    ------
+    ValueError
+        If ``HABSOM_THREADS`` is set to anything but a positive integer.
     """
-    n = X.shape[0]
+    raw = os.environ.get(THREADS_ENV, "").strip()
+    if raw:
+        try:
+            n = int(raw)
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise ValueError(f"{THREADS_ENV} must be a positive integer, got {raw!r}")
+        return n
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def uses_direct(dim: int, units: int) -> bool:
+    """Whether a map of ``units`` units and ``dim`` inputs is scored by the direct kernel."""
+    return dim <= min(DIRECT_MAX_DIM, KL.MAX_DIM) and dim * units <= DIRECT_MAX_WEIGHTS
+
+
+def winners(
+    wt: NDArray[np.float64],
+    X: NDArray[np.float64],
+    out: NDArray[np.int64],
+    sqd: NDArray[np.float64],
+    *,
+    n_threads: int | None = None,
+) -> bool:
+    """Each row's exact winner into ``out``; return whether ``sqd`` got the squared distances.
+
+    Parameters
+    ----------
+    wt : ndarray, shape (dim, units)
+        The weights, one unit per column (C-contiguous).
+    X : ndarray, shape (n, dim)
+        Valid scans (C-contiguous, finite).
+    out : ndarray of int64, shape (n,)
+        Receives each row's winner (row-major unit index).
+    sqd : ndarray of float64, shape (n,)
+        Receives each row's squared winner distance when the direct kernel is used.
+    n_threads : int, optional
+        Threads to use; default :func:`threads`. Short logs use one.
+
+    Returns
+    -------
+    bool
+        ``True`` if ``sqd`` holds ``sum_i (w_ci - x_i)^2`` (eq. 1's sum) for every row.
+    """
     dim, units = wt.shape
-    nchunks = (n + CHUNK - 1) // CHUNK
-    for c in prange(nchunks):
-        lo = c * CHUNK
-        hi = min(lo + CHUNK, n)
-        Xc = X[lo:hi]
-        G = np.empty((hi - lo, units))
-        _products(wt, Xc, G)
-        tol = np.empty(hi - lo)
-        for t in range(hi - lo):
-            s = 0.0
-            for i in range(dim):
-                s += Xc[t, i] * Xc[t, i]
-            tol[t] = coef * (w2max + s) + 1e-300
-        winners_from_products(wt, Xc, G, w2, tol, out[lo:hi])
+    n = X.shape[0]
+    direct = uses_direct(dim, units)
+    part: Callable[[int, int], None]
+    if direct:
+        kern = KL.kernels(dim)
+        assert kern is not None
+
+        def part(lo: int, hi: int) -> None:
+            kern.winners(wt, X[lo:hi], out[lo:hi], sqd[lo:hi])
+
+        pinned = False
+    else:
+        w2 = np.einsum("ij,ij->j", wt, wt)
+        w2max = float(w2.max())
+
+        def part(lo: int, hi: int) -> None:
+            for a in range(lo, hi, _CHUNK):
+                Xc = X[a : min(a + _CHUNK, hi)]
+                x2 = np.einsum("ij,ij->i", Xc, Xc)
+                # Rounding bound of |w|^2 - 2 w.x for two units compared (generous factor).
+                tol = 16.0 * (dim + 4) * _EPS * (w2max + x2) + 1e-300
+                K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[a : a + len(Xc)])
+
+        pinned = wt.size <= SMALL_MAP  # a large map keeps BLAS's own threads instead
+    k = threads() if n_threads is None else n_threads
+    if k < 1:
+        raise ValueError(f"n_threads must be at least 1, got {k}")
+    if not direct and not pinned:
+        k = 1
+    k = max(1, min(k, n // (MIN_PARALLEL // 2))) if n >= MIN_PARALLEL else 1
+    with nullcontext() if direct else blas_threads(n, wt.size):
+        _run_parts(part, n, k)
+    return direct
+
+
+def _run_parts(part: Callable[[int, int], None], n: int, k: int) -> None:
+    """``part(lo, hi)`` over ``k`` contiguous parts of ``range(n)``, the first on this thread."""
+    if k == 1:
+        part(0, n)
+        return
+    bounds = [n * i // k for i in range(k + 1)]
+    errors: list[BaseException] = []
+
+    def run(lo: int, hi: int) -> None:
+        try:
+            part(lo, hi)
+        except BaseException as exc:  # re-raised on the calling thread
+            errors.append(exc)
+
+    pool = [
+        threading.Thread(target=run, args=(bounds[i], bounds[i + 1]), daemon=True)
+        for i in range(1, k)
+    ]
+    for t in pool:
+        t.start()
+    try:
+        run(bounds[0], bounds[1])
+    finally:
+        for t in pool:
+            t.join()
+    if errors:
+        raise errors[0]

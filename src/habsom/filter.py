@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from habsom import _kernels as K
 from habsom import _kernels_learn as KL
-from habsom._blas import blas_threads
+from habsom import _kernels_score as KS
 from habsom.errors import InputError, ParameterError
 from habsom.habituation import HabituationParams
 from habsom.models.base import NoveltyReadout, Trace
@@ -32,8 +32,6 @@ DEFAULT_ROWS = 10
 DEFAULT_COLS = 10
 _MAX_RADIUS = 2**63 - 1
 # Rows scored per matrix product when not learning (bounds the temporary distance matrix).
-_CHUNK = 1024
-_EPS = float(np.finfo(np.float64).eps)
 _H = HabituationParams()
 _R = ReadoutParams()
 
@@ -501,11 +499,14 @@ class NoveltyFilter:
                 )
                 self.n_learned += n
             elif n:
-                self._winners_readonly(A, winners)
-                np.take(self._y, winners, out=eff)
+                sqd = self._winners_readonly(A, winners)
+                np.take(self._y, winners, out=eff, mode="clip")  # winners are in range
                 code = self._code
                 if measure or code != EFFICACY:
-                    K.winner_distances(self._wt, A, winners, delta)
+                    if sqd is None:
+                        K.winner_distances(self._wt, A, winners, delta)
+                    else:
+                        np.sqrt(sqd, out=delta)
                     readout_many(
                         code,
                         delta,
@@ -539,18 +540,13 @@ class NoveltyFilter:
                 self._winners_readonly(A, out)
         return out
 
-    def _winners_readonly(self, A: NDArray[np.float64], out: NDArray[np.int64]) -> None:
-        """Exact winners for many scans: one matrix product, then exact re-measurement of near ties."""
-        wt = self._wt
-        w2 = np.einsum("ij,ij->j", wt, wt)
-        w2max = float(w2.max())
-        with blas_threads(A.shape[0], wt.size):  # small maps: one BLAS thread is faster
-            for lo in range(0, A.shape[0], _CHUNK):
-                Xc = A[lo : lo + _CHUNK]
-                x2 = np.einsum("ij,ij->i", Xc, Xc)
-                # Rounding bound of |w|^2 - 2 w.x for two units compared (generous factor).
-                tol = 16.0 * (self.dim + 4) * _EPS * (w2max + x2) + 1e-300
-                K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[lo : lo + _CHUNK])
+    def _winners_readonly(
+        self, A: NDArray[np.float64], out: NDArray[np.int64]
+    ) -> NDArray[np.float64] | None:
+        """Exact winners for many scans (see :mod:`habsom._kernels_score`), on every core for a
+        long log; returns the squared winner distances where the path computed them."""
+        sqd = np.empty(A.shape[0])
+        return sqd if KS.winners(self._wt, A, out, sqd) else None
 
     # ------------------------------------------------------------------ persistence
     def state_arrays(self) -> dict[str, NDArray[Any]]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from threadpoolctl import threadpool_info, threadpool_limits
 
-from habsom import NoveltyFilter, _blas
+from habsom import NoveltyFilter, _blas, _kernels_score
 from tests.kernels.vector_reference import VectorReference
 
 
@@ -26,8 +26,9 @@ def test_small_map_products_run_on_one_thread_and_the_setting_comes_back() -> No
 
 
 def test_pinned_scoring_gives_the_same_winners() -> None:
-    f = NoveltyFilter(16, seed=0)
-    X = np.random.default_rng(1).random((3000, 16))
+    f = NoveltyFilter(48, seed=0)  # long inputs: the matrix-product path
+    assert not _kernels_score.uses_direct(48, 100)
+    X = np.random.default_rng(1).random((3000, 48))
     pinned = f.winners(X)
     old = _blas.THREADS
     try:
