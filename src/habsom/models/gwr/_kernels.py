@@ -184,6 +184,27 @@ def _calibrate(
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _neighbours_age(age: np.ndarray, s: int, hi: int, nb: np.ndarray) -> int:
+    """Step 6: every edge of ``s`` ages by one; ``nb[:n]`` gets ``s``'s neighbours in id order
+    and ``n`` is returned.
+
+    Branch-free (a select and a conditional count per slot): whether a slot is a neighbour
+    is close to a coin toss on a dense graph, which a branch would mispredict.
+    """
+    row = age[s]
+    n = 0
+    for j in range(hi):
+        linked = row[j] >= 0
+        row[j] += linked
+        nb[n] = j
+        n += linked
+    for q in range(n):
+        j = nb[q]
+        age[j, s] = row[j]
+    return n
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _learn(
     wt: np.ndarray,
     h: np.ndarray,
@@ -219,11 +240,12 @@ def _learn(
     a = np.exp(-distance)
     r = -1
     if a < p[P_AT] and h[s] < p[P_HT]:
-        for j in range(M):
-            if not alive[j]:
-                r = j
-                break
-        if r < 0:
+        if cnt[C_ALIVE] < M:  # the lowest free slot (none when every slot is taken)
+            for j in range(M):
+                if not alive[j]:
+                    r = j
+                    break
+        else:
             cnt[C_REFUSED] += 1
     if r >= 0:
         for k in range(dim):
@@ -241,30 +263,17 @@ def _learn(
             cnt[C_HI] = r + 1
         cnt[C_ALIVE] += 1
         cnt[C_INSERTED] += 1
-        # 6. the edges of s age (the list of its neighbours is made on the way).
-        n = 0
-        for j in range(cnt[C_HI]):
-            if age[s, j] >= 0:
-                age[s, j] += 1
-                age[j, s] = age[s, j]
-                nb[n] = j
-                n += 1
-    else:
+    n = _neighbours_age(age, s, cnt[C_HI], nb)
+    if r < 0:
         e = p[P_EPS_B] * h[s]
         for k in range(dim):
             wt[k, s] += e * (x[k] - wt[k, s])
         eps_n = p[P_EPS_N]
-        # Adaptation of the neighbours, then (same pass, same set of edges) step 6.
-        n = 0
-        for j in range(cnt[C_HI]):
-            if age[s, j] >= 0:
-                e = eps_n * h[j]
-                for k in range(dim):
-                    wt[k, j] += e * (x[k] - wt[k, j])
-                age[s, j] += 1
-                age[j, s] = age[s, j]
-                nb[n] = j
-                n += 1
+        for q in range(n):
+            j = nb[q]
+            e = eps_n * h[j]
+            for k in range(dim):
+                wt[k, j] += e * (x[k] - wt[k, j])
     hi = cnt[C_HI]
     # 7. habituation of the winner and its neighbours (and recovery of the rest).
     habituate(
