@@ -75,6 +75,10 @@ C_REFUSED = 4  # insertions refused because every slot was taken
 C_SEEN = 5  # scans seen by the "auto" calibration
 N_COUNTERS = 6
 
+#: The network, as the kernels take it: ``(wt, h, alive, age, deg, cnt, p, buf, prev, st,
+#: ring)`` (module docstring), the arrays themselves (the kernels change them in place).
+State = tuple[np.ndarray, ...]
+
 #: Returned by :func:`step` when the input holds a NaN or an infinity (nothing is changed).
 BAD_INPUT = -1.0
 
@@ -319,97 +323,30 @@ def _record(p: np.ndarray, st: np.ndarray, ring: np.ndarray, distance: float) ->
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def step(
-    wt: np.ndarray,
-    h: np.ndarray,
-    alive: np.ndarray,
-    age: np.ndarray,
-    deg: np.ndarray,
-    cnt: np.ndarray,
-    p: np.ndarray,
-    buf: np.ndarray,
-    prev: np.ndarray,
-    st: np.ndarray,
-    ring: np.ndarray,
-    x: np.ndarray,
+def process(
+    state: State,
+    X: np.ndarray,
     learn: bool,
     forget: bool,
     work: np.ndarray,
     iwork: np.ndarray,
-) -> float:
-    """One presentation; returns the novelty, read before any update.
-
-    ``st`` and ``ring`` are the readout's scale state (:mod:`habsom.models.readout`).
-    ``work`` holds ``3 M + 4`` floats: distances ``[0, M)``, ones ``[M, 2M)`` (set once by
-    the caller), scratch ``[2M, 3M+1)`` and the outputs ``(s, D, h_s)`` at ``[3M+1, 3M+4)``;
-    ``iwork`` holds ``M + 2`` ints (neighbour list, then ``s`` and ``t``). Returns
-    :data:`BAD_INPUT` and changes nothing when ``x`` is not finite or beyond the limit.
-    """
-    if not _valid(x, p[P_LIMIT]):
-        return BAD_INPUT
-    M = h.shape[0]
-    d = work[:M]
-    stw = iwork[M:]
-    _best_two(wt, alive, cnt[C_HI], x, d, stw)
-    s = stw[0]
-    distance = np.sqrt(d[s])
-    hs = h[s]
-    novelty = _novelty(p, st, distance, hs)
-    work[3 * M + 1] = s
-    work[3 * M + 2] = distance
-    work[3 * M + 3] = hs
-    if learn:
-        _record(p, st, ring, distance)
-        _learn(
-            wt,
-            h,
-            alive,
-            age,
-            deg,
-            cnt,
-            p,
-            buf,
-            prev,
-            x,
-            s,
-            stw[1],
-            distance,
-            forget,
-            iwork[:M],
-            work[M : 2 * M],
-            work[2 * M : 3 * M + 1],
-        )
-    return novelty
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def process(
-    wt: np.ndarray,
-    h: np.ndarray,
-    alive: np.ndarray,
-    age: np.ndarray,
-    deg: np.ndarray,
-    cnt: np.ndarray,
-    p: np.ndarray,
-    buf: np.ndarray,
-    prev: np.ndarray,
-    st: np.ndarray,
-    ring: np.ndarray,
-    X: np.ndarray,
-    learn: bool,
-    forget: bool,
     novelty: np.ndarray,
     winners: np.ndarray,
     distance: np.ndarray,
     efficacy: np.ndarray,
 ) -> None:
-    """:func:`step` on every row of ``X`` in order (rows pre-validated)."""
+    """Present every row of ``X`` in order (rows pre-validated): its novelty, winner ``s``,
+    distance ``D`` and ``h_s``, read before any update, go to the four outputs.
+
+    ``state`` is the network (:data:`State`), unpacked once. ``work`` holds ``3 M + 4``
+    floats: distances ``[0, M)``, ones ``[M, 2M)`` (set once by the caller), scratch
+    ``[2M, 3M+1)`` and room for :func:`step`'s outputs; ``iwork`` holds ``M + 3`` ints
+    (neighbour list, ``s`` and ``t``, room for :func:`step`'s winner). Nothing is allocated.
+    """
+    wt, h, alive, age, deg, cnt, p, buf, prev, st, ring = state
     M = h.shape[0]
-    d = np.empty(M)
-    ones = np.ones(M)
-    scratch = np.empty(M + 1)
-    nb = np.empty(M, dtype=np.int64)
-    stw = np.empty(2, dtype=np.int64)
+    d, ones, scratch = work[:M], work[M : 2 * M], work[2 * M : 3 * M + 1]
+    nb, stw = iwork[:M], iwork[M : M + 2]
     for i in range(X.shape[0]):
         x = X[i]
         _best_two(wt, alive, cnt[C_HI], x, d, stw)
@@ -422,22 +359,27 @@ def process(
         efficacy[i] = hs
         if learn:
             _record(p, st, ring, dist)
+            t = stw[1]
             _learn(
-                wt,
-                h,
-                alive,
-                age,
-                deg,
-                cnt,
-                p,
-                buf,
-                prev,
-                x,
-                s,
-                stw[1],
-                dist,
-                forget,
-                nb,
-                ones,
-                scratch,
+                wt, h, alive, age, deg, cnt, p, buf, prev, x, s, t, dist, forget, nb, ones, scratch
             )
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def step(
+    state: State, x: np.ndarray, learn: bool, forget: bool, work: np.ndarray, iwork: np.ndarray
+) -> float:
+    """One presentation (:func:`process` on one row); returns the novelty.
+
+    The novelty, distance and ``h_s`` are left at ``work[3M+1 : 3M+4]``, the winner at
+    ``iwork[M+2]``. Returns :data:`BAD_INPUT` and changes nothing when ``x`` is not finite
+    or beyond the limit.
+    """
+    if not _valid(x, state[6][P_LIMIT]):
+        return BAD_INPUT
+    M = state[1].shape[0]
+    o = 3 * M + 1
+    X = x.reshape((1, x.shape[0]))
+    out = work[o : o + 1], iwork[M + 2 :], work[o + 1 : o + 2], work[o + 2 : o + 3]
+    process(state, X, learn, forget, work, iwork, out[0], out[1], out[2], out[3])
+    return float(work[o])

@@ -107,10 +107,26 @@ class GrowingNoveltyFilter:
         self._ring, self._st = params.readout.initial_state()
         self._work = np.zeros(3 * M + 4)
         self._work[M : 2 * M] = 1.0
-        self._iwork = np.zeros(M + 2, dtype=np.int64)
+        self._iwork = np.zeros(M + 3, dtype=np.int64)
         self.n_learned = 0
         self._last_winner = -1
         self._warned = False
+
+    def _state(self) -> K.State:
+        """The arrays the kernels change, in :data:`~habsom.models.gwr._kernels.State` order."""
+        return (
+            self._wt,
+            self._h,
+            self._alive,
+            self._age,
+            self._deg,
+            self._cnt,
+            self._p,
+            self._buf,
+            self._prev,
+            self._st,
+            self._ring,
+        )
 
     @property
     def params(self) -> GWRParams:
@@ -244,27 +260,10 @@ class GrowingNoveltyFilter:
         if not v.flags.c_contiguous:
             v = np.ascontiguousarray(v)
         refused = self._cnt[K.C_REFUSED]
-        out = K.step(
-            self._wt,
-            self._h,
-            self._alive,
-            self._age,
-            self._deg,
-            self._cnt,
-            self._p,
-            self._buf,
-            self._prev,
-            self._st,
-            self._ring,
-            v,
-            bool(learn),
-            bool(forget),
-            self._work,
-            self._iwork,
-        )
+        out = K.step(self._state(), v, bool(learn), bool(forget), self._work, self._iwork)
         if out == K.BAD_INPUT and not (np.abs(v) <= INPUT_LIMIT).all():
             raise InputError(_bad_values(v, "scan"))
-        self._last_winner = int(self._work[3 * self._params.max_nodes + 1])
+        self._last_winner = int(self._iwork[self._params.max_nodes + 2])
         if learn:
             self.n_learned += 1
             if self._cnt[K.C_REFUSED] != refused:
@@ -279,20 +278,12 @@ class GrowingNoveltyFilter:
         if n:
             refused = self._cnt[K.C_REFUSED]
             K.process(
-                self._wt,
-                self._h,
-                self._alive,
-                self._age,
-                self._deg,
-                self._cnt,
-                self._p,
-                self._buf,
-                self._prev,
-                self._st,
-                self._ring,
+                self._state(),
                 A,
                 bool(learn),
                 bool(forget),
+                self._work,
+                self._iwork,
                 tr.novelty,
                 tr.winners,
                 tr.distance,
