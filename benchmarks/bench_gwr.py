@@ -5,18 +5,22 @@ Run: ``.venv/bin/python -m benchmarks.bench_gwr``. A network of 100 nodes on 16 
 case for the GWR: every node has about 25 edges) and the UCI robot's real sonars resampled onto
 16 inputs. The baseline is the obvious per-step NumPy implementation of the same algorithm
 (docs/gwr.md), vectorised over nodes within each step, run from the same network on the same
-scans. Prints a Markdown table of medians over interleaved rounds and the targets:
+scans. Times every case in interleaved rounds twice, by wall clock and by the process's CPU
+time, prints the load average, Markdown tables of medians and whether each target is met:
 
-* learning ``process`` >= 50x the obvious NumPy step;
+* learning ``process`` >= 50x the obvious NumPy step (per-round ratios, same round);
 * learning ``process`` >= 200,000 scans/s.
 
-Absolute rates on a shared machine lie; the ratio, taken in the same run, is what counts.
+Absolute rates on a shared machine lie (CPU time less so than wall time); the ratio, taken in
+the same round, is what counts.
 Neither side calls BLAS (no matrix products), so there are no BLAS threads to pin.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import statistics
 import sys
 import warnings
 from pathlib import Path
@@ -25,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from any folder
-from benchmarks._timing import Case, measure, table
+from benchmarks._timing import Case, paired_ratio, samples, table
 from habsom.models.gwr import CapacityWarning, GrowingNoveltyFilter
 
 
@@ -124,6 +128,15 @@ def cases(
     return out, info
 
 
+def _load() -> str:
+    one, five, _ = os.getloadavg()
+    return f"{one:.2f} (1 min), {five:.2f} (5 min) on {os.cpu_count()} cores"
+
+
+def _verdict(ok: bool) -> str:
+    return "met" if ok else "NOT met"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=20_000, help="scans per round")
@@ -135,6 +148,7 @@ def main() -> None:
         "uniform": (rng.random((args.n, 16)), rng.random((5000, 16))),
         "UCI sonars": (np.resize(real, (args.n, 16)), real),
     }
+    load_before = _load()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", CapacityWarning)
         all_cases: list[Case] = []
@@ -142,7 +156,8 @@ def main() -> None:
         for label, (X, grow) in streams.items():
             cs, infos[label] = cases(label, X, grow)
             all_cases += cs
-        rates = measure(all_cases, rounds=args.rounds)
+        runs = {clock: samples(all_cases, args.rounds, clock=clock) for clock in ("wall", "cpu")}
+    load_after = _load()
     print("## GWR, 100 nodes (full), 16 inputs, learning (medians of interleaved rounds)\n")
     print(
         "Streams: `uniform`, uniform random scans (the hardest case: about 25 edges a node); "
@@ -150,18 +165,48 @@ def main() -> None:
     )
     for label, info in infos.items():
         print(f"- {label}: " + ", ".join(f"{k} {v}" for k, v in info.items()))
-    print()
-    print(table(rates, "uniform: obvious NumPy GWR step"))
-    print("\n## Targets\n")
-    print("| stream | learning process / obvious NumPy step (50x) | learning scans/s (200,000) |")
-    print("|---|---:|---:|")
-    for label in streams:
-        learn = rates[f"{label}: habsom GWR process (learning)"]
-        npy = rates[f"{label}: obvious NumPy GWR step"]
+    print(f"- load average: {load_before} before, {load_after} after")
+    print(
+        f"- {args.rounds} rounds per clock; `wall`: elapsed time, `cpu`: this process's CPU "
+        "time (the work done, not the time spent waiting for a core on a shared machine)\n"
+    )
+    for clock, rs in runs.items():
+        print(f"### {clock} clock\n")
         print(
-            f"| {label} | {learn / npy:.0f}x ({'met' if learn / npy >= 50 else 'not met'}) | "
-            f"{learn:,.0f} ({'met' if learn >= 200_000 else 'not met'}) |"
+            table(
+                {k: statistics.median(v) for k, v in rs.items()}, "uniform: obvious NumPy GWR step"
+            )
         )
+        print()
+    print("## Targets\n")
+    print(
+        "Ratios are the median of per-round ratios (both sides timed in the same round), with "
+        "the lowest and highest round; rates are medians.\n"
+    )
+    print(
+        "| stream | clock | learning process / obvious NumPy step | >= 50x | learning scans/s | >= 200,000 |"
+    )
+    print("|---|---|---:|---|---:|---|")
+    verdicts: dict[str, list[bool]] = {"50x": [], "200,000 scans/s": []}
+    for label in streams:
+        for clock, rs in runs.items():
+            learn = rs[f"{label}: habsom GWR process (learning)"]
+            med, lo, hi = paired_ratio(learn, rs[f"{label}: obvious NumPy GWR step"])
+            rate = statistics.median(learn)
+            verdicts["50x"].append(med >= 50)
+            verdicts["200,000 scans/s"].append(rate >= 200_000)
+            print(
+                f"| {label} | {clock} | {med:.0f}x ({lo:.0f}-{hi:.0f}) | {_verdict(med >= 50)} | "
+                f"{rate:,.0f} | {_verdict(rate >= 200_000)} |"
+            )
+    print()
+    for target, oks in verdicts.items():
+        where = (
+            "on every stream and clock"
+            if all(oks)
+            else ("on some streams or clocks only" if any(oks) else "nowhere")
+        )
+        print(f"- target {target}: {_verdict(all(oks))} ({where})")
 
 
 if __name__ == "__main__":
