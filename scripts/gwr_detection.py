@@ -48,7 +48,7 @@ from sklearn.metrics import roc_auc_score
 
 from habsom.evaluation.scenarios import Scenario, build_scenario
 from habsom.models.base import NOVELTY_READOUTS, NoveltyModel
-from habsom.models.gwr import CapacityWarning
+from habsom.models.gwr import CapacityWarning, GrowingNoveltyFilter
 from habsom.models.registry import make_model
 
 #: The models compared: name -> (registry name, keywords). All label-free.
@@ -124,8 +124,6 @@ def growth(seed: int = 0) -> str:
     """Label-free diagnostics: GWR nodes added per lap (UCI) and per pass (simulator, A),
     for a_T = 0.95 and for each calibration rule of a_T = "auto" (learning phases only: no
     test data, no labels)."""
-    from habsom.models.gwr import GrowingNoveltyFilter
-
     warnings.simplefilter("ignore", CapacityWarning)
     data = {"UCI": build_scenario("uci", seed), "sim A": build_scenario("object", seed)}
     lines = [
@@ -195,6 +193,97 @@ def figure(path: Path, seed: int) -> None:
     save_figure(fig, path)
 
 
+def _clean_uci_test(sc: Scenario) -> NDArray[np.float64]:
+    """UCI lap 4 as the robot saw it, before the obstacles were added (checked against the
+    scenario: the two differ exactly on the positive scans)."""
+    from habsom.datasets import DATASETS
+    from habsom.io import ReadOptions, read_log
+    from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
+
+    v = np.asarray(read_log(DATASETS["uci-24"].path, "uci", ReadOptions(sectors=16)).values)
+    ranges = np.where(np.isfinite(v) & (v > 0), v, np.inf)
+    split = len(ranges) - len(sc.test)
+    clean = ranges_to_inputs(ranges[split:], DEFAULT_MAX_RANGE)
+    if not np.array_equal(np.any(clean != sc.test, axis=1), sc.labels):
+        raise RuntimeError("the UCI scenario no longer matches its log: update _clean_uci_test")
+    return clean
+
+
+def _nn_distance(learn: NDArray[np.float64], X: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Distance of each row of ``X`` to its nearest learning scan (exact, brute force)."""
+    out = np.empty(len(X))
+    sq = (learn**2).sum(axis=1)
+    for lo in range(0, len(X), 512):
+        B = X[lo : lo + 512]
+        d2 = sq[None, :] - 2.0 * B @ learn.T + (B**2).sum(axis=1)[:, None]
+        out[lo : lo + 512] = np.sqrt(np.maximum(d2.min(axis=1), 0.0))
+    return out
+
+
+def diagnose(seed: int) -> dict[str, dict[str, float]]:
+    """Why the readouts miss, for scenario seed ``seed`` (learning then scoring, GWR a_T
+    auto and 0.95): per scenario, what the labels look like in distance terms.
+
+    ``nn``: distance of a test scan to its nearest *learning scan* (every scan kept, the
+    finest map any model could hold): its AUROC bounds what a winner-distance readout can
+    reach on these labels. ``D``: the GWR winner's distance (the mismatch readout ranks as
+    it does). ``change``: (UCI) how far the obstacle moved the scan in input space."""
+    warnings.simplefilter("ignore", CapacityWarning)
+    out: dict[str, dict[str, float]] = {}
+    for stream, key in SCENARIO_OF.items():
+        sc = build_scenario(key, seed)
+        y = sc.labels
+        nn = _nn_distance(sc.learn, sc.test)
+        row: dict[str, float] = {
+            "positives": float(y.mean()),
+            "nn AUROC": auroc(nn, y),
+            "nn median, plain": float(np.median(nn[~y])),
+            "nn median, novel": float(np.median(nn[y])),
+            "novel with nn below the plain 90% quantile": float(
+                np.mean(nn[y] < np.quantile(nn[~y], 0.9))
+            ),
+        }
+        if key == "uci":
+            change = np.linalg.norm(sc.test - _clean_uci_test(sc), axis=1)[y]
+            row["change median"] = float(np.median(change))
+            row["novel with change < plain nn median"] = float(np.mean(change < np.median(nn[~y])))
+            row["inputs changed, median"] = float(
+                np.median(np.sum(sc.test != _clean_uci_test(sc), axis=1)[y])
+            )
+        for config in ("gwr (a_T = 0.95)", "gwr (a_T auto)"):
+            params = CONFIGS[config][1]
+            m = GrowingNoveltyFilter(sc.learn.shape[1], seed=seed, novelty="combined", **params)
+            m.process(sc.learn, forget=False)
+            tr = m.trace(sc.test, learn=False)
+            tag = "auto" if "auto" in config else "0.95"
+            e = tr.efficacy
+            row[f"{tag}: nodes"] = float(m.n_nodes)
+            row[f"{tag}: a_T"] = float(m.activity_threshold or np.nan)
+            row[f"{tag}: scale"] = float(m.scale or np.nan)
+            row[f"{tag}: D AUROC"] = auroc(tr.distance, y)
+            row[f"{tag}: D median, plain"] = float(np.median(tr.distance[~y]))
+            row[f"{tag}: D median, novel"] = float(np.median(tr.distance[y]))
+            row[f"{tag}: plain with h_s > 0.5"] = float(np.mean(e[~y] > 0.5))
+            row[f"{tag}: combined AUROC"] = auroc(tr.novelty, y)
+        out[stream] = row
+    return out
+
+
+def diagnosis_table(per_seed: list[dict[str, dict[str, float]]]) -> str:
+    """Medians over seeds of :func:`diagnose`, one column per scenario."""
+    streams = list(per_seed[0])
+    keys = list(dict.fromkeys(k for q in per_seed for s in streams for k in q[s]))
+    lines = ["| quantity | " + " | ".join(streams) + " |", "|---|" + "---:|" * len(streams)]
+    for k in keys:
+        cells = []
+        for s in streams:
+            v = np.array([q[s].get(k, np.nan) for q in per_seed])
+            v = v[~np.isnan(v)]
+            cells.append(f"{np.median(v):.3g}" if v.size else "-")
+        lines.append(f"| {k} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def table(per_seed: list[dict[Key, float]]) -> str:
     """Median AUROC over seeds, one row per model and readout, one column per stream/regime."""
     head = [f"{s}, {r}" for s in STREAMS for r in REGIMES]
@@ -218,12 +307,23 @@ def main() -> None:
     ap.add_argument(
         "--growth", action="store_true", help="only the label-free growth diagnostics (seed 0)"
     )
+    ap.add_argument(
+        "--diagnose",
+        action="store_true",
+        help="only the diagnostics of the misses (distances of novel and plain scans)",
+    )
     ap.add_argument("--figure", type=Path, help="also draw UCI lap 4 of seed 0 into this PNG")
     args = ap.parse_args()
     if args.figure is not None:
         figure(args.figure, 0)
     if args.growth:
         print(growth())
+        return
+    if args.diagnose:
+        with ProcessPoolExecutor(args.workers) as pool:
+            diag = list(pool.map(diagnose, range(args.seeds)))
+        print(f"Medians over {args.seeds} seeds, learning then scoring\n")
+        print(diagnosis_table(diag))
         return
     with ProcessPoolExecutor(args.workers) as pool:
         per_seed = list(pool.map(one_seed, range(args.seeds)))
