@@ -220,6 +220,29 @@ def _nn_distance(learn: NDArray[np.float64], X: NDArray[np.float64]) -> NDArray[
     return out
 
 
+def node_scales(m: GrowingNoveltyFilter, learn: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The per-node scale of docs/gwr.md, indexed by node id: the median winner distance of
+    the learning scans each node wins in a read-only pass (5 or more), else the global scale."""
+    tr = m.trace(learn, learn=False)
+    sigma = np.full(m.params.max_nodes, float(m.scale or np.nan))
+    for i in np.unique(tr.winners):
+        d = tr.distance[tr.winners == i]
+        if d.size >= 5 and np.median(d) > 0:
+            sigma[i] = np.median(d)
+    return sigma
+
+
+def _nn_streaming(
+    learn: NDArray[np.float64], X: NDArray[np.float64], nn: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Distance of each test scan to its nearest earlier scan, learning or test (``nn``: to
+    the learning scans): what scoring while learning could at best see."""
+    out = nn.copy()
+    for i in range(1, len(X)):
+        out[i] = min(out[i], float(np.sqrt(((X[:i] - X[i]) ** 2).sum(axis=1).min())))
+    return out
+
+
 def diagnose(seed: int) -> dict[str, dict[str, float]]:
     """Why the readouts miss, for scenario seed ``seed`` (learning then scoring, GWR a_T
     auto and 0.95): per scenario, what the labels look like in distance terms.
@@ -227,7 +250,10 @@ def diagnose(seed: int) -> dict[str, dict[str, float]]:
     ``nn``: distance of a test scan to its nearest *learning scan* (every scan kept, the
     finest map any model could hold): its AUROC bounds what a winner-distance readout can
     reach on these labels. ``D``: the GWR winner's distance (the mismatch readout ranks as
-    it does). ``change``: (UCI) how far the obstacle moved the scan in input space."""
+    it does). ``nn while learning``: the same to every earlier scan, test scans included (the
+    bound when scoring while learning). ``change``: (UCI) how far the obstacle moved the
+    scan in input space; ``hidden``: positives nearer a learning scan than the plain scans'
+    90% quantile of ``nn``."""
     warnings.simplefilter("ignore", CapacityWarning)
     out: dict[str, dict[str, float]] = {}
     for stream, key in SCENARIO_OF.items():
@@ -243,13 +269,18 @@ def diagnose(seed: int) -> dict[str, dict[str, float]]:
                 np.mean(nn[y] < np.quantile(nn[~y], 0.9))
             ),
         }
+        row["nn while learning AUROC"] = auroc(_nn_streaming(sc.learn, sc.test, nn), y)
         if key == "uci":
-            change = np.linalg.norm(sc.test - _clean_uci_test(sc), axis=1)[y]
-            row["change median"] = float(np.median(change))
-            row["novel with change < plain nn median"] = float(np.mean(change < np.median(nn[~y])))
-            row["inputs changed, median"] = float(
-                np.median(np.sum(sc.test != _clean_uci_test(sc), axis=1)[y])
+            clean = _clean_uci_test(sc)
+            change = np.linalg.norm(sc.test - clean, axis=1)
+            changed = np.sum(sc.test != clean, axis=1)
+            hidden = y & (nn < np.quantile(nn[~y], 0.9))
+            row["novel with change < plain nn median"] = float(
+                np.mean(change[y] < np.median(nn[~y]))
             )
+            for name, sel in (("hidden", hidden), ("other", y & ~hidden)):
+                row[f"novel {name}: change median"] = float(np.median(change[sel]))
+                row[f"novel {name}: inputs changed, median"] = float(np.median(changed[sel]))
         for config in ("gwr (a_T = 0.95)", "gwr (a_T auto)"):
             params = CONFIGS[config][1]
             m = GrowingNoveltyFilter(sc.learn.shape[1], seed=seed, novelty="combined", **params)
@@ -265,6 +296,12 @@ def diagnose(seed: int) -> dict[str, dict[str, float]]:
             row[f"{tag}: D median, novel"] = float(np.median(tr.distance[y]))
             row[f"{tag}: plain with h_s > 0.5"] = float(np.mean(e[~y] > 0.5))
             row[f"{tag}: combined AUROC"] = auroc(tr.novelty, y)
+            sigma = node_scales(m, sc.learn)
+            local = 1.0 - np.exp(-tr.distance / sigma[tr.winners])
+            floor = m.params.y0 - 1.0 / m.params.alpha
+            e = np.clip((tr.efficacy - floor) / (m.params.y0 - floor), 0.0, 1.0)
+            row[f"{tag}: per-node scale, mismatch AUROC"] = auroc(local, y)
+            row[f"{tag}: per-node scale, combined AUROC"] = auroc(1 - (1 - local) * (1 - e), y)
         out[stream] = row
     return out
 
@@ -300,6 +337,32 @@ def table(per_seed: list[dict[Key, float]]) -> str:
     return "\n".join(lines)
 
 
+#: The aim for the ``combined`` readout, per regime (median AUROC over seeds).
+AIM = {"learn-then-score": 0.96, "streaming": 0.92}
+
+
+def verdicts(per_seed: list[dict[Key, float]]) -> str:
+    """Whether each model's ``combined`` readout meets the aim on each stream, beside the
+    paper's readout (the SOM's efficacy)."""
+
+    def med(config: str, novelty: str, s: str, r: str) -> float:
+        return float(np.nanmedian([q[config, novelty, s, r] for q in per_seed]))
+
+    lines = []
+    for s in STREAMS:
+        for r, aim in AIM.items():
+            cells = []
+            for c in CONFIGS:
+                v = med(c, "combined", s, r)
+                cells.append(f"{c} {v:.3f} {'met' if v >= aim else 'NOT met'}")
+            paper = med("som (paper defaults)", "efficacy", s, r)
+            lines.append(
+                f"- {s}, {r} (aim: combined >= {aim}): {'; '.join(cells)}; "
+                f"the paper's readout {paper:.3f}"
+            )
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
@@ -329,6 +392,8 @@ def main() -> None:
         per_seed = list(pool.map(one_seed, range(args.seeds)))
     print(f"Median AUROC over {args.seeds} seeds (scenarios {', '.join(SCENARIO_OF.values())})\n")
     print(table(per_seed))
+    print()
+    print(verdicts(per_seed))
 
 
 if __name__ == "__main__":
