@@ -58,7 +58,7 @@ CONFIGS: dict[str, tuple[str, dict[str, Any]]] = {
     "gwr (a_T auto)": ("gwr", {"activity_threshold": "auto"}),
 }
 REGIMES = ("learn-then-score", "streaming")
-STREAMS = ("UCI lap 4 + obstacles", "sim A-object", "sim A*")
+STREAMS = ("UCI lap 4 + obstacles", "sim A+object", "sim A*")
 
 Key = tuple[str, str, str, str]  # config, readout, stream, regime
 
@@ -278,9 +278,14 @@ def diagnose(seed: int) -> dict[str, dict[str, float]]:
             row["novel with change < plain nn median"] = float(
                 np.mean(change[y] < np.median(nn[~y]))
             )
+            ends = np.zeros(len(y), dtype=bool)  # first or last fifth of a run of positives
+            for lo, hi in sc.events(merge=1):
+                r = np.arange(hi - lo) / max(hi - lo - 1, 1)
+                ends[lo:hi] = (r < 0.2) | (r > 0.8)
             for name, sel in (("hidden", hidden), ("other", y & ~hidden)):
                 row[f"novel {name}: change median"] = float(np.median(change[sel]))
                 row[f"novel {name}: inputs changed, median"] = float(np.median(changed[sel]))
+                row[f"novel {name}: at the ends of their run"] = float(np.mean(ends[sel]))
         for config in ("gwr (a_T = 0.95)", "gwr (a_T auto)"):
             params = CONFIGS[config][1]
             m = GrowingNoveltyFilter(sc.learn.shape[1], seed=seed, novelty="combined", **params)
