@@ -100,7 +100,7 @@ def test_threads_follow_the_setting(monkeypatch: pytest.MonkeyPatch) -> None:
 def _score_in_child(seed: int) -> list[int]:
     f = NoveltyFilter(16, seed=seed)
     X = np.random.default_rng(seed).random((KS.MIN_PARALLEL * 2, 16))
-    return f.winners(X)[:50].tolist()
+    return [int(v) for v in f.winners(X)[:50]]
 
 
 def test_a_process_forked_after_threaded_scoring_can_score() -> None:
