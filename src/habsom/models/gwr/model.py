@@ -110,6 +110,7 @@ class GrowingNoveltyFilter:
         self._iwork = np.zeros(M + 3, dtype=np.int64)
         self.n_learned = 0
         self._last_winner = -1
+        self._last_distance = float("nan")
         self._warned = False
 
     def _state(self) -> K.State:
@@ -232,6 +233,11 @@ class GrowingNoveltyFilter:
         """Id of the last scan's best node, ``None`` before any scan."""
         return None if self._last_winner < 0 else self._last_winner
 
+    @property
+    def last_distance(self) -> float | None:
+        """``|x - w_s|`` of the last scan and its best node, ``None`` before any scan."""
+        return None if self._last_winner < 0 else self._last_distance
+
     def reset_habituation(self) -> None:
         """Every firing counter back to ``y0`` (weights and edges kept)."""
         self._h[:] = self._params.y0
@@ -264,6 +270,7 @@ class GrowingNoveltyFilter:
         if out == K.BAD_INPUT and not (np.abs(v) <= INPUT_LIMIT).all():
             raise InputError(_bad_values(v, "scan"))
         self._last_winner = int(self._iwork[self._params.max_nodes + 2])
+        self._last_distance = float(self._work[3 * self._params.max_nodes + 2])
         if learn:
             self.n_learned += 1
             if self._cnt[K.C_REFUSED] != refused:
@@ -290,6 +297,7 @@ class GrowingNoveltyFilter:
                 tr.efficacy,
             )
             self._last_winner = int(tr.winners[-1])
+            self._last_distance = float(tr.distance[-1])
             if learn:
                 self.n_learned += n
                 if self._cnt[K.C_REFUSED] != refused:
@@ -314,9 +322,9 @@ class GrowingNoveltyFilter:
 
     def score(self, X: ArrayLike) -> NDArray[np.float64]:
         """Novelty of each row without any update (the model is unchanged)."""
-        last = self._last_winner
+        last = self._last_winner, self._last_distance
         out = self.trace(X, learn=False).novelty
-        self._last_winner = last
+        self._last_winner, self._last_distance = last
         return out
 
     def check_batch(self, X: ArrayLike) -> NDArray[np.float64]:
