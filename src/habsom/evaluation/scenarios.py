@@ -233,8 +233,8 @@ def sim_scenario(
     return Scenario(
         name=name,
         seed=seed,
-        description=f"learn {learn_env} ({learn_passes} passes), test {test_env} "
-        f"({test_passes} passes of {length_m:g} m)",
+        description=f"learn {learn_env} ({_passes(learn_passes)}), test {test_env} "
+        f"({_passes(test_passes)} of {length_m:g} m)",
         learn=np.ascontiguousarray(np.concatenate(learn)),
         test=np.ascontiguousarray(np.concatenate([t.inputs for t in tests])),
         labels=labels,
@@ -244,6 +244,10 @@ def sim_scenario(
         label_source=f"simulator: a sonar echoed from {', '.join(sorted(new))}",
         learn_segments=tuple(range(0, learn_passes * len(learn[0]), len(learn[0]))),
     )
+
+
+def _passes(n: int) -> str:
+    return f"{n} pass" if n == 1 else f"{n} passes"
 
 
 # ---------------------------------------------------------------------------- injection
