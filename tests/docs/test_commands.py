@@ -5,7 +5,7 @@ page marks a block not to run).
 Each page's commands run in order in one folder, so that a later command finds what an
 earlier one wrote (``--save filter.npz`` then ``--state filter.npz``). The files a page
 names as the user's own (``log.csv``, ``run.bag``, ...) are staged small in both places;
-where a page runs many seeds the test runs two (:data:`SMALLER`). Commands of the checkout
+where a page runs many seeds the test runs fewer (:data:`SMALLER`). Commands of the checkout
 itself (``make``, ``.venv/bin/python scripts/...``, a file of the checkout such as
 ``data/ros-laserscan/...``) run from the root only. Commands marked
 ``slow`` run with ``HABSOM_DOCS_SLOW=1``.
@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.checkout import checkout_files
 from tests.docs.extract import Command, extract, pages
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -34,8 +35,8 @@ TIMEOUT_S = 240
 
 #: (pattern, replacement): the smaller run the test makes of a large one, and why.
 SMALLER: list[tuple[re.Pattern[str], str, str]] = [
+    (re.compile(r"^(time\s+)?habsom reproduce\b(.*?)(\s--seeds \d+)?(\s.*)?$"), r"\1habsom reproduce\2\4 --seeds 1", "one seed of every configuration"),
     (re.compile(r"--seeds \d+"), "--seeds 2", "two seeds instead of many"),
-    (re.compile(r"^(time\s+)?habsom reproduce(?!.*--seeds)(.*)$"), r"\1habsom reproduce\2 --seeds 2", "two seeds"),
 ]  # fmt: skip
 
 
@@ -66,19 +67,11 @@ INPUTS: dict[str, Callable[[Path, int], None]] = {
 
 def _checkout_copy(dest: Path) -> Path:
     """The files a fresh clone would have (tracked, plus new files git does not ignore)."""
-    listed = subprocess.run(
-        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
-        cwd=ROOT,
-        capture_output=True,
-        check=True,
-    ).stdout.split(b"\0")
-    for raw in listed:
-        if not raw:
-            continue
-        src = ROOT / raw.decode()
+    for name in checkout_files(ROOT):
+        src = ROOT / name
         if not src.exists() and not src.is_symlink():
             continue  # deleted in the working tree
-        target = dest / raw.decode()
+        target = dest / name
         target.parent.mkdir(parents=True, exist_ok=True)
         if src.is_symlink():
             target.symlink_to(os.readlink(src))
@@ -88,13 +81,11 @@ def _checkout_copy(dest: Path) -> Path:
 
 
 def _smaller(text: str) -> tuple[str, list[str]]:
-    why = []
-    for pattern, repl, reason in SMALLER:
+    for pattern, repl, reason in SMALLER:  # the first rule that applies
         new = pattern.sub(repl, text)
         if new != text:
-            why.append(reason)
-            text = new
-    return text, why
+            return new, [reason]
+    return text, []
 
 
 #: Commands that never run inside the tests, whatever their mark.
@@ -130,6 +121,8 @@ def _run(cmd: Command, cwd: Path, env: dict[str, str]) -> str | None:
         return f"{cmd.where}: `{shown}` exited {r.returncode}:\n    " + "\n    ".join(tail)
     if "Traceback (most recent call last)" in r.stderr:
         return f"{cmd.where}: `{shown}` printed a traceback"
+    if re.search(r"^warning:", r.stderr, re.M):
+        return f"{cmd.where}: `{shown}` warned: {r.stderr.strip().splitlines()[-1]}"
     return None
 
 
@@ -214,4 +207,7 @@ def test_extractor_reads_blocks_spans_marks_and_continuations(tmp_path: Path) ->
         (15, "python", "run", "import habsom\nprint(habsom)"),
     ]
     assert _smaller("habsom uci --seeds 20 --out u")[0] == "habsom uci --seeds 2 --out u"
-    assert _smaller("time habsom reproduce --out r")[0] == "time habsom reproduce --out r --seeds 2"
+    assert _smaller("time habsom reproduce --out r")[0] == "time habsom reproduce --out r --seeds 1"
+    assert (
+        _smaller("habsom reproduce --seeds 20 --out r")[0] == "habsom reproduce --out r --seeds 1"
+    )

@@ -3,6 +3,7 @@ restart from the state file; the live scorer on bad messages."""
 
 from __future__ import annotations
 
+import re
 import shutil
 import signal
 import subprocess
@@ -77,7 +78,13 @@ def test_sigkill_then_restart_goes_on_from_the_last_save(tmp_path: Path) -> None
     assert proc.returncode == -signal.SIGKILL
     saved = NoveltyFilter.load(state)  # the file is whole
     assert 0 < saved.n_learned < 360
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["filter.npz"]  # nothing half-written
+    # A kill that lands mid-save (likelier the slower the disk's fsync) leaves that save's
+    # temporary file, named by the killed run's pid; the target itself is never half-written,
+    # and the next write into the folder removes the dead run's temporaries.
+    stale = rf"\.filter\.npz\.{proc.pid}-[0-9a-f]+\.habsom-tmp\.npz"
+    left = [p.name for p in tmp_path.iterdir() if p.name != "filter.npz"]
+    assert all(re.fullmatch(stale, n) for n in left), left
+    (tmp_path / f".filter.npz.{proc.pid}-deadbeef.habsom-tmp.npz").write_bytes(b"half")
     kept = tmp_path / "kept.npz"
     shutil.copy(state, kept)
     # the restarted run starts from the last save: the same numbers as scoring from it
@@ -89,6 +96,7 @@ def test_sigkill_then_restart_goes_on_from_the_last_save(tmp_path: Path) -> None
         timeout=120,
     )
     assert res.returncode == 0, res.stderr
+    assert not [p.name for p in tmp_path.iterdir() if "habsom-tmp" in p.name]
     _score(str(BAG), "--out", str(ref), "--state", str(kept), "--save", str(tmp_path / "s.npz"))
     np.testing.assert_array_equal(read_csv(out).column("novelty"), read_csv(ref).column("novelty"))
     assert NoveltyFilter.load(state).n_learned == saved.n_learned + 360
@@ -169,3 +177,79 @@ def test_range_rings_from_messages() -> None:
                 results.append(r)
     assert len(results) == 5 and scorer.model is not None and scorer.model.dim == 4
     assert results[0].inputs.tolist() == [0.75, 0.5, 0.25, 0.0]
+
+
+class _BusyTransport:
+    """A transport whose queue overflowed: it hands over what it kept and counts the rest."""
+
+    def __init__(self, messages: list[object]) -> None:
+        self.waiting = list(messages)
+        self.subscribed: list[tuple[str, str]] = []
+        self.closed = False
+
+    def subscribe(self, topic: str, msgtype: str) -> None:
+        self.subscribed.append((topic, msgtype))
+
+    def receive(self, timeout: float) -> list[object]:
+        out, self.waiting = self.waiting[:10], self.waiting[10:]
+        return out
+
+    @property
+    def dropped(self) -> int:
+        return 17
+
+    def close(self) -> None:
+        self.closed = True
+
+
+def test_transport_source_reports_drops_and_scores_what_arrived() -> None:
+    from habsom.live.runner import TransportSource
+    from habsom.transports import Message
+
+    scans = laser_scans(25)
+    bus = _BusyTransport(
+        [Message("/scan", "sensor_msgs/msg/LaserScan", time.monotonic_ns(), m) for m in scans]
+    )
+    src = TransportSource(bus, scan_topics=["/scan"], odom_topic="/odom")  # type: ignore[arg-type]
+    assert bus.subscribed == [
+        ("/scan", "sensor_msgs/msg/LaserScan"),
+        ("/odom", "nav_msgs/msg/Odometry"),
+    ]
+    scorer = LiveScorer(NoveltyFilter(16, seed=0), ScoreConfig())
+    stats = run(src, scorer, max_results=25)
+    assert stats.results == 25 and src.dropped == 17
+    assert len(stats.latency_ns) == 25 and stats.latency_ms()["median"] >= 0
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--source", "carrier-pigeon"], "replay, dds or zenoh"),
+        ([], "needs a LOG"),
+        ([str(BAG), "--source", "dds"], "takes no LOG"),
+        ([str(BAG), "--scan-type", "sonar"], "laser or range"),
+        ([str(BAG), "--out", "x.txt"], ".csv"),
+        ([str(BAG), "--speed", "0"], "--speed"),
+    ],
+)
+def test_live_refuses_bad_options_in_one_line(args: list[str], message: str) -> None:
+    res = subprocess.run(habsom_cmd("live", *args), capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.startswith("error:") and message in res.stderr
+    assert "Traceback" not in res.stderr
+
+
+def test_a_state_of_another_size_stops_the_run_with_one_line(tmp_path: Path) -> None:
+    state = tmp_path / "small.npz"
+    NoveltyFilter(8, seed=0).save(state)
+    before = state.read_bytes()
+    res = subprocess.run(
+        habsom_cmd("live", str(BAG), "--fast", "--state", str(state)),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    last = res.stderr.strip().splitlines()[-1]
+    assert res.returncode == 2 and last.startswith("error:"), res.stderr
+    assert "16 inputs" in last and "expects 8" in last and "Traceback" not in res.stderr
+    assert state.read_bytes() == before  # the saved model is untouched

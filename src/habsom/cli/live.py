@@ -31,7 +31,10 @@ def live(
     ] = False,
     scan_topic: Annotated[
         list[str] | None,
-        typer.Option(help="Scan topic (repeat for one Range topic per sonar). Default /scan."),
+        typer.Option(
+            metavar="TOPIC",
+            help="Scan topic (repeat for one Range topic per sonar). Default /scan.",
+        ),
     ] = None,
     scan_type: Annotated[
         str, typer.Option(help="laser (sensor_msgs/LaserScan) or range (sensor_msgs/Range).")
@@ -46,11 +49,14 @@ def live(
         str, typer.Option(help="DDS: network interface (lo keeps everything on this machine).")
     ] = "lo",
     peer: Annotated[
-        list[str] | None, typer.Option(help="DDS: a unicast discovery peer (repeatable).")
+        list[str] | None,
+        typer.Option(metavar="PEER", help="DDS: a unicast discovery peer (repeatable)."),
     ] = None,
     connect: Annotated[
         list[str] | None,
-        typer.Option(help="Zenoh: endpoint to connect to (default tcp/127.0.0.1:7447)."),
+        typer.Option(
+            metavar="ENDPOINT", help="Zenoh: endpoint to connect to (default tcp/127.0.0.1:7447)."
+        ),
     ] = None,
     zenoh_mode: Annotated[str, typer.Option(help="Zenoh: peer or client.")] = "peer",
     distro: Annotated[str, typer.Option(help="ROS 2 distribution of the robot.")] = "jazzy",
@@ -61,6 +67,27 @@ def live(
     record: Annotated[
         Path | None, typer.Option(help="Record inputs and outputs into this MCAP file.")
     ] = None,
+    foxglove: Annotated[
+        bool,
+        typer.Option("--foxglove", help="Serve the scan, novelty and map to Foxglove (WebSocket)."),
+    ] = False,
+    foxglove_port: Annotated[
+        int, typer.Option(min=0, max=65535, help="Port of --foxglove (0: any free one).")
+    ] = 8765,
+    view: Annotated[
+        bool,
+        typer.Option(
+            "--view",
+            help="Serve a page with the novelty, the scan and the map, live (a replay's page "
+            "stays up with a slider until Ctrl-C).",
+        ),
+    ] = False,
+    view_port: Annotated[
+        int, typer.Option(min=0, max=65535, help="Port of --view (0: any free one).")
+    ] = 8050,
+    host: Annotated[
+        str, typer.Option(help="Address --foxglove and --view bind (this machine only by default).")
+    ] = "127.0.0.1",
     state: Annotated[
         Path | None,
         typer.Option(help="Model state: loaded at start if it exists, saved as it learns."),
@@ -68,7 +95,11 @@ def live(
     save_every: Annotated[
         float, typer.Option(help="Seconds between saves of --state (and on exit).")
     ] = 30.0,
-    model: Annotated[str, typer.Option(help="Model of a fresh run.")] = "som",
+    model: Annotated[str, typer.Option(help="Model of a fresh run: som or gwr.")] = "som",
+    novelty: Annotated[
+        str | None,
+        typer.Option(help="Readout: efficacy (the paper's), mismatch or combined."),
+    ] = None,
     seed: Annotated[int, typer.Option(help="Seed of a fresh model's weights.")] = 0,
     learn: Annotated[bool, typer.Option("--learn/--no-learn", help="Learn while scoring.")] = True,
     forget: Annotated[
@@ -137,6 +168,7 @@ def live(
                 tau_neighbour=tau_neighbour,
                 tau_recover=tau_recover,
                 model=model,
+                novelty=novelty,  # type: ignore[arg-type]  # checked by ScoreConfig
                 state=state if state is not None and state.exists() else None,
                 seed=seed,
                 learn=learn,
@@ -158,6 +190,40 @@ def live(
                 threshold=threshold,
                 scan_topics=topics if source != "replay" else (),
             )
+            if foxglove:
+                from habsom.live.foxglove import FoxgloveSink
+
+                angles = sources.stream.angles if source == "replay" else None
+                fox = FoxgloveSink(
+                    lambda: scorer.model,
+                    host=host,
+                    port=foxglove_port,
+                    angles=lambda: angles,
+                    max_range=max_range_m,
+                )
+                opened.append(fox)
+                sinks.append(fox)
+                console.print(
+                    f"serving Foxglove on ws://{host}:{fox.port} (open it in Foxglove: "
+                    "Open connection, Foxglove WebSocket)",
+                    highlight=False,
+                )
+            page = None
+            if view:
+                from habsom.live.view import ViewServer, ViewSink
+
+                bearings = sources.stream.angles if source == "replay" else None
+                header = {
+                    "threshold": threshold,
+                    "max_range": max_range_m,
+                    "x": "distance" if every_m is not None else "time",
+                }
+                page = ViewServer(header, host=host, port=view_port)
+                opened.append(page)
+                sinks.append(
+                    ViewSink(page, lambda: scorer.model, angles=lambda: bearings, sectors=sectors)
+                )
+                console.print(f"view at {page.url}", highlight=False)
             if source == "replay":
                 scorer.scan_kind = sources.stream.kind
                 scorer.set_angles(sources.stream.angles)
@@ -170,17 +236,26 @@ def live(
                     + "; publishing /habsom/novelty, /habsom/winner, /habsom/novel",
                     highlight=False,
                 )
-            warm_up()
+            warm_up(model)
+            stop = stop_on_signals()
             stats = run(
                 sources,
                 scorer,
                 sinks=sinks,
                 recorder=recorder,
                 keeper=keeper,
-                stop=stop_on_signals(),
+                stop=stop,
                 max_results=max_results,
                 duration_s=duration_s,
             )
+            if page is not None and not stop.is_set():
+                console.print(
+                    f"replay done ({stats.results} results): the view stays at {page.url} "
+                    "until Ctrl-C",
+                    highlight=False,
+                )
+                while not stop.wait(0.5):  # a signal handler sets it
+                    pass
         except TransportError as exc:
             raise ValueError(str(exc)) from None
         finally:
@@ -190,7 +265,7 @@ def live(
     lat = stats.latency_ms()
     console.print(
         f"scored {c.scored} scans from {c.received or c.scored} messages in {stats.wall_s:.1f} s"
-        f"; rejected {c.n_rejected}; dropped {sources.dropped}"
+        f"; rejected {c.n_rejected}; malformed {sources.malformed}; dropped {sources.dropped}"
         + (f"; latency median {lat['median']:.3f} ms, p99 {lat['p99']:.3f} ms" if lat else "")
         + (f"; state saved to {state} ({keeper.saves} saves)" if state else ""),
         highlight=False,
@@ -218,15 +293,15 @@ def _open(
     opened: list[Any],
 ) -> tuple[Any, list[Any], Any, Any]:
     """Open the source, the sinks, the recorder and the state keeper (outputs checked first)."""
-    from habsom._atomic import check_target
+    from habsom._atomic import check_outputs
     from habsom.io.stream import iter_scans
     from habsom.live.runner import ReplaySource, StateKeeper, TransportSource
     from habsom.live.sinks import CsvSink, McapRecorder, TransportSink
     from habsom.transports import open_transport
 
-    for target in (out, record, state):
-        if target is not None:
-            check_target(target)
+    # the state is read and saved back (allowed); no output may be the replayed log
+    check_outputs([out, record, state], inputs=[log])
+    check_outputs([out, record], inputs=[state])
     if out is not None and out.suffix.lower() != ".csv":
         raise ValueError(f"--out {out}: write a .csv file")
     if record is not None and record.suffix.lower() != ".mcap":

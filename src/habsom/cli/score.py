@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.progress import Progress
+from rich.progress import Progress, TaskID
 
 from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
@@ -33,16 +34,32 @@ def score(
         Path,
         typer.Argument(
             help="Log: CSV, UCI .data, ROS 1 .bag, ROS 2 bag (folder or .db3), .mcap, "
-            "CARMEN .log/.clf (plain or .gz).",
+            "CARMEN .log/.clf (plain or .gz). Many logs: several paths, globs "
+            "('logs/**/*.mcap') or @list.txt, with --out DIR.",
             metavar="IN",
         ),
     ],
     out: Annotated[
         Path,
         typer.Option(
-            "--out", metavar="FILE", help="Where to write: OUT.csv (a table) or OUT.mcap."
+            "--out",
+            metavar="FILE",
+            help="Where to write: OUT.csv (a table) or OUT.mcap; many logs: a folder "
+            "(one result per log, index.json, fleet.md).",
         ),
     ],
+    more: Annotated[list[Path] | None, typer.Argument(hidden=True)] = None,
+    threshold: Annotated[
+        float, typer.Option(metavar="T", help="Novelty flagged novel from here up (MCAP).")
+    ] = 0.5,
+    copy_topics: Annotated[
+        bool,
+        typer.Option(
+            "--copy-topics",
+            help="Copy the input bag's own topics (its scans, odometry) into the .mcap --out, "
+            "beside the novelty.",
+        ),
+    ] = False,
     fmt: Annotated[
         FormatChoice, typer.Option("--format", help="Input format (auto: recognise it).")
     ] = _AUTO,
@@ -196,6 +213,30 @@ def score(
     radius: O.Radius = None,
     alpha: O.Alpha = None,
     y0: O.Y0 = None,
+    dask: Annotated[
+        bool,
+        typer.Option(
+            "--dask", help="Many logs: run on a local Dask cluster sized to this machine."
+        ),
+    ] = False,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            metavar="ADDRESS", help="Many logs: run on this Dask scheduler (tcp://host:8786)."
+        ),
+    ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option(
+            min=1, metavar="N", help="Many logs: worker processes (default: one per core)."
+        ),
+    ] = None,
+    top: Annotated[
+        int, typer.Option(min=1, metavar="N", help="Many logs: segments in the fleet report.")
+    ] = 10,
+    redo: Annotated[
+        bool, typer.Option("--redo", help="Many logs: score again the logs already done.")
+    ] = False,
 ) -> None:
     """Score a log: one output row (or message) per presented scan, with novelty, winner and
     the winner's distance.
@@ -207,11 +248,16 @@ def score(
         habsom score "$(habsom datasets uci-24)" --out n.csv \\
             --time-base second --rate-hz 9 --tau-recover 300
     """
-    from habsom.pipeline import ScoreConfig, check_outputs, score_log, write_outputs
+    from habsom.pipeline import ScoreConfig, check_outputs
+    from habsom.scoring import score_file
 
     def say(line: str) -> None:
         console.print(line, highlight=False)
 
+    from habsom.cli.fleet import is_fleet, run_fleet
+
+    infiles = [str(p) for p in (infile, *(more or ()))]
+    many = is_fleet(infiles, out)
     with user_errors():
         kind: Kind | None = None if ranges is None else ("ranges" if ranges else "inputs")
         every = O.pick(every_m, every_alias, "--every-m", "--every")
@@ -245,27 +291,54 @@ def score(
             seed=seed,
             learn=learn,
             forget=forget,
-            out=out,
+            out=None if many else out,
+            threshold=threshold,
+            copy_topics=copy_topics,
             plot=plot,
             save=save,
         )
+        if many:
+            run_fleet(
+                infiles,
+                config,
+                out,
+                dask=dask,
+                scheduler=scheduler,
+                workers=workers,
+                top=top,
+                redo=redo,
+            )
+            return
+        if dask or scheduler or workers is not None:
+            raise ValueError("--dask, --scheduler and --workers are for many logs (--out DIR)")
         check_outputs(config, source=infile)  # every output, before any work
-        bar = Progress(console=console, transient=True)  # started once scoring starts
-        task = bar.add_task("scoring", total=None)
+        bar = Progress(console=console, transient=True)  # started once work starts
+        tasks: dict[str, TaskID] = {}
 
-        def step(done: int, total: int) -> None:
-            if not bar.live.is_started:
-                bar.start()
-            bar.update(task, completed=done, total=total)
+        def stepper(what: str) -> Callable[[int, int], None]:
+            def step(done: int, total: int) -> None:
+                if not bar.live.is_started:
+                    bar.start()
+                if what not in tasks:
+                    tasks[what] = bar.add_task(what, total=total)
+                bar.update(tasks[what], completed=done, total=total)
+
+            return step
 
         try:
-            result = score_log(infile, config, report=say, progress=step)
+            result = score_file(
+                infile,
+                config,
+                title=infile.name,
+                report=say,
+                progress=stepper("scoring"),
+                read_progress=stepper(f"reading {infile.name}"),
+            )
         finally:
             if bar.live.is_started:
                 bar.stop()
-        write_outputs(result, config, title=infile.name, report=say)
     console.print(
-        f"scored {len(result.novelty)} of {result.n_scans} scans -> {out}"
+        f"scored {result.n_presented} of {result.n_scans} scans -> {out}"
         + (f"; plot {config.plot}" if config.plot else "")
         + (f"; saved filter to {save}" if save else ""),
         highlight=False,

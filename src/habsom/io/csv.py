@@ -1,7 +1,9 @@
-"""CSV tables: numeric columns and label columns, read whole or in blocks of rows, written atomically.
+"""The CSV text format: parsing, sniffing and writing tables of numeric and label columns.
 
-This module knows tables, not scans (:mod:`habsom.io.csvlog` says which columns make a scan).
-The rules, for every reader here:
+This module's job is the text: how a file's cells become a :class:`Table` (delimiter and
+header sniffed, numbers parsed, read whole or in blocks of rows) and how rows become a file
+(written atomically). It knows tables, not scans: which columns of a table make a scan, and
+what they mean, is :mod:`habsom.io.csvlog`'s job. The rules, for every reader here:
 
 - UTF-8, with or without a byte-order mark; comma-, semicolon- or tab-separated (told from
   the first line: ``;`` where it holds one and no more commas than semicolons, else a tab
@@ -50,14 +52,14 @@ __all__ = [
 #: Widest table read (columns); a LaserScan of 0.1 degree beams has 3,600.
 MAX_COLUMNS = 65_536
 #: Rows per block of :func:`iter_tables`.
-BLOCK_ROWS = 50_000
+BLOCK_ROWS = 10_000
 #: Rows looked at to tell label columns from numeric ones.
 SNIFF_ROWS = 1_000
 
 
 @dataclass
 class Table:
-    """Numeric columns of a log, with the names and the label columns kept apart.
+    """Numeric columns of a table, with the names and the label columns kept apart.
 
     Attributes
     ----------
@@ -95,7 +97,7 @@ class Table:
         """One numeric column by name."""
         j = self._index.get(name)
         if j is None:
-            raise InputError(f"no column {name!r}; columns are {_short(self.names)}")
+            raise InputError(f"no column {name!r}; columns are {short_columns(self.names)}")
         return self.data[:, j]
 
     def index(self, name: str) -> int:
@@ -103,9 +105,17 @@ class Table:
         return self._index[name]
 
 
-def _short(names: Sequence[str], limit: int = 12) -> str:
+def short_columns(names: Sequence[str], limit: int = 12, *, count: bool = True) -> str:
+    """Column names for a message: the first ``limit``, then ``...``; with ``count``, how many.
+
+    >>> short_columns(["a", "b", "c"], 2)
+    '[a, b, ...] (3 columns)'
+    >>> short_columns(["a", "b"], count=False)
+    '[a, b]'
+    """
     shown = ", ".join(names[:limit])
-    return f"[{shown}{', ...' if len(names) > limit else ''}] ({len(names)} columns)"
+    listed = f"[{shown}{', ...' if len(names) > limit else ''}]"
+    return f"{listed} ({len(names)} columns)" if count else listed
 
 
 def _is_number(s: str) -> bool:
@@ -214,7 +224,8 @@ def _blocks(src: _Rows, p: Path, rows: int) -> Iterator[Table]:
     names = header if header is not None else [f"col{j}" for j in range(width)]
     _check_width(head, lines, width, p)
     numeric = [j for j in range(width) if any(_is_number(r[j]) for r in head)]
-    label_cols = [j for j in range(width) if j not in set(numeric)]
+    is_numeric = set(numeric)
+    label_cols = [j for j in range(width) if j not in is_numeric]
     kept = [names[j] for j in numeric]
 
     def table(block: list[list[str]], at: list[int]) -> Table:
@@ -226,16 +237,20 @@ def _blocks(src: _Rows, p: Path, rows: int) -> Iterator[Table]:
     block, at = head, lines
     for r in src:
         if len(block) >= rows:
-            yield table(block, at)
-            block, at = [], []
+            done = table(block, at)
+            block, at = [], []  # the raw rows go before the block is handed on
+            yield done
         if len(r) != width:
             raise InputError(f"{p}: line {src.line} has {len(r)} fields, expected {width}")
         block.append(r)
         at.append(src.line)
     while len(block) > rows:
-        yield table(block[:rows], at[:rows])
+        done = table(block[:rows], at[:rows])
         block, at = block[rows:], at[rows:]
-    yield table(block, at)
+        yield done
+    done = table(block, at)
+    del block, at
+    yield done
 
 
 def _check_width(block: list[list[str]], lines: list[int], width: int, p: Path) -> None:

@@ -265,8 +265,12 @@ class ZenohTransport:
             raise TransportError(f"cannot open a Zenoh session ({mode}): {err}") from err
         self._zid = str(self._session.zid())
         self._lock = threading.Lock()
+        # The draining threads, joined on close: a daemon thread still inside Zenoh when the
+        # interpreter finalises is torn down mid-call, which aborts the process.
+        self._drains: list[threading.Thread] = []
         self._closed = False
         self._ids = itertools.count(1)
+        self._lost = 0
         self._topics: dict[str, str] = {}  # ROS name -> msgtype
         self._subscribers: dict[str, tuple[Any, Any]] = {}  # name -> (subscriber, token)
         self._publishers: dict[str, list[Any]] = {}  # name -> [publisher, token, gid, seq]
@@ -287,6 +291,7 @@ class ZenohTransport:
             expected = self.type_hash(msgtype)
             any_hash = key_expression(self._domain_id, name, msgtype, "*")
             inbox = self._inbox
+            last_seen: dict[bytes, int] = {}  # publisher GID -> its last sequence number
 
             def on_sample(sample: zenoh.Sample) -> None:
                 got = str(sample.key_expr).rsplit("/", 1)[-1]
@@ -297,6 +302,7 @@ class ZenohTransport:
                         f"{self.distro}): is the robot on another ROS 2 distro?",
                     )
                     return
+                self._count_gaps(last_seen, sample.attachment)
                 inbox.put(name, msgtype, sample.payload.to_bytes())
 
             # A channel drained by a daemon thread of ours: Zenoh's own callback thread
@@ -312,7 +318,9 @@ class ZenohTransport:
                 except Exception as err:  # the channel closes with an error on undeclare
                     logger.debug("Zenoh subscription to %s ended: %s", name, err)
 
-            threading.Thread(target=drain, name=f"habsom-zenoh{name}", daemon=True).start()
+            thread = threading.Thread(target=drain, name=f"habsom-zenoh{name}", daemon=True)
+            thread.start()
+            self._drains.append(thread)
             reliable, depth = self._sub_qos
             token = self._declare_entity("MS", name, msgtype, qos_keyexpr(reliable, depth))[0]
             self._subscribers[name] = (subscriber, token)
@@ -363,6 +371,26 @@ class ZenohTransport:
         return self._inbox.received
 
     @property
+    def lost(self) -> int:
+        """Messages lost on the way: gaps in a publisher's sequence numbers.
+
+        Read from ``rmw_zenoh``'s attachment; a publisher that starts again from 1 (it
+        restarted) is not counted as a loss.
+        """
+        return self._lost
+
+    def _count_gaps(self, last_seen: dict[bytes, int], attachment: Any) -> None:
+        raw = attachment.to_bytes() if attachment is not None else b""
+        if len(raw) != ATTACHMENT.size:
+            return  # not from rmw_zenoh (or habsom): nothing to count against
+        number, _stamp, _length, gid = ATTACHMENT.unpack(raw)
+        previous = last_seen.get(gid)
+        if previous is not None and number > previous + 1:
+            with self._lock:
+                self._lost += number - previous - 1
+        last_seen[gid] = number
+
+    @property
     def zid(self) -> str:
         """This session's Zenoh id, as it appears in the liveliness tokens."""
         return self._zid
@@ -393,6 +421,10 @@ class ZenohTransport:
             publisher.undeclare()
         self._node_token.undeclare()
         self._session.close()
+        for thread in self._drains:  # undeclaring ended their channels
+            if thread is not threading.current_thread():
+                thread.join(timeout=5.0)
+        self._drains.clear()
 
     def __enter__(self) -> ZenohTransport:
         return self

@@ -1,0 +1,366 @@
+"""The SOM's kernels specialised on the input length: the same numbers, faster.
+
+:mod:`habsom._kernels` defines the filter's arithmetic. The kernels here perform exactly the
+same floating-point operations on the same values (novelty, winners, weights and efficacies
+bit for bit, exact ties included); only the schedule differs:
+
+* The input length ``N`` is a compile-time constant: :func:`kernels` generates one set of
+  kernels per ``N`` (up to :data:`MAX_DIM`; longer inputs keep :mod:`habsom._kernels`).
+  Each unit's distance ``d_j = sum_i (w_ji - v_i)^2`` is summed in a register in the order
+  ``i = 0, 1, ..., N-1``, and LLVM vectorises across units, one unit per vector lane.
+* The winner's search is folded into the distance loop as an integer minimum of the
+  distances' bit patterns: for non-negative floats ``a < b`` exactly when
+  ``bits(a) < bits(b)``, and a distance is never ``-0.0`` or NaN (inputs are finite), so the
+  minimum vectorises where a float minimum without ``fastmath`` does not. A second,
+  branch-free pass takes the lowest index holding that minimum (the tie rule).
+* In ``process``, the recovery of step ``t`` (every unit but the
+  neighbourhood takes ``stanley_step(y, 0, tau_recover)``) runs inside the distance loop of
+  step ``t + 1``, where the divisions overlap the distance arithmetic; the stimulated units'
+  new values, computed by :func:`habsom.habituation.habituate` from the old ones, are then
+  written back over their recovered values, as :func:`~habsom.habituation.habituate` itself
+  does. Nothing reads an efficacy in between, and the last step's recovery is applied before
+  returning, so every step sees, and the caller gets, the same numbers.
+* The hot loop takes no array views and calls only inlined helpers. The readouts are
+  computed after it, from the distances and efficacies it recorded; an automatic scale that
+  the readout reads is kept step by step inside it, one that it does not read (the
+  efficacy readout) is brought up to date once, after it (:func:`_record_batch`).
+
+The habituation arithmetic is :mod:`habsom.habituation`'s: the stimulated units go through
+its :func:`~habsom.habituation.habituate` and the recovery through its
+:func:`~habsom.habituation.stanley_step`; the novelty readouts are
+:mod:`habsom.models.readout`'s. The kernels take the arguments of the generic ones.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Callable
+from typing import Any, NamedTuple, cast
+
+import numpy as np
+from llvmlite import ir  # type: ignore[import-untyped]
+from numba import njit, types
+from numba.extending import intrinsic
+
+from habsom import _kernels as K
+from habsom.habituation import habituate, stanley_step
+from habsom.models.readout import EFFICACY, ST_COUNT, ST_SCALE, readout, record_distance
+
+__all__ = ["MAX_DIM", "Kernels", "kernels"]
+
+#: Longest input with generated kernels; longer inputs use :mod:`habsom._kernels` (the
+#: unrolled sum, and its compile time, grow with the length; long inputs are memory-bound).
+MAX_DIM = 64
+
+
+@intrinsic
+def _bits_intrinsic(typingctx: Any, x: Any) -> Any:
+    sig = types.int64(types.float64)
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return sig, codegen
+
+
+#: The IEEE-754 bit pattern of a float64 as an int64 (a register move, inside kernels).
+_bits = cast(Callable[[float], int], _bits_intrinsic)
+
+
+class Kernels(NamedTuple):
+    """The compiled kernels for one input length (see :func:`kernels`).
+
+    ``process`` and ``step`` take the arguments of :func:`habsom._kernels.process_learning`
+    and :func:`habsom._kernels.step` and give the same numbers, bit for bit.
+    """
+
+    dim: int
+    process: Callable[..., None]
+    step: Callable[..., float]
+
+
+@functools.cache
+def kernels(dim: int) -> Kernels | None:
+    """The kernels specialised on input length ``dim``; ``None`` outside ``1..MAX_DIM``.
+
+    Compiled on first use (a few seconds), then loaded from numba's on-disk cache. That
+    cache names its index after a function's qualified name and source line and keys each
+    entry on the pickled values the function closes over; so each length's kernels get their
+    own names and close over ``D`` alone (the helpers they inline are module globals: a
+    compiled function held in a closure pickles differently in every process, which would
+    make every lookup miss).
+    """
+    if not 1 <= dim <= MAX_DIM:
+        return None
+    return _make(dim)
+
+
+_P_ETA, _P_ETA_NB, _P_ALPHA, _P_Y0 = K.P_ETA, K.P_ETA_NB, K.P_ALPHA, K.P_Y0
+_P_TW, _P_TN, _P_TR = K.P_TAU_WINNER, K.P_TAU_NEIGHBOUR, K.P_TAU_RECOVER
+_P_RADIUS, _P_STIMULUS = K.P_RADIUS, K.P_STIMULUS
+_P_READOUT, _P_AUTO, _P_QUANTILE, _P_REFRESH = K.P_READOUT, K.P_AUTO, K.P_QUANTILE, K.P_REFRESH
+_P_FLOOR, _P_LIMIT = K.P_FLOOR, K.P_LIMIT
+_A_SCALE, _A_DELTA, _A_EFFICACY, _A_RING = K.A_SCALE, K.A_DELTA, K.A_EFFICACY, K.A_RING
+_A_NOVELTY = K.A_NOVELTY
+_I64_MAX = np.iinfo(np.int64).max
+_BAD = float(K.BAD_INPUT)
+
+
+# The helpers take the input length D as an argument: the generated kernels pass their
+# compile-time constant, and since the helpers are inlined (numba IR), LLVM sees a constant.
+@njit(inline="always", nogil=True, error_model="numpy")
+def _distances(wt: np.ndarray, X: np.ndarray, t: int, d: np.ndarray, D: int) -> int:
+    """Fill ``d`` for row ``t`` of ``X``; return the winner."""
+    units = wt.shape[1]
+    m = _I64_MAX
+    for j in range(units):
+        s = 0.0
+        for i in range(D):
+            e = wt[i, j] - X[t, i]
+            s += e * e
+        d[j] = s
+        m = min(m, _bits(s))
+    c: int = units
+    for j in range(units):  # the lowest index holding the minimum, branch-free
+        c = min(c, j if _bits(d[j]) == m else units)
+    return c
+
+
+@njit(inline="always", nogil=True, error_model="numpy")
+def _distances_recover(
+    wt: np.ndarray,
+    y: np.ndarray,
+    X: np.ndarray,
+    t: int,
+    d: np.ndarray,
+    tau_r: float,
+    alpha: float,
+    y0: float,
+    D: int,
+) -> int:
+    """:func:`_distances`, and every efficacy takes one recovery step on the way."""
+    units = wt.shape[1]
+    m = _I64_MAX
+    for j in range(units):
+        s = 0.0
+        for i in range(D):
+            e = wt[i, j] - X[t, i]
+            s += e * e
+        d[j] = s
+        m = min(m, _bits(s))
+        y[j] = stanley_step(y[j], 0.0, tau_r, alpha, y0)
+    c: int = units
+    for j in range(units):
+        c = min(c, j if _bits(d[j]) == m else units)
+    return c
+
+
+@njit(inline="always", nogil=True, error_model="numpy")
+def _learn(
+    wt: np.ndarray,
+    y: np.ndarray,
+    X: np.ndarray,
+    t: int,
+    c: int,
+    cols: int,
+    p: np.ndarray,
+    forget: bool,
+    d: np.ndarray,
+    nb: np.ndarray,
+    snb: np.ndarray,
+    scratch: np.ndarray,
+    D: int,
+) -> int:
+    """Eq. 2 on N(c) and the stimulated units' habituation; return the neighbour count."""
+    units = wt.shape[1]
+    rows = units // cols
+    radius = int(p[_P_RADIUS])
+    literal = p[_P_STIMULUS] != 0.0
+    cr = c // cols
+    cc = c - cr * cols
+    r_lo = max(cr - radius, 0)
+    r_hi = min(cr + radius, rows - 1)
+    c_lo = max(cc - radius, 0)
+    c_hi = min(cc + radius, cols - 1)
+    eta = p[_P_ETA]
+    eta_nb = p[_P_ETA_NB]
+    n = 0
+    for r in range(r_lo, r_hi + 1):
+        for q in range(c_lo, c_hi + 1):
+            j = r * cols + q
+            e = eta
+            if j != c:
+                nb[n] = j
+                snb[n] = d[j] if literal else 1.0
+                n += 1
+                e = eta_nb
+            for i in range(D):
+                wt[i, j] += e * (X[t, i] - wt[i, j])
+    habituate(
+        y,
+        c,
+        d[c] if literal else 1.0,
+        nb,
+        snb,
+        n,
+        p[_P_TW],
+        p[_P_TN],
+        p[_P_TR],
+        p[_P_ALPHA],
+        p[_P_Y0],
+        forget,
+        scratch,
+    )
+    return n
+
+
+@njit(nogil=True, error_model="numpy")
+def _record_batch(
+    buf: np.ndarray, st: np.ndarray, delta: np.ndarray, quantile: float, refresh: int
+) -> None:
+    """:func:`~habsom.models.readout.record_distance` of every entry of ``delta`` in turn,
+    done at once: the ring, the count and the scale come out the same.
+
+    The scale is recomputed at each count ``n`` with ``n <= refresh`` or
+    ``n % refresh == 0``; only the last such recomputation in the batch survives, and it is
+    the ``ceil(q m)``-th smallest of the last ``m = min(n, window)`` distances recorded by
+    then, a value that depends on those distances alone, not on their order in the ring.
+    """
+    window = buf.shape[0]
+    n0 = int(st[ST_COUNT])
+    T = delta.shape[0]
+    n1 = n0 + T
+    r = n1 if n1 <= refresh else (n1 // refresh) * refresh  # the last recomputation
+    if r > n0:
+        m = min(r, window)
+        last = np.empty(m)
+        for k in range(r - m + 1, r + 1):  # counts; count k sits at buf[(k - 1) % window]
+            last[k - (r - m + 1)] = delta[k - n0 - 1] if k > n0 else buf[(k - 1) % window]
+        q = math.ceil(quantile * m) - 1
+        q = min(max(q, 0), m - 1)
+        st[ST_SCALE] = np.partition(last, q)[q]
+    for k in range(max(n0 + 1, n1 - window + 1), n1 + 1):
+        buf[(k - 1) % window] = delta[k - n0 - 1]
+    st[ST_COUNT] = n1
+
+
+def _make(D: int) -> Kernels:
+    """The kernels for input length ``D``: closures over ``D`` alone (numba's cache key)."""
+
+    def process(
+        wt: np.ndarray,
+        y: np.ndarray,
+        X: np.ndarray,
+        cols: int,
+        p: np.ndarray,
+        forget: bool,
+        work: np.ndarray,
+        iwork: np.ndarray,
+        aux: np.ndarray,
+        novelty: np.ndarray,
+        winners: np.ndarray,
+        delta: np.ndarray,
+        efficacy: np.ndarray,
+    ) -> None:
+        T = X.shape[0]
+        if T == 0:
+            return
+        units = wt.shape[1]
+        d = work[:units]
+        snb = work[units : 2 * units]
+        scratch = work[2 * units :]
+        nb = iwork[1:]
+        ring = aux[_A_RING:]
+        code = int(p[_P_READOUT])
+        auto = p[_P_AUTO] != 0.0
+        quantile = p[_P_QUANTILE]
+        refresh = int(p[_P_REFRESH])
+        floor = p[_P_FLOOR]
+        tau_r = p[_P_TR]
+        alpha = p[_P_ALPHA]
+        y0 = p[_P_Y0]
+        # An automatic scale that the readout reads is updated step by step; one that it does
+        # not read (the efficacy readout) is brought up to date once, after the loop.
+        eager = auto and code != EFFICACY
+        c = 0
+        n = 0
+        for t in range(T):
+            if forget and t > 0:  # step t - 1's recovery, then its stimulated units' values
+                c_new = _distances_recover(wt, y, X, t, d, tau_r, alpha, y0, D)
+                y[c] = scratch[0]
+                for k in range(n):
+                    y[nb[k]] = scratch[k + 1]
+            else:
+                c_new = _distances(wt, X, t, d, D)
+            c = c_new
+            winners[t] = c
+            delta[t] = d[c]  # squared for now
+            efficacy[t] = y[c]
+            if eager:  # the scale this step reads, then this step's distance recorded
+                novelty[t] = aux[_A_SCALE]
+                record_distance(ring, aux, math.sqrt(d[c]), quantile, refresh)
+            n = _learn(wt, y, X, t, c, cols, p, False, d, nb, snb, scratch, D)
+        if forget:  # the last step's recovery
+            for j in range(units):
+                y[j] = stanley_step(y[j], 0.0, tau_r, alpha, y0)
+            y[c] = scratch[0]
+            for k in range(n):
+                y[nb[k]] = scratch[k + 1]
+        # The readouts, after the loop (the same numbers; the loop stays free of calls).
+        for t in range(T):
+            delta[t] = math.sqrt(delta[t])
+        if auto and not eager:
+            _record_batch(ring, aux, delta, quantile, refresh)
+        scale = aux[_A_SCALE]
+        for t in range(T):
+            novelty[t] = readout(
+                code, delta[t], efficacy[t], y0, floor, novelty[t] if eager else scale
+            )
+        iwork[0] = c
+        aux[_A_NOVELTY] = novelty[T - 1]
+        aux[_A_DELTA] = delta[T - 1]
+        aux[_A_EFFICACY] = efficacy[T - 1]
+
+    def step(
+        wt: np.ndarray,
+        y: np.ndarray,
+        v: np.ndarray,
+        cols: int,
+        p: np.ndarray,
+        learn: bool,
+        forget: bool,
+        work: np.ndarray,
+        iwork: np.ndarray,
+        aux: np.ndarray,
+    ) -> float:
+        limit = p[_P_LIMIT]
+        for k in range(D):
+            if not abs(v[k]) <= limit:  # also for NaN
+                return _BAD
+        units = wt.shape[1]
+        d = work[:units]
+        X = v.reshape((1, D))
+        c = _distances(wt, X, 0, d, D)
+        dc = math.sqrt(d[c])
+        yc = y[c]
+        novelty: float = readout(int(p[_P_READOUT]), dc, yc, p[_P_Y0], p[_P_FLOOR], aux[_A_SCALE])
+        if learn:
+            if p[_P_AUTO] != 0.0:
+                record_distance(aux[_A_RING:], aux, dc, p[_P_QUANTILE], int(p[_P_REFRESH]))
+            snb = work[units : 2 * units]
+            scratch = work[2 * units :]
+            _learn(wt, y, X, 0, c, cols, p, forget, d, iwork[1:], snb, scratch, D)
+        iwork[0] = c
+        aux[_A_NOVELTY] = novelty
+        aux[_A_DELTA] = dc
+        aux[_A_EFFICACY] = yc
+        return novelty
+
+    process.__qualname__ = f"process_dim{D}"
+    step.__qualname__ = f"step_dim{D}"
+    return Kernels(
+        D,
+        njit(cache=True, nogil=True, error_model="numpy")(process),
+        njit(cache=True, nogil=True, error_model="numpy")(step),
+    )
