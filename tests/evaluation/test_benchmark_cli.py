@@ -31,6 +31,7 @@ def test_quick_run_writes_json_report_and_figures(tmp_path: Path) -> None:
             FEW,
             "--scenarios",
             "object,uci",
+            "--memory",
         ],
     )
     assert res.exit_code == 0, res.output

@@ -6,7 +6,9 @@ processes, draws the progress bar (stderr) and writes what the runner measured.
 
 from __future__ import annotations
 
+import os
 import shlex
+import time
 from pathlib import Path
 from typing import Annotated
 
@@ -23,6 +25,36 @@ def _names(values: list[str] | None) -> tuple[str, ...] | None:
     return tuple(n.strip() for v in values for n in v.split(",") if n.strip())
 
 
+#: Wall-clock targets (s) of an unrestricted run on 2 cores: the full default run and --quick.
+TARGET_S = {"full": 300.0, "quick": 60.0}
+
+
+def _cpu_s() -> float:
+    """CPU seconds of this process and of its finished children (the workers), all threads."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+def timing_line(
+    wall: float, cpu: float, *, quick: bool, unrestricted: bool, load: tuple[float, ...]
+) -> str:
+    """The run's elapsed wall and CPU time, the load, and whether its target holds.
+
+    >>> timing_line(42.0, 70.5, quick=True, unrestricted=True, load=(1.0, 0.5, 0.2))
+    'elapsed 42.0 s wall, 70.5 s CPU (this process and its workers), load average 1.00 at the start; --quick target: under 60 s wall: met'
+    """
+    text = (
+        f"elapsed {wall:.1f} s wall, {cpu:.1f} s CPU (this process and its workers), "
+        f"load average {load[0]:.2f} at the start"
+    )
+    if unrestricted:
+        what = "--quick" if quick else "full default run"
+        limit = TARGET_S["quick" if quick else "full"]
+        verdict = "met" if wall < limit else "NOT met"
+        text += f"; {what} target: under {limit:g} s wall: {verdict}"
+    return text
+
+
 def run(
     out: Path,
     *,
@@ -33,12 +65,13 @@ def run(
     jobs: int = 2,
     budget: float | None = None,
     data: Path | None = None,
-    memory: bool = True,
+    memory: bool | None = None,
     command: str = "habsom benchmark",
 ) -> int:
     """Run the benchmark and write ``benchmark.json``, ``BENCHMARK.md`` and figures into ``out``.
 
-    ``seeds``: 3 by default, 1 with ``quick``; ``budget`` (CPU s): 20, 3 with ``quick``.
+    ``seeds``: 3 by default, 1 with ``quick``; ``budget`` (CPU s): 20, 3 with ``quick``;
+    ``memory`` (the peak-memory runs): on by default, off with ``quick``.
 
     Returns the exit code (0). Raises ``ValueError`` for bad options and ``OSError`` when
     ``out`` cannot be written.
@@ -51,13 +84,14 @@ def run(
     from habsom.evaluation.runner import Config, encode_benchmark, run_benchmark
     from habsom.evaluation.scenarios import SCENARIOS
 
+    t0, c0, load = time.perf_counter(), _cpu_s(), os.getloadavg()
     cfg = Config(
         seeds=seeds if seeds is not None else (1 if quick else 3),
         quick=quick,
         detectors=detectors or tuple(DETECTORS),
         scenarios=scenarios or tuple(SCENARIOS),
         budget_s=budget if budget is not None else (3.0 if quick else 20.0),
-        memory=memory,
+        memory=memory if memory is not None else not quick,
         data=None if data is None else str(data),
     )
     if jobs < 1:
@@ -104,8 +138,25 @@ def run(
         console.print(v.sentence().removeprefix("- ").replace("**", ""), highlight=False)
     console.print(
         f"{len(result.benchmark.rows)} rows ({len(skipped)} detector-scenario-protocol "
-        f"skipped) in {result.benchmark.elapsed_s:.1f} s; wrote {out / 'benchmark.json'}, "
-        + ", ".join(str(f) for f in files),
+        f"skipped); wrote {out / 'benchmark.json'}, " + ", ".join(str(f) for f in files),
+        highlight=False,
+    )
+    unrestricted = (
+        seeds is None
+        and not detectors
+        and not scenarios
+        and budget is None
+        and jobs == 2
+        and memory is None
+    )
+    console.print(
+        timing_line(
+            time.perf_counter() - t0,
+            _cpu_s() - c0,
+            quick=quick,
+            unrestricted=unrestricted,
+            load=load,
+        ),
         highlight=False,
     )
     return 0
@@ -150,9 +201,12 @@ def benchmark(
         Path | None, typer.Option(help="Folder holding the real data sets (default: data/).")
     ] = None,
     memory: Annotated[
-        bool,
-        typer.Option(help="Measure peak memory (an extra, untimed run on the first seed of UCI)."),
-    ] = True,
+        bool | None,
+        typer.Option(
+            help="Measure peak memory (extra, untimed runs on the first seed of UCI); "
+            "default: on, off with --quick."
+        ),
+    ] = None,
 ) -> None:
     """Every detector on labelled robot scenarios: AUROC, delay, false alarms, speed."""
     words = ["habsom", "benchmark", "--out", str(out)]
@@ -163,7 +217,7 @@ def benchmark(
     words += ["--jobs", str(jobs)] if jobs != 2 else []
     words += ["--budget", f"{budget:g}"] if budget is not None else []
     words += ["--data", str(data)] if data is not None else []
-    words += ["--no-memory"] if not memory else []
+    words += [] if memory is None else ["--memory" if memory else "--no-memory"]
     command = shlex.join(words)
     with user_errors():
         code = run(

@@ -15,6 +15,12 @@ their ``stream`` refits on a sliding window (:class:`Refit`): the scans of each 
 ``max(block, n/10)`` are scored by a model fitted on the last ``window`` scans before it, then
 the model is refitted. The first block has nothing to be scored against and scores NaN.
 
+A peer whose Python code runs scan by scan too slowly for the benchmark's time (PySAD's
+RobustRandomCutForest, ~10 ms a scan, and xStream, ~0.7 ms) declares a cap, :attr:`DetectorSpec.max_scans`: a run
+of ``n`` scans then gives it a thinned stream, every ``k``-th scan with
+``k = ceil(n / max_scans)`` (:class:`Thinned`), and each scan it did not see takes the score
+of the last scan it saw (only earlier scans, as a robot sampling less often would have).
+
 Settings are each library's defaults, or set from what is known without labels (inputs lie
 in ``[0, 1]``; a seed for every random choice). A peer that cannot be imported is reported
 by :func:`make_detector` as :class:`~habsom.evaluation.errors.DetectorUnavailableError`
@@ -39,7 +45,9 @@ __all__ = [
     "Detector",
     "DetectorSpec",
     "Refit",
+    "Thinned",
     "make_detector",
+    "stride",
 ]
 
 Array = NDArray[np.float64]
@@ -68,6 +76,43 @@ class Refit:
 
     block: int = 50
     window: int = 2000
+
+
+class Thinned:
+    """A detector that sees every ``k``-th scan; the scans between take the last score.
+
+    ``fit``, ``score`` and ``stream`` pass ``X[::k]`` to ``inner``; scores are held for the
+    ``k - 1`` scans after each scored one, so scan ``i`` gets the score of scan
+    ``k * (i // k)``, never of a later scan.
+    """
+
+    def __init__(self, inner: Detector, k: int) -> None:
+        if k < 1:
+            raise ValueError(f"thinning stride k={k} must be at least 1")
+        self.inner, self.k = inner, k
+
+    def _hold(self, s: Array, n: int) -> Array:
+        return np.repeat(np.asarray(s, dtype=np.float64), self.k)[:n]
+
+    def fit(self, X: Array) -> None:
+        self.inner.fit(X[:: self.k])
+
+    def score(self, X: Array) -> Array:
+        return self._hold(self.inner.score(X[:: self.k]), len(X))
+
+    def stream(self, X: Array) -> Array:
+        return self._hold(self.inner.stream(X[:: self.k]), len(X))
+
+
+def stride(max_scans: int | None, n: int) -> int:
+    """The thinning stride of a run of ``n`` scans for a cap of ``max_scans`` (1: every scan).
+
+    >>> stride(None, 5000), stride(150, 150), stride(150, 500), stride(150, 5456)
+    (1, 1, 4, 37)
+    """
+    if max_scans is None or n <= max_scans:
+        return 1
+    return -(-n // max_scans)
 
 
 # ------------------------------------------------------------------------------ habsom
@@ -361,6 +406,10 @@ class DetectorSpec:
         Whether ``stream`` learns scan by scan (else it refits windows, :class:`Refit`).
     build : callable
         ``build(seed) -> Detector``.
+    max_scans, max_scans_quick : int, optional
+        The most scans one run (learning and test phase together) gives it, in a full and
+        in a ``--quick`` benchmark; more are thinned (:func:`stride`, :class:`Thinned`).
+        ``None``: every scan.
     """
 
     name: str
@@ -368,6 +417,12 @@ class DetectorSpec:
     requires: str
     online: bool
     build: Callable[[int], Detector]
+    max_scans: int | None = None
+    max_scans_quick: int | None = None
+
+    def cap(self, quick: bool) -> int | None:
+        """:attr:`max_scans_quick` in a quick benchmark, else :attr:`max_scans`."""
+        return self.max_scans_quick if quick else self.max_scans
 
 
 def _habsom(model: str, novelty: str) -> DetectorSpec:
@@ -380,11 +435,23 @@ def _habsom(model: str, novelty: str) -> DetectorSpec:
     )
 
 
-def _pysad(name: str, **kwargs: Any) -> DetectorSpec:
+def _pysad(
+    name: str, max_scans: tuple[int | None, int | None] | None = None, **kwargs: Any
+) -> DetectorSpec:
     return DetectorSpec(
-        name, "PySAD", "pysad.models", True, lambda s: PySADDetector(name, s, **kwargs)
+        name,
+        "PySAD",
+        "pysad.models",
+        True,
+        lambda s: PySADDetector(name, s, **kwargs),
+        *(max_scans or (None, None)),
     )
 
+
+#: The most scans one run gives RobustRandomCutForest (full benchmark; ``--quick``).
+RRCF_MAX_SCANS, RRCF_MAX_SCANS_QUICK = 150, 40
+#: The most scans one run gives xStream (full benchmark; ``--quick``).
+XSTREAM_MAX_SCANS, XSTREAM_MAX_SCANS_QUICK = 2000, 600
 
 #: Every detector, in the report's order: habsom's models and readouts, then the peers.
 DETECTORS: dict[str, DetectorSpec] = {
@@ -408,10 +475,13 @@ DETECTORS: dict[str, DetectorSpec] = {
         ),
         DetectorSpec("OneClassSVM", "scikit-learn", "sklearn.svm", False, OneClassSVMDetector),
         DetectorSpec("HalfSpaceTrees", "River", "river.anomaly", True, HalfSpaceTreesDetector),
-        _pysad("xStream"),
+        # ~0.7 ms a scan learned or scored: every scan of UCI would cost it ~12 CPU s a seed.
+        _pysad("xStream", max_scans=(XSTREAM_MAX_SCANS, XSTREAM_MAX_SCANS_QUICK)),
         _pysad("LODA"),
         _pysad("RSHash"),
-        _pysad("RobustRandomCutForest"),
+        # 100 trees of 256 scans each, ~4-13 ms a scan learned and ~7-10 ms a scan scored:
+        # every scan of UCI would cost it ~90 CPU s a run.
+        _pysad("RobustRandomCutForest", max_scans=(RRCF_MAX_SCANS, RRCF_MAX_SCANS_QUICK)),
         DetectorSpec("ECOD", "PyOD", "pyod.models.ecod", False, ECODDetector),
         DetectorSpec("COPOD", "PyOD", "pyod.models.copod", False, COPODDetector),
         DetectorSpec("KNN", "PyOD", "pyod.models.knn", False, KNNDetector),

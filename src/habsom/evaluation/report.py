@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from habsom.evaluation.explain import gap_reason
 from habsom.evaluation.metrics import roc_curve
 from habsom.evaluation.runner import Benchmark, Result, Row
 
@@ -103,6 +104,7 @@ class Verdict:
     peer: Summary | None
     reference: Summary | None
     rival: Summary | None  # the fastest peer within TIE of habsom's best AUROC, if any
+    reason: str = ""  # why the best peer is ahead, from measured facts (gaps over TIE)
 
     @property
     def gap(self) -> float:
@@ -140,8 +142,13 @@ class Verdict:
         elif self.gap >= -TIE:
             rank = f"{-self.gap:.3f} AUROC below the best peer, {p.detector} ({p.auroc:.3f}): within {TIE}"
         else:
-            rank = f"{-self.gap:.3f} AUROC below the best peer, {p.detector} ({p.auroc:.3f})"
+            rank = (
+                f"{-self.gap:.3f} AUROC below the best peer, {p.detector} ({p.auroc:.3f}): "
+                f"more than {TIE} behind"
+            )
         text = f"- {where}: habsom's best, {h.detector} (AUROC {h.auroc:.3f}), is {rank}."
+        if self.reason:
+            text += f" Why: {self.reason}."
         if self.rival is not None:
             text += (
                 f" The fastest peer of equal AUROC (within {TIE}), {self.rival.detector}, "
@@ -157,8 +164,39 @@ class Verdict:
         return text
 
 
+def _refit_block(detector: str, facts: dict[str, float]) -> int | None:
+    """Scans a batch detector scores between refits when streaming (None: it learns online)."""
+    from habsom.evaluation.detectors import DETECTORS, BatchDetector
+
+    spec = DETECTORS.get(detector)
+    cls = getattr(spec, "build", None)
+    if (
+        spec is None
+        or spec.online
+        or not (isinstance(cls, type) and issubclass(cls, BatchDetector))
+    ):
+        return None
+    if cls.stream is not BatchDetector.stream:  # its own exact stream (the ceiling)
+        return None
+    n = int(facts.get("n_learn", 0) + facts.get("n_test", 0))
+    return max(cls.refit.block, n // 10)
+
+
+def _habsom_best(summaries: Sequence[Summary], sc: str, pr: str) -> Summary | None:
+    mine = [
+        s
+        for s in summaries
+        if s.scenario == sc and s.protocol == pr and s.family == "habsom" and math.isfinite(s.auroc)
+    ]
+    return max(mine, key=lambda s: s.auroc, default=None)
+
+
 def verdicts(summaries: Sequence[Summary], bench: Benchmark) -> list[Verdict]:
-    """One :class:`Verdict` per scenario and protocol, in the benchmark's order."""
+    """One :class:`Verdict` per scenario and protocol, in the benchmark's order.
+
+    Where the best peer is more than :data:`TIE` ahead, the verdict carries the reason,
+    built from the scenario's measured facts (:func:`~habsom.evaluation.explain.gap_reason`).
+    """
     out = []
     for sc in bench.scenarios:
         for pr in bench.protocols:
@@ -167,16 +205,31 @@ def verdicts(summaries: Sequence[Summary], bench: Benchmark) -> list[Verdict]:
                 for s in summaries
                 if s.scenario == sc and s.protocol == pr and math.isfinite(s.auroc)
             ]
-            mine = [s for s in here if s.family == "habsom"]
             peers = [s for s in here if s.family not in ("habsom", "reference")]
             refs = [s for s in here if s.family == "reference"]
-            best = max(mine, key=lambda s: s.auroc, default=None)
+            best = _habsom_best(summaries, sc, pr)
             peer = max(peers, key=lambda s: s.auroc, default=None)
             rival = None
             if best is not None:
                 equal = [s for s in peers if s.auroc >= best.auroc - TIE]
                 rival = max(equal, key=lambda s: s.throughput, default=None)
-            out.append(Verdict(sc, pr, best, peer, refs[0] if refs else None, rival))
+            ref = refs[0] if refs else None
+            reason = ""
+            if best is not None and peer is not None and best.auroc < peer.auroc - TIE:
+                other = [p for p in bench.protocols if p != pr]
+                mate = _habsom_best(summaries, sc, other[0]) if other else None
+                reason = gap_reason(
+                    peer=peer.detector,
+                    peer_auroc=peer.auroc,
+                    habsom=best.detector,
+                    habsom_auroc=best.auroc,
+                    protocol=pr,
+                    facts=bench.scenario_facts.get(sc, {}),
+                    ceiling=None if ref is None else ref.auroc,
+                    habsom_other_protocol=None if mate is None else mate.auroc,
+                    refit_block=_refit_block(peer.detector, bench.scenario_facts.get(sc, {})),
+                )
+            out.append(Verdict(sc, pr, best, peer, ref, rival, reason))
     return out
 
 

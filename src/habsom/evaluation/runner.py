@@ -18,10 +18,12 @@ Timing and memory are measured side by side in the same run: every detector of a
 and seed runs in the same process one after the other, on one thread (BLAS and OpenMP
 pools limited by ``threadpoolctl``). Times are CPU seconds of the process
 (``time.process_time``), so a machine shared with other work skews them far less than wall
-time. Throughput is scans per CPU second of ``score`` (learn-then-score) or of ``stream``; peak memory is ``tracemalloc``'s peak
-during a second, untimed run on the first seed of the largest scenario (UCI when it runs;
-Python and NumPy allocations; memory that compiled libraries allocate on their own is not
-seen).
+time. Throughput is scans per CPU second of ``score`` (learn-then-score) or of ``stream``
+(of the scans the detector was given: a thinned detector, :class:`Thinned`, is given every
+``k``-th). Peak memory is ``tracemalloc``'s peak during a second, untimed run on the first
+seed of the largest scenario (UCI when it runs), on the first :data:`MEMORY_SCANS` (1,000
+learning and 300 test scans: tracemalloc slows Python code several-fold); Python and NumPy
+allocations, memory that compiled libraries allocate on their own is not seen.
 
 A detector whose library is missing, or whose probe (streaming the first 50 scans, after a
 warm-up that compiles and imports) says the run would take longer than ``budget_s``, gives
@@ -46,8 +48,16 @@ import numpy as np
 from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
-from habsom.evaluation.detectors import DETECTORS, BatchDetector, Detector, make_detector
+from habsom.evaluation.detectors import (
+    DETECTORS,
+    BatchDetector,
+    Detector,
+    Thinned,
+    make_detector,
+    stride,
+)
 from habsom.evaluation.errors import DetectorUnavailableError, ScenarioUnavailableError
+from habsom.evaluation.explain import median_facts, scenario_facts
 from habsom.evaluation.metrics import alarm_stats, auprc, auroc, threshold
 from habsom.evaluation.scenarios import SCENARIOS, Scenario, build_scenario
 
@@ -68,6 +78,8 @@ __all__ = [
 PROTOCOLS = ("learn-then-score", "streaming")
 SCHEMA_VERSION = 1
 _PROBE = 50
+#: Learning and test scans of the (untimed) peak-memory runs: full benchmark, ``--quick``.
+MEMORY_SCANS = {False: (1000, 300), True: (200, 100)}
 
 
 class Row(msgspec.Struct, kw_only=True):
@@ -81,6 +93,7 @@ class Row(msgspec.Struct, kw_only=True):
     status: str  # "ok" or "skipped"
     reason: str = ""
     stream_mode: str = ""
+    stride: int = 1  # the detector saw every stride-th scan (DetectorSpec.max_scans)
     n_learn: int = 0
     n_test: int = 0
     n_novel: int = 0
@@ -118,6 +131,8 @@ class Benchmark(msgspec.Struct, kw_only=True):
     cpu_s: float  # CPU seconds of every task, summed over processes
     rows: list[Row]
     scenario_notes: dict[str, str] = msgspec.field(default_factory=dict)
+    # What each scenario's scans look like (habsom.evaluation.explain), medians over seeds.
+    scenario_facts: dict[str, dict[str, float]] = msgspec.field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -198,6 +213,8 @@ class Result:
 
 
 def _stream_mode(det: Detector) -> str:
+    if isinstance(det, Thinned):
+        return f"{_stream_mode(det.inner)}, every {det.k}th scan (the rest hold the last score)"
     if isinstance(det, BatchDetector):
         if type(det).stream is not BatchDetector.stream:
             return "exact: every earlier scan"
@@ -255,6 +272,29 @@ def _predicted(per_scan: float, sc: Scenario, protocol: str) -> float:
     return per_scan * (n * 5 / 3 if protocol == "learn-then-score" else n)
 
 
+def _peak_kib(
+    build: Callable[[], Detector], sc: Scenario, protocol: str, scans: tuple[int, int]
+) -> float:
+    """``tracemalloc``'s peak (KiB) of a run on the first ``scans`` of each phase."""
+    learn, test = sc.learn[: scans[0]], sc.test[: scans[1]]
+    tracemalloc.start()
+    try:
+        det = build()
+        if protocol == "learn-then-score":
+            det.fit(learn)
+            det.score(test)
+        else:
+            det.stream(np.concatenate([learn, test]))
+        return tracemalloc.get_traced_memory()[1] / 1024
+    finally:
+        tracemalloc.stop()
+
+
+def _build(name: str, seed: int, dim: int, k: int) -> Detector:
+    det = make_detector(name, seed, dim)
+    return Thinned(det, k) if k > 1 else det
+
+
 def _finite(x: float) -> float | None:
     return float(x) if math.isfinite(x) else None
 
@@ -265,10 +305,10 @@ def _one(
     protocol: str,
     seed: int,
     cfg: Config,
-    measure_memory: bool,
     per_scan: dict[str, float],
 ) -> tuple[Row, Trace | None]:
     spec = DETECTORS[name]
+    k = stride(spec.cap(cfg.quick), len(sc.learn) + len(sc.test))
     base = Row(
         detector=name,
         family=spec.family,
@@ -276,6 +316,7 @@ def _one(
         protocol=protocol,
         seed=seed,
         status="ok",
+        stride=k,
         n_learn=len(sc.learn),
         n_test=len(sc.test),
         n_novel=int(sc.labels.sum()),
@@ -283,7 +324,7 @@ def _one(
     )
     replace = msgspec.structs.replace
     dim = sc.learn.shape[1]
-    build = partial(make_detector, name, seed, dim)
+    build = partial(_build, name, seed, dim, k)
     try:
         det = build()
     except DetectorUnavailableError as exc:
@@ -299,26 +340,14 @@ def _one(
             reason=f"too slow for the time budget: this run would take about {predicted:.0f} "
             f"CPU s (from a {_PROBE}-scan probe), over --budget {cfg.budget_s:g} s",
         ), None
+    # Throughput counts the scans the detector was given (a thinned one, every k-th).
     if protocol == "learn-then-score":
         scores, calibration, fit_s, run_s = _learn_then_score(det, build, sc)
-        rate = len(sc.test) / run_s if run_s > 0 else math.inf
+        given = -(-len(sc.test) // k)
     else:
         scores, calibration, fit_s, run_s = _streaming(det, sc)
-        rate = (len(sc.learn) + len(sc.test)) / run_s if run_s > 0 else math.inf
-    peak = None
-    # The memory run is untimed but not free (tracemalloc slows Python code several-fold).
-    if measure_memory and 3 * predicted < cfg.budget_s:
-        tracemalloc.start()
-        try:
-            again = build()
-            if protocol == "learn-then-score":
-                again.fit(sc.learn)
-                again.score(sc.test)
-            else:
-                again.stream(np.concatenate([sc.learn, sc.test]))
-            peak = tracemalloc.get_traced_memory()[1] / 1024
-        finally:
-            tracemalloc.stop()
+        given = -(-(len(sc.learn) + len(sc.test)) // k)
+    rate = given / run_s if run_s > 0 else math.inf
     thr = threshold(calibration, cfg.quantile)
     step = np.diff(np.concatenate([[0.0], sc.position])) if sc.metres else None
     if step is not None:
@@ -341,7 +370,6 @@ def _one(
         fit_s=fit_s if protocol == "learn-then-score" else None,
         run_s=run_s,
         throughput_scans_s=_finite(rate),
-        peak_memory_kib=peak,
     )
     return row, Trace(name, sc.name, protocol, np.asarray(scores, dtype=np.float64), thr)
 
@@ -357,6 +385,7 @@ class TaskResult:
     data: Scenario | None
     note: str = ""
     cpu_s: float = 0.0
+    facts: dict[str, float] = field(default_factory=dict)
 
 
 def run_task(scenario: str, seed: int, cfg: Config) -> TaskResult:
@@ -386,15 +415,56 @@ def run_task(scenario: str, seed: int, cfg: Config) -> TaskResult:
         for name in cfg.detectors:
             for protocol in cfg.protocols:
                 t0 = time.perf_counter()
-                measure = cfg.memory and first and scenario == _largest(cfg)
-                row, trace = _one(name, sc, protocol, seed, cfg, measure, per_scan)
+                row, trace = _one(name, sc, protocol, seed, cfg, per_scan)
                 row.total_s = round(time.perf_counter() - t0, 4)
                 rows.append(row)
                 if first and trace is not None:
                     traces.append(trace)
     note = f"{sc.description}; labels: {sc.label_source}"
+    facts = scenario_facts(sc.learn, sc.test, sc.labels, sc.events())
     cpu = time.process_time() - cpu0
-    return TaskResult(scenario, seed, rows, traces, sc if first else None, note=note, cpu_s=cpu)
+    return TaskResult(
+        scenario, seed, rows, traces, sc if first else None, note=note, cpu_s=cpu, facts=facts
+    )
+
+
+@dataclass(frozen=True)
+class MemoryResult:
+    """The peak memory (KiB) of each detector on one scenario, seed and protocol."""
+
+    scenario: str
+    seed: int
+    protocol: str
+    peaks: dict[str, float]
+    cpu_s: float = 0.0
+
+
+def run_memory(scenario: str, seed: int, protocol: str, cfg: Config) -> MemoryResult:
+    """Peak memory (KiB) of every detector of ``cfg`` on one scenario, seed and protocol.
+
+    Untimed runs on the first :data:`MEMORY_SCANS` of each phase (``tracemalloc`` slows
+    Python code several-fold); a detector that is unavailable, or whose probe predicts the
+    run would take over a third of the budget, is left out.
+    """
+    cpu0 = time.process_time()
+    try:
+        sc = build_scenario(scenario, seed, data=cfg.data, quick=cfg.quick)
+    except ScenarioUnavailableError:
+        return MemoryResult(scenario, seed, protocol, {})
+    scans = MEMORY_SCANS[cfg.quick]
+    out = {}
+    with threadpool_limits(1):
+        for name in cfg.detectors:
+            k = stride(DETECTORS[name].cap(cfg.quick), len(sc.learn) + len(sc.test))
+            build = partial(_build, name, seed, sc.learn.shape[1], k)
+            try:
+                per_scan = _probe(build, sc)
+            except DetectorUnavailableError:
+                continue
+            n = min(len(sc.learn), scans[0]) + min(len(sc.test), scans[1])
+            if 3 * per_scan * n * (5 / 3 if protocol == "learn-then-score" else 1) < cfg.budget_s:
+                out[name] = _peak_kib(build, sc, protocol, scans)
+    return MemoryResult(scenario, seed, protocol, out, time.process_time() - cpu0)
 
 
 # ---------------------------------------------------------------------------- all runs
@@ -405,10 +475,19 @@ def _largest(cfg: Config) -> str:
     return "uci" if "uci" in cfg.scenarios else cfg.scenarios[0]
 
 
-def _tasks(cfg: Config) -> list[tuple[str, int]]:
-    # The largest scenario first, so that two workers finish together.
+#: A task: scenario, seed and what to run (``"scores"`` or ``"memory"``, then a protocol).
+Task = tuple[str, int, str, str]
+
+
+def _tasks(cfg: Config) -> list[Task]:
+    """Every task, the longest first (UCI's scores, then the memory runs), so that two
+    workers finish together."""
     order = sorted(cfg.scenarios, key=lambda s: s != "uci")
-    return [(s, seed) for seed in range(cfg.seeds) for s in order]
+    scores = [(s, seed, "scores", "") for seed in range(cfg.seeds) for s in order]
+    if not cfg.memory:
+        return scores
+    memory = [(_largest(cfg), 0, "memory", p) for p in cfg.protocols]
+    return scores[:1] + memory + scores[1:]
 
 
 def run_benchmark(
@@ -427,11 +506,20 @@ def run_benchmark(
 
     t0 = time.perf_counter()
     tasks = _tasks(cfg)
-    job = partial(_run_pair, cfg=cfg)
+    job = partial(_run_task, cfg=cfg)
     results: list[TaskResult] = []
-    it: Iterable[TaskResult] = map(job, tasks) if executor is None else executor.map(job, tasks)
+    memory: list[MemoryResult] = []
+    it: Iterable[TaskResult | MemoryResult] = (
+        map(job, tasks) if executor is None else executor.map(job, tasks)
+    )
     for r in _announce(it, len(tasks), progress):
-        results.append(r)
+        (memory if isinstance(r, MemoryResult) else results).append(r)  # type: ignore[arg-type]
+    for m in memory:
+        for r in results:
+            if r.scenario == m.scenario and r.seed == m.seed:
+                for row in r.rows:
+                    if row.protocol == m.protocol and row.status == "ok":
+                        row.peak_memory_kib = m.peaks.get(row.detector)
     rank_s = {s: i for i, s in enumerate(cfg.scenarios)}
     rank_d = {d: i for i, d in enumerate(cfg.detectors)}
     rank_p = {p: i for i, p in enumerate(cfg.protocols)}
@@ -453,9 +541,14 @@ def run_benchmark(
         scenarios=list(cfg.scenarios),
         protocols=list(cfg.protocols),
         elapsed_s=round(time.perf_counter() - t0, 2),
-        cpu_s=round(sum(r.cpu_s for r in results), 2),
+        cpu_s=round(sum(r.cpu_s for r in results) + sum(m.cpu_s for m in memory), 2),
         rows=rows,
         scenario_notes={s: notes[s] for s in cfg.scenarios if s in notes},
+        scenario_facts={
+            s: median_facts([r.facts for r in results if r.scenario == s and r.facts])
+            for s in cfg.scenarios
+            if any(r.scenario == s and r.facts for r in results)
+        },
     )
     return Result(
         benchmark=bench,
@@ -464,16 +557,22 @@ def run_benchmark(
     )
 
 
-def _run_pair(task: tuple[str, int], cfg: Config) -> TaskResult:
-    return run_task(task[0], task[1], cfg)
+def _run_task(task: Task, cfg: Config) -> TaskResult | MemoryResult:
+    scenario, seed, what, protocol = task
+    if what == "memory":
+        return run_memory(scenario, seed, protocol, cfg)
+    return run_task(scenario, seed, cfg)
 
 
 def _announce(
-    it: Iterable[TaskResult], total: int, progress: Callable[[int, int, str], None] | None
-) -> Iterator[TaskResult]:
+    it: Iterable[TaskResult | MemoryResult],
+    total: int,
+    progress: Callable[[int, int, str], None] | None,
+) -> Iterator[TaskResult | MemoryResult]:
     for done, r in enumerate(it, 1):
         if progress is not None:
-            progress(done, total, f"{r.scenario} seed {r.seed}")
+            what = f" memory, {r.protocol}" if isinstance(r, MemoryResult) else ""
+            progress(done, total, f"{r.scenario} seed {r.seed}{what}")
         yield r
 
 
