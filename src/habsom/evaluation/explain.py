@@ -77,12 +77,12 @@ def scenario_facts(
 
     >>> rng = np.random.default_rng(0)
     >>> learn = rng.uniform(0.4, 0.6, (200, 8))
-    >>> test = rng.uniform(0.4, 0.6, (50, 8))
+    >>> test = rng.uniform(0.45, 0.55, (50, 8))
     >>> test[:10, 0] = 0.05  # one input of ten scans changed far outside its range
     >>> labels = np.arange(50) < 10
-    >>> f = scenario_facts(learn, test, labels)
-    >>> f["outside_novel"], f["outside_plain"], f["changed"], f["nn_novel"] > 3 * f["nn_plain"]
-    (1.0, 0.0, 1.0, True)
+    >>> f = scenario_facts(learn, test, labels, events=[(0, 10)])
+    >>> f["outside_novel"], f["outside_plain"], f["event_scans"], f["nn_novel"] > 3 * f["nn_plain"]
+    (1.0, 0.0, 10.0, True)
     """
     y = np.asarray(labels, dtype=bool)
     dist, idx = _nearest(test, learn)
