@@ -51,6 +51,14 @@ def test_quick_run_writes_json_report_and_figures(tmp_path: Path) -> None:
     md = (out / "BENCHMARK.md").read_text()
     assert f"`habsom benchmark --out {out} --quick --detectors {FEW}" in md
     assert "| nearest-neighbour |" in md
+    # habsom's best against the best peer: one row per scenario and protocol, the gap signed.
+    for sc in ("object", "uci"):
+        for pr in ("learn-then-score", "streaming"):
+            assert f"| {sc} | {pr} | " in md
+    assert "| AUROC gap |" in md
+    # The command says how long it took and that no target applies to a restricted run.
+    assert "s wall" in res.output and "s CPU" in res.output
+    assert "target: under" not in res.output
     for png in ("roc.png", "trace-object.png", "trace-uci.png"):
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

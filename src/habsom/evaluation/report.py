@@ -18,7 +18,15 @@ from habsom.evaluation.explain import gap_reason
 from habsom.evaluation.metrics import roc_curve
 from habsom.evaluation.runner import Benchmark, Result, Row
 
-__all__ = ["Summary", "Verdict", "headline_table", "summarise", "verdicts", "write_report"]
+__all__ = [
+    "Summary",
+    "Verdict",
+    "headline_table",
+    "summarise",
+    "verdict_table",
+    "verdicts",
+    "write_report",
+]
 
 #: AUROC gap within which habsom's best counts as level with the first.
 TIE = 0.01
@@ -233,6 +241,26 @@ def verdicts(summaries: Sequence[Summary], bench: Benchmark) -> list[Verdict]:
     return out
 
 
+def verdict_table(vs: Sequence[Verdict]) -> str:
+    """habsom's best against the best peer, one row per scenario and protocol (Markdown)."""
+    lines = [
+        "| scenario | protocol | habsom's best | best peer | AUROC gap | throughput vs fastest "
+        "equal peer | target |",
+        "|---|---|---|---|---:|---|---|",
+    ]
+    for v in vs:
+        h, p = v.habsom, v.peer
+        if h is None or p is None:
+            lines.append(f"| {v.scenario} | {v.protocol} | - | - | - | - | not comparable |")
+            continue
+        speed = "no peer within 0.01" if v.rival is None else f"{v.speedup:.1f}x {v.rival.detector}"
+        lines.append(
+            f"| {v.scenario} | {v.protocol} | {h.detector} {h.auroc:.3f} | {p.detector} "
+            f"{p.auroc:.3f} | {v.gap:+.3f} | {speed} | {'met' if v.met else 'not met'} |"
+        )
+    return "\n".join(lines)
+
+
 def _fmt(x: float | None, spec: str = ".3f") -> str:
     return "-" if x is None or not math.isfinite(x) else format(x, spec)
 
@@ -318,6 +346,8 @@ def write_report(result: Result, out: Path) -> list[Path]:
         f"## habsom against the best peer ({n_met} of {len(vs)} scenario-protocol pairs meet "
         f"the target: first or within {TIE} AUROC, at {SPEED:g}x the throughput of the "
         "fastest peer of equal AUROC)",
+        "",
+        verdict_table(vs),
         "",
         *[v.sentence() for v in vs],
         "",
