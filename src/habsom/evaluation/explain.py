@@ -190,6 +190,12 @@ def gap_reason(
                     "closeness to the single nearest learned scan"
                 )
         clauses.append(text)
+    if kind == "map":
+        clauses.append(
+            f"{peer} is a map of 100 units too; it differs in how it learns: its Gaussian "
+            "neighbourhood and learning rate shrink over the run, whose length it is told "
+            "in advance, where habsom's maps learn at fixed rates with habituation"
+        )
     ev = facts.get("event_scans", nan)
     if streaming and refit_block is not None and math.isfinite(ev):
         clauses.append(

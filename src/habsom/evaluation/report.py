@@ -113,6 +113,7 @@ class Verdict:
     reference: Summary | None
     rival: Summary | None  # the fastest peer within TIE of habsom's best AUROC, if any
     reason: str = ""  # why the best peer is ahead, from measured facts (gaps over TIE)
+    timed_scans: int = 0  # scans one timed call of habsom's best processed
 
     @property
     def gap(self) -> float:
@@ -163,6 +164,12 @@ class Verdict:
                 f"runs at {self.rival.throughput:,.0f} scans/s; habsom's best at "
                 f"{h.throughput:,.0f} scans/s, {self.speedup:.1f}x."
             )
+            if self.speedup < SPEED and self.timed_scans and h.throughput > 0:
+                ms = 1e3 * self.timed_scans / h.throughput
+                text += (
+                    f" habsom's best took {ms:.2f} ms of CPU for the {self.timed_scans:,} "
+                    "scans of its one timed call."
+                )
         else:
             text += " No peer comes within 0.01 of it."
         ref = self.reference
@@ -237,7 +244,13 @@ def verdicts(summaries: Sequence[Summary], bench: Benchmark) -> list[Verdict]:
                     habsom_other_protocol=None if mate is None else mate.auroc,
                     refit_block=_refit_block(peer.detector, bench.scenario_facts.get(sc, {})),
                 )
-            out.append(Verdict(sc, pr, best, peer, ref, rival, reason))
+            facts = bench.scenario_facts.get(sc, {})
+            timed = int(
+                facts.get("n_test", 0)
+                if pr == "learn-then-score"
+                else facts.get("n_learn", 0) + facts.get("n_test", 0)
+            )
+            out.append(Verdict(sc, pr, best, peer, ref, rival, reason, timed))
     return out
 
 
