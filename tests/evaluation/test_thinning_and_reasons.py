@@ -65,7 +65,7 @@ def test_a_capped_peer_runs_thinned_and_says_so() -> None:
     for r in rows:
         assert r.status == "ok", r.reason
         assert r.stride == stride(cap, r.n_learn + r.n_test) > 1
-        assert f"every {r.stride}th scan" in r.stream_mode
+        assert f"every {r.stride}" in r.stream_mode and "hold the last score" in r.stream_mode
         assert r.auroc is not None and 0.0 <= r.auroc <= 1.0
         assert r.throughput_scans_s is not None and r.throughput_scans_s > 0
 

@@ -214,13 +214,23 @@ class Result:
 
 def _stream_mode(det: Detector) -> str:
     if isinstance(det, Thinned):
-        return f"{_stream_mode(det.inner)}, every {det.k}th scan (the rest hold the last score)"
+        return f"{_stream_mode(det.inner)}, every {_nth(det.k)} scan (the rest hold the last score)"
     if isinstance(det, BatchDetector):
         if type(det).stream is not BatchDetector.stream:
             return "exact: every earlier scan"
         r = det.refit
         return f"refit: blocks of max({r.block}, n/10) scans, last {r.window} scans"
     return "online"
+
+
+def _nth(k: int) -> str:
+    """``k`` as an ordinal.
+
+    >>> [_nth(k) for k in (2, 3, 4, 11, 12, 13, 21, 22, 23, 37)]
+    ['2nd', '3rd', '4th', '11th', '12th', '13th', '21st', '22nd', '23rd', '37th']
+    """
+    suffix = "th" if 10 <= k % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(k % 10, "th")
+    return f"{k}{suffix}"
 
 
 def _clock() -> float:
