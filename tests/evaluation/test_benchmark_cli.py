@@ -56,6 +56,7 @@ def test_quick_run_writes_json_report_and_figures(tmp_path: Path) -> None:
         for pr in ("learn-then-score", "streaming"):
             assert f"| {sc} | {pr} | " in md
     assert "| AUROC gap |" in md
+    assert "scenario-protocol pairs" in md and "The target is met on" in md
     # The command says how long it took and that no target applies to a restricted run.
     assert "s wall" in res.output and "s CPU" in res.output
     assert "target: under" not in res.output

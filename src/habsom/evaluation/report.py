@@ -23,6 +23,7 @@ __all__ = [
     "Verdict",
     "headline_table",
     "summarise",
+    "verdict_summary",
     "verdict_table",
     "verdicts",
     "write_report",
@@ -152,7 +153,7 @@ class Verdict:
             rank = f"{-self.gap:.3f} AUROC below the best peer, {p.detector} ({p.auroc:.3f}): within {TIE}"
         else:
             rank = (
-                f"{-self.gap:.3f} AUROC below the best peer, {p.detector} ({p.auroc:.3f}): "
+                f"{_gap(-self.gap)} AUROC below the best peer, {p.detector} ({p.auroc:.3f}): "
                 f"more than {TIE} behind"
             )
         text = f"- {where}: habsom's best, {h.detector} (AUROC {h.auroc:.3f}), is {rank}."
@@ -254,6 +255,55 @@ def verdicts(summaries: Sequence[Summary], bench: Benchmark) -> list[Verdict]:
     return out
 
 
+def _gap(x: float) -> str:
+    """An AUROC gap to 3 decimals, or 4 where 3 would round it onto the tie margin.
+
+    >>> _gap(0.0183), _gap(0.0104), _gap(-0.0104)
+    ('0.018', '0.0104', '-0.0104')
+    """
+    return f"{x:.4f}" if round(abs(x), 3) == TIE else f"{x:.3f}"
+
+
+def verdict_summary(vs: Sequence[Verdict]) -> str:
+    """One paragraph, computed from the verdicts: where habsom's best is level, where behind.
+
+    >>> verdict_summary([])
+    'No scenario and protocol has both habsom and a peer to compare.'
+    """
+    ok = [v for v in vs if v.habsom is not None and v.peer is not None]
+    if not ok:
+        return "No scenario and protocol has both habsom and a peer to compare."
+    level = [v for v in ok if v.gap >= -TIE]
+    behind = [v for v in ok if v.gap < -TIE]
+
+    def name(v: Verdict) -> str:
+        return f"{v.scenario} {PROTOCOL_SHORT[v.protocol]}"
+
+    parts = [
+        f"habsom's best is first or within {TIE} AUROC of the best peer on {len(level)} of "
+        f"{len(ok)} scenario-protocol pairs"
+        + (f" ({', '.join(name(v) for v in level)})" if level else "")
+    ]
+    if behind:
+        parts.append(
+            f"more than {TIE} behind on {len(behind)} ("
+            + ", ".join(f"{name(v)} by {_gap(-v.gap)}" for v in behind)
+            + ")"
+        )
+    text = "; ".join(parts) + "."
+    ratios = [v.speedup for v in level if v.rival is not None and math.isfinite(v.speedup)]
+    if ratios:
+        fast = sum(r >= SPEED for r in ratios)
+        text += (
+            f" Where it is level, its throughput is {min(ratios):.1f}x to {max(ratios):.1f}x "
+            f"that of the fastest peer within {TIE} ({fast} of {len(ratios)} at the "
+            f"{SPEED:g}x the target asks)."
+        )
+    met = sum(v.met for v in vs)
+    text += f" The target is met on {met} of {len(vs)}."
+    return text
+
+
 def verdict_table(vs: Sequence[Verdict]) -> str:
     """habsom's best against the best peer, one row per scenario and protocol (Markdown)."""
     lines = [
@@ -269,7 +319,8 @@ def verdict_table(vs: Sequence[Verdict]) -> str:
         speed = "no peer within 0.01" if v.rival is None else f"{v.speedup:.1f}x {v.rival.detector}"
         lines.append(
             f"| {v.scenario} | {v.protocol} | {h.detector} {h.auroc:.3f} | {p.detector} "
-            f"{p.auroc:.3f} | {v.gap:+.3f} | {speed} | {'met' if v.met else 'not met'} |"
+            f"{p.auroc:.3f} | {'+' if v.gap >= 0 else ''}{_gap(v.gap)} | {speed} "
+            f"| {'met' if v.met else 'not met'} |"
         )
     return "\n".join(lines)
 
@@ -359,6 +410,8 @@ def write_report(result: Result, out: Path) -> list[Path]:
         f"## habsom against the best peer ({n_met} of {len(vs)} scenario-protocol pairs meet "
         f"the target: first or within {TIE} AUROC, at {SPEED:g}x the throughput of the "
         "fastest peer of equal AUROC)",
+        "",
+        verdict_summary(vs),
         "",
         verdict_table(vs),
         "",
