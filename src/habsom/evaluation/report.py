@@ -163,7 +163,7 @@ class Verdict:
             text += (
                 f" The fastest peer of equal AUROC (within {TIE}), {self.rival.detector}, "
                 f"runs at {self.rival.throughput:,.0f} scans/s; habsom's best at "
-                f"{h.throughput:,.0f} scans/s, {self.speedup:.1f}x."
+                f"{h.throughput:,.0f} scans/s, {_ratio(self.speedup)}x."
             )
             if self.speedup < SPEED and self.timed_scans and h.throughput > 0:
                 ms = 1e3 * self.timed_scans / h.throughput
@@ -264,6 +264,15 @@ def _gap(x: float) -> str:
     return f"{x:.4f}" if round(abs(x), 3) == TIE else f"{x:.3f}"
 
 
+def _ratio(x: float) -> str:
+    """A throughput ratio to 1 decimal, or 2 where 1 would round it onto the target.
+
+    >>> _ratio(7.26), _ratio(9.98), _ratio(10.04)
+    ('7.3', '9.98', '10.04')
+    """
+    return f"{x:.2f}" if round(x, 1) == SPEED else f"{x:.1f}"
+
+
 def verdict_summary(vs: Sequence[Verdict]) -> str:
     """One paragraph, computed from the verdicts: where habsom's best is level, where behind.
 
@@ -295,7 +304,8 @@ def verdict_summary(vs: Sequence[Verdict]) -> str:
     if ratios:
         fast = sum(r >= SPEED for r in ratios)
         text += (
-            f" Where it is level, its throughput is {min(ratios):.1f}x to {max(ratios):.1f}x "
+            f" Where it is level, its throughput is {_ratio(min(ratios))}x to "
+            f"{_ratio(max(ratios))}x "
             f"that of the fastest peer within {TIE} ({fast} of {len(ratios)} at the "
             f"{SPEED:g}x the target asks)."
         )
@@ -316,7 +326,9 @@ def verdict_table(vs: Sequence[Verdict]) -> str:
         if h is None or p is None:
             lines.append(f"| {v.scenario} | {v.protocol} | - | - | - | - | not comparable |")
             continue
-        speed = "no peer within 0.01" if v.rival is None else f"{v.speedup:.1f}x {v.rival.detector}"
+        speed = (
+            "no peer within 0.01" if v.rival is None else f"{_ratio(v.speedup)}x {v.rival.detector}"
+        )
         lines.append(
             f"| {v.scenario} | {v.protocol} | {h.detector} {h.auroc:.3f} | {p.detector} "
             f"{p.auroc:.3f} | {'+' if v.gap >= 0 else ''}{_gap(v.gap)} | {speed} "
