@@ -14,10 +14,20 @@ from pathlib import Path
 
 import numpy as np
 
+from habsom.evaluation.explain import gap_reason
 from habsom.evaluation.metrics import roc_curve
 from habsom.evaluation.runner import Benchmark, Result, Row
 
-__all__ = ["Summary", "Verdict", "headline_table", "summarise", "verdicts", "write_report"]
+__all__ = [
+    "Summary",
+    "Verdict",
+    "headline_table",
+    "summarise",
+    "verdict_summary",
+    "verdict_table",
+    "verdicts",
+    "write_report",
+]
 
 #: AUROC gap within which habsom's best counts as level with the first.
 TIE = 0.01
@@ -103,6 +113,8 @@ class Verdict:
     peer: Summary | None
     reference: Summary | None
     rival: Summary | None  # the fastest peer within TIE of habsom's best AUROC, if any
+    reason: str = ""  # why the best peer is ahead, from measured facts (gaps over TIE)
+    timed_scans: int = 0  # scans one timed call of habsom's best processed
 
     @property
     def gap(self) -> float:
@@ -140,14 +152,25 @@ class Verdict:
         elif self.gap >= -TIE:
             rank = f"{-self.gap:.3f} AUROC below the best peer, {p.detector} ({p.auroc:.3f}): within {TIE}"
         else:
-            rank = f"{-self.gap:.3f} AUROC below the best peer, {p.detector} ({p.auroc:.3f})"
+            rank = (
+                f"{_gap(-self.gap)} AUROC below the best peer, {p.detector} ({p.auroc:.3f}): "
+                f"more than {TIE} behind"
+            )
         text = f"- {where}: habsom's best, {h.detector} (AUROC {h.auroc:.3f}), is {rank}."
+        if self.reason:
+            text += f" Why: {self.reason}."
         if self.rival is not None:
             text += (
                 f" The fastest peer of equal AUROC (within {TIE}), {self.rival.detector}, "
                 f"runs at {self.rival.throughput:,.0f} scans/s; habsom's best at "
-                f"{h.throughput:,.0f} scans/s, {self.speedup:.1f}x."
+                f"{h.throughput:,.0f} scans/s, {_ratio(self.speedup)}x."
             )
+            if self.speedup < SPEED and self.timed_scans and h.throughput > 0:
+                ms = 1e3 * self.timed_scans / h.throughput
+                text += (
+                    f" habsom's best took {ms:.2f} ms of CPU for the {self.timed_scans:,} "
+                    "scans of its one timed call."
+                )
         else:
             text += " No peer comes within 0.01 of it."
         ref = self.reference
@@ -157,8 +180,39 @@ class Verdict:
         return text
 
 
+def _refit_block(detector: str, facts: dict[str, float]) -> int | None:
+    """Scans a batch detector scores between refits when streaming (None: it learns online)."""
+    from habsom.evaluation.detectors import DETECTORS, BatchDetector
+
+    spec = DETECTORS.get(detector)
+    cls = getattr(spec, "build", None)
+    if (
+        spec is None
+        or spec.online
+        or not (isinstance(cls, type) and issubclass(cls, BatchDetector))
+    ):
+        return None
+    if cls.stream is not BatchDetector.stream:  # its own exact stream (the ceiling)
+        return None
+    n = int(facts.get("n_learn", 0) + facts.get("n_test", 0))
+    return max(cls.refit.block, n // 10)
+
+
+def _habsom_best(summaries: Sequence[Summary], sc: str, pr: str) -> Summary | None:
+    mine = [
+        s
+        for s in summaries
+        if s.scenario == sc and s.protocol == pr and s.family == "habsom" and math.isfinite(s.auroc)
+    ]
+    return max(mine, key=lambda s: s.auroc, default=None)
+
+
 def verdicts(summaries: Sequence[Summary], bench: Benchmark) -> list[Verdict]:
-    """One :class:`Verdict` per scenario and protocol, in the benchmark's order."""
+    """One :class:`Verdict` per scenario and protocol, in the benchmark's order.
+
+    Where the best peer is more than :data:`TIE` ahead, the verdict carries the reason,
+    built from the scenario's measured facts (:func:`~habsom.evaluation.explain.gap_reason`).
+    """
     out = []
     for sc in bench.scenarios:
         for pr in bench.protocols:
@@ -167,17 +221,120 @@ def verdicts(summaries: Sequence[Summary], bench: Benchmark) -> list[Verdict]:
                 for s in summaries
                 if s.scenario == sc and s.protocol == pr and math.isfinite(s.auroc)
             ]
-            mine = [s for s in here if s.family == "habsom"]
             peers = [s for s in here if s.family not in ("habsom", "reference")]
             refs = [s for s in here if s.family == "reference"]
-            best = max(mine, key=lambda s: s.auroc, default=None)
+            best = _habsom_best(summaries, sc, pr)
             peer = max(peers, key=lambda s: s.auroc, default=None)
             rival = None
             if best is not None:
                 equal = [s for s in peers if s.auroc >= best.auroc - TIE]
                 rival = max(equal, key=lambda s: s.throughput, default=None)
-            out.append(Verdict(sc, pr, best, peer, refs[0] if refs else None, rival))
+            ref = refs[0] if refs else None
+            reason = ""
+            if best is not None and peer is not None and best.auroc < peer.auroc - TIE:
+                other = [p for p in bench.protocols if p != pr]
+                mate = _habsom_best(summaries, sc, other[0]) if other else None
+                reason = gap_reason(
+                    peer=peer.detector,
+                    peer_auroc=peer.auroc,
+                    habsom=best.detector,
+                    habsom_auroc=best.auroc,
+                    protocol=pr,
+                    facts=bench.scenario_facts.get(sc, {}),
+                    ceiling=None if ref is None else ref.auroc,
+                    habsom_other_protocol=None if mate is None else mate.auroc,
+                    refit_block=_refit_block(peer.detector, bench.scenario_facts.get(sc, {})),
+                )
+            facts = bench.scenario_facts.get(sc, {})
+            timed = int(
+                facts.get("n_test", 0)
+                if pr == "learn-then-score"
+                else facts.get("n_learn", 0) + facts.get("n_test", 0)
+            )
+            out.append(Verdict(sc, pr, best, peer, ref, rival, reason, timed))
     return out
+
+
+def _gap(x: float) -> str:
+    """An AUROC gap to 3 decimals, or 4 where 3 would round it onto the tie margin.
+
+    >>> _gap(0.0183), _gap(0.0104), _gap(-0.0104)
+    ('0.018', '0.0104', '-0.0104')
+    """
+    return f"{x:.4f}" if round(abs(x), 3) == TIE else f"{x:.3f}"
+
+
+def _ratio(x: float) -> str:
+    """A throughput ratio to 1 decimal, or 2 where 1 would round it onto the target.
+
+    >>> _ratio(7.26), _ratio(9.98), _ratio(10.04)
+    ('7.3', '9.98', '10.04')
+    """
+    return f"{x:.2f}" if round(x, 1) == SPEED else f"{x:.1f}"
+
+
+def verdict_summary(vs: Sequence[Verdict]) -> str:
+    """One paragraph, computed from the verdicts: where habsom's best is level, where behind.
+
+    >>> verdict_summary([])
+    'No scenario and protocol has both habsom and a peer to compare.'
+    """
+    ok = [v for v in vs if v.habsom is not None and v.peer is not None]
+    if not ok:
+        return "No scenario and protocol has both habsom and a peer to compare."
+    level = [v for v in ok if v.gap >= -TIE]
+    behind = [v for v in ok if v.gap < -TIE]
+
+    def name(v: Verdict) -> str:
+        return f"{v.scenario} {PROTOCOL_SHORT[v.protocol]}"
+
+    parts = [
+        f"habsom's best is first or within {TIE} AUROC of the best peer on {len(level)} of "
+        f"{len(ok)} scenario-protocol pairs"
+        + (f" ({', '.join(name(v) for v in level)})" if level else "")
+    ]
+    if behind:
+        parts.append(
+            f"more than {TIE} behind on {len(behind)} ("
+            + ", ".join(f"{name(v)} by {_gap(-v.gap)}" for v in behind)
+            + ")"
+        )
+    text = "; ".join(parts) + "."
+    ratios = [v.speedup for v in level if v.rival is not None and math.isfinite(v.speedup)]
+    if ratios:
+        fast = sum(r >= SPEED for r in ratios)
+        text += (
+            f" Where it is level, its throughput is {_ratio(min(ratios))}x to "
+            f"{_ratio(max(ratios))}x "
+            f"that of the fastest peer within {TIE} ({fast} of {len(ratios)} at the "
+            f"{SPEED:g}x the target asks)."
+        )
+    met = sum(v.met for v in vs)
+    text += f" The target is met on {met} of {len(vs)}."
+    return text
+
+
+def verdict_table(vs: Sequence[Verdict]) -> str:
+    """habsom's best against the best peer, one row per scenario and protocol (Markdown)."""
+    lines = [
+        "| scenario | protocol | habsom's best | best peer | AUROC gap | throughput vs fastest "
+        "equal peer | target |",
+        "|---|---|---|---|---:|---|---|",
+    ]
+    for v in vs:
+        h, p = v.habsom, v.peer
+        if h is None or p is None:
+            lines.append(f"| {v.scenario} | {v.protocol} | - | - | - | - | not comparable |")
+            continue
+        speed = (
+            "no peer within 0.01" if v.rival is None else f"{_ratio(v.speedup)}x {v.rival.detector}"
+        )
+        lines.append(
+            f"| {v.scenario} | {v.protocol} | {h.detector} {h.auroc:.3f} | {p.detector} "
+            f"{p.auroc:.3f} | {'+' if v.gap >= 0 else ''}{_gap(v.gap)} | {speed} "
+            f"| {'met' if v.met else 'not met'} |"
+        )
+    return "\n".join(lines)
 
 
 def _fmt(x: float | None, spec: str = ".3f") -> str:
@@ -265,6 +422,10 @@ def write_report(result: Result, out: Path) -> list[Path]:
         f"## habsom against the best peer ({n_met} of {len(vs)} scenario-protocol pairs meet "
         f"the target: first or within {TIE} AUROC, at {SPEED:g}x the throughput of the "
         "fastest peer of equal AUROC)",
+        "",
+        verdict_summary(vs),
+        "",
+        verdict_table(vs),
         "",
         *[v.sentence() for v in vs],
         "",
