@@ -358,13 +358,22 @@ def _make(D: int) -> Kernels:
         aux[_A_EFFICACY] = yc
         return novelty
 
-    def winners(wt: np.ndarray, X: np.ndarray, out: np.ndarray, sqd: np.ndarray) -> None:
-        # No update: each row's winner and its squared distance (eq. 1's sequential sum).
+    def winners(
+        wt: np.ndarray,
+        y: np.ndarray,
+        X: np.ndarray,
+        out: np.ndarray,
+        sqd: np.ndarray,
+        eff: np.ndarray,
+    ) -> None:
+        # No update: each row's winner, its squared distance (eq. 1's sequential sum) and
+        # the winner's efficacy.
         d = np.empty(wt.shape[1])
         for t in range(X.shape[0]):
             c = _distances(wt, X, t, d, D)
             out[t] = c
             sqd[t] = d[c]
+            eff[t] = y[c]
 
     process.__qualname__ = f"process_dim{D}"
     step.__qualname__ = f"step_dim{D}"

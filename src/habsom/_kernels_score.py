@@ -84,90 +84,116 @@ def uses_direct(dim: int, units: int) -> bool:
 
 def winners(
     wt: NDArray[np.float64],
+    y: NDArray[np.float64],
     X: NDArray[np.float64],
     out: NDArray[np.int64],
     sqd: NDArray[np.float64],
+    eff: NDArray[np.float64],
     *,
+    limit: float | None = None,
     n_threads: int | None = None,
-) -> bool:
-    """Each row's exact winner into ``out``; return whether ``sqd`` got the squared distances.
+) -> tuple[int, bool]:
+    """Each row's exact winner into ``out`` and its efficacy ``y[winner]`` into ``eff``.
 
     Parameters
     ----------
     wt : ndarray, shape (dim, units)
         The weights, one unit per column (C-contiguous).
+    y : ndarray, shape (units,)
+        The efficacies.
     X : ndarray, shape (n, dim)
-        Valid scans (C-contiguous, finite).
+        The scans (C-contiguous); finite unless ``limit`` is given.
     out : ndarray of int64, shape (n,)
         Receives each row's winner (row-major unit index).
     sqd : ndarray of float64, shape (n,)
         Receives each row's squared winner distance when the direct kernel is used.
+    eff : ndarray of float64, shape (n,)
+        Receives each row's winner's efficacy.
+    limit : float, optional
+        Check every value of ``X`` first (each part its own rows, on its own thread): NaN,
+        infinite or beyond ``limit`` in magnitude stops the call before any winner is sought.
     n_threads : int, optional
         Threads to use; default :func:`threads`. Short logs use one.
 
     Returns
     -------
-    bool
+    bad : int
+        The first row with an invalid value (with ``limit``), else -1; nothing else is
+        written then.
+    direct : bool
         ``True`` if ``sqd`` holds ``sum_i (w_ci - x_i)^2`` (eq. 1's sum) for every row.
     """
     dim, units = wt.shape
     n = X.shape[0]
     direct = uses_direct(dim, units)
-    part: Callable[[int, int], None]
+    k = threads() if n_threads is None else n_threads
+    if k < 1:
+        raise ValueError(f"n_threads must be at least 1, got {k}")
+    pinned = wt.size <= SMALL_MAP
+    if not direct and not pinned:
+        k = 1  # a large map's products keep BLAS's own threads instead
+    k = max(1, min(k, n // (MIN_PARALLEL // 2))) if n >= MIN_PARALLEL else 1
+    bounds = [n * i // k for i in range(k + 1)]
+
+    def check(i: int) -> None:
+        lo, hi = bounds[i], bounds[i + 1]
+        assert limit is not None
+        first = K.first_invalid(X[lo:hi].reshape(-1), limit)
+        if first >= 0:
+            bad[i] = lo + first // dim
+
+    bad = [-1] * k
+    if limit is not None and n:
+        _run_parts(check, k)
+        found = [b for b in bad if b >= 0]
+        if found:
+            return min(found), direct
+    part: Callable[[int], None]
     if direct:
         kern = KL.kernels(dim)
         assert kern is not None
 
-        def part(lo: int, hi: int) -> None:
-            kern.winners(wt, X[lo:hi], out[lo:hi], sqd[lo:hi])
+        def part(i: int) -> None:
+            s = slice(bounds[i], bounds[i + 1])
+            kern.winners(wt, y, X[s], out[s], sqd[s], eff[s])
 
-        pinned = False
     else:
         w2 = np.einsum("ij,ij->j", wt, wt)
         w2max = float(w2.max())
 
-        def part(lo: int, hi: int) -> None:
-            for a in range(lo, hi, _CHUNK):
-                Xc = X[a : min(a + _CHUNK, hi)]
+        def part(i: int) -> None:
+            for a in range(bounds[i], bounds[i + 1], _CHUNK):
+                b = min(a + _CHUNK, bounds[i + 1])
+                Xc = X[a:b]
                 x2 = np.einsum("ij,ij->i", Xc, Xc)
                 # Rounding bound of |w|^2 - 2 w.x for two units compared (generous factor).
                 tol = 16.0 * (dim + 4) * _EPS * (w2max + x2) + 1e-300
-                K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[a : a + len(Xc)])
+                K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[a:b])
+                np.take(y, out[a:b], out=eff[a:b], mode="clip")  # winners are in range
 
-        pinned = wt.size <= SMALL_MAP  # a large map keeps BLAS's own threads instead
-    k = threads() if n_threads is None else n_threads
-    if k < 1:
-        raise ValueError(f"n_threads must be at least 1, got {k}")
-    if not direct and not pinned:
-        k = 1
-    k = max(1, min(k, n // (MIN_PARALLEL // 2))) if n >= MIN_PARALLEL else 1
-    with nullcontext() if direct else blas_threads(n, wt.size):
-        _run_parts(part, n, k)
-    return direct
+    with nullcontext() if direct or not pinned else blas_threads(n, wt.size):
+        _run_parts(part, k)
+    return -1, direct
 
 
-def _run_parts(part: Callable[[int, int], None], n: int, k: int) -> None:
-    """``part(lo, hi)`` over ``k`` contiguous parts of ``range(n)``, the first on this thread."""
+def _run_parts(part: Callable[[int], None], k: int) -> None:
+    """``part(i)`` for ``i`` in ``range(k)``, each on its own thread, the first on this one."""
     if k == 1:
-        part(0, n)
+        part(0)
         return
-    bounds = [n * i // k for i in range(k + 1)]
     errors: list[BaseException] = []
 
-    def run(lo: int, hi: int) -> None:
+    def run(i: int) -> None:
         try:
-            part(lo, hi)
+            part(i)
         except BaseException as exc:  # re-raised on the calling thread
             errors.append(exc)
 
-    pool = [
-        threading.Thread(target=run, args=(bounds[i], bounds[i + 1]), daemon=True)
-        for i in range(1, k)
-    ]
+    pool = [threading.Thread(target=run, args=(i,), daemon=True) for i in range(1, k)]
     for t in pool:
         t.start()
     try:
-        run(bounds[0], bounds[1])
+        run(0)
     finally:
         for t in pool:
             t.join()

@@ -474,14 +474,15 @@ class NoveltyFilter:
         return self._run(X, learn=False, forget=False, measure=False).novelty
 
     def _run(self, X: ArrayLike, *, learn: bool, forget: bool, measure: bool) -> Trace:
-        A = self.check_batch(X)
+        # Without learning, the scoring threads check the values, each its own rows.
+        A = self.check_batch(X) if learn else self._batch_of_shape(X)
         n = A.shape[0]
-        novelty = np.empty(n)
         winners = np.empty(n, dtype=np.int64)
-        delta = np.empty(n)
         eff = np.empty(n)
         with self._lock:
             if n and learn:
+                novelty = np.empty(n)
+                delta = np.empty(n)
                 (K.process_learning if self._kl is None else self._kl.process)(
                     self._wt,
                     self._y,
@@ -498,30 +499,40 @@ class NoveltyFilter:
                     eff,
                 )
                 self.n_learned += n
-            elif n:
-                sqd = self._winners_readonly(A, winners)
-                np.take(self._y, winners, out=eff, mode="clip")  # winners are in range
-                code = self._code
-                if measure or code != EFFICACY:
-                    if sqd is None:
-                        K.winner_distances(self._wt, A, winners, delta)
-                    else:
-                        np.sqrt(sqd, out=delta)
-                    readout_many(
-                        code,
-                        delta,
-                        eff,
-                        self._params.y0,
-                        self._p[K.P_FLOOR],
-                        self._aux[K.A_SCALE],
-                        novelty,
-                    )
-                    self._aux[K.A_DELTA] = delta[-1]
+                return Trace(novelty=novelty, winners=winners, distance=delta, efficacy=eff)
+            if not n:
+                return Trace(
+                    novelty=np.empty(0), winners=winners, distance=np.empty(0), efficacy=eff
+                )
+            sqd = np.empty(n)
+            bad, direct = KS.winners(self._wt, self._y, A, winners, sqd, eff, limit=INPUT_LIMIT)
+            if bad >= 0:
+                raise InputError(_bad_values_message(A, "batch"))
+            code = self._code
+            if measure or code != EFFICACY:
+                delta = sqd
+                if direct:
+                    np.sqrt(sqd, out=delta)
                 else:
-                    novelty[:] = eff
-                    delta[:] = np.nan
-                self._iwork[0] = winners[-1]
-                self._aux[K.A_EFFICACY] = eff[-1]
+                    K.winner_distances(self._wt, A, winners, delta)
+                novelty = np.empty(n)
+                readout_many(
+                    code,
+                    delta,
+                    eff,
+                    self._params.y0,
+                    self._p[K.P_FLOOR],
+                    self._aux[K.A_SCALE],
+                    novelty,
+                )
+                self._aux[K.A_DELTA] = delta[-1]
+            else:  # the novelty is the efficacy; nothing reads the distances
+                novelty = eff
+                delta = np.broadcast_to(np.nan, (n,))
+                if direct:
+                    self._aux[K.A_DELTA] = np.sqrt(sqd[-1])
+            self._iwork[0] = winners[-1]
+            self._aux[K.A_EFFICACY] = eff[-1]
         return Trace(novelty=novelty, winners=winners, distance=delta, efficacy=eff)
 
     def check_batch(self, X: ArrayLike) -> NDArray[np.float64]:
@@ -531,22 +542,26 @@ class NoveltyFilter:
             raise InputError(f"batch must have {self.dim} columns, got shape {A.shape}")
         return A
 
+    def _batch_of_shape(self, X: ArrayLike) -> NDArray[np.float64]:
+        """As :meth:`check_batch`, but the values are left for the caller to check."""
+        A = _as_array(X, "batch", ndim=2)
+        if A.shape[1] != self.dim:
+            raise InputError(f"batch must have {self.dim} columns, got shape {A.shape}")
+        return A
+
     def winners(self, X: ArrayLike) -> NDArray[np.int64]:
         """The winning unit of each row of ``X`` (row-major index), without any update."""
-        A = self.check_batch(X)
-        out = np.empty(A.shape[0], dtype=np.int64)
-        if A.shape[0]:
+        A = self._batch_of_shape(X)
+        n = A.shape[0]
+        out = np.empty(n, dtype=np.int64)
+        if n:
             with self._lock:
-                self._winners_readonly(A, out)
+                bad, _ = KS.winners(
+                    self._wt, self._y, A, out, np.empty(n), np.empty(n), limit=INPUT_LIMIT
+                )
+            if bad >= 0:
+                raise InputError(_bad_values_message(A, "batch"))
         return out
-
-    def _winners_readonly(
-        self, A: NDArray[np.float64], out: NDArray[np.int64]
-    ) -> NDArray[np.float64] | None:
-        """Exact winners for many scans (see :mod:`habsom._kernels_score`), on every core for a
-        long log; returns the squared winner distances where the path computed them."""
-        sqd = np.empty(A.shape[0])
-        return sqd if KS.winners(self._wt, A, out, sqd) else None
 
     # ------------------------------------------------------------------ persistence
     def state_arrays(self) -> dict[str, NDArray[Any]]:
@@ -716,11 +731,15 @@ def _bad_values_message(a: NDArray[np.float64], what: str) -> str:
     )
 
 
-def _as_valid_array(x: ArrayLike, what: str, *, ndim: int) -> NDArray[np.float64]:
+def _as_array(x: ArrayLike, what: str, *, ndim: int) -> NDArray[np.float64]:
     a = _as_float(x, what)
     if a.ndim != ndim:
         raise InputError(f"{what} must be {ndim}-d, got {a.ndim}-d array of shape {a.shape}")
-    a = np.ascontiguousarray(a)
+    return np.ascontiguousarray(a)
+
+
+def _as_valid_array(x: ArrayLike, what: str, *, ndim: int) -> NDArray[np.float64]:
+    a = _as_array(x, what, ndim=ndim)
     if a.size and K.first_invalid(a.reshape(-1), INPUT_LIMIT) >= 0:
         raise InputError(_bad_values_message(a, what))
     return a

@@ -19,9 +19,13 @@ def _winners(
     f: NoveltyFilter, X: np.ndarray, n_threads: int
 ) -> tuple[np.ndarray, np.ndarray | None]:
     wt = f.state_arrays()["weights"].reshape(-1, f.dim).T.copy()
+    y = f.state_arrays()["efficacy"].reshape(-1)
     out = np.full(len(X), -1, dtype=np.int64)
     sqd = np.full(len(X), np.nan)
-    got = KS.winners(wt, np.ascontiguousarray(X), out, sqd, n_threads=n_threads)
+    eff = np.full(len(X), np.nan)
+    bad, got = KS.winners(wt, y, np.ascontiguousarray(X), out, sqd, eff, n_threads=n_threads)
+    assert bad == -1
+    np.testing.assert_array_equal(eff, y[out])
     return out, (sqd if got else None)
 
 
@@ -127,3 +131,43 @@ def test_exact_ties_go_to_the_lowest_index(seed: int, levels: int, k: int) -> No
     W = w.reshape(100, 16)
     for t in range(0, len(X), 503):
         assert got[t] == _exact(W, X[t])[0]
+
+
+@pytest.mark.parametrize("k", [1, 2, 3])
+@pytest.mark.parametrize("dim", [16, 40])
+def test_a_bad_value_in_any_part_stops_the_call_before_any_winner(k: int, dim: int) -> None:
+    f = NoveltyFilter(dim, seed=0)
+    wt = f.state_arrays()["weights"].reshape(-1, dim).T.copy()
+    y = f.state_arrays()["efficacy"].reshape(-1)
+    n = KS.MIN_PARALLEL * 2
+    for row, value in ((n - 1, np.nan), (n // 2 + 3, np.inf), (5, 1e300)):
+        X = np.random.default_rng(row).random((n, dim))
+        X[row, dim // 2] = value
+        X[row + 1 :: 4001, 0] = np.nan  # later bad rows: the first is reported
+        out = np.full(n, -7, dtype=np.int64)
+        bad, _ = KS.winners(wt, y, X, out, np.empty(n), np.empty(n), limit=1e150, n_threads=k)
+        assert bad == row
+        assert (out == -7).all()  # nothing written
+
+
+def test_the_filter_refuses_a_long_bad_batch_unchanged() -> None:
+    from habsom.errors import InputError
+
+    rng = np.random.default_rng(9)
+    f = NoveltyFilter(16, seed=3)
+    f.process(rng.random((500, 16)))
+    before = f.last_winner, f.last_distance, f.state_arrays()
+    X = rng.random((KS.MIN_PARALLEL * 3, 16))
+    X[-2, 7] = np.nan
+    calls = (
+        f.score,
+        f.winners,
+        lambda A: f.process(A, learn=False),
+        lambda A: f.trace(A, learn=False),
+    )
+    for call in calls:
+        with pytest.raises(InputError, match="NaN"):
+            call(X)
+        assert (f.last_winner, f.last_distance) == before[:2]
+        for name, arr in f.state_arrays().items():
+            np.testing.assert_array_equal(arr, before[2][name])
