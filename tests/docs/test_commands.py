@@ -94,8 +94,9 @@ NEVER = {"make test": "the docs test is itself part of make test"}
 
 def _of_checkout(cmd: Command) -> bool:
     """``make``, ``.venv/bin/...``, or a command that reads a file of the checkout by path."""
-    if cmd.lang != "bash":
-        return False
+    if cmd.lang == "python":  # a quoted path to a file of the checkout
+        quoted = re.findall(r"[\"']([^\"'\s]+/[^\"'\s]+)[\"']", cmd.text)
+        return any((ROOT / q).is_file() for q in quoted)
     if re.match(r"(time\s+)?(make|\.venv/)", cmd.text):
         return True
     return any("/" in t and (ROOT / t).is_file() for t in cmd.text.split())
@@ -211,3 +212,12 @@ def test_extractor_reads_blocks_spans_marks_and_continuations(tmp_path: Path) ->
     assert (
         _smaller("habsom reproduce --seeds 20 --out r")[0] == "habsom reproduce --out r --seeds 1"
     )
+
+
+def test_python_reading_a_checkout_file_runs_only_from_the_checkout() -> None:
+    bag = "data/ros-laserscan/scan_tools_demo_big.bag"
+    assert (ROOT / bag).is_file()
+    reads = Command("p.md", 1, "python", f'import habsom\nlog = habsom.io.read_log("{bag}")\n')
+    own = Command("p.md", 1, "python", 'open("mine/log.csv")\n')
+    assert _of_checkout(reads)
+    assert not _of_checkout(own)
