@@ -62,9 +62,7 @@ def make_fleet(folder: Path, n_logs: int, n_scans: int) -> list[Path]:
 
 
 def bench_fleet(n_logs: int, n_scans: int, rounds: int) -> None:
-    from distributed import Client, LocalCluster
-
-    from habsom.fleet import score_many
+    from habsom.fleet import local_client, score_many
     from habsom.pipeline import ScoreConfig, score_log
 
     tmp = Path(tempfile.gettempdir()) / f"habsom-bench-fleet-{n_logs}x{n_scans}"
@@ -78,14 +76,7 @@ def bench_fleet(n_logs: int, n_scans: int, rounds: int) -> None:
     with (
         ProcessPoolExecutor(1) as p1,
         ProcessPoolExecutor(2) as p2,
-        LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            host="127.0.0.1",
-        ) as cluster,
-        Client(cluster) as client,
+        local_client(2) as client,
     ):
         runners: dict[str, Callable[[Path], object]] = {
             "pool 1": lambda d: score_many(logs, config, out_dir=d, executor=p1, redo=True),

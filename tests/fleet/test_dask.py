@@ -8,26 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from habsom.fleet import read_index, score_many
+from habsom.fleet import local_client, read_index, score_many
 from habsom.io.csv import read_csv
 from habsom.pipeline import ScoreConfig, score_log
-
-distributed = pytest.importorskip("distributed")
 
 
 @pytest.fixture(scope="module")
 def client():  # type: ignore[no-untyped-def]
-    with (
-        distributed.LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            host="127.0.0.1",
-            worker_dashboard_address=None,
-        ) as cluster,
-        distributed.Client(cluster, timeout="60s") as c,
-    ):
+    with local_client(2) as c:
         yield c
 
 

@@ -35,25 +35,17 @@ def is_fleet(specs: Sequence[str], out: Path) -> bool:
 def _executor(dask: bool, scheduler: str | None, workers: int | None) -> Iterator[Executor | None]:
     if dask or scheduler:
         try:
-            from distributed import Client, LocalCluster
+            from distributed import Client
         except ImportError:
             raise ImportError("--dask needs Dask: pip install 'habsom[dask]'") from None
         if scheduler:
             with Client(scheduler) as client:
                 yield client.get_executor(pure=False)
             return
-        n = workers or os.cpu_count() or 1
-        with (
-            LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                host="127.0.0.1",
-            ) as cluster,
-            Client(cluster) as client,
-        ):
-            yield client.get_executor(pure=False)
+        from habsom.fleet.cluster import local_client
+
+        with local_client(workers or os.cpu_count() or 1) as local:
+            yield local.get_executor(pure=False)
         return
     n = workers or os.cpu_count() or 1
     if n == 1:

@@ -5,6 +5,7 @@ where the robots met something new.
 :func:`write_report` finds the most novel segments across the fleet.
 """
 
+from habsom.fleet.cluster import local_client
 from habsom.fleet.index import FleetError, FleetIndex, LogEntry, read_index
 from habsom.fleet.run import FleetRun, expand_paths, score_many, score_one
 
@@ -14,6 +15,7 @@ __all__ = [
     "FleetRun",
     "LogEntry",
     "expand_paths",
+    "local_client",
     "read_index",
     "score_many",
     "score_one",
