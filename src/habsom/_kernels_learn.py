@@ -122,8 +122,14 @@ def _distances(wt: np.ndarray, X: np.ndarray, t: int, d: np.ndarray, D: int) -> 
             s += e * e
         d[j] = s
         m = min(m, _bits(s))
+    return _lowest_at(d, m, units)
+
+
+@njit(inline="always", nogil=True, error_model="numpy")
+def _lowest_at(d: np.ndarray, m: int, units: int) -> int:
+    """The lowest index whose distance has the bit pattern ``m`` (the tie rule), branch-free."""
     c: int = units
-    for j in range(units):  # the lowest index holding the minimum, branch-free
+    for j in range(units):
         c = min(c, j if _bits(d[j]) == m else units)
     return c
 
@@ -151,10 +157,7 @@ def _distances_recover(
         d[j] = s
         m = min(m, _bits(s))
         y[j] = stanley_step(y[j], 0.0, tau_r, alpha, y0)
-    c: int = units
-    for j in range(units):
-        c = min(c, j if _bits(d[j]) == m else units)
-    return c
+    return _lowest_at(d, m, units)
 
 
 @njit(inline="always", nogil=True, error_model="numpy")

@@ -171,7 +171,7 @@ def winners(
                 K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[a:b])
                 np.take(y, out[a:b], out=eff[a:b], mode="clip")  # winners are in range
 
-    with nullcontext() if direct or not pinned else blas_threads(n, wt.size):
+    with nullcontext() if direct else blas_threads(n, wt.size):  # a large map: no pinning
         _run_parts(part, k)
     return -1, direct
 
