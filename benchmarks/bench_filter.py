@@ -38,8 +38,9 @@ from numpy.typing import NDArray
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # run from any folder: `benchmarks` and `tests` importable
+from benchmarks._paths import scoring_path  # noqa: E402
 from benchmarks._timing import Case, measure, paired_ratio, samples  # noqa: E402
-from habsom import NoveltyFilter, _blas, _kernels_score  # noqa: E402
+from habsom import NoveltyFilter  # noqa: E402
 from tests.kernels.streams import piecewise, uci, uniform  # noqa: E402
 from tests.kernels.vector_reference import VectorReference  # noqa: E402
 
@@ -87,15 +88,12 @@ def _generic(f: NoveltyFilter) -> NoveltyFilter:
 
 
 def _unpinned(run: Callable[[], object]) -> Callable[[], object]:
-    """``run`` on the matrix-product path with BLAS's own threads (how it ran before pinning)."""
+    """``run`` on the matrix-product path, one thread, with BLAS's own threads (how it ran
+    before pinning)."""
 
     def call() -> object:
-        old = (_blas.THREADS, _kernels_score.DIRECT_MAX_DIM)
-        _blas.THREADS, _kernels_score.DIRECT_MAX_DIM = None, 0
-        try:
+        with scoring_path(1, direct=False, blas=None):
             return run()
-        finally:
-            _blas.THREADS, _kernels_score.DIRECT_MAX_DIM = old
 
     return call
 

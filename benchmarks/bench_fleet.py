@@ -26,9 +26,8 @@ import statistics
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +35,7 @@ from numpy.typing import NDArray
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+from benchmarks._paths import scoring_path  # noqa: E402
 from benchmarks._timing import paired_ratio  # noqa: E402
 
 
@@ -123,29 +123,6 @@ def numpy_scores(
     return out
 
 
-@contextmanager
-def _setting(threads: int | None, direct: bool = True, blas: int | None = 1) -> Iterator[None]:
-    """Scoring with ``threads`` threads, the direct kernel or not, BLAS pinned or not."""
-    from habsom import _blas
-    from habsom import _kernels_score as KS
-
-    old = (os.environ.get(KS.THREADS_ENV), KS.DIRECT_MAX_DIM, _blas.THREADS)
-    if threads is None:
-        os.environ.pop(KS.THREADS_ENV, None)
-    else:
-        os.environ[KS.THREADS_ENV] = str(threads)
-    KS.DIRECT_MAX_DIM = old[1] if direct else 0
-    _blas.THREADS = blas
-    try:
-        yield
-    finally:
-        if old[0] is None:
-            os.environ.pop(KS.THREADS_ENV, None)
-        else:
-            os.environ[KS.THREADS_ENV] = old[0]
-        KS.DIRECT_MAX_DIM, _blas.THREADS = old[1], old[2]
-
-
 def bench_big(n: int, rounds: int) -> None:
     from habsom import NoveltyFilter
     from habsom import _kernels_score as KS
@@ -163,14 +140,14 @@ def bench_big(n: int, rounds: int) -> None:
         threads: int | None, direct: bool = True, blas: int | None = 1, X: NDArray[np.float64] = X
     ) -> Callable[[], object]:
         def go() -> object:
-            with _setting(threads, direct, blas):
+            with scoring_path(threads, direct, blas):
                 return f.score(X)
 
         return go
 
-    with _setting(None):
+    with scoring_path(None):
         first = f.score(X)
-    with _setting(1, direct=False):
+    with scoring_path(1, direct=False):
         same = bool(np.array_equal(first, f.score(X)))
     print(
         f"\n`NoveltyFilter.score` on all {cores} threads gives the same novelty as the "
