@@ -8,11 +8,13 @@ make the fleet smaller, ``--big`` the long log shorter). Prints Markdown:
   of two workers against the pool of two (Dask's overhead), interleaved rounds, ratios taken
   within each round;
 * non-learning scoring of one ``--big``-scan log (10x10 map, 16 inputs) with
-  ``NoveltyFilter.score``: its default (the exact direct kernel on every core, see
-  ``habsom._kernels_score``) against the same on one thread, the matrix-product path that was
-  the default before (one BLAS thread; and BLAS's own threads) and an obvious NumPy version, in
-  the same rounds (the two slow ones on the first 2 % of the scans: rates are per scan);
-  targets >= 5M scans/s and >= 100x NumPy. Wall time and process CPU time.
+  ``NoveltyFilter.score``: its default (the single-precision screen with exact decisions on
+  every core, see ``habsom._kernels_score``) against the same on one thread, the exact direct
+  kernel without the screen, the matrix-product path (one BLAS thread; and BLAS's own threads),
+  the screen's float32 products alone (not exact: the work done before any winner is decided)
+  and an obvious NumPy version, in the same rounds (the two slow ones on the first 2 % of the
+  scans: rates are per scan); targets >= 5M scans/s and >= 100x NumPy. Wall time and process
+  CPU time.
 
 The machine's load average is printed beside the numbers: on a shared machine, ratios taken
 in the same rounds are what count.
@@ -27,7 +29,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -137,10 +139,14 @@ def bench_big(n: int, rounds: int) -> None:
     cores = KS.threads()
 
     def run(
-        threads: int | None, direct: bool = True, blas: int | None = 1, X: NDArray[np.float64] = X
+        threads: int | None,
+        direct: bool = True,
+        blas: int | None = 1,
+        X: NDArray[np.float64] = X,
+        screen: bool = True,
     ) -> Callable[[], object]:
         def go() -> object:
-            with scoring_path(threads, direct, blas):
+            with scoring_path(threads, direct, blas, screen):
                 return f.score(X)
 
         return go
@@ -149,19 +155,25 @@ def bench_big(n: int, rounds: int) -> None:
         first = f.score(X)
     with scoring_path(1, direct=False):
         same = bool(np.array_equal(first, f.score(X)))
+    with scoring_path(None, screen=False):
+        same &= bool(np.array_equal(first, f.score(X)))
     print(
         f"\n`NoveltyFilter.score` on all {cores} threads gives the same novelty as the "
-        f"one-thread matrix-product path on all {n:,} scans: {same}"
+        f"one-thread matrix-product path and the unscreened direct kernel on all {n:,} scans: "
+        f"{same}"
     )
+    products = screen_products(np.ascontiguousarray(W.T), X, cores)
     cases: list[tuple[str, Callable[[], object], int]] = [
         (f"`score`, {cores} threads (default)", run(None), n),
         ("`score`, 1 thread", run(1), n),
+        (f"direct kernel without the screen, {cores} threads", run(None, screen=False), n),
         ("matrix-product path, 1 BLAS thread, 1 thread", run(1, direct=False), n),
         (
             "matrix-product path, BLAS's own threads",
             run(1, direct=False, blas=None, X=small),
             len(small),
         ),
+        (f"the screen's products alone (not exact), {cores} threads", products, n),
         ("obvious NumPy", lambda: numpy_scores(W, y, small), len(small)),
     ]
     wall: dict[str, list[float]] = {c[0]: [] for c in cases}
@@ -184,20 +196,62 @@ def bench_big(n: int, rounds: int) -> None:
     p = cases[0][0]
     vs_np = paired_ratio(wall[p], wall["obvious NumPy"])
     vs_one = paired_ratio(wall[p], wall["`score`, 1 thread"])
+    vs_direct = paired_ratio(wall[p], wall[cases[2][0]])
     vs_old = paired_ratio(wall[p], wall["matrix-product path, 1 BLAS thread, 1 thread"])
     vs_blas = paired_ratio(wall[p], wall["matrix-product path, BLAS's own threads"])
+    floor = paired_ratio(wall[cases[5][0]], wall["obvious NumPy"])
     rate = statistics.median(wall[p])
     print(
         f"\ndefault / NumPy: {vs_np[0]:.0f}x (range {vs_np[1]:.0f}-{vs_np[2]:.0f}); target >= 100x: {'met' if vs_np[0] >= 100 else 'NOT met'}"
     )
     print(
-        f"default / 1 thread: {vs_one[0]:.2f}x; default / matrix-product path: {vs_old[0]:.2f}x; "
+        f"default / 1 thread: {vs_one[0]:.2f}x; default / direct kernel without the screen: "
+        f"{vs_direct[0]:.2f}x; default / matrix-product path: {vs_old[0]:.2f}x; "
         f"default / BLAS's own threads: {vs_blas[0]:.1f}x"
+    )
+    print(
+        f"the screen's float32 products alone, before any winner is decided, run at "
+        f"{floor[0]:.0f}x NumPy (range {floor[1]:.0f}-{floor[2]:.0f}): an exact path built on "
+        f"them does that work and more"
     )
     print(
         f"default rate {rate / 1e6:.2f}M scans/s (range {min(wall[p]) / 1e6:.2f}-{max(wall[p]) / 1e6:.2f}M); "
         f"target >= 5M: {'met' if rate >= 5e6 else 'NOT met'} (wall time; {_load()})"
     )
+
+
+def screen_products(
+    wt: NDArray[np.float64], X: NDArray[np.float64], n_threads: int
+) -> Callable[[], object]:
+    """The float32 products of ``habsom._kernels_screen.winners`` alone, on ``n_threads``
+    threads, one BLAS thread each: the part of the screened path's work that comes before any
+    winner is decided (its keys are not used)."""
+    from threadpoolctl import threadpool_limits
+
+    from habsom import _kernels_screen as KSc
+
+    sc = KSc.screen(wt)
+    assert sc is not None
+    dim = X.shape[1]
+    parts = [
+        slice(len(X) * i // n_threads, len(X) * (i + 1) // n_threads) for i in range(n_threads)
+    ]
+
+    def one(part: slice) -> None:
+        Xp = X[part]
+        Xa = np.empty((KSc.BLOCK, dim + 1), dtype=np.float32)
+        Xa[:, dim] = 1.0
+        G = np.empty((KSc.BLOCK, sc.weights.shape[1]), dtype=np.float32)
+        for lo in range(0, len(Xp), KSc.BLOCK):
+            r = min(KSc.BLOCK, len(Xp) - lo)
+            np.multiply(Xp[lo : lo + r], -2.0, out=Xa[:r, :dim], casting="same_kind")
+            np.matmul(Xa[:r], sc.weights, out=G[:r])
+
+    def go() -> object:
+        with threadpool_limits(1, user_api="blas"), ThreadPoolExecutor(n_threads) as pool:
+            return list(pool.map(one, parts))
+
+    return go
 
 
 def main() -> None:

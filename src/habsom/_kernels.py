@@ -309,18 +309,25 @@ def process_learning(
     iwork[0] = c
 
 
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def eq1(wt: np.ndarray, X: np.ndarray, t: int, j: int, dim: int) -> float:
+    """Eq. 1's sum ``sum_i (w_ji - x_ti)^2`` for row ``t`` and unit ``j``, in the order
+    ``i = 0, 1, ...``: the bits :func:`step` compares (``dim``: the input length, a constant
+    where the caller's is)."""
+    s = 0.0
+    for i in range(dim):
+        diff = wt[i, j] - X[t, i]
+        s += diff * diff
+    return s
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def winner_distances(wt: np.ndarray, X: np.ndarray, winners: np.ndarray, delta: np.ndarray) -> None:
     """``delta[t] = sqrt(d_c)`` for each row's winner ``c``, with eq. 1's sequential sum
     (the same bits as :func:`_distances`)."""
     dim = wt.shape[0]
     for t in range(X.shape[0]):
-        c = winners[t]
-        s = 0.0
-        for i in range(dim):
-            diff = wt[i, c] - X[t, i]
-            s += diff * diff
-        delta[t] = math.sqrt(s)
+        delta[t] = math.sqrt(eq1(wt, X, t, winners[t], dim))
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -363,10 +370,7 @@ def winners_from_products(
         best_d = np.inf
         for j in range(units):
             if everyone or w2[j] - 2.0 * G[t, j] <= limit:
-                s = 0.0
-                for i in range(dim):
-                    diff = wt[i, j] - X[t, i]
-                    s += diff * diff
+                s = eq1(wt, X, t, j, dim)
                 if best < 0 or s < best_d:  # the lowest index among the exact minima
                     best_d = s
                     best = j

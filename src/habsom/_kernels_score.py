@@ -1,17 +1,22 @@
 """Exact winners of many scans without learning, on every core.
 
 Without learning every scan is independent: :func:`winners` finds each row's winner (the unit
-:func:`habsom._kernels.step` would pick, ties to the lowest index) by one of two exact paths,
+:func:`habsom._kernels.step` would pick, ties to the lowest index) by one of three exact paths,
 and splits a long log into contiguous parts scored at once on :func:`threads` threads.
 
 * **Direct** (small maps with short inputs): the length-specialised kernel of
   :mod:`habsom._kernels_learn` sums eq. 1 unit by unit in the order ``i = 0, 1, ...``,
   vectorised across units. These are the bits ``step`` compares, so there is nothing to
   re-measure, and each row's squared winner distance comes for free.
+* **Screened** (the same maps, long calls, inputs of at least :data:`SCREEN_MIN_DIM`):
+  :mod:`habsom._kernels_screen` ranks the units by a single-precision BLAS product and a
+  rigorous bound on its rounding, and sums eq. 1 only for the units the bound cannot separate
+  and for the winner: the same winners and the same sums as the direct kernel, faster.
 * **Matrix product** (larger maps or longer inputs, where a BLAS product is faster): the
-  ranking ``|w_j|^2 - 2 w_j.x`` from one product per chunk, then the exact re-measurement of
-  near ties by :func:`habsom._kernels.winners_from_products`. BLAS is pinned to one thread
-  for a small map (:mod:`habsom._blas`).
+  ranking ``|w_j|^2 - 2 w_j.x`` from one double-precision product per chunk, then the exact
+  re-measurement of near ties by :func:`habsom._kernels.winners_from_products`.
+
+BLAS is pinned to one thread around a small map's products (:mod:`habsom._blas`).
 
 The parts run on plain threads started for the call and joined before it returns (the numba
 kernels release the GIL): nothing is left running, so a process that forks afterwards, as a
@@ -31,12 +36,15 @@ from numpy.typing import NDArray
 
 from habsom import _kernels as K
 from habsom import _kernels_learn as KL
+from habsom import _kernels_screen as KSc
 from habsom._blas import SMALL_MAP, blas_threads
 
 __all__ = [
     "DIRECT_MAX_DIM",
     "DIRECT_MAX_WEIGHTS",
     "MIN_PARALLEL",
+    "SCREEN_MIN_DIM",
+    "SCREEN_MIN_ROWS",
     "THREADS_ENV",
     "threads",
     "uses_direct",
@@ -50,6 +58,11 @@ DIRECT_MAX_DIM = 32
 DIRECT_MAX_WEIGHTS = 16_384
 #: Fewer rows than this are scored on the calling thread alone (a thread costs ~0.1 ms).
 MIN_PARALLEL = 16_384
+#: Calls with at least this many rows, of inputs at least :data:`SCREEN_MIN_DIM` long, are
+#: screened in single precision (:mod:`habsom._kernels_screen`); measured: below about 3,000
+#: rows the product's set-up costs more than it saves, and below 8 inputs the screen is slower.
+SCREEN_MIN_ROWS = 8192
+SCREEN_MIN_DIM = 8
 #: Environment variable that sets the number of threads (a positive integer).
 THREADS_ENV = "HABSOM_THREADS"
 
@@ -149,7 +162,16 @@ def winners(
         if found:
             return min(found), direct
     part: Callable[[int], None]
-    if direct:
+    screen_it = direct and n >= SCREEN_MIN_ROWS and dim >= SCREEN_MIN_DIM
+    sc = KSc.screen(wt) if screen_it else None
+    if sc is not None:
+        screened = sc
+
+        def part(i: int) -> None:
+            s = slice(bounds[i], bounds[i + 1])
+            KSc.winners(wt, y, screened, X[s], out[s], sqd[s], eff[s])
+
+    elif direct:
         kern = KL.kernels(dim)
         assert kern is not None
 
@@ -171,7 +193,7 @@ def winners(
                 K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[a:b])
                 np.take(y, out[a:b], out=eff[a:b], mode="clip")  # winners are in range
 
-    with nullcontext() if direct else blas_threads(n, wt.size):  # a large map: no pinning
+    with nullcontext() if direct and sc is None else blas_threads(n, wt.size):
         _run_parts(part, k)
     return -1, direct
 
