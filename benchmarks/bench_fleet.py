@@ -232,20 +232,15 @@ def screen_products(
 
     sc = KSc.screen(wt)
     assert sc is not None
-    dim = X.shape[1]
     parts = [
         slice(len(X) * i // n_threads, len(X) * (i + 1) // n_threads) for i in range(n_threads)
     ]
 
     def one(part: slice) -> None:
         Xp = X[part]
-        Xa = np.empty((KSc.BLOCK, dim + 1), dtype=np.float32)
-        Xa[:, dim] = 1.0
-        G = np.empty((KSc.BLOCK, sc.weights.shape[1]), dtype=np.float32)
+        Xa, G = KSc.buffers(sc, len(Xp))
         for lo in range(0, len(Xp), KSc.BLOCK):
-            r = min(KSc.BLOCK, len(Xp) - lo)
-            np.multiply(Xp[lo : lo + r], -2.0, out=Xa[:r, :dim], casting="same_kind")
-            np.matmul(Xa[:r], sc.weights, out=G[:r])
+            KSc.keys(sc, Xp[lo : lo + KSc.BLOCK], Xa, G)
 
     def go() -> object:
         with threadpool_limits(1, user_api="blas"), ThreadPoolExecutor(n_threads) as pool:

@@ -42,7 +42,17 @@ from numpy.typing import NDArray
 
 from habsom._kernels import eq1
 
-__all__ = ["BLOCK", "MAX_DIM", "MAX_UNITS", "SCREEN_MAX", "Screen", "screen", "winners"]
+__all__ = [
+    "BLOCK",
+    "MAX_DIM",
+    "MAX_UNITS",
+    "SCREEN_MAX",
+    "Screen",
+    "buffers",
+    "keys",
+    "screen",
+    "winners",
+]
 
 #: Longest input screened.
 MAX_DIM = 64
@@ -96,22 +106,34 @@ def winners(
     ``X`` (C-contiguous, finite) is screened :data:`BLOCK` rows at a time; the caller holds
     BLAS to one thread (:func:`habsom._blas.blas_threads`).
     """
-    dim = wt.shape[0]
-    decide = _kernel(dim)
-    Xa = np.empty((min(BLOCK, len(X)), dim + 1), dtype=np.float32)
-    Xa[:, dim] = 1.0
-    G = np.empty((len(Xa), wt.shape[1]), dtype=np.float32)
+    decide = _kernel(wt.shape[0])
+    Xa, G = buffers(sc, len(X))
     undecided = 0
     with np.errstate(over="ignore", invalid="ignore"):  # rows beyond SCREEN_MAX: not used
         for lo in range(0, len(X), BLOCK):
             hi = min(lo + BLOCK, len(X))
-            r = hi - lo
-            np.multiply(X[lo:hi], -2.0, out=Xa[:r, :dim], casting="same_kind")
-            np.matmul(Xa[:r], sc.weights, out=G[:r])
-            undecided += decide(
-                wt, y, sc.wnorm, X[lo:hi], G[:r], out[lo:hi], sqd[lo:hi], eff[lo:hi]
-            )
+            K = keys(sc, X[lo:hi], Xa, G)
+            undecided += decide(wt, y, sc.wnorm, X[lo:hi], K, out[lo:hi], sqd[lo:hi], eff[lo:hi])
     return undecided
+
+
+def buffers(sc: Screen, n: int) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
+    """Work arrays for :func:`keys` of up to ``min(BLOCK, n)`` rows at a time."""
+    dim, units = sc.weights.shape[0] - 1, sc.weights.shape[1]
+    Xa = np.empty((min(BLOCK, n), dim + 1), dtype=np.float32)
+    Xa[:, dim] = 1.0
+    return Xa, np.empty((len(Xa), units), dtype=np.float32)
+
+
+def keys(
+    sc: Screen, X: NDArray[np.float64], Xa: NDArray[np.float32], G: NDArray[np.float32]
+) -> NDArray[np.float32]:
+    """The keys ``|w_j|^2 - 2 w_j.x`` of the rows of ``X`` (at most ``len(Xa)``, from
+    :func:`buffers`): one float32 product, written into ``G``; returns its first rows."""
+    r, dim = X.shape
+    np.multiply(X, -2.0, out=Xa[:r, :dim], casting="same_kind")
+    np.matmul(Xa[:r], sc.weights, out=G[:r])
+    return G[:r]
 
 
 @njit(inline="always", nogil=True, error_model="numpy")
