@@ -29,7 +29,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -162,7 +162,10 @@ def bench_big(n: int, rounds: int) -> None:
         f"one-thread matrix-product path and the unscreened direct kernel on all {n:,} scans: "
         f"{same}"
     )
-    products = screen_products(np.ascontiguousarray(W.T), X, cores)
+    wt = np.ascontiguousarray(W.T)
+    products = screen_products(wt, X, cores)
+    u = undecided(wt, y, X)
+    print(f"the screen sent {u:,} of the {n:,} scans ({u / n:.3%}) to eq. 1 for more than one unit")
     cases: list[tuple[str, Callable[[], object], int]] = [
         (f"`score`, {cores} threads (default)", run(None), n),
         ("`score`, 1 thread", run(1), n),
@@ -223,30 +226,40 @@ def bench_big(n: int, rounds: int) -> None:
 def screen_products(
     wt: NDArray[np.float64], X: NDArray[np.float64], n_threads: int
 ) -> Callable[[], object]:
-    """The float32 products of ``habsom._kernels_screen.winners`` alone, on ``n_threads``
-    threads, one BLAS thread each: the part of the screened path's work that comes before any
-    winner is decided (its keys are not used)."""
-    from threadpoolctl import threadpool_limits
-
+    """The float32 products of ``habsom._kernels_screen.winners`` alone, in ``n_threads``
+    parts on threads and with BLAS pinned as the scoring path runs them: the part of the
+    screened path's work that comes before any winner is decided (its keys are not used)."""
+    from habsom import _kernels_score as KS
     from habsom import _kernels_screen as KSc
+    from habsom._blas import blas_threads
 
     sc = KSc.screen(wt)
     assert sc is not None
-    parts = [
-        slice(len(X) * i // n_threads, len(X) * (i + 1) // n_threads) for i in range(n_threads)
-    ]
+    bounds = [len(X) * i // n_threads for i in range(n_threads + 1)]
 
-    def one(part: slice) -> None:
-        Xp = X[part]
+    def part(i: int) -> None:
+        Xp = X[bounds[i] : bounds[i + 1]]
         Xa, G = KSc.buffers(sc, len(Xp))
         for lo in range(0, len(Xp), KSc.BLOCK):
             KSc.keys(sc, Xp[lo : lo + KSc.BLOCK], Xa, G)
 
-    def go() -> object:
-        with threadpool_limits(1, user_api="blas"), ThreadPoolExecutor(n_threads) as pool:
-            return list(pool.map(one, parts))
+    def go() -> None:
+        with blas_threads(len(X), wt.size):
+            KS._run_parts(part, n_threads)
 
     return go
+
+
+def undecided(wt: NDArray[np.float64], y: NDArray[np.float64], X: NDArray[np.float64]) -> int:
+    """How many scans of ``X`` the screen sent to eq. 1 for more than one unit."""
+    from habsom import _kernels_screen as KSc
+    from habsom._blas import blas_threads
+
+    sc = KSc.screen(wt)
+    assert sc is not None
+    n = len(X)
+    with blas_threads(n, wt.size):
+        return KSc.winners(wt, y, sc, X, np.empty(n, np.int64), np.empty(n), np.empty(n))
 
 
 def main() -> None:
