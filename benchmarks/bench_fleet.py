@@ -239,9 +239,9 @@ def screen_products(
 
     def part(i: int) -> None:
         Xp = X[bounds[i] : bounds[i + 1]]
-        Xa, G = KSc.buffers(sc, len(Xp))
+        work = KSc.buffers(sc, len(Xp))
         for lo in range(0, len(Xp), KSc.BLOCK):
-            KSc.keys(sc, Xp[lo : lo + KSc.BLOCK], Xa, G)
+            KSc.keys(sc, Xp[lo : lo + KSc.BLOCK], work)
 
     def go() -> None:
         with blas_threads(len(X), wt.size):
@@ -259,7 +259,7 @@ def undecided(wt: NDArray[np.float64], y: NDArray[np.float64], X: NDArray[np.flo
     assert sc is not None
     n = len(X)
     with blas_threads(n, wt.size):
-        return KSc.winners(wt, y, sc, X, np.empty(n, np.int64), np.empty(n), np.empty(n))
+        return KSc.winners(wt, y, sc, X, np.empty(n, np.int64), np.empty(n), np.empty(n))[1]
 
 
 def main() -> None:

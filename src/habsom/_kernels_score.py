@@ -105,6 +105,7 @@ def winners(
     *,
     limit: float | None = None,
     n_threads: int | None = None,
+    distances: bool = True,
 ) -> tuple[int, bool]:
     """Each row's exact winner into ``out`` and its efficacy ``y[winner]`` into ``eff``.
 
@@ -119,21 +120,25 @@ def winners(
     out : ndarray of int64, shape (n,)
         Receives each row's winner (row-major unit index).
     sqd : ndarray of float64, shape (n,)
-        Receives each row's squared winner distance when the direct kernel is used.
+        Receives each row's squared winner distance when the direct kernel is used (and,
+        screened, with ``distances``).
     eff : ndarray of float64, shape (n,)
         Receives each row's winner's efficacy.
     limit : float, optional
-        Check every value of ``X`` first (each part its own rows, on its own thread): NaN,
-        infinite or beyond ``limit`` in magnitude stops the call before any winner is sought.
+        Check every value of ``X`` (each part its own rows, on its own thread): NaN,
+        infinite or beyond ``limit`` in magnitude stops the call.
     n_threads : int, optional
         Threads to use; default :func:`threads`. Short logs use one.
+    distances : bool, default=True
+        Whether ``sqd`` is needed: without it, the screened path sums eq. 1 only where it
+        decides a winner.
 
     Returns
     -------
     bad : int
-        The first row with an invalid value (with ``limit``), else -1; nothing else is
-        written then.
-    direct : bool
+        The first row with an invalid value (with ``limit``), else -1; the outputs are then
+        undefined.
+    filled : bool
         ``True`` if ``sqd`` holds ``sum_i (w_ci - x_i)^2`` (eq. 1's sum) for every row.
     """
     dim, units = wt.shape
@@ -156,20 +161,25 @@ def winners(
             bad[i] = lo + first // dim
 
     bad = [-1] * k
-    if limit is not None and n:
+    screen_it = direct and n >= SCREEN_MIN_ROWS and dim >= SCREEN_MIN_DIM
+    sc = KSc.screen(wt) if screen_it else None
+    if limit is not None and n and sc is None:  # the screen checks as it converts
         _run_parts(check, k)
         found = [b for b in bad if b >= 0]
         if found:
             return min(found), direct
     part: Callable[[int], None]
-    screen_it = direct and n >= SCREEN_MIN_ROWS and dim >= SCREEN_MIN_DIM
-    sc = KSc.screen(wt) if screen_it else None
     if sc is not None:
         screened = sc
+        top = np.inf if limit is None else limit
 
         def part(i: int) -> None:
             s = slice(bounds[i], bounds[i + 1])
-            KSc.winners(wt, y, screened, X[s], out[s], sqd[s], eff[s])
+            first, _ = KSc.winners(
+                wt, y, screened, X[s], out[s], sqd[s], eff[s], limit=top, distances=distances
+            )
+            if first >= 0:
+                bad[i] = bounds[i] + first
 
     elif direct:
         kern = KL.kernels(dim)
@@ -195,7 +205,10 @@ def winners(
 
     with nullcontext() if direct and sc is None else blas_threads(n, wt.size):
         _run_parts(part, k)
-    return -1, direct
+    found = [b for b in bad if b >= 0]
+    if found:
+        return min(found), direct
+    return -1, direct and (distances or sc is None)
 
 
 def _run_parts(part: Callable[[int], None], k: int) -> None:

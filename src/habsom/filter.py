@@ -505,13 +505,16 @@ class NoveltyFilter:
                     novelty=np.empty(0), winners=winners, distance=np.empty(0), efficacy=eff
                 )
             sqd = np.empty(n)
-            bad, direct = KS.winners(self._wt, self._y, A, winners, sqd, eff, limit=INPUT_LIMIT)
+            code = self._code
+            distances = measure or code != EFFICACY
+            bad, filled = KS.winners(
+                self._wt, self._y, A, winners, sqd, eff, limit=INPUT_LIMIT, distances=distances
+            )
             if bad >= 0:
                 raise InputError(_bad_values_message(A, "batch"))
-            code = self._code
-            if measure or code != EFFICACY:
+            if distances:
                 delta = sqd
-                if direct:
+                if filled:
                     np.sqrt(sqd, out=delta)
                 else:
                     K.winner_distances(self._wt, A, winners, delta)
@@ -529,8 +532,12 @@ class NoveltyFilter:
             else:  # the novelty is the efficacy; nothing reads the distances
                 novelty = eff
                 delta = np.broadcast_to(np.nan, (n,))
-                if direct:
-                    self._aux[K.A_DELTA] = np.sqrt(sqd[-1])
+                last = sqd[-1:]
+                if filled:
+                    np.sqrt(last, out=last)
+                else:
+                    K.winner_distances(self._wt, A[-1:], winners[-1:], last)
+                self._aux[K.A_DELTA] = last[0]
             self._iwork[0] = winners[-1]
             self._aux[K.A_EFFICACY] = eff[-1]
         return Trace(novelty=novelty, winners=winners, distance=delta, efficacy=eff)
@@ -557,7 +564,14 @@ class NoveltyFilter:
         if n:
             with self._lock:
                 bad, _ = KS.winners(
-                    self._wt, self._y, A, out, np.empty(n), np.empty(n), limit=INPUT_LIMIT
+                    self._wt,
+                    self._y,
+                    A,
+                    out,
+                    np.empty(n),
+                    np.empty(n),
+                    limit=INPUT_LIMIT,
+                    distances=False,
                 )
             if bad >= 0:
                 raise InputError(_bad_values_message(A, "batch"))

@@ -135,7 +135,9 @@ def test_exact_ties_go_to_the_lowest_index(seed: int, levels: int, k: int) -> No
 
 @pytest.mark.parametrize("k", [1, 2, 3])
 @pytest.mark.parametrize("dim", [16, 40])
-def test_a_bad_value_in_any_part_stops_the_call_before_any_winner(k: int, dim: int) -> None:
+def test_a_bad_value_in_any_part_is_reported_at_its_row(k: int, dim: int) -> None:
+    """The first bad row wins, whichever part finds it (the outputs are then undefined: the
+    callers discard them, see the next test)."""
     f = NoveltyFilter(dim, seed=0)
     wt = f.state_arrays()["weights"].reshape(-1, dim).T.copy()
     y = f.state_arrays()["efficacy"].reshape(-1)
@@ -144,10 +146,9 @@ def test_a_bad_value_in_any_part_stops_the_call_before_any_winner(k: int, dim: i
         X = np.random.default_rng(row).random((n, dim))
         X[row, dim // 2] = value
         X[row + 1 :: 4001, 0] = np.nan  # later bad rows: the first is reported
-        out = np.full(n, -7, dtype=np.int64)
+        out = np.empty(n, dtype=np.int64)
         bad, _ = KS.winners(wt, y, X, out, np.empty(n), np.empty(n), limit=1e150, n_threads=k)
         assert bad == row
-        assert (out == -7).all()  # nothing written
 
 
 def test_the_filter_refuses_a_long_bad_batch_unchanged() -> None:
@@ -171,3 +172,19 @@ def test_the_filter_refuses_a_long_bad_batch_unchanged() -> None:
         assert (f.last_winner, f.last_distance) == before[:2]
         for name, arr in f.state_arrays().items():
             np.testing.assert_array_equal(arr, before[2][name])
+
+
+@pytest.mark.parametrize(("dim", "n"), [(16, KS.SCREEN_MIN_ROWS + 1), (4, 3000), (40, 3000)])
+def test_score_leaves_the_last_distance_of_every_path(dim: int, n: int) -> None:
+    """Screened (no distances computed but the last), direct, and matrix-product paths: after
+    ``score`` the filter's last winner and distance are those of the last row, by eq. 1."""
+    rng = np.random.default_rng(dim)
+    f = NoveltyFilter(dim, seed=2)
+    f.process(rng.random((300, dim)))
+    X = rng.random((n, dim))
+    f.score(X)
+    W = f.state_arrays()["weights"].reshape(-1, dim)
+    c, d = _exact(W, X[-1])
+    assert f.last_winner == c
+    assert f.last_distance == np.sqrt(d)
+    assert f.trace(X, learn=False).distance[-1] == np.sqrt(d)

@@ -38,7 +38,8 @@ def _screened(
     n = len(X)
     out = np.full(n, -1, dtype=np.int64)
     sqd, eff = np.full(n, np.nan), np.full(n, np.nan)
-    undecided = KSc.winners(wt, y, sc, X, out, sqd, eff)
+    bad, undecided = KSc.winners(wt, y, sc, X, out, sqd, eff)
+    assert bad == -1
     return out, sqd, eff, undecided
 
 
@@ -66,8 +67,8 @@ def test_near_twins_get_the_winner_of_eq_1(seed: int, dim: int, gap: float, scal
     W = rng.random((units, dim))
     W[units // 2 :] = W[: units // 2] * (1.0 + gap * rng.standard_normal((units // 2, dim)))
     y = rng.random(units)
-    pick = rng.integers(0, units // 2, size=3000)
-    X = 0.5 * (W[pick] + W[pick + units // 2]) + 1e-4 * rng.standard_normal((3000, dim))
+    pick = rng.integers(0, units // 2, size=3001)  # an odd count: the last row is alone
+    X = 0.5 * (W[pick] + W[pick + units // 2]) + 1e-4 * rng.standard_normal((3001, dim))
     X = np.concatenate([X, rng.random((1000, dim))]) * scale
     wt = np.ascontiguousarray((W * scale).T)
     undecided = _same(wt, y, np.ascontiguousarray(X))
@@ -82,7 +83,7 @@ def test_the_undecided_are_few_on_a_trained_map() -> None:
     rng = np.random.default_rng(1)
     f = NoveltyFilter(16, seed=1)
     f.process(rng.random((5000, 16)))
-    X = rng.random((20_000, 16))
+    X = rng.random((20_001, 16))  # blocks of BLOCK rows and an odd last one
     undecided = _same(f._wt, f._y, X)
     assert undecided < 0.01 * len(X)  # the bound is tight enough to leave eq. 1 idle
 
@@ -114,3 +115,77 @@ def test_the_scoring_paths_agree_whether_or_not_they_screen(dim: int) -> None:
     ref = _direct(wt, y, X)
     for got, want in zip((out, sqd, eff), ref, strict=True):
         np.testing.assert_array_equal(got, want)
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    units=st.sampled_from([1, 2, 7, 64, 100, 129, 300, 1024]),
+    dim=st.sampled_from([8, 16]),
+    scale=st.sampled_from([1e-20, 1.0, 1e9]),
+)
+def test_scans_on_the_units_and_maps_of_any_size(
+    seed: int, units: int, dim: int, scale: float
+) -> None:
+    """Scans equal to a unit (squared distance 0: rounding makes some keys negative) and near
+    one, on maps whose unit index takes 0 to 10 low bits of the keys' patterns."""
+    rng = np.random.default_rng(seed)
+    W = rng.random((units, dim)) * scale
+    pick = rng.integers(0, units, size=1501)
+    X = np.concatenate(
+        [
+            W[pick],
+            W[pick] * (1.0 + 1e-7 * rng.standard_normal((1501, dim))),
+            rng.random((500, dim)) * scale,
+        ]
+    )
+    _same(np.ascontiguousarray(W.T), rng.random(units), X)
+
+
+def test_without_distances_the_winners_are_the_same() -> None:
+    rng = np.random.default_rng(4)
+    wt = np.ascontiguousarray(rng.random((16, 100)))
+    y = rng.random(100)
+    X = rng.random((9001, 16))
+    sc = KSc.screen(wt)
+    assert sc is not None
+    ref = _direct(wt, y, X)
+    out, eff = np.empty(len(X), dtype=np.int64), np.empty(len(X))
+    sqd = np.full(len(X), -1.0)
+    bad, undecided = KSc.winners(wt, y, sc, X, out, sqd, eff, distances=False)
+    assert bad == -1
+    np.testing.assert_array_equal(out, ref[0])
+    np.testing.assert_array_equal(eff, ref[2])
+    assert (sqd == -1.0).sum() == len(X) - undecided  # eq. 1 only where the band held several
+    sqd2 = np.empty(len(X))
+    assert KS.winners(wt, y, X, out, sqd2, eff, n_threads=2, distances=False) == (-1, False)
+    assert KS.winners(wt, y, X, out, sqd2, eff, n_threads=2) == (-1, True)
+    np.testing.assert_array_equal(sqd2, ref[1])
+
+
+@pytest.mark.parametrize("row", [0, 1, KSc.BLOCK - 1, KSc.BLOCK, KSc.BLOCK + 1, 9000])
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf, 2e150])
+def test_the_screen_reports_the_first_bad_row(row: int, value: float) -> None:
+    rng = np.random.default_rng(row)
+    wt = np.ascontiguousarray(rng.random((16, 50)))
+    X = rng.random((9001, 16))
+    X[row, 7] = value
+    X[row + 1 :: 997, 3] = np.nan  # later bad rows are not the first
+    sc = KSc.screen(wt)
+    assert sc is not None
+    n = len(X)
+    bad, _ = KSc.winners(
+        wt, rng.random(50), sc, X, np.empty(n, np.int64), np.empty(n), np.empty(n), limit=1e150
+    )
+    assert bad == row
+
+
+def test_work_arrays_too_small_are_refused() -> None:
+    wt = np.ascontiguousarray(np.random.default_rng(5).random((16, 10)))
+    sc = KSc.screen(wt)
+    assert sc is not None
+    work = KSc.buffers(sc, 100)
+    with pytest.raises(ValueError, match="do not fit"):
+        KSc.keys(sc, np.zeros((101, 16)), work)
+    with pytest.raises(ValueError, match="do not fit"):
+        KSc.keys(sc, np.zeros((10, 15)), work)

@@ -1,0 +1,136 @@
+"""Where the single-precision screen pays: its thresholds and block size, measured.
+
+Run: ``.venv/bin/python benchmarks/bench_screen.py`` (from any folder; about a minute). Prints
+Markdown, one thread throughout (``habsom._kernels_score.winners`` with ``n_threads=1``):
+
+* the time of the direct kernel over that of the screened path, for inputs of 4, 8 and 16
+  values, maps of 9 to 100 units and calls of 1,024 to 65,536 scans, every other setting the
+  library's (the screen's set-up, BLAS pinned to one thread, the values checked): above 1 the
+  screen is faster. ``SCREEN_MIN_ROWS`` and ``SCREEN_MIN_DIM`` in ``habsom._kernels_score``
+  are chosen from this table;
+* the screened path's scans/s for blocks of 1,024 to 16,384 scans on a 10x10 map of 16 inputs
+  (``BLOCK`` in ``habsom._kernels_screen``).
+
+Each cell is the median of interleaved rounds; the machine's load average is printed beside.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+def _once(fn: Callable[[], object], items: int) -> float:
+    """Items/s of one call of ``fn``."""
+    t = time.perf_counter()
+    fn()
+    return items / (time.perf_counter() - t)
+
+
+def _cell(dim: int, units: int, n: int, rounds: int, rng: np.random.Generator) -> float:
+    """Direct time over screened time for one map and call length, median over rounds."""
+    from habsom import _kernels_score as KS
+
+    wt = np.ascontiguousarray(rng.random((dim, units)))
+    y = rng.random(units)
+    X = rng.random((n, dim))
+    out, sqd, eff = np.empty(n, np.int64), np.empty(n), np.empty(n)
+    reps = max(1, 65536 // n)  # about as many scans in every cell
+
+    def call(screen: bool) -> Callable[[], object]:
+        def go() -> object:
+            KS.SCREEN_MIN_ROWS = 0 if screen else sys.maxsize
+            KS.SCREEN_MIN_DIM = 1
+            for _ in range(reps):
+                KS.winners(wt, y, X, out, sqd, eff, limit=1e150, n_threads=1, distances=False)
+            return None
+
+        return go
+
+    screened, direct = call(True), call(False)
+    screened()  # warm up: compilation, caches
+    direct()
+    ratios = [_once(screened, n * reps) / _once(direct, n * reps) for _ in range(rounds)]
+    return statistics.median(ratios)  # interleaved: one ratio per round
+
+
+def thresholds(rounds: int) -> None:
+    from habsom import _kernels_score as KS
+
+    rng = np.random.default_rng(0)
+    sizes = (1024, 8192, 65536)
+    print("direct kernel time / screened time (one thread; above 1: the screen is faster)\n")
+    print("| inputs | units | " + " | ".join(f"{n:,} scans" for n in sizes) + " |")
+    print("|---:|---:|" + "---:|" * len(sizes))
+    old = KS.SCREEN_MIN_ROWS, KS.SCREEN_MIN_DIM
+    try:
+        for dim in (4, 8, 16):
+            for units in (9, 25, 100):
+                cells = [f"{_cell(dim, units, n, rounds, rng):.2f}" for n in sizes]
+                print(f"| {dim} | {units} | " + " | ".join(cells) + " |")
+    finally:
+        KS.SCREEN_MIN_ROWS, KS.SCREEN_MIN_DIM = old
+    print(
+        f"\nthe library screens calls of at least {old[0]:,} scans of at least {old[1]} inputs; "
+        f"{_load()}"
+    )
+
+
+def blocks(n: int, rounds: int) -> None:
+    from habsom import _kernels_screen as KSc
+    from habsom._blas import blas_threads
+
+    rng = np.random.default_rng(1)
+    wt = np.ascontiguousarray(rng.random((16, 100)))
+    y = rng.random(100)
+    X = rng.random((n, 16))
+    sc = KSc.screen(wt)
+    assert sc is not None
+    out, sqd, eff = np.empty(n, np.int64), np.empty(n), np.empty(n)
+    sizes = (1024, 2048, 4096, 8192, 16384)
+    rates: dict[int, list[float]] = {b: [] for b in sizes}
+    old = KSc.BLOCK
+    try:
+        with blas_threads(n, wt.size):
+            for k in range(rounds + 1):
+                for b in sizes:
+                    KSc.BLOCK = b
+                    r = _once(lambda: KSc.winners(wt, y, sc, X, out, sqd, eff, distances=False), n)
+                    if k:  # the first round warms up
+                        rates[b].append(r)
+    finally:
+        KSc.BLOCK = old
+    print(f"\nscreened scans/s by block size (10x10 map, 16 inputs, {n:,} scans, one thread)\n")
+    print("| block | scans/s (median) |")
+    print("|---:|---:|")
+    for b in sizes:
+        mark = " (the library's)" if b == old else ""
+        print(f"| {b:,}{mark} | {statistics.median(rates[b]) / 1e6:.2f}M |")
+    print(f"\n{_load()}")
+
+
+def _load() -> str:
+    return "load average " + " ".join(f"{v:.1f}" for v in os.getloadavg())
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--scans", type=int, default=1_000_000, help="scans for the block sizes")
+    a = ap.parse_args()
+    thresholds(a.rounds)
+    blocks(a.scans, a.rounds)
+
+
+if __name__ == "__main__":
+    main()
