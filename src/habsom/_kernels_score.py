@@ -11,7 +11,8 @@ and splits a long log into contiguous parts scored at once on :func:`threads` th
 * **Screened** (the same maps, long calls, inputs of at least :data:`SCREEN_MIN_DIM`):
   :mod:`habsom._kernels_screen` ranks the units by a single-precision BLAS product and a
   rigorous bound on its rounding, and sums eq. 1 only for the units the bound cannot separate
-  and for the winner: the same winners and the same sums as the direct kernel, faster.
+  and, when the caller needs the distances, for the winner: the same winners and the same sums
+  as the direct kernel, faster. It checks the values as it converts them.
 * **Matrix product** (larger maps or longer inputs, where a BLAS product is faster): the
   ranking ``|w_j|^2 - 2 w_j.x`` from one double-precision product per chunk, then the exact
   re-measurement of near ties by :func:`habsom._kernels.winners_from_products`.
@@ -59,8 +60,9 @@ DIRECT_MAX_WEIGHTS = 16_384
 #: Fewer rows than this are scored on the calling thread alone (a thread costs ~0.1 ms).
 MIN_PARALLEL = 16_384
 #: Calls with at least this many rows, of inputs at least :data:`SCREEN_MIN_DIM` long, are
-#: screened in single precision (:mod:`habsom._kernels_screen`); measured: below about 3,000
-#: rows the product's set-up costs more than it saves, and below 8 inputs the screen is slower.
+#: screened in single precision (:mod:`habsom._kernels_screen`): ``benchmarks/bench_screen.py``
+#: measures both against the direct kernel (on short calls the screen's set-up costs more than
+#: it saves, and on short inputs with few units the direct kernel is faster).
 SCREEN_MIN_ROWS = 8192
 SCREEN_MIN_DIM = 8
 #: Environment variable that sets the number of threads (a positive integer).
@@ -208,7 +210,7 @@ def winners(
     found = [b for b in bad if b >= 0]
     if found:
         return min(found), direct
-    return -1, direct and (distances or sc is None)
+    return -1, direct and (sc is None or distances)  # the screen sums eq. 1 where asked to
 
 
 def _run_parts(part: Callable[[int], None], k: int) -> None:

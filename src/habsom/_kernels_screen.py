@@ -67,12 +67,11 @@ MAX_DIM = 64
 MAX_UNITS = 1 << 16
 #: Largest magnitude of a weight or an input that the screen takes (``2^40``).
 SCREEN_MAX = 2.0**40
-#: Scans per product (measured: 2,048 to 4,096 beat 512 and 16,384 on one and two threads).
+#: Scans per product (``benchmarks/bench_screen.py`` times 1,024 to 16,384).
 BLOCK = 4096
 
 _U32 = 2.0**-24
 _U64 = 2.0**-53
-_I32_MAX = 2**31 - 1
 
 
 class Screen(NamedTuple):
@@ -298,9 +297,9 @@ def _make(D: int) -> tuple[Callable[..., int], Callable[..., int]]:
         for a in range(0, r, 2):  # two rows at a time: two independent chains of work
             b = min(a + 1, r - 1)
             # The smallest pattern of each row (a key), its unit in the low bits.
-            ma = np.int32(_I32_MAX)
-            mb = np.int32(_I32_MAX)
-            for j in range(units):
+            ma = np.int32(Gi[a, 0] & high)
+            mb = np.int32(Gi[b, 0] & high)
+            for j in range(1, units):
                 u = np.int32(j)
                 va = np.int32((Gi[a, j] & high) | u)
                 vb = np.int32((Gi[b, j] & high) | u)

@@ -529,14 +529,11 @@ class NoveltyFilter:
                     novelty,
                 )
                 self._aux[K.A_DELTA] = delta[-1]
-            else:  # the novelty is the efficacy; nothing reads the distances
+            else:  # the novelty is the efficacy; only the last row's distance is kept
                 novelty = eff
                 delta = np.broadcast_to(np.nan, (n,))
                 last = sqd[-1:]
-                if filled:
-                    np.sqrt(last, out=last)
-                else:
-                    K.winner_distances(self._wt, A[-1:], winners[-1:], last)
+                K.winner_distances(self._wt, A[-1:], winners[-1:], last)
                 self._aux[K.A_DELTA] = last[0]
             self._iwork[0] = winners[-1]
             self._aux[K.A_EFFICACY] = eff[-1]
