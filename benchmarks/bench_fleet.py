@@ -1,7 +1,8 @@
 """Speed of scoring a fleet's logs, and of non-learning scoring of one long log, in one run.
 
 Run: ``.venv/bin/python benchmarks/bench_fleet.py`` (from any folder; ``--logs``/``--scans``
-make the fleet smaller, ``--big`` the long log shorter). Prints Markdown:
+make the fleet smaller, ``--big`` the long log shorter, ``--rounds`` sets the rounds, 5).
+Prints Markdown:
 
 * ``score_many`` over ``--logs`` generated CSV logs of ``--scans`` scans (frozen model,
   ``--no-learn``): a process pool of one worker against one of two, and a local Dask cluster
@@ -12,9 +13,9 @@ make the fleet smaller, ``--big`` the long log shorter). Prints Markdown:
   every core, see ``habsom._kernels_score``) against the same on one thread, the exact direct
   kernel without the screen, the matrix-product path (one BLAS thread; and BLAS's own threads),
   the screen's float32 products alone (not exact: the work done before any winner is decided)
-  and an obvious NumPy version, in the same rounds (the two slow ones on the first 2 % of the
-  scans: rates are per scan); targets >= 5M scans/s and >= 100x NumPy. Wall time and process
-  CPU time.
+  and an obvious NumPy version, in the same rounds, each in a shuffled order (the two slow
+  ones on the first 2 % of the scans: rates are per scan); targets >= 5M scans/s and >= 100x
+  NumPy. Wall time and process CPU time.
 
 The machine's load average is printed beside the numbers: on a shared machine, ratios taken
 in the same rounds are what count.
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import random
 import statistics
 import sys
 import tempfile
@@ -183,8 +185,12 @@ def bench_big(n: int, rounds: int) -> None:
     cpu: dict[str, list[float]] = {c[0]: [] for c in cases}
     for _, fn, _ in cases:
         fn()  # warm up
-    for k in range(rounds):
-        for name, fn, items in cases[k % len(cases) :] + cases[: k % len(cases)]:
+    order = random.Random(0)
+    for _ in range(rounds):
+        # A shuffled order, as benchmarks._timing's: rotating it would put each case after the
+        # same one every round (the default after NumPy, whose large temporaries can leave the
+        # kernel compacting memory when the next case first touches its fresh outputs).
+        for name, fn, items in order.sample(cases, len(cases)):
             t, c = time.perf_counter(), time.process_time()
             fn()
             wall[name].append(items / (time.perf_counter() - t))
@@ -267,7 +273,7 @@ def main() -> None:
     ap.add_argument("--logs", type=int, default=200)
     ap.add_argument("--scans", type=int, default=5000)
     ap.add_argument("--big", type=int, default=10_000_000)
-    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--skip-fleet", action="store_true")
     a = ap.parse_args()
     if not a.skip_fleet:
