@@ -9,7 +9,10 @@ Markdown, one thread throughout (``habsom._kernels_score.winners`` with ``n_thre
   screen is faster. ``SCREEN_MIN_ROWS`` and ``SCREEN_MIN_DIM`` in ``habsom._kernels_score``
   are chosen from this table;
 * the screened path's scans/s for blocks of 1,024 to 16,384 scans on a 10x10 map of 16 inputs
-  (``BLOCK`` in ``habsom._kernels_screen``).
+  (``BLOCK`` in ``habsom._kernels_screen``);
+* where a screened scan's time goes on that map: the pass that checks the values and converts
+  them to single precision, the float32 product, and the decision, each timed alone over the
+  same blocks, beside the whole.
 
 Each cell is the median of interleaved rounds; the machine's load average is printed beside.
 """
@@ -119,6 +122,59 @@ def blocks(n: int, rounds: int) -> None:
     print(f"\n{_load()}")
 
 
+def stages(n: int, rounds: int) -> None:
+    from habsom import _kernels_screen as KSc
+    from habsom._blas import blas_threads
+
+    rng = np.random.default_rng(2)
+    wt = np.ascontiguousarray(rng.random((16, 100)))
+    y = rng.random(100)
+    X = rng.random((n, 16))
+    sc = KSc.screen(wt)
+    assert sc is not None
+    prepare, decide = KSc._kernels(16)
+    work = KSc.buffers(sc, n)
+    out, sqd, eff = np.empty(n, np.int64), np.empty(n), np.empty(n)
+    spans = [(lo, min(lo + KSc.BLOCK, n)) for lo in range(0, n, KSc.BLOCK)]
+
+    def check() -> None:
+        for lo, hi in spans:
+            prepare(X[lo:hi], sc.wnorm, np.inf, work.inputs, work.slack, work.xmax)
+
+    def product() -> None:
+        for lo, hi in spans:
+            np.matmul(work.inputs[: hi - lo], sc.weights, out=work.keys[: hi - lo])
+
+    KSc.keys(sc, X[: KSc.BLOCK], work)  # the decision reads real keys (those of the first block)
+
+    def decision() -> None:
+        for lo, hi in spans:
+            r = hi - lo
+            decide(
+                wt, y, X[:r], work.keys, work.slack, work.xmax,
+                out[lo:hi], sqd[lo:hi], eff[lo:hi], False,
+            )  # fmt: skip
+
+    def whole() -> None:
+        KSc.winners(wt, y, sc, X, out, sqd, eff, distances=False)
+
+    cases = {"checks and conversion": check, "float32 product": product, "decision": decision}
+    cases["the whole screened path"] = whole
+    ns: dict[str, list[float]] = {k: [] for k in cases}
+    with blas_threads(n, wt.size):
+        for k in range(rounds + 1):
+            for name, fn in cases.items():
+                r = _once(fn, n)
+                if k:  # the first round warms up
+                    ns[name].append(1e9 / r)
+    print(f"\nwhere a screened scan's time goes (10x10 map, 16 inputs, {n:,} scans, one thread)\n")
+    print("| part | ns a scan (median) |")
+    print("|---|---:|")
+    for name, v in ns.items():
+        print(f"| {name} | {statistics.median(v):.1f} |")
+    print(f"\n{_load()}")
+
+
 def _load() -> str:
     return "load average " + " ".join(f"{v:.1f}" for v in os.getloadavg())
 
@@ -130,6 +186,7 @@ def main() -> None:
     a = ap.parse_args()
     thresholds(a.rounds)
     blocks(a.scans, a.rounds)
+    stages(a.scans, a.rounds)
 
 
 if __name__ == "__main__":
