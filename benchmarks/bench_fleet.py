@@ -188,8 +188,8 @@ def bench_big(n: int, rounds: int) -> None:
     order = random.Random(0)
     for _ in range(rounds):
         # A shuffled order, as benchmarks._timing's: rotating it would put each case after the
-        # same one every round (the default after NumPy, whose large temporaries can leave the
-        # kernel compacting memory when the next case first touches its fresh outputs).
+        # same one every round (the default after NumPy, whose large temporaries can make the
+        # next case's first writes to fresh memory slower).
         for name, fn, items in order.sample(cases, len(cases)):
             t, c = time.perf_counter(), time.process_time()
             fn()
