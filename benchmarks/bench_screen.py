@@ -26,6 +26,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -89,17 +90,23 @@ def thresholds(rounds: int) -> None:
     )
 
 
+def _paper_map(n: int, seed: int) -> tuple[Any, ...]:
+    """A 10x10 map of 16 inputs, its efficacies, ``n`` scans, its screen and output arrays."""
+    from habsom import _kernels_screen as KSc
+
+    rng = np.random.default_rng(seed)
+    wt = np.ascontiguousarray(rng.random((16, 100)))
+    sc = KSc.screen(wt)
+    assert sc is not None
+    outputs = np.empty(n, np.int64), np.empty(n), np.empty(n)
+    return wt, rng.random(100), rng.random((n, 16)), sc, outputs
+
+
 def blocks(n: int, rounds: int) -> None:
     from habsom import _kernels_screen as KSc
     from habsom._blas import blas_threads
 
-    rng = np.random.default_rng(1)
-    wt = np.ascontiguousarray(rng.random((16, 100)))
-    y = rng.random(100)
-    X = rng.random((n, 16))
-    sc = KSc.screen(wt)
-    assert sc is not None
-    out, sqd, eff = np.empty(n, np.int64), np.empty(n), np.empty(n)
+    wt, y, X, sc, (out, sqd, eff) = _paper_map(n, seed=1)
     sizes = (1024, 2048, 4096, 8192, 16384)
     rates: dict[int, list[float]] = {b: [] for b in sizes}
     old = KSc.BLOCK
@@ -126,15 +133,9 @@ def stages(n: int, rounds: int) -> None:
     from habsom import _kernels_screen as KSc
     from habsom._blas import blas_threads
 
-    rng = np.random.default_rng(2)
-    wt = np.ascontiguousarray(rng.random((16, 100)))
-    y = rng.random(100)
-    X = rng.random((n, 16))
-    sc = KSc.screen(wt)
-    assert sc is not None
+    wt, y, X, sc, (out, sqd, eff) = _paper_map(n, seed=2)
     prepare, decide = KSc._kernels(16)
     work = KSc.buffers(sc, n)
-    out, sqd, eff = np.empty(n, np.int64), np.empty(n), np.empty(n)
     spans = [(lo, min(lo + KSc.BLOCK, n)) for lo in range(0, n, KSc.BLOCK)]
 
     def check() -> None:
