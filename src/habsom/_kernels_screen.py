@@ -314,23 +314,17 @@ def _make(D: int) -> tuple[Callable[..., int], Callable[..., int]]:
             for j in range(units):
                 na = np.int32(na + np.int32(G[a, j] <= la))
                 nb = np.int32(nb + np.int32(G[b, j] <= lb))
-            # Written out for each row: a call with arrays costs more than the row's work.
-            if na == 1 and xmax[a] <= SCREEN_MAX:  # unit ca alone in its band
-                out[a] = ca
-                eff[a] = y[ca]
-                if distances:
-                    sqd[a] = eq1(wt, X, a, ca, D)
-            else:
-                undecided += _measure(wt, y, X, G, a, int(na), la, xmax, out, sqd, eff)
-            if b == a:  # an odd row count's last row
-                continue
-            if nb == 1 and xmax[b] <= SCREEN_MAX:
-                out[b] = cb
-                eff[b] = y[cb]
-                if distances:
-                    sqd[b] = eq1(wt, X, b, cb, D)
-            else:
-                undecided += _measure(wt, y, X, G, b, int(nb), lb, xmax, out, sqd, eff)
+            # Each row's outcome inline: a call with arrays costs more than the row's work.
+            for t, c, count, level in ((a, ca, na, la), (b, cb, nb, lb)):
+                if count == 1 and xmax[t] <= SCREEN_MAX:  # unit c alone in its band
+                    out[t] = c
+                    eff[t] = y[c]
+                    if distances:
+                        sqd[t] = eq1(wt, X, t, c, D)
+                else:
+                    undecided += _measure(wt, y, X, G, t, int(count), level, xmax, out, sqd, eff)
+                if b == a:  # an odd row count's last row: once
+                    break
         return undecided
 
     prepare.__qualname__ = f"screen_inputs_dim{D}"
