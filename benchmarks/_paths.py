@@ -1,4 +1,4 @@
-"""Which non-learning scoring path a benchmark times (see ``habsom._kernels_score``)."""
+"""Which non-learning scoring path a benchmark times (see ``habsom.models.som._kernels_score``)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ def scoring_path(
     kernel or the matrix-product path, with BLAS on ``blas`` threads (``None``: its own), and
     long calls screened in single precision or not (``screen``)."""
     from habsom import _blas
-    from habsom import _kernels_score as KS
+    from habsom.models.som import _kernels_score as KS
 
     old = (os.environ.get(KS.THREADS_ENV), KS.DIRECT_MAX_DIM, _blas.THREADS, KS.SCREEN_MIN_ROWS)
     if threads is None:

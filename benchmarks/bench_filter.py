@@ -5,13 +5,13 @@ Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_filter.py`` (from any
 Markdown: rates over shuffled, interleaved rounds (median and range), ratios taken within each
 round, and the targets:
 
-* learning ``process`` >= 3M scans/s, and >= 1.5x the generic kernel (``habsom._kernels``,
+* learning ``process`` >= 3M scans/s, and >= 1.5x the generic kernel (``habsom.models.som._kernels``,
   the kernel before the length-specialised ones), both run on the same inputs in the same
   rounds;
 * learning ``process`` >= 40x the obvious NumPy step and >= 50x MiniSom;
 * streaming ``step`` not slower than with the generic kernel, and >= 5x MiniSom;
 * non-learning ``process`` >= 100x the obvious NumPy step (its default path: the exact direct
-  kernel on every core, ``habsom._kernels_score``), against the matrix-product path with
+  kernel on every core, ``habsom.models.som._kernels_score``), against the matrix-product path with
   OpenBLAS's own threads;
 * exactness: a million learning steps of each of a uniform, a piecewise-constant (exact
   ties) and the real UCI stream, bit-identical to the plain NumPy reference
@@ -82,7 +82,7 @@ class NumpyFilter:
 
 
 def _generic(f: NoveltyFilter) -> NoveltyFilter:
-    """``f`` run by the generic kernels of ``habsom._kernels`` (the previous kernels)."""
+    """``f`` run by the generic kernels of ``habsom.models.som._kernels`` (the previous kernels)."""
     f._kl = None
     return f
 

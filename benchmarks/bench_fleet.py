@@ -10,7 +10,7 @@ Prints Markdown:
   within each round;
 * non-learning scoring of one ``--big``-scan log (10x10 map, 16 inputs) with
   ``NoveltyFilter.score``: its default (the single-precision screen with exact decisions on
-  every core, see ``habsom._kernels_score``) against the same on one thread, the exact direct
+  every core, see ``habsom.models.som._kernels_score``) against the same on one thread, the exact direct
   kernel without the screen, the matrix-product path (one BLAS thread; and BLAS's own threads),
   the screen's float32 products alone (not exact: the work done before any winner is decided)
   and an obvious NumPy version, in the same rounds, each in a shuffled order (the two slow
@@ -129,7 +129,7 @@ def numpy_scores(
 
 def bench_big(n: int, rounds: int) -> None:
     from habsom import NoveltyFilter
-    from habsom import _kernels_score as KS
+    from habsom.models.som import _kernels_score as KS
 
     rng = np.random.default_rng(0)
     f = NoveltyFilter(16, rows=10, cols=10, seed=0)
@@ -232,12 +232,12 @@ def bench_big(n: int, rounds: int) -> None:
 def screen_products(
     wt: NDArray[np.float64], X: NDArray[np.float64], n_threads: int
 ) -> Callable[[], object]:
-    """The float32 products of ``habsom._kernels_screen.winners`` alone, in ``n_threads``
+    """The float32 products of ``habsom.models.som._kernels_screen.winners`` alone, in ``n_threads``
     parts on threads and with BLAS pinned as the scoring path runs them: the part of the
     screened path's work that comes before any winner is decided (its keys are not used)."""
-    from habsom import _kernels_score as KS
-    from habsom import _kernels_screen as KSc
     from habsom._blas import blas_threads
+    from habsom.models.som import _kernels_score as KS
+    from habsom.models.som import _kernels_screen as KSc
 
     sc = KSc.screen(wt)
     assert sc is not None
@@ -258,8 +258,8 @@ def screen_products(
 
 def undecided(wt: NDArray[np.float64], y: NDArray[np.float64], X: NDArray[np.float64]) -> int:
     """How many scans of ``X`` the screen sent to eq. 1 for more than one unit."""
-    from habsom import _kernels_screen as KSc
     from habsom._blas import blas_threads
+    from habsom.models.som import _kernels_screen as KSc
 
     sc = KSc.screen(wt)
     assert sc is not None

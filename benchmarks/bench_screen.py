@@ -1,15 +1,15 @@
 """Where the single-precision screen pays: its thresholds and block size, measured.
 
 Run: ``.venv/bin/python benchmarks/bench_screen.py`` (from any folder; about a minute). Prints
-Markdown, one thread throughout (``habsom._kernels_score.winners`` with ``n_threads=1``):
+Markdown, one thread throughout (``habsom.models.som._kernels_score.winners`` with ``n_threads=1``):
 
 * the time of the direct kernel over that of the screened path, for inputs of 4, 8 and 16
   values, maps of 9 to 100 units and calls of 1,024 to 65,536 scans, every other setting the
   library's (the screen's set-up, BLAS pinned to one thread, the values checked): above 1 the
-  screen is faster. ``SCREEN_MIN_ROWS`` and ``SCREEN_MIN_DIM`` in ``habsom._kernels_score``
+  screen is faster. ``SCREEN_MIN_ROWS`` and ``SCREEN_MIN_DIM`` in ``habsom.models.som._kernels_score``
   are chosen from this table;
 * the screened path's scans/s for blocks of 1,024 to 16,384 scans on a 10x10 map of 16 inputs
-  (``BLOCK`` in ``habsom._kernels_screen``);
+  (``BLOCK`` in ``habsom.models.som._kernels_screen``);
 * where a screened scan's time goes on that map: the pass that checks the values and converts
   them to single precision, the float32 product, and the decision, each timed alone over the
   same blocks, beside the whole.
@@ -43,7 +43,7 @@ def _once(fn: Callable[[], object], items: int) -> float:
 
 def _cell(dim: int, units: int, n: int, rounds: int, rng: np.random.Generator) -> float:
     """Direct time over screened time for one map and call length, median over rounds."""
-    from habsom import _kernels_score as KS
+    from habsom.models.som import _kernels_score as KS
 
     wt = np.ascontiguousarray(rng.random((dim, units)))
     y = rng.random(units)
@@ -69,7 +69,7 @@ def _cell(dim: int, units: int, n: int, rounds: int, rng: np.random.Generator) -
 
 
 def thresholds(rounds: int) -> None:
-    from habsom import _kernels_score as KS
+    from habsom.models.som import _kernels_score as KS
 
     rng = np.random.default_rng(0)
     sizes = (1024, 8192, 65536)
@@ -92,7 +92,7 @@ def thresholds(rounds: int) -> None:
 
 def _paper_map(n: int, seed: int) -> tuple[Any, ...]:
     """A 10x10 map of 16 inputs, its efficacies, ``n`` scans, its screen and output arrays."""
-    from habsom import _kernels_screen as KSc
+    from habsom.models.som import _kernels_screen as KSc
 
     rng = np.random.default_rng(seed)
     wt = np.ascontiguousarray(rng.random((16, 100)))
@@ -103,8 +103,8 @@ def _paper_map(n: int, seed: int) -> tuple[Any, ...]:
 
 
 def blocks(n: int, rounds: int) -> None:
-    from habsom import _kernels_screen as KSc
     from habsom._blas import blas_threads
+    from habsom.models.som import _kernels_screen as KSc
 
     wt, y, X, sc, (out, sqd, eff) = _paper_map(n, seed=1)
     sizes = (1024, 2048, 4096, 8192, 16384)
@@ -130,8 +130,8 @@ def blocks(n: int, rounds: int) -> None:
 
 
 def stages(n: int, rounds: int) -> None:
-    from habsom import _kernels_screen as KSc
     from habsom._blas import blas_threads
+    from habsom.models.som import _kernels_screen as KSc
 
     wt, y, X, sc, (out, sqd, eff) = _paper_map(n, seed=2)
     prepare, decide = KSc._kernels(16)

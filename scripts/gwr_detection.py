@@ -46,8 +46,8 @@ import numpy as np
 from numpy.typing import NDArray
 from sklearn.metrics import roc_auc_score
 
+from habsom.core.protocol import NOVELTY_READOUTS, NoveltyModel
 from habsom.evaluation.scenarios import Scenario, build_scenario
-from habsom.models.base import NOVELTY_READOUTS, NoveltyModel
 from habsom.models.gwr import CapacityWarning, GrowingNoveltyFilter
 from habsom.models.registry import make_model
 

@@ -107,7 +107,7 @@ def test_cycle_finder_finds_a_planted_cycle() -> None:
 def test_graph_sees_relative_and_submodule_imports() -> None:
     graph = import_graph()
     assert "habsom.cli.curves" in graph["habsom.cli.app"]
-    assert "habsom.filter" in graph["habsom"]
+    assert "habsom.models.som" in graph["habsom"]
 
 
 def test_no_import_cycle() -> None:

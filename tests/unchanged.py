@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from habsom.models.base import NoveltyModel
+from habsom.core.protocol import NoveltyModel
 
 State = tuple[dict[str, np.ndarray], dict[str, Any]]
 

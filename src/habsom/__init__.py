@@ -13,7 +13,10 @@ model), and the winner's efficacy is the novelty of a scan.
 
 from __future__ import annotations
 
-from habsom import habituation
+from habsom.core import habituation
+from habsom.core.habituation import HabituationParams
+from habsom.core.protocol import NoveltyModel, Trace
+from habsom.core.readout import ReadoutParams
 from habsom.errors import (
     HabsomError,
     InputError,
@@ -21,12 +24,9 @@ from habsom.errors import (
     ParameterError,
     StateFileError,
 )
-from habsom.filter import FilterParams, NoveltyFilter
-from habsom.habituation import HabituationParams
-from habsom.models.base import NoveltyModel, Trace
 from habsom.models.gwr import GrowingNoveltyFilter
-from habsom.models.readout import ReadoutParams
 from habsom.models.registry import available_models, make_model
+from habsom.models.som import FilterParams, NoveltyFilter
 from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
 from habsom.state import load_state as load_model
 

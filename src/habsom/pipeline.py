@@ -31,9 +31,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom import defaults
+from habsom.core.protocol import NOVELTY_READOUTS, NoveltyModel, NoveltyReadout
 from habsom.errors import InputError
 from habsom.io.log import Kind, ScanLog
-from habsom.models.base import NOVELTY_READOUTS, NoveltyModel, NoveltyReadout
 from habsom.timebase import TIME_BASES, TimeBase
 
 if TYPE_CHECKING:
@@ -137,7 +138,7 @@ class ScoreConfig:
     fmt: str = "auto"
     topics: tuple[str, ...] = ()
     odom_topic: str | None = None
-    sectors: int = 16
+    sectors: int = defaults.SECTORS
     kind: Kind | None = None
     time_column: str | None = None
     range_columns: tuple[str, ...] = ()
@@ -153,7 +154,7 @@ class ScoreConfig:
     tau_neighbour: float | None = None
     tau_recover: float | None = None
     # model
-    model: str = "som"
+    model: str = defaults.MODEL
     novelty: NoveltyReadout | None = None
     rows: int | None = None
     cols: int | None = None
@@ -164,7 +165,7 @@ class ScoreConfig:
     forget: bool = True
     # outputs
     out: Path | None = None
-    threshold: float = 0.5
+    threshold: float = defaults.THRESHOLD
     copy_topics: bool = False
     plot: Path | None = None
     save: Path | None = None
@@ -624,7 +625,7 @@ def _write(
     r: ScoreResult,
     say: Report,
     *,
-    threshold: float = 0.5,
+    threshold: float = defaults.THRESHOLD,
     copy: str | os.PathLike[str] | None = None,
 ) -> None:
     from habsom.io import write_csv

@@ -18,12 +18,13 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from habsom import defaults
 from habsom.errors import InputError
 
 __all__ = ["DEFAULT_MAX_RANGE", "ranges_to_inputs"]
 
 #: The paper's threshold, "about 4 metres".
-DEFAULT_MAX_RANGE = 4.0
+DEFAULT_MAX_RANGE = defaults.MAX_RANGE
 
 
 def ranges_to_inputs(

@@ -30,10 +30,10 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.core.protocol import NoveltyModel
 from habsom.errors import InputError
 from habsom.io.csv import BLOCK_ROWS
 from habsom.io.log import ScanLog
-from habsom.models.base import NoveltyModel
 from habsom.pipeline import (
     ScoreConfig,
     apply_time_base,

@@ -6,11 +6,11 @@ uncompressed, holding ``meta.npy`` and one ``<name>.npy`` per array of the model
 ``meta``
     uint8: UTF-8 JSON ``{"format": "habsom-state", "version": 2, "model": <registry name>,
     "arrays": {<name>: {"dtype": ..., "shape": [...]}}, "habsom_version": ..., **state}``
-    where ``state`` is the model's :meth:`~habsom.models.base.NoveltyModel.state_meta`
+    where ``state`` is the model's :meth:`~habsom.core.protocol.NoveltyModel.state_meta`
     (for the SOM: ``rows``, ``cols``, ``dim``, ``n_learned``, ``params``, ``scale``,
     ``scale_count``).
 ``<name>``
-    each array of the model's :meth:`~habsom.models.base.NoveltyModel.state_arrays` (for the
+    each array of the model's :meth:`~habsom.core.protocol.NoveltyModel.state_arrays` (for the
     SOM: ``weights`` ``(rows, cols, dim)``, ``efficacy`` ``(rows, cols)``, and with an
     automatic scale ``scale_ring`` ``(scale_window,)``; all float64).
 
@@ -43,8 +43,8 @@ from typing import IO, Any
 import numpy as np
 
 from habsom._atomic import atomic_path
+from habsom.core.protocol import NoveltyModel
 from habsom.errors import ModelNotAvailableError, StateFileError
-from habsom.models.base import NoveltyModel
 from habsom.models.registry import model_class
 
 __all__ = ["FORMAT", "VERSION", "load_state", "save_state"]

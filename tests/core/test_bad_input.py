@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from habsom import InputError, NoveltyFilter
-from habsom.models.base import NoveltyModel
+from habsom.core.protocol import NoveltyModel
 from habsom.models.registry import MODELS, make_model
 from tests.unchanged import assert_unchanged, snapshot
 

@@ -9,9 +9,9 @@ from typing import Any
 import pytest
 
 from habsom import FilterParams, NoveltyFilter
-from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS
-from habsom.habituation import HabituationParams
-from habsom.models.readout import ReadoutParams
+from habsom.core.habituation import HabituationParams
+from habsom.core.readout import ReadoutParams
+from habsom.models.som import DEFAULT_COLS, DEFAULT_ROWS
 from tests.naive import Spec
 
 SOM = {"rows": DEFAULT_ROWS, "cols": DEFAULT_COLS} | {

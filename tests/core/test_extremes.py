@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from habsom import InputError, NoveltyFilter
-from habsom.filter import INPUT_LIMIT
-from habsom.habituation import HabituationParams, curve, recovery_presentations
+from habsom.core.habituation import HabituationParams, curve, recovery_presentations
+from habsom.core.inputs import INPUT_LIMIT
 from tests.unchanged import assert_unchanged, snapshot
 
 

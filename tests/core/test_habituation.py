@@ -3,7 +3,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from habsom.habituation import curve, recovery_presentations
+from habsom.core.habituation import curve, recovery_presentations
 
 
 def test_constant_stimulus_closed_form() -> None:

@@ -173,7 +173,7 @@ def test_median_and_fraction_over_seeds() -> None:
 
 
 def test_recovery_from_curve_matches_closed_form() -> None:
-    from habsom.habituation import recovery_presentations
+    from habsom.core.habituation import recovery_presentations
 
     assert C.recovery_from_curve() == recovery_presentations(tau=100.0) == 280
     assert C.recovery_from_curve(tau=1000.0) == recovery_presentations(tau=1000.0)

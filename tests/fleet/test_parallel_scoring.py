@@ -11,8 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from habsom import NoveltyFilter
-from habsom import _kernels as K
-from habsom import _kernels_score as KS
+from habsom.models.som import _kernels as K
+from habsom.models.som import _kernels_score as KS
 
 
 def _winners(

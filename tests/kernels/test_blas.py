@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 from threadpoolctl import threadpool_info, threadpool_limits
 
-from habsom import NoveltyFilter, _blas, _kernels_score
+from habsom import NoveltyFilter, _blas
+from habsom.models.som import _kernels_score
 from tests.kernels.vector_reference import VectorReference
 
 

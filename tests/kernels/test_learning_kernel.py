@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from habsom import NoveltyFilter
-from habsom import _kernels_learn as KL
+from habsom.models.som import _kernels_learn as KL
 from tests.kernels.streams import piecewise, uci, uniform
 from tests.kernels.vector_reference import VectorReference
 from tests.naive import PARAMS
@@ -25,7 +25,7 @@ N = 12_000  # steps per stream here; the benchmark checks a million of each
 
 
 def _generic(f: NoveltyFilter) -> NoveltyFilter:
-    """A copy of ``f`` that runs the generic kernels of ``habsom._kernels``."""
+    """A copy of ``f`` that runs the generic kernels of ``habsom.models.som._kernels``."""
     g = f.copy()
     g._kl = None
     return g

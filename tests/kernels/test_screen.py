@@ -3,7 +3,7 @@
 The direct kernel is itself checked against ``step`` and eq. 1 written out
 (``tests/fleet/test_parallel_scoring.py``); here the screen meets the cases its bound is for:
 units closer together than single precision can tell apart, exact duplicates, magnitudes from
-``1e-30`` to beyond :data:`habsom._kernels_screen.SCREEN_MAX`, and inputs of every screened
+``1e-30`` to beyond :data:`habsom.models.som._kernels_screen.SCREEN_MAX`, and inputs of every screened
 length.
 """
 
@@ -14,9 +14,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from habsom import _kernels_learn as KL
-from habsom import _kernels_score as KS
-from habsom import _kernels_screen as KSc
+from habsom.models.som import _kernels_learn as KL
+from habsom.models.som import _kernels_score as KS
+from habsom.models.som import _kernels_screen as KSc
 
 
 def _direct(

@@ -25,7 +25,7 @@ def net() -> GrowingNoveltyFilter:
 
 def test_values_whose_distances_would_overflow_are_refused(net: GrowingNoveltyFilter) -> None:
     snap = snapshot(net)
-    with pytest.raises(InputError, match=r"beyond \+-1e\+150 .* at \[0, 1, 2, 3\]"):
+    with pytest.raises(InputError, match=r"beyond \+-1e\+150 at \[0, 1, 2, 3\]"):
         net.step(np.full(4, 1e200))
     X = np.zeros((3, 4))
     X[2, 1] = -1e151

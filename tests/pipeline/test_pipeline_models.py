@@ -10,8 +10,8 @@ from typer.testing import CliRunner
 
 from habsom import NoveltyFilter, ranges_to_inputs
 from habsom.cli.app import app
+from habsom.core.protocol import NoveltyReadout
 from habsom.io import ScanLog, read_csv
-from habsom.models.base import NoveltyReadout
 from habsom.models.registry import make_model
 from habsom.pipeline import ScoreConfig, score_log
 from habsom.state import load_state

@@ -14,11 +14,12 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from typing import Any
 
+from habsom import defaults
+from habsom.core.protocol import NoveltyModel, NoveltyReadout
+from habsom.core.readout import ReadoutParams, Scale
 from habsom.errors import ParameterError
-from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
-from habsom.models.base import NoveltyModel, NoveltyReadout
-from habsom.models.readout import ReadoutParams, Scale
 from habsom.models.registry import MODELS, make_model
+from habsom.models.som import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
 
 __all__ = ["DEFAULTS", "FILTER_PARAMS", "READOUT_PARAMS", "AdapterParams", "new_model"]
 
@@ -44,7 +45,7 @@ class AdapterParams:
     when a model is made (:func:`new_model`), as scikit-learn asks.
     """
 
-    model: str = "som"
+    model: str = defaults.MODEL
     novelty: NoveltyReadout = _F.novelty
     scale: Scale = _F.scale
     scale_quantile: float = _F.scale_quantile

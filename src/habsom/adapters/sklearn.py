@@ -12,9 +12,9 @@ from sklearn.base import BaseEstimator, OutlierMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from habsom.adapters._params import AdapterParams, new_model
+from habsom.core.protocol import NoveltyModel
 from habsom.errors import ParameterError
-from habsom.filter import DEFAULT_COLS, DEFAULT_ROWS
-from habsom.models.base import NoveltyModel
+from habsom.models.som import DEFAULT_COLS, DEFAULT_ROWS
 
 __all__ = ["HabSOMNovelty"]
 
@@ -42,7 +42,7 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator, AdapterParams):  # type: ignore
     model : {"som", "gwr"}, default="som"
         The novelty model, by registry name (:mod:`habsom.models.registry`).
     novelty : {"efficacy", "mismatch", "combined"}, default="efficacy"
-        The readout (:mod:`habsom.models.readout`); ``"efficacy"`` is the paper's.
+        The readout (:mod:`habsom.core.readout`); ``"efficacy"`` is the paper's.
     scale, scale_quantile, scale_window, scale_refresh
         The mismatch's distance scale (``"auto"``: learned from the data) and its settings,
         as in :class:`habsom.NoveltyFilter`.

@@ -15,8 +15,8 @@ from typing import Annotated, Any
 
 import typer
 
-from habsom.filter import FilterParams, NoveltyFilter
 from habsom.models.registry import MODELS
+from habsom.models.som import FilterParams, NoveltyFilter
 
 __all__ = [
     "DEFAULTS",

@@ -9,9 +9,10 @@ from typing import Annotated, Any, Literal
 
 import typer
 
+from habsom import defaults
 from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
-from habsom.models.base import NoveltyReadout
+from habsom.core.protocol import NoveltyReadout
 from habsom.timebase import TimeBase
 from habsom.transports._ros import DISTROS
 
@@ -19,8 +20,8 @@ __all__ = ["live"]
 
 _SCAN_TYPES = {"laser": "sensor_msgs/msg/LaserScan", "range": "sensor_msgs/msg/Range"}
 DistroChoice = Enum("DistroChoice", {k: k for k in DISTROS}, type=str)  # type: ignore[misc]
-_JAZZY = DistroChoice("jazzy")
-_SOM = O.ModelChoice("som")
+_JAZZY = DistroChoice(defaults.DISTRO)
+_SOM = O.ModelChoice(defaults.MODEL)
 
 
 def live(
@@ -72,7 +73,9 @@ def live(
         Literal["peer", "client"], typer.Option(help="Zenoh: peer or client.")
     ] = "peer",
     distro: Annotated[DistroChoice, typer.Option(help="ROS 2 distribution of the robot.")] = _JAZZY,
-    threshold: Annotated[float, typer.Option(help="Novelty flagged novel from here up.")] = 0.5,
+    threshold: Annotated[
+        float, typer.Option(help="Novelty flagged novel from here up.")
+    ] = defaults.THRESHOLD,
     out: Annotated[
         Path | None, typer.Option(help="Also write every result to this CSV as it comes.")
     ] = None,
@@ -117,8 +120,12 @@ def live(
     forget: Annotated[
         bool, typer.Option("--forget/--no-forget", help="Let unused units recover.")
     ] = True,
-    sectors: Annotated[int, typer.Option(min=1, help="Sectors a LaserScan is reduced to.")] = 16,
-    max_range_m: Annotated[float, typer.Option(help="Threshold for ranges, metres.")] = 4.0,
+    sectors: Annotated[
+        int, typer.Option(min=1, help="Sectors a LaserScan is reduced to.")
+    ] = defaults.SECTORS,
+    max_range_m: Annotated[
+        float, typer.Option(help="Threshold for ranges, metres.")
+    ] = defaults.MAX_RANGE,
     ring: Annotated[
         int | None, typer.Option(min=1, help="Resample a full sensor ring onto this many.")
     ] = None,

@@ -10,12 +10,13 @@ from typing import Annotated
 import typer
 from rich.progress import Progress, TaskID
 
+from habsom import defaults
 from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
+from habsom.core.protocol import NOVELTY_READOUTS
 from habsom.io.csvlog import META_COLUMNS, scan_columns
 from habsom.io.formats import FORMATS
 from habsom.io.log import Kind
-from habsom.models.base import NOVELTY_READOUTS
 from habsom.pipeline import apply_time_base
 from habsom.timebase import TimeBase
 
@@ -23,7 +24,7 @@ __all__ = ["META_COLUMNS", "apply_time_base", "scan_columns", "score"]
 
 FormatChoice = Enum("FormatChoice", {k: k for k in ("auto", *FORMATS)}, type=str)  # type: ignore[misc]
 _AUTO = FormatChoice("auto")
-_SOM = O.ModelChoice("som")
+_SOM = O.ModelChoice(defaults.MODEL)
 NoveltyChoice = Enum("NoveltyChoice", {k: k for k in NOVELTY_READOUTS}, type=str)  # type: ignore[misc]
 
 
@@ -75,7 +76,7 @@ def score(
     ] = None,
     sectors: Annotated[
         int, typer.Option(min=1, metavar="N", help="Sectors a LaserScan is reduced to.")
-    ] = 16,
+    ] = defaults.SECTORS,
     time_column: Annotated[
         str | None,
         typer.Option(

@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from habsom import defaults
 from habsom.cli._common import console, user_errors
 
 
@@ -31,7 +32,7 @@ def show_map(
     ] = None,
     sectors: Annotated[
         int, typer.Option(min=1, metavar="N", help="Sectors a LaserScan is reduced to.")
-    ] = 16,
+    ] = defaults.SECTORS,
     title: Annotated[str | None, typer.Option(metavar="TEXT", help="Title.")] = None,
 ) -> None:
     """Draw a saved model: for a SOM its U-matrix, each unit's efficacy and hit count;

@@ -9,13 +9,14 @@ from typing import Annotated
 
 import typer
 
+from habsom import defaults
 from habsom.cli._common import console, out, user_errors
 from habsom.cli._options import pick
 from habsom.timebase import TimeBase
 
 DEFAULT_OUT = Path("results/uci")
 DEFAULT_SEEDS = 20
-DEFAULT_MAX_RANGE_M = 4.0
+DEFAULT_MAX_RANGE_M = defaults.MAX_RANGE
 DEFAULT_TAU_RECOVER = 300.0
 DEFAULT_TIME_BASE: TimeBase = "second"
 

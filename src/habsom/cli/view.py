@@ -7,6 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
+from habsom import defaults
 from habsom.cli._common import console, user_errors
 
 
@@ -26,11 +27,17 @@ def view(
     state: Annotated[
         Path | None, typer.Option(help="Score a log starting from this saved model.")
     ] = None,
-    model: Annotated[str, typer.Option(help="Model of a fresh run: som or gwr.")] = "som",
-    sectors: Annotated[int, typer.Option(min=1, help="Sectors a LaserScan is reduced to.")] = 16,
-    threshold: Annotated[float, typer.Option(help="Novelty flagged novel from here up.")] = 0.5,
+    model: Annotated[str, typer.Option(help="Model of a fresh run: som or gwr.")] = defaults.MODEL,
+    sectors: Annotated[
+        int, typer.Option(min=1, help="Sectors a LaserScan is reduced to.")
+    ] = defaults.SECTORS,
+    threshold: Annotated[
+        float, typer.Option(help="Novelty flagged novel from here up.")
+    ] = defaults.THRESHOLD,
     learn: Annotated[bool, typer.Option("--learn/--no-learn", help="Learn while scoring.")] = True,
-    max_range_m: Annotated[float, typer.Option(help="Threshold for ranges, metres.")] = 4.0,
+    max_range_m: Annotated[
+        float, typer.Option(help="Threshold for ranges, metres.")
+    ] = defaults.MAX_RANGE,
 ) -> None:
     """Serve a page with the novelty over time, the scan and the map of a finished run, and a
     slider through time, until Ctrl-C. A log is scored (replayed as fast as possible), so

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.core.habituation import curve
 from habsom.experiments.protocol import READINGS, NoveltyTrace, SeedResult
-from habsom.habituation import curve
 
 __all__ = [
     "CLAIM_IDS",

@@ -28,10 +28,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.core.protocol import NoveltyModel
 from habsom.experiments.trials import ScanPass, ScanPassSource, substituted
 from habsom.experiments.variants import Variant
-from habsom.filter import NoveltyFilter
-from habsom.models.base import NoveltyModel
+from habsom.models.som import NoveltyFilter
 
 __all__ = [
     "EXPERIMENTS",

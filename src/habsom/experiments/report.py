@@ -295,7 +295,7 @@ def _paper_sizes(v: Variant) -> dict[str, Any]:
     import inspect
 
     from habsom.experiments.variants import PRESENTATIONS_PER_TRIAL
-    from habsom.filter import FilterParams, NoveltyFilter
+    from habsom.models.som import FilterParams, NoveltyFilter
 
     sig = inspect.signature(NoveltyFilter.__init__).parameters
     rows = int(v.params.get("rows", sig["rows"].default))

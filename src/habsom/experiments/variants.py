@@ -27,6 +27,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from habsom import defaults
 from habsom.timebase import presentations_per_unit, to_presentations
 
 __all__ = [
@@ -80,7 +81,7 @@ class Variant:
     radius_schedule: tuple[int, ...] | None = None
     exp1_forget: bool = False
     environments: Mapping[str, str] = field(default_factory=dict)
-    model: str = "som"
+    model: str = defaults.MODEL
 
     def radius_for(self, learning_trial: int) -> int | None:
         """The radius of the filter's ``learning_trial``-th learning trial (0-based), or None."""

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol, TypeVar
 
+from habsom import defaults
 from habsom.errors import InputError
 from habsom.io.log import Kind, ScanLog
 
@@ -61,7 +62,7 @@ class ReadOptions:
 
     topics: tuple[str, ...] = ()
     odom_topic: str | None = None
-    sectors: int = 16
+    sectors: int = defaults.SECTORS
     kind: Kind | None = None
     time_column: str | None = None
     range_columns: tuple[str, ...] = ()

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom import defaults
 from habsom.io.mcap_out import CHANNELS, Record, msgdef, ros2_store
 from habsom.io.stream import Scan
 from habsom.live.messages import LASER
@@ -27,7 +28,7 @@ from habsom.live.scorer import LiveResult
 from habsom.live.sinks import live_records
 
 if TYPE_CHECKING:
-    from habsom.models.base import NoveltyModel
+    from habsom.core.protocol import NoveltyModel
 
 __all__ = ["DEFAULT_PORT", "SCAN_TOPIC", "FoxgloveSink", "layout_json", "scan_message"]
 
@@ -91,7 +92,7 @@ class FoxgloveSink:
         host: str = "127.0.0.1",
         port: int = DEFAULT_PORT,
         angles: Callable[[], NDArray[np.float64] | None] | None = None,
-        max_range: float = 4.0,
+        max_range: float = defaults.MAX_RANGE,
         efficacy_every_s: float = 0.2,
     ) -> None:
         import foxglove
@@ -163,7 +164,7 @@ class FoxgloveSink:
             self._server = None
 
 
-def layout_json(*, threshold: float = 0.5) -> str:
+def layout_json(*, threshold: float = defaults.THRESHOLD) -> str:
     """The Foxglove layout habsom ships (``foxglove/habsom.json``), built with the sdk's
     :mod:`foxglove.layouts`: the scan in 3-D, novelty over time with the novel flag, the
     winner, and the map's efficacies as an image."""

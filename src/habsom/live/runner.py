@@ -24,13 +24,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from habsom import defaults
 from habsom.io.stream import Scan, ScanStream
 from habsom.live.messages import LASER, ODOMETRY, RANGE
 from habsom.live.scorer import LiveResult, LiveScorer
 from habsom.live.sinks import McapRecorder, Sink
 
 if TYPE_CHECKING:
-    from habsom.models.base import NoveltyModel
+    from habsom.core.protocol import NoveltyModel
     from habsom.transports.base import Message, Transport
 
 __all__ = [
@@ -222,7 +223,7 @@ class LiveStats:
         }
 
 
-def warm_up(model: str = "som") -> None:
+def warm_up(model: str = defaults.MODEL) -> None:
     """Compile the model's kernels now (numba, a second or more), not on the first scan."""
     from habsom.models.registry import make_model
 

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom import defaults
 from habsom.errors import InputError
 from habsom.io.log import Kind
 from habsom.io.rings import RingAssembler
@@ -52,7 +53,7 @@ from habsom.live.messages import (
 from habsom.pipeline import ScoreConfig, StreamScorer
 
 if TYPE_CHECKING:
-    from habsom.models.base import NoveltyModel
+    from habsom.core.protocol import NoveltyModel
 
 __all__ = ["LiveCounts", "LiveResult", "LiveScorer", "ModelMismatchError"]
 
@@ -154,7 +155,7 @@ class LiveScorer:
         model: NoveltyModel | Callable[[int], NoveltyModel],
         config: ScoreConfig,
         *,
-        threshold: float = 0.5,
+        threshold: float = defaults.THRESHOLD,
         scan_topics: tuple[str, ...] = (),
     ) -> None:
         self._factory = None if hasattr(model, "step") else model

@@ -13,6 +13,7 @@ from typing import IO, Any, Protocol
 
 import numpy as np
 
+from habsom import defaults
 from habsom.io.mcap_out import CHANNELS, EFFICACY_TOPIC, Record, efficacy_image, result_records
 from habsom.live.messages import BOOL, FLOAT32, INT32, OUTPUT_TOPICS
 from habsom.live.scorer import LiveResult
@@ -22,7 +23,7 @@ __all__ = ["CsvSink", "McapRecorder", "Sink", "TransportSink", "live_records", "
 _NOVELTY, _WINNER, _NOVEL = OUTPUT_TOPICS
 
 
-def _store(distro: str = "jazzy") -> Any:
+def _store(distro: str = defaults.DISTRO) -> Any:
     from rosbags.typesys import Stores, get_typestore
 
     return get_typestore(getattr(Stores, f"ROS2_{distro.upper()}"))
@@ -69,7 +70,7 @@ class TransportSink:
     """Publish each result on a transport: ``/habsom/novelty``, ``/habsom/winner``,
     ``/habsom/novel``."""
 
-    def __init__(self, transport: Any, *, distro: str = "jazzy") -> None:
+    def __init__(self, transport: Any, *, distro: str = defaults.DISTRO) -> None:
         self.transport = transport
         self.store = _store(distro)
         for topic, msgtype in OUTPUT_TOPICS.items():
@@ -122,7 +123,7 @@ class McapRecorder:
     ``habsom score`` scores it again.
     """
 
-    def __init__(self, path: str | os.PathLike[str], *, distro: str = "jazzy") -> None:
+    def __init__(self, path: str | os.PathLike[str], *, distro: str = defaults.DISTRO) -> None:
         from mcap.writer import CompressionType, Writer
 
         from habsom._atomic import check_target

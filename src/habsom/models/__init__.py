@@ -1,7 +1,7 @@
-"""Novelty models behind one protocol (:class:`~habsom.models.base.NoveltyModel`)."""
+"""Novelty models behind one protocol (:class:`~habsom.core.protocol.NoveltyModel`)."""
 
 from __future__ import annotations
 
-from habsom.models.base import NOVELTY_READOUTS, NoveltyModel, NoveltyReadout, Trace
+from habsom.core.protocol import NOVELTY_READOUTS, NoveltyModel, NoveltyReadout, Trace
 
 __all__ = ["NOVELTY_READOUTS", "NoveltyModel", "NoveltyReadout", "Trace"]

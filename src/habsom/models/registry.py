@@ -16,14 +16,14 @@ from __future__ import annotations
 import importlib
 from typing import Any, cast
 
+from habsom.core.protocol import NoveltyModel
 from habsom.errors import ModelNotAvailableError
-from habsom.models.base import NoveltyModel
 
 __all__ = ["MODELS", "available_models", "make_model", "model_class"]
 
 #: Every model habsom knows: name -> ``"module:Class"``.
 MODELS: dict[str, str] = {
-    "som": "habsom.filter:NoveltyFilter",
+    "som": "habsom.models.som:NoveltyFilter",
     "gwr": "habsom.models.gwr:GrowingNoveltyFilter",
 }
 

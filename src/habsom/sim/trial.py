@@ -22,7 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.filter import NoveltyFilter
+from habsom.models.som import NoveltyFilter
 from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
 from habsom.sim import _raycast as K
 from habsom.sim.environment import Environment, load_environment

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.filter import FilterParams, NoveltyFilter
+from habsom.models.som import FilterParams, NoveltyFilter
 from habsom.timebase import TimeBase, to_presentations
 
 __all__ = ["CONDITIONS", "UciStudy", "lap_means", "run_conditions", "run_study"]

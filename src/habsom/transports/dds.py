@@ -27,6 +27,7 @@ from collections.abc import Sequence
 from typing import Any
 from xml.sax.saxutils import quoteattr
 
+from habsom import defaults
 from habsom.transports._ros import (
     QOS_PROFILES,
     RosTransport,
@@ -310,7 +311,7 @@ class DdsTransport(RosTransport):
         peers: Sequence[str] | None = None,
         multicast: bool | None = None,
         config: str | None = None,
-        distro: str = "jazzy",
+        distro: str = defaults.DISTRO,
         queue_size: int = 256,
         subscribe_qos: str = "sensor_data",
         publish_qos: str = "default",

@@ -37,6 +37,7 @@ from typing import Any
 import zenoh
 import zenoh.handlers
 
+from habsom import defaults
 from habsom.transports._ros import (
     NO_TYPE_HASH,
     RosTransport,
@@ -212,7 +213,7 @@ class ZenohTransport(RosTransport):
         listen: Sequence[str] | str | None = None,
         multicast_scouting: bool = False,
         config: Mapping[str, Any] | None = None,
-        distro: str = "jazzy",
+        distro: str = defaults.DISTRO,
         node_name: str = "habsom",
         namespace: str = "/",
         queue_size: int = 256,

@@ -244,8 +244,8 @@ def plot_recovery(
 
     Returns the presentations needed to reach 95% of ``y0`` (marked on the figure).
     """
+    from habsom.core.habituation import curve
     from habsom.experiments.claims import recovery_from_curve
-    from habsom.habituation import curve
     from habsom.viz.figures import pyplot, save_figure
 
     plt = pyplot()

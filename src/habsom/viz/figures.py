@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from habsom.habituation import curve
+from habsom.core.habituation import curve
 
 __all__ = [
     "figure1_stimulus",

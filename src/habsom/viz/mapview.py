@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
-    from habsom.models.base import NoveltyModel
+    from habsom.core.protocol import NoveltyModel
 
 __all__ = ["MapLayout", "hits", "map_layout", "pca_2d", "show_map", "umatrix"]
 

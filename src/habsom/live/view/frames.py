@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from habsom import defaults
 from habsom.errors import InputError
 
 __all__ = ["is_score_output", "output_frames"]
@@ -38,7 +39,9 @@ def is_score_output(path: str | os.PathLike[str]) -> bool:
     return False
 
 
-def output_frames(path: str | os.PathLike[str], *, threshold: float = 0.5) -> list[dict[str, Any]]:
+def output_frames(
+    path: str | os.PathLike[str], *, threshold: float = defaults.THRESHOLD
+) -> list[dict[str, Any]]:
     """The frames of a ``habsom score`` output, one per presented scan.
 
     Raises

@@ -9,13 +9,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom import defaults
 from habsom.io.stream import Scan
 from habsom.live.messages import LASER
 from habsom.live.scorer import LiveResult
 
 if TYPE_CHECKING:
+    from habsom.core.protocol import NoveltyModel
     from habsom.live.view.server import ViewServer
-    from habsom.models.base import NoveltyModel
 
 __all__ = ["ViewSink", "map_frame", "map_header", "scan_frame"]
 
@@ -87,7 +88,7 @@ class ViewSink:
         model: Callable[[], NoveltyModel | None],
         *,
         angles: Callable[[], NDArray[np.float64] | None] | None = None,
-        sectors: int = 16,
+        sectors: int = defaults.SECTORS,
     ) -> None:
         self.server = server
         self._model = model

@@ -11,7 +11,7 @@ validates its input and calls in here. Symbols follow the paper (docs/gwr.md is 
   edge age limit ``a_max``;
 * the firing counters ``h_i``, one Euler step of Stanley's
   ``tau dh/dt = alpha (h0 - h) - S`` per learning step, through
-  :func:`habsom.habituation.habituate`.
+  :func:`habsom.core.habituation.habituate`.
 
 Storage, capacity ``M`` (``max_nodes``) fixed at construction, nothing reallocated:
 
@@ -34,7 +34,7 @@ Storage, capacity ``M`` (``max_nodes``) fixed at construction, nothing reallocat
 ``buf``, ``prev``
     the a_T calibration's scan-to-scan distances and its last scan;
 ``st``, ``ring``
-    the readout's scale and its ring of recent winner distances (:mod:`habsom.models.readout`).
+    the readout's scale and its ring of recent winner distances (:mod:`habsom.core.readout`).
 """
 
 from __future__ import annotations
@@ -42,8 +42,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from habsom.habituation import habituate
-from habsom.models.readout import ST_SCALE, readout, record_distance
+from habsom.core.habituation import habituate
+from habsom.core.readout import ST_SCALE, readout, record_distance
 
 # Indices into the parameter vector ``p``.
 P_AT = 0  # insertion (activity) threshold; 0 (never insert) until "auto" is calibrated
@@ -58,9 +58,9 @@ P_TAU_R = 8
 P_AMAX = 9
 P_WINDOW = 10  # scans of the a_T = "auto" calibration; 0 when a_T is a number
 P_CAL_QUANTILE = 11  # quantile of the scan-to-scan distances that calibrates a_T
-P_READOUT = 12  # readout code (habsom.models.readout)
+P_READOUT = 12  # readout code (habsom.core.readout)
 P_FLOOR = 13  # h0 - 1/alpha
-P_SCALE_AUTO = 14  # 1 when the mismatch scale is learned (habsom.models.readout)
+P_SCALE_AUTO = 14  # 1 when the mismatch scale is learned (habsom.core.readout)
 P_SCALE_QUANTILE = 15
 P_SCALE_REFRESH = 16
 P_LIMIT = 17  # largest |x_k| accepted

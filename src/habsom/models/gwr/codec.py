@@ -13,9 +13,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.core.readout import ST_COUNT, ST_SCALE
 from habsom.models.gwr import _kernels as K
 from habsom.models.gwr.params import GWRParams
-from habsom.models.readout import ST_COUNT, ST_SCALE
 
 if TYPE_CHECKING:
     from habsom.models.gwr.model import GrowingNoveltyFilter

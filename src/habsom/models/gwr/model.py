@@ -10,12 +10,12 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from habsom.core.inputs import INPUT_LIMIT, as_float, bad_values_message
+from habsom.core.protocol import Trace
+from habsom.core.readout import ST_COUNT, ST_SCALE
 from habsom.errors import InputError, ParameterError
-from habsom.filter import INPUT_LIMIT
-from habsom.models.base import Trace
 from habsom.models.gwr import _kernels as K
 from habsom.models.gwr.params import GWRParams
-from habsom.models.readout import ST_COUNT, ST_SCALE
 
 __all__ = ["CapacityWarning", "GrowingNoveltyFilter"]
 
@@ -31,7 +31,7 @@ class GrowingNoveltyFilter:
     badly (activity ``exp(-|x - w_s|) < a_T``) although it has fired often (firing counter
     ``h_s < h_T``), a new node joins half-way between ``w_s`` and the input. Each node's
     firing counter habituates as the habituating SOM's synapses do, so the novelty readouts
-    of :mod:`habsom.models.base` apply unchanged. The full algorithm, with every order of
+    of :mod:`habsom.core.protocol` apply unchanged. The full algorithm, with every order of
     operations and tie-break, is in ``docs/gwr.md``.
 
     Parameters
@@ -260,7 +260,7 @@ class GrowingNoveltyFilter:
         InputError
             Wrong shape, non-numeric, NaN or infinite values; the state is unchanged.
         """
-        v = x if type(x) is np.ndarray and x.dtype == np.float64 else _as_float(x, "scan")
+        v = x if type(x) is np.ndarray and x.dtype == np.float64 else as_float(x, "scan")
         if v.shape != (self.dim,):
             raise InputError(f"scan must have shape ({self.dim},), got {v.shape}")
         if not v.flags.c_contiguous:
@@ -268,7 +268,7 @@ class GrowingNoveltyFilter:
         refused = self._cnt[K.C_REFUSED]
         out = K.step(self._state(), v, bool(learn), bool(forget), self._work, self._iwork)
         if out == K.BAD_INPUT and not (np.abs(v) <= INPUT_LIMIT).all():
-            raise InputError(_bad_values(v, "scan"))
+            raise InputError(bad_values_message(v, "scan"))
         self._last_winner = int(self._iwork[self._params.max_nodes + 2])
         self._last_distance = float(self._work[3 * self._params.max_nodes + 2])
         if learn:
@@ -329,13 +329,13 @@ class GrowingNoveltyFilter:
 
     def check_batch(self, X: ArrayLike) -> NDArray[np.float64]:
         """``X`` as a contiguous float64 array of shape ``(n, dim)``, or an :class:`InputError`."""
-        A = _as_float(X, "batch")
+        A = as_float(X, "batch")
         if A.ndim != 2:
             raise InputError(f"batch must be 2-d, got {A.ndim}-d array of shape {A.shape}")
         if A.shape[1] != self.dim:
             raise InputError(f"batch must have {self.dim} columns, got shape {A.shape}")
         if not (np.abs(A) <= INPUT_LIMIT).all():
-            raise InputError(_bad_values(A, "batch"))
+            raise InputError(bad_values_message(A, "batch"))
         return np.ascontiguousarray(A)
 
     def _capacity_warning(self) -> None:
@@ -414,22 +414,3 @@ class GrowingNoveltyFilter:
             f"GrowingNoveltyFilter(dim={self.dim}, n_nodes={self.n_nodes}, "
             f"max_nodes={p.max_nodes}, novelty={p.novelty!r}, n_learned={self.n_learned})"
         )
-
-
-def _bad_values(a: NDArray[np.float64], what: str) -> str:
-    """Name the first entry that is NaN, infinite or beyond :data:`INPUT_LIMIT`."""
-    bad = ~np.isfinite(a)
-    kind = "NaN or infinite values"
-    if not bad.any():
-        bad = np.abs(a) > INPUT_LIMIT
-        kind = f"values beyond +-{INPUT_LIMIT:g} (the squared distances would overflow)"
-    if a.ndim == 1:
-        return f"{what} holds {kind} at {np.flatnonzero(bad).tolist()}"
-    return f"{what} holds {kind} (first at index {tuple(np.argwhere(bad)[0].tolist())})"
-
-
-def _as_float(x: ArrayLike, what: str) -> NDArray[np.float64]:
-    try:
-        return np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{what} must be numeric: {exc}") from None

@@ -1,8 +1,8 @@
 """The GWR's hyper-parameters: one declared source for every default (the 2002 paper).
 
 The habituation constants are validated by the shared
-:class:`~habsom.habituation.HabituationParams` and the readout by the shared
-:class:`~habsom.models.readout.ReadoutParams` (whose defaults the GWR takes); the GWR's own
+:class:`~habsom.core.habituation.HabituationParams` and the readout by the shared
+:class:`~habsom.core.readout.ReadoutParams` (whose defaults the GWR takes); the GWR's own
 defaults are Marsland, Shapiro & Nehmzow (2002)'s.
 """
 
@@ -15,12 +15,12 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.core.habituation import HabituationParams
+from habsom.core.inputs import INPUT_LIMIT
+from habsom.core.protocol import NoveltyReadout
+from habsom.core.readout import ReadoutParams, Scale
 from habsom.errors import ParameterError
-from habsom.filter import INPUT_LIMIT
-from habsom.habituation import HabituationParams
-from habsom.models.base import NoveltyReadout
 from habsom.models.gwr import _kernels as K
-from habsom.models.readout import ReadoutParams, Scale
 
 __all__ = ["GWRParams"]
 
@@ -68,7 +68,7 @@ class GWRParams:
         The quantile ``q`` of the distances between consecutive calibration scans that sets
         ``m`` (nearest rank: the ``ceil(q n)``-th smallest of ``n``).
     novelty, scale, scale_quantile, scale_window, scale_refresh
-        The readout, as for every model (:class:`~habsom.models.readout.ReadoutParams`).
+        The readout, as for every model (:class:`~habsom.core.readout.ReadoutParams`).
     """
 
     activity_threshold: float | Auto = 0.95

@@ -38,8 +38,8 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
+from habsom.core.protocol import NOVELTY_READOUTS, NoveltyReadout
 from habsom.errors import ParameterError
-from habsom.models.base import NOVELTY_READOUTS, NoveltyReadout
 
 __all__ = [
     "COMBINED",

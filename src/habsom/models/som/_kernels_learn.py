@@ -1,11 +1,11 @@
 """The SOM's kernels specialised on the input length: the same numbers, faster.
 
-:mod:`habsom._kernels` defines the filter's arithmetic. The kernels here perform exactly the
+:mod:`habsom.models.som._kernels` defines the filter's arithmetic. The kernels here perform exactly the
 same floating-point operations on the same values (novelty, winners, weights and efficacies
 bit for bit, exact ties included); only the schedule differs:
 
 * The input length ``N`` is a compile-time constant: :func:`kernels` generates one set of
-  kernels per ``N`` (up to :data:`MAX_DIM`; longer inputs keep :mod:`habsom._kernels`).
+  kernels per ``N`` (up to :data:`MAX_DIM`; longer inputs keep :mod:`habsom.models.som._kernels`).
   Each unit's distance ``d_j = sum_i (w_ji - v_i)^2`` is summed in a register in the order
   ``i = 0, 1, ..., N-1``, and LLVM vectorises across units, one unit per vector lane.
 * The winner's search is folded into the distance loop as an integer minimum of the
@@ -16,8 +16,8 @@ bit for bit, exact ties included); only the schedule differs:
 * In ``process``, the recovery of step ``t`` (every unit but the
   neighbourhood takes ``stanley_step(y, 0, tau_recover)``) runs inside the distance loop of
   step ``t + 1``, where the divisions overlap the distance arithmetic; the stimulated units'
-  new values, computed by :func:`habsom.habituation.habituate` from the old ones, are then
-  written back over their recovered values, as :func:`~habsom.habituation.habituate` itself
+  new values, computed by :func:`habsom.core.habituation.habituate` from the old ones, are then
+  written back over their recovered values, as :func:`~habsom.core.habituation.habituate` itself
   does. Nothing reads an efficacy in between, and the last step's recovery is applied before
   returning, so every step sees, and the caller gets, the same numbers.
 * The hot loop takes no array views and calls only inlined helpers. The readouts are
@@ -25,10 +25,10 @@ bit for bit, exact ties included); only the schedule differs:
   the readout reads is kept step by step inside it, one that it does not read (the
   efficacy readout) is brought up to date once, after it (:func:`_record_batch`).
 
-The habituation arithmetic is :mod:`habsom.habituation`'s: the stimulated units go through
-its :func:`~habsom.habituation.habituate` and the recovery through its
-:func:`~habsom.habituation.stanley_step`; the novelty readouts are
-:mod:`habsom.models.readout`'s. The kernels take the arguments of the generic ones.
+The habituation arithmetic is :mod:`habsom.core.habituation`'s: the stimulated units go through
+its :func:`~habsom.core.habituation.habituate` and the recovery through its
+:func:`~habsom.core.habituation.stanley_step`; the novelty readouts are
+:mod:`habsom.core.readout`'s. The kernels take the arguments of the generic ones.
 """
 
 from __future__ import annotations
@@ -43,13 +43,13 @@ from llvmlite import ir  # type: ignore[import-untyped]
 from numba import njit, types
 from numba.extending import intrinsic
 
-from habsom import _kernels as K
-from habsom.habituation import habituate, stanley_step
-from habsom.models.readout import EFFICACY, ST_COUNT, ST_SCALE, readout, record_distance
+from habsom.core.habituation import habituate, stanley_step
+from habsom.core.readout import EFFICACY, ST_COUNT, ST_SCALE, readout, record_distance
+from habsom.models.som import _kernels as K
 
 __all__ = ["MAX_DIM", "Kernels", "kernels"]
 
-#: Longest input with generated kernels; longer inputs use :mod:`habsom._kernels` (the
+#: Longest input with generated kernels; longer inputs use :mod:`habsom.models.som._kernels` (the
 #: unrolled sum, and its compile time, grow with the length; long inputs are memory-bound).
 MAX_DIM = 64
 
@@ -71,8 +71,8 @@ _bits = cast(Callable[[float], int], _bits_intrinsic)
 class Kernels(NamedTuple):
     """The compiled kernels for one input length (see :func:`kernels`).
 
-    ``process`` and ``step`` take the arguments of :func:`habsom._kernels.process_learning`
-    and :func:`habsom._kernels.step` and give the same numbers, bit for bit.
+    ``process`` and ``step`` take the arguments of :func:`habsom.models.som._kernels.process_learning`
+    and :func:`habsom.models.som._kernels.step` and give the same numbers, bit for bit.
     """
 
     dim: int
@@ -223,7 +223,7 @@ def _learn(
 def _record_batch(
     buf: np.ndarray, st: np.ndarray, delta: np.ndarray, quantile: float, refresh: int
 ) -> None:
-    """:func:`~habsom.models.readout.record_distance` of every entry of ``delta`` in turn,
+    """:func:`~habsom.core.readout.record_distance` of every entry of ``delta`` in turn,
     done at once: the ring, the count and the scale come out the same.
 
     The scale is recomputed at each count ``n`` with ``n <= refresh`` or

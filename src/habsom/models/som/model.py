@@ -4,118 +4,23 @@ from __future__ import annotations
 
 import os
 import threading
-from dataclasses import asdict, dataclass, fields, replace
-from typing import Any, ClassVar, Literal
+from dataclasses import fields, replace
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from habsom import _kernels as K
-from habsom import _kernels_learn as KL
-from habsom import _kernels_score as KS
+from habsom.core.inputs import INPUT_LIMIT, as_array, as_float, bad_values_message
+from habsom.core.protocol import NoveltyReadout, Trace
+from habsom.core.readout import EFFICACY, Scale, readout_many
 from habsom.errors import InputError, ParameterError
-from habsom.habituation import HabituationParams
-from habsom.models.base import NoveltyReadout, Trace
-from habsom.models.readout import EFFICACY, ReadoutParams, Scale, readout_many
+from habsom.models.som import _kernels as K
+from habsom.models.som import _kernels_learn as KL
+from habsom.models.som import _kernels_score as KS
+from habsom.models.som.codec import filter_from_state
+from habsom.models.som.params import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
 
-__all__ = ["DEFAULT_COLS", "DEFAULT_ROWS", "INPUT_LIMIT", "FilterParams", "NoveltyFilter"]
-
-Stimulus = Literal["unit", "distance"]
-
-#: Largest magnitude of an input value or weight. Weights stay within the range of the
-#: inputs and the initial weights (eq. 2 is a convex combination), so with every value
-#: within +-1e150 the squared distances of eq. 1 stay finite for any map of fewer than
-#: 4e7 inputs; larger values are refused rather than left to overflow to inf/NaN.
-INPUT_LIMIT = 1e150
-#: The paper's map: 10 x 10 units.
-DEFAULT_ROWS = 10
-DEFAULT_COLS = 10
-_MAX_RADIUS = 2**63 - 1
-# Rows scored per matrix product when not learning (bounds the temporary distance matrix).
-_H = HabituationParams()
-_R = ReadoutParams()
-
-
-@dataclass(frozen=True)
-class FilterParams:
-    """The filter's hyper-parameters, defaults from the paper. See :class:`NoveltyFilter`.
-
-    The habituation defaults are those of :class:`~habsom.habituation.HabituationParams`,
-    the readout defaults those of :class:`~habsom.models.readout.ReadoutParams`: each
-    default is declared once.
-    """
-
-    eta: float = 0.25
-    eta_neighbour: float | None = None
-    radius: int = 1
-    alpha: float = _H.alpha
-    y0: float = _H.y0
-    tau_winner: float = _H.tau_winner
-    tau_neighbour: float = _H.tau_neighbour
-    tau_recover: float = _H.tau_recover
-    stimulus: Stimulus = "unit"
-    novelty: NoveltyReadout = _R.novelty
-    scale: Scale = _R.scale
-    scale_quantile: float = _R.scale_quantile
-    scale_window: int = _R.scale_window
-    scale_refresh: int = _R.scale_refresh
-
-    def __post_init__(self) -> None:
-        for name in ("eta", "eta_neighbour"):
-            value = getattr(self, name)
-            if value is None and name == "eta_neighbour":
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(f"{name}={value!r} must be a number")
-            if not 0.0 <= value <= 1.0:
-                raise ParameterError(
-                    f"{name}={value!r} must lie in [0, 1] (the paper: 0 <= eta <= 1)"
-                )
-        if isinstance(self.radius, bool) or not isinstance(self.radius, (int, np.integer)):
-            raise ParameterError(f"radius={self.radius!r} must be an integer number of grid units")
-        if not 0 <= self.radius <= _MAX_RADIUS:
-            raise ParameterError(f"radius={self.radius!r} must lie in 0..2**63 - 1")
-        self.habituation  # noqa: B018  (validates)
-        if self.stimulus not in ("unit", "distance"):
-            raise ParameterError(f"stimulus={self.stimulus!r} must be 'unit' or 'distance'")
-        self.readout  # noqa: B018  (validates)
-
-    @property
-    def habituation(self) -> HabituationParams:
-        """The habituation constants, as the shared parameter object."""
-        return HabituationParams(
-            **{f.name: getattr(self, f.name) for f in fields(HabituationParams)}
-        )
-
-    @property
-    def readout(self) -> ReadoutParams:
-        """The novelty readout, as the shared parameter object."""
-        return ReadoutParams(**{f.name: getattr(self, f.name) for f in fields(ReadoutParams)})
-
-    def vector(self) -> NDArray[np.float64]:
-        """The packed parameter vector the kernels read."""
-        r = self.readout
-        p = np.zeros(K.N_PARAMS)
-        p[K.P_ETA] = self.eta
-        p[K.P_ETA_NB] = self.eta if self.eta_neighbour is None else self.eta_neighbour
-        p[K.P_ALPHA] = self.alpha
-        p[K.P_Y0] = self.y0
-        p[K.P_TAU_WINNER] = self.tau_winner
-        p[K.P_TAU_NEIGHBOUR] = self.tau_neighbour
-        p[K.P_TAU_RECOVER] = self.tau_recover
-        p[K.P_RADIUS] = min(int(self.radius), 2**31)  # any radius beyond the map acts alike
-        p[K.P_STIMULUS] = 1.0 if self.stimulus == "distance" else 0.0
-        p[K.P_READOUT] = r.code
-        p[K.P_AUTO] = 1.0 if r.auto else 0.0
-        p[K.P_QUANTILE] = r.scale_quantile
-        p[K.P_REFRESH] = r.scale_refresh
-        p[K.P_FLOOR] = self.habituation.floor
-        p[K.P_LIMIT] = INPUT_LIMIT
-        return p
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
+__all__ = ["NoveltyFilter"]
 
 _D = FilterParams()
 
@@ -170,13 +75,13 @@ class NoveltyFilter:
         The readout: ``"efficacy"`` is ``y_c`` (the paper's); ``"mismatch"`` is
         ``1 - exp(-|v - w_c| / scale)``; ``"combined"`` is ``1 - (1 - m)(1 - e)``, novel when
         unmatched *or* not yet habituated (``e``: the efficacy rescaled to ``[0, 1]``). Exact
-        definitions in :mod:`habsom.models.readout`.
+        definitions in :mod:`habsom.core.readout`.
     scale : float or "auto", default="auto"
         Distance scale of the mismatch; ``"auto"``: the ``scale_quantile`` quantile of the
         last ``scale_window`` winner distances seen while learning, recomputed every
         ``scale_refresh`` learning steps (no labels needed).
     scale_quantile, scale_window, scale_refresh : float, int, int, default=0.5, 1024, 1024
-        Settings of an automatic scale (see :class:`~habsom.models.readout.ReadoutParams`).
+        Settings of an automatic scale (see :class:`~habsom.core.readout.ReadoutParams`).
 
     Attributes
     ----------
@@ -299,7 +204,7 @@ class NoveltyFilter:
         self._p = params.vector()
         self._code = params.readout.code
         units = self.rows * self.cols
-        # Transposed, contiguous storage: wt[i, j] = w_ji (see habsom._kernels).
+        # Transposed, contiguous storage: wt[i, j] = w_ji (see habsom.models.som._kernels).
         self._wt = np.ascontiguousarray(w.reshape(units, dim).T, dtype=np.float64)
         self._y = np.ascontiguousarray(y.reshape(units), dtype=np.float64).copy()
         r = params.readout
@@ -402,7 +307,7 @@ class NoveltyFilter:
             Wrong shape, non-numeric, NaN, infinite or beyond ``+-INPUT_LIMIT``; the state
             is unchanged.
         """
-        v = x if type(x) is np.ndarray and x.dtype == np.float64 else _as_float(x, "scan")
+        v = x if type(x) is np.ndarray and x.dtype == np.float64 else as_float(x, "scan")
         if v.shape != (self.dim,):
             raise InputError(f"scan must have shape ({self.dim},), got {v.shape}")
         if not v.flags.c_contiguous:
@@ -421,7 +326,7 @@ class NoveltyFilter:
                 self._aux,
             )
             if out == K.BAD_INPUT and K.first_invalid(v, INPUT_LIMIT) >= 0:
-                raise InputError(_bad_values_message(v, "scan"))
+                raise InputError(bad_values_message(v, "scan"))
             if learn:
                 self.n_learned += 1
         return float(out)
@@ -511,7 +416,7 @@ class NoveltyFilter:
                 self._wt, self._y, A, winners, sqd, eff, limit=INPUT_LIMIT, distances=distances
             )
             if bad >= 0:
-                raise InputError(_bad_values_message(A, "batch"))
+                raise InputError(bad_values_message(A, "batch"))
             if distances:
                 delta = sqd
                 if filled:
@@ -548,7 +453,7 @@ class NoveltyFilter:
 
     def _batch_of_shape(self, X: ArrayLike) -> NDArray[np.float64]:
         """As :meth:`check_batch`, but the values are left for the caller to check."""
-        A = _as_array(X, "batch", ndim=2)
+        A = as_array(X, "batch", ndim=2)
         if A.shape[1] != self.dim:
             raise InputError(f"batch must have {self.dim} columns, got shape {A.shape}")
         return A
@@ -571,7 +476,7 @@ class NoveltyFilter:
                     distances=False,
                 )
             if bad >= 0:
-                raise InputError(_bad_values_message(A, "batch"))
+                raise InputError(bad_values_message(A, "batch"))
         return out
 
     # ------------------------------------------------------------------ persistence
@@ -609,7 +514,7 @@ class NoveltyFilter:
         ValueError
             Naming the first inconsistency (sizes, dtypes, values, parameters).
         """
-        return _filter_from_state(meta, arrays)
+        return filter_from_state(meta, arrays)
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the whole state to one ``.npz`` file, atomically (see :mod:`habsom.state`)."""
@@ -650,107 +555,8 @@ class NoveltyFilter:
         )
 
 
-def _filter_from_state(meta: dict[str, Any], arrays: dict[str, NDArray[Any]]) -> NoveltyFilter:
-    def count(key: str, low: int, high: int) -> int:
-        v = meta.get(key)
-        if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= high:
-            raise ValueError(f"{key}={v!r} must be an integer in {low}..{high}")
-        return v
-
-    rows, cols, dim = (count(k, 1, 1 << 24) for k in ("rows", "cols", "dim"))
-    n = count("n_learned", 0, 1 << 62)
-    raw = meta.get("params")
-    if not isinstance(raw, dict):
-        raise ValueError("metadata has no 'params' object")
-    try:
-        params = FilterParams(**raw)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"invalid parameters: {exc}") from None
-    r = params.readout
-    if r.auto and "scale_ring" not in arrays and "scale_count" not in meta:
-        # A state from before match-aware readouts: an automatic scale that knows nothing.
-        arrays = {**arrays, "scale_ring": np.zeros(int(r.scale_window))}
-    want: dict[str, tuple[int, ...]] = {"weights": (rows, cols, dim), "efficacy": (rows, cols)}
-    if r.auto:
-        want["scale_ring"] = (int(r.scale_window),)
-    if set(arrays) != set(want):
-        raise ValueError(f"expected arrays {sorted(want)}, found {sorted(arrays)}")
-    for key, shape in want.items():
-        a = arrays[key]
-        if a.dtype != np.float64:
-            raise ValueError(f"{key} has dtype {a.dtype}, expected float64")
-        if a.shape != shape:
-            raise ValueError(f"{key} has shape {a.shape}, metadata says {shape}")
-        if not (np.abs(a) <= INPUT_LIMIT).all():
-            raise ValueError(f"{key} holds NaN, infinite or out-of-range values")
-    aux = None
-    if r.auto:
-        seen = count("scale_count", 0, 1 << 62) if "scale_count" in meta else 0
-        s = meta.get("scale")
-        if seen == 0:
-            s = np.nan
-        elif isinstance(s, bool) or not isinstance(s, (int, float)) or not 0 <= s <= INPUT_LIMIT:
-            raise ValueError(f"scale={s!r} must be a distance once {seen} have been recorded")
-        ring = arrays["scale_ring"]
-        if (ring < 0).any():
-            raise ValueError("scale_ring holds negative distances")
-        head = np.zeros(K.A_RING)
-        head[K.A_SCALE], head[K.A_COUNT] = float(s), float(seen)
-        aux = np.concatenate([head, ring])
-    obj = NoveltyFilter.__new__(NoveltyFilter)
-    obj._init_state(arrays["weights"], arrays["efficacy"], params, n, aux)
-    return obj
-
-
-def _as_float(x: ArrayLike, what: str) -> NDArray[np.float64]:
-    """``x`` as a float64 array, refusing what is not plain real numbers."""
-    if isinstance(x, np.ma.MaskedArray):
-        if np.ma.getmaskarray(x).any():
-            raise InputError(
-                f"{what} is a masked array with masked values: fill or drop them first"
-            )
-        x = x.data
-    try:
-        a = np.asarray(x)
-        kind = a.dtype.kind
-        if kind == "c":
-            raise InputError(f"{what} holds complex numbers; real values are needed")
-        if kind in "mM":
-            raise InputError(f"{what} holds dates or durations ({a.dtype}), not numbers")
-        if kind in "USV":
-            raise InputError(f"{what} must be numeric, got {a.dtype} values")
-        return a.astype(np.float64, copy=False)
-    except (TypeError, ValueError, OverflowError) as exc:
-        if isinstance(exc, InputError):
-            raise
-        raise InputError(f"{what} must be numeric: {exc}") from None
-
-
-def _bad_values_message(a: NDArray[np.float64], what: str) -> str:
-    """Name the first entry that is NaN, infinite or beyond the limit."""
-    nonfinite = ~np.isfinite(a)
-    if nonfinite.any():
-        if a.ndim == 1:
-            return f"{what} holds NaN or infinite values at {np.flatnonzero(nonfinite).tolist()}"
-        where = tuple(np.argwhere(nonfinite)[0].tolist())
-        return f"{what} holds NaN or infinite values (first at index {where})"
-    big = np.abs(a) > INPUT_LIMIT
-    where = tuple(np.argwhere(big)[0].tolist())
-    return (
-        f"{what} holds values beyond +-{INPUT_LIMIT:g} (first at index {where}, "
-        f"{a[where]:g}): the squared distances would overflow; rescale the inputs"
-    )
-
-
-def _as_array(x: ArrayLike, what: str, *, ndim: int) -> NDArray[np.float64]:
-    a = _as_float(x, what)
-    if a.ndim != ndim:
-        raise InputError(f"{what} must be {ndim}-d, got {a.ndim}-d array of shape {a.shape}")
-    return np.ascontiguousarray(a)
-
-
 def _as_valid_array(x: ArrayLike, what: str, *, ndim: int) -> NDArray[np.float64]:
-    a = _as_array(x, what, ndim=ndim)
+    a = as_array(x, what, ndim=ndim)
     if a.size and K.first_invalid(a.reshape(-1), INPUT_LIMIT) >= 0:
-        raise InputError(_bad_values_message(a, what))
+        raise InputError(bad_values_message(a, what))
     return a

@@ -1,7 +1,7 @@
 """Exact winners without learning, from a single-precision screen: eq. 1 only where it decides.
 
 A scan's winner is the unit with the smallest eq. 1 sum ``d_j = sum_i (w_ji - x_i)^2`` summed
-in double precision in the order ``i = 0, 1, ...`` (the bits :func:`habsom._kernels.step`
+in double precision in the order ``i = 0, 1, ...`` (the bits :func:`habsom.models.som._kernels.step`
 compares), ties to the lowest index. :func:`winners` finds that winner with most of the
 arithmetic left to one BLAS float32 product per block of scans:
 
@@ -33,7 +33,7 @@ A scan with a value beyond :data:`SCREEN_MAX` in magnitude (single precision wou
 is measured by eq. 1 against every unit; a map with such a weight is not screened
 (:func:`screen` returns ``None``). The product needs BLAS on one thread per calling thread
 (:mod:`habsom._blas`); the kernels are specialised on the input length and cached on disk like
-:mod:`habsom._kernels_learn`'s (they close over ``D`` alone).
+:mod:`habsom.models.som._kernels_learn`'s (they close over ``D`` alone).
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from habsom._kernels import eq1
+from habsom.models.som._kernels import eq1
 
 __all__ = [
     "BLOCK",

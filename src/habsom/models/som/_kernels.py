@@ -24,8 +24,8 @@ the neighbour list) and ``aux`` (the readout's state: scale, count, the last win
 distance and efficacy, then the ring of recent distances of an automatic scale).
 
 Habituation is not computed here: :func:`_learn` lists the grid neighbourhood ``N(c)`` and
-hands it to :func:`habsom.habituation.habituate`, the one habituation kernel of every model;
-the novelty readouts come from :mod:`habsom.models.readout`, shared with the other models.
+hands it to :func:`habsom.core.habituation.habituate`, the one habituation kernel of every model;
+the novelty readouts come from :mod:`habsom.core.readout`, shared with the other models.
 """
 
 from __future__ import annotations
@@ -35,8 +35,8 @@ import math
 import numpy as np
 from numba import njit
 
-from habsom.habituation import habituate
-from habsom.models.readout import ST_COUNT, ST_SCALE, readout, record_distance
+from habsom.core.habituation import habituate
+from habsom.core.readout import ST_COUNT, ST_SCALE, readout, record_distance
 
 # Indices into the parameter vector ``p``.
 P_ETA = 0  # learning rate of the winner
@@ -48,7 +48,7 @@ P_TAU_NEIGHBOUR = 5
 P_TAU_RECOVER = 6
 P_RADIUS = 7  # stored as float, used as int
 P_STIMULUS = 8  # 0: S = 1 (unit stimulus), 1: S_j = d_j (the paper's literal "S(t) = d")
-P_READOUT = 9  # readout code (habsom.models.readout)
+P_READOUT = 9  # readout code (habsom.core.readout)
 P_AUTO = 10  # 1: the scale is learned (record every learning step's distance)
 P_QUANTILE = 11
 P_REFRESH = 12

@@ -1,21 +1,21 @@
 """Exact winners of many scans without learning, on every core.
 
 Without learning every scan is independent: :func:`winners` finds each row's winner (the unit
-:func:`habsom._kernels.step` would pick, ties to the lowest index) by one of three exact paths,
+:func:`habsom.models.som._kernels.step` would pick, ties to the lowest index) by one of three exact paths,
 and splits a long log into contiguous parts scored at once on :func:`threads` threads.
 
 * **Direct** (small maps with short inputs): the length-specialised kernel of
-  :mod:`habsom._kernels_learn` sums eq. 1 unit by unit in the order ``i = 0, 1, ...``,
+  :mod:`habsom.models.som._kernels_learn` sums eq. 1 unit by unit in the order ``i = 0, 1, ...``,
   vectorised across units. These are the bits ``step`` compares, so there is nothing to
   re-measure, and each row's squared winner distance comes for free.
 * **Screened** (the same maps, long calls, inputs of at least :data:`SCREEN_MIN_DIM`):
-  :mod:`habsom._kernels_screen` ranks the units by a single-precision BLAS product and a
+  :mod:`habsom.models.som._kernels_screen` ranks the units by a single-precision BLAS product and a
   rigorous bound on its rounding, and sums eq. 1 only for the units the bound cannot separate
   and, when the caller needs the distances, for the winner: the same winners and the same sums
   as the direct kernel, faster. It checks the values as it converts them.
 * **Matrix product** (larger maps or longer inputs, where a BLAS product is faster): the
   ranking ``|w_j|^2 - 2 w_j.x`` from one double-precision product per chunk, then the exact
-  re-measurement of near ties by :func:`habsom._kernels.winners_from_products`.
+  re-measurement of near ties by :func:`habsom.models.som._kernels.winners_from_products`.
 
 BLAS is pinned to one thread around a small map's products (:mod:`habsom._blas`).
 
@@ -35,10 +35,10 @@ from contextlib import nullcontext
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom import _kernels as K
-from habsom import _kernels_learn as KL
-from habsom import _kernels_screen as KSc
 from habsom._blas import SMALL_MAP, blas_threads
+from habsom.models.som import _kernels as K
+from habsom.models.som import _kernels_learn as KL
+from habsom.models.som import _kernels_screen as KSc
 
 __all__ = [
     "DIRECT_MAX_DIM",
@@ -60,7 +60,7 @@ DIRECT_MAX_WEIGHTS = 16_384
 #: Fewer rows than this are scored on the calling thread alone (a thread costs ~0.1 ms).
 MIN_PARALLEL = 16_384
 #: Calls with at least this many rows, of inputs at least :data:`SCREEN_MIN_DIM` long, are
-#: screened in single precision (:mod:`habsom._kernels_screen`): ``benchmarks/bench_screen.py``
+#: screened in single precision (:mod:`habsom.models.som._kernels_screen`): ``benchmarks/bench_screen.py``
 #: measures both against the direct kernel (on short calls the screen's set-up costs more than
 #: it saves, and on short inputs with few units the direct kernel is faster).
 SCREEN_MIN_ROWS = 8192
