@@ -10,12 +10,17 @@ import os
 import shlex
 import time
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from habsom.cli._common import console, user_errors
+
+if TYPE_CHECKING:
+    from concurrent.futures import Executor
+
+    from habsom.evaluation.runner import Config, Result
 
 
 def _names(values: list[str] | None) -> tuple[str, ...] | None:
@@ -55,6 +60,76 @@ def timing_line(
     return text
 
 
+def _config(
+    *,
+    seeds: int | None,
+    quick: bool,
+    detectors: tuple[str, ...] | None,
+    scenarios: tuple[str, ...] | None,
+    budget: float | None,
+    data: Path | None,
+    memory: bool | None,
+) -> Config:
+    """The run's configuration: what was given, and the defaults of a full or quick run."""
+    from habsom.evaluation.detectors import DETECTORS
+    from habsom.evaluation.runner import Config
+    from habsom.evaluation.scenarios import SCENARIOS
+
+    return Config(
+        seeds=seeds if seeds is not None else (1 if quick else 3),
+        quick=quick,
+        detectors=detectors or tuple(DETECTORS),
+        scenarios=scenarios or tuple(SCENARIOS),
+        budget_s=budget if budget is not None else (3.0 if quick else 20.0),
+        memory=memory if memory is not None else not quick,
+        data=None if data is None else str(data),
+    )
+
+
+def _with_progress(cfg: Config, executor: Executor | None, command: str) -> Result:
+    """Run the benchmark with a progress bar on stderr."""
+    from habsom.evaluation.runner import run_benchmark
+
+    columns = (
+        TextColumn("[progress.description]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+    )
+    with Progress(*columns, console=console, transient=True) as bar:
+        task = bar.add_task(
+            f"{len(cfg.detectors)} detectors x {len(cfg.scenarios)} scenarios x {cfg.seeds} seeds",
+            total=cfg.seeds * len(cfg.scenarios),
+        )
+        return run_benchmark(
+            cfg,
+            executor=executor,
+            command=command,
+            progress=lambda done, _n, what: bar.update(
+                task, completed=done, description=f"done: {what}"
+            ),
+        )
+
+
+def _write(result: Result, out: Path) -> None:
+    """Write the JSON, the report and the figures; print the verdicts and what was written."""
+    from habsom._atomic import atomic_path
+    from habsom.evaluation.report import summarise, verdicts, write_report
+    from habsom.evaluation.runner import encode_benchmark
+
+    with atomic_path(out / "benchmark.json") as tmp:
+        tmp.write_bytes(encode_benchmark(result.benchmark))
+    files = write_report(result, out)
+    summaries, skipped = summarise(result.benchmark.rows)
+    for v in verdicts(summaries, result.benchmark):
+        console.print(v.sentence().removeprefix("- ").replace("**", ""), highlight=False)
+    console.print(
+        f"{len(result.benchmark.rows)} rows ({len(skipped)} detector-scenario-protocol "
+        f"skipped); wrote {out / 'benchmark.json'}, " + ", ".join(str(f) for f in files),
+        highlight=False,
+    )
+
+
 def run(
     out: Path,
     *,
@@ -76,156 +151,151 @@ def run(
     Returns the exit code (0). Raises ``ValueError`` for bad options and ``OSError`` when
     ``out`` cannot be written.
     """
-    from concurrent.futures import Executor, ProcessPoolExecutor
+    from concurrent.futures import ProcessPoolExecutor
 
-    from habsom._atomic import atomic_path
-    from habsom.evaluation.detectors import DETECTORS
-    from habsom.evaluation.report import summarise, verdicts, write_report
-    from habsom.evaluation.runner import Config, encode_benchmark, run_benchmark
-    from habsom.evaluation.scenarios import SCENARIOS
+    from habsom._atomic import check_outputs
 
     t0, c0, load = time.perf_counter(), _cpu_s(), os.getloadavg()
-    cfg = Config(
-        seeds=seeds if seeds is not None else (1 if quick else 3),
+    cfg = _config(
+        seeds=seeds,
         quick=quick,
-        detectors=detectors or tuple(DETECTORS),
-        scenarios=scenarios or tuple(SCENARIOS),
-        budget_s=budget if budget is not None else (3.0 if quick else 20.0),
-        memory=memory if memory is not None else not quick,
-        data=None if data is None else str(data),
+        detectors=detectors,
+        scenarios=scenarios,
+        budget=budget,
+        data=data,
+        memory=memory,
     )
     if jobs < 1:
         raise ValueError(f"--jobs {jobs} must be at least 1")
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is a file, not a folder")
     out.mkdir(parents=True, exist_ok=True)
-    from habsom._atomic import check_outputs
-
     check_outputs([out / "benchmark.json", out / "BENCHMARK.md"], inputs=[data])
     n_tasks = cfg.seeds * len(cfg.scenarios)
     executor: Executor | None = (
         ProcessPoolExecutor(max_workers=min(jobs, n_tasks)) if jobs > 1 and n_tasks > 1 else None
     )
-    columns = (
-        TextColumn("[progress.description]{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-    )
     try:
-        with Progress(*columns, console=console, transient=True) as bar:
-            task = bar.add_task(
-                f"{len(cfg.detectors)} detectors x {len(cfg.scenarios)} scenarios x "
-                f"{cfg.seeds} seeds",
-                total=n_tasks,
-            )
-            result = run_benchmark(
-                cfg,
-                executor=executor,
-                command=command,
-                progress=lambda done, _n, what: bar.update(
-                    task, completed=done, description=f"done: {what}"
-                ),
-            )
+        result = _with_progress(cfg, executor, command)
     finally:
         if executor is not None:
             executor.shutdown(cancel_futures=True)
-    with atomic_path(out / "benchmark.json") as tmp:
-        tmp.write_bytes(encode_benchmark(result.benchmark))
-    files = write_report(result, out)
-    summaries, skipped = summarise(result.benchmark.rows)
-    for v in verdicts(summaries, result.benchmark):
-        console.print(v.sentence().removeprefix("- ").replace("**", ""), highlight=False)
-    console.print(
-        f"{len(result.benchmark.rows)} rows ({len(skipped)} detector-scenario-protocol "
-        f"skipped); wrote {out / 'benchmark.json'}, " + ", ".join(str(f) for f in files),
-        highlight=False,
-    )
-    unrestricted = (
-        seeds is None
-        and not detectors
-        and not scenarios
-        and budget is None
-        and jobs == 2
-        and memory is None
-    )
-    console.print(
-        timing_line(
-            time.perf_counter() - t0,
-            _cpu_s() - c0,
-            quick=quick,
-            unrestricted=unrestricted,
-            load=load,
-        ),
-        highlight=False,
-    )
+    _write(result, out)
+    given = (seeds, detectors or None, scenarios or None, budget, memory)
+    unrestricted = all(v is None for v in given) and jobs == 2
+    wall, cpu = time.perf_counter() - t0, _cpu_s() - c0
+    line = timing_line(wall, cpu, quick=quick, unrestricted=unrestricted, load=load)
+    console.print(line, highlight=False)
     return 0
 
 
-def benchmark(
-    out: Annotated[
-        Path, typer.Option(help="Folder for benchmark.json, BENCHMARK.md and the figures.")
-    ] = Path("results/benchmark"),
-    seeds: Annotated[
-        int | None,
-        typer.Option(
-            min=1,
-            help="Seeds, each its own scenario data and detector seeds (default 3; 1 with --quick).",
-        ),
-    ] = None,
-    quick: Annotated[
-        bool,
-        typer.Option(
-            help="Small scenarios, one seed and a 3 s budget per run (default): a smoke test."
-        ),
-    ] = False,
-    detectors: Annotated[
-        list[str] | None,
-        typer.Option(help="Detectors to run (comma-separated or repeated); default: all."),
-    ] = None,
-    scenarios: Annotated[
-        list[str] | None,
-        typer.Option(
-            help="Scenarios: object, door, corridor, uci, laser (comma-separated or repeated)."
-        ),
-    ] = None,
-    jobs: Annotated[int, typer.Option(min=1, help="Worker processes.")] = 2,
-    budget: Annotated[
-        float | None,
-        typer.Option(
-            help="CPU seconds one run may be predicted to take; slower ones are skipped "
-            "(default 20; 3 with --quick)."
-        ),
-    ] = None,
-    data: Annotated[
-        Path | None, typer.Option(help="Folder holding the real data sets (default: data/).")
-    ] = None,
-    memory: Annotated[
-        bool | None,
-        typer.Option(
-            help="Measure peak memory (extra, untimed runs on the first seed of UCI); "
-            "default: on, off with --quick."
-        ),
-    ] = None,
-) -> None:
-    """Every detector on labelled robot scenarios: AUROC, delay, false alarms, speed."""
+_Out = Annotated[
+    Path, typer.Option(help="Folder for benchmark.json, BENCHMARK.md and the figures.")
+]
+_Seeds = Annotated[
+    int | None,
+    typer.Option(
+        min=1,
+        help="Seeds, each its own scenario data and detector seeds (default 3; 1 with --quick).",
+    ),
+]
+_Quick = Annotated[
+    bool,
+    typer.Option(
+        help="Small scenarios, one seed and a 3 s budget per run (default): a smoke test."
+    ),
+]
+_Detectors = Annotated[
+    list[str] | None,
+    typer.Option(help="Detectors to run (comma-separated or repeated); default: all."),
+]
+_Scenarios = Annotated[
+    list[str] | None,
+    typer.Option(
+        help="Scenarios: object, door, corridor, uci, laser (comma-separated or repeated)."
+    ),
+]
+_Jobs = Annotated[int, typer.Option(min=1, help="Worker processes.")]
+_Budget = Annotated[
+    float | None,
+    typer.Option(
+        help="CPU seconds one run may be predicted to take; slower ones are skipped "
+        "(default 20; 3 with --quick)."
+    ),
+]
+_Data = Annotated[
+    Path | None, typer.Option(help="Folder holding the real data sets (default: data/).")
+]
+_Memory = Annotated[
+    bool | None,
+    typer.Option(
+        help="Measure peak memory (extra, untimed runs on the first seed of UCI); "
+        "default: on, off with --quick."
+    ),
+]
+
+
+def command_line(
+    out: Path,
+    *,
+    seeds: int | None,
+    quick: bool,
+    detectors: tuple[str, ...] | None,
+    scenarios: tuple[str, ...] | None,
+    jobs: int,
+    budget: float | None,
+    data: Path | None,
+    memory: bool | None,
+) -> str:
+    """The command line that repeats a run, options at their defaults left out.
+
+    >>> command_line(Path("b"), seeds=None, quick=True, detectors=("knn", "ecod"),
+    ...              scenarios=None, jobs=2, budget=None, data=None, memory=False)
+    'habsom benchmark --out b --quick --detectors knn,ecod --no-memory'
+    """
     words = ["habsom", "benchmark", "--out", str(out)]
     words += ["--seeds", str(seeds)] if seeds is not None else []
     words += ["--quick"] if quick else []
-    words += ["--detectors", ",".join(_names(detectors) or ())] if detectors else []
-    words += ["--scenarios", ",".join(_names(scenarios) or ())] if scenarios else []
+    words += ["--detectors", ",".join(detectors)] if detectors else []
+    words += ["--scenarios", ",".join(scenarios)] if scenarios else []
     words += ["--jobs", str(jobs)] if jobs != 2 else []
     words += ["--budget", f"{budget:g}"] if budget is not None else []
     words += ["--data", str(data)] if data is not None else []
     words += [] if memory is None else ["--memory" if memory else "--no-memory"]
-    command = shlex.join(words)
+    return shlex.join(words)
+
+
+def benchmark(
+    out: _Out = Path("results/benchmark"),
+    seeds: _Seeds = None,
+    quick: _Quick = False,
+    detectors: _Detectors = None,
+    scenarios: _Scenarios = None,
+    jobs: _Jobs = 2,
+    budget: _Budget = None,
+    data: _Data = None,
+    memory: _Memory = None,
+) -> None:
+    """Every detector on labelled robot scenarios: AUROC, delay, false alarms, speed."""
+    dets, scens = _names(detectors), _names(scenarios)
+    command = command_line(
+        out,
+        seeds=seeds,
+        quick=quick,
+        detectors=dets,
+        scenarios=scens,
+        jobs=jobs,
+        budget=budget,
+        data=data,
+        memory=memory,
+    )
     with user_errors():
         code = run(
             out,
             seeds=seeds,
             quick=quick,
-            detectors=_names(detectors),
-            scenarios=_names(scenarios),
+            detectors=dets,
+            scenarios=scens,
             jobs=jobs,
             budget=budget,
             data=data,

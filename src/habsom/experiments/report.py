@@ -321,6 +321,56 @@ def _mark(c: ClaimResult) -> str:
     return f"{'✔' if c.passed else '✘'} {c.fraction_of_seeds:.0%}"
 
 
+def _configurations_section(
+    ids: Sequence[str],
+    results: Mapping[str, Sequence[ClaimResult]],
+    configs: Mapping[str, Variant],
+) -> list[str]:
+    """The rows of "Every configuration" below its header, and the list of configurations."""
+    lines: list[str] = []
+    by = {n: {c.id: c for c in cs} for n, cs in results.items()}
+    for cid in ids:
+        lines.append(f"| `{cid}` | " + " | ".join(_mark(by[n][cid]) for n in results) + " |")
+    lines.append(
+        "| **passing** | "
+        + " | ".join(f"**{sum(c.passed for c in cs)}**" for cs in results.values())
+        + " |"
+    )
+    lines += ["", "Configurations:", ""]
+    for n in results:
+        v = configs[n]
+        ch = "; ".join(v.changes) if v.changes else "none (the paper's filter)"
+        lines.append(f"- `{n}`: {v.title}. Changes: {ch}.")
+    return lines
+
+
+def _combinations_section(
+    ids: Sequence[str], combinations: Mapping[str, Sequence[ClaimResult]]
+) -> list[str]:
+    """The section on every combination of the candidate changes: claims holding by group."""
+    lines: list[str] = []
+    n_e1 = sum(not i.startswith("e2") for i in ids)
+    n_w = sum(i.endswith(":weights") for i in ids)
+    n_st = sum(i.endswith(":state") for i in ids)
+    lines += [
+        "",
+        "## Every combination of the candidate changes",
+        "",
+        "Claims holding for the median seed, by group; then the claims that fail.",
+        "",
+        f"| configuration | all (of {len(ids)}) | Figure 1 + Exp. 1 (of {n_e1}) | "
+        f"Exp. 2 `:weights` (of {n_w}) | Exp. 2 `:state` (of {n_st}) | failing |",
+        "|---|---|---|---|---|---|",
+    ]
+    for n, cs in combinations.items():
+        e1 = sum(c.passed for c in cs if not c.id.startswith("e2"))
+        w = sum(c.passed for c in cs if c.id.endswith(":weights"))
+        st = sum(c.passed for c in cs if c.id.endswith(":state"))
+        fails = ", ".join(f"`{c.id}`" for c in cs if not c.passed)
+        lines.append(f"| `{n}` | {e1 + w + st} | {e1} | {w} | {st} | {fails} |")
+    return lines
+
+
 def write_report(
     path: str | os.PathLike[str],
     *,
@@ -376,38 +426,8 @@ def write_report(
         "|---|" + "---|" * len(results),
     ]
     ids = [c.id for c in claims]
-    by = {n: {c.id: c for c in cs} for n, cs in results.items()}
-    for cid in ids:
-        lines.append(f"| `{cid}` | " + " | ".join(_mark(by[n][cid]) for n in results) + " |")
-    lines.append(
-        "| **passing** | "
-        + " | ".join(f"**{sum(c.passed for c in cs)}**" for cs in results.values())
-        + " |"
-    )
-    lines += ["", "Configurations:", ""]
-    for n in results:
-        v = configs[n]
-        ch = "; ".join(v.changes) if v.changes else "none (the paper's filter)"
-        lines.append(f"- `{n}`: {v.title}. Changes: {ch}.")
-    n_e1 = sum(not i.startswith("e2") for i in ids)
-    n_w = sum(i.endswith(":weights") for i in ids)
-    n_st = sum(i.endswith(":state") for i in ids)
-    lines += [
-        "",
-        "## Every combination of the candidate changes",
-        "",
-        "Claims holding for the median seed, by group; then the claims that fail.",
-        "",
-        f"| configuration | all (of {len(ids)}) | Figure 1 + Exp. 1 (of {n_e1}) | "
-        f"Exp. 2 `:weights` (of {n_w}) | Exp. 2 `:state` (of {n_st}) | failing |",
-        "|---|---|---|---|---|---|",
-    ]
-    for n, cs in combinations.items():
-        e1 = sum(c.passed for c in cs if not c.id.startswith("e2"))
-        w = sum(c.passed for c in cs if c.id.endswith(":weights"))
-        st = sum(c.passed for c in cs if c.id.endswith(":state"))
-        fails = ", ".join(f"`{c.id}`" for c in cs if not c.passed)
-        lines.append(f"| `{n}` | {e1 + w + st} | {e1} | {w} | {st} | {fails} |")
+    lines += _configurations_section(ids, results, configs)
+    lines += _combinations_section(ids, combinations)
     lines += [
         "",
         "## Evidence for the reference study's findings",

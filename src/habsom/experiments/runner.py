@@ -185,15 +185,7 @@ def reproduce(
     if seeds < 1:
         raise ValueError(f"seeds={seeds} must be at least 1")
     main = get(variant)
-    configs = {main.name: main}
-    for v in (
-        *VARIANTS.values(),
-        *ABLATIONS.values(),
-        *COMBINATIONS.values(),
-        *CORRIDOR_ABLATIONS.values(),
-        *MODEL_VARIANTS.values(),
-    ):
-        configs.setdefault(v.name, v)
+    configs = _configurations(main)
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
     results = run_seeds(
         list(range(seeds)),
@@ -204,36 +196,16 @@ def reproduce(
         progress=progress,
     )
     claims = {n: evaluate(rs) for n, rs in results.items()}
-    evidence_names = [main.name] + [n for n in ("paper", DEFAULT_VARIANT) if n != main.name]
     # The corridors as shipped (and the main configuration, whatever it is).
     tables = [n for n in configs if n not in CORRIDOR_ABLATIONS or n == main.name]
     # The evidence of the SOM's findings is measured on the map's grid: SOM configurations only.
     grid = [n for n in tables if configs[n].model == "som"]
     per_seed_ev = {n: [ev.measure(r) for r in results[n]] for n in grid}
-    ev_median = {n: {k: _median([q[k] for q in per_seed_ev[n]]) for k in ev.EVIDENCE} for n in grid}
-    rehearsal = {
-        n: {
-            f"reach{k}": _median([ev.closed_door_shared(r, reach=k) for r in results[n]])
-            for k in (0, 1)
-        }
-        for n in ("paper", DEFAULT_VARIANT, *CORRIDOR_ABLATIONS)
-    }
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     files: list[Path] = []
     if figures:
-        from habsom.viz.figures import plot_habituation_curves
-
-        f1 = outdir / "fig1_habituation.png"
-        plot_habituation_curves(f1)
-        files.append(f1)
-        files.append(outdir / "fig1_recovery.png")
-        plot_recovery(files[-1])
-        for n in evidence_names:
-            files += _figures(outdir, n, configs[n].title, results[n])
-        f = outdir / "evidence.png"
-        plot_evidence(f, {n: per_seed_ev[n] for n in grid if n not in COMBINATIONS})
-        files.append(f)
+        files += _draw(outdir, main, configs, results, per_seed_ev)
     elapsed = time.perf_counter() - t0
     write_summary(outdir / "summary.json", summary(main.name, seeds, elapsed, claims[main.name]))
     write_summary(
@@ -243,6 +215,7 @@ def reproduce(
             "configurations": [summary(n, seeds, elapsed, c) for n, c in claims.items()],
         },
     )
+    ev_median = {n: {k: _median([q[k] for q in per_seed_ev[n]]) for k in ev.EVIDENCE} for n in grid}
     write_report(
         outdir / "REPORT.md",
         command=command,
@@ -258,7 +231,7 @@ def reproduce(
         rehearsal_test=(
             [("paper", "unique-door"), (DEFAULT_VARIANT, f"{DEFAULT_VARIANT}+unique-door")],
             claims,
-            rehearsal,
+            _rehearsal(results),
         ),
         extra=[
             model_section(
@@ -273,3 +246,49 @@ def reproduce(
     )
     files += [outdir / "summary.json", outdir / "comparison.json", outdir / "REPORT.md"]
     return Reproduction(main.name, seeds, elapsed, claims, files)
+
+
+def _configurations(main: Variant) -> dict[str, Variant]:
+    """The main configuration first, then every variant, ablation and model variant once."""
+    configs = {main.name: main}
+    for v in (
+        *VARIANTS.values(),
+        *ABLATIONS.values(),
+        *COMBINATIONS.values(),
+        *CORRIDOR_ABLATIONS.values(),
+        *MODEL_VARIANTS.values(),
+    ):
+        configs.setdefault(v.name, v)
+    return configs
+
+
+def _rehearsal(results: dict[str, list[SeedResult]]) -> dict[str, dict[str, float]]:
+    """Median share of the closed door's winners shared with other doors, per configuration."""
+    return {
+        n: {
+            f"reach{k}": _median([ev.closed_door_shared(r, reach=k) for r in results[n]])
+            for k in (0, 1)
+        }
+        for n in ("paper", DEFAULT_VARIANT, *CORRIDOR_ABLATIONS)
+    }
+
+
+def _draw(
+    outdir: Path,
+    main: Variant,
+    configs: dict[str, Variant],
+    results: dict[str, list[SeedResult]],
+    per_seed_ev: dict[str, list[dict[str, float]]],
+) -> list[Path]:
+    """The habituation curves, the main and reference configurations' figures, the evidence."""
+    from habsom.viz.figures import plot_habituation_curves
+
+    files = [outdir / "fig1_habituation.png", outdir / "fig1_recovery.png"]
+    plot_habituation_curves(files[0])
+    plot_recovery(files[1])
+    for n in [main.name] + [n for n in ("paper", DEFAULT_VARIANT) if n != main.name]:
+        files += _figures(outdir, n, configs[n].title, results[n])
+    f = outdir / "evidence.png"
+    plot_evidence(f, {n: q for n, q in per_seed_ev.items() if n not in COMBINATIONS})
+    files.append(f)
+    return files

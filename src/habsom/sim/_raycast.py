@@ -193,16 +193,52 @@ def sonar_ring(
     """
     n_seg = seg.shape[0]
     cos_half = math.cos(half_cone)
+    near = np.empty(n_seg, dtype=np.int64)
+    pnear = np.empty(pts.shape[0], dtype=np.int64)
+    n_near, n_pnear = _within_reach(x, y, seg, pts, mount_radius, height, near, pnear)
+    co = np.cos(offsets)
+    so = np.sin(offsets)
+    lo = offsets.min()  # the beam's outermost rays, relative to its axis
+    hi = offsets.max()
+    cand = np.empty(n_seg, dtype=np.int64)
+    edges = (math.cos(lo), math.sin(lo), math.cos(hi), math.sin(hi))
+    for s in range(angles.shape[0]):
+        a = heading + angles[s]
+        ca = math.cos(a)
+        sa = math.sin(a)
+        sx = x + mount_radius * ca
+        sy = y + mount_radius * sa
+        n_cand = _in_wedge(sx, sy, ca, sa, edges, seg, near, n_near, cand)
+        best, best_f = _wall_echo(sx, sy, ca, sa, co, so, seg, cand, n_cand)
+        best, best_f = _point_echo(
+            sx, sy, ca, sa, cos_half, height, seg, pts, pnear, n_pnear, best, best_f
+        )
+        out_range[s] = best
+        out_feature[s] = best_f
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _within_reach(
+    x: float,
+    y: float,
+    seg: np.ndarray,
+    pts: np.ndarray,
+    mount_radius: float,
+    height: float,
+    near: np.ndarray,
+    pnear: np.ndarray,
+) -> tuple[int, int]:
+    """The per-scan cull: into ``near`` the segments of sonar height within reach of the
+    centre, into ``pnear`` the point reflectors within their own detection range of it (plus
+    the mount radius); returns how many of each."""
     reach = 0.0
-    for k in range(n_seg):
+    for k in range(seg.shape[0]):
         reach = max(reach, seg[k, 7])
     for p in range(pts.shape[0]):
         reach = max(reach, pts[p, 2])
     reach += mount_radius
-    # segments of sonar height within reach of the robot's centre
-    near = np.empty(n_seg, dtype=np.int64)
     n_near = 0
-    for k in range(n_seg):
+    for k in range(seg.shape[0]):
         if seg[k, 8] < height:
             continue
         ex = seg[k, 2] - seg[k, 0]
@@ -216,8 +252,6 @@ def sonar_ring(
         if qx * qx + qy * qy <= reach * reach:
             near[n_near] = k
             n_near += 1
-    # point reflectors within their own detection range of the centre (plus the mount radius)
-    pnear = np.empty(pts.shape[0], dtype=np.int64)
     n_pnear = 0
     for p in range(pts.shape[0]):
         if pts[p, 3] < height:
@@ -228,76 +262,114 @@ def sonar_ring(
         if vx * vx + vy * vy <= lim * lim:
             pnear[n_pnear] = p
             n_pnear += 1
-    n_rays = offsets.shape[0]
-    co = np.cos(offsets)
-    so = np.sin(offsets)
-    lo = offsets.min()  # the beam's outermost rays, relative to its axis
-    hi = offsets.max()
-    cand = np.empty(n_seg, dtype=np.int64)
-    clo = math.cos(lo)
-    slo = math.sin(lo)
-    chi = math.cos(hi)
-    shi = math.sin(hi)
-    for s in range(angles.shape[0]):
-        a = heading + angles[s]
-        ca = math.cos(a)
-        sa = math.sin(a)
-        sx = x + mount_radius * ca
-        sy = y + mount_radius * sa
-        best = np.inf
-        best_f = -1
-        lx = ca * clo - sa * slo  # direction a + lo
-        ly = sa * clo + ca * slo
-        rx = ca * chi - sa * shi  # direction a + hi
-        ry = sa * chi + ca * shi
-        n_cand = 0
-        for c in range(n_near):
-            k = near[c]
-            ax = seg[k, 0] - sx
-            ay = seg[k, 1] - sy
-            bx = seg[k, 2] - sx
-            by = seg[k, 3] - sy
-            if lx * ay - ly * ax < 0.0 and lx * by - ly * bx < 0.0:
-                continue  # both ends clockwise of the lowest ray
-            if rx * ay - ry * ax > 0.0 and rx * by - ry * bx > 0.0:
-                continue  # both ends counter-clockwise of the highest ray
-            cand[n_cand] = k
-            n_cand += 1
-        if n_cand > 0:
-            for o in range(n_rays):
-                dx = ca * co[o] - sa * so[o]  # direction a + offsets[o]
-                dy = sa * co[o] + ca * so[o]
-                t, k = _first_hit_among(sx, sy, dx, dy, seg, cand, n_cand)
-                if k < 0 or t >= best or t > seg[k, 7]:
-                    continue
-                if abs(dx * seg[k, 4] + dy * seg[k, 5]) >= seg[k, 6]:
-                    best = t
-                    best_f = int(seg[k, 9])
-        for c in range(n_pnear):
-            p = pnear[c]
-            vx = pts[p, 0] - sx
-            vy = pts[p, 1] - sy
-            d2 = vx * vx + vy * vy
-            if d2 >= best * best or d2 > pts[p, 2] * pts[p, 2]:
+    return n_near, n_pnear
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _in_wedge(
+    sx: float,
+    sy: float,
+    ca: float,
+    sa: float,
+    edges: tuple[float, float, float, float],
+    seg: np.ndarray,
+    near: np.ndarray,
+    n_near: int,
+    cand: np.ndarray,
+) -> int:
+    """The per-sonar cull: into ``cand`` the near segments that are not wholly outside one
+    edge of the beam's wedge (``edges``: cos and sin of its lowest and highest ray)."""
+    clo, slo, chi, shi = edges
+    lx = ca * clo - sa * slo  # direction a + lo
+    ly = sa * clo + ca * slo
+    rx = ca * chi - sa * shi  # direction a + hi
+    ry = sa * chi + ca * shi
+    n_cand = 0
+    for c in range(n_near):
+        k = near[c]
+        ax = seg[k, 0] - sx
+        ay = seg[k, 1] - sy
+        bx = seg[k, 2] - sx
+        by = seg[k, 3] - sy
+        if lx * ay - ly * ax < 0.0 and lx * by - ly * bx < 0.0:
+            continue  # both ends clockwise of the lowest ray
+        if rx * ay - ry * ax > 0.0 and rx * by - ry * bx > 0.0:
+            continue  # both ends counter-clockwise of the highest ray
+        cand[n_cand] = k
+        n_cand += 1
+    return n_cand
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _wall_echo(
+    sx: float,
+    sy: float,
+    ca: float,
+    sa: float,
+    co: np.ndarray,
+    so: np.ndarray,
+    seg: np.ndarray,
+    cand: np.ndarray,
+    n_cand: int,
+) -> tuple[float, int]:
+    """The nearest wall echo of one sonar over its rays: distance (``inf``: none) and the
+    feature index of the wall (-1: plain wall or none)."""
+    best = np.inf
+    best_f = -1
+    if n_cand > 0:
+        for o in range(co.shape[0]):
+            dx = ca * co[o] - sa * so[o]  # direction a + offsets[o]
+            dy = sa * co[o] + ca * so[o]
+            t, k = _first_hit_among(sx, sy, dx, dy, seg, cand, n_cand)
+            if k < 0 or t >= best or t > seg[k, 7]:
                 continue
-            dist = math.sqrt(d2)
-            if dist <= T_EPS or vx * ca + vy * sa < dist * cos_half:
-                continue  # outside the beam cone
-            ka = int(pts[p, 5])
-            kb = int(pts[p, 6])
-            fa = _faces(sx, sy, seg, ka)
-            fb = _faces(sx, sy, seg, kb)
-            if pts[p, 7] > 0.5:
-                if not (fa and fb):
-                    continue  # a concave corner echoes only into its opening
-            elif not (fa or fb):
-                continue  # a convex edge is hidden behind its own faces
-            if _blocked(sx, sy, pts[p, 0], pts[p, 1], seg, height, ka, kb):
-                continue
-            best = dist
-            best_f = int(pts[p, 4])
-        out_range[s] = best
-        out_feature[s] = best_f
+            if abs(dx * seg[k, 4] + dy * seg[k, 5]) >= seg[k, 6]:
+                best = t
+                best_f = int(seg[k, 9])
+    return best, best_f
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _point_echo(
+    sx: float,
+    sy: float,
+    ca: float,
+    sa: float,
+    cos_half: float,
+    height: float,
+    seg: np.ndarray,
+    pts: np.ndarray,
+    pnear: np.ndarray,
+    n_pnear: int,
+    best: float,
+    best_f: int,
+) -> tuple[float, int]:
+    """A point reflector (corner or edge) nearer than the wall echo ``best``, if any, in the
+    beam cone and in sight: its distance and feature index, else ``(best, best_f)``."""
+    for c in range(n_pnear):
+        p = pnear[c]
+        vx = pts[p, 0] - sx
+        vy = pts[p, 1] - sy
+        d2 = vx * vx + vy * vy
+        if d2 >= best * best or d2 > pts[p, 2] * pts[p, 2]:
+            continue
+        dist = math.sqrt(d2)
+        if dist <= T_EPS or vx * ca + vy * sa < dist * cos_half:
+            continue  # outside the beam cone
+        ka = int(pts[p, 5])
+        kb = int(pts[p, 6])
+        fa = _faces(sx, sy, seg, ka)
+        fb = _faces(sx, sy, seg, kb)
+        if pts[p, 7] > 0.5:
+            if not (fa and fb):
+                continue  # a concave corner echoes only into its opening
+        elif not (fa or fb):
+            continue  # a convex edge is hidden behind its own faces
+        if _blocked(sx, sy, pts[p, 0], pts[p, 1], seg, height, ka, kb):
+            continue
+        best = dist
+        best_f = int(pts[p, 4])
+    return best, best_f
 
 
 @njit(cache=True, nogil=True)

@@ -22,12 +22,12 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.sim.errors import SimulationParameterError
+from habsom.sim._checks import positive
 
 __all__ = ["RobotParams", "follow_route", "follow_wall", "move"]
 
@@ -67,21 +67,8 @@ class RobotParams:
     lookahead_m: float = 0.6
 
     def __post_init__(self) -> None:
-        for name in (
-            "radius_m",
-            "speed_m_s",
-            "dt_s",
-            "max_turn_rad_s",
-            "gain_distance",
-            "gain_angle",
-            "front_margin_m",
-            "lookahead_m",
-        ):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise SimulationParameterError(f"{name}={v!r} must be a finite number")
-            if v <= 0:
-                raise SimulationParameterError(f"{name}={v!r} must be > 0")
+        for f in fields(self):
+            positive(f.name, getattr(self, f.name))
 
 
 def move(x: float, y: float, h: float, v: float, w: float, dt: float) -> tuple[float, float, float]:

@@ -31,19 +31,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.io.rings import ring_angles
+from habsom.sim._checks import positive
 from habsom.sim.errors import SimulationParameterError
 
 __all__ = ["EchoModel", "InfraredModel", "SonarModel", "ring_angles"]
 
 EchoModel = Literal["aperture", "every_edge"]
-
-
-def _positive(name: str, value: float, *, allow_zero: bool = False) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise SimulationParameterError(f"{name}={value!r} must be a finite number")
-    if value < 0 or (value == 0 and not allow_zero):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise SimulationParameterError(f"{name}={value!r} must be {bound}")
 
 
 @dataclass(frozen=True)
@@ -93,13 +86,13 @@ class SonarModel:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise SimulationParameterError(f"{name}={v!r} must be a positive integer")
-        _positive("beam_width_deg", self.beam_width_deg)
+        positive("beam_width_deg", self.beam_width_deg)
         if self.beam_width_deg >= 180:
             raise SimulationParameterError(f"beam_width_deg={self.beam_width_deg!r} must be < 180")
         for name in ("min_range_m", "noise_m", "mount_radius_m", "height_m"):
-            _positive(name, getattr(self, name), allow_zero=True)
+            positive(name, getattr(self, name), allow_zero=True)
         for name in ("max_range_m", "weak_range_m", "edge_size_m"):
-            _positive(name, getattr(self, name))
+            positive(name, getattr(self, name))
         if self.min_range_m >= self.max_range_m:
             raise SimulationParameterError(
                 f"min_range_m={self.min_range_m!r} must be below max_range_m={self.max_range_m!r}"
@@ -175,9 +168,9 @@ class InfraredModel:
         v = self.n_sensors
         if isinstance(v, bool) or not isinstance(v, int) or v < 4:
             raise SimulationParameterError(f"n_sensors={v!r} must be an integer >= 4")
-        _positive("range_m", self.range_m)
-        _positive("height_m", self.height_m, allow_zero=True)
-        _positive("mount_radius_m", self.mount_radius_m, allow_zero=True)
+        positive("range_m", self.range_m)
+        positive("height_m", self.height_m, allow_zero=True)
+        positive("mount_radius_m", self.mount_radius_m, allow_zero=True)
 
     @property
     def angles(self) -> NDArray[np.float64]:

@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 from habsom.models.som import NoveltyFilter
 from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
 from habsom.sim import _raycast as K
+from habsom.sim._checks import positive
 from habsom.sim.environment import Environment, load_environment
 from habsom.sim.errors import SimulationParameterError
 from habsom.sim.geometry import compile_geometry
@@ -85,14 +86,6 @@ class Trial:
         return len(self.distance_m)
 
 
-def _check_positive(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise SimulationParameterError(f"{name}={value!r} must be a finite number")
-    if value <= 0:
-        raise SimulationParameterError(f"{name}={value!r} must be > 0")
-    return float(value)
-
-
 def run_trial(
     env: Environment | str | os.PathLike[str],
     seed: int | None = 0,
@@ -145,22 +138,13 @@ def run_trial(
     """
     if not isinstance(env, Environment):
         env = load_environment(env)
-    length = _check_positive("length_m", length_m)
-    spacing = _check_positive("spacing_m", spacing_m)
-    max_range = _check_positive("max_range", max_range)
+    robot = robot or RobotParams()
+    per, n_present = _steps(length_m, spacing_m, robot)
+    max_range = positive("max_range", max_range)
     sonar = sonar or SonarModel()
     if noise_m is not None:
         sonar = replace(sonar, noise_m=noise_m)
     infrared = infrared or InfraredModel()
-    robot = robot or RobotParams()
-    step = robot.speed_m_s * robot.dt_s
-    per = round(spacing / step)
-    if per < 1:
-        raise SimulationParameterError(
-            f"spacing_m={spacing_m!r} is shorter than one step of {step} m"
-        )
-    n_present = round(length / (per * step))
-    n_steps = n_present * per
     if filt is not None and filt.dim != sonar.n_sonars:
         raise SimulationParameterError(
             f"the filter takes {filt.dim} inputs, the ring has {sonar.n_sonars} sonars"
@@ -171,77 +155,10 @@ def run_trial(
             f"{env.name}: follow distance {beh.distance_m} m is inside the body "
             f"(radius {robot.radius_m} m)"
         )
-
-    geo = compile_geometry(env, sonar)
-    seg, pts = geo.seg, geo.pts
-    s_angles, offsets = sonar.angles, sonar.ray_offsets
-    i_angles = infrared.angles
-    route = np.asarray(beh.route, dtype=np.float64).reshape(-1, 2)
-
     rng = np.random.default_rng(seed)
-    st = env.start
-    u_along, u_across, u_head = rng.uniform(-1.0, 1.0, 3)
-    x = st.x_m + st.jitter_along_m * u_along * math.cos(st.heading_rad)
-    x -= st.jitter_across_m * u_across * math.sin(st.heading_rad)
-    y = st.y_m + st.jitter_along_m * u_along * math.sin(st.heading_rad)
-    y += st.jitter_across_m * u_across * math.cos(st.heading_rad)
-    h = st.heading_rad + st.jitter_heading_rad * u_head
-
-    ns = sonar.n_sonars
-    echo = np.empty(ns)
-    feat = np.empty(ns, dtype=np.int64)
-    ir = np.empty(infrared.n_sensors)
-    acc = np.zeros(ns)
-    seen: set[int] = set()
-    out_r = np.empty((n_present, ns))
-    out_pose = np.empty((n_present, 4))
-    labels: list[tuple[str, ...]] = []
-    path = np.empty((n_steps + 1, 3))
-    path[0] = x, y, h
-    min_clear = K.clearance(x, y, seg) - robot.radius_m
-    progress = 0.0
-    for k in range(n_steps):
-        K.sonar_ring(
-            x,
-            y,
-            h,
-            seg,
-            pts,
-            s_angles,
-            offsets,
-            sonar.mount_radius_m,
-            sonar.half_cone,
-            sonar.height_m,
-            echo,
-            feat,
-        )
-        acc += np.minimum(sonar.readings(echo, rng.standard_normal(ns)), max_range)
-        seen.update(int(f) for f in feat if f >= 0)
-        K.ray_ring(
-            x,
-            y,
-            h,
-            seg,
-            i_angles,
-            infrared.mount_radius_m,
-            infrared.height_m,
-            infrared.range_m,
-            ir,
-        )
-        if beh.mode == "route":
-            w, progress = follow_route(x, y, h, route, progress, robot)
-        else:
-            w = follow_wall(ir, i_angles, infrared.mount_radius_m, beh.side, beh.distance_m, robot)
-        x, y, h = move(x, y, h, robot.speed_m_s, w, robot.dt_s)
-        path[k + 1] = x, y, h
-        min_clear = min(min_clear, K.clearance(x, y, seg) - robot.radius_m)
-        if (k + 1) % per == 0:
-            j = (k + 1) // per - 1
-            out_r[j] = acc / per
-            out_pose[j] = round((k + 1) * step, 9), x, y, h
-            labels.append(tuple(geo.feature_names[i] for i in sorted(seen)))
-            acc[:] = 0.0
-            seen.clear()
+    run = _Drive(env, sonar, infrared, robot, max_range)
+    run.start(rng)
+    out_r, out_pose, labels = run.present(rng, per, n_present)
     inputs = ranges_to_inputs(out_r, max_range)
     novelty = None
     if filt is not None:
@@ -257,10 +174,132 @@ def run_trial(
         inputs=inputs,
         labels=labels,
         novelty=novelty,
-        path=path,
-        min_clearance_m=float(min_clear),
+        path=np.array(run.path),
+        min_clearance_m=float(run.min_clear),
         max_range_m=max_range,
     )
+
+
+def _steps(length_m: float, spacing_m: float, robot: RobotParams) -> tuple[int, int]:
+    """Steps between presentations, and presentations in ``length_m`` of travel."""
+    length = positive("length_m", length_m)
+    spacing = positive("spacing_m", spacing_m)
+    step = robot.speed_m_s * robot.dt_s
+    per = round(spacing / step)
+    if per < 1:
+        raise SimulationParameterError(
+            f"spacing_m={spacing_m!r} is shorter than one step of {step} m"
+        )
+    return per, round(length / (per * step))
+
+
+class _Drive:
+    """The robot in its environment: its pose, its sensors' buffers, the path so far."""
+
+    def __init__(
+        self,
+        env: Environment,
+        sonar: SonarModel,
+        infrared: InfraredModel,
+        robot: RobotParams,
+        max_range: float,
+    ) -> None:
+        self.env, self.sonar, self.infrared, self.robot = env, sonar, infrared, robot
+        self.max_range = max_range
+        self.geo = compile_geometry(env, sonar)
+        self.route = np.asarray(env.behaviour.route, dtype=np.float64).reshape(-1, 2)
+        self.echo = np.empty(sonar.n_sonars)
+        self.feat = np.empty(sonar.n_sonars, dtype=np.int64)
+        self.ir = np.empty(infrared.n_sensors)
+        self.x = self.y = self.h = 0.0
+        self.path: list[tuple[float, float, float]] = []
+        self.min_clear = math.inf
+        self.progress = 0.0
+
+    def start(self, rng: np.random.Generator) -> None:
+        """Place the robot at the environment's start, jittered by three uniforms."""
+        st = self.env.start
+        u_along, u_across, u_head = rng.uniform(-1.0, 1.0, 3)
+        x = st.x_m + st.jitter_along_m * u_along * math.cos(st.heading_rad)
+        x -= st.jitter_across_m * u_across * math.sin(st.heading_rad)
+        y = st.y_m + st.jitter_along_m * u_along * math.sin(st.heading_rad)
+        y += st.jitter_across_m * u_across * math.cos(st.heading_rad)
+        self.x, self.y, self.h = x, y, st.heading_rad + st.jitter_heading_rad * u_head
+        self.path = [(self.x, self.y, self.h)]
+        self.min_clear = K.clearance(self.x, self.y, self.geo.seg) - self.robot.radius_m
+
+    def sense(self, rng: np.random.Generator) -> NDArray[np.float64]:
+        """One reading of the sonar ring (thresholded) and of the infra-red ring; the sonar
+        features that echoed are left in ``self.feat``."""
+        s, geo = self.sonar, self.geo
+        K.sonar_ring(
+            self.x,
+            self.y,
+            self.h,
+            geo.seg,
+            geo.pts,
+            s.angles,
+            s.ray_offsets,
+            s.mount_radius_m,
+            s.half_cone,
+            s.height_m,
+            self.echo,
+            self.feat,
+        )
+        reading = np.minimum(s.readings(self.echo, rng.standard_normal(s.n_sonars)), self.max_range)
+        i = self.infrared
+        K.ray_ring(
+            self.x,
+            self.y,
+            self.h,
+            geo.seg,
+            i.angles,
+            i.mount_radius_m,
+            i.height_m,
+            i.range_m,
+            self.ir,
+        )
+        return reading
+
+    def move(self) -> None:
+        """Choose a turn rate (wall following or the route) and take one step."""
+        beh, robot, i = self.env.behaviour, self.robot, self.infrared
+        if beh.mode == "route":
+            w, self.progress = follow_route(
+                self.x, self.y, self.h, self.route, self.progress, robot
+            )
+        else:
+            w = follow_wall(self.ir, i.angles, i.mount_radius_m, beh.side, beh.distance_m, robot)
+        self.x, self.y, self.h = move(self.x, self.y, self.h, robot.speed_m_s, w, robot.dt_s)
+        self.path.append((self.x, self.y, self.h))
+        self.min_clear = min(
+            self.min_clear, K.clearance(self.x, self.y, self.geo.seg) - robot.radius_m
+        )
+
+    def present(
+        self, rng: np.random.Generator, per: int, n_present: int
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], list[tuple[str, ...]]]:
+        """Drive ``n_present * per`` steps; every ``per`` steps present the mean reading, the
+        pose ``(distance, x, y, heading)`` and the features that echoed since the last one."""
+        ns = self.sonar.n_sonars
+        step = self.robot.speed_m_s * self.robot.dt_s
+        acc = np.zeros(ns)
+        seen: set[int] = set()
+        out_r = np.empty((n_present, ns))
+        out_pose = np.empty((n_present, 4))
+        labels: list[tuple[str, ...]] = []
+        for k in range(n_present * per):
+            acc += self.sense(rng)
+            seen.update(int(f) for f in self.feat if f >= 0)
+            self.move()
+            if (k + 1) % per == 0:
+                j = (k + 1) // per - 1
+                out_r[j] = acc / per
+                out_pose[j] = round((k + 1) * step, 9), self.x, self.y, self.h
+                labels.append(tuple(self.geo.feature_names[f] for f in sorted(seen)))
+                acc[:] = 0.0
+                seen.clear()
+        return out_r, out_pose, labels
 
 
 def trial_columns(trial: Trial) -> dict[str, list[str] | NDArray[np.float64]]:

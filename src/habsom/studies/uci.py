@@ -16,7 +16,10 @@ the log and the arguments, not assumed.
 
 from __future__ import annotations
 
+import json
+import os
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -195,3 +198,60 @@ def run_study(
         command=command,
         runs=runs,
     )
+
+
+#: What :func:`study_files` writes into its folder.
+OUTPUT_NAMES = ("novelty.png", "table.md", "results.json")
+
+
+def study_files(
+    source: str | os.PathLike[str],
+    out_dir: str | os.PathLike[str],
+    *,
+    seeds: int,
+    tau_recover: float,
+    time_base: TimeBase,
+    max_range_m: float,
+    described_as: str,
+    command: str,
+) -> tuple[UciStudy, list[Path]]:
+    """Read a UCI log, run the study, write its figure, table and JSON into ``out_dir``.
+
+    Every output is checked (not an input, not a folder) before the log is read, and each is
+    written atomically. Returns the study and the files written.
+    """
+    from habsom._atomic import atomic_path, check_outputs
+    from habsom.io import read_log
+    from habsom.io.prepare import to_inputs
+    from habsom.io.uci import RATE_HZ
+    from habsom.viz.figures import plot_lap_novelty
+
+    folder = Path(out_dir)
+    if folder.exists() and not folder.is_dir():
+        raise NotADirectoryError(f"out_dir {folder}: a file, not a folder")
+    folder.mkdir(parents=True, exist_ok=True)
+    files = [folder / n for n in OUTPUT_NAMES]
+    check_outputs(files, inputs=[source])
+    X = to_inputs(read_log(source, "uci"), max_range=max_range_m)
+    study = run_study(
+        X,
+        rate_hz=RATE_HZ,  # the data set's documented rate: the file records no time
+        seeds=seeds,
+        tau_recover=tau_recover,
+        time_base=time_base,
+        max_range_m=max_range_m,
+        source=described_as,
+        command=command,
+    )
+    plot_lap_novelty(
+        files[0],
+        study.runs,
+        study.labels,
+        rate_hz=RATE_HZ,
+        title=f"habsom on the UCI wall-following robot: {study.sensors} real sonars, four laps",
+    )
+    with atomic_path(files[1]) as tmp:
+        tmp.write_text(study.table(), encoding="utf-8")
+    with atomic_path(files[2]) as tmp:
+        tmp.write_text(json.dumps(study.to_json(), indent=2) + "\n", encoding="utf-8")
+    return study, files

@@ -51,18 +51,43 @@ def plot_environment(
     from habsom.viz.figures import pyplot, save_figure
 
     plt = pyplot()
-    from matplotlib.patches import Circle, Rectangle, Wedge
-
     sonar = sonar or SonarModel()
     radius = (robot or RobotParams()).radius_m
     x0, y0, x1, y1 = env.bounds()
     w, h = x1 - x0, y1 - y0
-    if trial is not None and len(trial):
+    driven = trial is not None and len(trial) > 0
+    if trial is not None and driven:
         w = min(w, float(np.ptp(trial.path[:, 0])) + 3.0)
     fig_w = 14.0
     fig, ax = plt.subplots(figsize=(fig_w, max(3.0, min(9.0, 0.8 * fig_w * h / w + 1.4))))
-    colours = {s: SURFACE_COLOURS[i % len(SURFACE_COLOURS)] for i, s in enumerate(env.surfaces)}
-    geo = compile_geometry(env, sonar)
+    _draw_features(ax, env)
+    _draw_walls(ax, env, sonar)
+    chosen: int | None = None
+    if trial is not None and driven:
+        chosen = _draw_trial(ax, env, trial, scan, sonar, radius)
+        x0 = max(x0, float(trial.path[:, 0].min()) - 1.5)  # the part the route runs through
+        x1 = min(x1, float(trial.path[:, 0].max()) + 1.5)
+    else:
+        from matplotlib.patches import Circle
+
+        st = env.start
+        ax.add_patch(Circle((st.x_m, st.y_m), radius, fill=False, color=ROUTE))
+        ax.set_title(f"{env.name}: {env.description}", fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlim(x0 - 0.3, x1 + 0.3)
+    ax.set_ylim(y0 - 0.3, y1 + 0.6)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7, frameon=False)
+    fig.tight_layout()
+    save_figure(fig, path, dpi=130)
+    return chosen
+
+
+def _draw_features(ax: Any, env: Environment) -> None:
+    """Each feature's extent, shaded in its kind's colour, with its name and kind above."""
+    from matplotlib.patches import Rectangle
+
     for f in env.feature_list:
         fx0, fy0, fx1, fy1 = f.extent
         c = feature_colour(f.kind)
@@ -77,6 +102,12 @@ def plot_environment(
             xytext=(0, 2),
             textcoords="offset points",
         )
+
+
+def _draw_walls(ax: Any, env: Environment, sonar: SonarModel) -> None:
+    """Walls by surface (dashed below the sonar ring), feature surfaces, corners and edges."""
+    colours = {s: SURFACE_COLOURS[i % len(SURFACE_COLOURS)] for i, s in enumerate(env.surfaces)}
+    geo = compile_geometry(env, sonar)
     seen_surface: set[str] = set()
     for wall in env.walls:
         p = np.asarray(wall.points + ((wall.points[0],) if wall.closed else ()))
@@ -129,48 +160,41 @@ def plot_environment(
         label="convex edge (weak)",
     )
 
-    chosen: int | None = None
-    if trial is not None and len(trial):
-        ax.plot(trial.path[:, 0], trial.path[:, 1], color=ROUTE, lw=1.0, label="route")
-        ax.plot(trial.x_m, trial.y_m, ".", color=ROUTE, ms=2.5)
-        labelled = np.array([bool(lab) for lab in trial.labels])
-        ax.plot(
-            trial.x_m[labelled],
-            trial.y_m[labelled],
-            ".",
-            color="#e74c3c",
-            ms=4,
-            label="scan with feature labels",
-        )
-        chosen = default_scan(env, trial) if scan is None else scan
-        if not 0 <= chosen < len(trial):
-            raise ValueError(f"scan {chosen} outside 0..{len(trial) - 1}")
-        _cones(ax, trial, chosen, sonar, radius, Wedge, Circle)
-        ax.add_patch(
-            Wedge((0, 0), 0, 0, 1, color=CONE, alpha=0.5, label="sonar cone to its reading")
-        )
-        ax.add_patch(Wedge((0, 0), 0, 0, 1, fill=False, color="0.6", label="sonar without echo"))
-        lab = ";".join(trial.labels[chosen]) or "plain wall"
-        ax.set_title(
-            f"{env.name}: {env.description}\nsonar cones at scan {chosen} "
-            f"({trial.distance_m[chosen]:.1f} m travelled; sees: {lab})",
-            fontsize=9,
-        )
-    else:
-        st = env.start
-        ax.add_patch(Circle((st.x_m, st.y_m), radius, fill=False, color=ROUTE))
-        ax.set_title(f"{env.name}: {env.description}", fontsize=9)
-    ax.set_aspect("equal")
-    if trial is not None and len(trial):  # the part of the map the route runs through
-        x0 = max(x0, float(trial.path[:, 0].min()) - 1.5)
-        x1 = min(x1, float(trial.path[:, 0].max()) + 1.5)
-    ax.set_xlim(x0 - 0.3, x1 + 0.3)
-    ax.set_ylim(y0 - 0.3, y1 + 0.6)
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=7, frameon=False)
-    fig.tight_layout()
-    save_figure(fig, path, dpi=130)
+
+def _draw_trial(
+    ax: Any,
+    env: Environment,
+    trial: Trial,
+    scan: int | None,
+    sonar: SonarModel,
+    radius: float,
+) -> int:
+    """The route, the labelled scans and the cones at ``scan``; returns the scan drawn."""
+    from matplotlib.patches import Circle, Wedge
+
+    ax.plot(trial.path[:, 0], trial.path[:, 1], color=ROUTE, lw=1.0, label="route")
+    ax.plot(trial.x_m, trial.y_m, ".", color=ROUTE, ms=2.5)
+    labelled = np.array([bool(lab) for lab in trial.labels])
+    ax.plot(
+        trial.x_m[labelled],
+        trial.y_m[labelled],
+        ".",
+        color="#e74c3c",
+        ms=4,
+        label="scan with feature labels",
+    )
+    chosen = default_scan(env, trial) if scan is None else scan
+    if not 0 <= chosen < len(trial):
+        raise ValueError(f"scan {chosen} outside 0..{len(trial) - 1}")
+    _cones(ax, trial, chosen, sonar, radius, Wedge, Circle)
+    ax.add_patch(Wedge((0, 0), 0, 0, 1, color=CONE, alpha=0.5, label="sonar cone to its reading"))
+    ax.add_patch(Wedge((0, 0), 0, 0, 1, fill=False, color="0.6", label="sonar without echo"))
+    lab = ";".join(trial.labels[chosen]) or "plain wall"
+    ax.set_title(
+        f"{env.name}: {env.description}\nsonar cones at scan {chosen} "
+        f"({trial.distance_m[chosen]:.1f} m travelled; sees: {lab})",
+        fontsize=9,
+    )
     return chosen
 
 
