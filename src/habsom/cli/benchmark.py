@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import shlex
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -60,30 +61,58 @@ def timing_line(
     return text
 
 
-def _config(
-    *,
-    seeds: int | None,
-    quick: bool,
-    detectors: tuple[str, ...] | None,
-    scenarios: tuple[str, ...] | None,
-    budget: float | None,
-    data: Path | None,
-    memory: bool | None,
-) -> Config:
-    """The run's configuration: what was given, and the defaults of a full or quick run."""
-    from habsom.evaluation.detectors import DETECTORS
-    from habsom.evaluation.runner import Config
-    from habsom.evaluation.scenarios import SCENARIOS
+@dataclass(frozen=True)
+class Options:
+    """What ``habsom benchmark`` was asked for; ``None``: the default of a full or quick run.
 
-    return Config(
-        seeds=seeds if seeds is not None else (1 if quick else 3),
-        quick=quick,
-        detectors=detectors or tuple(DETECTORS),
-        scenarios=scenarios or tuple(SCENARIOS),
-        budget_s=budget if budget is not None else (3.0 if quick else 20.0),
-        memory=memory if memory is not None else not quick,
-        data=None if data is None else str(data),
-    )
+    >>> Options(quick=True, detectors=("knn", "ecod"), memory=False).command_line(Path("b"))
+    'habsom benchmark --out b --quick --detectors knn,ecod --no-memory'
+    """
+
+    seeds: int | None = None
+    quick: bool = False
+    detectors: tuple[str, ...] | None = None
+    scenarios: tuple[str, ...] | None = None
+    jobs: int = 2
+    budget: float | None = None
+    data: Path | None = None
+    memory: bool | None = None
+
+    def config(self) -> Config:
+        """The run's configuration: what was given, the defaults of a full or quick run."""
+        from habsom.evaluation.detectors import DETECTORS
+        from habsom.evaluation.runner import Config
+        from habsom.evaluation.scenarios import SCENARIOS
+
+        quick = self.quick
+        return Config(
+            seeds=self.seeds if self.seeds is not None else (1 if quick else 3),
+            quick=quick,
+            detectors=self.detectors or tuple(DETECTORS),
+            scenarios=self.scenarios or tuple(SCENARIOS),
+            budget_s=self.budget if self.budget is not None else (3.0 if quick else 20.0),
+            memory=self.memory if self.memory is not None else not quick,
+            data=None if self.data is None else str(self.data),
+        )
+
+    @property
+    def unrestricted(self) -> bool:
+        """Whether this is a default run (full or quick), the one the time targets are for."""
+        given = (self.seeds, self.detectors or None, self.scenarios or None, self.budget)
+        return all(v is None for v in given) and self.memory is None and self.jobs == 2
+
+    def command_line(self, out: Path) -> str:
+        """The command line that repeats this run, options at their defaults left out."""
+        words = ["habsom", "benchmark", "--out", str(out)]
+        words += ["--seeds", str(self.seeds)] if self.seeds is not None else []
+        words += ["--quick"] if self.quick else []
+        words += ["--detectors", ",".join(self.detectors)] if self.detectors else []
+        words += ["--scenarios", ",".join(self.scenarios)] if self.scenarios else []
+        words += ["--jobs", str(self.jobs)] if self.jobs != 2 else []
+        words += ["--budget", f"{self.budget:g}"] if self.budget is not None else []
+        words += ["--data", str(self.data)] if self.data is not None else []
+        words += [] if self.memory is None else ["--memory" if self.memory else "--no-memory"]
+        return shlex.join(words)
 
 
 def _with_progress(cfg: Config, executor: Executor | None, command: str) -> Result:
@@ -130,23 +159,12 @@ def _write(result: Result, out: Path) -> None:
     )
 
 
-def run(
-    out: Path,
-    *,
-    seeds: int | None = None,
-    quick: bool = False,
-    detectors: tuple[str, ...] | None = None,
-    scenarios: tuple[str, ...] | None = None,
-    jobs: int = 2,
-    budget: float | None = None,
-    data: Path | None = None,
-    memory: bool | None = None,
-    command: str = "habsom benchmark",
-) -> int:
+def run(out: Path, options: Options, *, command: str | None = None) -> int:
     """Run the benchmark and write ``benchmark.json``, ``BENCHMARK.md`` and figures into ``out``.
 
-    ``seeds``: 3 by default, 1 with ``quick``; ``budget`` (CPU s): 20, 3 with ``quick``;
-    ``memory`` (the peak-memory runs): on by default, off with ``quick``.
+    ``options.seeds``: 3 by default, 1 with ``quick``; ``budget`` (CPU s): 20, 3 with
+    ``quick``; ``memory`` (the peak-memory runs): on by default, off with ``quick``.
+    ``command``: the command line the report quotes (default: the one ``options`` make).
 
     Returns the exit code (0). Raises ``ValueError`` for bad options and ``OSError`` when
     ``out`` cannot be written.
@@ -156,35 +174,26 @@ def run(
     from habsom._atomic import check_outputs
 
     t0, c0, load = time.perf_counter(), _cpu_s(), os.getloadavg()
-    cfg = _config(
-        seeds=seeds,
-        quick=quick,
-        detectors=detectors,
-        scenarios=scenarios,
-        budget=budget,
-        data=data,
-        memory=memory,
-    )
+    cfg = options.config()
+    jobs = options.jobs
     if jobs < 1:
         raise ValueError(f"--jobs {jobs} must be at least 1")
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is a file, not a folder")
     out.mkdir(parents=True, exist_ok=True)
-    check_outputs([out / "benchmark.json", out / "BENCHMARK.md"], inputs=[data])
+    check_outputs([out / "benchmark.json", out / "BENCHMARK.md"], inputs=[options.data])
     n_tasks = cfg.seeds * len(cfg.scenarios)
     executor: Executor | None = (
         ProcessPoolExecutor(max_workers=min(jobs, n_tasks)) if jobs > 1 and n_tasks > 1 else None
     )
     try:
-        result = _with_progress(cfg, executor, command)
+        result = _with_progress(cfg, executor, command or options.command_line(out))
     finally:
         if executor is not None:
             executor.shutdown(cancel_futures=True)
     _write(result, out)
-    given = (seeds, detectors or None, scenarios or None, budget, memory)
-    unrestricted = all(v is None for v in given) and jobs == 2
     wall, cpu = time.perf_counter() - t0, _cpu_s() - c0
-    line = timing_line(wall, cpu, quick=quick, unrestricted=unrestricted, load=load)
+    line = timing_line(wall, cpu, quick=options.quick, unrestricted=options.unrestricted, load=load)
     console.print(line, highlight=False)
     return 0
 
@@ -235,36 +244,6 @@ _Memory = Annotated[
 ]
 
 
-def command_line(
-    out: Path,
-    *,
-    seeds: int | None,
-    quick: bool,
-    detectors: tuple[str, ...] | None,
-    scenarios: tuple[str, ...] | None,
-    jobs: int,
-    budget: float | None,
-    data: Path | None,
-    memory: bool | None,
-) -> str:
-    """The command line that repeats a run, options at their defaults left out.
-
-    >>> command_line(Path("b"), seeds=None, quick=True, detectors=("knn", "ecod"),
-    ...              scenarios=None, jobs=2, budget=None, data=None, memory=False)
-    'habsom benchmark --out b --quick --detectors knn,ecod --no-memory'
-    """
-    words = ["habsom", "benchmark", "--out", str(out)]
-    words += ["--seeds", str(seeds)] if seeds is not None else []
-    words += ["--quick"] if quick else []
-    words += ["--detectors", ",".join(detectors)] if detectors else []
-    words += ["--scenarios", ",".join(scenarios)] if scenarios else []
-    words += ["--jobs", str(jobs)] if jobs != 2 else []
-    words += ["--budget", f"{budget:g}"] if budget is not None else []
-    words += ["--data", str(data)] if data is not None else []
-    words += [] if memory is None else ["--memory" if memory else "--no-memory"]
-    return shlex.join(words)
-
-
 def benchmark(
     out: _Out = Path("results/benchmark"),
     seeds: _Seeds = None,
@@ -277,29 +256,16 @@ def benchmark(
     memory: _Memory = None,
 ) -> None:
     """Every detector on labelled robot scenarios: AUROC, delay, false alarms, speed."""
-    dets, scens = _names(detectors), _names(scenarios)
-    command = command_line(
-        out,
+    options = Options(
         seeds=seeds,
         quick=quick,
-        detectors=dets,
-        scenarios=scens,
+        detectors=_names(detectors),
+        scenarios=_names(scenarios),
         jobs=jobs,
         budget=budget,
         data=data,
         memory=memory,
     )
     with user_errors():
-        code = run(
-            out,
-            seeds=seeds,
-            quick=quick,
-            detectors=dets,
-            scenarios=scens,
-            jobs=jobs,
-            budget=budget,
-            data=data,
-            memory=memory,
-            command=command,
-        )
+        code = run(out, options)
     raise typer.Exit(code)

@@ -13,7 +13,7 @@ The modules, one job each:
     The paper's claims as pure functions of novelty and labels, with their thresholds.
 :mod:`~habsom.experiments.report`
     ``summary.json`` and ``REPORT.md``.
-:mod:`~habsom.experiments.figures`
+:mod:`~habsom.viz.experiments` (with the other figures)
     Novelty against distance, one panel per trial, the environment's features above.
 :mod:`~habsom.experiments.runner`
     Everything over many seeds, spread over the cores.

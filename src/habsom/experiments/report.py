@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from habsom.experiments.claims import ClaimResult
@@ -321,6 +321,16 @@ def _mark(c: ClaimResult) -> str:
     return f"{'✔' if c.passed else '✘'} {c.fraction_of_seeds:.0%}"
 
 
+def _header(first: str, names: Iterable[str]) -> list[str]:
+    """A Markdown table's header: ``first``, then one column per configuration name.
+
+    >>> _header("claim", ["paper", "per-metre"])
+    ['| claim | `paper` | `per-metre` |', '|---|---|---|']
+    """
+    cols = [f"`{n}`" for n in names]
+    return [f"| {first} | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
+
+
 def _configurations_section(
     ids: Sequence[str],
     results: Mapping[str, Sequence[ClaimResult]],
@@ -422,8 +432,7 @@ def write_report(
         "",
         "✔/✘: the claim holds / fails for the median seed; the percentage: seeds passing.",
         "",
-        "| claim | " + " | ".join(f"`{n}`" for n in results) + " |",
-        "|---|" + "---|" * len(results),
+        *_header("claim", results),
     ]
     ids = [c.id for c in claims]
     lines += _configurations_section(ids, results, configs)
@@ -434,8 +443,7 @@ def write_report(
         "",
         "Medians over seeds.",
         "",
-        "| quantity | " + " | ".join(f"`{n}`" for n in evidence) + " |",
-        "|---|" + "---|" * len(evidence),
+        *_header("quantity", evidence),
     ]
     for k, meaning in evidence_meaning.items():
         lines.append(f"| {meaning} | " + " | ".join(_fmt(evidence[n][k]) for n in evidence) + " |")

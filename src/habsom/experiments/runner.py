@@ -19,7 +19,6 @@ import numpy as np
 
 from habsom.experiments import evidence as ev
 from habsom.experiments.claims import ClaimResult, evaluate
-from habsom.experiments.figures import Column, plot_evidence, plot_experiment, plot_recovery
 from habsom.experiments.model_evidence import model_section
 from habsom.experiments.protocol import SeedResult, run_seed
 from habsom.experiments.report import summary, write_report, write_summary
@@ -34,6 +33,7 @@ from habsom.experiments.variants import (
     Variant,
     get,
 )
+from habsom.viz.experiments import Column, plot_evidence, plot_experiment, plot_recovery
 
 __all__ = ["Reproduction", "reproduce", "run_seeds"]
 
