@@ -2,7 +2,18 @@
 
 Every error habsom raises on purpose derives from :class:`HabsomError`, so a caller (the CLI
 included) can catch the project's own errors apart from bugs. Those about bad values are also
-``ValueError``\\ s, so code written against plain ``ValueError`` keeps working.
+``ValueError``\\ s, so code written against plain ``ValueError`` keeps working; a missing
+optional dependency is also an ``ImportError``.
+
+A message names a parameter by its Python name, in backquotes (```every_m```) or as
+``name=value`` (``every_m=-1.0``), never by a command-line flag; the command line shows
+those names as its own flags (``--every-m``).
+
+Each package with errors of its own derives them from these: ``OutputError``
+(``habsom._atomic``), ``TransportError`` (``habsom.transports``), ``MessageError``
+(``habsom.live``), ``FleetError`` (``habsom.fleet``), ``EnvironmentFileError`` and
+``SimulationParameterError`` (``habsom.sim``), ``EvaluationError`` (``habsom.evaluation``),
+``ExperimentError`` (``habsom.experiments``) and ``FigureError`` (``habsom.viz``).
 """
 
 from __future__ import annotations
@@ -10,6 +21,7 @@ from __future__ import annotations
 __all__ = [
     "HabsomError",
     "InputError",
+    "MissingExtraError",
     "ModelNotAvailableError",
     "ParameterError",
     "StateFileError",
@@ -34,4 +46,23 @@ class ModelNotAvailableError(HabsomError, ValueError):
 
 
 class ParameterError(HabsomError, ValueError):
-    """A hyper-parameter of a model is of the wrong type or outside its range."""
+    """A parameter (of a model, a reader, a run) is of the wrong type or outside its range."""
+
+
+class MissingExtraError(HabsomError, ImportError):
+    """An optional dependency is not installed; the message names the extra that brings it.
+
+    Examples
+    --------
+    >>> err = MissingExtraError.of("plot", "figures need matplotlib")
+    >>> str(err)
+    "figures need matplotlib: pip install 'habsom[plot]'"
+    >>> isinstance(err, ImportError)
+    True
+    """
+
+    @classmethod
+    def of(cls, extra: str, what: str) -> MissingExtraError:
+        """The error for ``what`` (which says what needs which package), with the
+        ``pip install 'habsom[extra]'`` line that cures it."""
+        return cls(f"{what}: pip install 'habsom[{extra}]'")

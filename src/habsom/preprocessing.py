@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from habsom import defaults
-from habsom.errors import InputError
+from habsom.errors import InputError, ParameterError
 
 __all__ = ["DEFAULT_MAX_RANGE", "ranges_to_inputs"]
 
@@ -55,6 +55,8 @@ def ranges_to_inputs(
     ------
     InputError
         For non-numeric values, finite negative ranges, or NaN (unless ``nan="no-echo"``).
+    ParameterError
+        For a ``max_range`` that is not a positive finite number, or an unknown ``nan``.
 
     Examples
     --------
@@ -64,9 +66,9 @@ def ranges_to_inputs(
     [0.0, 0.5]
     """
     if nan not in ("raise", "no-echo"):
-        raise ValueError(f"nan={nan!r}: 'raise' or 'no-echo'")
+        raise ParameterError(f"nan={nan!r}: 'raise' or 'no-echo'")
     if not (isinstance(max_range, (int, float)) and math.isfinite(max_range) and max_range > 0):
-        raise ValueError(f"max_range={max_range!r} must be a positive finite number of metres")
+        raise ParameterError(f"max_range={max_range!r} must be a positive finite number of metres")
     try:
         r = np.asarray(ranges, dtype=np.float64)
     except (TypeError, ValueError) as exc:

@@ -27,6 +27,8 @@ from __future__ import annotations
 import math
 from typing import Literal, get_args
 
+from habsom.errors import ParameterError
+
 __all__ = ["TimeBase", "from_presentations", "presentations_per_unit", "to_presentations"]
 
 TimeBase = Literal["presentation", "second", "metre"]
@@ -40,7 +42,7 @@ def presentations_per_unit(
 
     Raises
     ------
-    ValueError
+    ParameterError
         An unknown base, or the rate / spacing it needs missing or not positive.
     """
     if base == "presentation":
@@ -49,7 +51,7 @@ def presentations_per_unit(
         return _positive("rate (presentations per second)", rate, base)
     if base == "metre":
         return 1.0 / _positive("spacing (metres per presentation)", spacing, base)
-    raise ValueError(f"time base {base!r} is not one of {', '.join(TIME_BASES)}")
+    raise ParameterError(f"time base {base!r} is not one of {', '.join(TIME_BASES)}")
 
 
 def to_presentations(
@@ -68,7 +70,7 @@ def from_presentations(
 
 def _positive(what: str, value: float | None, base: str) -> float:
     if value is None:
-        raise ValueError(f"time base {base!r} needs a {what}")
+        raise ParameterError(f"time base {base!r} needs a {what}")
     if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{what} must be a positive number, got {value!r}")
+        raise ParameterError(f"{what} must be a positive number, got {value!r}")
     return float(value)

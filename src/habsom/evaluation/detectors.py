@@ -38,7 +38,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.evaluation.errors import DetectorUnavailableError
+from habsom.evaluation.errors import DetectorUnavailableError, EvaluationError
 
 __all__ = [
     "DETECTORS",
@@ -88,7 +88,7 @@ class Thinned:
 
     def __init__(self, inner: Detector, k: int) -> None:
         if k < 1:
-            raise ValueError(f"thinning stride k={k} must be at least 1")
+            raise EvaluationError(f"thinning stride k={k} must be at least 1")
         self.inner, self.k = inner, k
 
     def _hold(self, s: Array, n: int) -> Array:
@@ -498,7 +498,7 @@ def make_detector(name: str, seed: int, dim: int = 16) -> Detector:
 
     Raises
     ------
-    ValueError
+    EvaluationError
         Unknown name.
     DetectorUnavailableError
         Its library does not import here, or the habsom model or readout does not exist; the
@@ -507,7 +507,7 @@ def make_detector(name: str, seed: int, dim: int = 16) -> Detector:
     try:
         spec = DETECTORS[name]
     except KeyError:
-        raise ValueError(f"unknown detector {name!r}; known: {', '.join(DETECTORS)}") from None
+        raise EvaluationError(f"unknown detector {name!r}; known: {', '.join(DETECTORS)}") from None
     try:
         importlib.import_module(spec.requires)
     except ImportError as exc:

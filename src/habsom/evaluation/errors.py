@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from habsom.errors import HabsomError
+
 __all__ = ["DetectorUnavailableError", "EvaluationError", "ScenarioUnavailableError"]
 
 
-class EvaluationError(ValueError):
-    """Base of the benchmark's errors (a ``ValueError``, as every habsom error)."""
+class EvaluationError(HabsomError, ValueError):
+    """Base of the benchmark's errors: a bad option, scenario or detector name, or data that
+    do not fit (a ``ValueError`` too, as every habsom error about a bad value)."""
 
 
 class ScenarioUnavailableError(EvaluationError):

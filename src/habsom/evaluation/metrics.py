@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from habsom.evaluation.errors import EvaluationError
+
 __all__ = [
     "AlarmStats",
     "alarm_stats",
@@ -29,9 +31,11 @@ def _checked(labels: ArrayLike, scores: ArrayLike) -> tuple[NDArray[np.bool_], N
     y = np.asarray(labels, dtype=bool)
     s = np.asarray(scores, dtype=np.float64)
     if y.ndim != 1 or s.shape != y.shape:
-        raise ValueError(f"labels {y.shape} and scores {s.shape} must be 1-d and the same length")
+        raise EvaluationError(
+            f"labels {y.shape} and scores {s.shape} must be 1-d and the same length"
+        )
     if not np.isfinite(s).all():
-        raise ValueError("scores must be finite (a NaN or infinite score cannot be ranked)")
+        raise EvaluationError("scores must be finite (a NaN or infinite score cannot be ranked)")
     return y, s
 
 
@@ -106,7 +110,7 @@ def threshold(calibration: ArrayLike, quantile: float = 0.99) -> float:
     c = np.asarray(calibration, dtype=np.float64)
     c = c[np.isfinite(c)]
     if c.size == 0:
-        raise ValueError("no finite calibration score to set a threshold from")
+        raise EvaluationError("no finite calibration score to set a threshold from")
     return float(np.quantile(c, quantile))
 
 

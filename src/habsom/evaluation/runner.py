@@ -56,7 +56,11 @@ from habsom.evaluation.detectors import (
     make_detector,
     stride,
 )
-from habsom.evaluation.errors import DetectorUnavailableError, ScenarioUnavailableError
+from habsom.evaluation.errors import (
+    DetectorUnavailableError,
+    EvaluationError,
+    ScenarioUnavailableError,
+)
 from habsom.evaluation.explain import median_facts, scenario_facts
 from habsom.evaluation.metrics import alarm_stats, auprc, auroc, threshold
 from habsom.evaluation.scenarios import SCENARIOS, Scenario, build_scenario
@@ -183,7 +187,7 @@ class Config:
 
     def __post_init__(self) -> None:
         if self.seeds < 1:
-            raise ValueError(f"seeds={self.seeds} must be at least 1")
+            raise EvaluationError(f"seeds={self.seeds} must be at least 1")
         for kind, names, known in (
             ("detector", self.detectors, DETECTORS),
             ("scenario", self.scenarios, SCENARIOS),
@@ -191,13 +195,13 @@ class Config:
         ):
             bad = [n for n in names if n not in known]
             if bad:
-                raise ValueError(f"unknown {kind} {bad[0]!r}; known: {', '.join(known)}")
+                raise EvaluationError(f"unknown {kind} {bad[0]!r}; known: {', '.join(known)}")
             if not names:
-                raise ValueError(f"no {kind} to run")
+                raise EvaluationError(f"no {kind} to run")
         if not 0.0 < self.quantile < 1.0:
-            raise ValueError(f"quantile={self.quantile} must lie in (0, 1)")
+            raise EvaluationError(f"quantile={self.quantile} must lie in (0, 1)")
         if not self.budget_s > 0:
-            raise ValueError(f"budget_s={self.budget_s} must be positive")
+            raise EvaluationError(f"budget_s={self.budget_s} must be positive")
 
 
 @dataclass
@@ -348,7 +352,7 @@ def _one(
             status="skipped",
             stream_mode=_stream_mode(det),
             reason=f"too slow for the time budget: this run would take about {predicted:.0f} "
-            f"CPU s (from a {_PROBE}-scan probe), over --budget {cfg.budget_s:g} s",
+            f"CPU s (from a {_PROBE}-scan probe), over the budget of {cfg.budget_s:g} s",
         ), None
     # Throughput counts the scans the detector was given (a thinned one, every k-th).
     if protocol == "learn-then-score":

@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.evaluation.errors import ScenarioUnavailableError
+from habsom.evaluation.errors import EvaluationError, ScenarioUnavailableError
 from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
 
 __all__ = [
@@ -111,12 +111,14 @@ class Scenario:
     def __post_init__(self) -> None:
         n = self.test.shape[0]
         if self.learn.ndim != 2 or self.test.ndim != 2 or self.learn.shape[1] != self.test.shape[1]:
-            raise ValueError(
+            raise EvaluationError(
                 f"scenario {self.name!r}: learn {self.learn.shape} and test {self.test.shape} "
                 "must be 2-d with the same number of inputs"
             )
         if self.labels.shape != (n,) or self.position.shape != (n,):
-            raise ValueError(f"scenario {self.name!r}: labels and positions must have {n} rows")
+            raise EvaluationError(
+                f"scenario {self.name!r}: labels and positions must have {n} rows"
+            )
 
     @property
     def calibration_start(self) -> int:
@@ -293,7 +295,7 @@ def _windows(n: int, inj: Injection, rng: np.random.Generator) -> list[tuple[int
     gap = hi
     free = n - int(lengths.sum()) - gap * (inj.events + 1)
     if free < 0:
-        raise ValueError(
+        raise EvaluationError(
             f"{inj.events} windows of {lo}-{hi} scans do not fit in {n} test scans; "
             "use fewer or shorter windows"
         )
@@ -349,7 +351,7 @@ def inject_obstacles(
     inj = injection or Injection()
     R = np.array(ranges, dtype=np.float64, copy=True)
     if R.ndim != 2 or angles.shape != (R.shape[1],):
-        raise ValueError(f"ranges {R.shape} and angles {angles.shape} do not match")
+        raise EvaluationError(f"ranges {R.shape} and angles {angles.shape} do not match")
     rng = np.random.default_rng(seed)
     windows = _windows(R.shape[0], inj, rng)
     for a, b in windows:
@@ -391,7 +393,9 @@ def _real_log(path: Path, fmt: str) -> Any:
     from habsom.io import ReadOptions, read_log
 
     if not path.is_file():
-        raise ScenarioUnavailableError(f"{path} not found (pass --data or set HABSOM_DATA)")
+        raise ScenarioUnavailableError(
+            f"{path} not found (give the data folder, or set HABSOM_DATA)"
+        )
     try:
         return read_log(path, fmt, ReadOptions(sectors=16))
     except ImportError as exc:
@@ -512,7 +516,7 @@ def build_scenario(
 
     Raises
     ------
-    ValueError
+    EvaluationError
         Unknown scenario name.
     ScenarioUnavailableError
         Its data file is missing or cannot be read here (reported as skipped).
@@ -520,5 +524,5 @@ def build_scenario(
     try:
         builder = SCENARIOS[name]
     except KeyError:
-        raise ValueError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}") from None
+        raise EvaluationError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}") from None
     return builder(seed, data, quick)

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.core.habituation import curve
+from habsom.experiments.errors import ExperimentError
 from habsom.experiments.protocol import READINGS, NoveltyTrace, SeedResult
 
 __all__ = [
@@ -361,7 +362,7 @@ def _safe_test(test: Callable[[Quantities], bool], q: Quantities) -> bool:
 def evaluate(results: Sequence[SeedResult]) -> list[ClaimResult]:
     """Evaluate every claim over the seeds of one variant (NaN quantities fail their test)."""
     if not results:
-        raise ValueError("no seeds to evaluate")
+        raise ExperimentError("no seeds to evaluate")
     out = []
     for d in claim_defs():
         per_seed = [d.quantities(r) for r in results]

@@ -19,6 +19,7 @@ import numpy as np
 
 from habsom.experiments import evidence as ev
 from habsom.experiments.claims import ClaimResult, evaluate
+from habsom.experiments.errors import ExperimentError
 from habsom.experiments.figures import Column, plot_evidence, plot_experiment, plot_recovery
 from habsom.experiments.model_evidence import model_section
 from habsom.experiments.protocol import SeedResult, run_seed
@@ -183,7 +184,7 @@ def reproduce(
     """
     t0 = time.perf_counter()
     if seeds < 1:
-        raise ValueError(f"seeds={seeds} must be at least 1")
+        raise ExperimentError(f"seeds={seeds} must be at least 1")
     main = get(variant)
     configs = {main.name: main}
     for v in (

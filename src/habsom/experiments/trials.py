@@ -17,6 +17,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.experiments.errors import ExperimentError
+
 __all__ = ["ENVIRONMENTS", "ScanPass", "ScanPassSource", "sim_source", "substituted"]
 
 #: The ablation corridors (``NAME.toml``), loaded by :func:`sim_source` by ``NAME``.
@@ -53,7 +55,7 @@ class ScanPass:
     def __post_init__(self) -> None:
         n = self.inputs.shape[0]
         if self.distance_m.shape != (n,) or len(self.labels) != n:
-            raise ValueError(
+            raise ExperimentError(
                 f"pass in {self.env!r}: {n} inputs, {self.distance_m.shape} distances and "
                 f"{len(self.labels)} labels do not match"
             )

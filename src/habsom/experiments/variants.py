@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from habsom import defaults
+from habsom.experiments.errors import ExperimentError
 from habsom.timebase import presentations_per_unit, to_presentations
 
 __all__ = [
@@ -159,14 +160,14 @@ def combine(*parts: Variant) -> Variant:
     schedule: tuple[int, ...] | None = None
     models = {v.model for v in parts}
     if len(models) > 1:
-        raise ValueError(
+        raise ExperimentError(
             f"variants {[p.name for p in parts]} use different models {sorted(models)}"
         )
     for v in parts:
         for table, new in ((params, v.params), (envs, v.environments)):
             for k, x in new.items():
                 if k in table and table[k] != x:
-                    raise ValueError(f"variants {[p.name for p in parts]} disagree on {k}")
+                    raise ExperimentError(f"variants {[p.name for p in parts]} disagree on {k}")
                 table[k] = x
         schedule = v.radius_schedule or schedule
     return Variant(
@@ -245,5 +246,5 @@ def get(name: str) -> Variant:
     """
     table = all_variants()
     if name not in table:
-        raise ValueError(f"unknown variant {name!r}; choose from {', '.join(sorted(table))}")
+        raise ExperimentError(f"unknown variant {name!r}; choose from {', '.join(sorted(table))}")
     return table[name]

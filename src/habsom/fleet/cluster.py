@@ -6,6 +6,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
+from habsom.errors import MissingExtraError
+
 __all__ = ["local_client"]
 
 
@@ -24,7 +26,7 @@ def local_client(n_workers: int) -> Iterator[Any]:
     try:
         from distributed import Client, LocalCluster
     except ImportError:
-        raise ImportError("Dask is needed: pip install 'habsom[dask]'") from None
+        raise MissingExtraError.of("dask", "Dask is needed") from None
     with (
         LocalCluster(  # type: ignore[no-untyped-call]
             n_workers=n_workers,

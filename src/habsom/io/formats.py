@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Protocol, TypeVar
 
 from habsom import defaults
-from habsom.errors import InputError
+from habsom.errors import InputError, MissingExtraError
 from habsom.io.log import Kind, ScanLog
 
 __all__ = ["FORMATS", "ReadOptions", "Reader", "detect_format", "guarded", "read_log"]
@@ -89,9 +89,7 @@ def _reader(name: str) -> Reader:
     except KeyError:
         raise InputError(f"unknown format {name!r}; known: {', '.join(FORMATS)}") from None
     except ImportError as exc:
-        raise ImportError(
-            f"the {name} format needs {exc.name}: pip install 'habsom[{name}]'"
-        ) from None
+        raise MissingExtraError.of(name, f"the {name} format needs {exc.name}") from None
     reader: Reader = module.READER
     return reader
 

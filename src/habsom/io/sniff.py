@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from habsom.errors import InputError
+
 __all__ = ["check_magic", "looks_like_ros"]
 
 _MAGICS = (b"#ROSBAG V", b"\x89MCAP", b"SQLite format 3\x00")
@@ -36,13 +38,13 @@ _EXPECTED = {
 
 
 def check_magic(path: Path) -> None:
-    """Raise ``ValueError`` when a ``.bag``/``.mcap``/``.db3`` file lacks its format's magic."""
+    """Raise :class:`~habsom.errors.InputError` when a ``.bag``/``.mcap``/``.db3`` file lacks its format's magic."""
     if path.is_dir() or path.suffix.lower() not in _EXPECTED:
         return
     magic, what, shown = _EXPECTED[path.suffix.lower()]
     with path.open("rb") as fh:
         head = fh.read(len(magic))
     if not head:
-        raise ValueError(f"{path}: the file is empty, not {what}")
+        raise InputError(f"{path}: the file is empty, not {what}")
     if head != magic:
-        raise ValueError(f"{path}: not {what}: it does not begin with {shown}")
+        raise InputError(f"{path}: not {what}: it does not begin with {shown}")

@@ -35,7 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom import defaults
-from habsom.errors import InputError
+from habsom.errors import HabsomError, InputError
 from habsom.io.log import Kind
 from habsom.io.rings import RingAssembler
 from habsom.io.stream import OdometryJoin, Scan
@@ -63,7 +63,7 @@ logger = logging.getLogger("habsom.live")
 RESTART_NS = 2 * 10**9
 
 
-class ModelMismatchError(ValueError):
+class ModelMismatchError(HabsomError, ValueError):
     """The model cannot take the stream's scans at all (a saved model of another size)."""
 
 

@@ -14,6 +14,7 @@ from habsom.sim.robot import RobotParams
 from habsom.sim.sensors import SonarModel
 from habsom.sim.trial import Trial
 from habsom.viz.colours import CONE, ROUTE, SURFACE_COLOURS, feature_colour
+from habsom.viz.errors import FigureError
 
 __all__ = ["default_scan", "plot_environment"]
 
@@ -144,7 +145,7 @@ def plot_environment(
         )
         chosen = default_scan(env, trial) if scan is None else scan
         if not 0 <= chosen < len(trial):
-            raise ValueError(f"scan {chosen} outside 0..{len(trial) - 1}")
+            raise FigureError(f"scan {chosen} outside 0..{len(trial) - 1}")
         _cones(ax, trial, chosen, sonar, radius, Wedge, Circle)
         ax.add_patch(
             Wedge((0, 0), 0, 0, 1, color=CONE, alpha=0.5, label="sonar cone to its reading")

@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from habsom.core.habituation import curve
+from habsom.errors import MissingExtraError
 
 __all__ = [
     "figure1_stimulus",
@@ -27,7 +28,7 @@ def pyplot() -> Any:
     try:
         import matplotlib
     except ImportError:
-        raise ImportError("figures need matplotlib: pip install 'habsom[plot]'") from None
+        raise MissingExtraError.of("plot", "figures need matplotlib") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

@@ -25,6 +25,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.viz.errors import FigureError
+
 if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
 
@@ -79,7 +81,7 @@ def umatrix(weights: NDArray[np.float64]) -> NDArray[np.float64]:
     """
     w = np.asarray(weights, dtype=np.float64)
     if w.ndim != 3:
-        raise ValueError(f"weights of shape {w.shape}: expected (rows, cols, dim)")
+        raise FigureError(f"weights of shape {w.shape}: expected (rows, cols, dim)")
     rows, cols, _ = w.shape
     total = np.zeros((rows, cols))
     count = np.zeros((rows, cols))
@@ -131,7 +133,7 @@ def hits(model: NoveltyModel, winners: NDArray[np.int64]) -> NDArray[np.int64]:
     if model.name == "som":
         rows, cols = model.efficacy.shape  # type: ignore[attr-defined]
         if w.size and (w.min() < 0 or w.max() >= rows * cols):
-            raise ValueError(f"winners outside the map's {rows * cols} units")
+            raise FigureError(f"winners outside the map's {rows * cols} units")
         return np.bincount(w, minlength=rows * cols).reshape(rows, cols).astype(np.int64)
     ids = np.asarray(model.node_ids, dtype=np.int64)  # type: ignore[attr-defined]
     pos = np.searchsorted(ids, w)
@@ -165,7 +167,7 @@ def map_layout(model: NoveltyModel, *, winners: NDArray[np.int64] | None = None)
             explained=share,
             hits=h,
         )
-    raise ValueError(f"no map picture for a {model.name!r} model (som and gwr have one)")
+    raise FigureError(f"no map picture for a {model.name!r} model (som and gwr have one)")
 
 
 def show_map(
