@@ -91,7 +91,7 @@ def test_times_must_be_finite_seconds(tmp_path: Path, bad: str) -> None:
 def test_inputs_outside_zero_one_are_refused(tmp_path: Path) -> None:
     p = tmp_path / "metres.csv"
     p.write_text(_text([f"input_{j}" for j in range(8)], R))
-    with pytest.raises(InputError, match=r"outside \[0, 1\].*--ranges"):
+    with pytest.raises(InputError, match=r"outside \[0, 1\].*kind='ranges'"):
         read_log(p)
     assert read_log(p, options=ReadOptions(kind="ranges")).kind == "ranges"
     ok = tmp_path / "inputs.csv"

@@ -361,7 +361,7 @@ class _CarmenReader:
         if options.topics:
             if len(options.topics) > 1 or options.topics[0] not in log.lasers:
                 raise InputError(
-                    f"{path}: choose one laser with --topic; the log has "
+                    f"{path}: choose one laser with `topics`; the log has "
                     + ", ".join(f"{k} ({len(v.stamp_ns)} scans)" for k, v in log.lasers.items())
                 )
             name = next(m for m in LASER_MESSAGES if m == options.topics[0])

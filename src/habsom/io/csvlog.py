@@ -78,14 +78,15 @@ def select_columns(columns: Sequence[str], specs: Sequence[str], what: str) -> l
     """Columns named by ``specs``: names, globs or ``A-B`` position ranges, in order.
 
     Each spec may hold several, separated by commas. Positions count from 0 over every
-    column of the file; ``A-B`` includes both ends.
+    column of the file; ``A-B`` includes both ends. ``what`` names the parameter that gave
+    ``specs``, in an error's message.
 
     Examples
     --------
     >>> cols = ["timestamp", "front", "front_left", "left", "label"]
-    >>> select_columns(cols, ["front*", "left"], "--range-columns")
+    >>> select_columns(cols, ["front*", "left"], "`range_columns`")
     ['front', 'front_left', 'left']
-    >>> select_columns(cols, ["1-2"], "--range-columns")
+    >>> select_columns(cols, ["1-2"], "`range_columns`")
     ['front', 'front_left']
     """
     out: list[str] = []
@@ -158,8 +159,8 @@ class ColumnMap:
                 raise InputError(
                     f"{self.source}: line {table.line(k)}, column {self.scan[m]!r}: "
                     f"{float(values[k, m])!r} is outside [0, 1], so not a normalised input; for "
-                    "ranges in metres name the columns range_* or sonar_*, or pass --ranges "
-                    "(Python: ReadOptions(kind='ranges'))"
+                    "ranges in metres name the columns range_* or sonar_*, or read them as "
+                    "ranges: kind='ranges'"
                 )
         stamp = None
         if self.time is not None:
@@ -213,15 +214,15 @@ def map_columns(table: Table, source: Path, options: ReadOptions) -> ColumnMap:
     notes: list[str] = []
     time = None
     if options.time_column is not None:
-        time = _find(table, options.time_column, "--time-column")
+        time = _find(table, options.time_column, "`time_column`")
     else:
         time = next((n for n in _TIME_NAMES if n in table.names), None)
     if options.range_columns:
-        scan = select_columns(table.columns, options.range_columns, "--range-columns")
+        scan = select_columns(table.columns, options.range_columns, "`range_columns`")
         numeric = set(table.names)
         words = [c for c in scan if c not in numeric]
         if words:
-            raise InputError(f"{source}: --range-columns: {words} hold no numbers")
+            raise InputError(f"{source}: `range_columns`: {words} hold no numbers")
         if time in scan:
             raise InputError(f"{source}: the time column {time!r} is also a range column")
         kind: Kind = options.kind or "ranges"
@@ -258,16 +259,16 @@ def _how_to_map(source: Path, table: Table) -> str:
     where = {c: j for j, c in enumerate(table.columns)}
     pos = [where[c] for c in rest]
     if len(pos) > 1 and pos == list(range(pos[0], pos[-1] + 1)):
-        example = f"--range-columns {pos[0]}-{pos[-1]}"
+        example = f"range_columns={pos[0]}-{pos[-1]}"
     else:
-        example = f"--range-columns {','.join(rest[:3]) or 'NAME'}{',...' if len(rest) > 3 else ''}"
-    hint = f" --time-column {timeish[0]}" if timeish else ""
+        example = f"range_columns={','.join(rest[:3]) or 'NAME'}{',...' if len(rest) > 3 else ''}"
+    hint = f" time_column={timeish[0]}" if timeish else ""
     return (
         f"{source}: no column is named as part of a scan (range_*, sonar_*, input_*) among "
         f"{short_columns(table.columns, count=False)}; say which are ranges in metres and "
         "which is the time, "
-        f"e.g. {example}{hint} (names, globs like 'front*', or positions from 0; Python: "
-        "ReadOptions(range_columns=..., time_column=...)), or rename them range_*"
+        f"e.g. {example}{hint} (names, globs like 'front*', or positions from 0), or rename "
+        "them range_*"
     )
 
 

@@ -30,7 +30,7 @@ def to_inputs(log: ScanLog, *, max_range: float, ring: int | None = None) -> NDA
     if ring is None or ring == X.shape[1]:
         return np.ascontiguousarray(X, dtype=np.float64)
     if ring < 1:
-        raise InputError(f"--ring must be a positive number of sensors, got {ring}")
+        raise InputError(f"ring={ring} must be a positive number of sensors")
     angles = log.angles if log.angles is not None else ring_angles(X.shape[1])
     check_full_ring(angles)
     return resample_ring(X, angles, ring, start=float(angles[0]))
@@ -48,7 +48,7 @@ def check_full_ring(angles: NDArray[np.float64]) -> None:
     >>> check_full_ring(np.radians(np.arange(-135, 136, 15.0)))
     Traceback (most recent call last):
     ...
-    habsom.errors.InputError: the sensors cover 270 degrees, not a full ring: reduce a LaserScan with --sectors instead of --ring
+    habsom.errors.InputError: the sensors cover 270 degrees, not a full ring: reduce a LaserScan with `sectors` instead of `ring`
     """
     a = np.sort(np.mod(np.asarray(angles, dtype=np.float64), 2 * np.pi))
     gaps = np.diff(np.concatenate([a, a[:1] + 2 * np.pi]))
@@ -56,5 +56,5 @@ def check_full_ring(angles: NDArray[np.float64]) -> None:
     if gaps.max() > 1.5 * 2 * np.pi / len(a):
         raise InputError(
             f"the sensors cover {np.degrees(span):.0f} degrees, not a full ring: reduce a "
-            "LaserScan with --sectors instead of --ring"
+            "LaserScan with `sectors` instead of `ring`"
         )

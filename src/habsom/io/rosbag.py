@@ -272,7 +272,7 @@ def _select(
     if len(kinds) > 1 or (LASER in kinds and len({c.topic for c in scan}) > 1):
         raise InputError(
             f"{path}: several scan topics ({', '.join(sorted({c.topic for c in scan}))}); "
-            "choose with --topic"
+            "choose one with `topics`"
         )
     odom = [c for c in conns if c.msgtype == ODOMETRY]
     odom_topics = sorted({c.topic for c in odom})
