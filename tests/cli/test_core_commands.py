@@ -24,7 +24,7 @@ def test_curves_writes_png(tmp_path: Path) -> None:
 def test_curves_refuses_bad_tau(tmp_path: Path) -> None:
     result = runner.invoke(app, ["curves", "--out", str(tmp_path / "f.png"), "--tau", "0.5"])
     assert result.exit_code == 2
-    assert "below alpha" in result.output
+    assert "--tau 0.5 is below --alpha 1.05" in result.output  # the library's tau=, alpha=
     assert "Traceback" not in result.output
 
 

@@ -15,7 +15,7 @@ from typing import Annotated
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from habsom.cli._common import console, user_errors
+from habsom.cli._common import OptionError, console, user_errors
 
 
 def _names(values: list[str] | None) -> tuple[str, ...] | None:
@@ -95,9 +95,9 @@ def run(
         data=None if data is None else str(data),
     )
     if jobs < 1:
-        raise ValueError(f"--jobs {jobs} must be at least 1")
+        raise OptionError(f"--jobs {jobs} must be at least 1")
     if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out} is a file, not a folder")
+        raise OptionError(f"--out {out} is a file, not a folder")
     out.mkdir(parents=True, exist_ok=True)
     from habsom._atomic import check_outputs
 

@@ -14,7 +14,8 @@ from typing import Any
 
 from rich.progress import Progress
 
-from habsom.cli._common import console
+from habsom.cli._common import OptionError, console
+from habsom.errors import MissingExtraError
 from habsom.pipeline import ScoreConfig
 
 __all__ = ["is_fleet", "run_fleet"]
@@ -37,7 +38,7 @@ def _executor(dask: bool, scheduler: str | None, workers: int | None) -> Iterato
         try:
             from distributed import Client
         except ImportError:
-            raise ImportError("--dask needs Dask: pip install 'habsom[dask]'") from None
+            raise MissingExtraError.of("dask", "--dask needs Dask") from None
         if scheduler:
             with Client(scheduler) as client:
                 yield client.get_executor(pure=False)
@@ -71,11 +72,11 @@ def run_fleet(
     from habsom.fleet.report import write_report
 
     if config.save is not None:
-        raise ValueError("--save: a fleet run keeps no per-log model; score one log to save it")
+        raise OptionError("--save: a fleet run keeps no per-log model; score one log to save it")
     if config.plot is not None:
-        raise ValueError("--plot: a fleet run draws DIR/fleet.png; drop --plot")
+        raise OptionError("--plot: a fleet run draws DIR/fleet.png; drop --plot")
     if out_dir.exists() and not out_dir.is_dir():
-        raise ValueError(f"--out {out_dir}: many logs need a folder, and this is a file")
+        raise OptionError(f"--out {out_dir}: many logs need a folder, and this is a file")
     logs = expand_paths(specs)
     bar = Progress(console=console, transient=True)
     task: Any = None
