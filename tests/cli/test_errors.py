@@ -171,3 +171,12 @@ def test_the_error_classes_are_found() -> None:
 def test_every_error_class_of_habsom_is_a_habsom_error(module: str, name: str) -> None:
     cls = getattr(importlib.import_module(module), name)
     assert issubclass(cls, HabsomError), f"{module}.{name} does not derive from HabsomError"
+
+
+@pytest.mark.parametrize(("given", "shown"), [("ranges", "--ranges"), ("inputs", "--inputs")])
+def test_a_value_spelled_as_a_flag_is_shown_as_that_flag(given: str, shown: str) -> None:
+    table = {"ranges": Flag("--ranges", on="--ranges", off="--inputs")}
+    assert as_flags(f"read them as {given}: kind='{given}'", table) == (
+        f"read them as {given}: {shown}"
+    )
+    assert as_flags(f"kind='{given}'", {}) == f"kind='{given}'"

@@ -45,8 +45,12 @@ LIBRARY_NAMES: Mapping[str, str] = {
     "every_s": "save_every",
 }
 
-#: A library parameter's value that a command spells as a flag of its own.
-VALUE_FLAGS: Mapping[str, str] = {"kind='ranges'": "ranges", "kind='inputs'": "inputs"}
+#: A library parameter's value that a command spells as a boolean flag: the flag's name,
+#: and whether it is the flag's on (``--ranges``) or off (``--inputs``) form.
+VALUE_FLAGS: Mapping[str, tuple[str, bool]] = {
+    "kind='ranges'": ("ranges", True),
+    "kind='inputs'": ("ranges", False),
+}
 
 
 class OptionError(HabsomError, ValueError):
@@ -113,9 +117,11 @@ def as_flags(message: str, table: Mapping[str, Flag]) -> str:
     >>> as_flags("`every_m` needs odometry; ring=0 is too few; every_k=0 too", table)
     '--every-m needs odometry; --ring 0 is too few; every_k=0 too'
     """
-    for value, name in VALUE_FLAGS.items():
-        if name in table:
-            message = message.replace(value, table[name].text)
+    for value, (name, on) in VALUE_FLAGS.items():
+        flag = table.get(name)
+        spelled = None if flag is None else flag.on if on else flag.off
+        if spelled is not None:
+            message = message.replace(value, spelled)
     if not table:
         return message
     names = "|".join(sorted(map(re.escape, table), key=len, reverse=True))
