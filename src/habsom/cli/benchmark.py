@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-from habsom.cli._common import console, user_errors
+from habsom.cli._common import OptionError, console, user_errors
 
 if TYPE_CHECKING:
     from concurrent.futures import Executor
@@ -166,7 +166,7 @@ def run(out: Path, options: Options, *, command: str | None = None) -> int:
     ``quick``; ``memory`` (the peak-memory runs): on by default, off with ``quick``.
     ``command``: the command line the report quotes (default: the one ``options`` make).
 
-    Returns the exit code (0). Raises ``ValueError`` for bad options and ``OSError`` when
+    Returns the exit code (0). Raises :class:`~habsom.cli._common.OptionError` for bad options and ``OSError`` when
     ``out`` cannot be written.
     """
     from concurrent.futures import ProcessPoolExecutor
@@ -177,9 +177,9 @@ def run(out: Path, options: Options, *, command: str | None = None) -> int:
     cfg = options.config()
     jobs = options.jobs
     if jobs < 1:
-        raise ValueError(f"--jobs {jobs} must be at least 1")
+        raise OptionError(f"--jobs {jobs} must be at least 1")
     if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out} is a file, not a folder")
+        raise OptionError(f"--out {out} is a file, not a folder")
     out.mkdir(parents=True, exist_ok=True)
     check_outputs([out / "benchmark.json", out / "BENCHMARK.md"], inputs=[options.data])
     n_tasks = cfg.seeds * len(cfg.scenarios)
