@@ -1,9 +1,10 @@
-# habsom: `make run` runs the main job, `make test` the tests and linters (see README).
+# habsom: `make run` runs the main job, `make test` the tests and linters, `make test-all` the
+# slow tests too (see README).
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 
-.PHONY: run test install install-dev system-deps lint bench clean
+.PHONY: run test test-all install install-dev system-deps lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -28,8 +29,19 @@ system-deps:
 	  fi; \
 	fi
 
+PYTEST := $(BIN)/python scripts/cputime.py pytest $(BIN)/python -m pytest -n 2 -p no:cacheprovider
+
+# numba's compiled kernels, kept between runs in the checkout (git-ignored)
+test test-all: export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba-cache
+
+# the tests marked slow (minutes of CPU each, for what faster tests also cover) left out
 test: install-dev system-deps
-	$(BIN)/python -m pytest -n 2 -p no:cacheprovider
+	$(PYTEST) -m "not slow"
+	$(MAKE) lint
+
+# every test (CI)
+test-all: install-dev system-deps
+	$(PYTEST)
 	$(MAKE) lint
 
 lint:
@@ -41,4 +53,4 @@ bench: install-dev
 	$(BIN)/python benchmarks/bench_filter.py
 
 clean:
-	rm -rf $(VENV) build src/*.egg-info
+	rm -rf $(VENV) build src/*.egg-info .numba-cache
