@@ -215,6 +215,10 @@ def test_learned_scale_bookkeeping_matches_step_by_step(
         assert np.array_equal(f._aux, g._aux)
 
 
+# Slow: two fresh interpreters compile every kernel cold (about two minutes of CPU). It checks
+# numba's on-disk cache (one entry per length, reused across processes), not the numbers,
+# which the tests above check for every length in this process.
+@pytest.mark.slow
 def test_each_length_has_its_own_cache_entry(tmp_path: Path) -> None:
     """Kernels for two lengths, compiled in one process and loaded from numba's cache in
     another, in the other order, each give the generic kernels' numbers."""
