@@ -16,7 +16,7 @@ in the paragraph before the span; the marker applies to the next block or span o
     <!-- docs-test: skip needs a robot on the network -->
     <!-- docs-test: slow runs the whole reproduction (about a minute) -->
 
-``skip`` never runs; ``slow`` runs only when ``HABSOM_DOCS_SLOW=1``.
+``skip`` never runs; ``slow`` runs only in the docs tests marked ``slow`` (``make test-all``).
 """
 
 from __future__ import annotations

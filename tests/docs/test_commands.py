@@ -1,14 +1,23 @@
-"""Every command the README and docs show runs as shown, from a fresh copy of the checkout's
-root and from an unrelated folder (see :mod:`tests.docs.extract` for what counts and how a
-page marks a block not to run).
+"""Every command the README and docs show runs as shown (see :mod:`tests.docs.extract` for
+what counts and how a page marks a block not to run).
 
-Each page's commands run in order in one folder, so that a later command finds what an
-earlier one wrote (``--save filter.npz`` then ``--state filter.npz``). The files a page
-names as the user's own (``log.csv``, ``run.bag``, ...) are staged small in both places;
-where a page runs many seeds the test runs fewer (:data:`SMALLER`). Commands of the checkout
-itself (``make``, ``.venv/bin/python scripts/...``, a file of the checkout such as
-``data/ros-laserscan/...``) run from the root only. Commands marked
-``slow`` run with ``HABSOM_DOCS_SLOW=1``.
+Each page's commands run once, in order, in a fresh copy of the checkout's root, so that a
+later command finds what an earlier one wrote (``--save filter.npz`` then ``--state
+filter.npz``). The files a page names as the user's own (``log.csv``, ``run.bag``, ...) are
+staged small; where a page runs many seeds the test runs fewer (:data:`SMALLER`). Python
+blocks run with ``-P``: the folder is not on ``sys.path``, so a block that imported from the
+checkout (``tests``, ``benchmarks``) would fail here as it would for a user elsewhere.
+
+Commands also work from any folder, not only the checkout's root. A command that does not
+name the checkout (:func:`_of_checkout`) reads the user's files and what habsom ships inside
+its install, none of which depends on the folder; what does is a path under a folder the
+checkout happens to have (``--out results/uci``: at the root ``results/`` exists, elsewhere
+the command must make it) and a data set habsom must find from its install (``habsom
+datasets``). Those commands, with the earlier ones of their page that name the same files,
+run a second time from an unrelated folder (:func:`away_from_checkout`).
+
+Commands marked ``slow`` run in tests marked ``slow`` (``make test-all``): each page that has
+some runs again, whole, with them.
 """
 
 from __future__ import annotations
@@ -30,8 +39,8 @@ from tests.docs.extract import Command, extract, pages
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(sys.executable).parent
-SLOW = os.environ.get("HABSOM_DOCS_SLOW") == "1"
 TIMEOUT_S = 240
+SLOW_TIMEOUT_S = 1800  # a whole benchmark or reproduction
 
 #: (pattern, replacement): the smaller run the test makes of a large one, and why.
 SMALLER: list[tuple[re.Pattern[str], str, str]] = [
@@ -89,7 +98,15 @@ def _smaller(text: str) -> tuple[str, list[str]]:
 
 
 #: Commands that never run inside the tests, whatever their mark.
-NEVER = {"make test": "the docs test is itself part of make test"}
+NEVER = {
+    "make test": "the docs test is itself part of make test",
+    "make test-all": "the docs test is itself part of make test-all",
+    # `pip install -e` from the test's copy would point the environment the tests run in at
+    # a temporary folder; what they run after installing runs on its own: `habsom reproduce
+    # --out results` (docs/reproduction.md), `benchmarks/bench_filter.py` (docs/filter.md)
+    "make run": "reinstalls habsom from the copy into the running environment",
+    "make bench": "reinstalls habsom from the copy into the running environment",
+}
 
 
 def _of_checkout(cmd: Command) -> bool:
@@ -104,19 +121,18 @@ def _of_checkout(cmd: Command) -> bool:
 
 def _run(cmd: Command, cwd: Path, env: dict[str, str]) -> str | None:
     """``None`` if the command succeeded, else what went wrong."""
-    if cmd.lang == "python":
-        argv = [sys.executable, "-c", cmd.text]
+    if cmd.lang == "python":  # -P: the folder is not importable (see the module docstring)
+        argv = [sys.executable, "-P", "-c", cmd.text]
         shown = cmd.text.splitlines()[0] + " ..."
     else:
         text, _ = _smaller(cmd.text)
         argv = ["bash", "-e", "-o", "pipefail", "-c", text]
         shown = text
+    limit = SLOW_TIMEOUT_S if cmd.mark == "slow" else TIMEOUT_S
     try:
-        r = subprocess.run(
-            argv, cwd=cwd, env=env, capture_output=True, text=True, timeout=TIMEOUT_S
-        )
+        r = subprocess.run(argv, cwd=cwd, env=env, capture_output=True, text=True, timeout=limit)
     except subprocess.TimeoutExpired:
-        return f"{cmd.where}: `{shown}` ran past {TIMEOUT_S} s"
+        return f"{cmd.where}: `{shown}` ran past {limit} s"
     if r.returncode != 0:
         tail = (r.stderr or r.stdout).strip().splitlines()[-6:]
         return f"{cmd.where}: `{shown}` exited {r.returncode}:\n    " + "\n    ".join(tail)
@@ -139,37 +155,92 @@ def _env(home: Path) -> dict[str, str]:
     return env
 
 
-def runnable(page: str, where: str) -> list[Command]:
-    """The commands of ``page`` that this run executes ``where``, in order, each once."""
+#: The first part of every path in the checkout: ``results``, ``data``, ``README.md``, ...
+TOP = {name.split("/")[0] for name in checkout_files(ROOT)}
+
+_WORD = re.compile(r"""[^\s'"=]+""")
+_QUOTED = re.compile(r"""["']([^"'\s]+)["']""")
+
+
+def _paths(cmd: Command) -> set[str]:
+    """The relative paths ``cmd`` names: words with a ``/`` or a file extension."""
+    words = _QUOTED.findall(cmd.text) if cmd.lang == "python" else _WORD.findall(cmd.text)
+    return {
+        w.rstrip(";,)")
+        for w in words
+        if not w.startswith(("-", "/", "$", "#")) and re.search(r"/|\.[A-Za-z]\w*$", w)
+    }
+
+
+def _depends_on_the_folder(cmd: Command) -> bool:
+    """Names a path under a part of the checkout's root (``results/uci``), or a data set
+    habsom ships (``habsom datasets``): see the module docstring."""
+    under_top = any("/" in p and p.split("/")[0] in TOP for p in _paths(cmd))
+    return under_top or (cmd.lang == "bash" and "habsom datasets" in cmd.text)
+
+
+def away_from_checkout(commands: list[Command]) -> list[Command]:
+    """Those of ``commands`` (a page's, in order, none of the checkout) that run a second time
+    from an unrelated folder: the ones that depend on the folder, and every earlier one that
+    names a path one of those names (``--save f.npz`` before ``--state f.npz``)."""
+    keep = [_depends_on_the_folder(c) for c in commands]
+    named: set[str] = set()
+    for i in reversed(range(len(commands))):
+        if not keep[i] and _paths(commands[i]) & named:
+            keep[i] = True
+        if keep[i]:
+            named |= _paths(commands[i])
+    return [c for c, k in zip(commands, keep, strict=True) if k]
+
+
+def runnable(page: str, where: str, slow: bool = False) -> list[Command]:
+    """The commands of ``page`` that this run executes ``where``, in order, each once;
+    ``slow``: with those marked slow."""
     found = [
         c
         for c in extract(ROOT / page, ROOT)
-        if (c.mark == "run" or (c.mark == "slow" and SLOW))
+        if (c.mark == "run" or (c.mark == "slow" and slow))
         and c.text.split("#")[0].strip() not in NEVER
         and not (where == "elsewhere" and _of_checkout(c))
     ]
     once: dict[str, Command] = {}  # `time habsom reproduce --out results` once is enough
     for c in found:
-        once.setdefault(re.sub(r"^time\s+", "", c.text), c)
-    return list(once.values())
+        shown = c.text.split(" #")[0].strip() if c.lang == "bash" else c.text  # a comment aside
+        once.setdefault(re.sub(r"^time\s+", "", shown), c)
+    commands = list(once.values())
+    return away_from_checkout(commands) if where == "elsewhere" else commands
 
 
-CASES = [(p, w) for p in PAGES for w in ("root", "elsewhere") if runnable(p, w)]
+def _cases() -> list[tuple[str, str, bool]]:
+    cases = []
+    for page in PAGES:
+        for where in ("root", "elsewhere"):
+            fast, full = runnable(page, where), runnable(page, where, slow=True)
+            cases += [(page, where, False)] * bool(fast) + [(page, where, True)] * (full != fast)
+    return cases
+
+
+CASES = _cases()
 
 
 def test_the_pages_show_commands() -> None:
-    assert ("README.md", "root") in CASES and ("README.md", "elsewhere") in CASES
-    assert len(CASES) >= 8
+    assert ("README.md", "root", False) in CASES and ("README.md", "elsewhere", False) in CASES
+    assert sum(not slow for _, _, slow in CASES) >= 8
 
 
-@pytest.mark.parametrize(("page", "where"), CASES)
-def test_page_commands_run_as_shown(page: str, where: str, tmp_path: Path) -> None:
-    commands = runnable(page, where)
+@pytest.mark.parametrize(
+    ("page", "where", "slow"),
+    [
+        pytest.param(*c, id=f"{c[0]}-{c[1]}" + "-slow" * c[2], marks=[pytest.mark.slow] * c[2])
+        for c in CASES
+    ],
+)
+def test_page_commands_run_as_shown(page: str, where: str, slow: bool, tmp_path: Path) -> None:
+    commands = runnable(page, where, slow)
     if where == "root":
         cwd = _checkout_copy(tmp_path / "habsom")
-        venv = ROOT / ".venv"
-        if venv.is_dir():  # `make` and `.venv/bin/...` find the installed environment
-            (cwd / ".venv").symlink_to(venv)
+        if sys.prefix != sys.base_prefix:  # `make`, `.venv/bin/...`: the running environment
+            (cwd / ".venv").symlink_to(sys.prefix)
     else:
         cwd = tmp_path / "elsewhere" / "work"
         cwd.mkdir(parents=True)
@@ -221,3 +292,22 @@ def test_python_reading_a_checkout_file_runs_only_from_the_checkout() -> None:
     own = Command("p.md", 1, "python", 'open("mine/log.csv")\n')
     assert _of_checkout(reads)
     assert not _of_checkout(own)
+
+
+def test_elsewhere_runs_what_depends_on_the_folder_and_what_it_reads() -> None:
+    def bash(text: str) -> Command:
+        return Command("p.md", 1, "bash", text)
+
+    page = [
+        bash("habsom score log.csv --out n.csv --save f.npz"),
+        bash("habsom curves --out fig1.png"),
+        bash("habsom score more.csv --out m.csv --state f.npz --no-learn"),
+        bash("habsom uci --out results/uci --seeds 2"),
+        bash("habsom sim trial A --out mine/trial.csv"),
+        bash('habsom score "$(habsom datasets uci-24)" --out m.csv --state f.npz'),
+    ]
+    assert "results" in TOP and "mine" not in TOP
+    assert away_from_checkout(page) == [page[0], page[2], page[3], page[5]]
+    assert _paths(Command("p.md", 1, "python", 'f.save("results/f.npz"); x = "a b"')) == {
+        "results/f.npz"
+    }
