@@ -7,10 +7,12 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 
 from habsom.io import read_csv
 from habsom.state import load_state
@@ -37,43 +39,50 @@ _STATE = """() => ({
 VIEW_AT = r"view at (http://127\.0\.0\.1:\d+/)"
 
 
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    """One Chromium for the module's tests; each opens its own pages."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        chromium = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+        yield chromium
+        chromium.close()
+
+
 def _start(tmp: Path, *extra: str) -> tuple[subprocess.Popen[str], str]:
     return start(
         [str(HABSOM), "live", str(BAG), "--view", "--view-port", "0", *extra], VIEW_AT, tmp
     )
 
 
-def test_replay_updates_the_page_with_the_stream_s_values(tmp_path: Path) -> None:
-    from playwright.sync_api import sync_playwright
-
+def test_replay_updates_the_page_with_the_stream_s_values(tmp_path: Path, browser: Any) -> None:
     table, state = tmp_path / "v.csv", tmp_path / "s.npz"
     proc, url = _start(tmp_path, "--speed", "2", "--out", str(table), "--state", str(state))
     snaps: list[dict[str, Any]] = []
     try:
         assert listening(int(url.rsplit(":", 1)[1].strip("/"))) == {"127.0.0.1"}
-        with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-            page = browser.new_page(viewport={"width": 1300, "height": 820})
-            page.goto(url)
-            page.wait_for_function("window.habsom.frames.length > 0", timeout=60_000)
-            deadline = time.monotonic() + 60
-            while time.monotonic() < deadline:
-                snap = page.evaluate(_STATE)
-                if snap["ended"]:
-                    break
-                snaps.append(snap)
-                time.sleep(0.7)
-            page.wait_for_function("window.habsom.ended", timeout=60_000)
-            final = page.evaluate(_STATE)
-            frames = page.evaluate("window.habsom.frames")
-            page.screenshot(path=str(tmp_path / "view.png"))
-            # the slider shows any presentation of the finished run
-            page.evaluate(
-                "() => { const s = document.getElementById('slider'); s.value = '100';"
-                " s.dispatchEvent(new Event('input')); }"
-            )
-            at100 = page.evaluate(_STATE)
-            browser.close()
+        page = browser.new_page(viewport={"width": 1300, "height": 820})
+        page.goto(url)
+        page.wait_for_function("window.habsom.frames.length > 0", timeout=60_000)
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            snap = page.evaluate(_STATE)
+            if snap["ended"]:
+                break
+            snaps.append(snap)
+            time.sleep(0.7)
+        page.wait_for_function("window.habsom.ended", timeout=60_000)
+        final = page.evaluate(_STATE)
+        frames = page.evaluate("window.habsom.frames")
+        page.screenshot(path=str(tmp_path / "view.png"))
+        # the slider shows any presentation of the finished run
+        page.evaluate(
+            "() => { const s = document.getElementById('slider'); s.value = '100';"
+            " s.dispatchEvent(new Event('input')); }"
+        )
+        at100 = page.evaluate(_STATE)
+        page.close()
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=60) == 0
     finally:
@@ -109,9 +118,9 @@ def _serve(tmp: Path, *args: str) -> tuple[subprocess.Popen[str], str]:
     return start([str(HABSOM), "view", *args, "--port", "0"], VIEW_AT, tmp)
 
 
-def test_view_of_a_finished_log_and_of_a_score_output_has_a_slider(tmp_path: Path) -> None:
-    from playwright.sync_api import sync_playwright
-
+def test_view_of_a_finished_log_and_of_a_score_output_has_a_slider(
+    tmp_path: Path, browser: Any
+) -> None:
     table, scored = tmp_path / "n.csv", tmp_path / "n.mcap"
     for out in (table, scored):
         r = subprocess.run(
@@ -121,20 +130,18 @@ def test_view_of_a_finished_log_and_of_a_score_output_has_a_slider(tmp_path: Pat
     want = read_csv(table).column("novelty")
     procs = [_serve(tmp_path, str(BAG)), _serve(tmp_path, str(scored))]
     try:
-        with sync_playwright() as pw:
-            browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-            got = []
-            for _, url in procs:
-                page = browser.new_page()
-                page.goto(url)
-                page.wait_for_function("window.habsom.ended", timeout=60_000)
-                assert page.is_visible("#slider")
-                page.evaluate(
-                    "() => { const s = document.getElementById('slider'); s.value = '50';"
-                    " s.dispatchEvent(new Event('input')); }"
-                )
-                got.append((page.evaluate(_STATE), page.evaluate("window.habsom.frames")))
-            browser.close()
+        got = []
+        for _, url in procs:
+            page = browser.new_page()
+            page.goto(url)
+            page.wait_for_function("window.habsom.ended", timeout=60_000)
+            assert page.is_visible("#slider")
+            page.evaluate(
+                "() => { const s = document.getElementById('slider'); s.value = '50';"
+                " s.dispatchEvent(new Event('input')); }"
+            )
+            got.append((page.evaluate(_STATE), page.evaluate("window.habsom.frames")))
+            page.close()
     finally:
         for proc, _ in procs:
             proc.send_signal(signal.SIGTERM)
