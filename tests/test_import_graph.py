@@ -116,11 +116,20 @@ def test_no_import_cycle() -> None:
 
 
 def test_every_module_imports_alone() -> None:
-    """Each module imported first, in a fresh interpreter state for the package."""
+    """Each module imported first, in a fresh interpreter state for the package.
+
+    Importing ``habsom.a.b`` first imports ``habsom.a`` first; where that import has loaded
+    ``habsom.a.b`` already, importing ``habsom.a.b`` first runs exactly the same code, checked
+    with ``habsom.a`` (names sort parents first), and is not run again."""
     code = (
         "import importlib, sys\n"
         "failed = []\n"
+        "loaded = {}  # module -> the package's modules loaded by importing it first\n"
         f"for name in {sorted(MODULES)!r}:\n"
+        "    parent = name.rpartition('.')[0]\n"
+        "    if name in loaded.get(parent, ()):\n"
+        "        loaded[name] = loaded[parent]\n"
+        "        continue\n"
         "    for m in [m for m in sys.modules if m == 'habsom' or m.startswith('habsom.')]:\n"
         "        del sys.modules[m]\n"
         "    try:\n"
@@ -129,6 +138,8 @@ def test_every_module_imports_alone() -> None:
         "        if 'partially initialized' in str(exc) or exc.name in (None, name) "
         "or (exc.name or '').startswith('habsom'):\n"
         "            failed.append(f'{name}: {exc}')\n"
+        "        continue\n"
+        "    loaded[name] = {m for m in sys.modules if m == 'habsom' or m.startswith('habsom.')}\n"
         "print('\\n'.join(failed))\n"
         "sys.exit(1 if failed else 0)\n"
     )
