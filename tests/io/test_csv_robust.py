@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 from habsom.cli.app import app
 from habsom.errors import InputError
 from habsom.io import ReadOptions, read_log
-from habsom.io.csv import MAX_COLUMNS, CsvSink, iter_tables, read_csv
+from habsom.io.csv import MAX_COLUMNS, TableWriter, iter_tables, read_csv
 from habsom.io.csvlog import iter_blocks, select_columns
 
 runner = CliRunner()
@@ -235,7 +235,7 @@ def test_blocks_read_the_same_numbers_as_the_whole_file(tmp_path: Path) -> None:
 def test_a_sink_that_fails_leaves_the_target(tmp_path: Path) -> None:
     t = tmp_path / "o.csv"
     t.write_text("old\n")
-    with pytest.raises(RuntimeError), CsvSink(t, ["a"]) as sink:
+    with pytest.raises(RuntimeError), TableWriter(t, ["a"]) as sink:
         sink.write({"a": [1.0]})
         raise RuntimeError
     assert t.read_text() == "old\n"

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from habsom.models.registry import make_model
 from habsom.pipeline import ScoreConfig, check_outputs, score_log, write_outputs
-from habsom.scoring import exact_median, score_file, streams
+from habsom.pipeline import exact_median, score_file, streams
 
 ROWS = 37  # scans per block: the logs below span many blocks
 

@@ -91,3 +91,154 @@ def pick(new: Any, old: Any, new_name: str, old_name: str) -> Any:
     if new is not None and old is not None:
         raise typer.BadParameter(f"give {new_name} or {old_name}, not both")
     return new if new is not None else old
+
+
+# ---------------------------------------------------------------------------------------
+# Run options shared by score, live and view: declared once, each an Annotated alias.
+# ---------------------------------------------------------------------------------------
+
+from pathlib import Path  # noqa: E402
+
+from habsom import defaults  # noqa: E402
+from habsom.core.protocol import NOVELTY_READOUTS  # noqa: E402
+from habsom.timebase import TimeBase  # noqa: E402
+
+NoveltyChoice = Enum("NoveltyChoice", {k: k for k in NOVELTY_READOUTS}, type=str)  # type: ignore[misc]
+SOM = ModelChoice(defaults.MODEL)
+
+Threshold = Annotated[float, typer.Option(metavar="T", help="Novelty flagged novel from here up.")]
+Sectors = Annotated[
+    int, typer.Option(min=1, metavar="N", help="Sectors a LaserScan is reduced to.")
+]
+OdomTopic = Annotated[
+    str | None,
+    typer.Option(metavar="TOPIC", help="nav_msgs/Odometry topic (default: the only one)."),
+]
+Ring = Annotated[
+    int | None,
+    typer.Option(min=1, metavar="N", help="Resample a full sensor ring by angle onto this many."),
+]
+EveryM = Annotated[
+    float | None,
+    typer.Option(
+        "--every-m",
+        metavar="M",
+        help="Present one scan per this many metres of travel (needs odometry).",
+    ),
+]
+EveryK = Annotated[int, typer.Option(min=1, metavar="K", help="Else present every k-th scan.")]
+TimeBaseOpt = Annotated[
+    TimeBase,
+    typer.Option(
+        "--time-base",
+        help="Unit of the --tau-* options (converted with --rate-hz, or --every-m / the odometry).",
+    ),
+]
+RateHz = Annotated[
+    float | None,
+    typer.Option(
+        "--rate-hz",
+        metavar="HZ",
+        help="Presentations per second (default: measured from the times).",
+    ),
+]
+TauWinner = Annotated[
+    float | None,
+    typer.Option(
+        metavar="TAU", help=tau_help("tau_winner", "Winner's time constant"), show_default=False
+    ),
+]
+TauNeighbour = Annotated[
+    float | None,
+    typer.Option(
+        metavar="TAU",
+        help=tau_help("tau_neighbour", "Neighbours' time constant"),
+        show_default=False,
+    ),
+]
+TauRecover = Annotated[
+    float | None,
+    typer.Option(
+        metavar="TAU",
+        help=tau_help("tau_recover", "Forgetting (recovery) time constant"),
+        show_default=False,
+    ),
+]
+Model = Annotated[
+    ModelChoice,
+    typer.Option(
+        help="Model of a fresh run: som (the paper's map) or gwr (grows when required); "
+        "a saved one (--state) keeps its own.",
+        rich_help_panel=MAP_PANEL,
+    ),
+]
+Novelty = Annotated[
+    NoveltyChoice | None,
+    typer.Option(
+        help="Readout: efficacy (the paper's: the winner's habituation), mismatch (how "
+        "badly the winner matches) or combined (novel when either says so). [default: "
+        f"the model's own; fresh: {DEFAULTS['novelty']}]",
+        show_default=False,
+        rich_help_panel=MAP_PANEL,
+    ),
+]
+Seed = Annotated[int, typer.Option(metavar="N", help="Seed of a fresh filter's weights.")]
+Learn = Annotated[bool, typer.Option("--learn/--no-learn", help="Learn while scoring.")]
+Forget = Annotated[bool, typer.Option("--forget/--no-forget", help="Let unused units recover.")]
+Hidden = Annotated[float | None, typer.Option(hidden=True)]
+MaybePath = Path | None
+
+
+#: Parameters of the commands named as the options of ScoreConfig.
+_SAME_NAME = frozenset(
+    [
+        "odom_topic",
+        "sectors",
+        "time_column",
+        "ring",
+        "every_k",
+        "time_base",
+        "tau_winner",
+        "tau_neighbour",
+        "tau_recover",
+        "rows",
+        "cols",
+        "state",
+        "seed",
+        "learn",
+        "forget",
+        "threshold",
+        "copy_topics",
+        "plot",
+        "save",
+    ]
+)
+
+
+def run_config(p: dict[str, Any], **extra: Any) -> Any:
+    """The :class:`~habsom.pipeline.ScoreConfig` of a command's parameters ``p`` (its
+    ``locals()``), for the options it has; ``extra`` set on top."""
+    from habsom.pipeline import ScoreConfig
+
+    kw: dict[str, Any] = {k: v for k, v in p.items() if k in _SAME_NAME}
+    if "fmt" in p:
+        kw["fmt"] = p["fmt"].value
+    if "topic" in p or "scan_topic" in p:
+        kw["topics"] = tuple(p.get("topic") or p.get("scan_topic") or ())
+    if "range_columns" in p:
+        kw["range_columns"] = tuple(p["range_columns"] or ())
+    if p.get("ranges") is not None:
+        kw["kind"] = "ranges" if p["ranges"] else "inputs"
+    kw["every_m"] = pick(p.get("every_m"), p.get("every_alias"), "--every-m", "--every")
+    kw["rate"] = pick(p.get("rate_hz"), p.get("rate_alias"), "--rate-hz", "--rate")
+    max_range = pick(p.get("max_range_m"), p.get("max_range_alias"), "--max-range-m", "--max-range")
+    if max_range is not None:
+        kw["max_range"] = max_range
+    if "model" in p:
+        kw["model"] = p["model"].value
+    if p.get("novelty") is not None:
+        kw["novelty"] = p["novelty"].value
+    given = {k: p.get(k) for k in ("eta", "eta_neighbour", "radius", "alpha", "y0")}
+    kw["model_params"] = filter_params(**given)
+    kw.update(extra)
+    return ScoreConfig(**kw)

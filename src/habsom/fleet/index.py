@@ -98,7 +98,14 @@ def config_fingerprint(config: Any) -> str:
     """A short hash of every option that changes a log's numbers (outputs left out), and of
     the bytes of the state file the run starts from."""
     skip = {"out", "plot", "save"}
-    d = {f.name: getattr(config, f.name) for f in fields(config) if f.name not in skip}
+    flat = (
+        config.options()
+        if hasattr(config, "options")
+        else {f.name: getattr(config, f.name) for f in fields(config)}
+    )
+    # the model's parameters hash under their first name, so older folders stay valid
+    d = {("filter_params" if k == "model_params" else k): v for k, v in flat.items()}
+    d = {k: v for k, v in d.items() if k not in skip}
     text = json.dumps(d, sort_keys=True, default=str)
     h = hashlib.sha256(text.encode())
     if config.state is not None:

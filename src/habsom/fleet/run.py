@@ -7,11 +7,12 @@ process pool, on a Dask worker of this machine or on one of another machine.
 
 from __future__ import annotations
 
+import contextlib
 import glob
 import os
 import time
-from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import Executor, Future, as_completed
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -32,7 +33,15 @@ from habsom.fleet.index import (
 )
 from habsom.pipeline import ScoreConfig
 
-__all__ = ["FleetRun", "expand_paths", "mode_of", "score_many", "score_one"]
+__all__ = [
+    "FleetRun",
+    "expand_paths",
+    "is_fleet",
+    "mode_of",
+    "run_fleet",
+    "score_many",
+    "score_one",
+]
 
 Progress = Callable[[int, int], None]
 #: Least seconds between two rewrites of ``index.json`` while a run goes on.
@@ -262,3 +271,85 @@ def score_many(
                 last = time.monotonic()
     final = index()
     return FleetRun(final, todo, write_index(folder, final))
+
+
+def is_fleet(specs: Sequence[str], out: Path) -> bool:
+    """Whether ``habsom score`` was asked for many logs: several paths, a glob, an
+    ``@list``, or an ``out`` that is a folder (or has no file suffix)."""
+    if len(specs) != 1:
+        return True
+    s = specs[0]
+    if s.startswith("@") or glob.has_magic(s):
+        return True
+    return out.is_dir() or out.suffix == ""
+
+
+@contextlib.contextmanager
+def executor_for(
+    dask: bool = False, scheduler: str | None = None, workers: int | None = None
+) -> Iterator[Executor | None]:
+    """The executor of a fleet run: a Dask scheduler's, a local Dask cluster's, a process
+    pool of ``workers`` (default: one per core), or ``None`` (this process) for one worker."""
+    if dask or scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ImportError("dask needs Dask: pip install 'habsom[dask]'") from None
+        if scheduler:
+            with Client(scheduler) as client:
+                yield client.get_executor(pure=False)
+            return
+        from habsom.fleet.cluster import local_client
+
+        with local_client(workers or os.cpu_count() or 1) as local:
+            yield local.get_executor(pure=False)
+        return
+    n = workers or os.cpu_count() or 1
+    if n == 1:
+        yield None  # in this process
+        return
+    with ProcessPoolExecutor(max_workers=n) as pool:
+        yield pool
+
+
+def run_fleet(
+    specs: Sequence[str],
+    config: ScoreConfig,
+    out_dir: Path,
+    *,
+    dask: bool = False,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    top: int = 10,
+    redo: bool = False,
+    progress: Progress | None = None,
+) -> tuple[FleetRun, Path, int]:
+    """Score many logs into ``out_dir`` (see :func:`score_many`, on :func:`executor_for`'s
+    executor) and write the fleet report there.
+
+    Returns
+    -------
+    run : FleetRun
+    report : Path
+        The report written.
+    n_logs : int
+        Logs named by ``specs``.
+
+    Raises
+    ------
+    ValueError
+        Options a fleet run does not take (``save``, ``plot``), or an ``out_dir`` that is a
+        file.
+    """
+    from habsom.fleet.report import write_report
+
+    if config.output.save is not None:
+        raise ValueError("save: a fleet run keeps no per-log model; score one log to save it")
+    if config.output.plot is not None:
+        raise ValueError("plot: a fleet run draws DIR/fleet.png; drop plot")
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ValueError(f"out {out_dir}: many logs need a folder, and this is a file")
+    logs = expand_paths(specs)
+    with executor_for(dask, scheduler, workers) as ex:
+        run = score_many(logs, config, out_dir=out_dir, executor=ex, redo=redo, progress=progress)
+    return run, write_report(out_dir, top=top), len(logs)

@@ -17,7 +17,7 @@ what they mean, is :mod:`habsom.io.csvlog`'s job. The rules, for every reader he
 - At most :data:`MAX_COLUMNS` columns: a wider file is refused at its first line.
 
 :func:`iter_tables` reads a file in blocks of rows with flat memory, however long it is;
-:func:`read_csv` is the same blocks joined. :class:`CsvSink` writes rows block by block
+:func:`read_csv` is the same blocks joined. :class:`TableWriter` writes rows block by block
 into one atomic file.
 """
 
@@ -42,8 +42,8 @@ __all__ = [
     "BLOCK_ROWS",
     "MAX_COLUMNS",
     "SNIFF_ROWS",
-    "CsvSink",
     "Table",
+    "TableWriter",
     "iter_tables",
     "read_csv",
     "write_csv",
@@ -309,11 +309,11 @@ def write_csv(
     columns: Mapping[str, Sequence[object] | NDArray[np.generic]],
 ) -> None:
     """Write equal-length columns to ``path`` atomically (temporary file, then rename)."""
-    with CsvSink(path, list(columns)) as sink:
+    with TableWriter(path, list(columns)) as sink:
         sink.write(columns)
 
 
-class CsvSink:
+class TableWriter:
     """A CSV file written block by block, atomically: it appears whole on :meth:`close`.
 
     Use as a context manager; on an error inside, the target is left as it was.
@@ -322,7 +322,7 @@ class CsvSink:
     --------
     >>> import tempfile, pathlib
     >>> d = pathlib.Path(tempfile.mkdtemp())
-    >>> with CsvSink(d / "n.csv", ["t", "novelty"]) as sink:
+    >>> with TableWriter(d / "n.csv", ["t", "novelty"]) as sink:
     ...     sink.write({"t": [0.0, 0.1], "novelty": [1.0, 0.7]})
     >>> (d / "n.csv").read_text().splitlines()
     ['t,novelty', '0.0,1.0', '0.1,0.7']
@@ -334,7 +334,7 @@ class CsvSink:
         self._tmp: Path | None = None
         self._fh: io.TextIOWrapper | None = None
 
-    def __enter__(self) -> CsvSink:
+    def __enter__(self) -> TableWriter:
         self._tmp = self._atomic.__enter__()
         self._fh = self._tmp.open("w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._fh)

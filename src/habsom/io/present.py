@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from habsom.errors import InputError
 from habsom.io.log import ScanLog
 
-__all__ = ["Presentation", "Presented", "Presenter", "present"]
+__all__ = ["PathLength", "Presentation", "Presented", "Presenter", "present"]
 
 
 @dataclass
@@ -85,9 +85,9 @@ class Presenter:
 
     def __init__(self, *, every_m: float | None = None, every_k: int = 1) -> None:
         if every_m is not None and not every_m > 0:
-            raise InputError(f"--every-m must be a positive distance in metres, got {every_m}")
+            raise InputError(f"every_m must be a positive distance in metres, got {every_m}")
         if every_k < 1:
-            raise InputError(f"--every-k must be >= 1, got {every_k}")
+            raise InputError(f"every_k must be >= 1, got {every_k}")
         self.every_m = every_m
         self.every_k = every_k
         self.n_scans = 0
@@ -121,8 +121,8 @@ class Presenter:
         i = self.n_scans
         if self.every_m is not None and s is None:
             raise InputError(
-                "--every-m needs odometry (x, y or distance_m columns, or a nav_msgs/Odometry "
-                "topic) and this log has none; use --every-k to present every k-th scan"
+                "every_m needs odometry (x, y or distance_m columns, or a nav_msgs/Odometry "
+                "topic) and this log has none; use every_k to present every k-th scan"
             )
         if s is not None:
             self._s = s
@@ -146,6 +146,60 @@ class Presenter:
         self._mark = mark
         return Presentation(mean, i, stamp_ns, s)
 
+    def block(
+        self, inputs: NDArray[np.float64], distance_m: NDArray[np.float64] | None = None
+    ) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """Present consecutive scans at once: the rows presented (within the block) and the
+        inputs presented, the same as :meth:`feed` row by row.
+
+        Parameters
+        ----------
+        inputs : ndarray, shape (n, dim)
+        distance_m : ndarray, shape (n,), optional
+            The path length at each scan (see :class:`PathLength`); needed by ``every_m``.
+        """
+        lo, n = self.n_scans, len(inputs)
+        if self.every_m is None:  # every k-th scan, counted over the blocks, without a loop
+            idx = np.arange((-lo) % self.every_k, n, self.every_k, dtype=np.int64)
+            self.n_scans += n
+            return idx, inputs[idx]
+        if distance_m is None:
+            self.feed(inputs[0])  # refuses with the way out named
+        assert distance_m is not None
+        keep: list[int] = []
+        rows: list[NDArray[np.float64]] = []
+        for i in range(n):
+            got = self.feed(inputs[i], distance_m=float(distance_m[i]))
+            if got is not None:
+                keep.append(i)
+                rows.append(got.inputs)
+        shown = np.array(rows) if rows else np.empty((0, inputs.shape[1]))
+        return np.array(keep, dtype=np.int64), shown
+
+
+class PathLength:
+    """The path length of consecutive blocks of a log, as :meth:`ScanLog.path_length` gives
+    it for the whole log (the same sums, in the same order)."""
+
+    def __init__(self) -> None:
+        self._s: float | None = None
+        self._xy: NDArray[np.float64] | None = None
+
+    def of(self, log: ScanLog) -> NDArray[np.float64] | None:
+        """The path length at each scan of the next block (``None``: no odometry)."""
+        if log.distance_m is not None:
+            return log.distance_m
+        if log.xy is None:
+            return None
+        xy = log.xy if self._xy is None else np.vstack([self._xy, log.xy])
+        steps = np.hypot(*np.diff(xy, axis=0).T)
+        start = [0.0] if self._s is None else [self._s]
+        s = np.cumsum(np.concatenate([start, steps]))  # sequential: the whole log's sums
+        s = s if self._s is None else s[1:]
+        self._s, self._xy = float(s[-1]), log.xy[-1:]
+        out: NDArray[np.float64] = s
+        return out
+
 
 def present(
     inputs: NDArray[np.float64],
@@ -154,7 +208,8 @@ def present(
     every_m: float | None = None,
     every_k: int = 1,
 ) -> Presented:
-    """Choose (and, by distance, average) the scans to present (see :class:`Presenter`).
+    """Choose (and, by distance, average) the scans of a whole log to present: one
+    :meth:`Presenter.block` (see :class:`Presenter`).
 
     Parameters
     ----------
@@ -175,24 +230,8 @@ def present(
     >>> p.inputs[:, 0].tolist(), p.index.tolist()
     ([0.0, 2.0, 4.0], [0, 3, 4])
     """
-    presenter = Presenter(every_m=every_m, every_k=every_k)
     s = log.path_length()
-    if every_m is not None:
-        if s is None:
-            presenter.feed(inputs[0])  # refuses with the way out named
-        assert s is not None
-        keep: list[int] = []
-        rows: list[NDArray[np.float64]] = []
-        for i in range(len(inputs)):
-            got = presenter.feed(inputs[i], distance_m=float(s[i]))
-            if got is not None:
-                keep.append(got.index)
-                rows.append(got.inputs)
-        idx = np.array(keep, dtype=np.int64)
-        X = np.array(rows)
-    else:  # every k-th scan: what Presenter(every_k=k) keeps, without a loop
-        idx = np.arange(0, len(inputs), every_k, dtype=np.int64)
-        X = inputs[idx]
+    idx, X = Presenter(every_m=every_m, every_k=every_k).block(inputs, s)
     stamp = None if log.stamp_ns is None else log.stamp_ns[idx]
     dist = None if s is None else s[idx]
     return Presented(np.ascontiguousarray(X), idx, stamp, dist)

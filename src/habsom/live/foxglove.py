@@ -24,13 +24,14 @@ from habsom import defaults
 from habsom.io.mcap_out import CHANNELS, Record, msgdef, ros2_store
 from habsom.io.stream import Scan
 from habsom.live.messages import LASER
-from habsom.live.scorer import LiveResult
-from habsom.live.sinks import live_records
+from habsom.sinks.base import Block, SinkBase
+from habsom.sinks.mcap import live_records
 
 if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
+    from habsom.sinks import SinkContext
 
-__all__ = ["DEFAULT_PORT", "SCAN_TOPIC", "FoxgloveSink", "layout_json", "scan_message"]
+__all__ = ["DEFAULT_PORT", "SCAN_TOPIC", "FoxgloveSink", "layout_json", "make", "scan_message"]
 
 #: The port Foxglove connects to by default.
 DEFAULT_PORT = 8765
@@ -67,7 +68,7 @@ def scan_message(
     )
 
 
-class FoxgloveSink:
+class FoxgloveSink(SinkBase):
     """Serve every result (and the scans it came from) to Foxglove over WebSocket.
 
     Parameters
@@ -146,22 +147,42 @@ class FoxgloveSink:
         data = bytes(ros2_store().serialize_cdr(msg, LASER))
         self._channels[SCAN_TOPIC].log(data, log_time=max(int(t), 0))
 
-    def write(self, result: LiveResult) -> None:
-        """Serve one result."""
-        model = self._model()
-        eff = None
-        now = time.monotonic()
-        if model is not None and now - self._last_eff >= self.efficacy_every_s:
-            eff = getattr(model, "efficacy", None)
-            self._last_eff = now
-        for rec in live_records(result, efficacy=eff):
-            self._log(rec)
+    def write(self, block: Block) -> None:
+        """Serve the results."""
+        for result in block.rows():
+            model = self._model()
+            eff = None
+            now = time.monotonic()
+            if model is not None and now - self._last_eff >= self.efficacy_every_s:
+                eff = getattr(model, "efficacy", None)
+                self._last_eff = now
+            for rec in live_records(result, efficacy=eff):
+                self._log(rec)
 
-    def close(self) -> None:
+    def close(self, model: NoveltyModel | None = None) -> None:
         """Stop the server; idempotent."""
         if self._server is not None:
             self._server.stop()
             self._server = None
+
+
+def make(context: SinkContext) -> FoxgloveSink | None:
+    """A live run's Foxglove server, where it is asked for."""
+    live = context.live
+    if live is None or not live.foxglove:
+        return None
+    fox = FoxgloveSink(
+        live.model,
+        host=live.host,
+        port=live.foxglove_port,
+        angles=live.angles,
+        max_range=context.config.present.max_range,
+    )
+    live.notes.append(
+        f"serving Foxglove on ws://{live.host}:{fox.port} (open it in Foxglove: "
+        "Open connection, Foxglove WebSocket)"
+    )
+    return fox
 
 
 def layout_json(*, threshold: float = defaults.THRESHOLD) -> str:

@@ -20,7 +20,7 @@ from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import FrameType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,7 +28,7 @@ from habsom import defaults
 from habsom.io.stream import Scan, ScanStream
 from habsom.live.messages import LASER, ODOMETRY, RANGE
 from habsom.live.scorer import LiveResult, LiveScorer
-from habsom.live.sinks import McapRecorder, Sink
+from habsom.sinks.base import Block, Schema, Sink
 
 if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
@@ -45,6 +45,8 @@ __all__ = [
 ]
 
 logger = logging.getLogger("habsom.live")
+#: What a live result holds: a time (0 where a source has no clock), no path length column.
+_SCHEMA = Schema(has_time=True, has_distance=False)
 
 
 class ReplaySource:
@@ -70,7 +72,7 @@ class ReplaySource:
         sleep: Callable[[float], None] = time.sleep,
     ) -> None:
         if speed is not None and not speed > 0:
-            raise ValueError(f"--speed must be positive, got {speed}")
+            raise ValueError(f"speed must be positive, got {speed}")
         self.stream = stream
         self.speed = speed
         self.clock = clock
@@ -167,7 +169,7 @@ class StateKeeper:
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         if not every_s > 0:
-            raise ValueError(f"--save-every must be a positive number of seconds, got {every_s}")
+            raise ValueError(f"save_every must be a positive number of seconds, got {every_s}")
         self.path = None if path is None else Path(path)
         self.every_s = every_s
         self.clock = clock
@@ -252,7 +254,6 @@ def run(
     scorer: LiveScorer,
     *,
     sinks: Sequence[Sink] = (),
-    recorder: McapRecorder | None = None,
     keeper: StateKeeper | None = None,
     stop: threading.Event | None = None,
     max_results: int | None = None,
@@ -262,32 +263,31 @@ def run(
 ) -> LiveStats:
     """Run until the source ends, ``stop`` is set, or a limit is reached; save; return stats.
 
-    Sinks and the recorder are closed, and the state saved, however the loop ends.
+    Every sink (:mod:`habsom.sinks`) sees every input (``observe``) and takes every result
+    as a block of one; the sinks are closed with the model, and the state saved, however the
+    loop ends.
     """
     stats = LiveStats()
     t0 = time.monotonic()
     stop = stop or threading.Event()
+    for sink in sinks:
+        sink.open(_SCHEMA)
     try:
         while not stop.is_set():
             for item in source.receive(poll_s):
-                for sink in sinks:  # a sink that shows the inputs too (Foxglove, the view)
-                    observe = getattr(sink, "observe", None)
-                    if observe is not None:
-                        observe(item)
+                for sink in sinks:
+                    sink.observe(item)
                 if isinstance(item, Scan):
                     result = scorer.feed_scan(item, recv_ns=time.monotonic_ns())
                 else:
-                    if recorder is not None:
-                        recorder.message(item.topic, item.msgtype, item.data, _time_of(item))
                     result = scorer.feed(item)
                 if result is None:
                     continue
+                block = Block.of(result)
                 for sink in sinks:
-                    sink.write(result)
+                    sink.write(block)
                 if result.recv_ns is not None:
                     stats.latency_ns.append(time.monotonic_ns() - result.recv_ns)
-                if recorder is not None:
-                    recorder.write(result)
                 stats.results += 1
                 if on_result is not None:
                     on_result(result)
@@ -307,16 +307,5 @@ def run(
                 keeper.save(scorer.model)
         finally:
             for sink in sinks:
-                sink.close()
-            if recorder is not None:
-                recorder.close(scorer.model)
+                sink.close(scorer.model)
     return stats
-
-
-def _time_of(msg: Any) -> int:
-    from habsom.live.messages import stamp_ns
-
-    try:
-        return stamp_ns(msg.data, time.time_ns())
-    except ValueError:
-        return time.time_ns()

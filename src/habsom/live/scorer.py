@@ -29,6 +29,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable, Hashable
 from dataclasses import dataclass, field
+from dataclasses import replace as _replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -50,7 +51,7 @@ from habsom.live.messages import (
     range_reading,
     stamp_ns,
 )
-from habsom.pipeline import ScoreConfig, StreamScorer
+from habsom.pipeline import ScoreConfig, Scored, StreamScorer
 
 if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
@@ -67,38 +68,9 @@ class ModelMismatchError(ValueError):
     """The model cannot take the stream's scans at all (a saved model of another size)."""
 
 
-@dataclass(frozen=True)
-class LiveResult:
-    """The model's answer to one presented scan.
-
-    Attributes
-    ----------
-    novelty : float
-    winner : int
-    novel : bool
-        ``novelty >= threshold``.
-    stamp_ns : int
-        The scan's time (its header stamp).
-    recv_ns : int, optional
-        When the message that made it was received (``time.monotonic_ns()``), if known.
-    inputs : ndarray of float64
-        What the model saw.
-    index : int
-        Scans fed since the stream (re)started.
-    distance_m : float, optional
-    winner_distance : float, optional
-        ``|x - w_c|``, the inputs' distance to the winner, where the model reports it.
-    """
-
-    novelty: float
-    winner: int
-    novel: bool
-    stamp_ns: int
-    recv_ns: int | None
-    inputs: NDArray[np.float64]
-    index: int
-    distance_m: float | None = None
-    winner_distance: float | None = None
+#: The model's answer to one presented scan: the record the pipeline gives (its ``stamp_ns``
+#: is the scan's time, 0 where a source has no clock; ``novel`` by the scorer's threshold).
+LiveResult = Scored
 
 
 @dataclass
@@ -160,8 +132,8 @@ class LiveScorer:
     ) -> None:
         self._factory = None if hasattr(model, "step") else model
         self.model: NoveltyModel | None = None if self._factory else model  # type: ignore[assignment]
-        self.config = config
         self.threshold = float(threshold)
+        self.config = _replace(config, threshold=self.threshold)
         self.scan_topics = tuple(scan_topics)
         self.counts = LiveCounts()
         #: What assembled scans hold (``feed_scan``): ranges (m) or inputs.
@@ -282,19 +254,10 @@ class LiveScorer:
             self._stream = StreamScorer(
                 self.model, self.config, kind=self.scan_kind, angles=self._angles
             )
-        got = self._stream.feed(scan)
+        got = self._stream.feed(scan, recv_ns=recv_ns)
         if got is None:
             return None
         self.counts.scored += 1
-        distance = getattr(self.model, "last_distance", None)
-        return LiveResult(
-            got.novelty,
-            got.winner,
-            got.novelty >= self.threshold,
-            (scan.stamp_ns or 0) if got.stamp_ns is None else got.stamp_ns,
-            recv_ns,
-            got.inputs,
-            got.index,
-            got.distance_m,
-            None if distance is None else float(distance),
-        )
+        if got.stamp_ns is None:  # a source without a clock
+            got = _replace(got, stamp_ns=scan.stamp_ns or 0)
+        return got

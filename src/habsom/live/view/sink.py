@@ -12,13 +12,14 @@ from numpy.typing import NDArray
 from habsom import defaults
 from habsom.io.stream import Scan
 from habsom.live.messages import LASER
-from habsom.live.scorer import LiveResult
+from habsom.sinks.base import Block, SinkBase
 
 if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
     from habsom.live.view.server import ViewServer
+    from habsom.sinks import SinkContext
 
-__all__ = ["ViewSink", "map_frame", "map_header", "scan_frame"]
+__all__ = ["ViewSink", "make", "map_frame", "map_header", "scan_frame"]
 
 
 def _finite(a: NDArray[np.float64]) -> list[float | None]:
@@ -68,7 +69,7 @@ def scan_frame(ranges: NDArray[np.float64], angles: NDArray[np.float64] | None) 
     return {"theta": _finite(np.degrees(a)), "r": _finite(r)}
 
 
-class ViewSink:
+class ViewSink(SinkBase):
     """Feed every result of a live run to a :class:`ViewServer`.
 
     Parameters
@@ -111,16 +112,21 @@ class ViewSink:
                 return
             self._scan = scan_frame(values, angles)
 
-    def write(self, result: LiveResult) -> None:
-        """Publish one frame: the result, the scan it came from, the map now."""
+    def write(self, block: Block) -> None:
+        """Publish one frame per result: the result, the scan it came from, the map now."""
+        for result in block.rows():
+            self._frame(result)
+
+    def _frame(self, result: Any) -> None:
+        stamp = int(result.stamp_ns or 0)
         if self._t0 is None:
-            self._t0 = result.stamp_ns
+            self._t0 = stamp
         self.server.publish(
             {
                 "type": "frame",
                 "i": self._n,
-                "t": (result.stamp_ns - self._t0) / 1e9,
-                "stamp_ns": int(result.stamp_ns),
+                "t": (stamp - self._t0) / 1e9,
+                "stamp_ns": stamp,
                 "d": _finite(np.array([result.distance_m]))[0]
                 if result.distance_m is not None
                 else None,
@@ -133,6 +139,26 @@ class ViewSink:
         )
         self._n += 1
 
-    def close(self) -> None:
+    def close(self, model: NoveltyModel | None = None) -> None:
         """Tell the pages the run is over."""
         self.server.finish()
+
+
+def make(context: SinkContext) -> ViewSink | None:
+    """A live run's browser page, where it is asked for (its server is closed by the run)."""
+    live = context.live
+    if live is None or not live.view:
+        return None
+    from habsom.live.view.server import ViewServer
+
+    c = context.config
+    header = {
+        "threshold": c.output.threshold,
+        "max_range": c.present.max_range,
+        "x": "distance" if c.present.every_m is not None else "time",
+    }
+    page = ViewServer(header, host=live.host, port=live.view_port)
+    live.opened.append(page)
+    live.notes.append(f"view at {page.url}")
+    live.page = page
+    return ViewSink(page, live.model, angles=live.angles, sectors=c.read.sectors)

@@ -1,0 +1,263 @@
+"""A live run assembled from its options: the source, the scorer, the sinks, the state keeper.
+
+:func:`build_runtime` opens everything a :class:`LiveOptions` asks for (outputs checked
+first, so that nothing is half done); :meth:`Runtime.run` runs the loop
+(:func:`habsom.live.runner.run`) until the source ends or a signal stops it, and closes
+what was opened, however it ends. ``habsom live`` is these two calls.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from habsom import defaults
+from habsom.live.runner import LiveStats, ReplaySource, StateKeeper, TransportSource
+from habsom.live.scorer import LiveScorer
+from habsom.pipeline.config import ScoreConfig
+from habsom.sinks import LiveOutputs, Sink
+
+__all__ = ["LiveOptions", "Runtime", "build_runtime"]
+
+SCAN_TYPES = {"laser": "sensor_msgs/msg/LaserScan", "range": "sensor_msgs/msg/Range"}
+
+
+@dataclass(frozen=True)
+class LiveOptions:
+    """Everything a live run is asked to do, beside the scoring options (``config``).
+
+    Attributes
+    ----------
+    config : ScoreConfig
+        Reading, presentation, model and ``out`` (a live CSV) and ``threshold``.
+    source : {"replay", "dds", "zenoh"}
+    log : path, optional
+        The log a replay plays.
+    speed : float, optional
+        Replay pace (``None``: as fast as possible).
+    topics : tuple of str
+        Scan topics of a transport (default ``/scan``).
+    scan_type : {"laser", "range"}
+    domain_id, interface, peers, connect, zenoh_mode, distro
+        The transport's options.
+    record : path, optional
+        Record inputs and outputs into this MCAP file.
+    foxglove, foxglove_port, view, view_port, host
+        What is served, where.
+    state : path, optional
+        Loaded at start if it exists, saved as the model learns (every ``save_every`` s).
+    duration_s, max_results
+        Stop after this long, or this many results.
+    """
+
+    config: ScoreConfig = field(default_factory=ScoreConfig)
+    source: Literal["replay", "dds", "zenoh"] = "replay"
+    log: Path | None = None
+    speed: float | None = 1.0
+    topics: tuple[str, ...] = ()
+    scan_type: Literal["laser", "range"] = "laser"
+    domain_id: int = 0
+    interface: str = "lo"
+    peers: tuple[str, ...] = ()
+    connect: tuple[str, ...] = ()
+    zenoh_mode: Literal["peer", "client"] = "peer"
+    distro: str = defaults.DISTRO
+    record: Path | None = None
+    foxglove: bool = False
+    foxglove_port: int = 8765
+    view: bool = False
+    view_port: int = 8050
+    host: str = "127.0.0.1"
+    state: Path | None = None
+    save_every: float = 30.0
+    duration_s: float | None = None
+    max_results: int | None = None
+
+    @property
+    def scan_topics(self) -> tuple[str, ...]:
+        """The scan topics listened to."""
+        return self.topics or ("/scan",)
+
+
+@dataclass
+class Runtime:
+    """An assembled live run (see :func:`build_runtime`)."""
+
+    options: LiveOptions
+    source: ReplaySource | TransportSource
+    scorer: LiveScorer
+    sinks: list[Sink]
+    keeper: StateKeeper
+    live: LiveOutputs
+    opened: list[Any]
+    stats: LiveStats | None = None
+    stopped: bool = False
+
+    def notes(self) -> list[str]:
+        """What a user should read before the run: the log's notes, where things are served,
+        what is listened to."""
+        o = self.options
+        out = list(self.live.notes)
+        if isinstance(self.source, ReplaySource):
+            out += [f"note: {n}" for n in self.source.stream.notes]
+        else:
+            odom = o.config.read.odom_topic
+            out.append(
+                f"listening on {o.source} (domain {o.domain_id}) to {', '.join(o.scan_topics)}"
+                + (f" and {odom}" if odom else "")
+                + "; publishing /habsom/novelty, /habsom/winner, /habsom/novel"
+            )
+        return out
+
+    def run(self, say: Callable[[str], None] = lambda _line: None) -> LiveStats:
+        """Run the loop; a replay with a page keeps it up until a signal; close everything."""
+        from habsom.live.runner import run, stop_on_signals, warm_up
+
+        o = self.options
+        try:
+            warm_up(o.config.scoring.model)
+            stop = stop_on_signals()
+            self.stats = run(
+                self.source,
+                self.scorer,
+                sinks=self.sinks,
+                keeper=self.keeper,
+                stop=stop,
+                max_results=o.max_results,
+                duration_s=o.duration_s,
+            )
+            page = self.live.page
+            if page is not None and not stop.is_set():
+                say(
+                    f"replay done ({self.stats.results} results): the view stays at "
+                    f"{page.url} until Ctrl-C"
+                )
+                while not stop.wait(0.5):  # a signal handler sets it
+                    pass
+        finally:
+            self.close()
+        return self.stats
+
+    def close(self) -> None:
+        """Close what was opened, the last first."""
+        for thing in reversed(self.opened):
+            thing.close()
+        self.opened.clear()
+
+    def summary(self) -> str:
+        """One line: what was scored, rejected, dropped; the latency; the state saved."""
+        c, src, st = self.scorer.counts, self.source, self.stats or LiveStats()
+        lat = st.latency_ms()
+        state = self.options.state
+        return (
+            f"scored {c.scored} scans from {c.received or c.scored} messages in "
+            f"{st.wall_s:.1f} s; rejected {c.n_rejected}; malformed {src.malformed}; "
+            f"dropped {src.dropped}"
+            + (f"; latency median {lat['median']:.3f} ms, p99 {lat['p99']:.3f} ms" if lat else "")
+            + (f"; state saved to {state} ({self.keeper.saves} saves)" if state else "")
+        )
+
+
+def _check(o: LiveOptions) -> None:
+    from habsom._atomic import check_outputs
+
+    if (o.source == "replay") != (o.log is not None):
+        raise ValueError(
+            "source replay needs a log to replay"
+            if o.log is None
+            else f"source {o.source} takes no log (got {o.log})"
+        )
+    out = o.config.output.out
+    # the state is read and saved back (allowed); no output may be the replayed log
+    check_outputs([out, o.record, o.state], inputs=[o.log])
+    check_outputs([out, o.record], inputs=[o.state])
+    if out is not None and out.suffix.lower() != ".csv":
+        raise ValueError(f"out {out}: write a .csv file")
+    if o.record is not None and o.record.suffix.lower() != ".mcap":
+        raise ValueError(f"record {o.record}: write a .mcap file")
+
+
+def _source(o: LiveOptions, opened: list[Any]) -> tuple[ReplaySource | TransportSource, Any]:
+    from habsom.io.stream import iter_scans
+    from habsom.transports import open_transport
+
+    c = o.config
+    if o.source == "replay":
+        assert o.log is not None
+        src = ReplaySource(iter_scans(o.log, c.fmt, c.read), speed=o.speed)
+        opened.append(src)
+        return src, None
+    options: dict[str, Any] = {"distro": o.distro}
+    if o.source == "dds":
+        options["interface"] = o.interface
+        if o.peers:
+            options["peers"] = tuple(o.peers)
+    else:
+        options["mode"] = o.zenoh_mode
+        if o.connect:
+            options["connect"] = tuple(o.connect)
+    transport = open_transport(o.source, domain_id=o.domain_id, **options)
+    tsrc = TransportSource(
+        transport,
+        scan_topics=o.scan_topics,
+        scan_type=SCAN_TYPES[o.scan_type],
+        odom_topic=c.read.odom_topic,
+    )
+    opened.append(tsrc)
+    return tsrc, transport
+
+
+def build_runtime(options: LiveOptions) -> Runtime:
+    """Open the source, the scorer, the sinks and the state keeper ``options`` ask for.
+
+    Raises
+    ------
+    ValueError
+        Options that do not go together, or outputs that would overwrite an input.
+    OSError
+        A server that cannot bind its port.
+    """
+    from dataclasses import replace
+
+    from habsom.pipeline.model import stream_model
+    from habsom.sinks import SinkContext, sinks_for
+
+    o = options
+    _check(o)
+    state = o.state if o.state is not None and o.state.exists() else None
+    config = replace(o.config, state=state)
+    opened: list[Any] = []
+    try:
+        keeper = StateKeeper(o.state, every_s=o.save_every)
+        src, transport = _source(o, opened)
+        scorer = LiveScorer(
+            lambda dim: stream_model(config, dim),
+            config,
+            threshold=config.output.threshold,
+            scan_topics=o.scan_topics if o.source != "replay" else (),
+        )
+        angles = src.stream.angles if isinstance(src, ReplaySource) else None
+        live = LiveOutputs(
+            transport=transport,
+            distro=o.distro,
+            record=o.record,
+            foxglove=o.foxglove,
+            foxglove_port=o.foxglove_port,
+            view=o.view,
+            view_port=o.view_port,
+            host=o.host,
+            model=lambda: scorer.model,
+            angles=lambda: angles,
+            opened=opened,
+        )
+        sinks = sinks_for(SinkContext(config, source=o.log, live=live))
+        if isinstance(src, ReplaySource):
+            scorer.scan_kind = src.stream.kind
+            scorer.set_angles(src.stream.angles)
+    except BaseException:
+        for thing in reversed(opened):
+            thing.close()
+        raise
+    return Runtime(o, src, scorer, sinks, keeper, live, opened)

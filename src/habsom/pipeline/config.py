@@ -1,0 +1,261 @@
+"""A scoring run's options, in four parts: what reads, what presents, what scores, what writes.
+
+:class:`ScoreConfig` is frozen and picklable (a run can be shipped to another process or
+machine unchanged). It is made of
+
+- :class:`~habsom.io.formats.ReadOptions` (``read``): what the reader takes, beside ``fmt``;
+- :class:`PresentOptions` (``present``): how scans become inputs and which are presented
+  (every k-th, every m metres), and the time base of the time constants;
+- :class:`ModelOptions` (``scoring``): which model, from which state, with which
+  hyper-parameters, learning or not;
+- :class:`WriteOptions` (``output``): where the result goes.
+
+Every option is also a keyword of :class:`ScoreConfig` itself and readable as its attribute
+(``ScoreConfig(every_m=0.1).every_m``), so a caller never needs to know which part holds it.
+
+Examples
+--------
+>>> c = ScoreConfig(every_k=2, learn=False)
+>>> c.present.every_k, c.scoring.learn, c.every_k
+(2, False, 2)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+from habsom import defaults
+from habsom.core.protocol import NOVELTY_READOUTS, NoveltyReadout
+from habsom.io.formats import ReadOptions
+from habsom.timebase import TIME_BASES, TimeBase
+
+__all__ = [
+    "MAX_RING",
+    "ModelOptions",
+    "PresentOptions",
+    "ScoreConfig",
+    "WriteOptions",
+]
+
+#: Most sensors ``ring`` resamples onto (the model's input dimension).
+MAX_RING = 4096
+
+
+@dataclass(frozen=True)
+class PresentOptions:
+    """How scans become the model's inputs, which are presented, and in which time base.
+
+    Attributes
+    ----------
+    max_range : float, default=4.0
+        Threshold for ranges (m).
+    ring : int, optional
+        Resample a full sensor ring by angle onto this many sensors.
+    every_m : float, optional
+        Present one scan per this many metres of travel (needs odometry).
+    every_k : int, default=1
+        Else present every k-th scan.
+    time_base : {"presentation", "second", "metre"}, default="presentation"
+        Unit of the ``tau_*`` fields.
+    rate : float, optional
+        Presentations per second (default: measured from the presented scans' times).
+    tau_winner, tau_neighbour, tau_recover : float, optional
+        Time constants in ``time_base`` units (``None``: the model's own).
+    """
+
+    max_range: float = defaults.MAX_RANGE
+    ring: int | None = None
+    every_m: float | None = None
+    every_k: int = 1
+    time_base: TimeBase = "presentation"
+    rate: float | None = None
+    tau_winner: float | None = None
+    tau_neighbour: float | None = None
+    tau_recover: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.time_base not in TIME_BASES:
+            raise ValueError(f"time_base {self.time_base!r}: one of {', '.join(TIME_BASES)}")
+        if self.ring is not None and not 1 <= self.ring <= MAX_RING:
+            raise ValueError(f"ring {self.ring}: resample onto 1 to {MAX_RING} sensors")
+
+    def taus(self) -> dict[str, float | None]:
+        """The time constants as given (``None``: not given), by parameter name."""
+        return {
+            "tau_winner": self.tau_winner,
+            "tau_neighbour": self.tau_neighbour,
+            "tau_recover": self.tau_recover,
+        }
+
+
+@dataclass(frozen=True)
+class ModelOptions:
+    """The model a run scores with, and how it runs.
+
+    Attributes
+    ----------
+    model : str, default="som"
+        Model of a fresh run, by registry name (ignored where ``state`` is given: the file
+        names its model).
+    novelty : {"efficacy", "mismatch", "combined"}, optional
+        The model's readout (``None``: its own; a fresh model's: the efficacy).
+    rows, cols : int, optional
+        Map size of a fresh model (``None``: the model's default; a saved model keeps its own).
+    model_params : dict of str to float
+        Other hyper-parameters of the model (``eta``, ``radius``, ``alpha``, ...), set on a
+        fresh or a loaded model; those not given keep the model's values.
+    state : path, optional
+        Start from this saved model (else a fresh one).
+    seed : int, default=0
+        Seed of a fresh model's weights.
+    learn : bool, default=True
+        Learn while scoring.
+    forget : bool, default=True
+        Let unused units recover while learning.
+    """
+
+    model: str = defaults.MODEL
+    novelty: NoveltyReadout | None = None
+    rows: int | None = None
+    cols: int | None = None
+    model_params: dict[str, float] = field(default_factory=dict)
+    state: Path | None = None
+    seed: int = 0
+    learn: bool = True
+    forget: bool = True
+
+    def __post_init__(self) -> None:
+        if self.novelty is not None and self.novelty not in NOVELTY_READOUTS:
+            raise ValueError(f"novelty {self.novelty!r}: one of {', '.join(NOVELTY_READOUTS)}")
+
+
+@dataclass(frozen=True)
+class WriteOptions:
+    """Where a run's result goes.
+
+    Attributes
+    ----------
+    out : path, optional
+        The result: its suffix chooses the sink (``.csv`` a table, ``.mcap`` messages; see
+        :data:`habsom.sinks.SINKS`).
+    threshold : float, default=0.5
+        Novelty flagged novel from here up (an MCAP's ``/habsom/novel``).
+    copy_topics : bool, default=False
+        Copy the input's own messages (a bag's or an MCAP's) into an ``.mcap`` output.
+    plot : path, optional
+        Also draw novelty over distance, time or presentation (PNG).
+    save : path, optional
+        Save the model here afterwards.
+    """
+
+    out: Path | None = None
+    threshold: float = defaults.THRESHOLD
+    copy_topics: bool = False
+    plot: Path | None = None
+    save: Path | None = None
+
+    def __post_init__(self) -> None:
+        if self.out is not None:
+            from habsom.sinks import out_suffixes
+
+            if self.out.suffix.lower() not in out_suffixes():
+                known = " or a ".join(out_suffixes())
+                raise ValueError(f"out {self.out}: write a {known} file")
+        if self.plot is not None:  # the file really written: "e6" draws e6.png
+            from habsom._atomic import figure_path
+
+            object.__setattr__(self, "plot", figure_path(self.plot))
+
+
+_PARTS: dict[str, type[Any]] = {
+    "read": ReadOptions,
+    "present": PresentOptions,
+    "scoring": ModelOptions,
+    "output": WriteOptions,
+}
+#: Option name -> the part that holds it.
+_OWNER: dict[str, str] = {
+    f.name: part
+    for part, cls in _PARTS.items()
+    for f in fields(cls)
+    if f.name != "progress"  # a reader's callback, not an option of the run
+}
+#: Older names of options.
+_ALIASES = {"filter_params": "model_params"}
+
+
+@dataclass(frozen=True, init=False)
+class ScoreConfig:
+    """Every option of a scoring run, in four parts (see the module docstring).
+
+    Parameters
+    ----------
+    read, present, scoring, output : the parts, optional
+        Default: each part's defaults.
+    fmt : str, default="auto"
+        Input format (``"auto"`` sniffs; else a name from :data:`habsom.io.FORMATS`).
+    **options
+        Any option of a part by its name (``every_m=0.1``, ``out=Path("n.csv")``), set on
+        top of the parts given.
+
+    Raises
+    ------
+    TypeError
+        An option no part has.
+    ValueError
+        An option out of its range (named by its parameter name).
+    """
+
+    fmt: str
+    read: ReadOptions
+    present: PresentOptions
+    scoring: ModelOptions
+    output: WriteOptions
+
+    def __init__(
+        self,
+        read: ReadOptions | None = None,
+        present: PresentOptions | None = None,
+        scoring: ModelOptions | None = None,
+        output: WriteOptions | None = None,
+        *,
+        fmt: str = "auto",
+        **options: Any,
+    ) -> None:
+        given = {"read": read, "present": present, "scoring": scoring, "output": output}
+        by_part: dict[str, dict[str, Any]] = {part: {} for part in _PARTS}
+        for name, value in options.items():
+            name = _ALIASES.get(name, name)
+            if name not in _OWNER:
+                raise TypeError(f"ScoreConfig has no option {name!r}")
+            by_part[_OWNER[name]][name] = value
+        for part, cls in _PARTS.items():
+            base = given[part]
+            kw = by_part[part]
+            value = (cls(**kw) if kw else cls()) if base is None else replace(base, **kw)
+            object.__setattr__(self, part, value)
+        object.__setattr__(self, "fmt", fmt)
+
+    def __getattr__(self, name: str) -> Any:
+        """An option by its name, from the part that holds it."""
+        part = _OWNER.get(_ALIASES.get(name, name))
+        if part is None or part not in self.__dict__:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        return getattr(self.__dict__[part], _ALIASES.get(name, name))
+
+    def options(self) -> dict[str, Any]:
+        """Every option by its name (``fmt`` and those of the parts), flat."""
+        out: dict[str, Any] = {"fmt": self.fmt}
+        for name, part in _OWNER.items():
+            out[name] = getattr(self.__dict__[part], name)
+        return out
+
+    def read_options(self) -> ReadOptions:
+        """The reader's share of the options."""
+        return self.read
+
+    def taus(self) -> dict[str, float | None]:
+        """The time constants as given (``None``: not given), by parameter name."""
+        return self.present.taus()

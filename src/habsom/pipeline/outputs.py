@@ -1,0 +1,106 @@
+"""A run's outputs: checked before any work (:func:`check_outputs`), written after a whole
+log is scored (:func:`write_outputs`: the sinks the configuration asks for, the plot, the
+model)."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from habsom.io.log import ScanLog
+from habsom.pipeline.config import ScoreConfig
+
+if TYPE_CHECKING:
+    from habsom.pipeline.record import ScoreResult
+
+__all__ = ["check_outputs", "write_outputs"]
+
+Report = Callable[[str], None]
+
+
+def check_outputs(
+    config: ScoreConfig, *, source: str | os.PathLike[str] | ScanLog | None = None
+) -> None:
+    """Check every output of ``config`` before any work, so that nothing is half done.
+
+    No output may be the log ``source`` or another output; the table and the plot may not
+    be the state file read either (saving the model back over it is allowed: it is
+    written whole or not at all). See :mod:`habsom._atomic` for the rest of the policy.
+    """
+    from habsom._atomic import check_outputs as check
+
+    log = None if isinstance(source, ScanLog) else source
+    o = config.output
+    if o.copy_topics:
+        from habsom.io.formats import detect_format
+
+        if o.out is None or o.out.suffix.lower() != ".mcap":
+            raise ValueError("copy_topics copies the input's messages into an .mcap out")
+        fmt = config.fmt if config.fmt != "auto" or log is None else detect_format(log)
+        if log is None or fmt != "ros":
+            raise ValueError("copy_topics: only a bag or an MCAP file has topics to copy")
+    check([o.out, o.plot, o.save], inputs=[log])
+    check([o.out, o.plot], inputs=[config.scoring.state])
+
+
+def write_outputs(
+    result: ScoreResult,
+    config: ScoreConfig,
+    *,
+    title: str = "log",
+    report: Report | None = None,
+    source: str | os.PathLike[str] | None = None,
+) -> None:
+    """Write ``result`` where ``config`` asks: its sinks (the table or MCAP), the plot, the
+    model.
+
+    Each file is written atomically; call :func:`check_outputs` before scoring so that a bad
+    path fails before any work. ``source``: the log, for ``config.copy_topics``.
+    """
+    from habsom.sinks import SinkContext, sinks_for
+    from habsom.sinks.base import Block, Schema
+
+    say = report or (lambda _line: None)
+    o = config.output
+    r = result
+    sinks = sinks_for(SinkContext(config, source=source, report=say))
+    schema = Schema(r.stamp_ns is not None, r.distance_m is not None, o.threshold)
+    block = Block(r.novelty, r.winners, r.inputs, r.stamp_ns, r.distance_m, r.winner_distance)
+    for sink in sinks:
+        try:
+            sink.open(schema)
+            sink.write(block)
+        except BaseException:
+            sink.abort()
+            raise
+        sink.close(r.model)
+    if o.plot is not None:
+        _plot(o.plot, title, r.stamp_ns, r.distance_m, r.novelty)
+    if o.save is not None:
+        r.model.save(o.save)
+
+
+def _plot(
+    path: Path,
+    title: str,
+    stamp: NDArray[np.int64] | None,
+    dist: NDArray[np.float64] | None,
+    novelty: NDArray[np.float64],
+) -> None:
+    """Novelty over distance, else time, else presentation; written atomically."""
+    from habsom._atomic import atomic_path
+    from habsom.viz.figures import plot_novelty
+
+    if dist is not None:
+        x, xlabel = dist, "distance travelled (m)"
+    elif stamp is not None:
+        x, xlabel = (stamp - stamp[0]).astype(np.float64) / 1e9, "time (s)"
+    else:
+        x, xlabel = np.arange(len(novelty), dtype=np.float64), "presentation"
+    with atomic_path(path) as tmp:
+        plot_novelty(tmp, [(f"novelty of {title}", novelty)], x=x, xlabel=xlabel)

@@ -1,0 +1,115 @@
+"""What a run returns: one record per presentation (:class:`Scored`), a whole log's arrays
+(:class:`ScoreResult`), and what a run that wrote its outputs did (:class:`ScoreSummary`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from habsom.core.protocol import NoveltyModel
+
+__all__ = ["ScoreResult", "ScoreSummary", "Scored"]
+
+
+@dataclass(frozen=True)
+class Scored:
+    """The model's answer to one presentation, of a stream or of a live run.
+
+    Attributes
+    ----------
+    novelty : float
+    winner : int
+        The best-matching unit.
+    inputs : ndarray of float64, shape (dim,)
+        What the model saw.
+    index : int
+        The scan the presentation was made at (counted from 0, since the stream started).
+    stamp_ns : int, optional
+        The scan's time.
+    distance_m : float, optional
+        Path length at that scan.
+    winner_distance : float, optional
+        ``|x - w_c|``, the inputs' distance to the winner, where the model reports it.
+    novel : bool
+        ``novelty >= threshold`` (the configuration's).
+    recv_ns : int, optional
+        When the message that made it was received (``time.monotonic_ns()``), if known.
+    """
+
+    novelty: float
+    winner: int
+    inputs: NDArray[np.float64]
+    index: int
+    stamp_ns: int | None
+    distance_m: float | None
+    winner_distance: float | None = None
+    novel: bool = False
+    recv_ns: int | None = None
+
+
+@dataclass
+class ScoreResult:
+    """Novelty of every presented scan of one log, with what a user needs beside it.
+
+    Attributes
+    ----------
+    novelty : ndarray of float64, shape (n_presented,)
+    winners : ndarray of int64, shape (n_presented,)
+    inputs : ndarray of float64, shape (n_presented, dim)
+        The presented inputs (as the model saw them).
+    stamp_ns : ndarray of int64, optional
+        Time of each presentation.
+    distance_m : ndarray of float64, optional
+        Path length at each presentation.
+    n_scans : int
+        Scans in the log (before presentation).
+    winner_distance : ndarray of float64, shape (n_presented,), optional
+        Distance ``|x - w_c|`` of each presented input to its winner, before the update.
+    changes : dict of str to float
+        The time constants set, converted to presentations.
+    notes : list of str
+        What the reader had to assume or repair.
+    model : NoveltyModel
+        The model after the run.
+    """
+
+    novelty: NDArray[np.float64]
+    winners: NDArray[np.int64]
+    inputs: NDArray[np.float64]
+    stamp_ns: NDArray[np.int64] | None
+    distance_m: NDArray[np.float64] | None
+    n_scans: int
+    model: NoveltyModel
+    changes: dict[str, float] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    winner_distance: NDArray[np.float64] | None = None
+
+
+@dataclass
+class ScoreSummary:
+    """What a run that wrote its outputs did (the arrays are in its output files).
+
+    Attributes
+    ----------
+    n_presented : int
+        Presentations scored.
+    n_scans : int
+        Scans in the log.
+    model : NoveltyModel
+        The model after the run.
+    changes : dict of str to float
+        The time constants set, converted to presentations.
+    notes : list of str
+        What the reader had to assume or repair.
+    streamed : bool
+        Whether the log was read in blocks (else whole).
+    """
+
+    n_presented: int
+    n_scans: int
+    model: NoveltyModel
+    changes: dict[str, float] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    streamed: bool = False

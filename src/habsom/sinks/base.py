@@ -1,0 +1,204 @@
+"""What every output of a run is: a :class:`Sink` that takes :class:`Block` s of results.
+
+One protocol for batch and live: ``habsom score`` writes a log's results in blocks (a whole
+log is one block; a streamed CSV log one block per read), ``habsom live`` one result at a
+time (a block of one). A sink is opened with the run's :class:`Schema` before its first
+block, may look at every input before it is scored (:meth:`Sink.observe`: a live scan, a
+transport's message), and is closed with the model at the end (:meth:`Sink.close`), or
+aborted when the run fails (:meth:`Sink.abort`: a file output leaves its target as it was).
+
+The output columns are declared once, in :data:`COLUMNS`; a layout (the table of
+``habsom score``, the live CSV) is a selection of them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from habsom import defaults
+
+if TYPE_CHECKING:
+    from habsom.core.protocol import NoveltyModel
+    from habsom.pipeline.record import Scored
+
+__all__ = ["COLUMNS", "Block", "Schema", "Sink", "SinkBase"]
+
+#: Every output column: name -> what it holds. Layouts are selections of these, in this order.
+COLUMNS: dict[str, str] = {
+    "time_s": "the presented scan's time (s)",
+    "distance_m": "path length at the presented scan (m)",
+    "novelty": "the model's novelty",
+    "winner": "the best-matching unit or node",
+    "winner_distance": "|x - w_c|, the input's distance to the winner, before the update",
+    "novel": "novelty at or above the threshold (1 or 0)",
+}
+
+
+@dataclass(frozen=True)
+class Schema:
+    """What a run's results hold, known before the first block.
+
+    Attributes
+    ----------
+    has_time, has_distance : bool
+        Whether the results carry times and path lengths.
+    threshold : float
+        Novelty flagged novel from here up.
+    """
+
+    has_time: bool = True
+    has_distance: bool = False
+    threshold: float = defaults.THRESHOLD
+
+    def columns(self, layout: Sequence[str]) -> list[str]:
+        """The columns of ``layout`` these results have (a time or a distance only where
+        the results carry one)."""
+        absent = {"time_s": not self.has_time, "distance_m": not self.has_distance}
+        return [c for c in layout if not absent.get(c, False)]
+
+
+@dataclass
+class Block:
+    """Consecutive results of a run, as columns.
+
+    Attributes
+    ----------
+    novelty : ndarray of float64, shape (n,)
+    winners : ndarray of int64, shape (n,)
+    inputs : ndarray of float64, shape (n, dim)
+        What the model saw.
+    stamp_ns : ndarray of int64, optional
+    distance_m : ndarray of float64, optional
+    winner_distance : ndarray of float64, optional
+    novel : ndarray of bool, optional
+        Where the scorer flagged it (live); else computed from a threshold.
+    records : sequence of Scored, optional
+        The same results as records, where they were made one at a time (live).
+    """
+
+    novelty: NDArray[np.float64]
+    winners: NDArray[np.int64]
+    inputs: NDArray[np.float64]
+    stamp_ns: NDArray[np.int64] | None = None
+    distance_m: NDArray[np.float64] | None = None
+    winner_distance: NDArray[np.float64] | None = None
+    novel: NDArray[np.bool_] | None = None
+    records: Sequence[Scored] | None = None
+
+    def __len__(self) -> int:
+        return len(self.novelty)
+
+    @classmethod
+    def of(cls, result: Scored) -> Block:
+        """A block of one result."""
+        wd = result.winner_distance
+        return cls(
+            np.array([result.novelty]),
+            np.array([result.winner], dtype=np.int64),
+            result.inputs[None, :],
+            None if result.stamp_ns is None else np.array([result.stamp_ns], dtype=np.int64),
+            None if result.distance_m is None else np.array([result.distance_m]),
+            None if wd is None else np.array([wd]),
+            np.array([result.novel]),
+            (result,),
+        )
+
+    def flags(self, threshold: float) -> NDArray[np.bool_]:
+        """Novel or not, per result."""
+        if self.novel is not None:
+            return self.novel
+        out: NDArray[np.bool_] = self.novelty >= threshold
+        return out
+
+    def columns(self, names: Sequence[str], threshold: float) -> dict[str, NDArray[Any]]:
+        """The columns ``names`` (from :data:`COLUMNS`) of these results."""
+        out: dict[str, NDArray[Any]] = {}
+        for name in names:
+            if name == "time_s":
+                assert self.stamp_ns is not None
+                out[name] = self.stamp_ns.astype(np.float64) / 1e9
+            elif name == "distance_m":
+                assert self.distance_m is not None
+                out[name] = self.distance_m
+            elif name == "novelty":
+                out[name] = self.novelty
+            elif name == "winner":
+                out[name] = self.winners
+            elif name == "winner_distance":
+                assert self.winner_distance is not None
+                out[name] = self.winner_distance
+            elif name == "novel":
+                out[name] = self.flags(threshold).astype(np.int64)
+            else:
+                raise KeyError(f"no output column {name!r}; known: {', '.join(COLUMNS)}")
+        return out
+
+    def rows(self) -> Iterator[Scored]:
+        """The results one by one."""
+        if self.records is not None:
+            yield from self.records
+            return
+        from habsom.pipeline.record import Scored
+
+        for i in range(len(self)):
+            yield Scored(
+                float(self.novelty[i]),
+                int(self.winners[i]),
+                self.inputs[i],
+                i,
+                None if self.stamp_ns is None else int(self.stamp_ns[i]),
+                None if self.distance_m is None else float(self.distance_m[i]),
+                None if self.winner_distance is None else float(self.winner_distance[i]),
+            )
+
+
+class Sink(Protocol):
+    """An output of a run: opened once, fed blocks, closed (or aborted) once."""
+
+    def open(self, schema: Schema) -> None:
+        """Prepare for results like ``schema`` (called before the first block)."""
+        ...
+
+    def observe(self, item: Any) -> None:
+        """Look at an input before it is scored (a live scan or message); most ignore it."""
+        ...
+
+    def write(self, block: Block) -> None:
+        """Take consecutive results."""
+        ...
+
+    def close(self, model: NoveltyModel | None = None) -> None:
+        """Finish, with the model after the run (for what it shows); idempotent."""
+        ...
+
+    def abort(self) -> None:
+        """Give up after a failed run (a file output leaves its target as it was)."""
+        ...
+
+
+class SinkBase:
+    """Defaults for the optional parts of :class:`Sink`: nothing to open, observe or abort
+    beyond closing."""
+
+    def open(self, schema: Schema) -> None:
+        """Keep ``schema`` as :attr:`schema`."""
+        self.schema = schema
+
+    def observe(self, item: Any) -> None:
+        """Ignore inputs."""
+
+    def write(self, block: Block) -> None:  # pragma: no cover - every sink has its own
+        """Take consecutive results."""
+        raise NotImplementedError
+
+    def close(self, model: NoveltyModel | None = None) -> None:
+        """Nothing to finish."""
+
+    def abort(self) -> None:
+        """Close."""
+        self.close(None)

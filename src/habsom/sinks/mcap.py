@@ -1,0 +1,210 @@
+"""MCAP out: the file of ``habsom score --out x.mcap`` (:class:`McapSink`, written whole at
+the end, atomically) and the recording of ``habsom live --record x.mcap``
+(:class:`McapRecorder`: what came in and what went out, as it comes). Both write the channels
+of :data:`habsom.io.mcap_out.CHANNELS`, encoded alike."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import IO, TYPE_CHECKING, Any
+
+import numpy as np
+
+from habsom import defaults
+from habsom.io.mcap_out import CHANNELS, EFFICACY_TOPIC, Record, efficacy_image, result_records
+from habsom.sinks.base import Block, SinkBase
+
+if TYPE_CHECKING:
+    from habsom.core.protocol import NoveltyModel
+    from habsom.pipeline.record import Scored
+    from habsom.sinks import SinkContext
+
+__all__ = ["McapRecorder", "McapSink", "live_records", "make"]
+
+
+def _store(distro: str = defaults.DISTRO) -> Any:
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(getattr(Stores, f"ROS2_{distro.upper()}"))
+
+
+class McapSink(SinkBase):
+    """A run's results as one MCAP file, written at :meth:`close` with the map's efficacies.
+
+    Parameters
+    ----------
+    path : path-like
+    copy : path-like, optional
+        A bag or MCAP whose own messages are copied beside the results.
+    report : callable, optional
+        Told what had to be assumed (a log without times).
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        copy: str | os.PathLike[str] | None = None,
+        report: Any = None,
+    ) -> None:
+        self.path = path
+        self.copy = copy
+        self.say = report or (lambda _line: None)
+        self.blocks: list[Block] = []
+
+    def write(self, block: Block) -> None:
+        """Keep ``block`` (an MCAP's messages are merged in time order at the end)."""
+        self.blocks.append(block)
+
+    def close(self, model: NoveltyModel | None = None) -> None:
+        """Write the file; idempotent."""
+        if not self.blocks:
+            return
+        from habsom.io.bag_copy import bag_records
+        from habsom.io.mcap_out import write_mcap
+
+        b, self.blocks = self.blocks, []
+        novelty = np.concatenate([x.novelty for x in b])
+        stamp = None if b[0].stamp_ns is None else np.concatenate([x.stamp_ns for x in b])  # type: ignore[misc]
+        if stamp is None:
+            self.say("note: the input has no time; MCAP messages are 1 s apart from 0")
+            stamp = np.arange(len(novelty), dtype=np.int64) * 10**9
+        wd = (
+            None if b[0].winner_distance is None else np.concatenate([x.winner_distance for x in b])
+        )  # type: ignore[misc]
+        efficacy = getattr(model, "efficacy", None)
+        write_mcap(
+            self.path,
+            stamp,
+            novelty,
+            np.concatenate([x.inputs for x in b]),
+            winners=np.concatenate([x.winners for x in b]),
+            winner_distance=wd,
+            threshold=self.schema.threshold,
+            efficacy=None if efficacy is None else np.asarray(efficacy, dtype=np.float64),
+            copy=bag_records(self.copy, say=self.say) if self.copy is not None else (),
+        )
+
+    def abort(self) -> None:
+        """Write nothing."""
+        self.blocks = []
+
+
+def live_records(result: Scored, *, efficacy: Any = None) -> list[Record]:
+    """The result as the messages of :data:`habsom.io.mcap_out.CHANNELS`, serialised, at its
+    scan's time: novelty, winner, winner's distance (where known), novel flag, inputs, and
+    ``efficacy`` (the map's, where given)."""
+    return result_records(
+        max(int(result.stamp_ns or 0), 0),
+        result.novelty,
+        winner=result.winner,
+        distance=result.winner_distance,
+        novel=result.novel,
+        inputs=result.inputs,
+        efficacy=None if efficacy is None else np.asarray(efficacy, dtype=np.float64),
+    )
+
+
+class McapRecorder(SinkBase):
+    """Record what came in and what went out into one MCAP file (ROS 2 messages, CDR).
+
+    Inputs (the transport's messages, :meth:`observe`) are recorded under their own topics
+    and types; outputs on the channels of ``habsom score --out x.mcap``, encoded alike, each
+    at its scan's time: novelty, winner, the winner's distance (where the model reports it),
+    the novel flag, the model's inputs, and the map's efficacies once, at the last result's
+    time, when the recording is closed with its model. The file can be opened in Foxglove,
+    read with ``rosbags`` or ``mcap``; one recorded from ROS topics holds the scans, so
+    ``habsom score`` scores it again.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], *, distro: str = defaults.DISTRO) -> None:
+        from mcap.writer import CompressionType, Writer
+
+        from habsom._atomic import check_target
+
+        self.path: Path = check_target(path)
+        self.store = _store(distro)
+        self._fh: IO[bytes] | None = self.path.open("wb")
+        self._w = Writer(self._fh, compression=CompressionType.NONE)
+        self._w.start(profile="ros2", library="habsom")
+        self._channels: dict[tuple[str, str], int] = {}
+        self._seq = 0
+        self._last_ns: int | None = None
+
+    def _add(self, rec: Record) -> None:
+        if self._fh is None:
+            return
+        key = (rec.topic, rec.msgtype)
+        if key not in self._channels:
+            schema = self._w.register_schema(rec.msgtype, "ros2msg", rec.schema.encode())
+            self._channels[key] = self._w.register_channel(rec.topic, "cdr", schema)
+        self._seq += 1
+        self._w.add_message(
+            self._channels[key],
+            log_time=rec.time_ns,
+            data=rec.data,
+            publish_time=rec.time_ns,
+            sequence=self._seq,
+        )
+
+    def message(self, topic: str, msgtype: str, msg: Any, time_ns: int) -> None:
+        """Record one message (a ``rosbags`` message object)."""
+        if self._fh is None:
+            return
+        text, _ = self.store.generate_msgdef(msgtype, ros_version=2)
+        data = bytes(self.store.serialize_cdr(msg, msgtype))
+        self._add(Record(max(int(time_ns), 0), topic, msgtype, str(text), data))
+
+    def observe(self, item: Any) -> None:
+        """Record a transport's message (a replayed scan is not a message: not recorded)."""
+        if all(hasattr(item, k) for k in ("topic", "msgtype", "data")):
+            self.message(item.topic, item.msgtype, item.data, _time_of(item))
+
+    def write(self, block: Block) -> None:
+        """Record the results and the inputs they were made from."""
+        for result in block.rows():
+            records = live_records(result)
+            self._last_ns = records[0].time_ns
+            for rec in records:
+                self._add(rec)
+
+    def close(self, model: NoveltyModel | None = None) -> None:
+        """Record ``model``'s efficacies at the last result's time (where there was a result
+        and the model has them), write the summary and close the file."""
+        if self._fh is None:
+            return
+        efficacy = getattr(model, "efficacy", None)
+        if efficacy is not None and self._last_ns is not None:
+            image = efficacy_image(np.asarray(efficacy, dtype=np.float64), self._last_ns)
+            self.message(EFFICACY_TOPIC, CHANNELS[EFFICACY_TOPIC], image, self._last_ns)
+        self._w.finish()  # type: ignore[no-untyped-call]  # mcap ships no annotation
+        self._fh.close()
+        self._fh = None
+
+    def abort(self) -> None:
+        """Close what was recorded (a recording keeps what it had)."""
+        self.close(None)
+
+
+def _time_of(msg: Any) -> int:
+    from habsom.live.messages import stamp_ns
+
+    try:
+        return stamp_ns(msg.data, time.time_ns())
+    except ValueError:
+        return time.time_ns()
+
+
+def make(context: SinkContext) -> SinkBase | None:
+    """The MCAP file of ``out`` (batch), or the recording of a live run."""
+    live = context.live
+    if live is not None:
+        return None if live.record is None else McapRecorder(live.record, distro=live.distro)
+    if context.out_suffix != ".mcap":
+        return None
+    config = context.config
+    copy = context.source if config.output.copy_topics else None
+    out: Any = config.output.out
+    return McapSink(out, copy=copy, report=context.report)
