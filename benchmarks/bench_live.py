@@ -63,8 +63,8 @@ def one_rate(kind: str, rate: float, seconds: float, domain: int, port: int) -> 
     from habsom import NoveltyFilter
     from habsom.live.runner import TransportSource, run
     from habsom.live.scorer import LiveScorer
-    from habsom.sinks.ros import TransportSink
     from habsom.pipeline import ScoreConfig
+    from habsom.sinks.ros import TransportSink
     from habsom.transports import open_transport
 
     if kind == "dds":

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -83,7 +82,7 @@ def test_rerun_skips_done_and_finishes_the_rest(tmp_path: Path, logs: list[Path]
     assert again.index.n_done == len(logs)
     _check_identical(out, logs, config)
     # another configuration into the same folder redoes everything
-    other = score_many(logs[:3], replace(config, seed=5), out_dir=out)
+    other = score_many(logs[:3], config.with_options(seed=5), out_dir=out)
     assert len(other.scored) == 3
 
 

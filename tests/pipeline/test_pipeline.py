@@ -22,7 +22,7 @@ def test_config_pickles_and_refuses_bad_options(tmp_path: Path) -> None:
     c = ScoreConfig(topics=("/a", "/b"), every_m=0.1, out=tmp_path / "x.csv", tau_recover=5.0)
     assert pickle.loads(pickle.dumps(c)) == c
     with pytest.raises(ValueError, match="time_base"):
-        ScoreConfig(time_base="hour")  # type: ignore[arg-type]
+        ScoreConfig(time_base="hour")
     with pytest.raises(ValueError, match=r"\.csv or a \.mcap"):
         ScoreConfig(out=tmp_path / "x.txt")
 

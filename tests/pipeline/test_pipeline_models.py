@@ -42,7 +42,7 @@ def test_a_saved_model_keeps_its_kind_and_takes_a_new_readout(tmp_path: Path) ->
     with pytest.raises(ValueError, match="'gwr' model has no map size"):
         score_log(ScanLog(R, "ranges"), ScoreConfig(model="gwr", rows=4))
     with pytest.raises(ValueError, match="novelty 'loud'"):
-        ScoreConfig(novelty="loud")  # type: ignore[arg-type]
+        ScoreConfig(novelty="loud")
 
 
 def test_cli_model_novelty_and_the_distance_column(tmp_path: Path) -> None:

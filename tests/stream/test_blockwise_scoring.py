@@ -10,8 +10,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from habsom.models.registry import make_model
-from habsom.pipeline import ScoreConfig, check_outputs, score_log, write_outputs
-from habsom.pipeline import exact_median, score_file, streams
+from habsom.pipeline import (
+    ScoreConfig,
+    check_outputs,
+    exact_median,
+    score_file,
+    score_log,
+    streams,
+    write_outputs,
+)
 
 ROWS = 37  # scans per block: the logs below span many blocks
 

@@ -156,13 +156,15 @@ def _live(p: dict[str, Any]) -> None:
     def say(line: str) -> None:
         console.print(line, highlight=False)
 
-    keys = "source log topics scan_type domain_id interface zenoh_mode record foxglove "
+    keys = "source log out topics scan_type domain_id interface zenoh_mode record foxglove "
     keys += "foxglove_port view view_port host state save_every duration_s max_results"
-    given = {k: p[k] for k in keys.split() if k in p} | {"topics": tuple(p["scan_topic"] or ())}
+    given: dict[str, Any] = {k: p[k] for k in keys.split() if k in p} | {
+        "topics": tuple(p["scan_topic"] or ())
+    }
     try:
         runtime = build_runtime(
             LiveOptions(
-                config=O.run_config({k: v for k, v in p.items() if k != "state"}, out=p["out"]),
+                config=O.run_config({k: v for k, v in p.items() if k != "state"}),
                 speed=None if p["fast"] else p["speed"],
                 peers=tuple(p["peer"] or ()),
                 connect=tuple(p["connect"] or ()),

@@ -13,7 +13,7 @@ import os
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -111,7 +111,7 @@ def score_one(
     folder = Path(out_dir)
     try:
         r = score_log(log, config)
-        write_outputs(r, replace(config, out=folder / result, plot=None, save=None))
+        write_outputs(r, config.with_options(out=folder / result, plot=None, save=None))
         nov = r.novelty
         entry = LogEntry(
             log=log,
@@ -296,7 +296,7 @@ def executor_for(
         except ImportError:
             raise ImportError("dask needs Dask: pip install 'habsom[dask]'") from None
         if scheduler:
-            with Client(scheduler) as client:
+            with Client(scheduler) as client:  # type: ignore[no-untyped-call]
                 yield client.get_executor(pure=False)
             return
         from habsom.fleet.cluster import local_client

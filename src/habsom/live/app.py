@@ -31,7 +31,7 @@ class LiveOptions:
     Attributes
     ----------
     config : ScoreConfig
-        Reading, presentation, model and ``out`` (a live CSV) and ``threshold``.
+        Reading, presentation, model, ``threshold``.
     source : {"replay", "dds", "zenoh"}
     log : path, optional
         The log a replay plays.
@@ -42,6 +42,8 @@ class LiveOptions:
     scan_type : {"laser", "range"}
     domain_id, interface, peers, connect, zenoh_mode, distro
         The transport's options.
+    out : path, optional
+        Write every result to this file as it comes (a CSV, or a registered sink's suffix).
     record : path, optional
         Record inputs and outputs into this MCAP file.
     foxglove, foxglove_port, view, view_port, host
@@ -64,6 +66,7 @@ class LiveOptions:
     connect: tuple[str, ...] = ()
     zenoh_mode: Literal["peer", "client"] = "peer"
     distro: str = defaults.DISTRO
+    out: Path | None = None
     record: Path | None = None
     foxglove: bool = False
     foxglove_port: int = 8765
@@ -162,6 +165,7 @@ class Runtime:
 
 def _check(o: LiveOptions) -> None:
     from habsom._atomic import check_outputs
+    from habsom.sinks import streams_out
 
     if (o.source == "replay") != (o.log is not None):
         raise ValueError(
@@ -169,11 +173,11 @@ def _check(o: LiveOptions) -> None:
             if o.log is None
             else f"source {o.source} takes no log (got {o.log})"
         )
-    out = o.config.output.out
+    out = o.out
     # the state is read and saved back (allowed); no output may be the replayed log
     check_outputs([out, o.record, o.state], inputs=[o.log])
     check_outputs([out, o.record], inputs=[o.state])
-    if out is not None and out.suffix.lower() != ".csv":
+    if out is not None and not streams_out(out):  # a live output is written as it comes
         raise ValueError(f"out {out}: write a .csv file")
     if o.record is not None and o.record.suffix.lower() != ".mcap":
         raise ValueError(f"record {o.record}: write a .mcap file")
@@ -219,15 +223,13 @@ def build_runtime(options: LiveOptions) -> Runtime:
     OSError
         A server that cannot bind its port.
     """
-    from dataclasses import replace
-
     from habsom.pipeline.model import stream_model
     from habsom.sinks import SinkContext, sinks_for
 
     o = options
     _check(o)
     state = o.state if o.state is not None and o.state.exists() else None
-    config = replace(o.config, state=state)
+    config = o.config.with_options(state=state, out=o.out)
     opened: list[Any] = []
     try:
         keeper = StateKeeper(o.state, every_s=o.save_every)

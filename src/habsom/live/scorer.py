@@ -133,7 +133,7 @@ class LiveScorer:
         self._factory = None if hasattr(model, "step") else model
         self.model: NoveltyModel | None = None if self._factory else model  # type: ignore[assignment]
         self.threshold = float(threshold)
-        self.config = _replace(config, threshold=self.threshold)
+        self.config = config.with_options(threshold=self.threshold)
         self.scan_topics = tuple(scan_topics)
         self.counts = LiveCounts()
         #: What assembled scans hold (``feed_scan``): ranges (m) or inputs.

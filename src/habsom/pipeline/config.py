@@ -245,6 +245,12 @@ class ScoreConfig:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
         return getattr(self.__dict__[part], _ALIASES.get(name, name))
 
+    def with_options(self, **options: Any) -> ScoreConfig:
+        """A copy with ``options`` (any option by its name) changed."""
+        return ScoreConfig(
+            self.read, self.present, self.scoring, self.output, fmt=self.fmt, **options
+        )
+
     def options(self) -> dict[str, Any]:
         """Every option by its name (``fmt`` and those of the parts), flat."""
         out: dict[str, Any] = {"fmt": self.fmt}

@@ -71,6 +71,7 @@ def write_outputs(
     sinks = sinks_for(SinkContext(config, source=source, report=say))
     schema = Schema(r.stamp_ns is not None, r.distance_m is not None, o.threshold)
     block = Block(r.novelty, r.winners, r.inputs, r.stamp_ns, r.distance_m, r.winner_distance)
+    block.novel = block.flags(o.threshold)
     for sink in sinks:
         try:
             sink.open(schema)

@@ -23,6 +23,7 @@ import os
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -54,9 +55,7 @@ class _Collect(SinkBase):
         self.blocks.append(block)
 
     def result(self, log: ScanLog, dim: int, s: NDArray[np.float64] | None) -> Block:
-        def cat(
-            arrays: list[NDArray[np.generic]], empty: NDArray[np.generic]
-        ) -> NDArray[np.generic]:
+        def cat(arrays: list[Any], empty: Any) -> Any:
             return np.concatenate(arrays) if arrays else empty
 
         b = self.blocks
@@ -70,7 +69,7 @@ class _Collect(SinkBase):
             None if log.stamp_ns is None else cat(stamps, np.empty(0, dtype=np.int64)),
             None if s is None else cat(dists, none),
             cat([x.winner_distance for x in b if x.winner_distance is not None], none),
-        )  # type: ignore[arg-type]
+        )
 
 
 def _say_ring_note(log: ScanLog, config: ScoreConfig, say: Report) -> None:
@@ -88,7 +87,8 @@ def _trace(
     """One block's presentations scored (refused whole, before any update, if bad)."""
     m = config.scoring
     if not len(shown):
-        return Block(np.empty(0), np.empty(0, np.int64), shown, winner_distance=np.empty(0))
+        none = np.empty(0)
+        return Block(none, np.empty(0, np.int64), shown, winner_distance=none, novel=none > 0)
     Xp = model.check_batch(shown)
     novelty, winners, delta = np.empty(len(Xp)), np.empty(len(Xp), np.int64), np.empty(len(Xp))
     for lo in range(0, len(Xp), CHUNK):
@@ -97,7 +97,9 @@ def _trace(
         novelty[lo:hi], winners[lo:hi], delta[lo:hi] = t.novelty, t.winners, t.distance
         if progress is not None:
             progress(hi, len(Xp))
-    return Block(novelty, winners, Xp, winner_distance=delta)
+    return Block(
+        novelty, winners, Xp, winner_distance=delta, novel=novelty >= config.output.threshold
+    )
 
 
 def score_blocks(
@@ -151,15 +153,16 @@ def score_blocks(
     log: ScanLog | None = None
     try:
         for log in blocks:
+            if model is None:  # what a run says before it scores
+                notes = list(log.notes)  # a streamed CSV's: complete on the last block
+                for note in notes:
+                    say(f"note: {note}")
             X = to_inputs(log, max_range=p.max_range, ring=p.ring)
             s = path.of(log)
             idx, shown = presenter.block(X, s)
             stamp = None if log.stamp_ns is None else log.stamp_ns[idx]
             dist = None if s is None else s[idx]
-            if model is None:  # what a run says before it scores
-                notes = list(log.notes)  # a streamed CSV's: complete on the last block
-                for note in notes:
-                    say(f"note: {note}")
+            if model is None:
                 _say_ring_note(log, config, say)
                 rate, spacing = measured or (measured_rate(stamp), measured_spacing(dist))
                 changes = apply_time_base(

@@ -76,7 +76,8 @@ class Block:
     distance_m : ndarray of float64, optional
     winner_distance : ndarray of float64, optional
     novel : ndarray of bool, optional
-        Where the scorer flagged it (live); else computed from a threshold.
+        ``novelty >= threshold``, the run's threshold (``None``: not flagged; see
+        :meth:`flags`).
     records : sequence of Scored, optional
         The same results as records, where they were made one at a time (live).
     """
@@ -154,6 +155,7 @@ class Block:
                 None if self.stamp_ns is None else int(self.stamp_ns[i]),
                 None if self.distance_m is None else float(self.distance_m[i]),
                 None if self.winner_distance is None else float(self.winner_distance[i]),
+                False if self.novel is None else bool(self.novel[i]),
             )
 
 

@@ -67,13 +67,13 @@ class McapSink(SinkBase):
 
         b, self.blocks = self.blocks, []
         novelty = np.concatenate([x.novelty for x in b])
-        stamp = None if b[0].stamp_ns is None else np.concatenate([x.stamp_ns for x in b])  # type: ignore[misc]
+        stamps: list[Any] = [x.stamp_ns for x in b]
+        stamp = None if stamps[0] is None else np.concatenate(stamps)
         if stamp is None:
             self.say("note: the input has no time; MCAP messages are 1 s apart from 0")
             stamp = np.arange(len(novelty), dtype=np.int64) * 10**9
-        wd = (
-            None if b[0].winner_distance is None else np.concatenate([x.winner_distance for x in b])
-        )  # type: ignore[misc]
+        dists: list[Any] = [x.winner_distance for x in b]
+        wd = None if dists[0] is None else np.concatenate(dists)
         efficacy = getattr(model, "efficacy", None)
         write_mcap(
             self.path,
