@@ -122,7 +122,7 @@ def test_state_keeper_saves_once_a_period() -> None:
         m.n_learned = t
         keeper.maybe_save(m)  # type: ignore[arg-type]
     assert saved == [10, 20, 30]
-    with pytest.raises(ValueError, match="save-every"):
+    with pytest.raises(ValueError, match="every_s"):
         StateKeeper(None, every_s=0)
 
 

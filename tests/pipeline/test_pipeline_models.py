@@ -41,7 +41,7 @@ def test_a_saved_model_keeps_its_kind_and_takes_a_new_readout(tmp_path: Path) ->
     np.testing.assert_array_equal(result.novelty, g.process(X))
     with pytest.raises(ValueError, match="'gwr' model has no map size"):
         score_log(ScanLog(R, "ranges"), ScoreConfig(model="gwr", rows=4))
-    with pytest.raises(ValueError, match="novelty 'loud'"):
+    with pytest.raises(ValueError, match="novelty='loud'"):
         ScoreConfig(novelty="loud")
 
 

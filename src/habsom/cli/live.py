@@ -156,6 +156,9 @@ def _live(p: dict[str, Any]) -> None:
     def say(line: str) -> None:
         console.print(line, highlight=False)
 
+    if (p["source"] == "replay") != (p["log"] is not None):
+        no = "needs a LOG to replay" if p["log"] is None else f"takes no LOG (got {p['log']})"
+        raise ValueError(f"--source {p['source']} {no}")
     keys = "source log out topics scan_type domain_id interface zenoh_mode record foxglove "
     keys += "foxglove_port view view_port host state save_every duration_s max_results"
     given: dict[str, Any] = {k: p[k] for k in keys.split() if k in p} | {

@@ -294,7 +294,7 @@ def executor_for(
         try:
             from distributed import Client
         except ImportError:
-            raise ImportError("dask needs Dask: pip install 'habsom[dask]'") from None
+            raise ImportError("`dask` needs Dask: pip install 'habsom[dask]'") from None
         if scheduler:
             with Client(scheduler) as client:  # type: ignore[no-untyped-call]
                 yield client.get_executor(pure=False)
@@ -344,11 +344,11 @@ def run_fleet(
     from habsom.fleet.report import write_report
 
     if config.output.save is not None:
-        raise ValueError("save: a fleet run keeps no per-log model; score one log to save it")
+        raise ValueError("`save`: a fleet run keeps no per-log model; score one log to save it")
     if config.output.plot is not None:
-        raise ValueError("plot: a fleet run draws DIR/fleet.png; drop plot")
+        raise ValueError("`plot`: a fleet run draws DIR/fleet.png; drop `plot`")
     if out_dir.exists() and not out_dir.is_dir():
-        raise ValueError(f"out {out_dir}: many logs need a folder, and this is a file")
+        raise ValueError(f"out={out_dir}: many logs need a folder, and this is a file")
     logs = expand_paths(specs)
     with executor_for(dask, scheduler, workers) as ex:
         run = score_many(logs, config, out_dir=out_dir, executor=ex, redo=redo, progress=progress)

@@ -85,9 +85,9 @@ class Presenter:
 
     def __init__(self, *, every_m: float | None = None, every_k: int = 1) -> None:
         if every_m is not None and not every_m > 0:
-            raise InputError(f"every_m must be a positive distance in metres, got {every_m}")
+            raise InputError(f"every_m={every_m}: a positive distance in metres")
         if every_k < 1:
-            raise InputError(f"every_k must be >= 1, got {every_k}")
+            raise InputError(f"every_k={every_k}: 1 or more")
         self.every_m = every_m
         self.every_k = every_k
         self.n_scans = 0
@@ -121,8 +121,8 @@ class Presenter:
         i = self.n_scans
         if self.every_m is not None and s is None:
             raise InputError(
-                "every_m needs odometry (x, y or distance_m columns, or a nav_msgs/Odometry "
-                "topic) and this log has none; use every_k to present every k-th scan"
+                "`every_m` needs odometry (x, y or distance_m columns, or a nav_msgs/Odometry "
+                "topic) and this log has none; use `every_k` to present every k-th scan"
             )
         if s is not None:
             self._s = s

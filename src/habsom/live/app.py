@@ -169,18 +169,18 @@ def _check(o: LiveOptions) -> None:
 
     if (o.source == "replay") != (o.log is not None):
         raise ValueError(
-            "source replay needs a log to replay"
+            "source='replay' needs a `log` to replay"
             if o.log is None
-            else f"source {o.source} takes no log (got {o.log})"
+            else f"source={o.source!r} takes no `log` (got {o.log})"
         )
     out = o.out
     # the state is read and saved back (allowed); no output may be the replayed log
     check_outputs([out, o.record, o.state], inputs=[o.log])
     check_outputs([out, o.record], inputs=[o.state])
     if out is not None and not streams_out(out):  # a live output is written as it comes
-        raise ValueError(f"out {out}: write a .csv file")
+        raise ValueError(f"out={out}: write a .csv file")
     if o.record is not None and o.record.suffix.lower() != ".mcap":
-        raise ValueError(f"record {o.record}: write a .mcap file")
+        raise ValueError(f"record={o.record}: write a .mcap file")
 
 
 def _source(o: LiveOptions, opened: list[Any]) -> tuple[ReplaySource | TransportSource, Any]:

@@ -72,7 +72,7 @@ class ReplaySource:
         sleep: Callable[[float], None] = time.sleep,
     ) -> None:
         if speed is not None and not speed > 0:
-            raise ValueError(f"speed must be positive, got {speed}")
+            raise ValueError(f"speed={speed}: a positive factor")
         self.stream = stream
         self.speed = speed
         self.clock = clock
@@ -169,7 +169,7 @@ class StateKeeper:
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         if not every_s > 0:
-            raise ValueError(f"save_every must be a positive number of seconds, got {every_s}")
+            raise ValueError(f"every_s={every_s}: a positive number of seconds")
         self.path = None if path is None else Path(path)
         self.every_s = every_s
         self.clock = clock

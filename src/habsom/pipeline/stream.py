@@ -73,7 +73,7 @@ class StreamScorer:
         if ring is None or ring == x.shape[-1]:
             return np.ascontiguousarray(x, dtype=np.float64)
         if ring < 1:
-            raise InputError(f"ring must be a positive number of sensors, got {ring}")
+            raise InputError(f"ring={ring}: a positive number of sensors")
         angles = self.angles if self.angles is not None else ring_angles(x.shape[-1])
         if not self._checked_ring:
             check_full_ring(angles)
