@@ -42,38 +42,48 @@ def view(
     """Serve a page with the novelty over time, the scan and the map of a finished run, and a
     slider through time, until Ctrl-C. A log is scored (replayed as fast as possible), so
     the map is shown at every presentation; a score output's MCAP holds the map at its end."""
+    with user_errors():
+        _view(file, port, host, state, model, sectors, threshold, learn, max_range_m)
+
+
+def _view(
+    file: Path,
+    port: int,
+    host: str,
+    state: Path | None,
+    model: str,
+    sectors: int,
+    threshold: float,
+    learn: bool,
+    max_range_m: float,
+) -> None:
+    """Serve the page of ``file`` until a signal."""
     from habsom.live.runner import stop_on_signals
     from habsom.live.view import ViewServer
     from habsom.live.view.frames import is_score_output, output_frames
 
-    opened: list[Any] = []
-    with user_errors():
-        if not file.exists():
-            raise FileNotFoundError(f"{file}: no such file or folder")
-        header = {"threshold": threshold, "max_range": max_range_m, "x": "time"}
-        try:
-            if is_score_output(file):
-                frames = output_frames(file, threshold=threshold)
-                page = ViewServer(header, host=host, port=port)
-                opened.append(page)
-                for f in frames:
-                    page.publish(f)
-                page.finish()
-                n = len(frames)
-            else:
-                page = ViewServer(header, host=host, port=port)
-                opened.append(page)
-                n = _replay(file, page, state, model, sectors, threshold, learn, max_range_m)
-            console.print(
-                f"{n} presentations of {file.name}: view at {page.url} (Ctrl-C ends)",
-                highlight=False,
-            )
-            stop = stop_on_signals()
-            while not stop.wait(0.5):
-                pass
-        finally:
-            for thing in reversed(opened):
-                thing.close()
+    if not file.exists():
+        raise FileNotFoundError(f"{file}: no such file or folder")
+    header = {"threshold": threshold, "max_range": max_range_m, "x": "time"}
+    page = ViewServer(header, host=host, port=port)
+    try:
+        if is_score_output(file):
+            frames = output_frames(file, threshold=threshold)
+            for f in frames:
+                page.publish(f)
+            page.finish()
+            n = len(frames)
+        else:
+            n = _replay(file, page, state, model, sectors, threshold, learn, max_range_m)
+        console.print(
+            f"{n} presentations of {file.name}: view at {page.url} (Ctrl-C ends)",
+            highlight=False,
+        )
+        stop = stop_on_signals()
+        while not stop.wait(0.5):
+            pass
+    finally:
+        page.close()
 
 
 def _replay(

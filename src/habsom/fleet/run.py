@@ -155,6 +155,24 @@ class FleetRun:
     index_path: Path
 
 
+def _done_already(
+    logs: list[str], names: dict[str, str], folder: Path, fp: str, redo: bool
+) -> dict[str, LogEntry]:
+    """The entries of the logs already done with this configuration (none with ``redo``)."""
+    done: dict[str, LogEntry] = {}
+    for log in logs:
+        old = None if redo else read_entry(folder, names[log])
+        if (
+            old is not None
+            and old.status == "done"
+            and old.fingerprint == fp
+            and old.log == log
+            and (folder / old.result).is_file()
+        ):
+            done[log] = old
+    return done
+
+
 def score_many(
     paths: Sequence[str | os.PathLike[str]],
     config: ScoreConfig,
@@ -216,43 +234,18 @@ def score_many(
     names = {log: result_name(log) for log in logs}
     if len(set(names.values())) != len(names):
         raise FleetError("two logs map to the same result name")  # a hash collision
-    entries: dict[str, LogEntry] = {}
-    todo: list[str] = []
-    for log in logs:
-        old = None if redo else read_entry(folder, names[log])
-        if (
-            old is not None
-            and old.status == "done"
-            and old.fingerprint == fp
-            and old.log == log
-            and (folder / old.result).is_file()
-        ):
-            entries[log] = old
-        else:
-            todo.append(log)
-    total = len(logs)
+    entries = _done_already(logs, names, folder, fp, redo)
+    todo = [log for log in logs if log not in entries]
     mode = mode_of(config)
 
     def index() -> FleetIndex:
-        return FleetIndex(
-            SCHEMA_VERSION,
-            mode,
-            fp,
-            [entries[k] for k in logs if k in entries],
-        )
+        return FleetIndex(SCHEMA_VERSION, mode, fp, [entries[k] for k in logs if k in entries])
 
-    if progress is not None:
-        progress(len(entries), total)
-    last = time.monotonic()
-    if executor is None:
-        for log in todo:
-            entries[log] = score_one(log, config, names[log], str(folder), fp)
-            if progress is not None:
-                progress(len(entries), total)
-            if time.monotonic() - last > INDEX_EVERY_S:
-                write_index(folder, index())
-                last = time.monotonic()
-    else:
+    def tasks() -> Iterator[tuple[str, LogEntry]]:
+        if executor is None:
+            for log in todo:
+                yield log, score_one(log, config, names[log], str(folder), fp)
+            return
         futures: dict[Future[LogEntry], str] = {
             executor.submit(score_one, log, config, names[log], str(folder), fp): log
             for log in todo
@@ -260,15 +253,22 @@ def score_many(
         for fut in as_completed(futures):
             log = futures[fut]
             try:
-                entries[log] = fut.result()
+                yield log, fut.result()
             except Exception as exc:  # the worker died, or the task could not be shipped
-                entries[log] = LogEntry(log, "failed", names[log], fp, error=_one_line(exc))
-                write_entry(folder, entries[log])
-            if progress is not None:
-                progress(len(entries), total)
-            if time.monotonic() - last > INDEX_EVERY_S:
-                write_index(folder, index())
-                last = time.monotonic()
+                entry = LogEntry(log, "failed", names[log], fp, error=_one_line(exc))
+                write_entry(folder, entry)
+                yield log, entry
+
+    if progress is not None:
+        progress(len(entries), len(logs))
+    last = time.monotonic()
+    for log, entry in tasks():
+        entries[log] = entry
+        if progress is not None:
+            progress(len(entries), len(logs))
+        if time.monotonic() - last > INDEX_EVERY_S:
+            write_index(folder, index())
+            last = time.monotonic()
     final = index()
     return FleetRun(final, todo, write_index(folder, final))
 

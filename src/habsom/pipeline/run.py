@@ -81,6 +81,26 @@ def _say_ring_note(log: ScanLog, config: ScoreConfig, say: Report) -> None:
         )
 
 
+def _changes(
+    config: ScoreConfig, rate: float | None, spacing: float | None, say: Report
+) -> dict[str, float]:
+    """The time constants in presentations, by the given (else the measured) rate and
+    spacing; said where any is set."""
+    p = config.present
+    changes = apply_time_base(
+        p.taus(),
+        p.time_base,
+        rate=p.rate if p.rate is not None else rate,
+        spacing=p.every_m if p.every_m is not None else spacing,
+    )
+    if changes:
+        say(
+            "time constants in presentations: "
+            + ", ".join(f"{k}={v:.4g}" for k, v in changes.items())
+        )
+    return changes
+
+
 def _trace(
     model: NoveltyModel, shown: NDArray[np.float64], config: ScoreConfig, progress: Progress | None
 ) -> Block:
@@ -165,17 +185,7 @@ def score_blocks(
             if model is None:
                 _say_ring_note(log, config, say)
                 rate, spacing = measured or (measured_rate(stamp), measured_spacing(dist))
-                changes = apply_time_base(
-                    p.taus(),
-                    p.time_base,
-                    rate=p.rate if p.rate is not None else rate,
-                    spacing=p.every_m if p.every_m is not None else spacing,
-                )
-                if changes:
-                    say(
-                        "time constants in presentations: "
-                        + ", ".join(f"{k}={v:.4g}" for k, v in changes.items())
-                    )
+                changes = _changes(config, rate, spacing, say)
                 try:
                     model = build_model(config, X.shape[1], changes)
                 except InputError as exc:
