@@ -12,6 +12,7 @@ import typer
 from habsom import defaults
 from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
+from habsom.errors import ParameterError
 from habsom.transports._ros import DISTROS
 
 __all__ = ["live"]
@@ -158,7 +159,7 @@ def _live(p: dict[str, Any]) -> None:
 
     if (p["source"] == "replay") != (p["log"] is not None):
         no = "needs a LOG to replay" if p["log"] is None else f"takes no LOG (got {p['log']})"
-        raise ValueError(f"--source {p['source']} {no}")
+        raise ParameterError(f"--source {p['source']} {no}")
     keys = "source log out topics scan_type domain_id interface zenoh_mode record foxglove "
     keys += "foxglove_port view view_port host state save_every duration_s max_results"
     given: dict[str, Any] = {k: p[k] for k in keys.split() if k in p} | {
@@ -179,5 +180,5 @@ def _live(p: dict[str, Any]) -> None:
             say(line)
         runtime.run(say)
     except TransportError as exc:
-        raise ValueError(str(exc)) from None
+        raise ParameterError(str(exc)) from None
     say(runtime.summary())

@@ -13,6 +13,7 @@ from rich.progress import Progress, TaskID
 from habsom import defaults
 from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
+from habsom.errors import ParameterError
 from habsom.io.csvlog import META_COLUMNS, scan_columns
 from habsom.io.formats import FORMATS
 from habsom.pipeline import apply_time_base
@@ -208,7 +209,7 @@ def _score(p: dict[str, Any]) -> None:
         run_fleet(infiles, config, out, **fleet)
         return
     if p["dask"] or p["scheduler"] or p["workers"] is not None:
-        raise ValueError("--dask, --scheduler and --workers are for many logs (--out DIR)")
+        raise ParameterError("--dask, --scheduler and --workers are for many logs (--out DIR)")
     check_outputs(config, source=infile)  # every output, before any work
     bar = Progress(console=console, transient=True)  # started once work starts
     tasks: dict[str, TaskID] = {}

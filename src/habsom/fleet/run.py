@@ -337,18 +337,18 @@ def run_fleet(
 
     Raises
     ------
-    ValueError
+    FleetError
         Options a fleet run does not take (``save``, ``plot``), or an ``out_dir`` that is a
         file.
     """
     from habsom.fleet.report import write_report
 
     if config.output.save is not None:
-        raise ValueError("`save`: a fleet run keeps no per-log model; score one log to save it")
+        raise FleetError("`save`: a fleet run keeps no per-log model; score one log to save it")
     if config.output.plot is not None:
-        raise ValueError("`plot`: a fleet run draws DIR/fleet.png; drop `plot`")
+        raise FleetError("`plot`: a fleet run draws DIR/fleet.png; drop `plot`")
     if out_dir.exists() and not out_dir.is_dir():
-        raise ValueError(f"out={out_dir}: many logs need a folder, and this is a file")
+        raise FleetError(f"out={out_dir}: many logs need a folder, and this is a file")
     logs = expand_paths(specs)
     with executor_for(dask, scheduler, workers) as ex:
         run = score_many(logs, config, out_dir=out_dir, executor=ex, redo=redo, progress=progress)

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from habsom import defaults
+from habsom.errors import ParameterError
 from habsom.live.runner import LiveStats, ReplaySource, StateKeeper, TransportSource
 from habsom.live.scorer import LiveScorer
 from habsom.pipeline.config import ScoreConfig
@@ -168,7 +169,7 @@ def _check(o: LiveOptions) -> None:
     from habsom.sinks import streams_out
 
     if (o.source == "replay") != (o.log is not None):
-        raise ValueError(
+        raise ParameterError(
             "source='replay' needs a `log` to replay"
             if o.log is None
             else f"source={o.source!r} takes no `log` (got {o.log})"
@@ -178,9 +179,9 @@ def _check(o: LiveOptions) -> None:
     check_outputs([out, o.record, o.state], inputs=[o.log])
     check_outputs([out, o.record], inputs=[o.state])
     if out is not None and not streams_out(out):  # a live output is written as it comes
-        raise ValueError(f"out={out}: write a .csv file")
+        raise ParameterError(f"out={out}: write a .csv file")
     if o.record is not None and o.record.suffix.lower() != ".mcap":
-        raise ValueError(f"record={o.record}: write a .mcap file")
+        raise ParameterError(f"record={o.record}: write a .mcap file")
 
 
 def _source(o: LiveOptions, opened: list[Any]) -> tuple[ReplaySource | TransportSource, Any]:
@@ -218,7 +219,7 @@ def build_runtime(options: LiveOptions) -> Runtime:
 
     Raises
     ------
-    ValueError
+    ParameterError
         Options that do not go together, or outputs that would overwrite an input.
     OSError
         A server that cannot bind its port.

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from habsom import defaults
+from habsom.errors import ParameterError
 from habsom.io.stream import Scan, ScanStream
 from habsom.live.messages import LASER, ODOMETRY, RANGE
 from habsom.live.scorer import LiveResult, LiveScorer
@@ -72,7 +73,7 @@ class ReplaySource:
         sleep: Callable[[float], None] = time.sleep,
     ) -> None:
         if speed is not None and not speed > 0:
-            raise ValueError(f"speed={speed}: a positive factor")
+            raise ParameterError(f"speed={speed}: a positive factor")
         self.stream = stream
         self.speed = speed
         self.clock = clock
@@ -123,7 +124,7 @@ class TransportSource:
         odom_topic: str | None = None,
     ) -> None:
         if scan_type not in (LASER, RANGE):
-            raise ValueError(f"scan type {scan_type!r}: {LASER} or {RANGE}")
+            raise ParameterError(f"scan type {scan_type!r}: {LASER} or {RANGE}")
         self.transport = transport
         self.exhausted = False
         for topic in scan_topics:
@@ -169,7 +170,7 @@ class StateKeeper:
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         if not every_s > 0:
-            raise ValueError(f"every_s={every_s}: a positive number of seconds")
+            raise ParameterError(f"every_s={every_s}: a positive number of seconds")
         self.path = None if path is None else Path(path)
         self.every_s = every_s
         self.clock = clock

@@ -28,6 +28,7 @@ from typing import Any
 
 from habsom import defaults
 from habsom.core.protocol import NOVELTY_READOUTS, NoveltyReadout
+from habsom.errors import ParameterError
 from habsom.io.formats import ReadOptions
 from habsom.timebase import TIME_BASES, TimeBase
 
@@ -77,9 +78,9 @@ class PresentOptions:
 
     def __post_init__(self) -> None:
         if self.time_base not in TIME_BASES:
-            raise ValueError(f"time_base={self.time_base!r}: one of {', '.join(TIME_BASES)}")
+            raise ParameterError(f"time_base={self.time_base!r}: one of {', '.join(TIME_BASES)}")
         if self.ring is not None and not 1 <= self.ring <= MAX_RING:
-            raise ValueError(f"ring={self.ring}: resample onto 1 to {MAX_RING} sensors")
+            raise ParameterError(f"ring={self.ring}: resample onto 1 to {MAX_RING} sensors")
 
     def taus(self) -> dict[str, float | None]:
         """The time constants as given (``None``: not given), by parameter name."""
@@ -128,7 +129,7 @@ class ModelOptions:
 
     def __post_init__(self) -> None:
         if self.novelty is not None and self.novelty not in NOVELTY_READOUTS:
-            raise ValueError(f"novelty={self.novelty!r}: one of {', '.join(NOVELTY_READOUTS)}")
+            raise ParameterError(f"novelty={self.novelty!r}: one of {', '.join(NOVELTY_READOUTS)}")
 
 
 @dataclass(frozen=True)
@@ -162,7 +163,7 @@ class WriteOptions:
 
             if self.out.suffix.lower() not in out_suffixes():
                 known = " or a ".join(out_suffixes())
-                raise ValueError(f"out={self.out}: write a {known} file")
+                raise ParameterError(f"out={self.out}: write a {known} file")
         if self.plot is not None:  # the file really written: "e6" draws e6.png
             from habsom._atomic import figure_path
 
@@ -204,7 +205,7 @@ class ScoreConfig:
     ------
     TypeError
         An option no part has.
-    ValueError
+    ParameterError
         An option out of its range (named by its parameter name).
     """
 

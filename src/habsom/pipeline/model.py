@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.core.protocol import NoveltyModel
-from habsom.errors import InputError
+from habsom.errors import InputError, ParameterError
 from habsom.pipeline.config import ScoreConfig
 from habsom.timebase import TimeBase
 
@@ -55,7 +55,7 @@ def build_model(
 
     Raises
     ------
-    ValueError
+    ParameterError
         An unknown model, or a saved model that expects another number of inputs.
     """
     from habsom.models.registry import make_model
@@ -64,9 +64,11 @@ def build_model(
     m = config.scoring
     size: dict[str, Any] = {k: v for k, v in (("rows", m.rows), ("cols", m.cols)) if v is not None}
     if m.state is not None and size:
-        raise ValueError(f"state={m.state}: a saved filter keeps its map size; drop `rows`/`cols`")
+        raise ParameterError(
+            f"state={m.state}: a saved filter keeps its map size; drop `rows`/`cols`"
+        )
     if size and m.state is None and m.model != "som":
-        raise ValueError(f"`rows`/`cols`: the {m.model!r} model has no map size")
+        raise ParameterError(f"`rows`/`cols`: the {m.model!r} model has no map size")
     filt = load_state(m.state) if m.state else make_model(m.model, dim, seed=m.seed, **size)
     params: dict[str, Any] = {**m.model_params, **(changes or {})}
     if m.novelty is not None:

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.errors import ParameterError
 from habsom.io.log import ScanLog
 from habsom.pipeline.config import ScoreConfig
 
@@ -40,10 +41,10 @@ def check_outputs(
         from habsom.io.formats import detect_format
 
         if o.out is None or o.out.suffix.lower() != ".mcap":
-            raise ValueError("`copy_topics` copies the input's messages into an .mcap `out`")
+            raise ParameterError("`copy_topics` copies the input's messages into an .mcap `out`")
         fmt = config.fmt if config.fmt != "auto" or log is None else detect_format(log)
         if log is None or fmt != "ros":
-            raise ValueError("`copy_topics`: only a bag or an MCAP file has topics to copy")
+            raise ParameterError("`copy_topics`: only a bag or an MCAP file has topics to copy")
     check([o.out, o.plot, o.save], inputs=[log])
     check([o.out, o.plot], inputs=[config.scoring.state])
 
