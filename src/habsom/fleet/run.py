@@ -7,17 +7,19 @@ process pool, on a Dask worker of this machine or on one of another machine.
 
 from __future__ import annotations
 
+import contextlib
 import glob
 import os
 import time
-from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import Executor, Future, as_completed
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from habsom.errors import MissingExtraError
 from habsom.fleet.index import (
     SCHEMA_VERSION,
     FleetError,
@@ -32,7 +34,15 @@ from habsom.fleet.index import (
 )
 from habsom.pipeline import ScoreConfig
 
-__all__ = ["FleetRun", "expand_paths", "mode_of", "score_many", "score_one"]
+__all__ = [
+    "FleetRun",
+    "expand_paths",
+    "is_fleet",
+    "mode_of",
+    "run_fleet",
+    "score_many",
+    "score_one",
+]
 
 Progress = Callable[[int, int], None]
 #: Least seconds between two rewrites of ``index.json`` while a run goes on.
@@ -102,7 +112,7 @@ def score_one(
     folder = Path(out_dir)
     try:
         r = score_log(log, config)
-        write_outputs(r, replace(config, out=folder / result, plot=None, save=None))
+        write_outputs(r, config.with_options(out=folder / result, plot=None, save=None))
         nov = r.novelty
         entry = LogEntry(
             log=log,
@@ -144,6 +154,24 @@ class FleetRun:
     index: FleetIndex
     scored: list[str]
     index_path: Path
+
+
+def _done_already(
+    logs: list[str], names: dict[str, str], folder: Path, fp: str, redo: bool
+) -> dict[str, LogEntry]:
+    """The entries of the logs already done with this configuration (none with ``redo``)."""
+    done: dict[str, LogEntry] = {}
+    for log in logs:
+        old = None if redo else read_entry(folder, names[log])
+        if (
+            old is not None
+            and old.status == "done"
+            and old.fingerprint == fp
+            and old.log == log
+            and (folder / old.result).is_file()
+        ):
+            done[log] = old
+    return done
 
 
 def score_many(
@@ -207,43 +235,18 @@ def score_many(
     names = {log: result_name(log) for log in logs}
     if len(set(names.values())) != len(names):
         raise FleetError("two logs map to the same result name")  # a hash collision
-    entries: dict[str, LogEntry] = {}
-    todo: list[str] = []
-    for log in logs:
-        old = None if redo else read_entry(folder, names[log])
-        if (
-            old is not None
-            and old.status == "done"
-            and old.fingerprint == fp
-            and old.log == log
-            and (folder / old.result).is_file()
-        ):
-            entries[log] = old
-        else:
-            todo.append(log)
-    total = len(logs)
+    entries = _done_already(logs, names, folder, fp, redo)
+    todo = [log for log in logs if log not in entries]
     mode = mode_of(config)
 
     def index() -> FleetIndex:
-        return FleetIndex(
-            SCHEMA_VERSION,
-            mode,
-            fp,
-            [entries[k] for k in logs if k in entries],
-        )
+        return FleetIndex(SCHEMA_VERSION, mode, fp, [entries[k] for k in logs if k in entries])
 
-    if progress is not None:
-        progress(len(entries), total)
-    last = time.monotonic()
-    if executor is None:
-        for log in todo:
-            entries[log] = score_one(log, config, names[log], str(folder), fp)
-            if progress is not None:
-                progress(len(entries), total)
-            if time.monotonic() - last > INDEX_EVERY_S:
-                write_index(folder, index())
-                last = time.monotonic()
-    else:
+    def tasks() -> Iterator[tuple[str, LogEntry]]:
+        if executor is None:
+            for log in todo:
+                yield log, score_one(log, config, names[log], str(folder), fp)
+            return
         futures: dict[Future[LogEntry], str] = {
             executor.submit(score_one, log, config, names[log], str(folder), fp): log
             for log in todo
@@ -251,14 +254,103 @@ def score_many(
         for fut in as_completed(futures):
             log = futures[fut]
             try:
-                entries[log] = fut.result()
+                yield log, fut.result()
             except Exception as exc:  # the worker died, or the task could not be shipped
-                entries[log] = LogEntry(log, "failed", names[log], fp, error=_one_line(exc))
-                write_entry(folder, entries[log])
-            if progress is not None:
-                progress(len(entries), total)
-            if time.monotonic() - last > INDEX_EVERY_S:
-                write_index(folder, index())
-                last = time.monotonic()
+                entry = LogEntry(log, "failed", names[log], fp, error=_one_line(exc))
+                write_entry(folder, entry)
+                yield log, entry
+
+    if progress is not None:
+        progress(len(entries), len(logs))
+    last = time.monotonic()
+    for log, entry in tasks():
+        entries[log] = entry
+        if progress is not None:
+            progress(len(entries), len(logs))
+        if time.monotonic() - last > INDEX_EVERY_S:
+            write_index(folder, index())
+            last = time.monotonic()
     final = index()
     return FleetRun(final, todo, write_index(folder, final))
+
+
+def is_fleet(specs: Sequence[str], out: Path) -> bool:
+    """Whether ``habsom score`` was asked for many logs: several paths, a glob, an
+    ``@list``, or an ``out`` that is a folder (or has no file suffix)."""
+    if len(specs) != 1:
+        return True
+    s = specs[0]
+    if s.startswith("@") or glob.has_magic(s):
+        return True
+    return out.is_dir() or out.suffix == ""
+
+
+@contextlib.contextmanager
+def executor_for(
+    dask: bool = False, scheduler: str | None = None, workers: int | None = None
+) -> Iterator[Executor | None]:
+    """The executor of a fleet run: a Dask scheduler's, a local Dask cluster's, a process
+    pool of ``workers`` (default: one per core), or ``None`` (this process) for one worker."""
+    if dask or scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise MissingExtraError.of("dask", "`dask` needs Dask") from None
+        if scheduler:
+            with Client(scheduler) as client:  # type: ignore[no-untyped-call]
+                yield client.get_executor(pure=False)
+            return
+        from habsom.fleet.cluster import local_client
+
+        with local_client(workers or os.cpu_count() or 1) as local:
+            yield local.get_executor(pure=False)
+        return
+    n = workers or os.cpu_count() or 1
+    if n == 1:
+        yield None  # in this process
+        return
+    with ProcessPoolExecutor(max_workers=n) as pool:
+        yield pool
+
+
+def run_fleet(
+    specs: Sequence[str],
+    config: ScoreConfig,
+    out_dir: Path,
+    *,
+    dask: bool = False,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    top: int = 10,
+    redo: bool = False,
+    progress: Progress | None = None,
+) -> tuple[FleetRun, Path, int]:
+    """Score many logs into ``out_dir`` (see :func:`score_many`, on :func:`executor_for`'s
+    executor) and write the fleet report there.
+
+    Returns
+    -------
+    run : FleetRun
+    report : Path
+        The report written.
+    n_logs : int
+        Logs named by ``specs``.
+
+    Raises
+    ------
+    FleetError
+        Options a fleet run does not take (``save``, ``plot``), or an ``out_dir`` that is a
+        file.
+    """
+    from habsom.fleet.report import write_report
+
+    if config.output.save is not None:
+        raise FleetError("`save`: a fleet run keeps no per-log model; score one log to save it")
+    if config.output.plot is not None:
+        raise FleetError("`plot`: a fleet run draws DIR/fleet.png; drop `plot`")
+    if out_dir.exists() and not out_dir.is_dir():
+        raise FleetError(f"out={out_dir}: many logs need a folder, and this is a file")
+    logs = expand_paths(specs)
+    with executor_for(dask, scheduler, workers) as ex:
+        run = score_many(logs, config, out_dir=out_dir, executor=ex, redo=redo, progress=progress)
+    return run, write_report(out_dir, top=top), len(logs)
