@@ -152,7 +152,6 @@ def live(
 def _live(p: dict[str, Any]) -> None:
     """Assemble the run (:func:`habsom.live.app.build_runtime`), run it, say how it went."""
     from habsom.live.app import LiveOptions, build_runtime
-    from habsom.transports.base import TransportError
 
     def say(line: str) -> None:
         console.print(line, highlight=False)
@@ -165,20 +164,17 @@ def _live(p: dict[str, Any]) -> None:
     given: dict[str, Any] = {k: p[k] for k in keys.split() if k in p} | {
         "topics": tuple(p["scan_topic"] or ())
     }
-    try:
-        runtime = build_runtime(
-            LiveOptions(
-                config=O.run_config({k: v for k, v in p.items() if k != "state"}),
-                speed=None if p["fast"] else p["speed"],
-                peers=tuple(p["peer"] or ()),
-                connect=tuple(p["connect"] or ()),
-                distro=p["distro"].value,
-                **given,
-            )
+    runtime = build_runtime(
+        LiveOptions(
+            config=O.run_config({k: v for k, v in p.items() if k != "state"}),
+            speed=None if p["fast"] else p["speed"],
+            peers=tuple(p["peer"] or ()),
+            connect=tuple(p["connect"] or ()),
+            distro=p["distro"].value,
+            **given,
         )
-        for line in runtime.notes():
-            say(line)
-        runtime.run(say)
-    except TransportError as exc:
-        raise ParameterError(str(exc)) from None
+    )
+    for line in runtime.notes():
+        say(line)
+    runtime.run(say)
     say(runtime.summary())

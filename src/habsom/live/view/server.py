@@ -16,6 +16,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from habsom.errors import MissingExtraError
+
 __all__ = ["DEFAULT_PORT", "ViewServer"]
 
 #: The view's default port.
@@ -26,7 +28,7 @@ def _plotly_js() -> bytes:
     try:
         import plotly
     except ImportError:
-        raise ImportError("the view needs plotly: pip install 'habsom[view]'") from None
+        raise MissingExtraError.of("view", "the view needs plotly") from None
     return (Path(plotly.__file__).parent / "package_data" / "plotly.min.js").read_bytes()
 
 
