@@ -24,15 +24,17 @@ robot. EUREL Advanced Robotics Systems Masterclass and Conference.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from habsom.core.params import Interval, Param, Table, check
 from habsom.errors import ParameterError
 
 __all__ = [
+    "HABITUATION_PARAMS",
     "HabituationParams",
     "check_time_constant",
     "curve",
@@ -117,13 +119,17 @@ def check_time_constant(name: str, tau: float, alpha: float) -> None:
         )
 
 
-def _check_number(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ParameterError(f"{name}={value!r} must be a number")
-    v = float(value)
-    if not math.isfinite(v):
-        raise ParameterError(f"{name}={value!r} must be finite")
-    return v
+_TAU = (Interval(float),)
+
+#: The habituation's parameters (their defaults: the fields of :class:`HabituationParams`);
+#: every time constant must also be ``>= alpha`` (:func:`check_time_constant`).
+HABITUATION_PARAMS: Table = (
+    Param("alpha", "recovery constant of the habituation", (Interval(float, 0, None, "neither"),)),
+    Param("y0", "resting efficacy", (Interval(float, 0, None, "neither"),)),
+    Param("tau_winner", "time constant of the winner (presentations), >= alpha", _TAU),
+    Param("tau_neighbour", "time constant of the winner's neighbours, >= alpha", _TAU),
+    Param("tau_recover", "time constant of recovery of every other unit, >= alpha", _TAU),
+)
 
 
 @dataclass(frozen=True)
@@ -158,10 +164,7 @@ class HabituationParams:
     tau_recover: float = 100.0
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            _check_number(f.name, getattr(self, f.name))
-        if self.y0 <= 0:
-            raise ParameterError(f"y0={self.y0!r} must be positive")
+        check(self, HABITUATION_PARAMS)
         for name in ("tau_winner", "tau_neighbour", "tau_recover"):
             check_time_constant(name, getattr(self, name), self.alpha)
 

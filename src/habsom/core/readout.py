@@ -38,13 +38,14 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
+from habsom.core.params import Interval, Options, Param, Table, check
 from habsom.core.protocol import NOVELTY_READOUTS, NoveltyReadout
-from habsom.errors import ParameterError
 
 __all__ = [
     "COMBINED",
     "EFFICACY",
     "MISMATCH",
+    "READOUT_PARAMS",
     "ST_COUNT",
     "ST_SCALE",
     "ReadoutParams",
@@ -66,6 +67,32 @@ ST_SCALE = 0
 ST_COUNT = 1
 
 Scale = float | Literal["auto"]
+
+
+#: The readout's parameters, which every model takes (defaults: :class:`ReadoutParams`).
+READOUT_PARAMS: Table = (
+    Param("novelty", "the readout (efficacy: the paper's)", (Options(NOVELTY_READOUTS),)),
+    Param(
+        "scale",
+        "distance scale of the mismatch ('auto': learned from the data)",
+        (Interval(float, 0, None, "neither"), Options(("auto",))),
+    ),
+    Param(
+        "scale_quantile",
+        "quantile of recent winner distances an automatic scale takes",
+        (Interval(float, 0, 1, "right"),),
+    ),
+    Param(
+        "scale_window",
+        "learning steps an automatic scale remembers",
+        (Interval(int, 1, 10**7),),
+    ),
+    Param(
+        "scale_refresh",
+        "an automatic scale is recomputed every this many learning steps",
+        (Interval(int, 1, 10**7),),
+    ),
+)
 
 
 @dataclass(frozen=True)
@@ -99,23 +126,7 @@ class ReadoutParams:
     scale_refresh: int = 1024
 
     def __post_init__(self) -> None:
-        if self.novelty not in NOVELTY_READOUTS:
-            raise ParameterError(
-                f"novelty={self.novelty!r} must be one of {', '.join(map(repr, NOVELTY_READOUTS))}"
-            )
-        if self.scale != "auto":
-            s = self.scale
-            if isinstance(s, bool) or not isinstance(s, (int, float, np.integer, np.floating)):
-                raise ParameterError(f"scale={s!r} must be a positive number or 'auto'")
-            if not (math.isfinite(s) and s > 0):
-                raise ParameterError(f"scale={s!r} must be a positive finite distance or 'auto'")
-        q = self.scale_quantile
-        if isinstance(q, bool) or not isinstance(q, (int, float)) or not 0 < q <= 1:
-            raise ParameterError(f"scale_quantile={q!r} must lie in (0, 1]")
-        for name, top in (("scale_window", 10**7), ("scale_refresh", 10**7)):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not 1 <= v <= top:
-                raise ParameterError(f"{name}={v!r} must be an integer in 1..{top}")
+        check(self, READOUT_PARAMS)
 
     @property
     def code(self) -> int:

@@ -8,25 +8,56 @@ defaults are Marsland, Shapiro & Nehmzow (2002)'s.
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, fields
 from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.core.habituation import HabituationParams
+from habsom.core.habituation import HABITUATION_PARAMS, HabituationParams
 from habsom.core.inputs import INPUT_LIMIT
+from habsom.core.params import Interval, Options, Param, Table, check
 from habsom.core.protocol import NoveltyReadout
-from habsom.core.readout import ReadoutParams, Scale
-from habsom.errors import ParameterError
+from habsom.core.readout import READOUT_PARAMS, ReadoutParams, Scale
 from habsom.models.gwr import _kernels as K
 
-__all__ = ["GWRParams"]
+__all__ = ["OWN_PARAMS", "PARAMS", "GWRParams"]
 
 Auto = Literal["auto"]
 _R = ReadoutParams()
 _H = HabituationParams()
+_RATE = (Interval(float, 0, 1),)
+_COUNT = 1 << 24
+
+#: The GWR's own hyper-parameters (the habituation and readout ones are shared).
+OWN_PARAMS: Table = (
+    Param(
+        "activity_threshold",
+        "a_T: insert a node when the activity exp(-|x - w_s|) is below it",
+        (Interval(float, 0, 1, "right"), Options(("auto",))),
+    ),
+    Param(
+        "firing_threshold",
+        "h_T: only a winner whose firing counter is below it spawns a node",
+        (Interval(float),),
+    ),
+    Param("eps_winner", "eps_b: learning rate of the winner", _RATE),
+    Param("eps_neighbour", "eps_n: learning rate of the winner's graph neighbours", _RATE),
+    Param("max_age", "a_max: edges older than this are removed", (Interval(int, 1, _COUNT),)),
+    Param("max_nodes", "capacity: node slots, allocated once", (Interval(int, 2, _COUNT),)),
+    Param(
+        "calibration_window",
+        "learning scans an 'auto' activity_threshold is calibrated on",
+        (Interval(int, 2, _COUNT),),
+    ),
+    Param(
+        "calibration_quantile",
+        "quantile of consecutive-scan distances that sets an 'auto' activity_threshold",
+        (Interval(float, 0, 1, "right"),),
+    ),
+)
+#: Every parameter of the GWR, in the order of :class:`GWRParams`.
+PARAMS: Table = (*OWN_PARAMS[:4], *HABITUATION_PARAMS, *OWN_PARAMS[4:], *READOUT_PARAMS)
 
 
 @dataclass(frozen=True)
@@ -91,26 +122,7 @@ class GWRParams:
     scale_refresh: int = _R.scale_refresh
 
     def __post_init__(self) -> None:
-        for name in ("firing_threshold", "eps_winner", "eps_neighbour", "calibration_quantile"):
-            _number(name, getattr(self, name))
-        a_t = self.activity_threshold
-        if a_t != "auto":
-            _number("activity_threshold", a_t)
-            if not 0.0 < float(a_t) <= 1.0:
-                raise ParameterError(f"activity_threshold={a_t!r} must lie in (0, 1] or be 'auto'")
-        for name in ("eps_winner", "eps_neighbour"):
-            if not 0.0 <= getattr(self, name) <= 1.0:
-                raise ParameterError(f"{name}={getattr(self, name)!r} must lie in [0, 1]")
-        if not 0.0 < self.calibration_quantile <= 1.0:
-            raise ParameterError(
-                f"calibration_quantile={self.calibration_quantile!r} must lie in (0, 1]"
-            )
-        for name, low in (("max_age", 1), ("max_nodes", 2), ("calibration_window", 2)):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-                raise ParameterError(f"{name}={value!r} must be an integer")
-            if not low <= value <= 1 << 24:
-                raise ParameterError(f"{name}={value!r} must be at least {low} (and below 2**24)")
+        check(self, OWN_PARAMS)
         self.habituation  # noqa: B018  (validates)
         self.readout  # noqa: B018  (validates)
 
@@ -158,10 +170,3 @@ class GWRParams:
     def to_dict(self) -> dict[str, Any]:
         """The parameters as a JSON-able dict (what a state file stores)."""
         return asdict(self)
-
-
-def _number(name: str, value: Any) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ParameterError(f"{name}={value!r} must be a number")
-    if not math.isfinite(value):
-        raise ParameterError(f"{name}={value!r} must be finite")

@@ -8,14 +8,22 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.core.habituation import HabituationParams
+from habsom.core.habituation import HABITUATION_PARAMS, HabituationParams
 from habsom.core.inputs import INPUT_LIMIT
+from habsom.core.params import Interval, Options, Param, Table, check
 from habsom.core.protocol import NoveltyReadout
-from habsom.core.readout import ReadoutParams, Scale
-from habsom.errors import ParameterError
+from habsom.core.readout import READOUT_PARAMS, ReadoutParams, Scale
 from habsom.models.som import _kernels as K
 
-__all__ = ["DEFAULT_COLS", "DEFAULT_ROWS", "FilterParams", "Stimulus"]
+__all__ = [
+    "DEFAULT_COLS",
+    "DEFAULT_ROWS",
+    "MAP_PARAMS",
+    "OWN_PARAMS",
+    "PARAMS",
+    "FilterParams",
+    "Stimulus",
+]
 
 Stimulus = Literal["unit", "distance"]
 
@@ -25,6 +33,37 @@ DEFAULT_COLS = 10
 _MAX_RADIUS = 2**63 - 1
 _H = HabituationParams()
 _R = ReadoutParams()
+_RATE = (Interval(float, 0, 1),)
+
+#: The map's size: keywords of :class:`~habsom.models.som.NoveltyFilter`, not of its
+#: parameters (a saved map keeps its size).
+MAP_PARAMS: Table = (
+    Param("rows", "map rows", (Interval(int, 1),)),
+    Param("cols", "map columns", (Interval(int, 1),)),
+)
+#: The SOM's own hyper-parameters (the habituation and readout ones are shared).
+OWN_PARAMS: Table = (
+    Param("eta", "learning rate of the winner (the paper: 0 <= eta <= 1)", _RATE),
+    Param("eta_neighbour", "learning rate of the winner's neighbours (None: eta)", (*_RATE, None)),
+    Param(
+        "radius",
+        "neighbourhood radius (Chebyshev grid units)",
+        (Interval(int, 0, _MAX_RADIUS),),
+    ),
+    Param(
+        "stimulus",
+        "habituating stimulus: 1 ('unit') or the unit's distance ('distance')",
+        (Options(("unit", "distance")),),
+    ),
+)
+#: Every parameter of the SOM, in the order of :class:`FilterParams` after the map size.
+PARAMS: Table = (
+    *MAP_PARAMS,
+    *OWN_PARAMS[:3],
+    *HABITUATION_PARAMS,
+    OWN_PARAMS[3],
+    *READOUT_PARAMS,
+)
 
 
 @dataclass(frozen=True)
@@ -52,23 +91,8 @@ class FilterParams:
     scale_refresh: int = _R.scale_refresh
 
     def __post_init__(self) -> None:
-        for name in ("eta", "eta_neighbour"):
-            value = getattr(self, name)
-            if value is None and name == "eta_neighbour":
-                continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(f"{name}={value!r} must be a number")
-            if not 0.0 <= value <= 1.0:
-                raise ParameterError(
-                    f"{name}={value!r} must lie in [0, 1] (the paper: 0 <= eta <= 1)"
-                )
-        if isinstance(self.radius, bool) or not isinstance(self.radius, (int, np.integer)):
-            raise ParameterError(f"radius={self.radius!r} must be an integer number of grid units")
-        if not 0 <= self.radius <= _MAX_RADIUS:
-            raise ParameterError(f"radius={self.radius!r} must lie in 0..2**63 - 1")
+        check(self, OWN_PARAMS)
         self.habituation  # noqa: B018  (validates)
-        if self.stimulus not in ("unit", "distance"):
-            raise ParameterError(f"stimulus={self.stimulus!r} must be 'unit' or 'distance'")
         self.readout  # noqa: B018  (validates)
 
     @property
