@@ -13,7 +13,8 @@ from typer.testing import CliRunner
 from habsom import NoveltyFilter
 from habsom.cli.app import app
 from habsom.models.registry import make_model
-from habsom.viz.mapview import hits, map_layout, pca_2d, umatrix
+from habsom.models.som.picture import umatrix
+from habsom.viz.mapview import hits, map_layout, pca_2d
 
 runner = CliRunner()
 PNG = b"\x89PNG\r\n\x1a\n"

@@ -1,37 +1,37 @@
 """The one place where an adapter's parameters are declared and become a model.
 
-Both adapters mirror every parameter of the SOM (:class:`~habsom.FilterParams`, plus the
-map size) as a parameter of their own, with the defaults read from there, and take
-``model=`` (a registry name), ``model_params=`` (keywords of another model) and ``forget=``.
-These shared keywords are declared once, as the fields of :class:`AdapterParams`; each
-adapter is a dataclass over it, so its ``__init__`` only stores what it is given (as
+Both adapters mirror every parameter of the default model (:data:`habsom.defaults.MODEL`,
+the SOM: its table :data:`~habsom.models.som.params.PARAMS`, map size included) as a
+parameter of their own, with the defaults read from there, and take ``model=`` (a registry
+name), ``model_params=`` (keywords of another model) and ``forget=``. These shared keywords
+are declared once, as the fields of :class:`AdapterParams` (a test holds them to the table);
+each adapter is a dataclass over it, so its ``__init__`` only stores what it is given (as
 scikit-learn and River expect) and its signature, which their ``get_params`` and ``clone``
 read, lists every parameter with its default.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any
 
 from habsom import defaults
+from habsom.core.params import by_name
 from habsom.core.protocol import NoveltyModel, NoveltyReadout
-from habsom.core.readout import ReadoutParams, Scale
+from habsom.core.readout import Scale
 from habsom.errors import ParameterError
-from habsom.models.registry import MODELS, make_model
+from habsom.models.registry import MODELS, make_model, model_class
 from habsom.models.som import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
 
-__all__ = ["DEFAULTS", "FILTER_PARAMS", "READOUT_PARAMS", "AdapterParams", "new_model"]
+__all__ = ["DEFAULTS", "MIRRORED", "AdapterParams", "new_model"]
 
-#: Names of the SOM's hyper-parameters, each mirrored as an adapter parameter.
-FILTER_PARAMS = tuple(f.name for f in fields(FilterParams))
-#: The readout's parameters, which every model takes.
-READOUT_PARAMS = tuple(f.name for f in fields(ReadoutParams))
+#: The mirrored model's parameters, by name, in its table's order.
+MIRRORED = tuple(p.name for p in model_class(defaults.MODEL).PARAMS)
 #: Every mirrored parameter's default, from the parameter objects.
 DEFAULTS: dict[str, Any] = {
     "rows": DEFAULT_ROWS,
     "cols": DEFAULT_COLS,
-    **{name: getattr(FilterParams(), name) for name in FILTER_PARAMS},
+    **FilterParams().to_dict(),
 }
 
 _F = FilterParams()
@@ -67,10 +67,10 @@ class AdapterParams:
 def new_model(adapter: Any, dim: int, seed: int | None) -> NoveltyModel:
     """A fresh model of input length ``dim`` from the adapter's parameters.
 
-    ``model="som"``: a :class:`~habsom.NoveltyFilter` from ``rows``, ``cols`` and the
-    mirrored hyper-parameters. Another model: its ``model_params``, plus the readout
-    parameters that differ from their defaults; the SOM's own parameters must then keep
-    their defaults (a :class:`~habsom.errors.ParameterError` says which do not).
+    The mirrored parameters that differ from their defaults go to the chosen model, with its
+    ``model_params``; each must be in that model's table (a
+    :class:`~habsom.errors.ParameterError` names those that are not), and ``model_params``
+    may not repeat one of them.
     """
     name = adapter.model
     if name not in MODELS:
@@ -79,20 +79,24 @@ def new_model(adapter: Any, dim: int, seed: int | None) -> NoveltyModel:
     if extra is not None and not isinstance(extra, dict):
         raise ParameterError(f"model_params={extra!r} must be a dict of keywords or None")
     extra = dict(extra or {})
-    if name == "som":
-        if extra:
-            raise ParameterError(
-                f"model_params={extra!r}: the 'som' model takes its parameters directly"
-            )
-        params = {k: getattr(adapter, k) for k in DEFAULTS}
-        return make_model("som", dim, seed=seed, **params)
-    som_only = [
-        k for k, v in DEFAULTS.items() if k not in READOUT_PARAMS and getattr(adapter, k) != v
-    ]
-    if som_only:
+    clash = [k for k in extra if k in DEFAULTS]
+    if clash:
         raise ParameterError(
-            f"{', '.join(som_only)} set with model={name!r}: these are the 'som' model's"
-            f" parameters; pass the {name!r} model's in model_params"
+            f"model_params={extra!r}: {', '.join(clash)} are the adapter's own parameters"
+            f" (the {name!r} model takes its parameters directly)"
         )
-    readout = {k: getattr(adapter, k) for k in READOUT_PARAMS if getattr(adapter, k) != DEFAULTS[k]}
-    return make_model(name, dim, seed=seed, **{**readout, **extra})
+    table = by_name(model_class(name).PARAMS)
+    unknown = [k for k in extra if k not in table]
+    if unknown:
+        raise ParameterError(
+            f"model_params={extra!r}: {', '.join(unknown)} not among the {name!r} model's"
+            f" parameters ({', '.join(table)})"
+        )
+    changed = {k: getattr(adapter, k) for k in MIRRORED if getattr(adapter, k) != DEFAULTS[k]}
+    foreign = [k for k in changed if k not in table]
+    if foreign:
+        raise ParameterError(
+            f"{', '.join(foreign)} set with model={name!r}: these are not the {name!r}"
+            f" model's parameters; pass the {name!r} model's in model_params"
+        )
+    return make_model(name, dim, seed=seed, **{**changed, **extra})

@@ -1,9 +1,19 @@
-"""The novelty-model protocol: what every habsom model offers, whatever its topology.
+"""The model protocols: what every habsom model offers, whatever its topology.
 
 A model maps each input scan to a novelty in ``[0, 1]``-ish units (higher is more novel),
-learning online. The protocol is deliberately small (River's ``AnomalyDetector`` is the
-pattern): anything that satisfies it can be scored by the CLI, the experiments, the
-adapters and the pipeline, and saved to a state file.
+learning online. The contract is a few small protocols (River's ``AnomalyDetector`` is the
+pattern) rather than one fat one:
+
+- :class:`OnlineModel`: learn and score (``step``, ``process``, ``trace``, ``score``);
+- :class:`Tunable`: the parameter table, ``with_params``, ``copy``, ``test_params``;
+- :class:`Persistable`: the state file (``state_arrays``, ``state_meta``, ``from_state``);
+- :class:`NoveltyModel`: all three, what the registry's models are (the conformance suite
+  in ``tests/models`` checks every one);
+- optional: :class:`HasPicture` (``show-map`` and the browser view) and
+  :class:`Neighbourhood` (a radius the experiments' schedule changes).
+
+Nothing outside a model's folder asks for its name to decide what to do: it asks whether the
+model has the protocol.
 
 State files: a model is written as named float/int arrays plus a JSON-able metadata dict
 (``state_arrays`` / ``state_meta``) and rebuilt by ``from_state``; :mod:`habsom.state`
@@ -14,12 +24,26 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Any, ClassVar, Literal, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, ClassVar, Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["NOVELTY_READOUTS", "NoveltyModel", "NoveltyReadout", "Trace"]
+if TYPE_CHECKING:
+    from habsom.core.params import Table
+    from habsom.core.picture import MapLayout
+
+__all__ = [
+    "NOVELTY_READOUTS",
+    "HasPicture",
+    "Neighbourhood",
+    "NoveltyModel",
+    "NoveltyReadout",
+    "OnlineModel",
+    "Persistable",
+    "Trace",
+    "Tunable",
+]
 
 #: How a model turns its state into a novelty:
 #: ``"efficacy"``: the winner's habituation (the paper's readout);
@@ -53,15 +77,16 @@ class Trace:
 
 
 @runtime_checkable
-class NoveltyModel(Protocol):
-    """The protocol every novelty model satisfies.
+class OnlineModel(Protocol):
+    """The core of every model (River's ``AnomalyDetector``): learn and score, scan by scan
+    or batch by batch.
 
     ``step`` and ``process`` learn (unless ``learn=False``); ``score`` and ``trace`` with
     ``learn=False`` never change anything. ``process`` gives bit for bit the numbers of a
-    ``step`` loop.
+    ``step`` loop; a malformed input is refused (``InputError``) before anything changes.
     """
 
-    #: Registry name, also written into state files ("som", "gwr").
+    #: Registry name, also written into state files.
     name: ClassVar[str]
     dim: int
     n_learned: int
@@ -73,10 +98,6 @@ class NoveltyModel(Protocol):
 
     def check_batch(self, X: ArrayLike) -> NDArray[np.float64]:
         """``X`` as a valid float64 batch of shape ``(n, dim)``, else an ``InputError``."""
-        ...
-
-    def with_params(self, **changes: Any) -> NoveltyModel:
-        """A copy, state included, with some hyper-parameters changed."""
         ...
 
     def step(self, x: ArrayLike, *, learn: bool = True, forget: bool = True) -> float:
@@ -102,6 +123,25 @@ class NoveltyModel(Protocol):
         """Novelty of each row without any update (the model is unchanged)."""
         ...
 
+
+@runtime_checkable
+class Tunable(Protocol):
+    """A model whose hyper-parameters are declared in a table and can change on a copy."""
+
+    #: Every keyword the constructor takes beside ``dim`` and ``seed``
+    #: (:mod:`habsom.core.params`): validation, the CLI's ``--param``, the adapters and
+    #: the docs' tables read it.
+    PARAMS: ClassVar[Table]
+
+    @classmethod
+    def test_params(cls) -> list[dict[str, Any]]:
+        """Small configurations (constructor keywords) the conformance suite runs."""
+        ...
+
+    def with_params(self, **changes: Any) -> NoveltyModel:
+        """A copy, state included, with some hyper-parameters changed."""
+        ...
+
     def copy(self) -> NoveltyModel:
         """An independent copy, state included."""
         ...
@@ -109,6 +149,11 @@ class NoveltyModel(Protocol):
     def reset_habituation(self) -> None:
         """Every efficacy back to its resting value; weights (and topology) kept."""
         ...
+
+
+@runtime_checkable
+class Persistable(Protocol):
+    """A model that is written to a state file and read back (:mod:`habsom.state`)."""
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the whole state to one file, atomically (see :mod:`habsom.state`)."""
@@ -126,4 +171,44 @@ class NoveltyModel(Protocol):
     def from_state(cls, meta: dict[str, Any], arrays: dict[str, NDArray[Any]]) -> NoveltyModel:
         """Rebuild a model from :meth:`state_meta` and :meth:`state_arrays`; ``ValueError``
         naming the problem when they are inconsistent."""
+        ...
+
+
+@runtime_checkable
+class NoveltyModel(OnlineModel, Tunable, Persistable, Protocol):
+    """What a registered model is: an online model, tunable and persistable.
+
+    The optional protocols below add what some models have (a picture, a neighbourhood).
+    """
+
+
+@runtime_checkable
+class HasPicture(Protocol):
+    """A model that can be drawn (``habsom show-map``) and shown live (the browser view)."""
+
+    def map_layout(self, winners: NDArray[np.int64] | None = None) -> MapLayout:
+        """The numbers its picture shows (``winners``: of a log, for the hit counts)."""
+        ...
+
+    def draw_map(self, plt: Any, layout: MapLayout) -> Any:
+        """A matplotlib figure of ``layout`` (``plt``: :mod:`matplotlib.pyplot`)."""
+        ...
+
+    def view_header(self) -> dict[str, Any]:
+        """The map's kind and size, for the browser view's header."""
+        ...
+
+    def view_frame(self) -> dict[str, Any]:
+        """The map now, as the browser view draws it (JSON-able)."""
+        ...
+
+
+@runtime_checkable
+class Neighbourhood(Protocol):
+    """A model whose learning neighbourhood has a radius (the experiments' schedule sets it
+    through ``with_params(radius=...)``)."""
+
+    @property
+    def radius(self) -> int:
+        """The neighbourhood radius now."""
         ...

@@ -38,7 +38,9 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.core.protocol import NOVELTY_READOUTS
 from habsom.evaluation.errors import DetectorUnavailableError
+from habsom.models.registry import MODELS
 
 __all__ = [
     "DETECTORS",
@@ -453,16 +455,12 @@ RRCF_MAX_SCANS, RRCF_MAX_SCANS_QUICK = 150, 40
 #: The most scans one run gives xStream (full benchmark; ``--quick``).
 XSTREAM_MAX_SCANS, XSTREAM_MAX_SCANS_QUICK = 2000, 600
 
-#: Every detector, in the report's order: habsom's models and readouts, then the peers.
+#: Every detector, in the report's order: each registered habsom model (the registry's
+#: order, plugins included) with each readout, then the peers.
 DETECTORS: dict[str, DetectorSpec] = {
     d.name: d
     for d in (
-        _habsom("som", "efficacy"),
-        _habsom("som", "mismatch"),
-        _habsom("som", "combined"),
-        _habsom("gwr", "efficacy"),
-        _habsom("gwr", "mismatch"),
-        _habsom("gwr", "combined"),
+        *(_habsom(model, novelty) for model in MODELS for novelty in NOVELTY_READOUTS),
         DetectorSpec(
             "IsolationForest", "scikit-learn", "sklearn.ensemble", False, IsolationForestDetector
         ),

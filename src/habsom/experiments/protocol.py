@@ -28,10 +28,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.core.protocol import NoveltyModel
+from habsom.core.protocol import Neighbourhood, NoveltyModel
 from habsom.experiments.trials import ScanPass, ScanPassSource, substituted
 from habsom.experiments.variants import Variant
-from habsom.models.som import NoveltyFilter
+from habsom.models.registry import make_model as make
+from habsom.models.registry import model_class
 
 __all__ = [
     "EXPERIMENTS",
@@ -106,13 +107,12 @@ def trial_seed(seed: int, stream: str, index: int) -> int:
 
 
 def make_model(v: Variant, dim: int, rows: int, cols: int, seed: int) -> NoveltyModel:
-    """A fresh model of variant ``v``: the SOM on a ``rows x cols`` map, any other model by
-    its registry name (its own defaults, then ``v.params``)."""
-    if v.model == "som":
-        return NoveltyFilter(dim, rows, cols, seed=seed, **dict(v.params))
-    from habsom.models.registry import make_model as make
-
-    return make(v.model, dim, seed=seed, **dict(v.params))
+    """A fresh model of variant ``v`` by its registry name: on a ``rows x cols`` map when
+    the model has a map size (its table declares ``rows`` and ``cols``), with its own
+    defaults, then ``v.params``."""
+    names = {p.name for p in model_class(v.model).PARAMS}
+    size = {k: n for k, n in (("rows", rows), ("cols", cols)) if k in names}
+    return make(v.model, dim, seed=seed, **{**size, **dict(v.params)})
 
 
 def reset_habituation(model: NoveltyModel) -> None:
@@ -147,7 +147,7 @@ class Learner:
         if learn:
             r = self.variant.radius_for(self.learned_trials)
             f = self.filt
-            if r is not None and isinstance(f, NoveltyFilter) and r != f.params.radius:
+            if r is not None and isinstance(f, Neighbourhood) and r != f.radius:
                 self.filt = f.with_params(radius=r)
         novelty, winners = self.filt.process(
             p.inputs, learn=learn, forget=forget, return_winners=True

@@ -71,7 +71,8 @@ class Variant:
         The protocol's environment name -> the environment that replaces it (a file name, without
         ``.toml``, in ``habsom/experiments/environments/``; see :func:`~habsom.experiments.trials.sim_source`).
     model : str, default="som"
-        The novelty model's registry name; the radius schedule applies to ``"som"`` only.
+        The novelty model's registry name; the radius schedule applies to a model with a
+        neighbourhood radius (:class:`~habsom.core.protocol.Neighbourhood`: the SOM).
     """
 
     name: str

@@ -3,7 +3,13 @@
 Each entry is a dotted path ``"module:Class"``, imported only when the model is asked for, so
 that naming a model never costs the import of another and a model whose module is absent is
 reported as such rather than breaking ``import habsom``. State files store the name; the CLI,
-the adapters and the experiments take it.
+the adapters, the experiments and the benchmark take it.
+
+A model outside habsom is a package of its own that declares an entry point in the group
+``habsom.models`` (``toy = "mypkg.toy:Toy"`` under ``[project.entry-points."habsom.models"]``
+of its ``pyproject.toml``): it is registered when this module is imported, and from then on
+``habsom score --model toy``, ``habsom show-map``, the adapters and the benchmark's detector
+list take it like the built-in models. :func:`register` does the same from code.
 
 >>> model_class("som").__name__
 'NoveltyFilter'
@@ -14,18 +20,49 @@ the adapters and the experiments take it.
 from __future__ import annotations
 
 import importlib
+import importlib.metadata
 from typing import Any, cast
 
 from habsom.core.protocol import NoveltyModel
-from habsom.errors import ModelNotAvailableError
+from habsom.errors import ModelNotAvailableError, ParameterError
 
-__all__ = ["MODELS", "available_models", "make_model", "model_class"]
+__all__ = ["ENTRY_POINTS", "MODELS", "available_models", "make_model", "model_class", "register"]
+
+#: The entry-point group a package registers its models in.
+ENTRY_POINTS = "habsom.models"
 
 #: Every model habsom knows: name -> ``"module:Class"``.
 MODELS: dict[str, str] = {
     "som": "habsom.models.som:NoveltyFilter",
     "gwr": "habsom.models.gwr:GrowingNoveltyFilter",
 }
+
+
+def register(name: str, target: str, *, replace: bool = False) -> None:
+    """Register the model class at ``target`` (``"module:Class"``) as ``name``.
+
+    The class is imported when the model is first asked for. Raises
+    :class:`~habsom.errors.ParameterError` for a malformed target, or a name taken by
+    another target unless ``replace``.
+    """
+    module, sep, attr = target.partition(":")
+    if not (name and name.isidentifier() and sep and module and attr.isidentifier()):
+        raise ParameterError(
+            f"model {name!r} -> {target!r}: give a name and a target 'module:Class'"
+        )
+    if MODELS.get(name, target) != target and not replace:
+        raise ParameterError(f"model {name!r} is already registered as {MODELS[name]!r}")
+    MODELS[name] = target
+
+
+def _discover() -> None:
+    """Register every model that an installed package declares in :data:`ENTRY_POINTS`."""
+    for ep in importlib.metadata.entry_points(group=ENTRY_POINTS):
+        if ep.name not in MODELS:
+            register(ep.name, ep.value)
+
+
+_discover()
 
 
 def model_class(name: str) -> type[NoveltyModel]:

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from habsom import defaults
+from habsom.core.picture import GRID_VIEW
 from habsom.errors import InputError
 
 __all__ = ["is_score_output", "output_frames"]
@@ -100,7 +101,8 @@ def output_frames(
     if by.get("/habsom/efficacy"):
         img = by["/habsom/efficacy"][-1][1]
         z = np.frombuffer(img.data.tobytes(), dtype="<f4").reshape(img.height, img.width)
-        eff = {"kind": "som" if img.height > 1 else "gwr-row", "z": z.astype(float).tolist()}
+        if img.height > 1:  # a grid of units (a node list is a single row, not drawn)
+            eff = {"kind": GRID_VIEW, "z": z.astype(float).tolist()}
     t0 = msgs[0][0] if msgs else 0
     j = 0
     for k, (t_ns, m) in enumerate(msgs):
@@ -120,7 +122,7 @@ def output_frames(
             s = scans[j][1]
             a = s.angle_min + s.angle_increment * np.arange(len(s.ranges))
             f["scan"] = scan_frame(np.where(np.asarray(s.ranges) > 0, s.ranges, np.nan), a)
-        if eff is not None and eff["kind"] == "som":
+        if eff is not None:
             f["map"] = eff
         frames.append(f)
     return frames

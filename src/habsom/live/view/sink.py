@@ -26,34 +26,23 @@ def _finite(a: NDArray[np.float64]) -> list[float | None]:
 
 
 def map_header(model: NoveltyModel | None) -> dict[str, Any]:
-    """The map's kind and size, for the page's header."""
+    """The map's kind and size, for the page's header (the model says; ``kind`` is its name
+    when it has no picture)."""
+    from habsom.core.protocol import HasPicture
+
     if model is None:
         return {"kind": None}
-    if model.name == "som":
-        rows, cols = np.shape(model.efficacy)  # type: ignore[attr-defined]
-        return {"kind": "som", "rows": int(rows), "cols": int(cols)}
-    return {"kind": model.name}
+    return model.view_header() if isinstance(model, HasPicture) else {"kind": model.name}
 
 
 def map_frame(model: NoveltyModel | None) -> dict[str, Any] | None:
-    """The map now: a SOM's efficacy grid (``z``, row by row), or a GWR's nodes projected to
-    2-D by PCA (``x``, ``y``), their efficacy (``c``), ids and edges (index pairs)."""
-    if model is None:
-        return None
-    from habsom.viz.mapview import map_layout
+    """The map now, as the model draws it for the page (a grid's efficacy ``z``, or a
+    graph's nodes ``x``, ``y``, efficacy ``c``, ids and edges); ``None`` without a picture."""
+    from habsom.core.protocol import HasPicture
 
-    lay = map_layout(model)
-    if lay.kind == "som":
-        return {"kind": "som", "z": [_finite(row) for row in lay.efficacy]}
-    assert lay.positions is not None and lay.edges is not None and lay.ids is not None
-    return {
-        "kind": lay.kind,
-        "x": _finite(lay.positions[:, 0]),
-        "y": _finite(lay.positions[:, 1]),
-        "c": _finite(lay.efficacy),
-        "ids": lay.ids.tolist(),
-        "edges": lay.edges.tolist(),
-    }
+    if model is None or not isinstance(model, HasPicture):
+        return None
+    return model.view_frame()
 
 
 def scan_frame(ranges: NDArray[np.float64], angles: NDArray[np.float64] | None) -> dict[str, Any]:

@@ -11,11 +11,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from habsom.core.inputs import INPUT_LIMIT, as_float, bad_values_message
+from habsom.core.params import Table
+from habsom.core.picture import GRAPH_VIEW, MapLayout, draw_graph, graph_frame, graph_layout
 from habsom.core.protocol import Trace
 from habsom.core.readout import ST_COUNT, ST_SCALE
 from habsom.errors import InputError, ParameterError
 from habsom.models.gwr import _kernels as K
-from habsom.models.gwr.params import GWRParams
+from habsom.models.gwr.params import PARAMS, GWRParams
 
 __all__ = ["CapacityWarning", "GrowingNoveltyFilter"]
 
@@ -72,6 +74,8 @@ class GrowingNoveltyFilter:
     """
 
     name: ClassVar[str] = "gwr"
+    #: Every keyword beside ``dim`` and ``seed``: those of :class:`GWRParams`.
+    PARAMS: ClassVar[Table] = PARAMS
 
     def __init__(
         self,
@@ -407,6 +411,38 @@ class GrowingNoveltyFilter:
         if not isinstance(model, GrowingNoveltyFilter):
             raise InputError(f"{path}: holds a {type(model).__name__}, not a GWR network")
         return model
+
+    # ------------------------------------------------------------------ contract
+    @classmethod
+    def test_params(cls) -> list[dict[str, Any]]:
+        """Small configurations the conformance suite runs (``tests/models``): one that
+        fills its slots, one calibrating ``a_T``, one with a fixed scale."""
+        return [
+            {"max_nodes": 12},
+            {"max_nodes": 8, "activity_threshold": "auto", "calibration_window": 5,
+             "novelty": "combined", "scale_window": 16, "scale_refresh": 4},
+            {"max_nodes": 6, "activity_threshold": 1.0, "firing_threshold": 1.5,
+             "novelty": "mismatch", "scale": 0.5, "max_age": 3},
+        ]  # fmt: skip
+
+    def map_layout(self, winners: NDArray[np.int64] | None = None) -> MapLayout:
+        """The graph: nodes projected to 2-D by PCA of their weights, edges, efficacy and
+        (given a log's ``winners``) hit counts."""
+        return graph_layout(
+            self.name, self.weights, self.node_ids, self.edges, self.efficacy, winners
+        )
+
+    def draw_map(self, plt: Any, layout: MapLayout) -> Any:
+        """The graph, coloured by efficacy and sized by hits."""
+        return draw_graph(plt, layout, "GWR")
+
+    def view_header(self) -> dict[str, Any]:
+        """The map's kind, for the browser view."""
+        return {"kind": GRAPH_VIEW}
+
+    def view_frame(self) -> dict[str, Any]:
+        """The graph now, for the browser view."""
+        return graph_frame(self.map_layout())
 
     def __repr__(self) -> str:
         p = self._params

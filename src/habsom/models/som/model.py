@@ -11,6 +11,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from habsom.core.inputs import INPUT_LIMIT, as_array, as_float, bad_values_message
+from habsom.core.params import Table
+from habsom.core.picture import GRID_VIEW, MapLayout, grid_frame
 from habsom.core.protocol import NoveltyReadout, Trace
 from habsom.core.readout import EFFICACY, Scale, readout_many
 from habsom.errors import InputError, ParameterError
@@ -18,7 +20,8 @@ from habsom.models.som import _kernels as K
 from habsom.models.som import _kernels_learn as KL
 from habsom.models.som import _kernels_score as KS
 from habsom.models.som.codec import filter_from_state
-from habsom.models.som.params import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
+from habsom.models.som.params import DEFAULT_COLS, DEFAULT_ROWS, PARAMS, FilterParams, Stimulus
+from habsom.models.som.picture import draw_som, som_layout
 
 __all__ = ["NoveltyFilter"]
 
@@ -126,6 +129,8 @@ class NoveltyFilter:
 
     #: Registry name of the model (see :mod:`habsom.models.registry`).
     name: ClassVar[str] = "som"
+    #: Every keyword beside ``dim`` and ``seed``: the map size and :class:`FilterParams`.
+    PARAMS: ClassVar[Table] = PARAMS
 
     def __init__(
         self,
@@ -545,6 +550,39 @@ class NoveltyFilter:
         keep = new.auto and old.auto and new.scale_window == old.scale_window
         with self._lock:
             return self._copy(params, self._aux if keep else None)
+
+    # ------------------------------------------------------------------ contract
+    @classmethod
+    def test_params(cls) -> list[dict[str, Any]]:
+        """Small configurations the conformance suite runs (``tests/models``)."""
+        return [
+            {"rows": 3, "cols": 4},
+            {"rows": 2, "cols": 3, "radius": 0, "novelty": "combined", "scale_window": 16,
+             "scale_refresh": 4},
+            {"rows": 3, "cols": 3, "stimulus": "distance", "novelty": "mismatch", "scale": 0.5,
+             "eta_neighbour": 0.1, "radius": 2},
+        ]  # fmt: skip
+
+    @property
+    def radius(self) -> int:
+        """The neighbourhood radius (the experiments' schedule changes it between trials)."""
+        return int(self._params.radius)
+
+    def map_layout(self, winners: NDArray[np.int64] | None = None) -> MapLayout:
+        """U-matrix, efficacy and (given a log's ``winners``) hit counts, on the grid."""
+        return som_layout(self, winners)
+
+    def draw_map(self, plt: Any, layout: MapLayout) -> Any:
+        """The U-matrix, efficacy and hit panels (:func:`~habsom.models.som.picture.draw_som`)."""
+        return draw_som(plt, layout)
+
+    def view_header(self) -> dict[str, Any]:
+        """The map's kind and size, for the browser view."""
+        return {"kind": GRID_VIEW, "rows": self.rows, "cols": self.cols}
+
+    def view_frame(self) -> dict[str, Any]:
+        """The efficacy grid, row by row, for the browser view."""
+        return grid_frame(self.efficacy)
 
     def __repr__(self) -> str:
         p = self._params
