@@ -22,7 +22,9 @@ __all__ = [
     "DEFAULTS",
     "MAP_PANEL",
     "ModelChoice",
+    "ModelParams",
     "filter_params",
+    "model_params",
     "pick",
 ]
 
@@ -91,3 +93,60 @@ def pick(new: Any, old: Any, new_name: str, old_name: str) -> Any:
     if new is not None and old is not None:
         raise typer.BadParameter(f"give {new_name} or {old_name}, not both")
     return new if new is not None else old
+
+
+# ---------------------------------------------------------------- model parameters (--param)
+#: ``--param NAME=VALUE`` (repeatable): any hyper-parameter of the chosen model, read and
+#: type-checked against that model's table (:mod:`habsom.core.params`).
+ModelParams = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--param",
+        metavar="NAME=VALUE",
+        help="A hyper-parameter of --model's model, checked against its table (repeatable; "
+        "e.g. --model gwr --param max_nodes=200 --param activity_threshold=auto). "
+        "docs/filter.md and docs/gwr.md list them.",
+        rich_help_panel=MAP_PANEL,
+    ),
+]
+
+
+def model_params(model: str, items: list[str] | None, **flags: Any) -> dict[str, Any]:
+    """The hyper-parameters of ``model`` given as ``--param NAME=VALUE`` items and as the
+    model's own flags (``flags``: their values, ``None`` when not given).
+
+    Raises
+    ------
+    typer.BadParameter
+        A malformed item, a name not in the model's table, a value it does not accept, a
+        parameter fixed when the model is made, or one given twice.
+    """
+    from habsom.core.params import by_name, parse
+    from habsom.errors import HabsomError
+    from habsom.models.registry import model_class
+
+    try:
+        table = model_class(model).PARAMS
+    except HabsomError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--model") from None
+    known = by_name(table)
+    out = filter_params(**flags)
+    foreign = [k for k in out if k not in known]
+    if foreign:
+        flag = ", ".join(f"--{k.replace('_', '-')}" for k in foreign)
+        raise typer.BadParameter(f"{flag}: not a parameter of the {model!r} model")
+    for item in items or ():
+        try:
+            name, value = parse(table, item)
+        except HabsomError as exc:
+            raise typer.BadParameter(str(exc), param_hint="--param") from None
+        if known[name].fixed:
+            raise typer.BadParameter(
+                f"{name} is set when the model is made (its own option: "
+                f"--{name.replace('_', '-')})",
+                param_hint="--param",
+            )
+        if name in out:
+            raise typer.BadParameter(f"{name} given twice", param_hint="--param")
+        out[name] = value
+    return out

@@ -111,6 +111,7 @@ def live(
         float, typer.Option(help="Seconds between saves of --state (and on exit).")
     ] = 30.0,
     model: Annotated[O.ModelChoice, typer.Option(help="Model of a fresh run: som or gwr.")] = _SOM,
+    param: O.ModelParams = None,
     novelty: Annotated[
         NoveltyReadout | None,
         typer.Option(help="Readout: efficacy (the paper's), mismatch or combined."),
@@ -184,6 +185,7 @@ def live(
                 tau_neighbour=tau_neighbour,
                 tau_recover=tau_recover,
                 model=model.value,
+                filter_params=O.model_params(model.value, param),
                 novelty=novelty,
                 state=state if state is not None and state.exists() else None,
                 seed=seed,

@@ -212,6 +212,7 @@ def score(
     radius: O.Radius = None,
     alpha: O.Alpha = None,
     y0: O.Y0 = None,
+    param: O.ModelParams = None,
     dask: Annotated[
         bool,
         typer.Option(
@@ -283,8 +284,14 @@ def score(
             novelty=novelty.value if novelty is not None else None,
             rows=rows,
             cols=cols,
-            filter_params=O.filter_params(
-                eta=eta, eta_neighbour=eta_neighbour, radius=radius, alpha=alpha, y0=y0
+            filter_params=O.model_params(
+                model.value,
+                param,
+                eta=eta,
+                eta_neighbour=eta_neighbour,
+                radius=radius,
+                alpha=alpha,
+                y0=y0,
             ),
             state=state,
             seed=seed,

@@ -37,6 +37,7 @@ __all__ = [
     "Options",
     "Param",
     "Table",
+    "by_name",
     "check",
     "check_value",
     "defaults",
@@ -160,11 +161,14 @@ class Param:
         One line: what it is (the docs' table and the CLI's help show it).
     accepted : tuple of Interval, Options or None
         The value must satisfy one of them (``None``: the value ``None``).
+    fixed : bool, default=False
+        Set when the model is made only (a map's size): ``with_params`` does not change it.
     """
 
     name: str
     doc: str
     accepted: tuple[Constraint, ...]
+    fixed: bool = False
 
     def ok(self, value: Any) -> bool:
         """Whether ``value`` is accepted."""

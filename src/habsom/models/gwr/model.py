@@ -143,7 +143,8 @@ class GrowingNoveltyFilter:
         return GrowingNoveltyFilter.from_state(self.state_meta(), self.state_arrays())
 
     def with_params(self, **changes: Any) -> GrowingNoveltyFilter:
-        """A copy, state included, with some hyper-parameters changed (not ``max_nodes``).
+        """A copy, state included, with some hyper-parameters changed (``max_nodes`` no
+        lower than the slots in use).
 
         A calibrated ``a_T`` and a learned scale are kept while their settings stay; a fixed
         ``a_T`` or a new ``calibration_window`` starts the calibration again, and a new
@@ -151,8 +152,11 @@ class GrowingNoveltyFilter:
         """
         old = self._params
         params = replace(old, **changes)
-        if params.max_nodes != old.max_nodes:
-            raise ParameterError("max_nodes cannot change after construction")
+        used = int(self._cnt[K.C_HI])
+        if params.max_nodes < used:
+            raise ParameterError(
+                f"max_nodes={params.max_nodes!r} must be at least the {used} node slots in use"
+            )
         meta, arrays = self.state_meta(), self.state_arrays()
         meta["params"] = params.to_dict()
         if not params.calibrates or params.calibration_window != old.calibration_window:

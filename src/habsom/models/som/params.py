@@ -38,8 +38,8 @@ _RATE = (Interval(float, 0, 1),)
 #: The map's size: keywords of :class:`~habsom.models.som.NoveltyFilter`, not of its
 #: parameters (a saved map keeps its size).
 MAP_PARAMS: Table = (
-    Param("rows", "map rows", (Interval(int, 1),)),
-    Param("cols", "map columns", (Interval(int, 1),)),
+    Param("rows", "map rows", (Interval(int, 1),), fixed=True),
+    Param("cols", "map columns", (Interval(int, 1),), fixed=True),
 )
 #: The SOM's own hyper-parameters (the habituation and readout ones are shared).
 OWN_PARAMS: Table = (
