@@ -82,16 +82,6 @@ def test_tie_goes_to_lowest_index() -> None:
     assert f.winners(np.array([[0.1, 0.2]])).tolist() == [0]
 
 
-def test_seed_determinism() -> None:
-    X = np.random.default_rng(0).random((300, 16))
-    a = NoveltyFilter(16, seed=42).process(X)
-    b = NoveltyFilter(16, seed=42).process(X)
-    c = NoveltyFilter(16, seed=43).process(X)
-    assert np.array_equal(a, b)
-    assert not np.array_equal(a, c)
-    assert np.array_equal(NoveltyFilter(16, seed=5).weights, NoveltyFilter(16, seed=5).weights)
-
-
 def test_neighbourhood_is_chebyshev_without_wrap() -> None:
     f = NoveltyFilter(2, 5, 5, seed=0, radius=1)
     w = f.weights

@@ -1,11 +1,11 @@
-"""State files: round trip, atomic writes, and refusal of bad or hostile files."""
+"""The SOM's state files: what a round trip keeps, its metadata and arrays checked, atomic
+writes. Truncated, random, flipped and pickled files, and missing or extra members, are
+refused for every model by the conformance suite (``tests/models/conformance.py``)."""
 
 from __future__ import annotations
 
 import io
 import json
-import os
-import pickle
 import zipfile
 from pathlib import Path
 
@@ -66,25 +66,6 @@ def test_missing_and_empty(tmp_path: Path) -> None:
     expect_refused(tmp_path / "empty.npz", "empty")
 
 
-@pytest.mark.parametrize("keep", [0.1, 0.5, 0.9, 0.99])
-def test_truncated(saved: Path, tmp_path: Path, keep: float) -> None:
-    data = saved.read_bytes()
-    bad = tmp_path / "cut.npz"
-    bad.write_bytes(data[: int(len(data) * keep)])
-    expect_refused(bad, "npz|corrupt|truncated")
-
-
-def test_random_bytes_and_flipped_bytes(saved: Path, tmp_path: Path) -> None:
-    bad = tmp_path / "rand.npz"
-    bad.write_bytes(np.random.default_rng(0).bytes(5000))
-    expect_refused(bad, "not a habsom-state file")
-    data = bytearray(saved.read_bytes())
-    for k in range(100, 400, 7):
-        data[k] ^= 0xFF
-    bad.write_bytes(bytes(data))
-    expect_refused(bad, "corrupt|habsom-state|metadata|weights|efficacy")
-
-
 def test_wrong_version_and_format(saved: Path, tmp_path: Path) -> None:
     m = members(saved)
     for key, value, match in [
@@ -110,26 +91,6 @@ def test_bad_params_refused(saved: Path, tmp_path: Path) -> None:
     bad = tmp_path / "params.npz"
     write_members(bad, m)
     expect_refused(bad, "invalid parameters.*tau_winner")
-
-
-class Boom:
-    def __reduce__(self) -> tuple[object, tuple[str]]:
-        return (os.system, ("touch /tmp/habsom-pwned",))
-
-
-def test_pickled_payload_is_never_executed(saved: Path, tmp_path: Path) -> None:
-    hostile = np.empty(1, dtype=object)
-    hostile[0] = Boom()
-    m = dict(members(saved), **{"weights.npy": npy(hostile)})
-    bad = tmp_path / "hostile.npz"
-    write_members(bad, m)
-    Path("/tmp/habsom-pwned").unlink(missing_ok=True)
-    expect_refused(bad, "corrupt|pickle|dtype")
-    assert not Path("/tmp/habsom-pwned").exists()
-    # A bare pickle file too.
-    bad.write_bytes(pickle.dumps(Boom()))
-    expect_refused(bad, "not a habsom-state file")
-    assert not Path("/tmp/habsom-pwned").exists()
 
 
 def test_oversized_and_extra_members(saved: Path, tmp_path: Path) -> None:

@@ -1,37 +1,17 @@
-"""Bad input to the GWR gets a clear error naming the problem, and the state is unchanged.
+"""The GWR's own parameters get a clear error naming the parameter and what it accepts.
 
-What every model refuses alike (wrong shapes, NaN, a bad row in a batch) is checked over all
-models, this one included, in ``tests/core/test_bad_input.py``; here, what is the GWR's own.
+What every model refuses alike (wrong shapes, NaN, values whose distances would overflow, a
+bad row in a batch, with the state unchanged) is the conformance suite's
+(``tests/models/conformance.py``).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 import pytest
 
-from habsom import InputError
 from habsom.models.gwr import GrowingNoveltyFilter
-from tests.unchanged import assert_unchanged, snapshot
-
-
-@pytest.fixture
-def net() -> GrowingNoveltyFilter:
-    g = GrowingNoveltyFilter(4, seed=1, activity_threshold="auto", calibration_window=5)
-    g.process(np.random.default_rng(0).random((60, 4)))
-    return g
-
-
-def test_values_whose_distances_would_overflow_are_refused(net: GrowingNoveltyFilter) -> None:
-    snap = snapshot(net)
-    with pytest.raises(InputError, match=r"beyond \+-1e\+150 at \[0, 1, 2, 3\]"):
-        net.step(np.full(4, 1e200))
-    X = np.zeros((3, 4))
-    X[2, 1] = -1e151
-    with pytest.raises(InputError, match=r"beyond .*index \(2, 1\)"):
-        net.process(X)
-    assert_unchanged(net, snap)
 
 
 @pytest.mark.parametrize(

@@ -1,17 +1,16 @@
-"""GWR state files: a resumed network continues bit for bit; hostile states are refused."""
+"""GWR state files: inconsistent states are refused, naming the problem; ``with_params``
+keeps what still applies. That a resumed network continues bit for bit, and that a file is
+tagged with its model, is the conformance suite's (``tests/models/conformance.py``)."""
 
 from __future__ import annotations
 
 import warnings
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
-from habsom import StateFileError
 from habsom.models.gwr import CapacityWarning, GrowingNoveltyFilter
-from habsom.state import load_state
 
 PARAMS: list[dict[str, Any]] = [
     {},
@@ -24,36 +23,6 @@ def drifting(n: int, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     centres = rng.random((5, 4))
     return np.asarray(centres[(np.arange(n) * 5) // n] + 0.05 * rng.standard_normal((n, 4)))
-
-
-@pytest.mark.parametrize("params", PARAMS)
-@pytest.mark.parametrize("cut", [0, 10, 300])
-def test_resume_is_bit_identical(tmp_path: Path, params: dict[str, Any], cut: int) -> None:
-    X = drifting(800, 1)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", CapacityWarning)
-        whole = GrowingNoveltyFilter(4, seed=2, **params)
-        full = whole.process(X)
-        first = GrowingNoveltyFilter(4, seed=2, **params)
-        head = first.process(X[:cut])
-        path = tmp_path / "gwr.npz"
-        first.save(path)
-        resumed = GrowingNoveltyFilter.load(path)
-        assert isinstance(load_state(path), GrowingNoveltyFilter)
-        tail = resumed.process(X[cut:])
-    assert np.array_equal(np.concatenate([head, tail]), full)
-    a, b = whole.state_arrays(), resumed.state_arrays()
-    assert all(np.array_equal(a[k], b[k]) for k in a)
-    assert whole.state_meta() == resumed.state_meta()
-
-
-def test_file_is_tagged_gwr_and_refused_as_som(tmp_path: Path) -> None:
-    g = GrowingNoveltyFilter(4, seed=0)
-    g.process(drifting(200, 0))
-    path = tmp_path / "g.npz"
-    g.save(path)
-    with pytest.raises(StateFileError, match="gwr"):
-        load_state(path, model="som")
 
 
 def _tamper(g: GrowingNoveltyFilter, **changes: Any) -> tuple[dict[str, Any], dict[str, Any]]:

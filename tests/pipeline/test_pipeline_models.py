@@ -12,7 +12,7 @@ from habsom import NoveltyFilter, ranges_to_inputs
 from habsom.cli.app import app
 from habsom.core.protocol import NoveltyReadout
 from habsom.io import ScanLog, read_csv
-from habsom.models.registry import make_model
+from habsom.models.registry import MODELS, make_model
 from habsom.pipeline import ScoreConfig, score_log
 from habsom.state import load_state
 
@@ -20,7 +20,7 @@ R = np.random.default_rng(3).uniform(0.2, 5.0, (300, 16))
 X = ranges_to_inputs(R)
 
 
-@pytest.mark.parametrize("model", ["som", "gwr"])
+@pytest.mark.parametrize("model", list(MODELS))
 @pytest.mark.parametrize("novelty", ["efficacy", "mismatch", "combined"])
 def test_score_log_is_the_models_trace(model: str, novelty: NoveltyReadout) -> None:
     result = score_log(ScanLog(R, "ranges"), ScoreConfig(model=model, novelty=novelty, seed=2))

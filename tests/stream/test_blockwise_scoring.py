@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from habsom.models.registry import make_model
+from habsom.models.registry import MODELS, make_model
 from habsom.pipeline import ScoreConfig, check_outputs, score_log, write_outputs
 from habsom.scoring import exact_median, score_file, streams
 
@@ -66,7 +66,7 @@ def _same_state(a: object, b: object) -> None:
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
 
 
-@pytest.mark.parametrize("model", ["som", "gwr"])
+@pytest.mark.parametrize("model", list(MODELS))
 def test_blocks_with_every_m_and_learning_equal_the_whole_log(tmp_path: Path, model: str) -> None:
     src = _log(tmp_path / "log.csv")
     whole, block, m1, m2 = _both(tmp_path, src, every_m=0.1, model=model, seed=3)
@@ -121,7 +121,7 @@ def test_plot_and_mcap_read_the_whole_log(tmp_path: Path) -> None:
     assert streams(src, ScoreConfig(out=tmp_path / "n.csv"))
 
 
-@pytest.mark.parametrize("model", ["som", "gwr"])
+@pytest.mark.parametrize("model", list(MODELS))
 def test_trace_in_blocks_is_one_trace(model: str) -> None:
     X = np.random.default_rng(5).uniform(size=(300, 16))
     a, b = make_model(model, 16, seed=1), make_model(model, 16, seed=1)

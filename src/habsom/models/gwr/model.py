@@ -150,6 +150,9 @@ class GrowingNoveltyFilter:
         ``a_T`` or a new ``calibration_window`` starts the calibration again, and a new
         ``scale_window`` the automatic scale.
         """
+        unknown = set(changes) - {p.name for p in PARAMS}
+        if unknown:
+            raise ParameterError(f"unknown parameter(s) {', '.join(sorted(unknown))}")
         old = self._params
         params = replace(old, **changes)
         used = int(self._cnt[K.C_HI])
