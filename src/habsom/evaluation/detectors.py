@@ -120,13 +120,15 @@ def stride(max_scans: int | None, n: int) -> int:
 # ------------------------------------------------------------------------------ habsom
 
 
-def _habsom_model(model: str, dim: int, seed: int, novelty: str) -> Any:
-    """A habsom model from the registry, its defaults and the readout ``novelty``."""
+def _habsom_model(model: str, dim: int, seed: int, novelty: str | None) -> Any:
+    """A habsom model from the registry, its defaults and the readout ``novelty`` (``None``:
+    a model without a choice of readout)."""
     from habsom.errors import ModelNotAvailableError
     from habsom.models.registry import make_model
 
+    readout = {} if novelty is None else {"novelty": novelty}
     try:
-        return make_model(model, dim, seed=seed, novelty=novelty)
+        return make_model(model, dim, seed=seed, **readout)
     except ModelNotAvailableError as exc:
         raise DetectorUnavailableError(str(exc)) from None
 
@@ -138,7 +140,7 @@ class HabsomDetector:
     ``score`` is a non-learning pass; ``stream`` learns with forgetting on (the robot in use).
     """
 
-    def __init__(self, model: str, novelty: str, seed: int) -> None:
+    def __init__(self, model: str, novelty: str | None, seed: int) -> None:
         self.model, self.novelty, self.seed = model, novelty, seed
         self._m: Any = None
 
@@ -427,14 +429,31 @@ class DetectorSpec:
         return self.max_scans_quick if quick else self.max_scans
 
 
-def _habsom(model: str, novelty: str) -> DetectorSpec:
+def _habsom(model: str, novelty: str | None) -> DetectorSpec:
     return DetectorSpec(
-        f"{model}-{novelty}",
+        model if novelty is None else f"{model}-{novelty}",
         "habsom",
         "habsom",
         True,
         lambda s: HabsomDetector(model, novelty, s),
     )
+
+
+def _readouts(model: str) -> tuple[str | None, ...]:
+    """The readouts the benchmark runs ``model`` with: those its parameter table offers
+    (``None``: a model without a ``novelty`` parameter; every readout for a model whose
+    module is missing, which the benchmark then reports as unavailable)."""
+    from habsom.core.params import Options, by_name
+    from habsom.errors import ModelNotAvailableError
+    from habsom.models.registry import model_class
+
+    try:
+        table = by_name(model_class(model).PARAMS)
+    except ModelNotAvailableError:
+        return NOVELTY_READOUTS
+    if "novelty" not in table:
+        return (None,)
+    return tuple(v for c in table["novelty"].accepted if isinstance(c, Options) for v in c.values)
 
 
 def _pysad(
@@ -460,7 +479,7 @@ XSTREAM_MAX_SCANS, XSTREAM_MAX_SCANS_QUICK = 2000, 600
 DETECTORS: dict[str, DetectorSpec] = {
     d.name: d
     for d in (
-        *(_habsom(model, novelty) for model in MODELS for novelty in NOVELTY_READOUTS),
+        *(_habsom(model, novelty) for model in MODELS for novelty in _readouts(model)),
         DetectorSpec(
             "IsolationForest", "scikit-learn", "sklearn.ensemble", False, IsolationForestDetector
         ),

@@ -26,7 +26,15 @@ from typing import Any, cast
 from habsom.core.protocol import NoveltyModel
 from habsom.errors import ModelNotAvailableError, ParameterError
 
-__all__ = ["ENTRY_POINTS", "MODELS", "available_models", "make_model", "model_class", "register"]
+__all__ = [
+    "ENTRY_POINTS",
+    "MODELS",
+    "available_models",
+    "discover",
+    "make_model",
+    "model_class",
+    "register",
+]
 
 #: The entry-point group a package registers its models in.
 ENTRY_POINTS = "habsom.models"
@@ -55,14 +63,15 @@ def register(name: str, target: str, *, replace: bool = False) -> None:
     MODELS[name] = target
 
 
-def _discover() -> None:
-    """Register every model that an installed package declares in :data:`ENTRY_POINTS`."""
+def discover() -> None:
+    """Register every model that an installed package declares in :data:`ENTRY_POINTS`
+    (run when this module is imported; again for packages installed since)."""
     for ep in importlib.metadata.entry_points(group=ENTRY_POINTS):
         if ep.name not in MODELS:
             register(ep.name, ep.value)
 
 
-_discover()
+discover()
 
 
 def model_class(name: str) -> type[NoveltyModel]:
