@@ -263,11 +263,15 @@ def markdown(table: Sequence[Param], default: Mapping[str, Any]) -> str:
 
     def show(v: Any) -> str:
         if isinstance(v, float):
-            return f"{v:.6g}"
+            text = f"{v:.6g}"
+            return text if any(c in text for c in ".en") else text + ".0"
         return repr(v) if isinstance(v, str) else str(v)
+
+    def cell(text: str) -> str:
+        return text.replace("|", "\\|")
 
     lines = ["| parameter | default | accepts | meaning |", "|---|---|---|---|"]
     for p in table:
         d = show(default[p.name]) if p.name in default else ""
-        lines.append(f"| `{p.name}` | `{d}` | {p.accepts()} | {p.doc} |")
+        lines.append(f"| `{p.name}` | `{d}` | {cell(p.accepts())} | {cell(p.doc)} |")
     return "\n".join(lines) + "\n"

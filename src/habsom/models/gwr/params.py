@@ -33,7 +33,7 @@ _COUNT = 1 << 24
 OWN_PARAMS: Table = (
     Param(
         "activity_threshold",
-        "a_T: insert a node when the activity exp(-|x - w_s|) is below it",
+        "a_T: a node is inserted when the activity exp(-D) is below it",
         (Interval(float, 0, 1, "right"), Options(("auto",))),
     ),
     Param(
