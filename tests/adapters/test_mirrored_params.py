@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import fields
+from typing import Any
 
 import numpy as np
 import pytest
@@ -39,6 +40,7 @@ def test_shared_parameters_reach_another_model() -> None:
     with pytest.raises(ValueError, match="colour not among the 'gwr' model's parameters"):
         new_model(_Adapter(model="gwr", model_params={"colour": 1}), 3, 0)
     som = new_model(_Adapter(eta=0.5), 3, 0)
-    want = model_class("som")(3, seed=0, eta=0.5)
+    som_class: Any = model_class("som")
+    want = som_class(3, seed=0, eta=0.5)
     X = np.random.default_rng(0).random((20, 3))
     assert som.process(X).tolist() == want.process(X).tolist()

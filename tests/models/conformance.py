@@ -48,10 +48,10 @@ from tests.unchanged import assert_unchanged, snapshot
 
 DIM = 4
 Factory = Callable[[], NoveltyModel]
-Check = Callable[[type, dict[str, Any]], None]
+Check = Callable[[Any, dict[str, Any]], None]
 
 
-def make(cls: type, params: dict[str, Any], seed: int = 1, dim: int = DIM) -> NoveltyModel:
+def make(cls: Any, params: dict[str, Any], seed: Any = 1, dim: int = DIM) -> NoveltyModel:
     """A fresh model of ``cls`` on ``dim`` inputs (warnings such as a full capacity muted)."""
     m: NoveltyModel = cls(dim, seed=seed, **params)
     return m
@@ -66,7 +66,7 @@ def stream(n: int, seed: int, dim: int = DIM) -> np.ndarray:
     return np.asarray(X, dtype=np.float64)
 
 
-def trained(cls: type, params: dict[str, Any], n: int = 60) -> NoveltyModel:
+def trained(cls: Any, params: dict[str, Any], n: int = 60) -> NoveltyModel:
     m = make(cls, params)
     m.process(stream(n, 0))
     return m
@@ -77,7 +77,7 @@ def _states_equal(a: NoveltyModel, b: NoveltyModel) -> None:
 
 
 # ---------------------------------------------------------------------------- parameters
-def check_parameter_table(cls: type, params: dict[str, Any]) -> None:
+def check_parameter_table(cls: Any, params: dict[str, Any]) -> None:
     table = {p.name: p for p in cls.PARAMS}
     assert set(params) <= set(table), f"test_params names {set(params) - set(table)}"
     for name, value in params.items():
@@ -97,7 +97,7 @@ def check_parameter_table(cls: type, params: dict[str, Any]) -> None:
 
 
 # ---------------------------------------------------------------------------- learning
-def check_process_equals_step_loop(cls: type, params: dict[str, Any]) -> None:
+def check_process_equals_step_loop(cls: Any, params: dict[str, Any]) -> None:
     a = trained(cls, params)
     b = a.copy()
     X = stream(300, 5)
@@ -115,7 +115,7 @@ def check_process_equals_step_loop(cls: type, params: dict[str, Any]) -> None:
             _states_equal(a, b)
 
 
-def check_trace_agrees(cls: type, params: dict[str, Any]) -> None:
+def check_trace_agrees(cls: Any, params: dict[str, Any]) -> None:
     a = trained(cls, params)
     b, c = a.copy(), a.copy()
     X = stream(120, 6)
@@ -128,7 +128,7 @@ def check_trace_agrees(cls: type, params: dict[str, Any]) -> None:
     assert c.score(X).tolist() == c.trace(X, learn=False).novelty.tolist()
 
 
-def check_score_changes_nothing(cls: type, params: dict[str, Any]) -> None:
+def check_score_changes_nothing(cls: Any, params: dict[str, Any]) -> None:
     m = trained(cls, params)
     X = stream(80, 7)
     snap = snapshot(m)
@@ -142,7 +142,7 @@ def check_score_changes_nothing(cls: type, params: dict[str, Any]) -> None:
     assert m.process(X, learn=False).tolist() == first.tolist()
 
 
-def check_copy_is_independent(cls: type, params: dict[str, Any]) -> None:
+def check_copy_is_independent(cls: Any, params: dict[str, Any]) -> None:
     m = trained(cls, params)
     snap = snapshot(m)
     c = m.copy()
@@ -154,7 +154,7 @@ def check_copy_is_independent(cls: type, params: dict[str, Any]) -> None:
     assert m.process(X).tolist() == want.tolist()
 
 
-def check_determinism(cls: type, params: dict[str, Any]) -> None:
+def check_determinism(cls: Any, params: dict[str, Any]) -> None:
     X = stream(200, 9)
     a, b = make(cls, params, seed=42), make(cls, params, seed=42)
     assert a.process(X).tolist() == b.process(X).tolist()
@@ -185,7 +185,7 @@ BAD_BATCHES: list[tuple[Any, str]] = [
 ]
 
 
-def check_bad_input_refused(cls: type, params: dict[str, Any]) -> None:
+def check_bad_input_refused(cls: Any, params: dict[str, Any]) -> None:
     m = trained(cls, params)
     snap = snapshot(m)
     for x, match in BAD_SCANS:
@@ -199,7 +199,7 @@ def check_bad_input_refused(cls: type, params: dict[str, Any]) -> None:
     assert_unchanged(m, snap)
 
 
-def check_one_bad_row_refuses_the_batch(cls: type, params: dict[str, Any]) -> None:
+def check_one_bad_row_refuses_the_batch(cls: Any, params: dict[str, Any]) -> None:
     m = trained(cls, params)
     snap = snapshot(m)
     for bad, what in ((np.nan, "NaN or infinite"), (np.inf, "NaN"), (-1e151, "beyond")):
@@ -215,7 +215,7 @@ def check_one_bad_row_refuses_the_batch(cls: type, params: dict[str, Any]) -> No
     assert_unchanged(m, snap)
 
 
-def check_empty_batch(cls: type, params: dict[str, Any]) -> None:
+def check_empty_batch(cls: Any, params: dict[str, Any]) -> None:
     m = trained(cls, params)
     snap = snapshot(m)
     assert m.process(np.empty((0, DIM))).shape == (0,)
@@ -225,7 +225,7 @@ def check_empty_batch(cls: type, params: dict[str, Any]) -> None:
 
 
 # ---------------------------------------------------------------------------- state files
-def check_save_load_continues(cls: type, params: dict[str, Any]) -> None:
+def check_save_load_continues(cls: Any, params: dict[str, Any]) -> None:
     X = stream(400, 3)
     whole = make(cls, params, seed=2)
     full = whole.process(X)
@@ -266,7 +266,7 @@ class _Boom:
         return (os.system, ("touch /tmp/habsom-conformance-pwned",))
 
 
-def check_hostile_state_files(cls: type, params: dict[str, Any]) -> None:
+def check_hostile_state_files(cls: Any, params: dict[str, Any]) -> None:
     m = trained(cls, params)
     pwned = Path("/tmp/habsom-conformance-pwned")
     pwned.unlink(missing_ok=True)
@@ -307,7 +307,7 @@ def check_hostile_state_files(cls: type, params: dict[str, Any]) -> None:
     assert not pwned.exists()
 
 
-def check_inconsistent_states_refused(cls: type, params: dict[str, Any]) -> None:
+def check_inconsistent_states_refused(cls: Any, params: dict[str, Any]) -> None:
     m = trained(cls, params)
     meta, arrays = m.state_meta(), m.state_arrays()
     for name, a in arrays.items():
@@ -326,7 +326,7 @@ def check_inconsistent_states_refused(cls: type, params: dict[str, Any]) -> None
 
 
 # ---------------------------------------------------------------------------- picture
-def check_picture(cls: type, params: dict[str, Any]) -> None:
+def check_picture(cls: Any, params: dict[str, Any]) -> None:
     m = trained(cls, params)
     if not isinstance(m, HasPicture):
         return  # a model without a picture has nothing more to show (show-map says so)
@@ -361,7 +361,7 @@ def reference_check(ref: ModuleType) -> Check:
     ``assert_same(model, naive)`` and ``ABS`` (the novelty's tolerance; 0: exact).
     """
 
-    def check_matches_reference(cls: type, params: dict[str, Any]) -> None:
+    def check_matches_reference(cls: Any, params: dict[str, Any]) -> None:
         m = make(cls, params, seed=3)
         naive = ref.naive(m)
         X = stream(400, 11)
@@ -395,7 +395,7 @@ CHECKS: tuple[Check, ...] = (
 
 
 def yield_checks(
-    cls: type, params: dict[str, Any], *, reference: ModuleType | None = None
+    cls: Any, params: dict[str, Any], *, reference: ModuleType | None = None
 ) -> Iterator[Check]:
     """Every check for ``cls`` under ``params``: :data:`CHECKS`, then the reference's
     (``reference``, else ``tests/models/reference_<name>.py``) where it covers ``params``."""
@@ -405,7 +405,7 @@ def yield_checks(
         yield reference_check(ref)
 
 
-def run(check: Check, cls: type, params: dict[str, Any]) -> None:
+def run(check: Check, cls: Any, params: dict[str, Any]) -> None:
     """Run one check, a model's capacity warnings muted (they say it is full, no more)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)

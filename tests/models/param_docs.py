@@ -10,6 +10,7 @@ from __future__ import annotations
 import inspect
 import re
 from pathlib import Path
+from typing import Any
 
 from habsom.core.params import markdown
 from habsom.models.registry import model_class
@@ -22,10 +23,10 @@ PAGES = {"som": ROOT / "docs" / "filter.md", "gwr": ROOT / "docs" / "gwr.md"}
 def table(name: str) -> str:
     """The Markdown table of model ``name``: its table, defaults from its constructor and
     parameter dataclass."""
-    cls = model_class(name)
+    cls: Any = model_class(name)
     sig = inspect.signature(cls.__init__).parameters
     d = {k: p.default for k, p in sig.items() if p.default is not inspect.Parameter.empty}
-    given = cls(1, seed=0).params.to_dict()  # type: ignore[attr-defined]
+    given = cls(1, seed=0).params.to_dict()
     return markdown(cls.PARAMS, {**d, **given})
 
 
@@ -47,7 +48,11 @@ def write() -> None:
     for name, page in PAGES.items():
         text = page.read_text(encoding="utf-8")
         rows = table(name)
-        new, n = pattern(name).subn(lambda m, rows=rows: m.group(1) + rows + m.group(3), text)
+
+        def fill(m: re.Match[str], rows: str = rows) -> str:
+            return m.group(1) + rows + m.group(3)
+
+        new, n = pattern(name).subn(fill, text)
         if n != 1:
             raise SystemExit(f"{page}: no <!-- parameters: {name} --> block")
         page.write_text(new, encoding="utf-8")

@@ -17,7 +17,7 @@ _SPEC = {f.name for f in fields(Spec)}
 
 def supports(params: dict[str, Any]) -> bool:
     """The reference reads out the efficacy only."""
-    return params.get("novelty", "efficacy") == "efficacy"
+    return bool(params.get("novelty", "efficacy") == "efficacy")
 
 
 def naive(m: NoveltyFilter) -> NaiveFilter:

@@ -28,7 +28,7 @@ def _cases() -> list[Any]:
 
 
 @pytest.mark.parametrize(("cls", "params", "check"), _cases())
-def test_conformance(cls: type, params: dict[str, Any], check: C.Check) -> None:
+def test_conformance(cls: Any, params: dict[str, Any], check: C.Check) -> None:
     C.run(check, cls, params)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from habsom.models.registry import model_class
 from tests.models import param_docs
 
 
@@ -11,4 +12,4 @@ from tests.models import param_docs
 def test_the_docs_table_is_the_code_table(name: str) -> None:
     want = param_docs.table(name)
     assert param_docs.block(name) == want, "run: python -m tests.models.param_docs"
-    assert want.count("\n") == len(param_docs.model_class(name).PARAMS) + 2
+    assert want.count("\n") == len(model_class(name).PARAMS) + 2

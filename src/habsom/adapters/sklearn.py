@@ -62,7 +62,9 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator, AdapterParams):  # type: ignore
     eta, eta_neighbour, radius, alpha, y0, tau_winner, tau_neighbour, tau_recover, stimulus
         As in :class:`habsom.NoveltyFilter` (the paper's values by default).
     model_params : dict, optional
-        Keywords of a model other than ``"som"`` (whose parameters are the ones above).
+        Keywords of the chosen model that are not parameters above (the SOM's table is
+        mirrored; a parameter above that differs from its default goes to any model whose
+        table has it, and is refused by one whose table has not).
     random_state : int, optional
         Seeds the initial weights.
 
