@@ -11,7 +11,7 @@ accepts (:class:`Interval`, :class:`Options`, ``None``). One table drives:
 - the docs' parameter tables (:func:`markdown`, compared with the pages by a test).
 
 Defaults are not declared here: they are the fields of the model's parameter dataclass
-(:func:`defaults` reads them), so each stays declared once.
+(and its constructor's keywords), so each stays declared once.
 
 Examples
 --------
@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import MISSING, dataclass, fields
+from dataclasses import dataclass
 from typing import Any, Literal
 
 from habsom.errors import ParameterError
@@ -40,7 +40,6 @@ __all__ = [
     "by_name",
     "check",
     "check_value",
-    "defaults",
     "markdown",
     "parse",
 ]
@@ -245,17 +244,6 @@ def parse(table: Iterable[Param], item: str) -> tuple[str, Any]:
             f"unknown parameter {name!r}; this model's parameters: {', '.join(known)}"
         )
     return name, known[name].parse(text.strip())
-
-
-def defaults(
-    cls: type, table: Iterable[Param], extra: Mapping[str, Any] | None = None
-) -> dict[str, Any]:
-    """Each parameter's default: the field of dataclass ``cls`` (``extra`` for the others)."""
-    given = dict(extra or {})
-    for f in fields(cls):
-        if f.default is not MISSING:
-            given.setdefault(f.name, f.default)
-    return {p.name: given[p.name] for p in table if p.name in given}
 
 
 def markdown(table: Sequence[Param], default: Mapping[str, Any]) -> str:

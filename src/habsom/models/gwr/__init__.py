@@ -1,7 +1,7 @@
 """The Grow When Required network (Marsland, Shapiro & Nehmzow 2002) as a novelty model.
 
 :mod:`~habsom.models.gwr.params`
-    :class:`GWRParams`, every default in one place.
+    :class:`GWRParams`, every default in one place, and the parameters' table.
 :mod:`~habsom.models.gwr._kernels`
     The compiled numerics (the paper's symbols).
 :mod:`~habsom.models.gwr.model`
