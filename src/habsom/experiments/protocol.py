@@ -32,7 +32,7 @@ from habsom.core.protocol import Neighbourhood, NoveltyModel
 from habsom.experiments.trials import ScanPass, ScanPassSource, substituted
 from habsom.experiments.variants import Variant
 from habsom.models.registry import make_model as make
-from habsom.models.registry import model_class
+from habsom.models.registry import takes
 
 __all__ = [
     "EXPERIMENTS",
@@ -110,8 +110,7 @@ def make_model(v: Variant, dim: int, rows: int, cols: int, seed: int) -> Novelty
     """A fresh model of variant ``v`` by its registry name: on a ``rows x cols`` map when
     the model has a map size (its table declares ``rows`` and ``cols``), with its own
     defaults, then ``v.params``."""
-    names = {p.name for p in model_class(v.model).PARAMS}
-    size = {k: n for k, n in (("rows", rows), ("cols", cols)) if k in names}
+    size = {k: n for k, n in (("rows", rows), ("cols", cols)) if takes(v.model, k)}
     return make(v.model, dim, seed=seed, **{**size, **dict(v.params)})
 
 

@@ -34,6 +34,7 @@ __all__ = [
     "make_model",
     "model_class",
     "register",
+    "takes",
 ]
 
 #: The entry-point group a package registers its models in.
@@ -117,6 +118,15 @@ def available_models() -> tuple[str, ...]:
             continue
         out.append(name)
     return tuple(out)
+
+
+def takes(name: str, param: str) -> bool:
+    """Whether model ``name`` has the parameter ``param`` in its table (a map size: ``rows``).
+
+    >>> takes("som", "rows"), takes("gwr", "rows")
+    (True, False)
+    """
+    return any(p.name == param for p in model_class(name).PARAMS)
 
 
 def make_model(name: str, dim: int, *, seed: int | None = None, **params: Any) -> NoveltyModel:
