@@ -118,6 +118,7 @@ def live(
     state: State = None,
     save_every: SaveEvery = 30.0,
     model: O.Model = O.SOM,
+    param: O.ModelParams = None,
     novelty: O.Novelty = None,
     seed: O.Seed = 0,
     learn: O.Learn = True,

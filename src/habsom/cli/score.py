@@ -167,6 +167,7 @@ def score(
     tau_neighbour: O.TauNeighbour = None,
     tau_recover: O.TauRecover = None,
     model: O.Model = O.SOM,
+    param: O.ModelParams = None,
     novelty: O.Novelty = None,
     rows: O.Rows = None,
     cols: O.Cols = None,

@@ -34,6 +34,7 @@ from habsom.experiments.variants import (
     Variant,
     get,
 )
+from habsom.models.registry import takes
 from habsom.viz.experiments import Column, plot_evidence, plot_experiment, plot_recovery
 
 __all__ = ["Reproduction", "reproduce", "run_seeds"]
@@ -199,8 +200,8 @@ def reproduce(
     claims = {n: evaluate(rs) for n, rs in results.items()}
     # The corridors as shipped (and the main configuration, whatever it is).
     tables = [n for n in configs if n not in CORRIDOR_ABLATIONS or n == main.name]
-    # The evidence of the SOM's findings is measured on the map's grid: SOM configurations only.
-    grid = [n for n in tables if configs[n].model == "som"]
+    # The evidence of the SOM's findings is measured on a map's grid: models with a map size.
+    grid = [n for n in tables if takes(configs[n].model, "rows")]
     per_seed_ev = {n: [ev.measure(r) for r in results[n]] for n in grid}
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)

@@ -58,7 +58,7 @@ def build_model(
     ParameterError
         An unknown model, or a saved model that expects another number of inputs.
     """
-    from habsom.models.registry import make_model
+    from habsom.models.registry import make_model, takes
     from habsom.state import load_state
 
     m = config.scoring
@@ -67,7 +67,7 @@ def build_model(
         raise ParameterError(
             f"state={m.state}: a saved filter keeps its map size; drop `rows`/`cols`"
         )
-    if size and m.state is None and m.model != "som":
+    if size and m.state is None and not takes(m.model, "rows"):
         raise ParameterError(f"`rows`/`cols`: the {m.model!r} model has no map size")
     filt = load_state(m.state) if m.state else make_model(m.model, dim, seed=m.seed, **size)
     params: dict[str, Any] = {**m.model_params, **(changes or {})}
