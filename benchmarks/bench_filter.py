@@ -5,9 +5,9 @@ Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_filter.py`` (from any
 Markdown: rates over shuffled, interleaved rounds (median and range), ratios taken within each
 round, and the targets:
 
-* learning ``process`` >= 3M scans/s, and >= 1.5x the generic kernel (``habsom.models.som._kernels``,
-  the kernel before the length-specialised ones), both run on the same inputs in the same
-  rounds;
+* learning ``process`` >= 3M scans/s, and >= 1.5x the generic kernel (the kernels for inputs
+  of any length, ``habsom.models.som._kernels_learn.generic``, which longer inputs use), both
+  run on the same inputs in the same rounds;
 * learning ``process`` >= 40x the obvious NumPy step and >= 50x MiniSom;
 * streaming ``step`` not slower than with the generic kernel, and >= 5x MiniSom;
 * non-learning ``process`` >= 100x the obvious NumPy step (its default path: the exact direct
@@ -41,6 +41,7 @@ sys.path.insert(0, str(ROOT))  # run from any folder: `benchmarks` and `tests` i
 from benchmarks._paths import scoring_path  # noqa: E402
 from benchmarks._timing import Case, measure, paired_ratio, samples  # noqa: E402
 from habsom import NoveltyFilter  # noqa: E402
+from habsom.models.som import _kernels_learn as KL  # noqa: E402
 from tests.kernels.streams import piecewise, uci, uniform  # noqa: E402
 from tests.kernels.vector_reference import VectorReference  # noqa: E402
 
@@ -82,8 +83,8 @@ class NumpyFilter:
 
 
 def _generic(f: NoveltyFilter) -> NoveltyFilter:
-    """``f`` run by the generic kernels of ``habsom.models.som._kernels`` (the previous kernels)."""
-    f._kl = None
+    """``f`` run by the kernels for inputs of any length (``_kernels_learn.generic``)."""
+    f._kl = KL.generic()
     return f
 
 

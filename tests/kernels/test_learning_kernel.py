@@ -25,9 +25,9 @@ N = 12_000  # steps per stream here; the benchmark checks a million of each
 
 
 def _generic(f: NoveltyFilter) -> NoveltyFilter:
-    """A copy of ``f`` that runs the generic kernels of ``habsom.models.som._kernels``."""
+    """A copy of ``f`` that runs the kernels for inputs of any length."""
     g = f.copy()
-    g._kl = None
+    g._kl = KL.generic()
     return g
 
 
@@ -104,11 +104,13 @@ def test_generated_kernels_match_generic_and_reference(
 
 
 def test_long_inputs_use_the_generic_kernels() -> None:
-    assert KL.kernels(KL.MAX_DIM + 1) is None and KL.kernels(0) is None
+    assert KL.kernels(KL.MAX_DIM + 1) is KL.generic() and KL.generic().dim == 0
+    with pytest.raises(ValueError, match="positive"):
+        KL.kernels(0)
     dim = KL.MAX_DIM + 1
     w0 = np.random.default_rng(5).random((3, 3, dim))
     f = NoveltyFilter.from_weights(w0)
-    assert f._kl is None
+    assert f._kl is KL.generic()
     X = piecewise(300, dim, 6)
     ref = VectorReference(w0)
     assert all(
@@ -222,7 +224,7 @@ def test_each_length_has_its_own_cache_entry(tmp_path: Path) -> None:
     for dim in (2, 3):
         rng = np.random.default_rng(dim)
         g = NoveltyFilter.from_weights(rng.random((3, 4, dim)))
-        g._kl = None
+        g._kl = KL.generic()
         want[f"n{dim}"] = g.process(rng.random((400, dim)))
         want[f"w{dim}"] = g.weights
     np.savez(tmp_path / "want.npz", **want)

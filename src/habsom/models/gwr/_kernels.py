@@ -42,6 +42,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from habsom.core._nearest import squared_distances
 from habsom.core.habituation import habituate
 from habsom.core.readout import ST_SCALE, readout, record_distance
 
@@ -75,56 +76,83 @@ C_REFUSED = 4  # insertions refused because every slot was taken
 C_SEEN = 5  # scans seen by the "auto" calibration
 N_COUNTERS = 6
 
-#: The network, as the kernels take it: ``(wt, h, alive, age, deg, cnt, p, buf, prev, st,
-#: ring)`` (module docstring), the arrays themselves (the kernels change them in place).
+#: The network's arrays, ``(wt, h, alive, age, deg, cnt, p, buf, prev, st, ring)`` (module
+#: docstring), as :func:`views` makes them.
 State = tuple[np.ndarray, ...]
+
+# Layout of the integer state ``ibuf``: a header of sizes, then the integer arrays.
+H_DIM = 0
+H_M = 1
+H_NBUF = 2  # length of ``buf``
+H_NRING = 3  # length of ``ring``
+N_HEADER = 4
+N_ST = 2  # length of ``st``
+
+
+def new_state(dim: int, M: int, nbuf: int, nring: int) -> tuple[np.ndarray, np.ndarray]:
+    """Fresh, zeroed ``(fbuf, ibuf)`` for ``M`` nodes of ``dim`` inputs, a calibration buffer of
+    ``nbuf`` distances and a ring of ``nring`` (see :func:`views`)."""
+    fbuf = np.zeros(dim * M + N_PARAMS + N_ST + M + nbuf + dim + nring + 3 * M + 4 + dim)
+    ibuf = np.zeros(N_HEADER + N_COUNTERS + M + M + 3 + M * M, dtype=np.int64)
+    ibuf[H_DIM], ibuf[H_M], ibuf[H_NBUF], ibuf[H_NRING] = dim, M, nbuf, nring
+    return fbuf, ibuf
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def views(
+    fbuf: np.ndarray, ibuf: np.ndarray, alive: np.ndarray
+) -> tuple[State, np.ndarray, np.ndarray, np.ndarray]:
+    """The network's arrays as views of its two flat arrays and ``alive``:
+    ``(state, work, iwork, x)`` (``x``: room for one input).
+
+    ``fbuf`` holds, in this order, ``wt`` (first, so it is as aligned as an array of its own),
+    ``p``, ``st``, ``h``, ``buf``, ``prev``, ``ring``, ``work`` and ``x``; ``ibuf`` the header
+    (``H_*``), ``cnt``, ``deg``, ``iwork`` and ``age``. A kernel call unboxes three arrays,
+    not a tuple of eleven (whose type numba works out element by element on every call).
+    """
+    dim, M, nbuf, nring = ibuf[H_DIM], ibuf[H_M], ibuf[H_NBUF], ibuf[H_NRING]
+    o = dim * M
+    wt = fbuf[:o].reshape((dim, M))
+    p = fbuf[o : o + N_PARAMS]
+    o += N_PARAMS
+    st = fbuf[o : o + N_ST]
+    o += N_ST
+    h = fbuf[o : o + M]
+    o += M
+    buf = fbuf[o : o + nbuf]
+    o += nbuf
+    prev = fbuf[o : o + dim]
+    o += dim
+    ring = fbuf[o : o + nring]
+    o += nring
+    work = fbuf[o : o + 3 * M + 4]
+    o += 3 * M + 4
+    x = fbuf[o : o + dim]
+    i = N_HEADER
+    cnt = ibuf[i : i + N_COUNTERS]
+    i += N_COUNTERS
+    deg = ibuf[i : i + M]
+    i += M
+    iwork = ibuf[i : i + M + 3]
+    i += M + 3
+    age = ibuf[i : i + M * M].reshape((M, M))
+    return (wt, h, alive, age, deg, cnt, p, buf, prev, st, ring), work, iwork, x
+
 
 #: Returned by :func:`step` when the input holds a NaN or an infinity (nothing is changed).
 BAD_INPUT = -1.0
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _valid(v: np.ndarray, limit: float) -> bool:
-    """Every component finite and within ``+-limit`` (so no squared distance overflows)."""
-    for i in range(v.shape[0]):
-        if not abs(v[i]) <= limit:
-            return False
-    return True
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _best_two(
     wt: np.ndarray, alive: np.ndarray, hi: int, x: np.ndarray, d: np.ndarray, out: np.ndarray
 ) -> None:
-    """``d_i`` for every slot below ``hi``; ``out[0] = s``, ``out[1] = t`` among live nodes.
+    """``d_i`` for every slot below ``hi`` (:func:`habsom.core._nearest.squared_distances`);
+    ``out[0] = s``, ``out[1] = t`` among live nodes.
 
     Ties go to the lowest id: ``s`` is the first node in the order (d, id), ``t`` the second.
     """
-    dim = wt.shape[0]
-    for j in range(hi):
-        d[j] = 0.0
-    k = 0
-    while k + 8 <= dim:  # eight components a pass over the nodes, added one by one in order
-        x0, x1, x2, x3 = x[k], x[k + 1], x[k + 2], x[k + 3]
-        x4, x5, x6, x7 = x[k + 4], x[k + 5], x[k + 6], x[k + 7]
-        for j in range(hi):
-            e0 = wt[k, j] - x0
-            e1 = wt[k + 1, j] - x1
-            e2 = wt[k + 2, j] - x2
-            e3 = wt[k + 3, j] - x3
-            e4 = wt[k + 4, j] - x4
-            e5 = wt[k + 5, j] - x5
-            e6 = wt[k + 6, j] - x6
-            e7 = wt[k + 7, j] - x7
-            acc = (((d[j] + e0 * e0) + e1 * e1) + e2 * e2) + e3 * e3
-            d[j] = (((acc + e4 * e4) + e5 * e5) + e6 * e6) + e7 * e7
-        k += 8
-    while k < dim:
-        xk = x[k]
-        for j in range(hi):
-            e = wt[k, j] - xk
-            d[j] += e * e
-        k += 1
+    squared_distances(wt, x, d, hi)
     # Two passes (each a branch-free select): the first minimum, then the first minimum of
     # the rest; strict "<" keeps the lowest id on ties.
     s = 0
@@ -322,8 +350,8 @@ def _record(p: np.ndarray, st: np.ndarray, ring: np.ndarray, distance: float) ->
         record_distance(ring, st, distance, p[P_SCALE_QUANTILE], int(p[P_SCALE_REFRESH]))
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def process(
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _present(
     state: State,
     X: np.ndarray,
     learn: bool,
@@ -335,14 +363,9 @@ def process(
     distance: np.ndarray,
     efficacy: np.ndarray,
 ) -> None:
-    """Present every row of ``X`` in order (rows pre-validated): its novelty, winner ``s``,
-    distance ``D`` and ``h_s``, read before any update, go to the four outputs.
-
-    ``state`` is the network (:data:`State`), unpacked once. ``work`` holds ``3 M + 4``
-    floats: distances ``[0, M)``, ones ``[M, 2M)`` (set once by the caller), scratch
-    ``[2M, 3M+1)`` and room for :func:`step`'s outputs; ``iwork`` holds ``M + 3`` ints
-    (neighbour list, ``s`` and ``t``, room for :func:`step`'s winner). Nothing is allocated.
-    """
+    """Present every row of ``X`` in order: its novelty, winner ``s``, distance ``D`` and
+    ``h_s``, read before any update, go to the four outputs; the last row's winner and
+    distance also to ``iwork[M+2]`` and ``work[3M+2]``."""
     wt, h, alive, age, deg, cnt, p, buf, prev, st, ring = state
     M = h.shape[0]
     d, ones, scratch = work[:M], work[M : 2 * M], work[2 * M : 3 * M + 1]
@@ -363,23 +386,59 @@ def process(
             _learn(
                 wt, h, alive, age, deg, cnt, p, buf, prev, x, s, t, dist, forget, nb, ones, scratch
             )
+    n = X.shape[0]
+    if n > 0:
+        iwork[M + 2] = winners[n - 1]
+        work[3 * M + 2] = distance[n - 1]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def process(
+    fbuf: np.ndarray,
+    ibuf: np.ndarray,
+    alive: np.ndarray,
+    X: np.ndarray,
+    learn: bool,
+    forget: bool,
+    novelty: np.ndarray,
+    winners: np.ndarray,
+    distance: np.ndarray,
+    efficacy: np.ndarray,
+) -> None:
+    """Present every row of ``X`` in order (rows pre-validated): its novelty, winner ``s``,
+    distance ``D`` and ``h_s``, read before any update, go to the four outputs.
+
+    The network is ``(fbuf, ibuf, alive)`` (:func:`views`). ``work`` holds ``3 M + 4``
+    floats: distances ``[0, M)``, ones ``[M, 2M)`` (set once by the caller), scratch
+    ``[2M, 3M+1)`` and the last novelty, distance and ``h_s``; ``iwork`` holds ``M + 3`` ints
+    (neighbour list, ``s`` and ``t``, the last winner, ``-1`` before any). Nothing is
+    allocated.
+    """
+    state, work, iwork, _ = views(fbuf, ibuf, alive)
+    _present(state, X, learn, forget, work, iwork, novelty, winners, distance, efficacy)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def step(
-    state: State, x: np.ndarray, learn: bool, forget: bool, work: np.ndarray, iwork: np.ndarray
+    fbuf: np.ndarray, ibuf: np.ndarray, alive: np.ndarray, v: np.ndarray, learn: bool, forget: bool
 ) -> float:
-    """One presentation (:func:`process` on one row); returns the novelty.
+    """One presentation (:func:`process` on one input ``v`` of any strides); returns the
+    novelty.
 
     The novelty, distance and ``h_s`` are left at ``work[3M+1 : 3M+4]``, the winner at
-    ``iwork[M+2]``. Returns :data:`BAD_INPUT` and changes nothing when ``x`` is not finite
+    ``iwork[M+2]``. Returns :data:`BAD_INPUT` and changes nothing when ``v`` is not finite
     or beyond the limit.
     """
-    if not _valid(x, state[6][P_LIMIT]):
-        return BAD_INPUT
+    state, work, iwork, x = views(fbuf, ibuf, alive)
+    limit = state[6][P_LIMIT]
+    for k in range(x.shape[0]):  # copied, so that ``v`` may have any strides
+        vk = v[k]
+        if not abs(vk) <= limit:
+            return BAD_INPUT
+        x[k] = vk
     M = state[1].shape[0]
     o = 3 * M + 1
     X = x.reshape((1, x.shape[0]))
     out = work[o : o + 1], iwork[M + 2 :], work[o + 1 : o + 2], work[o + 2 : o + 3]
-    process(state, X, learn, forget, work, iwork, out[0], out[1], out[2], out[3])
+    _present(state, X, learn, forget, work, iwork, out[0], out[1], out[2], out[3])
     return float(work[o])

@@ -20,6 +20,24 @@ from habsom.models.gwr.params import GWRParams
 __all__ = ["CapacityWarning", "GrowingNoveltyFilter"]
 
 
+_F64 = np.dtype(np.float64)
+#: The attributes that are views of the flat arrays (made again when a network is unpickled).
+_VIEWS = (
+    "_wt",
+    "_h",
+    "_age",
+    "_deg",
+    "_cnt",
+    "_p",
+    "_buf",
+    "_prev",
+    "_st",
+    "_ring",
+    "_work",
+    "_iwork",
+)
+
+
 class CapacityWarning(UserWarning):
     """Every node slot is taken: insertions are refused (and counted) from now on."""
 
@@ -95,30 +113,31 @@ class GrowingNoveltyFilter:
         M = params.max_nodes
         self.dim = dim
         self._params = params
-        self._p = params.vector()
-        self._wt = np.zeros((dim, M))
-        self._h = np.full(M, params.y0)
+        ring, st = params.readout.initial_state()
+        # The state: two flat arrays and ``alive``, of which the network's arrays are views.
+        self._fbuf, self._ibuf = K.new_state(
+            dim, M, max(params.calibration_window - 1, 1), ring.size
+        )
         self._alive = np.zeros(M, dtype=np.bool_)
-        self._age = np.full((M, M), -1, dtype=np.int64)
-        self._deg = np.zeros(M, dtype=np.int64)
-        self._cnt = np.zeros(K.N_COUNTERS, dtype=np.int64)
-        self._buf = np.zeros(max(params.calibration_window - 1, 1))
-        self._prev = np.zeros(dim)
-        self._ring, self._st = params.readout.initial_state()
-        self._work = np.zeros(3 * M + 4)
+        self._views()
+        self._p[:] = params.vector()
+        self._st[:] = st
+        self._h[:] = params.y0
+        self._age[:] = -1
         self._work[M : 2 * M] = 1.0
-        self._iwork = np.zeros(M + 3, dtype=np.int64)
+        self._iwork[M + 2] = -1  # no winner yet
         self.n_learned = 0
-        self._last_winner = -1
-        self._last_distance = float("nan")
         self._warned = False
+        self._step = K.step
+        self._shape = (dim,)
 
-    def _state(self) -> K.State:
-        """The arrays the kernels change, in :data:`~habsom.models.gwr._kernels.State` order."""
-        return (
+    def _views(self) -> None:
+        """The network's arrays, as views of its flat arrays (:func:`~habsom.models.gwr._kernels.views`)."""
+        state, self._work, self._iwork, _ = K.views(self._fbuf, self._ibuf, self._alive)
+        (
             self._wt,
             self._h,
-            self._alive,
+            _,
             self._age,
             self._deg,
             self._cnt,
@@ -127,7 +146,18 @@ class GrowingNoveltyFilter:
             self._prev,
             self._st,
             self._ring,
-        )
+        ) = state
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        for name in (*_VIEWS, "_step"):
+            del state[name]  # made again from the flat arrays and the kernels' module
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._views()
+        self._step = K.step
 
     @property
     def params(self) -> GWRParams:
@@ -231,12 +261,14 @@ class GrowingNoveltyFilter:
     @property
     def last_winner(self) -> int | None:
         """Id of the last scan's best node, ``None`` before any scan."""
-        return None if self._last_winner < 0 else self._last_winner
+        s = int(self._iwork[self._params.max_nodes + 2])
+        return None if s < 0 else s
 
     @property
     def last_distance(self) -> float | None:
         """``|x - w_s|`` of the last scan and its best node, ``None`` before any scan."""
-        return None if self._last_winner < 0 else self._last_distance
+        M = self._params.max_nodes
+        return None if self._iwork[M + 2] < 0 else float(self._work[3 * M + 2])
 
     def reset_habituation(self) -> None:
         """Every firing counter back to ``y0`` (weights and edges kept)."""
@@ -260,22 +292,24 @@ class GrowingNoveltyFilter:
         InputError
             Wrong shape, non-numeric, NaN or infinite values; the state is unchanged.
         """
-        v = x if type(x) is np.ndarray and x.dtype == np.float64 else as_float(x, "scan")
-        if v.shape != (self.dim,):
-            raise InputError(f"scan must have shape ({self.dim},), got {v.shape}")
-        if not v.flags.c_contiguous:
-            v = np.ascontiguousarray(v)
-        refused = self._cnt[K.C_REFUSED]
-        out = K.step(self._state(), v, bool(learn), bool(forget), self._work, self._iwork)
-        if out == K.BAD_INPUT and not (np.abs(v) <= INPUT_LIMIT).all():
-            raise InputError(bad_values_message(v, "scan"))
-        self._last_winner = int(self._iwork[self._params.max_nodes + 2])
-        self._last_distance = float(self._work[3 * self._params.max_nodes + 2])
+        if type(x) is not np.ndarray or x.dtype is not _F64 or x.shape != self._shape:
+            x = self._scan(x)  # anything but a float64 array of the right shape
+        refused = -1 if self._warned else self._cnt[K.C_REFUSED]
+        out: float = self._step(self._fbuf, self._ibuf, self._alive, x, bool(learn), bool(forget))
+        if out == K.BAD_INPUT and not (np.abs(x) <= INPUT_LIMIT).all():
+            raise InputError(bad_values_message(x, "scan"))
         if learn:
             self.n_learned += 1
-            if self._cnt[K.C_REFUSED] != refused:
+            if refused >= 0 and self._cnt[K.C_REFUSED] != refused:
                 self._capacity_warning()
-        return float(out)
+        return out
+
+    def _scan(self, x: ArrayLike) -> NDArray[np.float64]:
+        """``x`` as a float64 array of shape ``(dim,)``, or an :class:`InputError`."""
+        v = as_float(x, "scan")
+        if v.shape != self._shape:
+            raise InputError(f"scan must have shape ({self.dim},), got {v.shape}")
+        return v
 
     def trace(self, X: ArrayLike, *, learn: bool = True, forget: bool = True) -> Trace:
         """As :meth:`process`, with each scan's winner, distance and firing counter."""
@@ -285,19 +319,17 @@ class GrowingNoveltyFilter:
         if n:
             refused = self._cnt[K.C_REFUSED]
             K.process(
-                self._state(),
+                self._fbuf,
+                self._ibuf,
+                self._alive,
                 A,
                 bool(learn),
                 bool(forget),
-                self._work,
-                self._iwork,
                 tr.novelty,
                 tr.winners,
                 tr.distance,
                 tr.efficacy,
             )
-            self._last_winner = int(tr.winners[-1])
-            self._last_distance = float(tr.distance[-1])
             if learn:
                 self.n_learned += n
                 if self._cnt[K.C_REFUSED] != refused:
@@ -322,9 +354,10 @@ class GrowingNoveltyFilter:
 
     def score(self, X: ArrayLike) -> NDArray[np.float64]:
         """Novelty of each row without any update (the model is unchanged)."""
-        last = self._last_winner, self._last_distance
+        M = self._params.max_nodes
+        last = self._iwork[M + 2], self._work[3 * M + 2]
         out = self.trace(X, learn=False).novelty
-        self._last_winner, self._last_distance = last
+        self._iwork[M + 2], self._work[3 * M + 2] = last
         return out
 
     def check_batch(self, X: ArrayLike) -> NDArray[np.float64]:

@@ -1,15 +1,17 @@
-"""The SOM's kernels specialised on the input length: the same numbers, faster.
+"""The SOM's learning kernels: eqs. 1-3 while learning, written once, generated per input length.
 
-:mod:`habsom.models.som._kernels` defines the filter's arithmetic. The kernels here perform exactly the
-same floating-point operations on the same values (novelty, winners, weights and efficacies
-bit for bit, exact ties included); only the schedule differs:
+:func:`kernels` makes one set of kernels (``process``, ``step``, ``winners``) per input length
+``N`` up to :data:`MAX_DIM`, and one set for any length (:func:`generic`), which longer inputs
+use; every set is generated from the same source below and gives the same numbers (novelty,
+winners, weights and efficacies bit for bit, exact ties included); only the schedule differs:
 
-* The input length ``N`` is a compile-time constant: :func:`kernels` generates one set of
-  kernels per ``N`` (up to :data:`MAX_DIM`; longer inputs keep :mod:`habsom.models.som._kernels`).
-  Each unit's distance ``d_j = sum_i (w_ji - v_i)^2`` is summed in a register in the order
-  ``i = 0, 1, ..., N-1``, and LLVM vectorises across units, one unit per vector lane.
-* The winner's search is folded into the distance loop as an integer minimum of the
-  distances' bit patterns: for non-negative floats ``a < b`` exactly when
+* With ``N`` a compile-time constant, each unit's distance ``d_j = sum_i (w_ji - v_i)^2`` is
+  summed in a register in the order ``i = 0, 1, ..., N-1``, and LLVM vectorises across units,
+  one unit per vector lane. For any length, the distances come from the loop shared with the
+  other models, :func:`habsom.core._nearest.squared_distances`, which streams each input
+  component across the units (the same sums, in the same order).
+* With ``N`` constant, the winner's search is folded into the distance loop as an integer
+  minimum of the distances' bit patterns: for non-negative floats ``a < b`` exactly when
   ``bits(a) < bits(b)``, and a distance is never ``-0.0`` or NaN (inputs are finite), so the
   minimum vectorises where a float minimum without ``fastmath`` does not. A second,
   branch-free pass takes the lowest index holding that minimum (the tie rule).
@@ -28,7 +30,8 @@ bit for bit, exact ties included); only the schedule differs:
 The habituation arithmetic is :mod:`habsom.core.habituation`'s: the stimulated units go through
 its :func:`~habsom.core.habituation.habituate` and the recovery through its
 :func:`~habsom.core.habituation.stanley_step`; the novelty readouts are
-:mod:`habsom.core.readout`'s. The kernels take the arguments of the generic ones.
+:mod:`habsom.core.readout`'s. The symbols and the state's layout are
+:mod:`habsom.models.som._kernels`'s.
 """
 
 from __future__ import annotations
@@ -43,14 +46,15 @@ from llvmlite import ir  # type: ignore[import-untyped]
 from numba import njit, types
 from numba.extending import intrinsic
 
+from habsom.core._nearest import nearest, squared_distances
 from habsom.core.habituation import habituate, stanley_step
 from habsom.core.readout import EFFICACY, ST_COUNT, ST_SCALE, readout, record_distance
 from habsom.models.som import _kernels as K
 
-__all__ = ["MAX_DIM", "Kernels", "kernels"]
+__all__ = ["MAX_DIM", "Kernels", "generic", "kernels"]
 
-#: Longest input with generated kernels; longer inputs use :mod:`habsom.models.som._kernels` (the
-#: unrolled sum, and its compile time, grow with the length; long inputs are memory-bound).
+#: Longest input with kernels of its own; longer inputs use :func:`generic` (the unrolled sum,
+#: and its compile time, grow with the length; long inputs are memory-bound).
 MAX_DIM = 64
 
 
@@ -69,10 +73,16 @@ _bits = cast(Callable[[float], int], _bits_intrinsic)
 
 
 class Kernels(NamedTuple):
-    """The compiled kernels for one input length (see :func:`kernels`).
+    """The compiled kernels for one input length, ``dim`` (0: any length; see :func:`kernels`).
 
-    ``process`` and ``step`` take the arguments of :func:`habsom.models.som._kernels.process_learning`
-    and :func:`habsom.models.som._kernels.step` and give the same numbers, bit for bit.
+    The filter's state is the two flat arrays of :func:`habsom.models.som._kernels.new_state`,
+    ``fbuf`` and ``ibuf``. ``process(fbuf, ibuf, X, forget, novelty, winners, delta,
+    efficacy)`` learns every row of ``X`` (pre-validated) in order and records each row's
+    novelty, winner, winner distance and winner efficacy; ``step(fbuf, ibuf, v, learn,
+    forget)`` presents one input of length ``N`` (any strides) and returns its novelty
+    (``BAD_INPUT``, changing nothing, for a value that is not finite or beyond the limit);
+    ``winners(wt, y, X, out, sqd, eff)`` finds each row's winner, its squared distance and
+    efficacy without any update.
     """
 
     dim: int
@@ -81,9 +91,9 @@ class Kernels(NamedTuple):
     winners: Callable[..., None]
 
 
-@functools.cache
-def kernels(dim: int) -> Kernels | None:
-    """The kernels specialised on input length ``dim``; ``None`` outside ``1..MAX_DIM``.
+def kernels(dim: int) -> Kernels:
+    """The kernels for inputs of length ``dim``: its own up to :data:`MAX_DIM`, else
+    :func:`generic`.
 
     Compiled on first use (a few seconds), then loaded from numba's on-disk cache. That
     cache names its index after a function's qualified name and source line and keys each
@@ -92,9 +102,14 @@ def kernels(dim: int) -> Kernels | None:
     compiled function held in a closure pickles differently in every process, which would
     make every lookup miss).
     """
-    if not 1 <= dim <= MAX_DIM:
-        return None
-    return _make(dim)
+    if dim < 1:
+        raise ValueError(f"dim={dim} must be positive")
+    return _make(dim if dim <= MAX_DIM else 0)
+
+
+def generic() -> Kernels:
+    """The kernels for inputs of any length (the input length read at run time)."""
+    return _make(0)
 
 
 _P_ETA, _P_ETA_NB, _P_ALPHA, _P_Y0 = K.P_ETA, K.P_ETA_NB, K.P_ALPHA, K.P_Y0
@@ -104,16 +119,36 @@ _P_READOUT, _P_AUTO, _P_QUANTILE, _P_REFRESH = K.P_READOUT, K.P_AUTO, K.P_QUANTI
 _P_FLOOR, _P_LIMIT = K.P_FLOOR, K.P_LIMIT
 _A_SCALE, _A_DELTA, _A_EFFICACY, _A_RING = K.A_SCALE, K.A_DELTA, K.A_EFFICACY, K.A_RING
 _A_NOVELTY = K.A_NOVELTY
+_H_COLS = K.H_COLS
 _I64_MAX = np.iinfo(np.int64).max
 _BAD = float(K.BAD_INPUT)
 
 
 # The helpers take the input length D as an argument: the generated kernels pass their
-# compile-time constant, and since the helpers are inlined (numba IR), LLVM sees a constant.
+# compile-time constant (0: any length), and since the helpers are inlined (numba IR), LLVM
+# sees a constant and keeps one branch of each ``if D == 0``.
 @njit(inline="always", nogil=True, error_model="numpy")
-def _distances(wt: np.ndarray, X: np.ndarray, t: int, d: np.ndarray, D: int) -> int:
-    """Fill ``d`` for row ``t`` of ``X``; return the winner."""
+def _distances(
+    wt: np.ndarray,
+    y: np.ndarray,
+    X: np.ndarray,
+    t: int,
+    d: np.ndarray,
+    recover: bool,
+    tau_r: float,
+    alpha: float,
+    y0: float,
+    D: int,
+) -> int:
+    """Fill ``d`` for row ``t`` of ``X``; return the winner. With ``recover`` (a constant
+    where it is inlined), every efficacy takes one recovery step on the way."""
     units = wt.shape[1]
+    if D == 0:
+        squared_distances(wt, X[t], d, units)
+        if recover:
+            for j in range(units):
+                y[j] = stanley_step(y[j], 0.0, tau_r, alpha, y0)
+        return nearest(d, units)
     m = _I64_MAX
     for j in range(units):
         s = 0.0
@@ -122,6 +157,8 @@ def _distances(wt: np.ndarray, X: np.ndarray, t: int, d: np.ndarray, D: int) -> 
             s += e * e
         d[j] = s
         m = min(m, _bits(s))
+        if recover:
+            y[j] = stanley_step(y[j], 0.0, tau_r, alpha, y0)
     return _lowest_at(d, m, units)
 
 
@@ -132,32 +169,6 @@ def _lowest_at(d: np.ndarray, m: int, units: int) -> int:
     for j in range(units):
         c = min(c, j if _bits(d[j]) == m else units)
     return c
-
-
-@njit(inline="always", nogil=True, error_model="numpy")
-def _distances_recover(
-    wt: np.ndarray,
-    y: np.ndarray,
-    X: np.ndarray,
-    t: int,
-    d: np.ndarray,
-    tau_r: float,
-    alpha: float,
-    y0: float,
-    D: int,
-) -> int:
-    """:func:`_distances`, and every efficacy takes one recovery step on the way."""
-    units = wt.shape[1]
-    m = _I64_MAX
-    for j in range(units):
-        s = 0.0
-        for i in range(D):
-            e = wt[i, j] - X[t, i]
-            s += e * e
-        d[j] = s
-        m = min(m, _bits(s))
-        y[j] = stanley_step(y[j], 0.0, tau_r, alpha, y0)
-    return _lowest_at(d, m, units)
 
 
 @njit(inline="always", nogil=True, error_model="numpy")
@@ -177,7 +188,8 @@ def _learn(
     D: int,
 ) -> int:
     """Eq. 2 on N(c) and the stimulated units' habituation; return the neighbour count."""
-    units = wt.shape[1]
+    dim, units = wt.shape
+    n_in = dim if D == 0 else D
     rows = units // cols
     radius = int(p[_P_RADIUS])
     literal = p[_P_STIMULUS] != 0.0
@@ -199,7 +211,7 @@ def _learn(
                 snb[n] = d[j] if literal else 1.0
                 n += 1
                 e = eta_nb
-            for i in range(D):
+            for i in range(n_in):
                 wt[i, j] += e * (X[t, i] - wt[i, j])
     habituate(
         y,
@@ -249,19 +261,16 @@ def _record_batch(
     st[ST_COUNT] = n1
 
 
+@functools.cache
 def _make(D: int) -> Kernels:
-    """The kernels for input length ``D``: closures over ``D`` alone (numba's cache key)."""
+    """The kernels for input length ``D`` (0: any): closures over ``D`` alone (numba's cache
+    key)."""
 
     def process(
-        wt: np.ndarray,
-        y: np.ndarray,
+        fbuf: np.ndarray,
+        ibuf: np.ndarray,
         X: np.ndarray,
-        cols: int,
-        p: np.ndarray,
         forget: bool,
-        work: np.ndarray,
-        iwork: np.ndarray,
-        aux: np.ndarray,
         novelty: np.ndarray,
         winners: np.ndarray,
         delta: np.ndarray,
@@ -270,6 +279,8 @@ def _make(D: int) -> Kernels:
         T = X.shape[0]
         if T == 0:
             return
+        wt, y, p, work, iwork, aux, _ = K.views(fbuf, ibuf)
+        cols = ibuf[_H_COLS]
         units = wt.shape[1]
         d = work[:units]
         snb = work[units : 2 * units]
@@ -291,12 +302,12 @@ def _make(D: int) -> Kernels:
         n = 0
         for t in range(T):
             if forget and t > 0:  # step t - 1's recovery, then its stimulated units' values
-                c_new = _distances_recover(wt, y, X, t, d, tau_r, alpha, y0, D)
+                c_new = _distances(wt, y, X, t, d, True, tau_r, alpha, y0, D)
                 y[c] = scratch[0]
                 for k in range(n):
                     y[nb[k]] = scratch[k + 1]
             else:
-                c_new = _distances(wt, X, t, d, D)
+                c_new = _distances(wt, y, X, t, d, False, tau_r, alpha, y0, D)
             c = c_new
             winners[t] = c
             delta[t] = d[c]  # squared for now
@@ -326,26 +337,20 @@ def _make(D: int) -> Kernels:
         aux[_A_DELTA] = delta[T - 1]
         aux[_A_EFFICACY] = efficacy[T - 1]
 
-    def step(
-        wt: np.ndarray,
-        y: np.ndarray,
-        v: np.ndarray,
-        cols: int,
-        p: np.ndarray,
-        learn: bool,
-        forget: bool,
-        work: np.ndarray,
-        iwork: np.ndarray,
-        aux: np.ndarray,
-    ) -> float:
+    def step(fbuf: np.ndarray, ibuf: np.ndarray, v: np.ndarray, learn: bool, forget: bool) -> float:
+        wt, y, p, work, iwork, aux, x = K.views(fbuf, ibuf)
+        n_in = wt.shape[0] if D == 0 else D
         limit = p[_P_LIMIT]
-        for k in range(D):
-            if not abs(v[k]) <= limit:  # also for NaN
+        for k in range(n_in):  # copied, so that ``v`` may have any strides
+            vk = v[k]
+            if not abs(vk) <= limit:  # also for NaN
                 return _BAD
+            x[k] = vk
+        cols = ibuf[_H_COLS]
         units = wt.shape[1]
         d = work[:units]
-        X = v.reshape((1, D))
-        c = _distances(wt, X, 0, d, D)
+        X = x.reshape((1, n_in))
+        c = _distances(wt, y, X, 0, d, False, 0.0, 0.0, 0.0, D)
         dc = math.sqrt(d[c])
         yc = y[c]
         novelty: float = readout(int(p[_P_READOUT]), dc, yc, p[_P_Y0], p[_P_FLOOR], aux[_A_SCALE])
@@ -373,14 +378,15 @@ def _make(D: int) -> Kernels:
         # the winner's efficacy.
         d = np.empty(wt.shape[1])
         for t in range(X.shape[0]):
-            c = _distances(wt, X, t, d, D)
+            c = _distances(wt, y, X, t, d, False, 0.0, 0.0, 0.0, D)
             out[t] = c
             sqd[t] = d[c]
             eff[t] = y[c]
 
-    process.__qualname__ = f"process_dim{D}"
-    step.__qualname__ = f"step_dim{D}"
-    winners.__qualname__ = f"winners_dim{D}"
+    name = f"dim{D}" if D else "any"
+    process.__qualname__ = f"process_{name}"
+    step.__qualname__ = f"step_{name}"
+    winners.__qualname__ = f"winners_{name}"
     return Kernels(
         D,
         njit(cache=True, nogil=True, error_model="numpy")(process),

@@ -23,6 +23,7 @@ from habsom.models.som.params import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, S
 __all__ = ["NoveltyFilter"]
 
 _D = FilterParams()
+_F64 = np.dtype(np.float64)
 
 
 class NoveltyFilter:
@@ -201,29 +202,44 @@ class NoveltyFilter:
         rows, cols, dim = w.shape
         self.rows, self.cols, self.dim = int(rows), int(cols), int(dim)
         self._params = params
-        self._p = params.vector()
         self._code = params.readout.code
         units = self.rows * self.cols
-        # Transposed, contiguous storage: wt[i, j] = w_ji (see habsom.models.som._kernels).
-        self._wt = np.ascontiguousarray(w.reshape(units, dim).T, dtype=np.float64)
-        self._y = np.ascontiguousarray(y.reshape(units), dtype=np.float64).copy()
         r = params.readout
-        self._work, self._iwork, self._aux = K.work_arrays(units, r.scale_window if r.auto else 0)
+        # The state: two flat arrays, of which the filter's arrays are views; the weights
+        # transposed, wt[i, j] = w_ji (see habsom.models.som._kernels).
+        self._fbuf, self._ibuf = K.new_state(
+            self.dim, units, self.cols, r.scale_window if r.auto else 0
+        )
+        self._views()
+        self._wt[:] = w.reshape(units, dim).T
+        self._y[:] = y.reshape(units)
+        self._p[:] = params.vector()
         if aux is not None:
             self._aux[:] = aux
         elif not r.auto:
             self._aux[K.A_SCALE] = float(r.scale)
         self.n_learned = int(n)
         self._lock = threading.Lock()
-        self._kl = KL.kernels(self.dim)  # kernels for this input length; None: the generic ones
+        self._kl = KL.kernels(self.dim)  # the learning kernels for this input length
+        self._step = self._kl.step
+        self._shape = (self.dim,)
+
+    def _views(self) -> None:
+        """The filter's arrays, as views of its two flat arrays (:func:`~habsom.models.som._kernels.views`)."""
+        self._wt, self._y, self._p, self._work, self._iwork, self._aux, _ = K.views(
+            self._fbuf, self._ibuf
+        )
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
-        del state["_lock"]
+        for name in ("_lock", "_step", "_wt", "_y", "_p", "_work", "_iwork", "_aux"):
+            del state[name]  # made again from the flat arrays and the kernels
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
+        self._views()
+        self._step = self._kl.step
         self._lock = threading.Lock()
 
     def copy(self) -> NoveltyFilter:
@@ -307,29 +323,22 @@ class NoveltyFilter:
             Wrong shape, non-numeric, NaN, infinite or beyond ``+-INPUT_LIMIT``; the state
             is unchanged.
         """
-        v = x if type(x) is np.ndarray and x.dtype == np.float64 else as_float(x, "scan")
-        if v.shape != (self.dim,):
-            raise InputError(f"scan must have shape ({self.dim},), got {v.shape}")
-        if not v.flags.c_contiguous:
-            v = np.ascontiguousarray(v)
+        if type(x) is not np.ndarray or x.dtype is not _F64 or x.shape != self._shape:
+            x = self._scan(x)  # anything but a float64 array of the right shape
         with self._lock:
-            out = (K.step if self._kl is None else self._kl.step)(
-                self._wt,
-                self._y,
-                v,
-                self.cols,
-                self._p,
-                bool(learn),
-                bool(forget),
-                self._work,
-                self._iwork,
-                self._aux,
-            )
-            if out == K.BAD_INPUT and K.first_invalid(v, INPUT_LIMIT) >= 0:
-                raise InputError(bad_values_message(v, "scan"))
+            out: float = self._step(self._fbuf, self._ibuf, x, bool(learn), bool(forget))
+            if out == K.BAD_INPUT and K.first_invalid(x, INPUT_LIMIT) >= 0:
+                raise InputError(bad_values_message(x, "scan"))
             if learn:
                 self.n_learned += 1
-        return float(out)
+        return out
+
+    def _scan(self, x: ArrayLike) -> NDArray[np.float64]:
+        """``x`` as a float64 array of shape ``(dim,)``, or an :class:`InputError`."""
+        v = as_float(x, "scan")
+        if v.shape != self._shape:
+            raise InputError(f"scan must have shape ({self.dim},), got {v.shape}")
+        return v
 
     def process(
         self,
@@ -388,20 +397,8 @@ class NoveltyFilter:
             if n and learn:
                 novelty = np.empty(n)
                 delta = np.empty(n)
-                (K.process_learning if self._kl is None else self._kl.process)(
-                    self._wt,
-                    self._y,
-                    A,
-                    self.cols,
-                    self._p,
-                    bool(forget),
-                    self._work,
-                    self._iwork,
-                    self._aux,
-                    novelty,
-                    winners,
-                    delta,
-                    eff,
+                self._kl.process(
+                    self._fbuf, self._ibuf, A, bool(forget), novelty, winners, delta, eff
                 )
                 self.n_learned += n
                 return Trace(novelty=novelty, winners=winners, distance=delta, efficacy=eff)
