@@ -85,7 +85,8 @@ H_DIM = 0
 H_M = 1
 H_NBUF = 2  # length of ``buf``
 H_NRING = 3  # length of ``ring``
-N_HEADER = 4
+H_LEARNED = 4  # learning steps taken (counted here by the step kernel)
+N_HEADER = 5
 N_ST = 2  # length of ``st``
 
 
@@ -111,31 +112,24 @@ def views(
     not a tuple of eleven (whose type numba works out element by element on every call).
     """
     dim, M, nbuf, nring = ibuf[H_DIM], ibuf[H_M], ibuf[H_NBUF], ibuf[H_NRING]
-    o = dim * M
-    wt = fbuf[:o].reshape((dim, M))
-    p = fbuf[o : o + N_PARAMS]
-    o += N_PARAMS
-    st = fbuf[o : o + N_ST]
-    o += N_ST
-    h = fbuf[o : o + M]
-    o += M
-    buf = fbuf[o : o + nbuf]
-    o += nbuf
-    prev = fbuf[o : o + dim]
-    o += dim
-    ring = fbuf[o : o + nring]
-    o += nring
-    work = fbuf[o : o + 3 * M + 4]
-    o += 3 * M + 4
-    x = fbuf[o : o + dim]
-    i = N_HEADER
-    cnt = ibuf[i : i + N_COUNTERS]
-    i += N_COUNTERS
-    deg = ibuf[i : i + M]
-    i += M
-    iwork = ibuf[i : i + M + 3]
-    i += M + 3
-    age = ibuf[i : i + M * M].reshape((M, M))
+    # Where each float array ends, in the order above; then each integer array.
+    e_wt = dim * M
+    e_p = e_wt + N_PARAMS
+    e_st = e_p + N_ST
+    e_h = e_st + M
+    e_buf = e_h + nbuf
+    e_prev = e_buf + dim
+    e_ring = e_prev + nring
+    e_work = e_ring + 3 * M + 4
+    wt = fbuf[:e_wt].reshape((dim, M))
+    p, st, h, buf = fbuf[e_wt:e_p], fbuf[e_p:e_st], fbuf[e_st:e_h], fbuf[e_h:e_buf]
+    prev, ring, work = fbuf[e_buf:e_prev], fbuf[e_prev:e_ring], fbuf[e_ring:e_work]
+    x = fbuf[e_work : e_work + dim]
+    e_cnt = N_HEADER + N_COUNTERS
+    e_deg = e_cnt + M
+    e_iwork = e_deg + M + 3
+    cnt, deg, iwork = ibuf[N_HEADER:e_cnt], ibuf[e_cnt:e_deg], ibuf[e_deg:e_iwork]
+    age = ibuf[e_iwork : e_iwork + M * M].reshape((M, M))
     return (wt, h, alive, age, deg, cnt, p, buf, prev, st, ring), work, iwork, x
 
 
@@ -422,8 +416,8 @@ def process(
 def step(
     fbuf: np.ndarray, ibuf: np.ndarray, alive: np.ndarray, v: np.ndarray, learn: bool, forget: bool
 ) -> float:
-    """One presentation (:func:`process` on one input ``v`` of any strides); returns the
-    novelty.
+    """One presentation (:func:`process` on one input ``v`` of any strides), counted in
+    ``ibuf[H_LEARNED]`` when learning; returns the novelty.
 
     The novelty, distance and ``h_s`` are left at ``work[3M+1 : 3M+4]``, the winner at
     ``iwork[M+2]``. Returns :data:`BAD_INPUT` and changes nothing when ``v`` is not finite
@@ -441,4 +435,6 @@ def step(
     X = x.reshape((1, x.shape[0]))
     out = work[o : o + 1], iwork[M + 2 :], work[o + 1 : o + 2], work[o + 2 : o + 3]
     _present(state, X, learn, forget, work, iwork, out[0], out[1], out[2], out[3])
+    if learn:
+        ibuf[H_LEARNED] += 1
     return float(work[o])

@@ -10,6 +10,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from habsom.core._flat import Count, scan
 from habsom.core.inputs import INPUT_LIMIT, as_float, bad_values_message
 from habsom.core.protocol import Trace
 from habsom.core.readout import ST_COUNT, ST_SCALE
@@ -90,6 +91,7 @@ class GrowingNoveltyFilter:
     """
 
     name: ClassVar[str] = "gwr"
+    n_learned = Count(K.H_LEARNED, "Learning steps taken.")
 
     def __init__(
         self,
@@ -293,23 +295,14 @@ class GrowingNoveltyFilter:
             Wrong shape, non-numeric, NaN or infinite values; the state is unchanged.
         """
         if type(x) is not np.ndarray or x.dtype is not _F64 or x.shape != self._shape:
-            x = self._scan(x)  # anything but a float64 array of the right shape
+            x = scan(x, self._shape)  # anything but a float64 array of the right shape
         refused = -1 if self._warned else self._cnt[K.C_REFUSED]
         out: float = self._step(self._fbuf, self._ibuf, self._alive, x, bool(learn), bool(forget))
         if out == K.BAD_INPUT and not (np.abs(x) <= INPUT_LIMIT).all():
             raise InputError(bad_values_message(x, "scan"))
-        if learn:
-            self.n_learned += 1
-            if refused >= 0 and self._cnt[K.C_REFUSED] != refused:
-                self._capacity_warning()
-        return out
-
-    def _scan(self, x: ArrayLike) -> NDArray[np.float64]:
-        """``x`` as a float64 array of shape ``(dim,)``, or an :class:`InputError`."""
-        v = as_float(x, "scan")
-        if v.shape != self._shape:
-            raise InputError(f"scan must have shape ({self.dim},), got {v.shape}")
-        return v
+        if refused >= 0 and learn and self._cnt[K.C_REFUSED] != refused:
+            self._capacity_warning()
+        return out  # the kernel counted a learning step in n_learned
 
     def trace(self, X: ArrayLike, *, learn: bool = True, forget: bool = True) -> Trace:
         """As :meth:`process`, with each scan's winner, distance and firing counter."""

@@ -75,7 +75,8 @@ H_DIM = 0
 H_UNITS = 1
 H_COLS = 2
 H_WINDOW = 3  # length of the automatic scale's ring (0 for a fixed scale)
-N_HEADER = 4
+H_LEARNED = 4  # learning steps taken (counted here by the step kernel)
+N_HEADER = 5
 
 
 def new_state(dim: int, units: int, cols: int, window: int) -> tuple[np.ndarray, np.ndarray]:
@@ -84,6 +85,7 @@ def new_state(dim: int, units: int, cols: int, window: int) -> tuple[np.ndarray,
     fbuf = np.zeros(dim * units + N_PARAMS + A_RING + window + 4 * units + 1 + dim)
     ibuf = np.full(N_HEADER + units + 1, -1, dtype=np.int64)
     ibuf[H_DIM], ibuf[H_UNITS], ibuf[H_COLS], ibuf[H_WINDOW] = dim, units, cols, window
+    ibuf[H_LEARNED] = 0
     fbuf[dim * units + N_PARAMS + A_SCALE] = np.nan
     return fbuf, ibuf
 

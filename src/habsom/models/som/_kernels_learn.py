@@ -79,8 +79,9 @@ class Kernels(NamedTuple):
     ``fbuf`` and ``ibuf``. ``process(fbuf, ibuf, X, forget, novelty, winners, delta,
     efficacy)`` learns every row of ``X`` (pre-validated) in order and records each row's
     novelty, winner, winner distance and winner efficacy; ``step(fbuf, ibuf, v, learn,
-    forget)`` presents one input of length ``N`` (any strides) and returns its novelty
-    (``BAD_INPUT``, changing nothing, for a value that is not finite or beyond the limit);
+    forget)`` presents one input of length ``N`` (any strides), counts a learning step in
+    ``ibuf`` and returns the novelty (``BAD_INPUT``, changing nothing, for a value that is not
+    finite or beyond the limit);
     ``winners(wt, y, X, out, sqd, eff)`` finds each row's winner, its squared distance and
     efficacy without any update.
     """
@@ -119,7 +120,7 @@ _P_READOUT, _P_AUTO, _P_QUANTILE, _P_REFRESH = K.P_READOUT, K.P_AUTO, K.P_QUANTI
 _P_FLOOR, _P_LIMIT = K.P_FLOOR, K.P_LIMIT
 _A_SCALE, _A_DELTA, _A_EFFICACY, _A_RING = K.A_SCALE, K.A_DELTA, K.A_EFFICACY, K.A_RING
 _A_NOVELTY = K.A_NOVELTY
-_H_COLS = K.H_COLS
+_H_COLS, _H_LEARNED = K.H_COLS, K.H_LEARNED
 _I64_MAX = np.iinfo(np.int64).max
 _BAD = float(K.BAD_INPUT)
 
@@ -282,7 +283,9 @@ def _make(D: int) -> Kernels:
         wt, y, p, work, iwork, aux, _ = K.views(fbuf, ibuf)
         cols = ibuf[_H_COLS]
         units = wt.shape[1]
-        d = work[:units]
+        # The distances in an array of its own, which the compiler knows to be distinct from
+        # the weights (so the distance loop vectorises without overlap checks).
+        d = np.empty(units)
         snb = work[units : 2 * units]
         scratch = work[2 * units :]
         nb = iwork[1:]
@@ -360,6 +363,7 @@ def _make(D: int) -> Kernels:
             snb = work[units : 2 * units]
             scratch = work[2 * units :]
             _learn(wt, y, X, 0, c, cols, p, forget, d, iwork[1:], snb, scratch, D)
+            ibuf[_H_LEARNED] += 1
         iwork[0] = c
         aux[_A_NOVELTY] = novelty
         aux[_A_DELTA] = dc

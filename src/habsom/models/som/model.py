@@ -10,7 +10,8 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from habsom.core.inputs import INPUT_LIMIT, as_array, as_float, bad_values_message
+from habsom.core._flat import Count, scan
+from habsom.core.inputs import INPUT_LIMIT, as_array, bad_values_message
 from habsom.core.protocol import NoveltyReadout, Trace
 from habsom.core.readout import EFFICACY, Scale, readout_many
 from habsom.errors import InputError, ParameterError
@@ -24,6 +25,7 @@ __all__ = ["NoveltyFilter"]
 
 _D = FilterParams()
 _F64 = np.dtype(np.float64)
+_BAD = float(K.BAD_INPUT)
 
 
 class NoveltyFilter:
@@ -127,6 +129,9 @@ class NoveltyFilter:
 
     #: Registry name of the model (see :mod:`habsom.models.registry`).
     name: ClassVar[str] = "som"
+    n_learned = Count(
+        K.H_LEARNED, "Learning steps taken so far (non-learning steps change nothing)."
+    )
 
     def __init__(
         self,
@@ -324,21 +329,12 @@ class NoveltyFilter:
             is unchanged.
         """
         if type(x) is not np.ndarray or x.dtype is not _F64 or x.shape != self._shape:
-            x = self._scan(x)  # anything but a float64 array of the right shape
+            x = scan(x, self._shape)  # anything but a float64 array of the right shape
         with self._lock:
             out: float = self._step(self._fbuf, self._ibuf, x, bool(learn), bool(forget))
-            if out == K.BAD_INPUT and K.first_invalid(x, INPUT_LIMIT) >= 0:
+            if out == _BAD and K.first_invalid(x, INPUT_LIMIT) >= 0:
                 raise InputError(bad_values_message(x, "scan"))
-            if learn:
-                self.n_learned += 1
-        return out
-
-    def _scan(self, x: ArrayLike) -> NDArray[np.float64]:
-        """``x`` as a float64 array of shape ``(dim,)``, or an :class:`InputError`."""
-        v = as_float(x, "scan")
-        if v.shape != self._shape:
-            raise InputError(f"scan must have shape ({self.dim},), got {v.shape}")
-        return v
+        return out  # the kernel counted a learning step in n_learned
 
     def process(
         self,
