@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -107,3 +109,29 @@ def test_live_writes_a_registered_sink(tmp_path: Path) -> None:
     assert res.exit_code == 0, res.output
     ref = score_log(UCI, ScoreConfig())
     assert [x["novelty"] for x in _rows(out)] == pytest.approx(ref.novelty.tolist(), abs=1e-12)
+
+
+def test_an_installed_package_registers_its_sink_by_entry_point(tmp_path: Path) -> None:
+    """From the command line, in a fresh interpreter: the package is on the path with an
+    entry point in ``habsom.sinks``, and nothing else names it."""
+    site = tmp_path / "site"
+    (site / "toysink_pkg").mkdir(parents=True)
+    (site / "toysink_pkg" / "__init__.py").write_text(TOY)
+    info = site / "toysink-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: toysink\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[habsom.sinks]\njsonl = toysink_pkg\n")
+    out = tmp_path / "n.jsonl"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(site), str(ROOT / "src")]))
+    cli = [sys.executable, "-c", "from habsom.cli import main; main()"]
+    run = subprocess.run(
+        [*cli, "score", str(UCI), "--out", str(out)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stderr
+    ref = score_log(UCI, ScoreConfig())
+    assert [r["novelty"] for r in _rows(out)] == ref.novelty.tolist()

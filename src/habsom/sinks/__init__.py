@@ -8,6 +8,11 @@ it writes, if any)::
 
     register("parquet", "mypackage.parquet_sink:make", suffix=".parquet")
 
+A package of its own registers its sink for the command line by an entry point in the group
+``habsom.sinks`` naming that module (``parquet = "mypackage.parquet_sink"`` under
+``[project.entry-points."habsom.sinks"]``): :func:`discover` imports it, and its
+``register`` line runs.
+
 =========  ==============================  ==============================================
 name       batch (``habsom score``)        live (``habsom live``)
 =========  ==============================  ==============================================
@@ -34,6 +39,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "COLUMNS",
+    "ENTRY_POINTS",
     "SINKS",
     "Block",
     "LiveOutputs",
@@ -41,6 +47,7 @@ __all__ = [
     "Sink",
     "SinkBase",
     "SinkContext",
+    "discover",
     "out_suffixes",
     "register",
     "sinks_for",
@@ -169,3 +176,21 @@ def sinks_for(context: SinkContext) -> list[Sink]:
         if sink is not None:
             out.append(sink)
     return out
+
+
+#: The entry-point group a package registers its sinks in: each names a module whose import
+#: calls :func:`register`.
+ENTRY_POINTS = "habsom.sinks"
+
+
+def discover() -> None:
+    """Import every sink module that an installed package declares in :data:`ENTRY_POINTS`
+    (run when this package is imported; again for packages installed since)."""
+    import importlib.metadata
+
+    for ep in importlib.metadata.entry_points(group=ENTRY_POINTS):
+        if ep.name not in SINKS:
+            ep.load()
+
+
+discover()
