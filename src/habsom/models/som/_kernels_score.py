@@ -146,36 +146,73 @@ def winners(
     dim, units = wt.shape
     n = X.shape[0]
     direct = uses_direct(dim, units)
+    bounds = _bounds(n, n_threads, direct=direct, pinned=wt.size <= SMALL_MAP)
+    screen_it = direct and n >= SCREEN_MIN_ROWS and dim >= SCREEN_MIN_DIM
+    sc = KSc.screen(wt) if screen_it else None
+    if limit is not None and n and sc is None:  # the screen checks as it converts
+        first = _first_invalid(X, limit, bounds)
+        if first >= 0:
+            return first, direct
+    bad = [-1] * (len(bounds) - 1)
+    part = _part(wt, y, X, (out, sqd, eff), bounds, bad, sc, limit=limit, distances=distances)
+    with nullcontext() if direct and sc is None else blas_threads(n, wt.size):
+        _run_parts(part, len(bounds) - 1)
+    found = [b for b in bad if b >= 0]
+    if found:
+        return min(found), direct
+    return -1, direct and (sc is None or distances)  # the screen sums eq. 1 where asked to
+
+
+def _bounds(n: int, n_threads: int | None, *, direct: bool, pinned: bool) -> list[int]:
+    """The rows each thread takes, ``bounds[i]:bounds[i + 1]``: short logs on one thread, a
+    large map's products on one (they keep BLAS's own threads instead)."""
     k = threads() if n_threads is None else n_threads
     if k < 1:
         raise ValueError(f"n_threads must be at least 1, got {k}")
-    pinned = wt.size <= SMALL_MAP
     if not direct and not pinned:
-        k = 1  # a large map's products keep BLAS's own threads instead
+        k = 1
     k = max(1, min(k, n // (MIN_PARALLEL // 2))) if n >= MIN_PARALLEL else 1
-    bounds = [n * i // k for i in range(k + 1)]
+    return [n * i // k for i in range(k + 1)]
+
+
+def _first_invalid(X: NDArray[np.float64], limit: float, bounds: list[int]) -> int:
+    """The first row of ``X`` holding NaN, an infinity or a value beyond ``limit``, else -1
+    (each thread checks its own rows)."""
+    dim = X.shape[1]
+    bad = [-1] * (len(bounds) - 1)
 
     def check(i: int) -> None:
         lo, hi = bounds[i], bounds[i + 1]
-        assert limit is not None
         first = K.first_invalid(X[lo:hi].reshape(-1), limit)
         if first >= 0:
             bad[i] = lo + first // dim
 
-    bad = [-1] * k
-    screen_it = direct and n >= SCREEN_MIN_ROWS and dim >= SCREEN_MIN_DIM
-    sc = KSc.screen(wt) if screen_it else None
-    if limit is not None and n and sc is None:  # the screen checks as it converts
-        _run_parts(check, k)
-        found = [b for b in bad if b >= 0]
-        if found:
-            return min(found), direct
-    part: Callable[[int], None]
+    _run_parts(check, len(bad))
+    found = [b for b in bad if b >= 0]
+    return min(found) if found else -1
+
+
+def _part(
+    wt: NDArray[np.float64],
+    y: NDArray[np.float64],
+    X: NDArray[np.float64],
+    outputs: tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]],
+    bounds: list[int],
+    bad: list[int],
+    sc: KSc.Screen | None,
+    *,
+    limit: float | None,
+    distances: bool,
+) -> Callable[[int], None]:
+    """What thread ``i`` runs on its rows: the screen (recording a bad row in ``bad[i]``),
+    the direct kernel, or the matrix products of a long input."""
+    out, sqd, eff = outputs
+    dim = wt.shape[0]
     if sc is not None:
         screened = sc
         top = np.inf if limit is None else limit
 
-        def part(i: int) -> None:
+        def screen_part(i: int) -> None:
             s = slice(bounds[i], bounds[i + 1])
             first, _ = KSc.winners(
                 wt, y, screened, X[s], out[s], sqd[s], eff[s], limit=top, distances=distances
@@ -183,34 +220,30 @@ def winners(
             if first >= 0:
                 bad[i] = bounds[i] + first
 
-    elif direct:
+        return screen_part
+    if uses_direct(*wt.shape):
         kern = KL.kernels(dim)
         assert kern is not None
 
-        def part(i: int) -> None:
+        def direct_part(i: int) -> None:
             s = slice(bounds[i], bounds[i + 1])
             kern.winners(wt, y, X[s], out[s], sqd[s], eff[s])
 
-    else:
-        w2 = np.einsum("ij,ij->j", wt, wt)
-        w2max = float(w2.max())
+        return direct_part
+    w2 = np.einsum("ij,ij->j", wt, wt)
+    w2max = float(w2.max())
 
-        def part(i: int) -> None:
-            for a in range(bounds[i], bounds[i + 1], _CHUNK):
-                b = min(a + _CHUNK, bounds[i + 1])
-                Xc = X[a:b]
-                x2 = np.einsum("ij,ij->i", Xc, Xc)
-                # Rounding bound of |w|^2 - 2 w.x for two units compared (generous factor).
-                tol = 16.0 * (dim + 4) * _EPS * (w2max + x2) + 1e-300
-                K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[a:b])
-                np.take(y, out[a:b], out=eff[a:b], mode="clip")  # winners are in range
+    def product_part(i: int) -> None:
+        for a in range(bounds[i], bounds[i + 1], _CHUNK):
+            b = min(a + _CHUNK, bounds[i + 1])
+            Xc = X[a:b]
+            x2 = np.einsum("ij,ij->i", Xc, Xc)
+            # Rounding bound of |w|^2 - 2 w.x for two units compared (generous factor).
+            tol = 16.0 * (dim + 4) * _EPS * (w2max + x2) + 1e-300
+            K.winners_from_products(wt, Xc, Xc @ wt, w2, tol, out[a:b])
+            np.take(y, out[a:b], out=eff[a:b], mode="clip")  # winners are in range
 
-    with nullcontext() if direct and sc is None else blas_threads(n, wt.size):
-        _run_parts(part, k)
-    found = [b for b in bad if b >= 0]
-    if found:
-        return min(found), direct
-    return -1, direct and (sc is None or distances)  # the screen sums eq. 1 where asked to
+    return product_part
 
 
 def _run_parts(part: Callable[[int], None], k: int) -> None:
