@@ -39,7 +39,7 @@ test: install-dev system-deps
 	$(PYTEST) -m "not slow"
 	$(MAKE) lint
 
-# every test (CI)
+# every test, the slow ones too
 test-all: install-dev system-deps
 	$(PYTEST)
 	$(MAKE) lint
