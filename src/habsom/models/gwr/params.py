@@ -8,7 +8,7 @@ defaults are Marsland, Shapiro & Nehmzow (2002)'s.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -16,7 +16,8 @@ from numpy.typing import NDArray
 
 from habsom.core.habituation import HABITUATION_PARAMS, HabituationParams
 from habsom.core.inputs import INPUT_LIMIT
-from habsom.core.params import Interval, Options, Param, Table, check
+from habsom.core.model_params import HabituatingParams
+from habsom.core.params import Interval, Options, Param, Table
 from habsom.core.protocol import NoveltyReadout
 from habsom.core.readout import READOUT_PARAMS, ReadoutParams, Scale
 from habsom.models.gwr import _kernels as K
@@ -61,7 +62,7 @@ PARAMS: Table = (*OWN_PARAMS[:4], *HABITUATION_PARAMS, *OWN_PARAMS[4:], *READOUT
 
 
 @dataclass(frozen=True)
-class GWRParams:
+class GWRParams(HabituatingParams):
     """Hyper-parameters of :class:`~habsom.models.gwr.GrowingNoveltyFilter`.
 
     Defaults from Marsland, Shapiro & Nehmzow (2002). The paper gives the habituation
@@ -121,22 +122,7 @@ class GWRParams:
     scale_window: int = _R.scale_window
     scale_refresh: int = _R.scale_refresh
 
-    def __post_init__(self) -> None:
-        check(self, OWN_PARAMS)
-        self.habituation  # noqa: B018  (validates)
-        self.readout  # noqa: B018  (validates)
-
-    @property
-    def habituation(self) -> HabituationParams:
-        """The habituation constants, as the shared parameter object."""
-        return HabituationParams(
-            **{f.name: getattr(self, f.name) for f in fields(HabituationParams)}
-        )
-
-    @property
-    def readout(self) -> ReadoutParams:
-        """The novelty readout, as the shared parameter object."""
-        return ReadoutParams(**{f.name: getattr(self, f.name) for f in fields(ReadoutParams)})
+    OWN = OWN_PARAMS  # not a field: the table of the parameters below
 
     @property
     def calibrates(self) -> bool:

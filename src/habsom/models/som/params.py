@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -10,7 +10,8 @@ from numpy.typing import NDArray
 
 from habsom.core.habituation import HABITUATION_PARAMS, HabituationParams
 from habsom.core.inputs import INPUT_LIMIT
-from habsom.core.params import Interval, Options, Param, Table, check
+from habsom.core.model_params import HabituatingParams
+from habsom.core.params import Interval, Options, Param, Table
 from habsom.core.protocol import NoveltyReadout
 from habsom.core.readout import READOUT_PARAMS, ReadoutParams, Scale
 from habsom.models.som import _kernels as K
@@ -67,7 +68,7 @@ PARAMS: Table = (
 
 
 @dataclass(frozen=True)
-class FilterParams:
+class FilterParams(HabituatingParams):
     """The filter's hyper-parameters, defaults from the paper. See :class:`NoveltyFilter`.
 
     The habituation defaults are those of :class:`~habsom.core.habituation.HabituationParams`,
@@ -90,22 +91,7 @@ class FilterParams:
     scale_window: int = _R.scale_window
     scale_refresh: int = _R.scale_refresh
 
-    def __post_init__(self) -> None:
-        check(self, OWN_PARAMS)
-        self.habituation  # noqa: B018  (validates)
-        self.readout  # noqa: B018  (validates)
-
-    @property
-    def habituation(self) -> HabituationParams:
-        """The habituation constants, as the shared parameter object."""
-        return HabituationParams(
-            **{f.name: getattr(self, f.name) for f in fields(HabituationParams)}
-        )
-
-    @property
-    def readout(self) -> ReadoutParams:
-        """The novelty readout, as the shared parameter object."""
-        return ReadoutParams(**{f.name: getattr(self, f.name) for f in fields(ReadoutParams)})
+    OWN = OWN_PARAMS  # not a field: the table of the parameters below
 
     def vector(self) -> NDArray[np.float64]:
         """The packed parameter vector the kernels read."""
