@@ -6,7 +6,7 @@ is here is what readers, the pipeline, the live runtime, the views and the CLI a
 
 from __future__ import annotations
 
-__all__ = ["DISTRO", "MAX_RANGE", "MODEL", "SECTORS", "THRESHOLD"]
+__all__ = ["DISTRO", "FOXGLOVE_PORT", "MAX_RANGE", "MODEL", "SECTORS", "THRESHOLD", "VIEW_PORT"]
 
 #: Sectors a planar scan (LaserScan, CARMEN, laser CSV) is reduced to: the paper's 16 sonars.
 SECTORS = 16
@@ -18,3 +18,7 @@ THRESHOLD = 0.5
 DISTRO = "jazzy"
 #: The model a fresh run builds: the paper's habituating SOM.
 MODEL = "som"
+#: Port of the Foxglove WebSocket server (Foxglove's own default).
+FOXGLOVE_PORT = 8765
+#: Port of the browser view.
+VIEW_PORT = 8050

@@ -20,7 +20,9 @@ def view(
             metavar="FILE",
         ),
     ],
-    port: Annotated[int, typer.Option(min=0, max=65535, help="Port (0: any free one).")] = 8050,
+    port: Annotated[
+        int, typer.Option(min=0, max=65535, help="Port (0: any free one).")
+    ] = defaults.VIEW_PORT,
     host: Annotated[
         str, typer.Option(help="Address to bind (this machine only by default).")
     ] = "127.0.0.1",

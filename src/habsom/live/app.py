@@ -70,9 +70,9 @@ class LiveOptions:
     out: Path | None = None
     record: Path | None = None
     foxglove: bool = False
-    foxglove_port: int = 8765
+    foxglove_port: int = defaults.FOXGLOVE_PORT
     view: bool = False
-    view_port: int = 8050
+    view_port: int = defaults.VIEW_PORT
     host: str = "127.0.0.1"
     state: Path | None = None
     save_every: float = 30.0

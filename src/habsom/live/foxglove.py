@@ -34,7 +34,7 @@ if TYPE_CHECKING:
 __all__ = ["DEFAULT_PORT", "SCAN_TOPIC", "FoxgloveSink", "layout_json", "make", "scan_message"]
 
 #: The port Foxglove connects to by default.
-DEFAULT_PORT = 8765
+DEFAULT_PORT = defaults.FOXGLOVE_PORT
 SCAN_TOPIC = "/scan"
 
 

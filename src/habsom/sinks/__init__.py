@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from habsom import defaults
 from habsom.sinks.base import COLUMNS, Block, Schema, Sink, SinkBase
 
 if TYPE_CHECKING:
@@ -97,12 +98,12 @@ class LiveOutputs:
     """
 
     transport: Any = None
-    distro: str = "jazzy"
+    distro: str = defaults.DISTRO
     record: Path | None = None
     foxglove: bool = False
-    foxglove_port: int = 8765
+    foxglove_port: int = defaults.FOXGLOVE_PORT
     view: bool = False
-    view_port: int = 8050
+    view_port: int = defaults.VIEW_PORT
     host: str = "127.0.0.1"
     model: Callable[[], Any] = lambda: None
     angles: Callable[[], Any] = lambda: None

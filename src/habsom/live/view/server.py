@@ -16,12 +16,13 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from habsom import defaults
 from habsom.errors import MissingExtraError
 
 __all__ = ["DEFAULT_PORT", "ViewServer"]
 
 #: The view's default port.
-DEFAULT_PORT = 8050
+DEFAULT_PORT = defaults.VIEW_PORT
 
 
 def _plotly_js() -> bytes:
