@@ -60,10 +60,10 @@ class CsvSink(SinkBase):
                 self._fh.write(f"{t!r},{r.novelty!r},{r.winner},{int(r.novel)}\n")
             self._fh.flush()
             return
+        schema = getattr(self, "schema", Schema())  # open() gives it; a bare sink the default
         if self._table is None:
             from habsom.io.csv import TableWriter
 
-            schema = getattr(self, "schema", Schema())
             self._names = [
                 n
                 for n in schema.columns(TABLE)
@@ -71,7 +71,7 @@ class CsvSink(SinkBase):
             ]
             self._table = TableWriter(self.path, self._names)
             self._table.__enter__()
-        self._table.write(block.columns(self._names, self.schema.threshold))
+        self._table.write(block.columns(self._names, schema.threshold))
 
     def close(self, model: NoveltyModel | None = None) -> None:
         """Finish the file (the table appears now); idempotent."""
