@@ -17,7 +17,9 @@ datasets``). Those commands, with the earlier ones of their page that name the s
 run a second time from an unrelated folder (:func:`away_from_checkout`).
 
 Commands marked ``slow`` run in tests marked ``slow`` (``make test-all``): each page that has
-some runs again, whole, with them.
+some runs again, whole, with them. ``make test`` runs the pages a user meets first
+(:data:`FIRST_PAGES`); every other page's commands are what the command-line tests cover in
+smaller runs, so they run, whole, in ``make test-all`` (which CI runs).
 """
 
 from __future__ import annotations
@@ -211,11 +213,19 @@ def runnable(page: str, where: str, slow: bool = False) -> list[Command]:
     return away_from_checkout(commands) if where == "elsewhere" else commands
 
 
+#: The pages whose commands ``make test`` runs; the others run in ``make test-all``.
+FIRST_PAGES = ("README.md",)
+
+
 def _cases() -> list[tuple[str, str, bool]]:
+    """``(page, where, slow)``: the runs of each page, ``slow`` where ``make test`` leaves it out."""
     cases = []
     for page in PAGES:
         for where in ("root", "elsewhere"):
             fast, full = runnable(page, where), runnable(page, where, slow=True)
+            if page not in FIRST_PAGES:  # the whole page, once, in make test-all
+                cases += [(page, where, True)] * bool(full)
+                continue
             cases += [(page, where, False)] * bool(fast) + [(page, where, True)] * (full != fast)
     return cases
 
@@ -225,7 +235,7 @@ CASES = _cases()
 
 def test_the_pages_show_commands() -> None:
     assert ("README.md", "root", False) in CASES and ("README.md", "elsewhere", False) in CASES
-    assert sum(not slow for _, _, slow in CASES) >= 8
+    assert len({page for page, _, _ in CASES}) >= 8  # every other page, in make test-all
 
 
 @pytest.mark.parametrize(
