@@ -262,10 +262,56 @@ def _record_batch(
     st[ST_COUNT] = n1
 
 
+@njit(inline="always", nogil=True, error_model="numpy")
+def _keep_last(
+    iwork: np.ndarray, aux: np.ndarray, c: int, novelty: float, delta: float, efficacy: float
+) -> None:
+    """Keep the last step's winner, novelty, winner distance and efficacy in the state."""
+    iwork[0] = c
+    aux[_A_NOVELTY] = novelty
+    aux[_A_DELTA] = delta
+    aux[_A_EFFICACY] = efficacy
+
+
+@njit(inline="always", nogil=True, error_model="numpy")
+def _read_out(
+    p: np.ndarray,
+    aux: np.ndarray,
+    eager: bool,
+    novelty: np.ndarray,
+    delta: np.ndarray,
+    efficacy: np.ndarray,
+) -> None:
+    """The readouts of a learnt batch, after its loop (the same numbers; the loop stays free of
+    calls): ``delta`` (squared distances) to distances, an automatic scale that the loop did
+    not keep (not ``eager``) brought up to date, then each row's novelty; with ``eager``,
+    ``novelty`` holds the scale each step read."""
+    T = delta.shape[0]
+    for t in range(T):
+        delta[t] = math.sqrt(delta[t])
+    if p[_P_AUTO] != 0.0 and not eager:
+        _record_batch(aux[_A_RING:], aux, delta, p[_P_QUANTILE], int(p[_P_REFRESH]))
+    code = int(p[_P_READOUT])
+    y0 = p[_P_Y0]
+    floor = p[_P_FLOOR]
+    scale = aux[_A_SCALE]
+    for t in range(T):
+        novelty[t] = readout(code, delta[t], efficacy[t], y0, floor, novelty[t] if eager else scale)
+
+
+_jit = njit(cache=True, nogil=True, error_model="numpy")
+
+
 @functools.cache
 def _make(D: int) -> Kernels:
-    """The kernels for input length ``D`` (0: any): closures over ``D`` alone (numba's cache
-    key)."""
+    """The kernels for input length ``D`` (0: any), each compiled from a factory of its own:
+    closures over ``D`` alone (numba's cache key), named after the length."""
+    name = f"dim{D}" if D else "any"
+    return Kernels(D, _make_process(D, name), _make_step(D, name), _make_winners(D, name))
+
+
+def _make_process(D: int, name: str) -> Callable[..., None]:
+    """The ``process`` kernel of :class:`Kernels` for input length ``D``."""
 
     def process(
         fbuf: np.ndarray,
@@ -290,17 +336,14 @@ def _make(D: int) -> Kernels:
         scratch = work[2 * units :]
         nb = iwork[1:]
         ring = aux[_A_RING:]
-        code = int(p[_P_READOUT])
-        auto = p[_P_AUTO] != 0.0
         quantile = p[_P_QUANTILE]
         refresh = int(p[_P_REFRESH])
-        floor = p[_P_FLOOR]
         tau_r = p[_P_TR]
         alpha = p[_P_ALPHA]
         y0 = p[_P_Y0]
         # An automatic scale that the readout reads is updated step by step; one that it does
         # not read (the efficacy readout) is brought up to date once, after the loop.
-        eager = auto and code != EFFICACY
+        eager = p[_P_AUTO] != 0.0 and int(p[_P_READOUT]) != EFFICACY
         c = 0
         n = 0
         for t in range(T):
@@ -325,20 +368,15 @@ def _make(D: int) -> Kernels:
             y[c] = scratch[0]
             for k in range(n):
                 y[nb[k]] = scratch[k + 1]
-        # The readouts, after the loop (the same numbers; the loop stays free of calls).
-        for t in range(T):
-            delta[t] = math.sqrt(delta[t])
-        if auto and not eager:
-            _record_batch(ring, aux, delta, quantile, refresh)
-        scale = aux[_A_SCALE]
-        for t in range(T):
-            novelty[t] = readout(
-                code, delta[t], efficacy[t], y0, floor, novelty[t] if eager else scale
-            )
-        iwork[0] = c
-        aux[_A_NOVELTY] = novelty[T - 1]
-        aux[_A_DELTA] = delta[T - 1]
-        aux[_A_EFFICACY] = efficacy[T - 1]
+        _read_out(p, aux, eager, novelty, delta, efficacy)
+        _keep_last(iwork, aux, c, novelty[T - 1], delta[T - 1], efficacy[T - 1])
+
+    process.__qualname__ = f"process_{name}"
+    return cast(Callable[..., None], _jit(process))
+
+
+def _make_step(D: int, name: str) -> Callable[..., float]:
+    """The ``step`` kernel of :class:`Kernels` for input length ``D``."""
 
     def step(fbuf: np.ndarray, ibuf: np.ndarray, v: np.ndarray, learn: bool, forget: bool) -> float:
         wt, y, p, work, iwork, aux, x = K.views(fbuf, ibuf)
@@ -364,11 +402,15 @@ def _make(D: int) -> Kernels:
             scratch = work[2 * units :]
             _learn(wt, y, X, 0, c, cols, p, forget, d, iwork[1:], snb, scratch, D)
             ibuf[_H_LEARNED] += 1
-        iwork[0] = c
-        aux[_A_NOVELTY] = novelty
-        aux[_A_DELTA] = dc
-        aux[_A_EFFICACY] = yc
+        _keep_last(iwork, aux, c, novelty, dc, yc)
         return novelty
+
+    step.__qualname__ = f"step_{name}"
+    return cast(Callable[..., float], _jit(step))
+
+
+def _make_winners(D: int, name: str) -> Callable[..., None]:
+    """The ``winners`` kernel of :class:`Kernels` for input length ``D``."""
 
     def winners(
         wt: np.ndarray,
@@ -387,13 +429,5 @@ def _make(D: int) -> Kernels:
             sqd[t] = d[c]
             eff[t] = y[c]
 
-    name = f"dim{D}" if D else "any"
-    process.__qualname__ = f"process_{name}"
-    step.__qualname__ = f"step_{name}"
     winners.__qualname__ = f"winners_{name}"
-    return Kernels(
-        D,
-        njit(cache=True, nogil=True, error_model="numpy")(process),
-        njit(cache=True, nogil=True, error_model="numpy")(step),
-        njit(cache=True, nogil=True, error_model="numpy")(winners),
-    )
+    return cast(Callable[..., None], _jit(winners))

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 from numba import njit
@@ -220,8 +220,18 @@ def _kernels(dim: int) -> tuple[Callable[..., int], Callable[..., int]]:
     return _make(dim)
 
 
+_jit = njit(cache=True, nogil=True, error_model="numpy")
+
+
 def _make(D: int) -> tuple[Callable[..., int], Callable[..., int]]:
-    """The two kernels for input length ``D``: closures over ``D`` alone (numba's cache key)."""
+    """The two kernels for input length ``D``, each from a factory of its own: closures over
+    ``D`` alone (numba's cache key)."""
+    return _make_prepare(D), _make_decide(D)
+
+
+def _make_prepare(D: int) -> Callable[..., int]:
+    """The kernel of :func:`keys` for input length ``D``: each row's check against the limit,
+    its float32 ``[-2x, 1, |x|^2]``, its band and its largest magnitude."""
 
     D4 = D - D % 4
 
@@ -273,6 +283,15 @@ def _make(D: int) -> tuple[Callable[..., int], Callable[..., int]]:
                 2.0 * ((D + 10) * _U32 * 1.001 * big + 2.0**-100) + 2.0 * (D + 3) * _U64 * big
             )
         return -1
+
+    prepare.__qualname__ = f"screen_inputs_dim{D}"
+    return cast(Callable[..., int], _jit(prepare))
+
+
+def _make_decide(D: int) -> Callable[..., int]:
+    """The kernel of :func:`winners` for input length ``D``: each row's winner from its keys
+    (eq. 1 where its band holds more than one unit); returns how many screened rows needed eq. 1
+    for more than one unit."""
 
     def decide(
         wt: np.ndarray,
@@ -327,7 +346,5 @@ def _make(D: int) -> tuple[Callable[..., int], Callable[..., int]]:
                     break
         return undecided
 
-    prepare.__qualname__ = f"screen_inputs_dim{D}"
     decide.__qualname__ = f"screened_winners_dim{D}"
-    jit = njit(cache=True, nogil=True, error_model="numpy")
-    return jit(prepare), jit(decide)
+    return cast(Callable[..., int], _jit(decide))
