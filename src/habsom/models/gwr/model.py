@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from habsom.core._flat import Count, scan
+from habsom.core.batch import BatchModel
 from habsom.core.inputs import INPUT_LIMIT, as_float, bad_values_message
 from habsom.core.params import Table
 from habsom.core.picture import GRAPH_VIEW, MapLayout, draw_graph, graph_frame, graph_layout
@@ -45,7 +46,7 @@ class CapacityWarning(UserWarning):
     """Every node slot is taken: insertions are refused (and counted) from now on."""
 
 
-class GrowingNoveltyFilter:
+class GrowingNoveltyFilter(BatchModel):
     """A Grow When Required network (Marsland, Shapiro & Nehmzow 2002) as a novelty filter.
 
     Nodes are added where the inputs need them: when the best node ``s`` matches an input
@@ -316,8 +317,8 @@ class GrowingNoveltyFilter:
             self._capacity_warning()
         return out  # the kernel counted a learning step in n_learned
 
-    def trace(self, X: ArrayLike, *, learn: bool = True, forget: bool = True) -> Trace:
-        """As :meth:`process`, with each scan's winner, distance and firing counter."""
+    def _batch(self, X: ArrayLike, *, learn: bool, forget: bool, measure: bool) -> Trace:
+        # The kernel measures each scan's winner, distance and firing counter either way.
         A = self.check_batch(X)
         n = A.shape[0]
         tr = Trace(np.empty(n), np.empty(n, dtype=np.int64), np.empty(n), np.empty(n))
@@ -340,22 +341,6 @@ class GrowingNoveltyFilter:
                 if self._cnt[K.C_REFUSED] != refused:
                     self._capacity_warning()
         return tr
-
-    def process(
-        self,
-        X: ArrayLike,
-        *,
-        learn: bool = True,
-        forget: bool = True,
-        return_winners: bool = False,
-    ) -> Any:
-        """Present a batch of scans in order; bit for bit the numbers of a :meth:`step` loop.
-
-        Returns the novelty of each row (and the winners with ``return_winners=True``).
-        A batch with any malformed row is refused whole, before any state changes.
-        """
-        tr = self.trace(X, learn=learn, forget=forget)
-        return (tr.novelty, tr.winners) if return_winners else tr.novelty
 
     def score(self, X: ArrayLike) -> NDArray[np.float64]:
         """Novelty of each row without any update (the model is unchanged)."""

@@ -11,6 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from habsom.core._flat import Count, scan
+from habsom.core.batch import BatchModel
 from habsom.core.inputs import INPUT_LIMIT, as_array, bad_values_message
 from habsom.core.params import Table
 from habsom.core.picture import GRID_VIEW, MapLayout, grid_frame
@@ -31,7 +32,7 @@ _F64 = np.dtype(np.float64)
 _BAD = float(K.BAD_INPUT)
 
 
-class NoveltyFilter:
+class NoveltyFilter(BatchModel):
     """A habituating self-organising map: novelty of each input scan, learned online.
 
     A ``rows x cols`` Kohonen map clusters the inputs; each unit ``j`` reaches the output
@@ -342,54 +343,11 @@ class NoveltyFilter:
                 raise InputError(bad_values_message(x, "scan"))
         return out  # the kernel counted a learning step in n_learned
 
-    def process(
-        self,
-        X: ArrayLike,
-        *,
-        learn: bool = True,
-        forget: bool = True,
-        return_winners: bool = False,
-    ) -> Any:
-        """Present a whole log of scans in order; the same numbers as :meth:`step` row by row.
-
-        Parameters
-        ----------
-        X : array_like of float, shape (n_scans, dim)
-        learn, forget : bool, default=True
-            As in :meth:`step`, for every row.
-        return_winners : bool, default=False
-            Also return each row's winning unit (row-major index).
-
-        Returns
-        -------
-        novelty : ndarray of float64, shape (n_scans,)
-        winners : ndarray of int64, shape (n_scans,)
-            Only with ``return_winners=True``.
-
-        Raises
-        ------
-        InputError
-            If any row is malformed; the whole batch is refused before any state changes.
-        """
-        t = self._run(X, learn=learn, forget=forget, measure=False)
-        return (t.novelty, t.winners) if return_winners else t.novelty
-
-    def trace(self, X: ArrayLike, *, learn: bool = True, forget: bool = True) -> Trace:
-        """As :meth:`process`, with each row's winner distance and efficacy beside the novelty.
-
-        Returns
-        -------
-        Trace
-            ``novelty``, ``winners``, ``distance`` (``|v - w_c|``) and ``efficacy`` (``y_c``),
-            all read before the row's update.
-        """
-        return self._run(X, learn=learn, forget=forget, measure=True)
-
     def score(self, X: ArrayLike) -> NDArray[np.float64]:
         """Novelty of each row of ``X`` without any update: the filter is unchanged."""
-        return self._run(X, learn=False, forget=False, measure=False).novelty
+        return self._batch(X, learn=False, forget=False, measure=False).novelty
 
-    def _run(self, X: ArrayLike, *, learn: bool, forget: bool, measure: bool) -> Trace:
+    def _batch(self, X: ArrayLike, *, learn: bool, forget: bool, measure: bool) -> Trace:
         # Without learning, the scoring threads check the values, each its own rows.
         A = self.check_batch(X) if learn else self._batch_of_shape(X)
         n = A.shape[0]
