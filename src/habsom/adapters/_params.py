@@ -12,8 +12,10 @@ read, lists every parameter with its default.
 
 from __future__ import annotations
 
+import re
+import textwrap
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from habsom import defaults
 from habsom.core.params import by_name
@@ -23,7 +25,7 @@ from habsom.errors import ParameterError
 from habsom.models.registry import MODELS, make_model, model_class
 from habsom.models.som import DEFAULT_COLS, DEFAULT_ROWS, FilterParams, Stimulus
 
-__all__ = ["DEFAULTS", "MIRRORED", "AdapterParams", "new_model"]
+__all__ = ["DEFAULTS", "MIRRORED", "PARAM_DOCS", "AdapterParams", "documented", "new_model"]
 
 #: The mirrored model's parameters, by name, in its table's order.
 MIRRORED = tuple(p.name for p in model_class(defaults.MODEL).PARAMS)
@@ -35,6 +37,43 @@ DEFAULTS: dict[str, Any] = {
 }
 
 _F = FilterParams()
+_T = TypeVar("_T", bound=type)
+
+#: The entries of the ``Parameters`` section that both adapters' docstrings share, by the
+#: name of the marker line (``{name}``) that stands for them there.
+PARAM_DOCS = {
+    "model": """\
+        rows, cols : int, default=10
+            Map size.
+        model : {"som", "gwr"}, default="som"
+            The novelty model, by registry name (:mod:`habsom.models.registry`).
+        novelty : {"efficacy", "mismatch", "combined"}, default="efficacy"
+            The readout (:mod:`habsom.core.readout`); ``"efficacy"`` is the paper's.
+        scale, scale_quantile, scale_window, scale_refresh
+            The mismatch's distance scale (``"auto"``: learned from the data) and its settings,
+            as in :class:`habsom.NoveltyFilter`.
+        """,
+    "learning": """\
+        forget : bool, default=True
+            Let units outside the winner's neighbourhood recover while learning.
+        eta, eta_neighbour, radius, alpha, y0, tau_winner, tau_neighbour, tau_recover, stimulus
+            As in :class:`habsom.NoveltyFilter` (the paper's values by default).
+        model_params : dict, optional
+            Keywords of the chosen model that are not parameters above (the SOM's table is
+            mirrored; a parameter above that differs from its default goes to any model whose
+            table has it, and is refused by one whose table has not).
+        """,
+}
+_MARKER = re.compile(r"^( *)\{(\w+)\}\n", re.MULTILINE)
+
+
+def documented(cls: _T) -> _T:
+    """``cls`` with each marker line of its docstring (``{model}``, ``{learning}``) replaced
+    by those entries of :data:`PARAM_DOCS`, at the marker's indent."""
+    cls.__doc__ = _MARKER.sub(
+        lambda m: textwrap.indent(textwrap.dedent(PARAM_DOCS[m[2]]), m[1]), cls.__doc__ or ""
+    )
+    return cls
 
 
 @dataclass(eq=False, repr=False, kw_only=True)

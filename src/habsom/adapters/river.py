@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from river import base
 
-from habsom.adapters._params import AdapterParams, new_model
+from habsom.adapters._params import AdapterParams, documented, new_model
 from habsom.core.protocol import NoveltyModel
 from habsom.errors import ParameterError
 from habsom.models.som import DEFAULT_COLS, DEFAULT_ROWS
@@ -17,6 +17,7 @@ from habsom.models.som import DEFAULT_COLS, DEFAULT_ROWS
 __all__ = ["HabSOMAnomaly"]
 
 
+@documented
 @dataclass(eq=False, repr=False)
 class HabSOMAnomaly(base.AnomalyDetector, AdapterParams):
     """A habsom novelty model (the habituating SOM of Marsland et al. 2000 by default) as a
@@ -40,25 +41,10 @@ class HabSOMAnomaly(base.AnomalyDetector, AdapterParams):
 
     Parameters
     ----------
-    rows, cols : int, default=10
-        Map size.
-    model : {"som", "gwr"}, default="som"
-        The novelty model, by registry name (:mod:`habsom.models.registry`).
-    novelty : {"efficacy", "mismatch", "combined"}, default="efficacy"
-        The readout (:mod:`habsom.core.readout`); ``"efficacy"`` is the paper's.
-    scale, scale_quantile, scale_window, scale_refresh
-        The mismatch's distance scale (``"auto"``: learned from the data) and its settings,
-        as in :class:`habsom.NoveltyFilter`.
+    {model}
     grace_period : int, default=100
         Scans learned before ``score_one`` reports the model's novelty.
-    forget : bool, default=True
-        Let units outside the winner's neighbourhood recover while learning.
-    eta, eta_neighbour, radius, alpha, y0, tau_winner, tau_neighbour, tau_recover, stimulus
-        As in :class:`habsom.NoveltyFilter` (the paper's values by default).
-    model_params : dict, optional
-        Keywords of the chosen model that are not parameters above (the SOM's table is
-        mirrored; a parameter above that differs from its default goes to any model whose
-        table has it, and is refused by one whose table has not).
+    {learning}
     seed : int, optional
         Seeds the initial weights.
 

@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 from sklearn.base import BaseEstimator, OutlierMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from habsom.adapters._params import AdapterParams, new_model
+from habsom.adapters._params import AdapterParams, documented, new_model
 from habsom.core.protocol import NoveltyModel
 from habsom.errors import ParameterError
 from habsom.models.som import DEFAULT_COLS, DEFAULT_ROWS
@@ -19,6 +19,7 @@ from habsom.models.som import DEFAULT_COLS, DEFAULT_ROWS
 __all__ = ["HabSOMNovelty"]
 
 
+@documented
 @dataclass(eq=False, repr=False)
 class HabSOMNovelty(OutlierMixin, BaseEstimator, AdapterParams):  # type: ignore[misc]  # sklearn is untyped
     """A habsom novelty model (the habituating SOM of Marsland et al. 2000 by default) with
@@ -37,15 +38,7 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator, AdapterParams):  # type: ignore
 
     Parameters
     ----------
-    rows, cols : int, default=10
-        Map size.
-    model : {"som", "gwr"}, default="som"
-        The novelty model, by registry name (:mod:`habsom.models.registry`).
-    novelty : {"efficacy", "mismatch", "combined"}, default="efficacy"
-        The readout (:mod:`habsom.core.readout`); ``"efficacy"`` is the paper's.
-    scale, scale_quantile, scale_window, scale_refresh
-        The mismatch's distance scale (``"auto"``: learned from the data) and its settings,
-        as in :class:`habsom.NoveltyFilter`.
+    {model}
     contamination : "auto" or float, default="auto"
         ``"auto"``: ``threshold_ = threshold``, an absolute novelty. A float in
         ``(0, 0.5]``: the expected fraction of outliers in the training rows, as in
@@ -57,14 +50,7 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator, AdapterParams):  # type: ignore
         The novelty above which a row is an outlier when ``contamination="auto"``. With the
         paper's readout and constants, a unit that has won about three times in a row has
         novelty below 0.5; a unit that has never won has novelty ``y0 = 1``.
-    forget : bool, default=True
-        Let units outside the winner's neighbourhood recover while learning.
-    eta, eta_neighbour, radius, alpha, y0, tau_winner, tau_neighbour, tau_recover, stimulus
-        As in :class:`habsom.NoveltyFilter` (the paper's values by default).
-    model_params : dict, optional
-        Keywords of the chosen model that are not parameters above (the SOM's table is
-        mirrored; a parameter above that differs from its default goes to any model whose
-        table has it, and is refused by one whose table has not).
+    {learning}
     random_state : int, optional
         Seeds the initial weights.
 
