@@ -44,3 +44,21 @@ def test_shared_parameters_reach_another_model() -> None:
     want = som_class(3, seed=0, eta=0.5)
     X = np.random.default_rng(0).random((20, 3))
     assert som.process(X).tolist() == want.process(X).tolist()
+
+
+@pytest.mark.parametrize("module", ["sklearn", "river"])
+def test_each_adapter_documents_every_parameter_once(module: str) -> None:
+    """The shared entries stand in each docstring in place of their markers, and the
+    ``Parameters`` section names every parameter of the adapter exactly once."""
+    import importlib
+    import re
+
+    mod = importlib.import_module(f"habsom.adapters.{module}")
+    cls = next(getattr(mod, n) for n in mod.__all__)
+    doc = cls.__doc__
+    assert not re.search(r"^\s*\{\w+\}\s*$", doc, re.MULTILINE), "a marker is left"
+    section = doc.split("Parameters\n    ----------\n")[1].split("\n\n")[0]
+    entries = re.findall(r"^    (\S[^:\n]*?)(?: :.*)?$", section, re.MULTILINE)
+    named = [n.strip() for e in entries for n in e.split(",")]
+    params = [f.name for f in fields(cls) if not f.name.startswith("_")]
+    assert sorted(named) == sorted(params)
