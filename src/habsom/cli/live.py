@@ -153,6 +153,7 @@ def live(
 def _live(p: dict[str, Any]) -> None:
     """Assemble the run (:func:`habsom.live.app.build_runtime`), run it, say how it went."""
     from habsom.live.app import LiveOptions, build_runtime
+    from habsom.sinks import Published
 
     def say(line: str) -> None:
         console.print(line, highlight=False)
@@ -160,10 +161,12 @@ def _live(p: dict[str, Any]) -> None:
     if (p["source"] == "replay") != (p["log"] is not None):
         no = "needs a LOG to replay" if p["log"] is None else f"takes no LOG (got {p['log']})"
         raise ParameterError(f"--source {p['source']} {no}")
-    keys = "source log out topics scan_type domain_id interface zenoh_mode record foxglove "
-    keys += "foxglove_port view view_port host state save_every duration_s max_results"
+    keys = "source log out topics scan_type domain_id interface zenoh_mode "
+    keys += "state save_every duration_s max_results"
+    served = "record foxglove foxglove_port view view_port host"
     given: dict[str, Any] = {k: p[k] for k in keys.split() if k in p} | {
-        "topics": tuple(p["scan_topic"] or ())
+        "topics": tuple(p["scan_topic"] or ()),
+        "publish": Published(**{k: p[k] for k in served.split() if k in p}),
     }
     runtime = build_runtime(
         LiveOptions(

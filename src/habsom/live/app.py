@@ -9,7 +9,7 @@ what was opened, however it ends. ``habsom live`` is these two calls.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
@@ -18,7 +18,7 @@ from habsom.errors import ParameterError
 from habsom.live.runner import LiveStats, ReplaySource, StateKeeper, TransportSource
 from habsom.live.scorer import LiveScorer
 from habsom.pipeline.config import ScoreConfig
-from habsom.sinks import LiveOutputs, Sink
+from habsom.sinks import LiveOutputs, Published, Sink
 
 __all__ = ["LiveOptions", "Runtime", "build_runtime"]
 
@@ -45,10 +45,8 @@ class LiveOptions:
         The transport's options.
     out : path, optional
         Write every result to this file as it comes (a CSV, or a registered sink's suffix).
-    record : path, optional
-        Record inputs and outputs into this MCAP file.
-    foxglove, foxglove_port, view, view_port, host
-        What is served, where.
+    publish : Published
+        What is recorded and served, where.
     state : path, optional
         Loaded at start if it exists, saved as the model learns (every ``save_every`` s).
     duration_s, max_results
@@ -68,12 +66,7 @@ class LiveOptions:
     zenoh_mode: Literal["peer", "client"] = "peer"
     distro: str = defaults.DISTRO
     out: Path | None = None
-    record: Path | None = None
-    foxglove: bool = False
-    foxglove_port: int = defaults.FOXGLOVE_PORT
-    view: bool = False
-    view_port: int = defaults.VIEW_PORT
-    host: str = "127.0.0.1"
+    publish: Published = field(default_factory=Published)
     state: Path | None = None
     save_every: float = 30.0
     duration_s: float | None = None
@@ -174,14 +167,14 @@ def _check(o: LiveOptions) -> None:
             if o.log is None
             else f"source={o.source!r} takes no `log` (got {o.log})"
         )
-    out = o.out
+    out, record = o.out, o.publish.record
     # the state is read and saved back (allowed); no output may be the replayed log
-    check_outputs([out, o.record, o.state], inputs=[o.log])
-    check_outputs([out, o.record], inputs=[o.state])
+    check_outputs([out, record, o.state], inputs=[o.log])
+    check_outputs([out, record], inputs=[o.state])
     if out is not None and not streams_out(out):  # a live output is written as it comes
         raise ParameterError(f"out={out}: write a .csv file")
-    if o.record is not None and o.record.suffix.lower() != ".mcap":
-        raise ParameterError(f"record={o.record}: write a .mcap file")
+    if record is not None and record.suffix.lower() != ".mcap":
+        raise ParameterError(f"record={record}: write a .mcap file")
 
 
 def _source(o: LiveOptions, opened: list[Any]) -> tuple[ReplaySource | TransportSource, Any]:
@@ -243,14 +236,9 @@ def build_runtime(options: LiveOptions) -> Runtime:
         )
         angles = src.stream.angles if isinstance(src, ReplaySource) else None
         live = LiveOutputs(
+            **asdict(o.publish),
             transport=transport,
             distro=o.distro,
-            record=o.record,
-            foxglove=o.foxglove,
-            foxglove_port=o.foxglove_port,
-            view=o.view,
-            view_port=o.view_port,
-            host=o.host,
             model=lambda: scorer.model,
             angles=lambda: angles,
             opened=opened,

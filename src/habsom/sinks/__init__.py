@@ -44,6 +44,7 @@ __all__ = [
     "SINKS",
     "Block",
     "LiveOutputs",
+    "Published",
     "Schema",
     "Sink",
     "SinkBase",
@@ -70,14 +71,12 @@ SUFFIXES: dict[str, tuple[str, bool]] = {".csv": ("csv", True), ".mcap": ("mcap"
 
 
 @dataclass
-class LiveOutputs:
-    """What a live run may be asked to publish, beside ``out`` (see :mod:`habsom.live.app`).
+class Published:
+    """What a live run is asked to record and serve beside ``out``: the options that
+    :class:`~habsom.live.app.LiveOptions` takes and :class:`LiveOutputs` hands the sinks.
 
     Attributes
     ----------
-    transport : Transport, optional
-        The ROS 2 transport results are published on (``None``: a replay).
-    distro : str
     record : path, optional
         Record inputs and outputs into this MCAP file.
     foxglove, view : bool
@@ -85,6 +84,26 @@ class LiveOutputs:
     foxglove_port, view_port : int
     host : str
         Address both bind.
+    """
+
+    record: Path | None = None
+    foxglove: bool = False
+    foxglove_port: int = defaults.FOXGLOVE_PORT
+    view: bool = False
+    view_port: int = defaults.VIEW_PORT
+    host: str = "127.0.0.1"
+
+
+@dataclass
+class LiveOutputs(Published):
+    """What a live run may be asked to publish, beside ``out`` (see :mod:`habsom.live.app`):
+    the :class:`Published` options, and what the sinks publish on and from.
+
+    Attributes
+    ----------
+    transport : Transport, optional
+        The ROS 2 transport results are published on (``None``: a replay).
+    distro : str
     model : callable
         The live model (``None`` before the first scan).
     angles : callable
@@ -99,12 +118,6 @@ class LiveOutputs:
 
     transport: Any = None
     distro: str = defaults.DISTRO
-    record: Path | None = None
-    foxglove: bool = False
-    foxglove_port: int = defaults.FOXGLOVE_PORT
-    view: bool = False
-    view_port: int = defaults.VIEW_PORT
-    host: str = "127.0.0.1"
     model: Callable[[], Any] = lambda: None
     angles: Callable[[], Any] = lambda: None
     opened: list[Any] = field(default_factory=list)
