@@ -75,11 +75,13 @@ Alpha = Annotated[float | None, _opt("alpha", "Habituation recovery constant α.
 Y0 = Annotated[float | None, _opt("y0", "Resting synaptic efficacy y₀.", metavar="Y0")]
 
 
-def tau_help(name: str, what: str) -> str:
-    """Help of a ``--tau-*`` option: its meaning and the library's default in presentations."""
-    return (
-        f"{what}, in --time-base units. [default: the model's own; fresh: "
-        f"{_default(name)} presentations]"
+def tau_option(name: str, what: str) -> Any:
+    """A ``--tau-*`` option: its meaning and the library's default in presentations."""
+    return typer.Option(
+        metavar="TAU",
+        help=f"{what}, in --time-base units. [default: the model's own; fresh: "
+        f"{_default(name)} presentations]",
+        show_default=False,
     )
 
 
@@ -144,27 +146,10 @@ RateHz = Annotated[
         help="Presentations per second (default: measured from the times).",
     ),
 ]
-TauWinner = Annotated[
-    float | None,
-    typer.Option(
-        metavar="TAU", help=tau_help("tau_winner", "Winner's time constant"), show_default=False
-    ),
-]
-TauNeighbour = Annotated[
-    float | None,
-    typer.Option(
-        metavar="TAU",
-        help=tau_help("tau_neighbour", "Neighbours' time constant"),
-        show_default=False,
-    ),
-]
+TauWinner = Annotated[float | None, tau_option("tau_winner", "Winner's time constant")]
+TauNeighbour = Annotated[float | None, tau_option("tau_neighbour", "Neighbours' time constant")]
 TauRecover = Annotated[
-    float | None,
-    typer.Option(
-        metavar="TAU",
-        help=tau_help("tau_recover", "Forgetting (recovery) time constant"),
-        show_default=False,
-    ),
+    float | None, tau_option("tau_recover", "Forgetting (recovery) time constant")
 ]
 Model = Annotated[
     ModelChoice,
