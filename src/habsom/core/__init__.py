@@ -5,6 +5,7 @@ Nothing here imports a model; each model under :mod:`habsom.models` imports from
 - :mod:`habsom.core.protocol`: the model protocols (:class:`~habsom.core.protocol.NoveltyModel`
   is the core, tunable and persistable ones together; pictures and neighbourhoods are
   optional) and the :class:`~habsom.core.protocol.Trace` record;
+- :mod:`habsom.core.batch`: ``process`` and ``trace`` for a model that writes one batch hook;
 - :mod:`habsom.core.params`: how a model declares its parameters, as one table that drives
   validation, the CLI's ``--param``, the adapters and the docs;
 - :mod:`habsom.core.picture`: a model's map layout and the pieces models draw it with;
