@@ -84,6 +84,8 @@ class OnlineModel(Protocol):
     ``step`` and ``process`` learn (unless ``learn=False``); ``score`` and ``trace`` with
     ``learn=False`` never change anything. ``process`` gives bit for bit the numbers of a
     ``step`` loop; a malformed input is refused (``InputError``) before anything changes.
+    A model may take ``process`` and ``trace`` from :class:`~habsom.core.batch.BatchModel`,
+    which makes both from one batch hook.
     """
 
     #: Registry name, also written into state files.
