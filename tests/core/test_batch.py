@@ -23,7 +23,7 @@ class _Recorder(BatchModel):
     def _batch(self, X: ArrayLike, *, learn: bool, forget: bool, measure: bool) -> Trace:
         self.calls.append({"learn": learn, "forget": forget, "measure": measure})
         n = len(np.asarray(X))
-        i = np.arange(n)
+        i = np.arange(n, dtype=np.float64)
         return Trace(i / 10, i.astype(np.int64), i + 0.5, i + 0.25)
 
 
