@@ -82,7 +82,25 @@ View = Annotated[
 ]
 ViewPort = Annotated[int, _opt("Port of --view (0: any free one).", _OUT, min=0, max=65535)]
 Host = Annotated[
-    str, _opt("Address --foxglove and --view bind (this machine only by default).", _OUT)
+    str,
+    _opt(
+        "Address --foxglove and --view bind (this machine only by default; any other needs "
+        "--allow-remote).",
+        _OUT,
+    ),
+]
+AllowRemote = Annotated[
+    bool,
+    typer.Option(
+        "--allow-remote",
+        help="Let --host be an address other machines reach: the servers then ask for a "
+        "token in their URLs (--token, or one made for the run and printed).",
+        rich_help_panel=_OUT,
+    ),
+]
+Token = Annotated[
+    str | None,
+    _opt("Token the servers ask in their URLs (?token=...; made when remote and not given).", _OUT),
 ]
 State = Annotated[
     Path | None, _opt("Model state: loaded at start if it exists, saved as it learns.")
@@ -115,6 +133,8 @@ def live(
     view: View = False,
     view_port: ViewPort = defaults.VIEW_PORT,
     host: Host = "127.0.0.1",
+    allow_remote: AllowRemote = False,
+    token: Token = None,
     state: State = None,
     save_every: SaveEvery = 30.0,
     model: O.Model = O.SOM,
@@ -152,6 +172,7 @@ def live(
 
 def _live(p: dict[str, Any]) -> None:
     """Assemble the run (:func:`habsom.live.app.build_runtime`), run it, say how it went."""
+    from habsom.live.access import remote_warning
     from habsom.live.app import LiveOptions, build_runtime
 
     def say(line: str) -> None:
@@ -161,7 +182,8 @@ def _live(p: dict[str, Any]) -> None:
         no = "needs a LOG to replay" if p["log"] is None else f"takes no LOG (got {p['log']})"
         raise ParameterError(f"--source {p['source']} {no}")
     keys = "source log out topics scan_type domain_id interface zenoh_mode record foxglove "
-    keys += "foxglove_port view view_port host state save_every duration_s max_results"
+    keys += "foxglove_port view view_port host allow_remote token state save_every duration_s "
+    keys += "max_results"
     given: dict[str, Any] = {k: p[k] for k in keys.split() if k in p} | {
         "topics": tuple(p["scan_topic"] or ())
     }
@@ -175,6 +197,9 @@ def _live(p: dict[str, Any]) -> None:
             **given,
         )
     )
+    warning = remote_warning(p["host"]) if p["foxglove"] or p["view"] else None
+    if warning:
+        say(warning)
     for line in runtime.notes():
         say(line)
     runtime.run(say)

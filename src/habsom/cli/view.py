@@ -24,8 +24,22 @@ def view(
         int, typer.Option(min=0, max=65535, help="Port (0: any free one).")
     ] = defaults.VIEW_PORT,
     host: Annotated[
-        str, typer.Option(help="Address to bind (this machine only by default).")
+        str,
+        typer.Option(
+            help="Address to bind (this machine only by default; any other needs --allow-remote)."
+        ),
     ] = "127.0.0.1",
+    allow_remote: Annotated[
+        bool,
+        typer.Option(
+            "--allow-remote",
+            help="Let --host be an address other machines reach: the page then asks for a "
+            "token in its URL (--token, or one made now and printed).",
+        ),
+    ] = False,
+    token: Annotated[
+        str | None, typer.Option(help="Token the page asks in its URL (?token=...).")
+    ] = None,
     state: Annotated[
         Path | None, typer.Option(help="Score a log starting from this saved model.")
     ] = None,
@@ -45,13 +59,14 @@ def view(
     slider through time, until Ctrl-C. A log is scored (replayed as fast as possible), so
     the map is shown at every presentation; a score output's MCAP holds the map at its end."""
     with user_errors():
-        _view(file, port, host, state, model, sectors, threshold, learn, max_range_m)
+        _view(file, port, (host, allow_remote, token), state, model, sectors, threshold, learn,
+              max_range_m)  # fmt: skip
 
 
 def _view(
     file: Path,
     port: int,
-    host: str,
+    bind: tuple[str, bool, str | None],
     state: Path | None,
     model: str,
     sectors: int,
@@ -60,14 +75,19 @@ def _view(
     max_range_m: float,
 ) -> None:
     """Serve the page of ``file`` until a signal."""
+    from habsom.live.access import remote_warning
     from habsom.live.runner import stop_on_signals
     from habsom.live.view import ViewServer
     from habsom.live.view.frames import is_score_output, output_frames
 
     if not file.exists():
         raise FileNotFoundError(f"{file}: no such file or folder")
+    host, allow_remote, token = bind
     header = {"threshold": threshold, "max_range": max_range_m, "x": "time"}
-    page = ViewServer(header, host=host, port=port)
+    page = ViewServer(header, host=host, port=port, allow_remote=allow_remote, token=token)
+    warning = remote_warning(host)
+    if warning:
+        console.print(warning, highlight=False)
     try:
         if is_score_output(file):
             frames = output_frames(file, threshold=threshold)

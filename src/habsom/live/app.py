@@ -49,6 +49,10 @@ class LiveOptions:
         Record inputs and outputs into this MCAP file.
     foxglove, foxglove_port, view, view_port, host
         What is served, where.
+    allow_remote : bool
+        ``host`` may be an address other machines reach (a token is then always asked).
+    token : str, optional
+        Asked in the servers' URLs (made for the run when ``allow_remote`` and none given).
     state : path, optional
         Loaded at start if it exists, saved as the model learns (every ``save_every`` s).
     duration_s, max_results
@@ -74,6 +78,8 @@ class LiveOptions:
     view: bool = False
     view_port: int = defaults.VIEW_PORT
     host: str = "127.0.0.1"
+    allow_remote: bool = False
+    token: str | None = None
     state: Path | None = None
     save_every: float = 30.0
     duration_s: float | None = None
@@ -182,6 +188,10 @@ def _check(o: LiveOptions) -> None:
         raise ParameterError(f"out={out}: write a .csv file")
     if o.record is not None and o.record.suffix.lower() != ".mcap":
         raise ParameterError(f"record={o.record}: write a .mcap file")
+    if o.foxglove or o.view:  # a server other machines reach only when asked
+        from habsom.live.access import Access
+
+        Access.of(o.host, allow_remote=o.allow_remote, token=o.token)
 
 
 def _source(o: LiveOptions, opened: list[Any]) -> tuple[ReplaySource | TransportSource, Any]:
@@ -212,6 +222,15 @@ def _source(o: LiveOptions, opened: list[Any]) -> tuple[ReplaySource | Transport
     )
     opened.append(tsrc)
     return tsrc, transport
+
+
+def _token(o: LiveOptions) -> str | None:
+    """The servers' token: the one given, or one made for a run other machines may reach."""
+    from habsom.live.access import is_loopback, new_token
+
+    if o.token is None and o.allow_remote and not is_loopback(o.host):
+        return new_token()
+    return o.token
 
 
 def build_runtime(options: LiveOptions) -> Runtime:
@@ -251,6 +270,8 @@ def build_runtime(options: LiveOptions) -> Runtime:
             view=o.view,
             view_port=o.view_port,
             host=o.host,
+            allow_remote=o.allow_remote,
+            token=_token(o),
             model=lambda: scorer.model,
             angles=lambda: angles,
             opened=opened,

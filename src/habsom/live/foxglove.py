@@ -7,7 +7,10 @@ Channels (ROS 2 messages, CDR, ``ros2msg`` schemas, the same as in the MCAP that
 ``/habsom/efficacy`` (the map's efficacies, a ``32FC1`` image, at most every
 ``efficacy_every_s`` seconds), each stamped with its scan's time.
 
-The server binds ``127.0.0.1`` unless another host is asked for.
+The server binds ``127.0.0.1`` unless another host is asked for, and answers only the Foxglove
+app and this machine's own clients (:data:`ORIGINS`, :mod:`habsom.live.ws_guard`): a handshake
+under a foreign ``Host``, from another site's page, or, where there is a token, without it,
+gets 403.
 """
 
 from __future__ import annotations
@@ -31,11 +34,22 @@ if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
     from habsom.sinks import SinkContext
 
-__all__ = ["DEFAULT_PORT", "SCAN_TOPIC", "FoxgloveSink", "layout_json", "make", "scan_message"]
+__all__ = [
+    "DEFAULT_PORT",
+    "ORIGINS",
+    "SCAN_TOPIC",
+    "FoxgloveSink",
+    "layout_json",
+    "make",
+    "scan_message",
+]
 
 #: The port Foxglove connects to by default.
 DEFAULT_PORT = defaults.FOXGLOVE_PORT
 SCAN_TOPIC = "/scan"
+#: The origins a handshake may come from beside none (a program, Foxglove's desktop app):
+#: Foxglove's web app, and a page of this machine's files (``file://``).
+ORIGINS = ("https://app.foxglove.dev", "file://")
 
 
 def scan_message(
@@ -84,6 +98,19 @@ class FoxgloveSink(SinkBase):
         ``range_max`` of that ``/scan``.
     efficacy_every_s : float, default=0.2
         Least time between two ``/habsom/efficacy`` images.
+    allow_remote : bool, default=False
+        Needed to bind an address other than loopback (a token is then always asked).
+    token : str, optional
+        Asked in the URL's query (``ws://HOST:PORT/?token=...``).
+    origins : sequence of str, default=ORIGINS
+        Browser origins accepted (a handshake without ``Origin`` always is).
+
+    Raises
+    ------
+    ParameterError
+        A host other than loopback without ``allow_remote``.
+    OSError
+        The port cannot be bound.
     """
 
     def __init__(
@@ -95,9 +122,17 @@ class FoxgloveSink(SinkBase):
         angles: Callable[[], NDArray[np.float64] | None] | None = None,
         max_range: float = defaults.MAX_RANGE,
         efficacy_every_s: float = 0.2,
+        allow_remote: bool = False,
+        token: str | None = None,
+        origins: tuple[str, ...] = ORIGINS,
     ) -> None:
         import foxglove
 
+        from habsom.live.access import Access
+        from habsom.live.ws_guard import Guard, run_certificate
+
+        access = Access.of(host, allow_remote=allow_remote, token=token, origins=origins)
+        access = access.bound(port)
         self._model = model
         self._angles = angles or (lambda: None)
         self.max_range = float(max_range)
@@ -111,19 +146,37 @@ class FoxgloveSink(SinkBase):
             self._channels[topic] = foxglove.Channel(
                 topic, schema=schema, message_encoding="cdr", context=self._ctx
             )
-        try:
+        cert, key = run_certificate()
+        try:  # the sdk's server, reached only through the guard (see habsom.live.ws_guard)
             self._server: Any = foxglove.start_server(
-                name="habsom", host=host, port=port, context=self._ctx
-            )
+                name="habsom", host="127.0.0.1", port=0, context=self._ctx, tls_cert=cert,
+                tls_key=key,
+            )  # fmt: skip
         except Exception as exc:  # the sdk raises its own error types
             raise OSError(f"cannot serve Foxglove on {host}:{port}: {exc}") from None
+        try:
+            self._guard: Guard | None = Guard(
+                access, upstream_port=int(self._server.port), certificate=cert
+            )
+        except BaseException:
+            self._server.stop()
+            raise
         self.host = host
         self._last_eff = -math.inf
 
     @property
     def port(self) -> int:
         """The port served."""
-        return int(self._server.port)
+        assert self._guard is not None
+        return self._guard.port
+
+    @property
+    def url(self) -> str:
+        """The address to open in Foxglove (with its token, where there is one)."""
+        assert self._guard is not None
+        access = self._guard.access
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"ws://{host}:{self.port}/{access.query()}"
 
     def _log(self, rec: Record) -> None:
         self._channels[rec.topic].log(rec.data, log_time=rec.time_ns)
@@ -161,6 +214,9 @@ class FoxgloveSink(SinkBase):
 
     def close(self, model: NoveltyModel | None = None) -> None:
         """Stop the server; idempotent."""
+        if self._guard is not None:
+            self._guard.close()
+            self._guard = None
         if self._server is not None:
             self._server.stop()
             self._server = None
@@ -177,10 +233,11 @@ def make(context: SinkContext) -> FoxgloveSink | None:
         port=live.foxglove_port,
         angles=live.angles,
         max_range=context.config.present.max_range,
+        allow_remote=live.allow_remote,
+        token=live.token,
     )
     live.notes.append(
-        f"serving Foxglove on ws://{live.host}:{fox.port} (open it in Foxglove: "
-        "Open connection, Foxglove WebSocket)"
+        f"serving Foxglove on {fox.url} (open it in Foxglove: Open connection, Foxglove WebSocket)"
     )
     return fox
 

@@ -85,6 +85,10 @@ class LiveOutputs:
     foxglove_port, view_port : int
     host : str
         Address both bind.
+    allow_remote : bool
+        ``host`` may be one other machines reach.
+    token : str, optional
+        Asked in both servers' URLs.
     model : callable
         The live model (``None`` before the first scan).
     angles : callable
@@ -105,6 +109,8 @@ class LiveOutputs:
     view: bool = False
     view_port: int = defaults.VIEW_PORT
     host: str = "127.0.0.1"
+    allow_remote: bool = False
+    token: str | None = None
     model: Callable[[], Any] = lambda: None
     angles: Callable[[], Any] = lambda: None
     opened: list[Any] = field(default_factory=list)

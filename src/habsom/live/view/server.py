@@ -3,13 +3,16 @@
 ``GET /`` is the page, ``/app.js`` its script, ``/plotly.min.js`` plotly's bundle from the
 installed ``plotly`` package; ``/ws`` is the WebSocket: on connecting, a client gets the
 header (``{"type": "init", ...}``) and every frame so far, then each frame as it comes.
-It binds ``127.0.0.1`` unless another host is asked for.
+It binds ``127.0.0.1`` unless another host is asked for, and answers only this machine's own
+pages (:class:`~habsom.live.access.Access`): a request under a foreign ``Host``, from another
+site's page (``Origin``) or, where there is a token, without it, gets 403.
 """
 
 from __future__ import annotations
 
 import asyncio
 import json
+import socket
 import threading
 from http import HTTPStatus
 from importlib import resources
@@ -18,6 +21,7 @@ from typing import Any
 
 from habsom import defaults
 from habsom.errors import MissingExtraError
+from habsom.live.access import Access
 
 __all__ = ["DEFAULT_PORT", "ViewServer"]
 
@@ -48,11 +52,29 @@ class ViewServer:
     host : str, default="127.0.0.1"
     port : int, default=8050
         0: any free port (see :attr:`port`).
+    allow_remote : bool, default=False
+        Needed to bind an address other than loopback (a token is then always asked).
+    token : str, optional
+        Asked in the WebSocket's URL (``?token=...``; the page passes on its own).
+
+    Raises
+    ------
+    ParameterError
+        A host other than loopback without ``allow_remote``.
+    OSError
+        The port cannot be bound.
     """
 
     def __init__(
-        self, header: dict[str, Any], *, host: str = "127.0.0.1", port: int = DEFAULT_PORT
+        self,
+        header: dict[str, Any],
+        *,
+        host: str = "127.0.0.1",
+        port: int = DEFAULT_PORT,
+        allow_remote: bool = False,
+        token: str | None = None,
     ) -> None:
+        self.access = Access.of(host, allow_remote=allow_remote, token=token)
         self._files = {
             "/": (_static("index.html"), "text/html; charset=utf-8"),
             "/index.html": (_static("index.html"), "text/html; charset=utf-8"),
@@ -82,8 +104,10 @@ class ViewServer:
 
     @property
     def url(self) -> str:
-        """The page's address."""
-        return f"http://{self.host}:{self.port}/"
+        """The page's address (with its token, where there is one)."""
+        host = socket.gethostname() if self.host in ("0.0.0.0", "::", "") else self.host
+        host = f"[{host}]" if ":" in host else host
+        return f"http://{host}:{self.port}/{self.access.query()}"
 
     def _run(self) -> None:
         asyncio.set_event_loop(self._loop)
@@ -100,6 +124,9 @@ class ViewServer:
 
         def process_request(connection: Any, request: Any) -> Any:
             path = request.path.split("?", 1)[0]
+            refused = self.access.refusal(request.headers, request.path, data=path == "/ws")
+            if refused is not None:
+                return connection.respond(HTTPStatus.FORBIDDEN, refused)
             if path == "/ws":
                 return None
             if path == "/favicon.ico":
@@ -116,6 +143,7 @@ class ViewServer:
             self._handler, self.host, self._port, process_request=process_request
         ) as srv:
             self._port = int(next(iter(srv.sockets)).getsockname()[1])
+            self.access = self.access.bound(self._port)
             self._ready.set()
             await self._stop.wait()
 

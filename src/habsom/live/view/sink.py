@@ -146,7 +146,13 @@ def make(context: SinkContext) -> ViewSink | None:
         "max_range": c.present.max_range,
         "x": "distance" if c.present.every_m is not None else "time",
     }
-    page = ViewServer(header, host=live.host, port=live.view_port)
+    page = ViewServer(
+        header,
+        host=live.host,
+        port=live.view_port,
+        allow_remote=live.allow_remote,
+        token=live.token,
+    )
     live.opened.append(page)
     live.notes.append(f"view at {page.url}")
     live.page = page

@@ -121,7 +121,7 @@ function finishEnd() {
 
 document.getElementById("slider").addEventListener("input", (e) => showFrame(Number(e.target.value)));
 
-const ws = new WebSocket(`ws://${location.host}/ws`);
+const ws = new WebSocket(`ws://${location.host}/ws${location.search}`);  // the page's token, if any
 ws.onopen = () => { document.getElementById("status").textContent = "live"; };
 ws.onmessage = (ev) => {
   const m = JSON.parse(ev.data);

@@ -1,0 +1,165 @@
+"""A guard in front of the Foxglove SDK's WebSocket server, for the checks the SDK has no hook for.
+
+``foxglove.start_server`` checks only a handshake's subprotocol: it has no option or callback
+for ``Host``, ``Origin`` or a token. So the SDK's server is started on a free loopback port
+with TLS, under a certificate made for this run (:func:`run_certificate`) that nothing trusts
+but this guard: a page in a browser that finds that port cannot finish the TLS handshake (a
+browser lets no page accept an unknown certificate, and the server speaks only ``wss://``).
+:class:`Guard` serves the address and port asked for, checks every handshake
+(:class:`~habsom.live.access.Access`), refuses with 403, and relays each accepted client to
+the SDK's server over its own connection, message for message, in both directions (the SDK
+still keeps each client's subscriptions and drops the oldest messages of a slow one).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import datetime
+import ipaddress
+import ssl
+import threading
+from http import HTTPStatus
+from typing import Any
+
+from habsom.live.access import Access
+
+__all__ = ["SUBPROTOCOL", "Guard", "run_certificate"]
+
+#: The Foxglove WebSocket protocol's subprotocol, as the SDK names it.
+SUBPROTOCOL = "foxglove.sdk.v1"
+_UPSTREAM = "127.0.0.1"
+
+
+def run_certificate() -> tuple[bytes, bytes]:
+    """A self-signed certificate for ``127.0.0.1`` and its key (PEM; the key PKCS#8), valid
+    two days, made now: the SDK's server shows it and the guard trusts only it."""
+    from cryptography import x509
+    from cryptography.hazmat.primitives import hashes, serialization
+    from cryptography.hazmat.primitives.asymmetric import ec
+    from cryptography.x509.oid import NameOID
+
+    key = ec.generate_private_key(ec.SECP256R1())
+    name = x509.Name([x509.NameAttribute(NameOID.COMMON_NAME, "habsom foxglove (this run)")])
+    now = datetime.datetime.now(datetime.UTC)
+    san = x509.SubjectAlternativeName([x509.IPAddress(ipaddress.ip_address(_UPSTREAM))])
+    cert = (
+        x509.CertificateBuilder()
+        .subject_name(name)
+        .issuer_name(name)
+        .public_key(key.public_key())
+        .serial_number(x509.random_serial_number())
+        .not_valid_before(now - datetime.timedelta(minutes=5))
+        .not_valid_after(now + datetime.timedelta(days=2))
+        .add_extension(san, critical=False)
+        .sign(key, hashes.SHA256())
+    )
+    pem = cert.public_bytes(serialization.Encoding.PEM)
+    private = key.private_bytes(
+        serialization.Encoding.PEM, serialization.PrivateFormat.PKCS8, serialization.NoEncryption()
+    )
+    return pem, private
+
+
+class Guard:
+    """Serve ``access.host``, check each handshake, relay to ``wss://127.0.0.1:upstream_port``.
+
+    Parameters
+    ----------
+    access : Access
+        The rules (its port: the one to bind; 0: any free one).
+    upstream_port : int
+        The SDK's server.
+    certificate : bytes
+        The SDK's server's certificate (PEM), the only one trusted upstream.
+
+    Raises
+    ------
+    OSError
+        The port cannot be bound.
+    """
+
+    def __init__(self, access: Access, *, upstream_port: int, certificate: bytes) -> None:
+        self.access = access
+        self._upstream = f"wss://{_UPSTREAM}:{upstream_port}"
+        self._ssl = ssl.create_default_context(cadata=certificate.decode("ascii"))
+        self._loop = asyncio.new_event_loop()
+        self._ready = threading.Event()
+        self._stop: asyncio.Event | None = None
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="habsom-foxglove", daemon=True)
+        self._thread.start()
+        self._ready.wait(30)
+        if self._error is not None:
+            raise OSError(f"cannot serve Foxglove on {access.host}:{access.port}: {self._error}")
+
+    @property
+    def port(self) -> int:
+        """The port served."""
+        return self.access.port
+
+    def _run(self) -> None:
+        asyncio.set_event_loop(self._loop)
+        try:
+            self._loop.run_until_complete(self._main())
+        except BaseException as exc:  # reported to the constructor
+            self._error = exc
+            self._ready.set()
+
+    async def _main(self) -> None:
+        from websockets.asyncio.server import serve
+        from websockets.typing import Subprotocol
+
+        def process_request(connection: Any, request: Any) -> Any:
+            refused = self.access.refusal(request.headers, request.path)
+            if refused is not None:
+                return connection.respond(HTTPStatus.FORBIDDEN, refused)
+            return None
+
+        self._stop = asyncio.Event()
+        async with serve(
+            self._relay,
+            self.access.host,
+            self.access.port,
+            process_request=process_request,
+            subprotocols=[Subprotocol(SUBPROTOCOL)],
+            compression=None,
+        ) as srv:
+            self.access = self.access.bound(int(next(iter(srv.sockets)).getsockname()[1]))
+            self._ready.set()
+            await self._stop.wait()
+
+    async def _relay(self, down: Any) -> None:
+        from websockets.asyncio.client import connect
+        from websockets.typing import Subprotocol
+
+        async with connect(
+            self._upstream,
+            ssl=self._ssl,
+            subprotocols=[Subprotocol(SUBPROTOCOL)],
+            compression=None,
+            max_size=None,  # the SDK's own messages
+            open_timeout=10,
+        ) as up:
+            pipes = [asyncio.create_task(_pipe(down, up)), asyncio.create_task(_pipe(up, down))]
+            await asyncio.wait(pipes, return_when=asyncio.FIRST_COMPLETED)
+            for task in pipes:
+                task.cancel()
+            await down.close(1001 if up.close_code is not None else 1000)
+
+    def close(self) -> None:
+        """Stop serving (closing every client); idempotent."""
+        if self._stop is not None and self._thread.is_alive():
+            self._loop.call_soon_threadsafe(self._stop.set)
+            self._thread.join(10)
+        self._stop = None
+
+
+async def _pipe(src: Any, dst: Any) -> None:
+    """Every message of ``src`` to ``dst``, until either closes."""
+    from websockets.exceptions import ConnectionClosed
+
+    try:
+        async for message in src:
+            await dst.send(message)
+    except ConnectionClosed:
+        return
