@@ -22,13 +22,14 @@ from __future__ import annotations
 import hmac
 import ipaddress
 import secrets
+import socket
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from urllib.parse import parse_qs, urlsplit
 
 from habsom.errors import ParameterError
 
-__all__ = ["LOCAL_NAMES", "Access", "is_loopback", "new_token", "remote_warning"]
+__all__ = ["LOCAL_NAMES", "Access", "is_loopback", "new_token", "remote_warning", "url_host"]
 
 #: The names of this machine a local page may use in ``Host`` and ``Origin``.
 LOCAL_NAMES = frozenset({"localhost", "127.0.0.1", "::1"})
@@ -43,6 +44,14 @@ def is_loopback(host: str) -> bool:
         return ipaddress.ip_address(name).is_loopback
     except ValueError:
         return False
+
+
+def url_host(host: str) -> str:
+    """``host`` as a URL names it: this machine's name for an address that binds every
+    interface (``0.0.0.0``, ``::``), an IPv6 address in brackets."""
+    if host in ("0.0.0.0", "::", ""):
+        host = socket.gethostname()
+    return f"[{host}]" if ":" in host else host
 
 
 def remote_warning(host: str) -> str | None:

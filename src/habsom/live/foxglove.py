@@ -173,10 +173,10 @@ class FoxgloveSink(SinkBase):
     @property
     def url(self) -> str:
         """The address to open in Foxglove (with its token, where there is one)."""
+        from habsom.live.access import url_host
+
         assert self._guard is not None
-        access = self._guard.access
-        host = f"[{self.host}]" if ":" in self.host else self.host
-        return f"ws://{host}:{self.port}/{access.query()}"
+        return f"ws://{url_host(self.host)}:{self.port}/{self._guard.access.query()}"
 
     def _log(self, rec: Record) -> None:
         self._channels[rec.topic].log(rec.data, log_time=rec.time_ns)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import asyncio
 import json
-import socket
 import threading
 from http import HTTPStatus
 from importlib import resources
@@ -21,7 +20,7 @@ from typing import Any
 
 from habsom import defaults
 from habsom.errors import MissingExtraError
-from habsom.live.access import Access
+from habsom.live.access import Access, url_host
 
 __all__ = ["DEFAULT_PORT", "ViewServer"]
 
@@ -105,9 +104,7 @@ class ViewServer:
     @property
     def url(self) -> str:
         """The page's address (with its token, where there is one)."""
-        host = socket.gethostname() if self.host in ("0.0.0.0", "::", "") else self.host
-        host = f"[{host}]" if ":" in host else host
-        return f"http://{host}:{self.port}/{self.access.query()}"
+        return f"http://{url_host(self.host)}:{self.port}/{self.access.query()}"
 
     def _run(self) -> None:
         asyncio.set_event_loop(self._loop)
