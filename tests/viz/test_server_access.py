@@ -5,11 +5,13 @@ program) and Foxglove's app are served. All on loopback."""
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import http.client
 import json
 import socket
 import ssl
 import struct
+import threading
 from collections.abc import Iterator
 from typing import Any
 
@@ -265,3 +267,42 @@ def test_the_sdk_s_own_port_speaks_only_tls_to_the_guard(fox: FoxgloveSink) -> N
         _first(f"ws://127.0.0.1:{inner}", subprotocols=[FOX])  # no plain WebSocket
     with pytest.raises(ssl.SSLCertVerificationError):
         _first(f"wss://127.0.0.1:{inner}", subprotocols=[FOX])  # nobody trusts its certificate
+
+
+def test_what_was_logged_before_close_reaches_the_client() -> None:
+    sink = FoxgloveSink(lambda: None, port=0)
+    got: dict[int, list[int]] = {7: [], 8: []}
+    ready = threading.Event()
+    n = 300
+
+    async def client() -> None:
+        async with websockets.connect(_fox_url(sink), subprotocols=[FOX], open_timeout=5) as ws:
+            while (msg := json.loads(await ws.recv()))["op"] != "advertise":
+                pass
+            ids = {c["topic"]: c["id"] for c in msg["channels"]}
+            subs = [{"id": 7, "channelId": ids["/habsom/novelty"]},
+                    {"id": 8, "channelId": ids["/habsom/winner"]}]  # fmt: skip
+            await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+            while True:  # until the subscription is in place
+                sink._channels["/habsom/winner"].log(b"probe", log_time=0)
+                with contextlib.suppress(TimeoutError):
+                    if isinstance(await asyncio.wait_for(ws.recv(), 0.05), bytes):
+                        break
+            ready.set()
+            with contextlib.suppress(websockets.ConnectionClosed):
+                async for frame in ws:
+                    if isinstance(frame, bytes):  # message data (text: the server's news)
+                        sub, t = struct.unpack_from("<IQ", frame, 1)
+                        got[sub].extend([t] if t > 0 else [])
+
+    thread = threading.Thread(target=lambda: asyncio.run(client()))
+    thread.start()
+    try:
+        assert ready.wait(10)
+        for i in range(1, n + 1):
+            sink._channels["/habsom/novelty"].log(b"novelty!", log_time=i)
+            sink._channels["/habsom/winner"].log(b"win!", log_time=i)
+    finally:
+        sink.close()
+        thread.join(10)
+    assert got == {7: list(range(1, n + 1)), 8: list(range(1, n + 1))}

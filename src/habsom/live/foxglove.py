@@ -213,13 +213,16 @@ class FoxgloveSink(SinkBase):
                 self._log(rec)
 
     def close(self, model: NoveltyModel | None = None) -> None:
-        """Stop the server; idempotent."""
+        """Stop the server, once what was logged has reached the clients (at most 2 s);
+        idempotent."""
         if self._guard is not None:
-            self._guard.close()
-            self._guard = None
+            self._guard.settle()
         if self._server is not None:
             self._server.stop()
             self._server = None
+        if self._guard is not None:
+            self._guard.close()
+            self._guard = None
 
 
 def make(context: SinkContext) -> FoxgloveSink | None:

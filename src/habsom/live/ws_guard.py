@@ -18,16 +18,20 @@ import datetime
 import ipaddress
 import ssl
 import threading
+import time
+from collections.abc import Callable
 from http import HTTPStatus
 from typing import Any
 
 from habsom.live.access import Access
 
-__all__ = ["SUBPROTOCOL", "Guard", "run_certificate"]
+__all__ = ["DRAIN_S", "SUBPROTOCOL", "Guard", "run_certificate"]
 
 #: The Foxglove WebSocket protocol's subprotocol, as the SDK names it.
 SUBPROTOCOL = "foxglove.sdk.v1"
 _UPSTREAM = "127.0.0.1"
+#: Seconds a closing guard waits for its relays to pass on what they have.
+DRAIN_S = 2.0
 
 
 def run_certificate() -> tuple[bytes, bytes]:
@@ -86,6 +90,8 @@ class Guard:
         self._ready = threading.Event()
         self._stop: asyncio.Event | None = None
         self._error: BaseException | None = None
+        self._relays: set[asyncio.Task[Any]] = set()
+        self._last_sent = time.monotonic()
         self._thread = threading.Thread(target=self._run, name="habsom-foxglove", daemon=True)
         self._thread.start()
         self._ready.wait(30)
@@ -127,8 +133,19 @@ class Guard:
             self.access = self.access.bound(int(next(iter(srv.sockets)).getsockname()[1]))
             self._ready.set()
             await self._stop.wait()
+            if self._relays:  # what the sdk's server sent before it stopped still arrives
+                await asyncio.wait(list(self._relays), timeout=DRAIN_S)
 
     async def _relay(self, down: Any) -> None:
+        task = asyncio.current_task()
+        assert task is not None
+        self._relays.add(task)
+        try:
+            await self._relay_to(down)
+        finally:
+            self._relays.discard(task)
+
+    async def _relay_to(self, down: Any) -> None:
         from websockets.asyncio.client import connect
         from websockets.typing import Subprotocol
 
@@ -140,26 +157,43 @@ class Guard:
             max_size=None,  # the SDK's own messages
             open_timeout=10,
         ) as up:
-            pipes = [asyncio.create_task(_pipe(down, up)), asyncio.create_task(_pipe(up, down))]
+            pipes = [
+                asyncio.create_task(_pipe(down, up)),
+                asyncio.create_task(_pipe(up, down, self._sent)),
+            ]
             await asyncio.wait(pipes, return_when=asyncio.FIRST_COMPLETED)
             for task in pipes:
                 task.cancel()
             await down.close(1001 if up.close_code is not None else 1000)
 
+    def _sent(self) -> None:
+        self._last_sent = time.monotonic()
+
+    def settle(self, quiet_s: float = 0.1) -> None:
+        """Wait (at most :data:`DRAIN_S` seconds) until nothing has been relayed for
+        ``quiet_s``: what the sdk's server has queued has then reached the clients."""
+        deadline = time.monotonic() + DRAIN_S
+        while self._relays and time.monotonic() < deadline:
+            if time.monotonic() - self._last_sent >= quiet_s:
+                return
+            time.sleep(quiet_s / 4)
+
     def close(self) -> None:
-        """Stop serving (closing every client); idempotent."""
+        """Stop serving, closing every client (after relaying, for at most :data:`DRAIN_S`
+        seconds, what the sdk's server has sent, when it has stopped first); idempotent."""
         if self._stop is not None and self._thread.is_alive():
             self._loop.call_soon_threadsafe(self._stop.set)
             self._thread.join(10)
         self._stop = None
 
 
-async def _pipe(src: Any, dst: Any) -> None:
-    """Every message of ``src`` to ``dst``, until either closes."""
+async def _pipe(src: Any, dst: Any, sent: Callable[[], None] = lambda: None) -> None:
+    """Every message of ``src`` to ``dst``, until either closes (``sent`` after each)."""
     from websockets.exceptions import ConnectionClosed
 
     try:
         async for message in src:
             await dst.send(message)
+            sent()
     except ConnectionClosed:
         return
