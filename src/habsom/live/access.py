@@ -137,9 +137,8 @@ class Access:
         remote = not is_loopback(host)
         if remote and not allow_remote:
             raise ParameterError(
-                f"host={host!r} serves other machines, and any web page they open could "
-                "read the robot: ask for it with allow_remote (--allow-remote), which "
-                "needs a token in the URL"
+                f"host={host} serves other machines, and any web page shown there could read "
+                "the robot: ask for it with `allow_remote`, which then needs a token in the URL"
             )
         if token is not None and not token.strip():
             raise ParameterError("token: give a non-empty token (or none)")
