@@ -306,3 +306,11 @@ def test_what_was_logged_before_close_reaches_the_client() -> None:
         sink.close()
         thread.join(10)
     assert got == {7: list(range(1, n + 1)), 8: list(range(1, n + 1))}
+
+
+def test_view_command_refuses_a_remote_host(tmp_path: Any) -> None:
+    log = tmp_path / "log.csv"
+    log.write_text("0,1,1,1\n")
+    res = CliRunner().invoke(app, ["view", str(log), "--host", "192.0.2.1", "--port", "0"])
+    assert res.exit_code != 0
+    assert "--allow-remote" in res.output
