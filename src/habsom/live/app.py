@@ -175,6 +175,11 @@ def _check(o: LiveOptions) -> None:
         raise ParameterError(f"out={out}: write a .csv file")
     if record is not None and record.suffix.lower() != ".mcap":
         raise ParameterError(f"record={record}: write a .mcap file")
+    if o.publish.foxglove or o.publish.view:  # a server other machines reach only when asked
+        from habsom.live.access import Access
+
+        p = o.publish
+        Access.of(p.host, allow_remote=p.allow_remote, token=p.token)
 
 
 def _source(o: LiveOptions, opened: list[Any]) -> tuple[ReplaySource | TransportSource, Any]:
@@ -207,6 +212,15 @@ def _source(o: LiveOptions, opened: list[Any]) -> tuple[ReplaySource | Transport
     return tsrc, transport
 
 
+def _token(p: Published) -> str | None:
+    """The servers' token: the one given, or one made for a run other machines may reach."""
+    from habsom.live.access import is_loopback, new_token
+
+    if p.token is None and p.allow_remote and not is_loopback(p.host):
+        return new_token()
+    return p.token
+
+
 def build_runtime(options: LiveOptions) -> Runtime:
     """Open the source, the scorer, the sinks and the state keeper ``options`` ask for.
 
@@ -236,7 +250,7 @@ def build_runtime(options: LiveOptions) -> Runtime:
         )
         angles = src.stream.angles if isinstance(src, ReplaySource) else None
         live = LiveOutputs(
-            **asdict(o.publish),
+            **(asdict(o.publish) | {"token": _token(o.publish)}),
             transport=transport,
             distro=o.distro,
             model=lambda: scorer.model,

@@ -84,6 +84,10 @@ class Published:
     foxglove_port, view_port : int
     host : str
         Address both bind.
+    allow_remote : bool
+        ``host`` may be one other machines reach.
+    token : str, optional
+        Asked in both servers' URLs.
     """
 
     record: Path | None = None
@@ -92,6 +96,8 @@ class Published:
     view: bool = False
     view_port: int = defaults.VIEW_PORT
     host: str = "127.0.0.1"
+    allow_remote: bool = False
+    token: str | None = None
 
 
 @dataclass
