@@ -249,8 +249,9 @@ def build_runtime(options: LiveOptions) -> Runtime:
             scan_topics=o.scan_topics if o.source != "replay" else (),
         )
         angles = src.stream.angles if isinstance(src, ReplaySource) else None
+        publish: dict[str, Any] = asdict(o.publish) | {"token": _token(o.publish)}
         live = LiveOutputs(
-            **(asdict(o.publish) | {"token": _token(o.publish)}),
+            **publish,
             transport=transport,
             distro=o.distro,
             model=lambda: scorer.model,
