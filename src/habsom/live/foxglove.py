@@ -98,19 +98,11 @@ class FoxgloveSink(SinkBase):
         ``range_max`` of that ``/scan``.
     efficacy_every_s : float, default=0.2
         Least time between two ``/habsom/efficacy`` images.
-    allow_remote : bool, default=False
-        Needed to bind an address other than loopback (a token is then always asked).
-    token : str, optional
-        Asked in the URL's query (``ws://HOST:PORT/?token=...``).
+    allow_remote, token
+        As for the view (:class:`~habsom.live.view.server.ViewServer`, which raises the
+        same errors); a Foxglove user gives the token in the URL, ``ws://HOST:PORT/?token=...``.
     origins : sequence of str, default=ORIGINS
         Browser origins accepted (a handshake without ``Origin`` always is).
-
-    Raises
-    ------
-    ParameterError
-        A host other than loopback without ``allow_remote``.
-    OSError
-        The port cannot be bound.
     """
 
     def __init__(

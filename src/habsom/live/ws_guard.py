@@ -17,12 +17,12 @@ import asyncio
 import datetime
 import ipaddress
 import ssl
-import threading
 import time
 from collections.abc import Callable
 from http import HTTPStatus
 from typing import Any
 
+from habsom.live._serving import ServerThread
 from habsom.live.access import Access
 
 __all__ = ["DRAIN_S", "SUBPROTOCOL", "Guard", "run_certificate"]
@@ -64,7 +64,7 @@ def run_certificate() -> tuple[bytes, bytes]:
     return pem, private
 
 
-class Guard:
+class Guard(ServerThread):
     """Serve ``access.host``, check each handshake, relay to ``wss://127.0.0.1:upstream_port``.
 
     Parameters
@@ -86,30 +86,14 @@ class Guard:
         self.access = access
         self._upstream = f"wss://{_UPSTREAM}:{upstream_port}"
         self._ssl = ssl.create_default_context(cadata=certificate.decode("ascii"))
-        self._loop = asyncio.new_event_loop()
-        self._ready = threading.Event()
-        self._stop: asyncio.Event | None = None
-        self._error: BaseException | None = None
         self._relays: set[asyncio.Task[Any]] = set()
         self._last_sent = time.monotonic()
-        self._thread = threading.Thread(target=self._run, name="habsom-foxglove", daemon=True)
-        self._thread.start()
-        self._ready.wait(30)
-        if self._error is not None:
-            raise OSError(f"cannot serve Foxglove on {access.host}:{access.port}: {self._error}")
+        self._start("habsom-foxglove", f"Foxglove on {access.host}:{access.port}")
 
     @property
     def port(self) -> int:
         """The port served."""
         return self.access.port
-
-    def _run(self) -> None:
-        asyncio.set_event_loop(self._loop)
-        try:
-            self._loop.run_until_complete(self._main())
-        except BaseException as exc:  # reported to the constructor
-            self._error = exc
-            self._ready.set()
 
     async def _main(self) -> None:
         from websockets.asyncio.server import serve
@@ -121,7 +105,6 @@ class Guard:
                 return connection.respond(HTTPStatus.FORBIDDEN, refused)
             return None
 
-        self._stop = asyncio.Event()
         async with serve(
             self._relay,
             self.access.host,
@@ -131,8 +114,7 @@ class Guard:
             compression=None,
         ) as srv:
             self.access = self.access.bound(int(next(iter(srv.sockets)).getsockname()[1]))
-            self._ready.set()
-            await self._stop.wait()
+            await self._until_closed()
             if self._relays:  # what the sdk's server sent before it stopped still arrives
                 await asyncio.wait(list(self._relays), timeout=DRAIN_S)
 
@@ -181,10 +163,7 @@ class Guard:
     def close(self) -> None:
         """Stop serving, closing every client (after relaying, for at most :data:`DRAIN_S`
         seconds, what the sdk's server has sent, when it has stopped first); idempotent."""
-        if self._stop is not None and self._thread.is_alive():
-            self._loop.call_soon_threadsafe(self._stop.set)
-            self._thread.join(10)
-        self._stop = None
+        super().close()
 
 
 async def _pipe(src: Any, dst: Any, sent: Callable[[], None] = lambda: None) -> None:

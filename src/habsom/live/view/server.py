@@ -20,6 +20,7 @@ from typing import Any
 
 from habsom import defaults
 from habsom.errors import MissingExtraError
+from habsom.live._serving import ServerThread
 from habsom.live.access import Access, url_host
 
 __all__ = ["DEFAULT_PORT", "ViewServer"]
@@ -40,7 +41,7 @@ def _static(name: str) -> bytes:
     return (resources.files("habsom.live.view") / "static" / name).read_bytes()
 
 
-class ViewServer:
+class ViewServer(ServerThread):
     """Serve the page and stream frames to every connected page.
 
     Parameters
@@ -85,16 +86,8 @@ class ViewServer:
         self._frames: list[str] = []
         self._clients: set[Any] = set()
         self._lock = threading.Lock()
-        self._loop = asyncio.new_event_loop()
-        self._ready = threading.Event()
-        self._stop: asyncio.Event | None = None
-        self._error: BaseException | None = None
         self._port = port
-        self._thread = threading.Thread(target=self._run, name="habsom-view", daemon=True)
-        self._thread.start()
-        self._ready.wait(30)
-        if self._error is not None:
-            raise OSError(f"cannot serve the view on {host}:{port}: {self._error}") from None
+        self._start("habsom-view", f"the view on {host}:{port}")
 
     @property
     def port(self) -> int:
@@ -105,14 +98,6 @@ class ViewServer:
     def url(self) -> str:
         """The page's address (with its token, where there is one)."""
         return f"http://{url_host(self.host)}:{self.port}/{self.access.query()}"
-
-    def _run(self) -> None:
-        asyncio.set_event_loop(self._loop)
-        try:
-            self._loop.run_until_complete(self._main())
-        except BaseException as exc:  # reported to the constructor
-            self._error = exc
-            self._ready.set()
 
     async def _main(self) -> None:
         from websockets.asyncio.server import serve
@@ -135,14 +120,12 @@ class ViewServer:
                                ("Cache-Control", "no-store")])  # fmt: skip
             return Response(200, "OK", headers, body)
 
-        self._stop = asyncio.Event()
         async with serve(
             self._handler, self.host, self._port, process_request=process_request
         ) as srv:
             self._port = int(next(iter(srv.sockets)).getsockname()[1])
             self.access = self.access.bound(self._port)
-            self._ready.set()
-            await self._stop.wait()
+            await self._until_closed()
 
     async def _handler(self, ws: Any) -> None:
         try:
@@ -181,10 +164,3 @@ class ViewServer:
     def finish(self) -> None:
         """Tell the pages the run is over (they show the slider)."""
         self.publish({"type": "end"})
-
-    def close(self) -> None:
-        """Stop serving; idempotent."""
-        if self._stop is not None and self._thread.is_alive():
-            self._loop.call_soon_threadsafe(self._stop.set)
-            self._thread.join(10)
-        self._stop = None
