@@ -195,9 +195,13 @@ def away_from_checkout(commands: list[Command]) -> list[Command]:
     return [c for c, k in zip(commands, keep, strict=True) if k]
 
 
-def runnable(page: str, where: str, slow: bool = False) -> list[Command]:
-    """The commands of ``page`` that this run executes ``where``, in order, each once;
-    ``slow``: with those marked slow."""
+def _key(c: Command) -> str:
+    """What makes two commands the same run: the text, without a comment or a ``time``."""
+    shown = c.text.split(" #")[0].strip() if c.lang == "bash" else c.text
+    return re.sub(r"^time\s+", "", shown)
+
+
+def _commands(page: str, where: str, slow: bool) -> list[Command]:
     found = [
         c
         for c in extract(ROOT / page, ROOT)
@@ -207,10 +211,32 @@ def runnable(page: str, where: str, slow: bool = False) -> list[Command]:
     ]
     once: dict[str, Command] = {}  # `time habsom reproduce --out results` once is enough
     for c in found:
-        shown = c.text.split(" #")[0].strip() if c.lang == "bash" else c.text  # a comment aside
-        once.setdefault(re.sub(r"^time\s+", "", shown), c)
+        once.setdefault(_key(c), c)
     commands = list(once.values())
     return away_from_checkout(commands) if where == "elsewhere" else commands
+
+
+def runnable(page: str, where: str, slow: bool = False) -> list[Command]:
+    """The commands of ``page`` that this run executes ``where``, in order, each once;
+    ``slow``: with those marked slow, but for a slow command an earlier page runs the same
+    (the full benchmark, shown on two pages), unless a later command names what it writes."""
+    commands = _commands(page, where, slow)
+    if not slow:
+        return commands
+    earlier = {
+        _key(c)
+        for other in PAGES[: PAGES.index(page)]
+        for c in _commands(other, where, slow=True)
+        if c.mark == "slow"
+    }
+    kept: list[Command] = []
+    named: set[str] = set()  # by the commands after
+    for c in reversed(commands):
+        if c.mark == "slow" and _key(c) in earlier and not _paths(c) & named:
+            continue
+        kept.append(c)
+        named |= _paths(c)
+    return kept[::-1]
 
 
 #: The pages whose commands ``make test`` runs; the others run in ``make test-all``.
