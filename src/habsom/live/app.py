@@ -178,6 +178,10 @@ def _check(o: LiveOptions) -> None:
     # the state is read and saved back (allowed); no output may be the replayed log
     check_outputs([out, o.record, o.state], inputs=[o.log])
     check_outputs([out, o.record], inputs=[o.state])
+    if o.state is not None and o.state.exists():  # a bad state fails before any output opens
+        from habsom.state import load_state
+
+        load_state(o.state)
     if out is not None and not streams_out(out):  # a live output is written as it comes
         raise ParameterError(f"out={out}: write a .csv file")
     if o.record is not None and o.record.suffix.lower() != ".mcap":

@@ -178,9 +178,13 @@ class StateKeeper:
         self._last = clock()
         self._saved_n: int | None = None
 
+    def due(self) -> bool:
+        """Whether a period has passed since the last save."""
+        return self.clock() - self._last >= self.every_s
+
     def maybe_save(self, model: NoveltyModel | None) -> bool:
         """Save if a period has passed since the last save; whether it saved."""
-        if self.clock() - self._last < self.every_s:
+        if not self.due():
             return False
         return self.save(model)
 
@@ -265,15 +269,19 @@ def run(
     """Run until the source ends, ``stop`` is set, or a limit is reached; save; return stats.
 
     Every sink (:mod:`habsom.sinks`) sees every input (``observe``) and takes every result
-    as a block of one; the sinks are closed with the model, and the state saved, however the
-    loop ends.
+    as a block of one. Each period of ``keeper`` the state is saved and every sink that
+    keeps a file is checkpointed (its ``checkpoint()``: the target replaced by what it has
+    so far), so a killed run leaves outputs that match its last save. However the loop ends
+    the state is saved; the sinks are closed with the model, or aborted when the loop
+    failed (a file output then keeps its target as it was, where it had no result yet).
     """
     stats = LiveStats()
     t0 = time.monotonic()
     stop = stop or threading.Event()
-    for sink in sinks:
-        sink.open(_SCHEMA)
+    failed = True
     try:
+        for sink in sinks:
+            sink.open(_SCHEMA)
         while not stop.is_set():
             for item in source.receive(poll_s):
                 for sink in sinks:
@@ -295,12 +303,14 @@ def run(
                 if max_results is not None and stats.results >= max_results:
                     stop.set()
                     break
-            if keeper is not None:
-                keeper.maybe_save(scorer.model)
+            if keeper is not None and keeper.due():
+                keeper.save(scorer.model)
+                _checkpoint(sinks)
             if source.exhausted:
                 break
             if duration_s is not None and time.monotonic() - t0 >= duration_s:
                 break
+        failed = False
     finally:
         stats.wall_s = time.monotonic() - t0
         try:
@@ -308,5 +318,17 @@ def run(
                 keeper.save(scorer.model)
         finally:
             for sink in sinks:
-                sink.close(scorer.model)
+                if failed:
+                    sink.abort()
+                else:
+                    sink.close(scorer.model)
     return stats
+
+
+def _checkpoint(sinks: Sequence[Sink]) -> None:
+    """Replace each file output's target by what it has so far (sinks without a file have no
+    ``checkpoint``)."""
+    for sink in sinks:
+        checkpoint = getattr(sink, "checkpoint", None)
+        if checkpoint is not None:
+            checkpoint()

@@ -16,7 +16,7 @@ A package of its own registers its sink for the command line by an entry point i
 =========  ==============================  ==============================================
 name       batch (``habsom score``)        live (``habsom live``)
 =========  ==============================  ==============================================
-csv        ``--out x.csv``: the table      ``--out x.csv``: a row per result, flushed
+csv        ``--out x.csv``: the table      ``--out x.csv``: rows, whole at each save
 mcap       ``--out x.mcap``                ``--record x.mcap``: inputs and outputs
 ros        -                               ``/habsom/*`` topics on the transport
 foxglove   -                               ``--foxglove``: a WebSocket server

@@ -1,5 +1,6 @@
 """CSV out: the table of ``habsom score`` (atomic, whole or not at all) and the live CSV of
-``habsom live`` (a row per result, flushed as it comes, so a killed run keeps its rows).
+``habsom live`` (a row per result, into a temporary file that replaces the target whole at
+each state save and at the end: :class:`~habsom.sinks.live_file.LiveFile`).
 
 Both layouts are selections of :data:`~habsom.sinks.base.COLUMNS`: :data:`TABLE` (a time
 and a distance where the log has them) and :data:`LIVE`.
@@ -16,6 +17,7 @@ if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
     from habsom.io.csv import TableWriter
     from habsom.sinks import SinkContext
+    from habsom.sinks.live_file import LiveFile
 
 __all__ = ["LIVE", "TABLE", "CsvSink", "make"]
 
@@ -34,20 +36,37 @@ class CsvSink(SinkBase):
     live : bool, default=False
         ``False``: the :data:`TABLE` layout, written atomically (the file appears whole at
         :meth:`close`; :meth:`abort` leaves the target as it was). ``True``: the
-        :data:`LIVE` layout, a row at a time, flushed.
+        :data:`LIVE` layout, a row at a time, into a temporary file (from :meth:`open`)
+        that replaces the target at each :meth:`checkpoint` and at :meth:`close`;
+        :meth:`abort` keeps the rows written, or, before the first, the target as it was.
     """
 
     def __init__(self, path: str | os.PathLike[str], *, live: bool = False) -> None:
-        from habsom._atomic import check_target
-
         self.live = live
-        self.path = check_target(path) if live else path
+        self.path = path
         self._table: TableWriter | None = None
+        self._file: LiveFile | None = None
         self._fh: IO[str] | None = None
+        self._rows = 0
         self._names: list[str] = []
         if live:
-            self._fh = self.path.open("w", encoding="utf-8", newline="")  # type: ignore[union-attr]
-            self._fh.write(",".join(LIVE) + "\n")
+            from habsom.sinks.live_file import LiveFile
+
+            self._file = LiveFile(path)  # checked now, created at open()
+            self.path = self._file.target
+
+    def open(self, schema: Schema) -> None:
+        """Keep ``schema``; a live file starts (its header, in a temporary file)."""
+        super().open(schema)
+        if self._file is not None and self._fh is None:
+            fh: Any = self._file.open()
+            self._fh = fh
+            fh.write(",".join(LIVE) + "\n")
+
+    def checkpoint(self) -> None:
+        """The live file's target replaced by the rows so far (a run's state save)."""
+        if self._file is not None:
+            self._file.checkpoint()
 
     def write(self, block: Block) -> None:
         """Append the rows of ``block`` (the table starts at the first: its header names the
@@ -58,6 +77,7 @@ class CsvSink(SinkBase):
             for r in block.rows():
                 t = (r.stamp_ns or 0) / 1e9
                 self._fh.write(f"{t!r},{r.novelty!r},{r.winner},{int(r.novel)}\n")
+                self._rows += 1
             self._fh.flush()
             return
         schema = getattr(self, "schema", Schema())  # open() gives it; a bare sink the default
@@ -78,16 +98,20 @@ class CsvSink(SinkBase):
         self._finish(None)
 
     def abort(self) -> None:
-        """The table is dropped (its target left as it was); the live file is kept."""
+        """The table is dropped (its target left as it was); the live file keeps the rows
+        written, and is dropped where there were none (the target left as it was)."""
         self._finish(RuntimeError("aborted"))
 
     def _finish(self, exc: BaseException | None) -> None:
         if self._table is not None:
             table, self._table = self._table, None
             table.__exit__(None if exc is None else type(exc), exc, None)
-        if self._fh is not None:
-            self._fh.close()
+        if self._file is not None and self._fh is not None:
             self._fh = None
+            if exc is not None and self._rows == 0:
+                self._file.discard()
+            else:
+                self._file.commit()
 
 
 def make(context: SinkContext) -> CsvSink | None:

@@ -1,7 +1,8 @@
 """MCAP out: the file of ``habsom score --out x.mcap`` (:class:`McapSink`, written whole at
 the end, atomically) and the recording of ``habsom live --record x.mcap``
-(:class:`McapRecorder`: what came in and what went out, as it comes). Both write the channels
-of :data:`habsom.io.mcap_out.CHANNELS`, encoded alike."""
+(:class:`McapRecorder`: what came in and what went out, as it comes, into a temporary file
+renamed over the target when the run ends). Both write the channels of
+:data:`habsom.io.mcap_out.CHANNELS`, encoded alike."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ import numpy as np
 
 from habsom import defaults
 from habsom.io.mcap_out import CHANNELS, EFFICACY_TOPIC, Record, efficacy_image, result_records
-from habsom.sinks.base import Block, SinkBase
+from habsom.sinks.base import Block, Schema, SinkBase
 
 if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
@@ -117,21 +118,36 @@ class McapRecorder(SinkBase):
     time, when the recording is closed with its model. The file can be opened in Foxglove,
     read with ``rosbags`` or ``mcap``; one recorded from ROS topics holds the scans, so
     ``habsom score`` scores it again.
+
+    The recording is written into a temporary file beside the target (from :meth:`open`)
+    and renamed over it, whole, at :meth:`close` (an MCAP is whole only with its closing
+    summary, so there is no renaming mid-run): a run that fails before anything was
+    recorded, or is killed, leaves the target as it was.
     """
 
     def __init__(self, path: str | os.PathLike[str], *, distro: str = defaults.DISTRO) -> None:
-        from mcap.writer import CompressionType, Writer
+        from habsom.sinks.live_file import LiveFile
 
-        from habsom._atomic import check_target
-
-        self.path: Path = check_target(path)
+        self._file = LiveFile(path, "wb")  # checked now, created at open()
+        self.path: Path = self._file.target
         self.store = _store(distro)
-        self._fh: IO[bytes] | None = self.path.open("wb")
-        self._w = Writer(self._fh, compression=CompressionType.NONE)
-        self._w.start(profile="ros2", library="habsom")
+        self._fh: IO[bytes] | None = None
+        self._w: Any = None
         self._channels: dict[tuple[str, str], int] = {}
         self._seq = 0
         self._last_ns: int | None = None
+
+    def open(self, schema: Schema) -> None:
+        """Start the recording (in its temporary file; the target is untouched)."""
+        from mcap.writer import CompressionType, Writer
+
+        super().open(schema)
+        if self._fh is not None:
+            return
+        fh: Any = self._file.open()
+        self._fh = fh
+        self._w = Writer(fh, compression=CompressionType.NONE)
+        self._w.start(profile="ros2", library="habsom")
 
     def _add(self, rec: Record) -> None:
         if self._fh is None:
@@ -179,12 +195,21 @@ class McapRecorder(SinkBase):
         if efficacy is not None and self._last_ns is not None:
             image = efficacy_image(np.asarray(efficacy, dtype=np.float64), self._last_ns)
             self.message(EFFICACY_TOPIC, CHANNELS[EFFICACY_TOPIC], image, self._last_ns)
-        self._w.finish()  # type: ignore[no-untyped-call]  # mcap ships no annotation
-        self._fh.close()
         self._fh = None
+        try:
+            self._w.finish()
+        except BaseException:
+            self._file.discard()
+            raise
+        self._file.commit()
 
     def abort(self) -> None:
-        """Close what was recorded (a recording keeps what it had)."""
+        """Close what was recorded (a recording keeps what it had); where nothing was, drop
+        it (the target left as it was)."""
+        if self._fh is not None and self._seq == 0:
+            self._fh = None
+            self._file.discard()
+            return
         self.close(None)
 
 
