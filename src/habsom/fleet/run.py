@@ -36,6 +36,7 @@ from habsom.pipeline import ScoreConfig
 
 __all__ = [
     "FleetRun",
+    "check_one_out",
     "expand_paths",
     "is_fleet",
     "mode_of",
@@ -49,16 +50,29 @@ Progress = Callable[[int, int], None]
 INDEX_EVERY_S = 2.0
 
 
-def expand_paths(specs: Iterable[str | os.PathLike[str]]) -> list[str]:
+def expand_paths(
+    specs: Iterable[str | os.PathLike[str]], *, exclude: str | os.PathLike[str] | None = None
+) -> list[str]:
     """The logs named by ``specs``: paths, globs (``logs/**/*.mcap``, recursive) or
     ``@list.txt`` (a text file, one path or glob a line; blank lines and ``#`` comments
     skipped; relative paths taken from the list's folder). Duplicates are dropped, order kept.
 
+    ``exclude``: a folder whose files a glob never matches (the run's out folder, so that a
+    rerun does not score its own results), compared after following symbolic links.
+
     Raises
     ------
     FleetError
-        A glob that matches nothing, a missing list file, or no logs at all.
+        A glob that matches nothing (outside ``exclude``), a missing list file, or no logs.
     """
+    skip = None if exclude is None else Path(os.path.realpath(exclude))
+
+    def kept(hit: str) -> bool:
+        if skip is None:
+            return True
+        real = Path(os.path.realpath(hit))
+        return real != skip and skip not in real.parents
+
     out: dict[str, None] = {}
     for spec in specs:
         s = os.fspath(spec)
@@ -74,11 +88,13 @@ def expand_paths(specs: Iterable[str | os.PathLike[str]]) -> list[str]:
                 for i in items
                 if i and not i.startswith("#")
             ]
-            out.update(dict.fromkeys(expand_paths(names)))
+            out.update(dict.fromkeys(expand_paths(names, exclude=exclude)))
         elif glob.has_magic(s):
-            hits = sorted(glob.glob(s, recursive=True))
+            every = sorted(glob.glob(s, recursive=True))
+            hits = [h for h in every if kept(h)]
             if not hits:
-                raise FleetError(f"{s}: no file matches")
+                where = f" outside the out folder {exclude}" if every else ""
+                raise FleetError(f"{s}: no file matches{where}")
             out.update(dict.fromkeys(hits))
         else:
             out[s] = None
@@ -274,15 +290,33 @@ def score_many(
     return FleetRun(final, todo, write_index(folder, final))
 
 
-def is_fleet(specs: Sequence[str], out: Path) -> bool:
-    """Whether ``habsom score`` was asked for many logs: several paths, a glob, an
-    ``@list``, or an ``out`` that is a folder (or has no file suffix)."""
+def is_fleet(specs: Sequence[str], out: Path | None = None) -> bool:
+    """Whether ``habsom score`` was asked for many logs: several paths, a glob or an
+    ``@list``. One plain path is one log, whatever ``out`` is (a folder ``out`` for it is
+    refused by :func:`check_one_out`, not taken as a fleet of one)."""
     if len(specs) != 1:
         return True
     s = specs[0]
-    if s.startswith("@") or glob.has_magic(s):
-        return True
-    return out.is_dir() or out.suffix == ""
+    return s.startswith("@") or glob.has_magic(s)
+
+
+def check_one_out(out: Path) -> None:
+    """Refuse a folder as the ``out`` of one log, saying what to pass instead.
+
+    Raises
+    ------
+    FleetError
+        ``out`` is an existing folder.
+    """
+    if out.exists() and not out.is_file() and not out.is_dir():
+        from habsom._atomic import check_target
+
+        check_target(out)  # a device, a FIFO, a socket: refused, saying which
+    if out.is_dir():
+        raise FleetError(
+            f"out={out} is a folder: one log is scored into a file (OUT.csv or OUT.mcap); "
+            "many logs (several paths, a quoted glob or @list.txt) into a folder"
+        )
 
 
 @contextlib.contextmanager
@@ -350,7 +384,7 @@ def run_fleet(
         raise FleetError("`plot`: a fleet run draws DIR/fleet.png; drop `plot`")
     if out_dir.exists() and not out_dir.is_dir():
         raise FleetError(f"out={out_dir}: many logs need a folder, and this is a file")
-    logs = expand_paths(specs)
+    logs = expand_paths(specs, exclude=out_dir)  # never the run's own results
     with executor_for(dask, scheduler, workers) as ex:
         run = score_many(logs, config, out_dir=out_dir, executor=ex, redo=redo, progress=progress)
     return run, write_report(out_dir, top=top), len(logs)
