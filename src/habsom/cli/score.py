@@ -29,7 +29,7 @@ In = Annotated[
     typer.Argument(
         help="Log: CSV, UCI .data, ROS 1 .bag, ROS 2 bag (folder or .db3), .mcap, "
         "CARMEN .log/.clf (plain or .gz). Many logs: several paths, globs "
-        "('logs/**/*.mcap') or @list.txt, with --out DIR.",
+        "('logs/**/*.mcap') or @list.txt, with --out DIR. '-': the standard input.",
         metavar="IN",
     ),
 ]
@@ -43,6 +43,14 @@ Out = Annotated[
     ),
 ]
 More = Annotated[list[Path] | None, typer.Argument(hidden=True)]
+Stream = Annotated[
+    bool,
+    typer.Option(
+        "--stream",
+        help="IN is a stream (a FIFO, a device): read it once, up to 256 MiB, then score it "
+        "(without it only regular files and bag folders are read; '-' is the standard input).",
+    ),
+]
 CopyTopics = Annotated[
     bool,
     typer.Option(
@@ -139,6 +147,7 @@ def score(
     infile: In,
     out: Out,
     more: More = None,
+    stream: Stream = False,
     threshold: O.Threshold = defaults.THRESHOLD,
     copy_topics: CopyTopics = False,
     fmt: Fmt = _AUTO,
@@ -199,11 +208,14 @@ def score(
 def _score(p: dict[str, Any]) -> None:
     """The command's work: one log scored into its outputs, or many into a folder."""
     from habsom.cli.fleet import is_fleet, run_fleet
+    from habsom.fleet.run import check_one_out
     from habsom.pipeline import check_outputs, score_file
 
     infile, out = p["infile"], p["out"]
     infiles = [str(x) for x in (infile, *(p["more"] or ()))]
-    many = is_fleet(infiles, out)
+    many = is_fleet(infiles)
+    if not many:
+        check_one_out(out)
     config = O.run_config(p, out=None if many else out)
     fleet = {k: p[k] for k in ("dask", "scheduler", "workers", "top", "redo")}
     if many:
@@ -211,7 +223,10 @@ def _score(p: dict[str, Any]) -> None:
         return
     if p["dask"] or p["scheduler"] or p["workers"] is not None:
         raise ParameterError("--dask, --scheduler and --workers are for many logs (--out DIR)")
-    check_outputs(config, source=infile)  # every output, before any work
+    from habsom.io.files import STDIN, input_path
+
+    named_stream = str(infile) == STDIN or bool(p["stream"])
+    check_outputs(config, source=None if str(infile) == STDIN else infile, stream=named_stream)
     bar = Progress(console=console, transient=True)  # started once work starts
     tasks: dict[str, TaskID] = {}
 
@@ -229,14 +244,15 @@ def _score(p: dict[str, Any]) -> None:
         console.print(line, highlight=False)
 
     try:
-        result = score_file(
-            infile,
-            config,
-            title=infile.name,
-            report=say,
-            progress=stepper("scoring"),
-            read_progress=stepper(f"reading {infile.name}"),
-        )
+        with input_path(infile, stream=p["stream"]) as path:  # a stream read once
+            result = score_file(
+                path,
+                config,
+                title=infile.name,
+                report=say,
+                progress=stepper("scoring"),
+                read_progress=stepper(f"reading {infile.name}"),
+            )
     finally:
         if bar.live.is_started:
             bar.stop()

@@ -39,6 +39,7 @@ from habsom.errors import InputError
 from habsom.io.formats import ReadOptions
 from habsom.io.log import ScanLog
 from habsom.io.rings import sector_angles, sectors
+from habsom.io.sniff import SNIFF_CHARS
 
 __all__ = [
     "LASER_MESSAGES",
@@ -344,7 +345,10 @@ class _CarmenReader:
             return False
         try:
             with _open_text(path) as fh:
-                for _, text in zip(range(200), fh, strict=False):
+                for _ in range(200):  # lines of at most SNIFF_CHARS: bounded however it is
+                    text = fh.readline(SNIFF_CHARS)
+                    if not text:
+                        break
                     tokens = text.split()
                     if tokens and not tokens[0].startswith("#"):
                         return tokens[0] in _KNOWN

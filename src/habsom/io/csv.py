@@ -14,7 +14,9 @@ what they mean, is :mod:`habsom.io.csvlog`'s job. The rules, for every reader he
 - A column whose cells are all non-numeric (in the first :data:`SNIFF_ROWS` rows) is a
   label column; every other cell must parse as a float: ``inf`` is allowed, and an empty
   cell or ``nan`` is read as NaN (what it means is the caller's choice).
-- At most :data:`MAX_COLUMNS` columns: a wider file is refused at its first line.
+- At most :data:`MAX_COLUMNS` columns: a wider file is refused at its first line; a line
+  longer than :data:`MAX_LINE` characters (a file without line ends) and a NUL character
+  anywhere (a binary file, or a field cut by one) are refused at the line that holds them.
 
 :func:`iter_tables` reads a file in blocks of rows with flat memory, however long it is;
 :func:`read_csv` is the same blocks joined. :class:`TableWriter` writes rows block by block
@@ -41,6 +43,7 @@ from habsom.errors import InputError
 __all__ = [
     "BLOCK_ROWS",
     "MAX_COLUMNS",
+    "MAX_LINE",
     "SNIFF_ROWS",
     "Table",
     "TableWriter",
@@ -51,6 +54,8 @@ __all__ = [
 
 #: Widest table read (columns); a LaserScan of 0.1 degree beams has 3,600.
 MAX_COLUMNS = 65_536
+#: Longest line read (characters): a file without line ends is refused, not read whole.
+MAX_LINE = 16 * 1024 * 1024
 #: Rows per block of :func:`iter_tables`.
 BLOCK_ROWS = 10_000
 #: Rows looked at to tell label columns from numeric ones.
@@ -149,9 +154,10 @@ class _Rows:
 
     def __init__(self, fh: io.TextIOWrapper, path: Path) -> None:
         self.path = path
-        first = fh.readline()
+        lines = _lines(fh, path)
+        first = next(lines, "")
         self.delimiter = _delimiter(first)
-        self._reader = csv.reader(_chain(first, fh), delimiter=self.delimiter)
+        self._reader = csv.reader(_chain(first, lines), delimiter=self.delimiter)
         self.line = 0
 
     def __iter__(self) -> Iterator[list[str]]:
@@ -175,7 +181,26 @@ class _Rows:
                 return row
 
 
-def _chain(first: str, rest: io.TextIOWrapper) -> Iterator[str]:
+def _lines(fh: io.TextIOWrapper, path: Path) -> Iterator[str]:
+    """The file's lines, each checked: at most :data:`MAX_LINE` characters, no NUL."""
+    n = 0
+    while line := fh.readline(MAX_LINE + 1):
+        n += 1
+        if len(line) > MAX_LINE:
+            raise InputError(
+                f"{path}: line {n} is longer than {MAX_LINE} characters "
+                "(habsom.io.csv.MAX_LINE): not a CSV log"
+            )
+        if "\0" in line:
+            col = line.index("\0") + 1
+            raise InputError(
+                f"{path}: line {n}, character {col}: a NUL byte, which no CSV field holds "
+                "(a binary file, or a damaged one)"
+            )
+        yield line
+
+
+def _chain(first: str, rest: Iterator[str]) -> Iterator[str]:
     yield first
     yield from rest
 
@@ -191,9 +216,11 @@ def iter_tables(path: str | os.PathLike[str], rows: int = BLOCK_ROWS) -> Iterato
         Missing or empty file, too many columns, duplicate header names, ragged rows, or a
         bad cell (named by line and column).
     """
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{p}: no such file")
+    from habsom.io.files import check_input
+
+    p = check_input(path)
+    if p.is_dir():
+        raise InputError(f"{p}: a folder, not a CSV file")
     try:
         with p.open(newline="", encoding="utf-8-sig") as fh:
             yield from _blocks(_Rows(fh, p), p, rows)

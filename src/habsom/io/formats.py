@@ -96,9 +96,9 @@ def _reader(name: str) -> Reader:
 
 def detect_format(path: str | os.PathLike[str]) -> str:
     """The name of the first format whose reader recognises ``path``."""
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: no such file or directory")
+    from habsom.io.files import check_input
+
+    p = check_input(path)  # a stream is refused before anything is opened
     for name in FORMATS:
         if _sniffer(name)(p):
             return name
@@ -128,7 +128,8 @@ def read_log(
     ----------
     path : path-like
         A file (CSV, UCI ``.data``, ROS 1 ``.bag``, bare ``.mcap``, ``.db3``) or a ROS 2 bag
-        directory.
+        directory; a stream (a FIFO, a device) is refused (read it through
+        :func:`habsom.io.files.input_path`).
     fmt : str, default="auto"
         A name from :data:`FORMATS`, or ``"auto"`` to sniff.
     options : ReadOptions, optional
@@ -136,12 +137,13 @@ def read_log(
     Raises
     ------
     InputError
-        Missing, malformed or truncated input, with the file named, never a bare traceback.
+        Missing, malformed or truncated input, or a stream, with the file named, never a
+        bare traceback.
     """
-    p = Path(path)
+    from habsom.io.files import check_input
+
+    p = check_input(path)
     name = detect_format(p) if fmt == "auto" else fmt
-    if not p.exists():
-        raise InputError(f"{p}: no such file or directory")
     reader = _reader(name)
     opts = options or ReadOptions()
     return guarded(p, name, lambda: reader.read(p, opts))

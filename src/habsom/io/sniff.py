@@ -1,4 +1,9 @@
-"""Recognise ROS bag and MCAP files by their first bytes, without importing ``rosbags``."""
+"""Recognise ROS bag and MCAP files by their first bytes, without importing ``rosbags``.
+
+Every sniff reads a bounded head of a regular file (streams are refused before, by
+:func:`habsom.io.files.check_input`): at most 16 bytes here, and a text format's lines at most
+:data:`SNIFF_CHARS` characters each.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +11,11 @@ from pathlib import Path
 
 from habsom.errors import InputError
 
-__all__ = ["check_magic", "looks_like_ros"]
+__all__ = ["SNIFF_CHARS", "check_magic", "looks_like_ros"]
+
+#: Longest line a text format's sniff reads (characters): a file without line ends is not
+#: read whole to be recognised.
+SNIFF_CHARS = 64 * 1024
 
 _MAGICS = (b"#ROSBAG V", b"\x89MCAP", b"SQLite format 3\x00")
 _SUFFIXES = (".bag", ".mcap", ".db3")

@@ -14,7 +14,6 @@ import bisect
 import os
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
@@ -151,9 +150,10 @@ def iter_scans(
     and MCAP: one message at a time); the others are read whole and then yielded row by
     row. Errors are those of :func:`habsom.io.read_log`.
     """
+    from habsom.io.files import check_input
     from habsom.io.formats import ReadOptions, _reader, detect_format, guarded
 
-    p = Path(path)
+    p = check_input(path)  # a stream is refused before anything is opened
     name = detect_format(p) if fmt == "auto" else fmt
     opts = options if isinstance(options, ReadOptions) else ReadOptions()
     reader = _reader(name)

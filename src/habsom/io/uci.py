@@ -20,6 +20,7 @@ from habsom.io.csv import read_csv
 from habsom.io.formats import ReadOptions
 from habsom.io.log import ScanLog
 from habsom.io.rings import ring_angles
+from habsom.io.sniff import SNIFF_CHARS
 
 __all__ = ["LABELS", "RATE_HZ", "READER"]
 
@@ -40,7 +41,7 @@ class _UciReader:
             return True
         try:
             with path.open(encoding="utf-8") as fh:
-                first = fh.readline().strip().split(",")
+                first = fh.readline(SNIFF_CHARS).strip().split(",")
         except (OSError, UnicodeDecodeError):
             return False
         return len(first) in (25, 5) and first[-1] in LABELS

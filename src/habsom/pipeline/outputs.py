@@ -25,13 +25,18 @@ Report = Callable[[str], None]
 
 
 def check_outputs(
-    config: ScoreConfig, *, source: str | os.PathLike[str] | ScanLog | None = None
+    config: ScoreConfig,
+    *,
+    source: str | os.PathLike[str] | ScanLog | None = None,
+    stream: bool = False,
 ) -> None:
     """Check every output of ``config`` before any work, so that nothing is half done.
 
     No output may be the log ``source`` or another output; the table and the plot may not
     be the state file read either (saving the model back over it is allowed: it is
     written whole or not at all). See :mod:`habsom._atomic` for the rest of the policy.
+    ``stream``: ``source`` is a stream read once later (see :mod:`habsom.io.files`), so it
+    is not opened here.
     """
     from habsom._atomic import check_outputs as check
 
@@ -42,6 +47,8 @@ def check_outputs(
 
         if o.out is None or o.out.suffix.lower() != ".mcap":
             raise ParameterError("`copy_topics` copies the input's messages into an .mcap `out`")
+        if stream:
+            raise ParameterError("`copy_topics`: write the stream to a bag file and score that")
         fmt = config.fmt if config.fmt != "auto" or log is None else detect_format(log)
         if log is None or fmt != "ros":
             raise ParameterError("`copy_topics`: only a bag or an MCAP file has topics to copy")

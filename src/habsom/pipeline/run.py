@@ -277,7 +277,12 @@ def streams(source: str | os.PathLike[str] | ScanLog, config: ScoreConfig) -> bo
     output (if any) whose sink takes blocks as they come (see :mod:`habsom.sinks`)."""
     from habsom.sinks import streams_out
 
-    if isinstance(source, ScanLog) or config.output.plot is not None:
+    if isinstance(source, ScanLog):
+        return False
+    from habsom.io.files import check_input
+
+    check_input(source)  # a stream is refused before anything is opened
+    if config.output.plot is not None:
         return False
     if config.output.out is not None and not streams_out(config.output.out):
         return False
