@@ -66,7 +66,10 @@ def check_input(path: str | os.PathLike[str]) -> Path:
     """
     p = Path(path)
     if os.fspath(path) == STDIN:
-        raise InputError("-: the standard input is a stream; read it with `input_path`")
+        raise InputError(
+            "-: the standard input is a stream, not a file (`habsom score -` reads it; "
+            "habsom.io.files.input_path in Python)"
+        )
     try:
         mode = p.stat().st_mode
     except FileNotFoundError:
