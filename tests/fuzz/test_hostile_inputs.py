@@ -12,6 +12,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from typer.testing import CliRunner, Result
 
 from habsom.cli.app import app
@@ -176,3 +178,19 @@ def test_a_regular_file_of_zeros_answers_in_time(tmp_path: Path) -> None:
         args = [str(src), "--out", str(out), "--format", fmt]
         r = within(LIMIT_S, lambda: _score(*args))  # noqa: B023  # called before the next turn
         assert r.exit_code == 2 and "a NUL byte" in r.output, r.output
+
+
+_CSV = "time_s,range_0,label\n" + "".join(f"{i / 10!r},{1 + i / 7!r},go\n" for i in range(12))
+
+
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(at=st.integers(0, len(_CSV) - 1))
+def test_a_nul_byte_anywhere_is_refused_at_its_line(tmp_path: Path, at: int) -> None:
+    src = tmp_path / "nul.csv"
+    src.write_text(_CSV[:at] + "\0" + _CSV[at:])
+    line = _CSV[:at].count("\n") + 1
+    column = at - (_CSV.rfind("\n", 0, at) + 1) + 1
+    with pytest.raises(InputError, match=f"line {line}, character {column}: a NUL byte"):
+        read_log(src)
