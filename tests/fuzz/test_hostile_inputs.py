@@ -138,6 +138,8 @@ def test_standard_input_is_read_once_as_a_stream(tmp_path: Path) -> None:
     r = runner.invoke(app, ["score", "-", "--out", str(out)], input=b"")
     assert r.exit_code == 2 and "the stream was empty" in r.output
     assert out.read_bytes() == ref.read_bytes()
+    r = runner.invoke(app, ["score", "-", str(ref), "--stream", "--out", str(tmp_path / "f")])
+    assert r.exit_code == 2 and "--stream reads one log" in r.output
 
 
 @pytest.mark.parametrize(

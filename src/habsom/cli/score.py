@@ -219,6 +219,8 @@ def _score(p: dict[str, Any]) -> None:
     config = O.run_config(p, out=None if many else out)
     fleet = {k: p[k] for k in ("dask", "scheduler", "workers", "top", "redo")}
     if many:
+        if p["stream"]:
+            raise ParameterError("--stream reads one log; many logs are files")
         run_fleet(infiles, config, out, **fleet)
         return
     if p["dask"] or p["scheduler"] or p["workers"] is not None:
