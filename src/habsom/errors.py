@@ -19,6 +19,7 @@ Each package with errors of its own derives them from these: ``OutputError``
 from __future__ import annotations
 
 __all__ = [
+    "CapacityError",
     "HabsomError",
     "InputError",
     "MissingExtraError",
@@ -47,6 +48,11 @@ class ModelNotAvailableError(HabsomError, ValueError):
 
 class ParameterError(HabsomError, ValueError):
     """A parameter (of a model, a reader, a run) is of the wrong type or outside its range."""
+
+
+class CapacityError(ParameterError):
+    """Parameters that size a model's arrays (a map's size, a capacity, an input length) ask
+    for more memory than this machine can give; nothing has been allocated."""
 
 
 class MissingExtraError(HabsomError, ImportError):

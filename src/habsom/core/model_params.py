@@ -4,26 +4,54 @@ and readout parameters it carries as the shared parameter objects."""
 from __future__ import annotations
 
 from dataclasses import fields
-from typing import ClassVar
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
 
 from habsom.core.habituation import HabituationParams
+from habsom.core.inputs import INPUT_LIMIT
 from habsom.core.params import Table, check
 from habsom.core.readout import ReadoutParams
+from habsom.errors import ParameterError
 
 __all__ = ["HabituatingParams"]
+
+#: Slack for an efficacy's bounds: the Euler step may round a last bit past them.
+_SLACK = 1e-12
 
 
 class HabituatingParams:
     """A base of a model's frozen parameter dataclass, whose fields include those of
     :class:`~habsom.core.habituation.HabituationParams` and
-    :class:`~habsom.core.readout.ReadoutParams`; ``OWN`` is the table of the rest."""
+    :class:`~habsom.core.readout.ReadoutParams`; ``OWN`` is the table of the rest.
+
+    Beyond each parameter's own range, the efficacies' range ``[y0 - 1/alpha, y0]`` must lie
+    within ``+-INPUT_LIMIT`` (the largest magnitude a model computes with) and be no single
+    number (a ``y0`` so large that ``y0 - 1/alpha`` rounds to ``y0``).
+    """
 
     OWN: ClassVar[Table] = ()
 
     def __post_init__(self) -> None:
         check(self, self.OWN)
-        self.habituation  # noqa: B018  (validates)
+        h = self.habituation
         self.readout  # noqa: B018  (validates)
+        if h.y0 > INPUT_LIMIT:
+            raise ParameterError(
+                f"y0={h.y0!r} must be at most {INPUT_LIMIT:g}, the largest magnitude a model"
+                " computes with"
+            )
+        if h.floor < -INPUT_LIMIT:
+            raise ParameterError(
+                f"alpha={h.alpha!r} is so small that y0 - 1/alpha = {h.floor:.6g} is below"
+                f" -{INPUT_LIMIT:g}, the largest magnitude a model computes with"
+            )
+        if not h.floor < h.y0:
+            raise ParameterError(
+                f"y0={h.y0!r} is so large against 1/alpha = {1 / h.alpha:.6g} that"
+                " y0 - 1/alpha rounds to y0: the efficacies would have no range"
+            )
 
     @property
     def habituation(self) -> HabituationParams:
@@ -36,3 +64,22 @@ class HabituatingParams:
     def readout(self) -> ReadoutParams:
         """The novelty readout, as the shared parameter object."""
         return ReadoutParams(**{f.name: getattr(self, f.name) for f in fields(ReadoutParams)})
+
+    def check_efficacy(self, y: NDArray[Any], *, unit_stimulus: bool = True) -> None:
+        """Raise :class:`~habsom.errors.ParameterError` unless every efficacy ``y`` lies where these parameters keep
+        it: in ``[y0 - 1/alpha, y0]`` under the unit stimulus, at most ``y0`` and at least
+        ``-INPUT_LIMIT`` under a larger one (which habituates further).
+
+        A state file's efficacies are checked so (an efficacy outside would be read out as
+        a novelty outside the readout's range)."""
+        h = self.habituation
+        lo = h.floor if unit_stimulus else -INPUT_LIMIT
+        slack = _SLACK * max(1.0, abs(h.y0), abs(lo))
+        a = np.asarray(y, dtype=np.float64)
+        if not (np.isfinite(a).all() and (a >= lo - slack).all() and (a <= h.y0 + slack).all()):
+            raise ParameterError(
+                f"efficacy outside [{lo:.6g}, {h.y0:.6g}] (y0 - 1/alpha to y0 with y0={h.y0!r},"
+                f" alpha={h.alpha!r})"
+                if unit_stimulus
+                else f"efficacy outside [{lo:.6g}, {h.y0:.6g}] (at most y0={h.y0!r})"
+            )

@@ -42,6 +42,7 @@ __all__ = [
     "check_value",
     "markdown",
     "parse",
+    "value_of",
 ]
 
 Closed = Literal["both", "left", "right", "neither"]
@@ -213,6 +214,25 @@ def check_value(param: Param, value: Any) -> None:
     """Raise :class:`~habsom.errors.ParameterError` unless ``param`` accepts ``value``."""
     if not param.ok(value):
         raise ParameterError(param.message(value))
+
+
+def value_of(mapping: Mapping[str, Any], param: Param) -> Any:
+    """``mapping[param.name]`` when ``param`` accepts it (a missing entry reads as ``None``);
+    else :class:`~habsom.errors.ParameterError` naming it (a state file's metadata is read so).
+
+    Examples
+    --------
+    >>> dim = Param("dim", "input length", (Interval(int, 1, 2**20),))
+    >>> value_of({"dim": 16}, dim)
+    16
+    >>> value_of({"dim": 0}, dim)
+    Traceback (most recent call last):
+    ...
+    habsom.errors.ParameterError: dim=0 must lie in [1, 2**20]
+    """
+    value = mapping.get(param.name)
+    check_value(param, value)
+    return value
 
 
 def check(obj: Any, table: Iterable[Param]) -> None:

@@ -18,6 +18,7 @@ from habsom.core.protocol import Trace
 from habsom.core.readout import ST_COUNT, ST_SCALE
 from habsom.errors import InputError, ParameterError
 from habsom.models.gwr import _kernels as K
+from habsom.models.gwr.codec import check_capacity
 from habsom.models.gwr.params import PARAMS, GWRParams
 
 __all__ = ["CapacityWarning", "GrowingNoveltyFilter"]
@@ -117,6 +118,7 @@ class GrowingNoveltyFilter:
 
     # ------------------------------------------------------------------ construction
     def _allocate(self, dim: int, params: GWRParams) -> None:
+        check_capacity(dim, params)
         M = params.max_nodes
         self.dim = dim
         self._params = params

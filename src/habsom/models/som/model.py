@@ -20,7 +20,7 @@ from habsom.errors import InputError, ParameterError
 from habsom.models.som import _kernels as K
 from habsom.models.som import _kernels_learn as KL
 from habsom.models.som import _kernels_score as KS
-from habsom.models.som.codec import filter_from_state
+from habsom.models.som.codec import check_capacity, filter_from_state
 from habsom.models.som.params import DEFAULT_COLS, DEFAULT_ROWS, PARAMS, FilterParams, Stimulus
 from habsom.models.som.picture import draw_som, som_layout
 
@@ -180,6 +180,7 @@ class NoveltyFilter:
             scale_window=scale_window,
             scale_refresh=scale_refresh,
         )
+        check_capacity(int(dim), int(rows), int(cols), params, initial=True)
         rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
         w = rng.random((int(rows), int(cols), int(dim)))
         self._init_state(w, np.full((int(rows), int(cols)), params.y0), params, 0, None)
@@ -543,6 +544,7 @@ class NoveltyFilter:
         old, new = self._params.readout, params.readout
         keep = new.auto and old.auto and new.scale_window == old.scale_window
         with self._lock:
+            params.check_efficacy(self._y, unit_stimulus=params.stimulus == "unit")
             return self._copy(params, self._aux if keep else None)
 
     # ------------------------------------------------------------------ contract
