@@ -240,22 +240,40 @@ def _too_big(source: str, size: int) -> str:
     )
 
 
+#: A run of dotted key parts (bare words, or a quoted part, which the scan reads as NUL).
+_DOTTED = re.compile(r"[A-Za-z0-9_\-\0]+(?:[ \t]*\.[ \t]*[A-Za-z0-9_\-\0]+)+")
+
+
 def _check_depth(text: str, source: str) -> None:
-    """Refuse a text over :data:`MAX_BYTES`, or with arrays or inline tables nested deeper
-    than :data:`MAX_DEPTH` (before parsing: the parser recurses once per level)."""
+    """Refuse a text over :data:`MAX_BYTES`, or nested deeper than :data:`MAX_DEPTH` (before
+    parsing: the parser recurses once per level, and walks a dotted key's parts for each).
+
+    A level is an array or an inline table opened, or a dot of a dotted key (``a.b.c = 1``
+    nests two tables below where it stands; a float's point counts too, which errs by one
+    level on the safe side)."""
     if len(text) > MAX_BYTES:
         raise EnvironmentFileError(_too_big(source, len(text)))
-    bare = _STRINGS_AND_COMMENTS.sub(lambda m: "\n" * m.group().count("\n"), text)
-    b = np.frombuffer(bare.encode("utf-8", "replace"), dtype=np.uint8)
+    bare = _STRINGS_AND_COMMENTS.sub(
+        lambda m: ("\n" * m.group().count("\n")) or ("" if m.group()[0] == "#" else "\0"), text
+    )
+    b = np.frombuffer(bare.encode("utf-32-le", "replace"), dtype=np.uint32)  # a character each
     step = np.isin(b, (0x5B, 0x7B)).astype(np.int64) - np.isin(b, (0x5D, 0x7D))
     depth = np.cumsum(step)
     if depth.size and depth.max() > MAX_DEPTH:
-        at = int(np.argmax(depth > MAX_DEPTH))
-        line = int(np.count_nonzero(b[:at] == 0x0A)) + 1
-        raise EnvironmentFileError(
-            f"{source}: line {line}: arrays or tables nested deeper than {MAX_DEPTH} levels "
-            "(habsom.sim.environment.MAX_DEPTH)"
-        )
+        _too_deep(source, b, int(np.argmax(depth > MAX_DEPTH)))
+    deepest = int(depth.max()) if depth.size else 0
+    for run in _DOTTED.finditer(bare):
+        dots = run.group().count(".")
+        if deepest + dots > MAX_DEPTH and int(depth[run.start()]) + dots > MAX_DEPTH:
+            _too_deep(source, b, run.start())
+
+
+def _too_deep(source: str, b: np.ndarray, at: int) -> None:
+    line = int(np.count_nonzero(b[:at] == 0x0A)) + 1
+    raise EnvironmentFileError(
+        f"{source}: line {line}: arrays, tables or dotted keys nested deeper than {MAX_DEPTH}"
+        " levels (habsom.sim.environment.MAX_DEPTH)"
+    )
 
 
 class _Reader:
