@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from habsom import defaults
+from habsom.core.params import Interval, Param, Table, check_value
 from habsom.core.protocol import NOVELTY_READOUTS, NoveltyReadout
 from habsom.errors import ParameterError
 from habsom.io.formats import ReadOptions
@@ -34,6 +35,8 @@ from habsom.timebase import TIME_BASES, TimeBase
 
 __all__ = [
     "MAX_RING",
+    "PRESENT_PARAMS",
+    "WRITE_PARAMS",
     "ModelOptions",
     "PresentOptions",
     "ScoreConfig",
@@ -42,6 +45,32 @@ __all__ = [
 
 #: Most sensors ``ring`` resamples onto (the model's input dimension).
 MAX_RING = 4096
+
+_POSITIVE = (Interval(float, 0, None, "neither"),)
+#: The numbers of :class:`PresentOptions` and the values each accepts (finite, in range);
+#: those of :data:`_OPTIONAL` may also be ``None`` (not given).
+PRESENT_PARAMS: Table = (
+    Param("max_range", "threshold for ranges (m)", _POSITIVE),
+    Param("every_m", "present one scan per this many metres", _POSITIVE),
+    Param("every_k", "else present every k-th scan", (Interval(int, 1),)),
+    Param("rate", "presentations per second", _POSITIVE),
+    Param("tau_winner", "time constant of the winner, in time_base units", _POSITIVE),
+    Param("tau_neighbour", "time constant of the neighbours, in time_base units", _POSITIVE),
+    Param("tau_recover", "time constant of recovery, in time_base units", _POSITIVE),
+)
+#: The numbers of :class:`WriteOptions` and the values each accepts.
+WRITE_PARAMS: Table = (
+    Param("threshold", "novelty flagged novel from here up", (Interval(float, 0, None),)),
+)
+_OPTIONAL = {"every_m", "rate", "tau_winner", "tau_neighbour", "tau_recover"}
+
+
+def _check(obj: Any, table: Table) -> None:
+    """Each number of ``table`` on ``obj`` checked (an optional one only when given)."""
+    for p in table:
+        value = getattr(obj, p.name)
+        if not (value is None and p.name in _OPTIONAL):
+            check_value(p, value)
 
 
 @dataclass(frozen=True)
@@ -64,6 +93,8 @@ class PresentOptions:
         Presentations per second (default: measured from the presented scans' times).
     tau_winner, tau_neighbour, tau_recover : float, optional
         Time constants in ``time_base`` units (``None``: the model's own).
+
+    Every number must be finite and positive (:data:`PRESENT_PARAMS`).
     """
 
     max_range: float = defaults.MAX_RANGE
@@ -79,6 +110,7 @@ class PresentOptions:
     def __post_init__(self) -> None:
         if self.time_base not in TIME_BASES:
             raise ParameterError(f"time_base={self.time_base!r}: one of {', '.join(TIME_BASES)}")
+        _check(self, PRESENT_PARAMS)
         if self.ring is not None and not 1 <= self.ring <= MAX_RING:
             raise ParameterError(f"ring={self.ring}: resample onto 1 to {MAX_RING} sensors")
 
@@ -142,7 +174,8 @@ class WriteOptions:
         The result: its suffix chooses the sink (``.csv`` a table, ``.mcap`` messages; see
         :data:`habsom.sinks.SINKS`).
     threshold : float, default=0.5
-        Novelty flagged novel from here up (an MCAP's ``/habsom/novel``).
+        Novelty flagged novel from here up (an MCAP's ``/habsom/novel``): a finite number,
+        at least 0.
     copy_topics : bool, default=False
         Copy the input's own messages (a bag's or an MCAP's) into an ``.mcap`` output.
     plot : path, optional
@@ -158,6 +191,7 @@ class WriteOptions:
     save: Path | None = None
 
     def __post_init__(self) -> None:
+        _check(self, WRITE_PARAMS)
         if self.out is not None:
             from habsom.sinks import out_suffixes
 
