@@ -14,13 +14,18 @@ so a bad output path fails at once, before anything is read, computed or written
 it the target's permissions (a new file: ``0o666`` less the umask) and renames it over the
 target, so a crash leaves the old file or the new one, never half of one. A symbolic link
 has its target written; the link stays. Temporary files are named
-``.NAME.PID-RANDOM.habsom-tmp`` (plus the target's suffix); a run that was killed leaves
-one behind, and the next write into that folder removes those whose process is gone.
+``.NAME.PID-RANDOM-SEAL.habsom-tmp`` (plus the target's suffix), ``SEAL`` a keyed hash of
+the rest of the name; where that would pass the folder's limit on a name's length (255
+bytes), ``NAME`` is replaced by a hash of it. A run that was killed leaves one behind, and
+the next write into that folder removes those whose process is gone, whose seal is right
+and which belong to the user running it: a file that merely looks like a temporary is
+kept. A target whose own name passes the limit is refused by :func:`check_target`.
 """
 
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
 import re
 import secrets
@@ -57,7 +62,17 @@ FIGURE_SUFFIXES = (
 )
 
 _TAG = "habsom-tmp"
-_STALE = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)-[0-9a-f]{8}\." + _TAG + r"(\.[^/]*)?$")
+_STALE = re.compile(
+    r"^(?P<body>\.(?P<name>.+)\.(?P<pid>\d+)-[0-9a-f]{8})-(?P<seal>[0-9a-f]{8})\."
+    + _TAG
+    + r"(?P<suffix>\.[^/]*)?$"
+)
+#: Key of a temporary name's seal (not a secret: it tells habsom's names from look-alikes).
+_SEAL_KEY = b"habsom atomic temporary"
+#: Longest name (bytes) where the folder does not say.
+_NAME_MAX = 255
+#: Longest target suffix a temporary keeps (a writer may choose its format by it).
+_SUFFIX_MAX = 32
 
 PathLike = str | os.PathLike[str]
 
@@ -92,6 +107,12 @@ def check_target(target: PathLike) -> Path:
     t = Path(target)
     real = _real(t)
     shown = str(t) if real == t.absolute() else f"{t} (-> {real})"
+    size, limit = len(os.fsencode(real.name)), _name_max(real.parent)
+    if size > limit:
+        raise OutputError(
+            f"cannot write {shown}: its name is {size} bytes, over the {limit} bytes a file"
+            " name may have here"
+        )
     try:
         st = real.stat()
     except FileNotFoundError:
@@ -190,8 +211,50 @@ def figure_path(path: PathLike) -> Path:
     return p
 
 
-def _temp_name(real: Path) -> Path:
-    return real.with_name(f".{real.name}.{os.getpid()}-{secrets.token_hex(4)}.{_TAG}{real.suffix}")
+def _name_max(folder: Path) -> int:
+    """The longest file name (bytes) ``folder`` takes (255 where it does not say)."""
+    try:
+        n = os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):
+        return _NAME_MAX
+    return n if n > 0 else _NAME_MAX
+
+
+def _seal(body: str, suffix: str) -> str:
+    return hashlib.blake2b(os.fsencode(body + suffix), key=_SEAL_KEY, digest_size=4).hexdigest()
+
+
+def _temp_name(real: Path, pid: int | None = None) -> Path:
+    """A fresh temporary name beside ``real`` for process ``pid`` (default: this one; module
+    docstring): within the folder's limit on a name's length, the target's name hashed where
+    it would not fit whole."""
+    pid, rand = os.getpid() if pid is None else pid, secrets.token_hex(4)
+    suffix = real.suffix if len(os.fsencode(real.suffix)) <= _SUFFIX_MAX else ""
+
+    def name(stem: str) -> str:
+        body = f".{stem}.{pid}-{rand}"
+        return f"{body}-{_seal(body, suffix)}.{_TAG}{suffix}"
+
+    full = name(real.name)
+    if len(os.fsencode(full)) <= _name_max(real.parent):
+        return real.with_name(full)
+    digest = hashlib.blake2b(os.fsencode(real.name), digest_size=8).hexdigest()
+    return real.with_name(name(digest))
+
+
+def _ours(entry: os.DirEntry[str]) -> bool:
+    """Whether ``entry`` is a temporary that a habsom run of this user left and whose run
+    is gone: its name's seal right, a regular file of ours, its process not running."""
+    m = _STALE.match(entry.name)
+    if m is None or m["seal"] != _seal(m["body"], m["suffix"] or ""):
+        return False
+    try:
+        st = entry.stat(follow_symlinks=False)
+    except OSError:
+        return False
+    if not stat.S_ISREG(st.st_mode) or st.st_uid != os.geteuid():
+        return False
+    return not _alive(int(m["pid"]))
 
 
 def _alive(pid: int) -> bool:
@@ -209,17 +272,15 @@ def _alive(pid: int) -> bool:
 
 
 def clean_stale(folder: PathLike) -> list[Path]:
-    """Remove temporary files that killed habsom runs left in ``folder``; return them."""
+    """Remove temporary files that killed habsom runs of this user left in ``folder``
+    (those whose name's seal is right; module docstring); return them."""
     removed: list[Path] = []
     try:
         entries = list(os.scandir(folder))
     except OSError:
         return removed
     for entry in entries:
-        m = _STALE.match(entry.name)
-        if m is None or not entry.is_file(follow_symlinks=False):
-            continue
-        if not _alive(int(m["pid"])):
+        if _ours(entry):
             with contextlib.suppress(OSError):
                 os.unlink(entry.path)
                 removed.append(Path(entry.path))

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import pytest
 from hypothesis import given
@@ -60,6 +61,10 @@ def test_live_refuses_a_bad_threshold_too(log: Path, tmp_path: Path) -> None:
     assert not (tmp_path / "o.csv").exists()
 
 
+def _one(name: str, value: float) -> dict[str, Any]:
+    return {name: value}
+
+
 @given(
     name=st.sampled_from(sorted(v[0] for v in REFUSED.values())),
     value=st.floats(allow_nan=True, allow_infinity=True),
@@ -69,10 +74,10 @@ def test_a_float_option_is_accepted_exactly_when_finite_and_in_range(
 ) -> None:
     low_ok = value >= 0 if name == "threshold" else value > 0
     if math.isfinite(value) and low_ok:
-        assert getattr(ScoreConfig(**{name: value}), name) == value
+        assert getattr(ScoreConfig(**_one(name, value)), name) == value
     else:
         with pytest.raises(ParameterError, match=name):
-            ScoreConfig(**{name: value})
+            ScoreConfig(**_one(name, value))
 
 
 def test_optional_options_may_be_left_out() -> None:

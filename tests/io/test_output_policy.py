@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from habsom._atomic import OutputError, atomic_path, check_outputs, clean_stale
+from habsom._atomic import OutputError, _temp_name, atomic_path, check_outputs, clean_stale
 
 
 def _write(target: Path, text: str) -> None:
@@ -164,11 +164,11 @@ def test_killed_writer_leaves_a_temporary_that_the_next_write_removes(tmp_path: 
 
 
 def test_clean_stale_keeps_live_processes_and_foreign_files(tmp_path: Path) -> None:
-    mine = tmp_path / f".a.csv.{os.getpid()}-0123abcd.habsom-tmp.csv"
+    mine = _temp_name(tmp_path / "a.csv")
     mine.write_text("in progress")
     foreign = tmp_path / ".a.csv.99999999-0123abcd.tmp.csv"  # not our pattern
     foreign.write_text("someone else's")
-    dead = tmp_path / ".a.csv.2147483647-0123abcd.habsom-tmp.csv"
+    dead = _temp_name(tmp_path / "a.csv", pid=2147483647)
     dead.write_text("left by a killed run")
     assert clean_stale(tmp_path) == [dead]
     assert mine.exists() and foreign.exists()

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from habsom import NoveltyFilter
+from habsom._atomic import _temp_name
 from habsom.io import read_csv
 from habsom.io.stream import iter_scans
 from habsom.live import LiveScorer
@@ -81,10 +82,10 @@ def test_sigkill_then_restart_goes_on_from_the_last_save(tmp_path: Path) -> None
     # A kill that lands mid-save (likelier the slower the disk's fsync) leaves that save's
     # temporary file, named by the killed run's pid; the target itself is never half-written,
     # and the next write into the folder removes the dead run's temporaries.
-    stale = rf"\.filter\.npz\.{proc.pid}-[0-9a-f]+\.habsom-tmp\.npz"
+    stale = rf"\.filter\.npz\.{proc.pid}-[0-9a-f]{{8}}-[0-9a-f]{{8}}\.habsom-tmp\.npz"
     left = [p.name for p in tmp_path.iterdir() if p.name != "filter.npz"]
     assert all(re.fullmatch(stale, n) for n in left), left
-    (tmp_path / f".filter.npz.{proc.pid}-deadbeef.habsom-tmp.npz").write_bytes(b"half")
+    _temp_name(state, pid=proc.pid).write_bytes(b"half")
     kept = tmp_path / "kept.npz"
     shutil.copy(state, kept)
     # the restarted run starts from the last save: the same numbers as scoring from it
