@@ -23,7 +23,9 @@ Reading treats the file as hostile. It never unpickles; refuses compressed membe
 deflate bomb would inflate a small file into gigabytes), members not named in the metadata,
 and sizes beyond the declared shapes; reads each array's dtype and shape from its ``.npy``
 header *before* allocating anything, and allocates only what the file really holds; then the
-model validates shapes, finiteness and parameters. Any problem raises
+model validates shapes, finiteness, parameters and the memory its parameters ask for (a
+network's capacity, a map's size), all before it allocates anything of its own, so a file
+under 1 MB allocates at most a few megabytes while it is refused. Any problem raises
 :class:`~habsom.errors.StateFileError` naming the file. Writing refuses a state holding NaN
 or infinite values (it would not load again), then writes to a temporary file in the target's
 folder, flushes it to disk and renames it over the target, so a crash leaves either the old
