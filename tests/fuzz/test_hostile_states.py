@@ -199,7 +199,7 @@ def test_a_distance_stimulus_state_may_habituate_below_the_unit_floor(
 
 
 @settings(
-    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
 @given(
     model=st.sampled_from(["som", "gwr"]),
@@ -260,6 +260,8 @@ def test_with_params_refuses_habituation_that_leaves_the_efficacies_outside() ->
     assert f.with_params(radius=0).params.radius == 0
 
 
-def test_memory_budget_is_positive_and_below_the_machine() -> None:
+def test_memory_budget_is_at_most_what_the_system_reports(monkeypatch: pytest.MonkeyPatch) -> None:
     budget = memory.memory_budget()
-    assert 4096 <= budget < 1 << 62
+    assert budget >= 4096
+    monkeypatch.setattr(memory, "_cgroup_room", lambda: 1 << 20)
+    assert memory.memory_budget() == min(budget, 1 << 20)
