@@ -148,7 +148,7 @@ def test_the_real_commands_map_the_library_names(tmp_path: Path) -> None:
     r = runner.invoke(app, ["score", uci, "--out", str(out), "--max-range-m", "-1"])
     assert r.exit_code == 2 and not out.exists()
     line = _one_line(r.output)
-    assert "--max-range-m -1.0 must be a positive" in line and "max_range=" not in line
+    assert "--max-range-m -1.0 must be above 0" in line and "max_range=" not in line
 
 
 def _error_classes() -> list[tuple[str, str]]:

@@ -51,8 +51,9 @@ def test_every_legal_name_gets_a_temporary_within_the_limit(
         return
     tmp = _temp_name(tmp_path / name)
     assert tmp.parent == tmp_path and len(os.fsencode(tmp.name)) <= 255
-    if len(os.fsencode(suffix)) <= 32:
-        assert tmp.name.endswith(f".habsom-tmp{suffix}")  # a writer may read the suffix
+    real = Path(name).suffix  # the name's own: "0.0" ends in ".0" whatever was added
+    if len(os.fsencode(real)) <= 32:
+        assert tmp.name.endswith(f".habsom-tmp{real}")  # a writer may read the suffix
 
 
 def test_a_name_past_the_limit_is_refused_in_one_line(tmp_path: Path) -> None:
