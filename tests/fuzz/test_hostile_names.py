@@ -96,3 +96,14 @@ def test_a_long_name_is_hashed_in_its_temporary_and_cleaned_alike(tmp_path: Path
         tmp.write_bytes(b"whole")
     assert target.read_bytes() == b"whole"
     assert [p.name for p in tmp_path.iterdir()] == [target.name]
+
+
+def test_score_refuses_an_out_name_past_the_limit_in_one_line(tmp_path: Path) -> None:
+    from habsom.datasets import dataset_path
+
+    log = str(dataset_path("uci-24"))
+    out = tmp_path / ("n" * 300 + ".csv")
+    r = runner.invoke(app, ["score", log, "--out", str(out)])
+    assert r.exit_code == 2, r.output
+    assert "its name is 304 bytes, over the 255 bytes" in r.output
+    assert "Traceback" not in r.output and "Errno" not in r.output

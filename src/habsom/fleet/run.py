@@ -308,10 +308,14 @@ def check_one_out(out: Path) -> None:
     FleetError
         ``out`` is an existing folder.
     """
-    if out.exists() and not out.is_file() and not out.is_dir():
-        from habsom._atomic import check_target
+    from habsom._atomic import check_target
 
-        check_target(out)  # a device, a FIFO, a socket: refused, saying which
+    try:
+        odd = out.exists() and not out.is_file() and not out.is_dir()
+    except OSError:  # a name too long to look up, say
+        odd = True
+    if odd:
+        check_target(out)  # a device, a FIFO, a socket, a name too long: refused, saying which
     if out.is_dir():
         raise FleetError(
             f"out={out} is a folder: one log is scored into a file (OUT.csv or OUT.mcap); "
