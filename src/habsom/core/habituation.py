@@ -30,12 +30,14 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from habsom.core.params import Interval, Param, Table, check
+from habsom.core.inputs import INPUT_LIMIT
+from habsom.core.params import Interval, Param, Table, by_name, check, check_value
 from habsom.errors import ParameterError
 
 __all__ = [
     "HABITUATION_PARAMS",
     "HabituationParams",
+    "check_efficacy_range",
     "check_time_constant",
     "curve",
     "habituate",
@@ -116,6 +118,35 @@ def check_time_constant(name: str, tau: float, alpha: float) -> None:
         raise ParameterError(
             f"{name}={tau!r} is below alpha={alpha!r}: the Euler step y += (alpha (y0 - y) - S)"
             f" / tau would overshoot (factor 1 - alpha/tau = {1 - alpha / tau:.3g} < 0)"
+        )
+
+
+def check_efficacy_range(alpha: float, y0: float) -> None:
+    """Raise :class:`~habsom.errors.ParameterError` unless the efficacies' range
+    ``[y0 - 1/alpha, y0]`` lies within ``+-INPUT_LIMIT`` (the largest magnitude a model
+    computes with) and is no single number (a ``y0`` so large that ``y0 - 1/alpha`` rounds
+    to ``y0``). ``alpha`` and ``y0`` are positive and finite (:data:`HABITUATION_PARAMS`).
+
+    >>> check_efficacy_range(1.05, 1e300)
+    Traceback (most recent call last):
+    ...
+    habsom.errors.ParameterError: y0=1e+300 must be at most 1e+150, the largest magnitude a model computes with
+    """
+    floor = y0 - 1.0 / alpha
+    if y0 > INPUT_LIMIT:
+        raise ParameterError(
+            f"y0={y0!r} must be at most {INPUT_LIMIT:g}, the largest magnitude a model"
+            " computes with"
+        )
+    if floor < -INPUT_LIMIT:
+        raise ParameterError(
+            f"alpha={alpha!r} is so small that y0 - 1/alpha = {floor:.6g} is below"
+            f" -{INPUT_LIMIT:g}, the largest magnitude a model computes with"
+        )
+    if not floor < y0:
+        raise ParameterError(
+            f"y0={y0!r} is so large against 1/alpha = {1 / alpha:.6g} that"
+            " y0 - 1/alpha rounds to y0: the efficacies would have no range"
         )
 
 
@@ -202,6 +233,12 @@ def curve(
     ndarray of shape (T + 1,)
         ``y`` before each presentation, then after the last.
 
+    Raises
+    ------
+    ParameterError
+        ``alpha``, ``y0`` or ``tau`` outside what a model accepts (:data:`HABITUATION_PARAMS`,
+        :func:`check_time_constant`, :func:`check_efficacy_range`).
+
     Examples
     --------
     The paper's Figure 1 stimulus: on for 60 steps, off for 40, on again.
@@ -216,7 +253,11 @@ def curve(
         raise ValueError(f"stimulus must be 1-d, got shape {s.shape}")
     if not np.isfinite(s).all():
         raise ValueError("stimulus holds NaN or infinite values")
+    table = by_name(HABITUATION_PARAMS)
+    check_value(table["alpha"], alpha)
+    check_value(table["y0"], y0)
     check_time_constant("tau", tau, alpha)
+    check_efficacy_range(alpha, y0)
     start = y0 if y_start is None else float(y_start)
     return np.asarray(_curve(np.ascontiguousarray(s), float(tau), float(alpha), float(y0), start))
 

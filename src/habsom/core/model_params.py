@@ -9,7 +9,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from habsom.core.habituation import HabituationParams
+from habsom.core.habituation import HabituationParams, check_efficacy_range
 from habsom.core.inputs import INPUT_LIMIT
 from habsom.core.params import Table, check
 from habsom.core.readout import ReadoutParams
@@ -37,21 +37,7 @@ class HabituatingParams:
         check(self, self.OWN)
         h = self.habituation
         self.readout  # noqa: B018  (validates)
-        if h.y0 > INPUT_LIMIT:
-            raise ParameterError(
-                f"y0={h.y0!r} must be at most {INPUT_LIMIT:g}, the largest magnitude a model"
-                " computes with"
-            )
-        if h.floor < -INPUT_LIMIT:
-            raise ParameterError(
-                f"alpha={h.alpha!r} is so small that y0 - 1/alpha = {h.floor:.6g} is below"
-                f" -{INPUT_LIMIT:g}, the largest magnitude a model computes with"
-            )
-        if not h.floor < h.y0:
-            raise ParameterError(
-                f"y0={h.y0!r} is so large against 1/alpha = {1 / h.alpha:.6g} that"
-                " y0 - 1/alpha rounds to y0: the efficacies would have no range"
-            )
+        check_efficacy_range(h.alpha, h.y0)
 
     @property
     def habituation(self) -> HabituationParams:

@@ -49,14 +49,17 @@ def plot_habituation_curves(
     y0: float = 1.0,
     n: int = 140,
 ) -> None:
-    """Draw the paper's Figure 1: efficacy under the on-off-on stimulus for several ``tau``."""
-    plt = pyplot()
+    """Draw the paper's Figure 1: efficacy under the on-off-on stimulus for several ``tau``.
+
+    Every curve is computed (its parameters checked as a model checks them) before
+    anything is drawn."""
     s = figure1_stimulus(n)
+    curves = [(tau, curve(s, tau=tau, alpha=alpha, y0=y0)) for tau in taus]
+    plt = pyplot()
     fig, (ax, axs) = plt.subplots(
         2, 1, figsize=(6.4, 4.2), sharex=True, gridspec_kw={"height_ratios": [4, 1]}
     )
-    for tau in taus:
-        y = curve(s, tau=tau, alpha=alpha, y0=y0)
+    for tau, y in curves:
         ax.plot(np.arange(n + 1), y, label=f"τ = {tau:g}")
     ax.set_ylabel("synaptic efficacy y(t)")
     ax.set_ylim(0, 1.05 * y0)
