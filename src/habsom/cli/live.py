@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+from dataclasses import replace
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -189,16 +190,15 @@ def _live(p: dict[str, Any]) -> None:
         "topics": tuple(p["scan_topic"] or ()),
         "publish": Published(**{k: p[k] for k in served.split() if k in p}),
     }
-    runtime = build_runtime(
-        LiveOptions(
-            config=O.run_config({k: v for k, v in p.items() if k != "state"}),
-            speed=None if p["fast"] else p["speed"],
-            peers=tuple(p["peer"] or ()),
-            connect=tuple(p["connect"] or ()),
-            distro=p["distro"].value,
-            **given,
-        )
+    options = LiveOptions(
+        config=O.run_config({k: v for k, v in p.items() if k != "state"}),
+        speed=p["speed"],  # checked even where --fast ignores it
+        peers=tuple(p["peer"] or ()),
+        connect=tuple(p["connect"] or ()),
+        distro=p["distro"].value,
+        **given,
     )
+    runtime = build_runtime(replace(options, speed=None) if p["fast"] else options)
     warning = remote_warning(p["host"]) if p["foxglove"] or p["view"] else None
     if warning:
         say(warning)

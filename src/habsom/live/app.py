@@ -14,15 +14,35 @@ from pathlib import Path
 from typing import Any, Literal
 
 from habsom import defaults
+from habsom.core.params import Interval, Param, Table, check, check_value
 from habsom.errors import ParameterError
 from habsom.live.runner import LiveStats, ReplaySource, StateKeeper, TransportSource
 from habsom.live.scorer import LiveScorer
 from habsom.pipeline.config import ScoreConfig
 from habsom.sinks import LiveOutputs, Published, Sink
 
-__all__ = ["LiveOptions", "Runtime", "build_runtime"]
+__all__ = ["LIVE_PARAMS", "PUBLISH_PARAMS", "LiveOptions", "Runtime", "build_runtime"]
 
 SCAN_TYPES = {"laser": "sensor_msgs/msg/LaserScan", "range": "sensor_msgs/msg/Range"}
+
+_POSITIVE = (Interval(float, 0, None, "neither"),)
+#: The numbers of :class:`LiveOptions` and the values each accepts (finite, in range);
+#: those of :data:`_OPTIONAL` may also be ``None`` (not given). An infinite ``speed`` is
+#: refused: ``None`` (``--fast``) is "as fast as possible".
+LIVE_PARAMS: Table = (
+    Param("speed", "replay pace: the recorded rate times this", _POSITIVE),
+    Param("domain_id", "ROS 2 domain id", (Interval(int, 0, 232),)),
+    Param("save_every", "seconds between saves of the state", _POSITIVE),
+    Param("duration_s", "stop after this many seconds", _POSITIVE),
+    Param("max_results", "stop after this many results", (Interval(int, 1, None),)),
+)
+_OPTIONAL = frozenset({"speed", "duration_s", "max_results"})
+_PORT = (Interval(int, 0, 65535),)
+#: The ports of a live run's :class:`~habsom.sinks.Published` servers (0: any free one).
+PUBLISH_PARAMS: Table = (
+    Param("foxglove_port", "port of the Foxglove server", _PORT),
+    Param("view_port", "port of the view", _PORT),
+)
 
 
 @dataclass(frozen=True)
@@ -51,6 +71,9 @@ class LiveOptions:
         Loaded at start if it exists, saved as the model learns (every ``save_every`` s).
     duration_s, max_results
         Stop after this long, or this many results.
+
+    Every number must be finite and within its range (:data:`LIVE_PARAMS`, and the ports
+    :data:`PUBLISH_PARAMS`), else :class:`~habsom.errors.ParameterError` names it.
     """
 
     config: ScoreConfig = field(default_factory=ScoreConfig)
@@ -71,6 +94,13 @@ class LiveOptions:
     save_every: float = 30.0
     duration_s: float | None = None
     max_results: int | None = None
+
+    def __post_init__(self) -> None:
+        for p in LIVE_PARAMS:
+            value = getattr(self, p.name)
+            if not (value is None and p.name in _OPTIONAL):
+                check_value(p, value)
+        check(self.publish, PUBLISH_PARAMS)
 
     @property
     def scan_topics(self) -> tuple[str, ...]:
