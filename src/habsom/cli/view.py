@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from habsom import defaults
 from habsom.cli._common import console, user_errors
+
+if TYPE_CHECKING:
+    from habsom.pipeline import ScoreConfig
 
 
 def view(
@@ -74,16 +77,30 @@ def _view(
     learn: bool,
     max_range_m: float,
 ) -> None:
-    """Serve the page of ``file`` until a signal."""
+    """Serve the page of ``file`` until a signal.
+
+    The options are checked first, by the tables of a scoring run's options
+    (:class:`~habsom.pipeline.ScoreConfig`), whether ``file`` is scored now or is a score
+    output: nothing is served with a threshold or a range it would refuse."""
     from habsom.live.access import remote_warning
     from habsom.live.runner import stop_on_signals
     from habsom.live.view import ViewServer
     from habsom.live.view.frames import is_score_output, output_frames
+    from habsom.pipeline import ScoreConfig
 
+    config = ScoreConfig(
+        sectors=sectors,
+        max_range=max_range_m,
+        model=model,
+        state=state,
+        learn=learn,
+        threshold=threshold,
+    )
+    threshold = config.output.threshold
     if not file.exists():
         raise FileNotFoundError(f"{file}: no such file or folder")
     host, allow_remote, token = bind
-    header = {"threshold": threshold, "max_range": max_range_m, "x": "time"}
+    header = {"threshold": threshold, "max_range": config.present.max_range, "x": "time"}
     page = ViewServer(header, host=host, port=port, allow_remote=allow_remote, token=token)
     warning = remote_warning(host)
     if warning:
@@ -96,7 +113,7 @@ def _view(
             page.finish()
             n = len(frames)
         else:
-            n = _replay(file, page, state, model, sectors, threshold, learn, max_range_m)
+            n = _replay(file, page, config)
         console.print(
             f"{n} presentations of {file.name}: view at {page.url} (Ctrl-C ends)",
             highlight=False,
@@ -108,32 +125,22 @@ def _view(
         page.close()
 
 
-def _replay(
-    file: Path,
-    page: Any,
-    state: Path | None,
-    model: str,
-    sectors: int,
-    threshold: float,
-    learn: bool,
-    max_range: float,
-) -> int:
+def _replay(file: Path, page: Any, config: ScoreConfig) -> int:
+    """Score ``file`` as fast as it reads into ``page``'s sink; the presentations."""
     from habsom.io.stream import iter_scans
     from habsom.live.runner import ReplaySource, run
     from habsom.live.scorer import LiveScorer
     from habsom.live.view import ViewSink
-    from habsom.pipeline import ScoreConfig, stream_model
+    from habsom.pipeline import stream_model
 
-    config = ScoreConfig(
-        sectors=sectors, max_range=max_range, model=model, state=state, learn=learn
-    )
     src = ReplaySource(iter_scans(file, config.fmt, config.read_options()), speed=None)
     try:
+        threshold = config.output.threshold
         scorer = LiveScorer(lambda dim: stream_model(config, dim), config, threshold=threshold)
         scorer.scan_kind = src.stream.kind
         scorer.set_angles(src.stream.angles)
         angles = src.stream.angles
-        sink = ViewSink(page, lambda: scorer.model, angles=lambda: angles, sectors=sectors)
+        sink = ViewSink(page, lambda: scorer.model, angles=lambda: angles, sectors=config.sectors)
         return run(src, scorer, sinks=[sink]).results
     finally:
         src.close()
