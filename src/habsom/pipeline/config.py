@@ -35,6 +35,7 @@ from habsom.timebase import TIME_BASES, TimeBase
 
 __all__ = [
     "MAX_RING",
+    "MODEL_OPTION_PARAMS",
     "PRESENT_PARAMS",
     "WRITE_PARAMS",
     "ModelOptions",
@@ -57,6 +58,11 @@ PRESENT_PARAMS: Table = (
     Param("tau_winner", "time constant of the winner, in time_base units", _POSITIVE),
     Param("tau_neighbour", "time constant of the neighbours, in time_base units", _POSITIVE),
     Param("tau_recover", "time constant of recovery, in time_base units", _POSITIVE),
+)
+#: The numbers of :class:`ModelOptions` and the values each accepts (numpy seeds a generator
+#: with a non-negative integer only).
+MODEL_OPTION_PARAMS: Table = (
+    Param("seed", "seed of a fresh model's weights", (Interval(int, 0, None),)),
 )
 #: The numbers of :class:`WriteOptions` and the values each accepts.
 WRITE_PARAMS: Table = (
@@ -142,7 +148,7 @@ class ModelOptions:
     state : path, optional
         Start from this saved model (else a fresh one).
     seed : int, default=0
-        Seed of a fresh model's weights.
+        Seed of a fresh model's weights, at least 0.
     learn : bool, default=True
         Learn while scoring.
     forget : bool, default=True
@@ -160,6 +166,7 @@ class ModelOptions:
     forget: bool = True
 
     def __post_init__(self) -> None:
+        _check(self, MODEL_OPTION_PARAMS)
         if self.novelty is not None and self.novelty not in NOVELTY_READOUTS:
             raise ParameterError(f"novelty={self.novelty!r}: one of {', '.join(NOVELTY_READOUTS)}")
 
