@@ -43,6 +43,8 @@ LIBRARY_NAMES: Mapping[str, str] = {
     "max_range": "max_range_m",
     "rate": "rate_hz",
     "every_s": "save_every",
+    "spacing_m": "every_m",
+    "budget_s": "budget",
 }
 
 #: A library parameter's value that a command spells as a boolean flag: the flag's name,

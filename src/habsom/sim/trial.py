@@ -22,17 +22,38 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.core.params import Interval, Param, Table
 from habsom.models.som import NoveltyFilter
 from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
 from habsom.sim import _raycast as K
-from habsom.sim._checks import positive
+from habsom.sim._checks import check_table, positive
 from habsom.sim.environment import Environment, load_environment
 from habsom.sim.errors import SimulationParameterError
 from habsom.sim.geometry import compile_geometry
 from habsom.sim.robot import RobotParams, follow_route, follow_wall, move
 from habsom.sim.sensors import InfraredModel, SonarModel
 
-__all__ = ["Trial", "read_trial_csv", "run_trial", "write_trial_csv"]
+__all__ = [
+    "MAX_LENGTH_M",
+    "TRIAL_PARAMS",
+    "Trial",
+    "read_trial_csv",
+    "run_trial",
+    "write_trial_csv",
+]
+
+#: Longest travel of one trial (m): half a million steps of the default 2 cm.
+MAX_LENGTH_M = 10_000.0
+_DISTANCE = (Interval(float, 0, MAX_LENGTH_M, "right"),)
+#: The numbers :func:`run_trial` takes and the values each accepts (finite, in range);
+#: ``seed`` and ``noise_m`` may also be ``None`` (not given).
+TRIAL_PARAMS: Table = (
+    Param("seed", "seeds the start offset and the sonar noise", (Interval(int, 0, None),)),
+    Param("length_m", "distance to travel (m)", _DISTANCE),
+    Param("spacing_m", "present one scan per this many metres of travel", _DISTANCE),
+    Param("noise_m", "sonar noise standard deviation (m)", (Interval(float, 0, None),)),
+)
+_OPTIONAL = ("seed", "noise_m")
 
 
 @dataclass
@@ -130,12 +151,20 @@ def run_trial(
     -------
     Trial
 
+    Raises
+    ------
+    SimulationParameterError
+        A number outside its range (:data:`TRIAL_PARAMS`), a spacing shorter than one step
+        or longer than the trial.
+
     Examples
     --------
     >>> t = run_trial("A", seed=1)
     >>> len(t), t.ranges.shape, sorted({f for lab in t.labels for f in lab})[:2]
     (100, (100, 16), ['crack', 'door_1'])
     """
+    given = {"seed": seed, "length_m": length_m, "spacing_m": spacing_m, "noise_m": noise_m}
+    check_table(TRIAL_PARAMS, _OPTIONAL, **given)
     if not isinstance(env, Environment):
         env = load_environment(env)
     robot = robot or RobotParams()
@@ -190,7 +219,13 @@ def _steps(length_m: float, spacing_m: float, robot: RobotParams) -> tuple[int, 
         raise SimulationParameterError(
             f"spacing_m={spacing_m!r} is shorter than one step of {step} m"
         )
-    return per, round(length / (per * step))
+    n = round(length / (per * step))
+    if n < 1:
+        raise SimulationParameterError(
+            f"spacing_m={spacing_m!r} is longer than length_m={length_m!r}: the trial would"
+            " present no scan"
+        )
+    return per, n
 
 
 class _Drive:

@@ -186,7 +186,7 @@ def _draw_trial(
     )
     chosen = default_scan(env, trial) if scan is None else scan
     if not 0 <= chosen < len(trial):
-        raise FigureError(f"scan {chosen} outside 0..{len(trial) - 1}")
+        raise FigureError(f"scan={chosen} must lie in 0..{len(trial) - 1}")
     _cones(ax, trial, chosen, sonar, radius, Wedge, Circle)
     ax.add_patch(Wedge((0, 0), 0, 0, 1, color=CONE, alpha=0.5, label="sonar cone to its reading"))
     ax.add_patch(Wedge((0, 0), 0, 0, 1, fill=False, color="0.6", label="sonar without echo"))
