@@ -75,8 +75,10 @@ def reproduce(
 ) -> None:
     """Run Figure 1 and Experiments 1 and 2 of the paper over many seeds; write the report."""
     from habsom._atomic import check_outputs
+    from habsom.experiments.runner import check_options
 
     with user_errors():
+        check_options(seeds=seeds, workers=workers)  # before the folder is made
         if out_dir.exists() and not out_dir.is_dir():
             raise NotADirectoryError(f"--out {out_dir}: a file, not a folder")
         out_dir.mkdir(parents=True, exist_ok=True)

@@ -48,6 +48,7 @@ import numpy as np
 from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
+from habsom.core.params import Interval, Param, Table
 from habsom.evaluation.detectors import (
     DETECTORS,
     BatchDetector,
@@ -66,6 +67,8 @@ from habsom.evaluation.metrics import alarm_stats, auprc, auroc, threshold
 from habsom.evaluation.scenarios import SCENARIOS, Scenario, build_scenario
 
 __all__ = [
+    "CONFIG_PARAMS",
+    "MAX_SEEDS",
     "PROTOCOLS",
     "SCHEMA_VERSION",
     "Benchmark",
@@ -139,6 +142,24 @@ class Benchmark(msgspec.Struct, kw_only=True):
     scenario_facts: dict[str, dict[str, float]] = msgspec.field(default_factory=dict)
 
 
+#: Most seeds of one benchmark run.
+MAX_SEEDS = 10_000
+#: The numbers of :class:`Config` and the values each accepts (finite, in range).
+CONFIG_PARAMS: Table = (
+    Param("seeds", "seeds 0 .. seeds-1", (Interval(int, 1, MAX_SEEDS),)),
+    Param(
+        "quantile",
+        "of learning-phase scores: the alarm threshold",
+        (Interval(float, 0, 1, "neither"),),
+    ),
+    Param(
+        "budget_s",
+        "longest predicted run attempted (CPU s)",
+        (Interval(float, 0, None, "neither"),),
+    ),
+)
+
+
 @dataclass(frozen=True)
 class Trace:
     """The scores of one run, kept for the figures (first seed only)."""
@@ -168,7 +189,7 @@ class Config:
         Of learning-phase scores: the alarm threshold.
     budget_s : float
         Longest predicted run (one detector, scenario, protocol, seed; CPU seconds) that is
-        attempted.
+        attempted: finite, above 0 (:data:`CONFIG_PARAMS` holds every number's range).
     memory : bool
         Measure peak memory (one untimed extra run per detector, scenario and protocol).
     data : str, optional
@@ -186,8 +207,10 @@ class Config:
     data: str | None = None
 
     def __post_init__(self) -> None:
-        if self.seeds < 1:
-            raise EvaluationError(f"seeds={self.seeds} must be at least 1")
+        for p in CONFIG_PARAMS:
+            value = getattr(self, p.name)
+            if not p.ok(value):
+                raise EvaluationError(p.message(value))
         for kind, names, known in (
             ("detector", self.detectors, DETECTORS),
             ("scenario", self.scenarios, SCENARIOS),
@@ -198,10 +221,6 @@ class Config:
                 raise EvaluationError(f"unknown {kind} {bad[0]!r}; known: {', '.join(known)}")
             if not names:
                 raise EvaluationError(f"no {kind} to run")
-        if not 0.0 < self.quantile < 1.0:
-            raise EvaluationError(f"quantile={self.quantile} must lie in (0, 1)")
-        if not self.budget_s > 0:
-            raise EvaluationError(f"budget_s={self.budget_s} must be positive")
 
 
 @dataclass

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from habsom.core.params import Interval, Param, Table
 from habsom.experiments import evidence as ev
 from habsom.experiments.claims import ClaimResult, evaluate
 from habsom.experiments.errors import ExperimentError
@@ -37,7 +38,37 @@ from habsom.experiments.variants import (
 from habsom.models.registry import takes
 from habsom.viz.experiments import Column, plot_evidence, plot_experiment, plot_recovery
 
-__all__ = ["Reproduction", "reproduce", "run_seeds"]
+__all__ = [
+    "MAX_SEEDS",
+    "REPRODUCE_PARAMS",
+    "Reproduction",
+    "check_options",
+    "reproduce",
+    "run_seeds",
+]
+
+#: Most seeds of one reproduction (each runs every configuration's trials).
+MAX_SEEDS = 10_000
+#: The numbers :func:`reproduce` takes and the values each accepts (``None``: the default).
+REPRODUCE_PARAMS: Table = (
+    Param("seeds", "seeds 0 .. seeds-1", (Interval(int, 1, MAX_SEEDS),)),
+    Param("workers", "processes (default: one per core)", (Interval(int, 1, None), None)),
+    Param("n_learning", "learning trials per experiment", (Interval(int, 1, None),)),
+)
+
+
+def check_options(**values: object) -> None:
+    """Each of ``values`` checked against its parameter of :data:`REPRODUCE_PARAMS` (by
+    name): :class:`~habsom.experiments.errors.ExperimentError` names the first one refused.
+
+    >>> check_options(seeds=0)
+    Traceback (most recent call last):
+    ...
+    habsom.experiments.errors.ExperimentError: seeds=0 must lie in [1, 10000]
+    """
+    for p in REPRODUCE_PARAMS:
+        if p.name in values and not p.ok(values[p.name]):
+            raise ExperimentError(p.message(values[p.name]))
 
 
 @dataclass(frozen=True)
@@ -184,8 +215,7 @@ def reproduce(
         ``progress(done, total)`` as seeds finish (the CLI draws a progress bar with it).
     """
     t0 = time.perf_counter()
-    if seeds < 1:
-        raise ExperimentError(f"seeds={seeds} must be at least 1")
+    check_options(seeds=seeds, workers=workers, n_learning=n_learning)
     main = get(variant)
     configs = _configurations(main)
     n_workers = workers if workers is not None else (os.cpu_count() or 1)

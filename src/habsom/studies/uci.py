@@ -25,13 +25,48 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.core.params import Interval, Param, Table, check_value
 from habsom.models.som import FilterParams, NoveltyFilter
 from habsom.timebase import TimeBase, to_presentations
 
-__all__ = ["CONDITIONS", "UciStudy", "lap_means", "run_conditions", "run_study"]
+__all__ = [
+    "CONDITIONS",
+    "MAX_SEEDS",
+    "STUDY_PARAMS",
+    "UciStudy",
+    "check_study",
+    "lap_means",
+    "run_conditions",
+    "run_study",
+]
 
 #: The conditions, in the order they are reported.
 CONDITIONS = ("learn", "test", "forget", "forget_s")
+
+#: Most seeds of one study (each runs the four conditions over the whole log).
+MAX_SEEDS = 10_000
+_POSITIVE = (Interval(float, 0, None, "neither"),)
+#: The study's numbers and the values each accepts (finite, in range); the time constant
+#: must also be at least the filter's ``alpha`` once in presentations (the filter says so).
+STUDY_PARAMS: Table = (
+    Param("seeds", "filters (seeds) per condition", (Interval(int, 1, MAX_SEEDS),)),
+    Param("max_range_m", "sonar threshold (m)", _POSITIVE),
+    Param("tau_recover", "forgetting time constant of condition 4, in time_base units", _POSITIVE),
+)
+
+
+def check_study(**values: Any) -> None:
+    """Each of ``values`` checked against its parameter of :data:`STUDY_PARAMS` (by name):
+    :class:`~habsom.errors.ParameterError` names the first one refused.
+
+    >>> check_study(seeds=0)
+    Traceback (most recent call last):
+    ...
+    habsom.errors.ParameterError: seeds=0 must lie in [1, 10000]
+    """
+    for p in STUDY_PARAMS:
+        if p.name in values:
+            check_value(p, values[p.name])
 
 
 def lap_means(novelty: NDArray[np.float64], laps: int = 4) -> NDArray[np.float64]:
@@ -53,6 +88,11 @@ def run_conditions(
     ``tau_recover`` (in ``time_base`` units, converted at ``rate`` scans per second) is the
     forgetting time constant of condition ``forget_s``.
     """
+    from habsom.core.memory import check_memory
+
+    check_study(seeds=seeds, tau_recover=tau_recover)
+    n_bytes = len(CONDITIONS) * seeds * len(X) * 8
+    check_memory(f"the novelty of seeds={seeds} over {len(X)} scans in 4 conditions", n_bytes)
     tau_s = to_presentations(tau_recover, time_base, rate=rate)
     out = {k: np.empty((seeds, len(X))) for k in CONDITIONS}
     for s in range(seeds):
@@ -217,8 +257,8 @@ def study_files(
 ) -> tuple[UciStudy, list[Path]]:
     """Read a UCI log, run the study, write its figure, table and JSON into ``out_dir``.
 
-    Every output is checked (not an input, not a folder) before the log is read, and each is
-    written atomically. Returns the study and the files written.
+    The numbers are checked first (:data:`STUDY_PARAMS`), every output (not an input, not a
+    folder) before the log is read, and each is written atomically. Returns the study and the files written.
     """
     from habsom._atomic import atomic_path, check_outputs
     from habsom.io import read_log
@@ -226,6 +266,7 @@ def study_files(
     from habsom.io.uci import RATE_HZ
     from habsom.viz.figures import plot_lap_novelty
 
+    check_study(seeds=seeds, tau_recover=tau_recover, max_range_m=max_range_m)
     folder = Path(out_dir)
     if folder.exists() and not folder.is_dir():
         raise NotADirectoryError(f"out_dir {folder}: a file, not a folder")
