@@ -1,11 +1,15 @@
-"""Hostile numbers for a run's float options (NaN, infinite, negative, zero): each refused by
-its table (:data:`~habsom.pipeline.config.PRESENT_PARAMS`,
-:data:`~habsom.pipeline.config.WRITE_PARAMS`) with one line naming the flag, exit status 2,
-before anything is read or written."""
+"""Hostile numbers for every command's options (NaN, infinite, negative, zero, too large):
+each refused by the parameter table of the record or function that owns it
+(:data:`~habsom.pipeline.config.PRESENT_PARAMS`, :data:`~habsom.pipeline.config.WRITE_PARAMS`,
+:data:`~habsom.live.app.LIVE_PARAMS`, :data:`~habsom.sim.trial.TRIAL_PARAMS`, the habituation's
+table, ...) with one line naming the flag, exit status 2, before anything is read or
+written."""
 
 from __future__ import annotations
 
 import math
+import threading
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +19,10 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from habsom.cli.app import app
+from habsom.core.habituation import curve
 from habsom.errors import ParameterError
+from habsom.live.app import LiveOptions
+from habsom.models.som import FilterParams
 from habsom.pipeline import ScoreConfig
 
 runner = CliRunner()
@@ -85,3 +92,140 @@ def test_optional_options_may_be_left_out() -> None:
     assert c.every_m is None and c.rate is None and c.tau_winner is None
     with pytest.raises(ParameterError, match="max_range=None"):
         ScoreConfig(max_range=None)
+
+
+# ------------------------------------------------------------- every command x option x value
+#: A command's arguments, given the log, a score output (MCAP) and a folder for its outputs.
+Argv = Callable[[Path, Path, Path], list[str]]
+
+COMMANDS: dict[str, Argv] = {
+    "score": lambda log, _mcap, d: ["score", str(log), "--out", str(d / "o.csv")],
+    "live": lambda log, _mcap, d: ["live", str(log), "--fast", "--out", str(d / "o.csv")],
+    "live-paced": lambda log, _mcap, d: ["live", str(log), "--out", str(d / "o.csv")],
+    "view": lambda _log, mcap, _d: ["view", str(mcap), "--port", "0"],
+    "curves": lambda _log, _mcap, d: ["curves", "--out", str(d / "c.png")],
+    "sim trial": lambda _log, _mcap, d: ["sim", "trial", "A", "--out", str(d / "t.csv")],
+    "sim show": lambda _log, _mcap, d: ["sim", "show", "A", "--out", str(d / "s.png")],
+    "uci": lambda _log, _mcap, d: ["uci", "--out", str(d / "u"), "--seeds", "1"],
+    "benchmark": lambda _log, _mcap, d: ["benchmark", "--out", str(d / "b"), "--quick"],
+    "reproduce": lambda _log, _mcap, d: ["reproduce", "--out", str(d / "r")],
+}
+HUGE = "99999999999999999999"
+#: (command, flag, values refused, what the message says the flag must be).
+OPTIONS: list[tuple[str, str, list[str], str]] = [
+    ("score", "--seed", ["-1"], "at least 0"),
+    ("live", "--speed", ["nan", "inf", "-1", "0", "1e309"], "above 0"),
+    ("live-paced", "--speed", ["inf", "nan", "-inf"], "above 0"),
+    ("live", "--duration-s", ["nan", "-5", "0", "inf", "1e309"], "above 0"),
+    ("live", "--save-every", ["nan", "inf", "0"], "above 0"),
+    ("live", "--seed", ["-1"], "at least 0"),
+    ("live", "--threshold", ["nan", "-1"], "at least 0"),
+    ("view", "--threshold", ["nan", "-1", "1e309", "-inf"], "at least 0"),
+    ("view", "--max-range-m", ["nan", "0", "inf"], "above 0"),
+    ("curves", "--y0", ["nan", "inf", "-inf", "-1", "0", "1e309"], "above 0"),
+    ("curves", "--y0", ["1e300", "1e151"], "at most 1e+150"),
+    ("curves", "--alpha", ["nan", "inf", "-1", "0"], "above 0"),
+    ("curves", "--tau", ["nan", "1e309", "0", "-1"], "--tau"),
+    ("sim trial", "--seed", ["-1"], "at least 0"),
+    ("sim trial", "--length-m", ["nan", "inf", "0", "-1", "1e300"], "in (0, 10000]"),
+    ("sim trial", "--every-m", ["nan", "0", "-1", "1e300"], "in (0, 10000]"),
+    ("sim trial", "--every-m", ["20"], "longer than --length-m 10"),
+    ("sim trial", "--noise-m", ["nan", "inf", "-1"], "at least 0"),
+    ("sim show", "--seed", ["-1"], "at least 0"),
+    ("uci", "--max-range-m", ["nan", "inf", "0", "-1"], "above 0"),
+    ("uci", "--tau-recover", ["nan", "inf", "0", "-1"], "above 0"),
+    ("uci", "--seeds", [HUGE], "in [1, 10000]"),
+    ("benchmark", "--budget", ["nan", "inf", "-inf", "0", "-1", "1e309"], "above 0"),
+    ("benchmark", "--seeds", [HUGE], "in [1, 10000]"),
+    ("reproduce", "--seeds", [HUGE], "in [1, 10000]"),
+]
+TABLE = [
+    pytest.param(cmd, flag, v, must, id=f"{cmd}{flag}={v}")
+    for cmd, flag, values, must in OPTIONS
+    for v in values
+]
+
+
+@pytest.fixture(scope="module")
+def score_output(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A ``habsom score`` MCAP of a three-scan log (what ``habsom view`` shows)."""
+    d = tmp_path_factory.mktemp("view")
+    log = d / "log.csv"
+    log.write_text("time_s,range_0,range_1\n0.0,1.0,2.0\n0.1,1.5,2.5\n0.2,1.0,2.0\n")
+    r = runner.invoke(app, ["score", str(log), "--out", str(d / "o.mcap")])
+    assert r.exit_code == 0, r.output
+    return d / "o.mcap"
+
+
+@pytest.fixture
+def never_serve(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    """A view that a regression lets through stops at once instead of serving forever."""
+    import habsom.live.runner
+
+    stop = threading.Event()
+    stop.set()
+    monkeypatch.setattr(habsom.live.runner, "stop_on_signals", lambda: stop)
+    yield
+
+
+@pytest.mark.parametrize(("command", "flag", "value", "must"), TABLE)
+def test_every_command_refuses_a_bad_number_in_one_line_naming_its_flag(
+    log: Path,
+    score_output: Path,
+    tmp_path: Path,
+    never_serve: None,
+    command: str,
+    flag: str,
+    value: str,
+    must: str,
+) -> None:
+    work = tmp_path / "work"
+    work.mkdir()
+    (work / "o.csv").write_bytes(b"old output\n")  # where score and live write
+    r = runner.invoke(app, [*COMMANDS[command](log, score_output, work), flag, value])
+    assert r.exit_code == 2, r.output
+    text = " ".join(r.output.split())
+    assert text.startswith(f"error: {flag} ") and must in text, r.output
+    assert "Traceback" not in r.output and len(r.output.strip().splitlines()) == 1, r.output
+    assert [p.name for p in work.iterdir()] == ["o.csv"]  # nothing else written, no folder
+    assert (work / "o.csv").read_bytes() == b"old output\n"
+
+
+def test_an_option_left_at_its_default_or_at_a_bound_is_accepted(tmp_path: Path) -> None:
+    """The refusals above are the table's, not of every value: the bounds themselves pass."""
+    out = tmp_path / "t.csv"
+    r = runner.invoke(app, ["sim", "trial", "A", "--out", str(out), "--length-m", "0.5",
+                            "--every-m", "0.5", "--noise-m", "0", "--seed", "0"])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    assert len(out.read_text().splitlines()) == 2  # the header and one scan
+
+
+@given(
+    name=st.sampled_from(["speed", "save_every", "duration_s"]),
+    value=st.floats(allow_nan=True, allow_infinity=True),
+)
+def test_a_live_number_is_accepted_exactly_when_finite_and_positive(
+    name: str, value: float
+) -> None:
+    if math.isfinite(value) and value > 0:
+        assert getattr(LiveOptions(**_one(name, value)), name) == value
+    else:
+        with pytest.raises(ParameterError, match=name):
+            LiveOptions(**_one(name, value))
+
+
+@given(
+    y0=st.floats(allow_nan=True, allow_infinity=True),
+    alpha=st.floats(0.01, 3.0),
+)
+def test_curves_accept_exactly_what_a_model_accepts(y0: float, alpha: float) -> None:
+    """``habsom curves`` draws :func:`~habsom.core.habituation.curve`, which checks its
+    constants by the models' own rules: it refuses exactly what the SOM's parameters do."""
+    try:
+        FilterParams(alpha=alpha, y0=y0, tau_winner=3.33, tau_neighbour=14.33)
+    except ParameterError as exc:
+        with pytest.raises(ParameterError) as got:
+            curve([1.0, 0.0], tau=3.33, alpha=alpha, y0=y0)
+        assert str(got.value) == str(exc)
+    else:
+        assert curve([1.0, 0.0], tau=3.33, alpha=alpha, y0=y0)[0] == y0
