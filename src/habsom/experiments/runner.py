@@ -53,7 +53,6 @@ MAX_SEEDS = 10_000
 REPRODUCE_PARAMS: Table = (
     Param("seeds", "seeds 0 .. seeds-1", (Interval(int, 1, MAX_SEEDS),)),
     Param("workers", "processes (default: one per core)", (Interval(int, 1, None), None)),
-    Param("n_learning", "learning trials per experiment", (Interval(int, 1, None),)),
 )
 
 
@@ -215,7 +214,7 @@ def reproduce(
         ``progress(done, total)`` as seeds finish (the CLI draws a progress bar with it).
     """
     t0 = time.perf_counter()
-    check_options(seeds=seeds, workers=workers, n_learning=n_learning)
+    check_options(seeds=seeds, workers=workers)
     main = get(variant)
     configs = _configurations(main)
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
