@@ -11,6 +11,7 @@ from typing import Annotated
 import typer
 
 from habsom.cli import benchmark, curves, datasets, live, reproduce, score, show_map, sim, uci, view
+from habsom.cli import replay as replay_command
 
 app = typer.Typer(
     name="habsom",
@@ -47,6 +48,7 @@ app.command()(benchmark.benchmark)
 app.command()(curves.curves)
 app.command()(datasets.datasets)
 app.command()(live.live)
+app.command(name="replay")(replay_command.replay)
 app.command()(reproduce.reproduce)
 app.command()(score.score)
 app.command(name="show-map")(show_map.show_map)

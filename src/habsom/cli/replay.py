@@ -1,0 +1,203 @@
+"""``habsom replay``: a log published on ROS 2 topics, a stand-in robot for ``habsom live``.
+
+The work is :func:`habsom.transports.publish.replay_log`; this module reads the options,
+shows the progress and says what was sent.
+"""
+
+from __future__ import annotations
+
+import logging
+import signal
+import threading
+import time
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import typer
+from rich.progress import Progress, TaskID
+
+from habsom import defaults
+from habsom.cli import _options as O
+from habsom.cli._common import console, user_errors
+from habsom.cli.live import (
+    Connect,
+    Distro,
+    DistroChoice,
+    DomainId,
+    Fast,
+    Interface,
+    Peer,
+    ScanType,
+    Speed,
+    ZenohMode,
+)
+
+__all__ = ["replay"]
+
+_NET = "Transport"
+_JAZZY = DistroChoice(defaults.DISTRO)
+#: Seconds between progress lines when stderr is not a terminal.
+LINE_EVERY_S = 5.0
+
+Log = Annotated[Path, typer.Argument(help="The log to publish: any format habsom reads.")]
+To = Annotated[
+    Literal["dds", "zenoh"],
+    typer.Option("--to", help="dds (ROS 2 over Cyclone DDS) or zenoh (rmw_zenoh)."),
+]
+ScanTopicOut = Annotated[
+    str, typer.Option(metavar="TOPIC", help="Topic the scans go to.", rich_help_panel=_NET)
+]
+OdomOut = Annotated[
+    str,
+    typer.Option(
+        metavar="TOPIC",
+        help="Topic nav_msgs/Odometry goes to, where the log has positions.",
+        rich_help_panel=_NET,
+    ),
+]
+Listen = Annotated[
+    list[str] | None,
+    typer.Option(
+        metavar="ENDPOINT",
+        help="Zenoh: endpoint to listen on (default tcp/127.0.0.1:7447 unless --connect).",
+        rich_help_panel=_NET,
+    ),
+]
+ReadTopic = Annotated[
+    list[str] | None,
+    typer.Option("--topic", metavar="TOPIC", help="Scan topic of a bag to read (repeatable)."),
+]
+WaitS = Annotated[
+    float,
+    typer.Option(
+        min=0,
+        metavar="S",
+        help="Wait this long for a subscriber before the first scan (0: do not wait).",
+    ),
+]
+RateHz = Annotated[
+    float, typer.Option(min=0.001, metavar="HZ", help="Scans a second of a log without times.")
+]
+MaxScans = Annotated[int | None, typer.Option(min=1, metavar="N", help="Stop after N scans.")]
+
+
+def replay(
+    log: Log,
+    to: To,
+    speed: Speed = 1.0,
+    fast: Fast = False,
+    scan_type: ScanType = "laser",
+    scan_topic: ScanTopicOut = "/scan",
+    odom_topic: OdomOut = "/odom",
+    topic: ReadTopic = None,
+    sectors: O.Sectors = defaults.SECTORS,
+    rate_hz: RateHz = 10.0,
+    wait_s: WaitS = 30.0,
+    max_scans: MaxScans = None,
+    domain_id: DomainId = 0,
+    interface: Interface = "lo",
+    peer: Peer = None,
+    connect: Connect = None,
+    listen: Listen = None,
+    zenoh_mode: ZenohMode = "peer",
+    distro: Distro = _JAZZY,
+) -> None:
+    """Publish a log's scans on ROS 2 topics at its rate: a robot for habsom live to hear.
+
+    Each scan goes out as a sensor_msgs/LaserScan (--scan-type range: one sensor_msgs/Range
+    per sonar, frames sonar_0, sonar_1, ...) on --scan-topic, with a nav_msgs/Odometry on
+    --odom-topic before it where the log has positions. It waits --wait-s for a
+    subscriber first, so habsom live may be started second. In two terminals:
+
+        habsom replay data/ros-laserscan/scan_tools_demo_big.bag --to zenoh
+        habsom live --source zenoh --out live.csv --max-results 360
+    """
+    logging.basicConfig(level=logging.WARNING, format="%(name)s: %(message)s")
+    with user_errors():
+        _replay(dict(locals()))
+
+
+def _stop_on_signals() -> threading.Event:
+    """An event Ctrl-C or SIGTERM sets: the replay stops between two scans."""
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda _n, _f: stop.set())
+    return stop
+
+
+def _replay(p: dict[str, Any]) -> None:
+    from habsom.io.formats import ReadOptions
+    from habsom.io.stream import iter_scans
+    from habsom.transports.publish import replay_log
+
+    def say(line: str) -> None:
+        console.print(line, highlight=False)
+
+    bar = Progress(console=console, transient=True)
+    task: list[TaskID] = []
+    last = [time.monotonic()]
+
+    def read(done: int, total: int) -> None:  # a bag tells how far its reading has got
+        if console.is_terminal:
+            if not task:
+                bar.start()
+                task.append(bar.add_task("publishing", total=total))
+            bar.update(task[0], completed=done, total=total)
+
+    def on_scan(n: int, _scan: Any) -> None:
+        if task:
+            bar.update(task[0], description=f"published {n} scans")
+        elif time.monotonic() - last[0] >= LINE_EVERY_S:
+            last[0] = time.monotonic()
+            say(f"published {n} scans")
+
+    options = ReadOptions(topics=tuple(p["topic"] or ()), sectors=p["sectors"], progress=read)
+    stream = iter_scans(p["log"], "auto", options)
+    transport = {
+        "domain_id": p["domain_id"],
+        "interface": p["interface"],
+        "peers": tuple(p["peer"] or ()),
+        "connect": tuple(p["connect"] or ()),
+        "listen": tuple(p["listen"] or ()),
+        "zenoh_mode": p["zenoh_mode"],
+        "distro": p["distro"].value,
+    }
+    if p["wait_s"] > 0:
+        say(
+            f"publishing {p['log']} on {p['to']} once {p['scan_topic']} has a subscriber "
+            f"(waiting up to {p['wait_s']:g} s)"
+        )
+    try:
+        stats = replay_log(
+            stream,
+            p["to"],
+            transport_options=transport,
+            scan_type=p["scan_type"],
+            scan_topic=p["scan_topic"],
+            odom_topic=p["odom_topic"],
+            speed=None if p["fast"] else p["speed"],
+            rate_hz=p["rate_hz"],
+            wait_s=p["wait_s"],
+            max_scans=p["max_scans"],
+            stop=_stop_on_signals(),
+            on_scan=on_scan,
+        )
+    finally:
+        if task:
+            bar.stop()
+    for note in stream.notes:
+        say(f"note: {note}")
+    if p["wait_s"] > 0 and not stats.matched and stats.scans:
+        say(f"note: no subscriber to {p['scan_topic']} in {p['wait_s']:g} s: published anyway")
+    if stats.shortened:
+        say(f"note: {stats.shortened} pauses of the log over 5 s cut to 5 s")
+    if stats.too_close:
+        say(
+            f"note: {stats.too_close} readings of 0 m sent in LaserScans read as invalid "
+            "beams: a sonar log goes as --scan-type range"
+        )
+    say(
+        f"published {stats.scans} scans"
+        + (f" and {stats.odometry} odometry messages" if stats.odometry else "")
+        + f" on {p['scan_topic']} over {p['to']} in {stats.wall_s:.1f} s"
+    )
