@@ -17,20 +17,8 @@ import typer
 from rich.progress import Progress, TaskID
 
 from habsom import defaults
-from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
-from habsom.cli.live import (
-    Connect,
-    Distro,
-    DistroChoice,
-    DomainId,
-    Fast,
-    Interface,
-    Peer,
-    ScanType,
-    Speed,
-    ZenohMode,
-)
+from habsom.cli.live import Distro, DistroChoice, DomainId, Interface, Peer, ScanType, ZenohMode
 
 __all__ = ["replay"]
 
@@ -39,7 +27,35 @@ _JAZZY = DistroChoice(defaults.DISTRO)
 #: Seconds between progress lines when stderr is not a terminal.
 LINE_EVERY_S = 5.0
 
-Log = Annotated[Path, typer.Argument(help="The log to publish: any format habsom reads.")]
+Log = Annotated[
+    Path, typer.Argument(help="The log to publish: any format habsom reads.", metavar="LOG")
+]
+Speed = Annotated[float, typer.Option(help="Publish at the log's recorded rate times this.")]
+Fast = Annotated[
+    bool,
+    typer.Option(
+        "--fast",
+        help="Publish as fast as the transport takes them (ignores --speed); a subscriber "
+        "slower than that drops the oldest waiting scans.",
+    ),
+]
+Beams = Annotated[
+    int,
+    typer.Option(
+        "--sectors",
+        min=1,
+        metavar="N",
+        help="Beams of a published LaserScan: a laser log's scans reduced to N sectors.",
+    ),
+]
+Connect = Annotated[
+    list[str] | None,
+    typer.Option(
+        metavar="ENDPOINT",
+        help="Zenoh: join a router or peer there (default: none, listen instead).",
+        rich_help_panel=_NET,
+    ),
+]
 To = Annotated[
     Literal["dds", "zenoh"],
     typer.Option("--to", help="dds (ROS 2 over Cyclone DDS) or zenoh (rmw_zenoh)."),
@@ -90,7 +106,7 @@ def replay(
     scan_topic: ScanTopicOut = "/scan",
     odom_topic: OdomOut = "/odom",
     topic: ReadTopic = None,
-    sectors: O.Sectors = defaults.SECTORS,
+    sectors: Beams = defaults.SECTORS,
     rate_hz: RateHz = 10.0,
     wait_s: WaitS = 30.0,
     max_scans: MaxScans = None,
@@ -128,7 +144,7 @@ def _stop_on_signals() -> threading.Event:
 def _replay(p: dict[str, Any]) -> None:
     from habsom.io.formats import ReadOptions
     from habsom.io.stream import iter_scans
-    from habsom.transports.publish import replay_log
+    from habsom.transports.publish import check_pace, replay_log
 
     def say(line: str) -> None:
         console.print(line, highlight=False)
@@ -151,6 +167,9 @@ def _replay(p: dict[str, Any]) -> None:
             last[0] = time.monotonic()
             say(f"published {n} scans")
 
+    pace = {"speed": None if p["fast"] else p["speed"], "rate_hz": p["rate_hz"]}
+    pace |= {"wait_s": p["wait_s"], "max_scans": p["max_scans"]}
+    check_pace(**pace)
     options = ReadOptions(topics=tuple(p["topic"] or ()), sectors=p["sectors"], progress=read)
     stream = iter_scans(p["log"], "auto", options)
     transport = {
@@ -175,10 +194,7 @@ def _replay(p: dict[str, Any]) -> None:
             scan_type=p["scan_type"],
             scan_topic=p["scan_topic"],
             odom_topic=p["odom_topic"],
-            speed=None if p["fast"] else p["speed"],
-            rate_hz=p["rate_hz"],
-            wait_s=p["wait_s"],
-            max_scans=p["max_scans"],
+            **pace,
             stop=_stop_on_signals(),
             on_scan=on_scan,
         )
@@ -189,6 +205,8 @@ def _replay(p: dict[str, Any]) -> None:
         say(f"note: {note}")
     if p["wait_s"] > 0 and not stats.matched and stats.scans:
         say(f"note: no subscriber to {p['scan_topic']} in {p['wait_s']:g} s: published anyway")
+    if stats.shift_ns:
+        say("note: the log's clock starts at 0: stamped from this computer's clock instead")
     if stats.shortened:
         say(f"note: {stats.shortened} pauses of the log over 5 s cut to 5 s")
     if stats.too_close:

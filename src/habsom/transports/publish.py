@@ -10,7 +10,8 @@ any ROS 2 node) reads them as it reads a robot.
 
 :func:`replay` paces them at the log's rate (times ``speed``, or as fast as possible),
 after waiting for a subscriber to the scan topic, so that a listener started second does
-not miss the first scans.
+not miss the first scans. Scans keep the log's times in their headers; a log whose clock
+starts at 0 is stamped from this computer's clock (ROS 2 reads a stamp of 0 as none).
 
 What crosses the wire is what ``habsom live`` reads back: the log's readings as the reader
 gives them (a LaserScan already reduced to its sectors, one beam per sector from the
@@ -30,7 +31,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, Protocol
 
 import numpy as np
 
@@ -41,8 +42,10 @@ from habsom.transports._ros import resolve_topic, typestore
 from habsom.transports.base import Transport, TransportError
 
 __all__ = [
+    "Publishing",
     "ReplayStats",
     "ScanPublisher",
+    "check_pace",
     "matched_subscribers",
     "open_robot_transport",
     "replay",
@@ -62,6 +65,20 @@ _FLOAT32_MAX = float(np.finfo(np.float32).max)
 #: (discovery runs both ways; a best-effort reader drops samples of a writer it has not
 #: matched yet).
 SETTLE_S = 0.5
+#: How long the odometry topic may take to be matched after the scan topic was.
+ODOM_GRACE_S = 2.0
+
+
+class Publishing(Protocol):
+    """The side of a transport (:class:`~habsom.transports.base.Transport`) that publishes."""
+
+    def advertise(self, topic: str, msgtype: str) -> None:
+        """Announce that ``msgtype`` messages will be published on ``topic``."""
+        ...
+
+    def publish(self, topic: str, msgtype: str, msg: Any) -> None:
+        """Publish ``msg`` (a ``rosbags`` message object) on ``topic``."""
+        ...
 
 
 def matched_subscribers(transport: Any, topic: str) -> int:
@@ -85,8 +102,9 @@ class ScanPublisher:
 
     Parameters
     ----------
-    transport : Transport
-        An open transport (its publishers are declared here).
+    transport : Publishing
+        An open transport (its publishers are declared here), or anything that has its
+        ``advertise`` and ``publish``.
     scan_type : {"laser", "range"}
         ``sensor_msgs/msg/LaserScan`` per scan, or one ``sensor_msgs/msg/Range`` per sensor.
     scan_topic : str
@@ -104,7 +122,7 @@ class ScanPublisher:
 
     def __init__(
         self,
-        transport: Transport,
+        transport: Publishing,
         *,
         scan_type: ScanType = "laser",
         scan_topic: str = "/scan",
@@ -142,8 +160,8 @@ class ScanPublisher:
         r = np.asarray(scan.values, dtype=np.float32)
         n = r.size
         a = self.angles
-        if a is not None and a.size == n and n > 1:
-            a0, da = float(a[0]), float(a[-1] - a[0]) / (n - 1)
+        if a is not None and a.size == n:
+            a0, da = float(a[0]), float(a[-1] - a[0]) / max(n - 1, 1)
         else:
             a0, da = 0.0, 2 * math.pi / max(n, 1)
         self.too_close += int(np.count_nonzero(r == 0))
@@ -219,18 +237,31 @@ class ScanPublisher:
     def wait_for_subscriber(
         self, timeout_s: float, stop: threading.Event | None = None, poll_s: float = 0.05
     ) -> bool:
-        """Wait up to ``timeout_s`` for a subscription to the scan topic; whether one came."""
-        deadline = time.monotonic() + timeout_s
+        """Wait up to ``timeout_s`` for a subscription to the scan topic; whether one came.
+
+        Once it has come, the odometry topic is given up to :data:`ODOM_GRACE_S` more to be
+        matched too (a listener that wants odometry subscribes both at once; one that does
+        not is not waited for longer), then :data:`SETTLE_S`.
+        """
         stop = stop or threading.Event()
-        while not stop.is_set():
-            if matched_subscribers(self.transport, self.scan_topic) > 0:
-                stop.wait(SETTLE_S)
-                return True
-            left = deadline - time.monotonic()
-            if left <= 0:
-                return False
-            stop.wait(min(poll_s, left))
-        return False
+
+        def matched(topic: str, within: float) -> bool:
+            deadline = time.monotonic() + within
+            while not stop.is_set():
+                if matched_subscribers(self.transport, topic) > 0:
+                    return True
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return False
+                stop.wait(min(poll_s, left))
+            return False
+
+        if not matched(self.scan_topic, timeout_s):
+            return False
+        if self.odom_topic is not None:
+            matched(self.odom_topic, ODOM_GRACE_S)
+        stop.wait(SETTLE_S)
+        return not stop.is_set()
 
 
 @dataclass
@@ -249,6 +280,10 @@ class ReplayStats:
         Pauses of the log longer than ``max_pause_s`` (after ``speed``), cut to it.
     too_close : int
         Readings of 0 m sent in LaserScans (which a consumer reads as invalid beams).
+    shift_ns : int
+        Added to the log's times: a log whose clock starts at 0 or before (ROS 2 reads a
+        stamp of 0 as none) is stamped from this computer's clock at its first scan, the
+        times between its scans kept; 0 for a log of absolute times.
     """
 
     scans: int = 0
@@ -257,11 +292,38 @@ class ReplayStats:
     wall_s: float = 0.0
     shortened: int = 0
     too_close: int = 0
+    shift_ns: int = 0
+
+
+def check_pace(
+    *,
+    speed: float | None = 1.0,
+    rate_hz: float = 10.0,
+    wait_s: float = 30.0,
+    max_pause_s: float = 5.0,
+    max_scans: int | None = None,
+) -> None:
+    """Refuse pacing options :func:`replay` cannot follow (before anything is opened).
+
+    Raises
+    ------
+    ParameterError
+        Naming the option.
+    """
+    if speed is not None and not (isinstance(speed, int | float) and 0 < speed < math.inf):
+        raise ParameterError(f"speed={speed}: a positive factor")
+    for name, value in (("rate_hz", rate_hz), ("max_pause_s", max_pause_s)):
+        if not (isinstance(value, int | float) and 0 < value < math.inf):
+            raise ParameterError(f"{name}={value}: a positive number")
+    if not (isinstance(wait_s, int | float) and 0 <= wait_s < math.inf):
+        raise ParameterError(f"wait_s={wait_s}: a number of seconds, 0 or more")
+    if max_scans is not None and (isinstance(max_scans, bool) or max_scans < 1):
+        raise ParameterError(f"max_scans={max_scans}: a positive number of scans")
 
 
 def replay(
     stream: ScanStream,
-    transport: Transport,
+    transport: Publishing,
     *,
     scan_type: ScanType = "laser",
     scan_topic: str = "/scan",
@@ -275,6 +337,7 @@ def replay(
     stop: threading.Event | None = None,
     on_scan: Callable[[int, Scan], None] | None = None,
     clock: Callable[[], float] = time.monotonic,
+    sleep: Callable[[float], object] | None = None,
 ) -> ReplayStats:
     """Publish a log's scans at its pace, as the robot that recorded it did.
 
@@ -282,7 +345,7 @@ def replay(
     ----------
     stream : ScanStream
         From :func:`habsom.io.stream.iter_scans` (any format ``habsom score`` reads).
-    transport : Transport
+    transport : Publishing
         From :func:`habsom.transports.open_transport`; left open.
     scan_type, scan_topic, odom_topic, distro
         As :class:`ScanPublisher`.
@@ -305,17 +368,14 @@ def replay(
         Set it (a signal handler, another thread) to stop between two scans.
     on_scan : callable, optional
         Called as ``on_scan(n_published, scan)`` after each scan (a progress bar).
+    clock, sleep : callables
+        ``time.monotonic`` and a sleep that ``stop`` ends early, replaceable in tests.
     """
-    if speed is not None and not (isinstance(speed, int | float) and 0 < speed < math.inf):
-        raise ParameterError(f"speed={speed}: a positive factor")
-    for name, value in (("rate_hz", rate_hz), ("max_pause_s", max_pause_s)):
-        if not (isinstance(value, int | float) and 0 < value < math.inf):
-            raise ParameterError(f"{name}={value}: a positive number")
-    if not (isinstance(wait_s, int | float) and 0 <= wait_s < math.inf):
-        raise ParameterError(f"wait_s={wait_s}: a number of seconds, 0 or more")
-    if max_scans is not None and (isinstance(max_scans, bool) or max_scans < 1):
-        raise ParameterError(f"max_scans={max_scans}: a positive number of scans")
+    check_pace(
+        speed=speed, rate_hz=rate_hz, wait_s=wait_s, max_pause_s=max_pause_s, max_scans=max_scans
+    )
     stop = stop or threading.Event()
+    pause = sleep or stop.wait
     publisher: ScanPublisher | None = None
     stats = ReplayStats()
     due = t0 = 0.0
@@ -345,11 +405,15 @@ def replay(
                 stats.shortened += 1
                 gap = max_pause_s
             due += gap
-            if stop.wait(max(0.0, due - clock())):
+            if due > clock():
+                pause(due - clock())
+            if stop.is_set():
                 break
         if scan.stamp_ns is not None:
+            if previous is None and scan.stamp_ns <= 0:  # a clock from 0: ROS reads 0 as none
+                stats.shift_ns = time.time_ns() - scan.stamp_ns
             previous = scan.stamp_ns
-        publisher.publish(scan)
+        publisher.publish(scan, None if scan.stamp_ns is None else scan.stamp_ns + stats.shift_ns)
         stats.scans, stats.odometry = publisher.scans, publisher.odometry
         if on_scan is not None:
             on_scan(stats.scans, scan)
