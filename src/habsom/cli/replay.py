@@ -108,7 +108,7 @@ def replay(
     topic: ReadTopic = None,
     sectors: Beams = defaults.SECTORS,
     rate_hz: RateHz = 10.0,
-    wait_s: WaitS = 30.0,
+    wait_s: WaitS = 60.0,
     max_scans: MaxScans = None,
     domain_id: DomainId = 0,
     interface: Interface = "lo",
@@ -163,6 +163,8 @@ def _replay(p: dict[str, Any]) -> None:
     def on_scan(n: int, _scan: Any) -> None:
         if task:
             bar.update(task[0], description=f"published {n} scans")
+        elif n == 1:
+            last[0] = time.monotonic()  # the wait for a subscriber is over
         elif time.monotonic() - last[0] >= LINE_EVERY_S:
             last[0] = time.monotonic()
             say(f"published {n} scans")
