@@ -199,3 +199,20 @@ def test_the_command_fits_80_columns_and_refuses_an_unknown_transport(tmp_path: 
     log.write_text("sonar_0,sonar_1\n1.0,2.0\n")
     r = runner.invoke(app, ["replay", str(log), "--to", "pigeon"])
     assert r.exit_code == 2 and "pigeon" in r.output
+
+
+def test_a_stop_ends_it_between_two_scans() -> None:
+    import threading
+
+    stop, bus = threading.Event(), Recorder()
+    stats = replay(
+        _stream([T0 + k * S // 100 for k in range(10)]),
+        bus,
+        wait_s=0,
+        stop=stop,
+        on_scan=lambda n, _s: stop.set() if n == 2 else None,
+    )
+    assert stats.scans == 2 and len(bus.sent) == 2
+    stopped = threading.Event()
+    stopped.set()  # before the first scan (Ctrl-C while it waits): nothing is sent
+    assert replay(_stream([T0]), Recorder(), wait_s=0, stop=stopped).wall_s == 0.0

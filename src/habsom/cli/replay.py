@@ -188,6 +188,7 @@ def _replay(p: dict[str, Any]) -> None:
             f"publishing {p['log']} on {p['to']} once {p['scan_topic']} has a subscriber "
             f"(waiting up to {p['wait_s']:g} s)"
         )
+    stop = _stop_on_signals()
     try:
         stats = replay_log(
             stream,
@@ -197,7 +198,7 @@ def _replay(p: dict[str, Any]) -> None:
             scan_topic=p["scan_topic"],
             odom_topic=p["odom_topic"],
             **pace,
-            stop=_stop_on_signals(),
+            stop=stop,
             on_scan=on_scan,
         )
     finally:
@@ -217,7 +218,8 @@ def _replay(p: dict[str, Any]) -> None:
             "beams: a sonar log goes as --scan-type range"
         )
     say(
-        f"published {stats.scans} scans"
+        ("stopped: " if stop.is_set() else "")
+        + f"published {stats.scans} scans"
         + (f" and {stats.odometry} odometry messages" if stats.odometry else "")
         + f" on {p['scan_topic']} over {p['to']} in {stats.wall_s:.1f} s"
     )

@@ -25,7 +25,6 @@ beam: replay a sonar log with ``scan_type="range"``.
 
 from __future__ import annotations
 
-import logging
 import math
 import threading
 import time
@@ -51,8 +50,6 @@ __all__ = [
     "replay",
     "replay_log",
 ]
-
-logger = logging.getLogger("habsom.transports")
 
 LASER = "sensor_msgs/msg/LaserScan"
 RANGE = "sensor_msgs/msg/Range"
@@ -421,6 +418,7 @@ def replay(
             break
     if publisher is not None:
         stats.too_close = publisher.too_close
+    if stats.scans:
         stats.wall_s = clock() - t0
     return stats
 
