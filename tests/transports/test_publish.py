@@ -165,6 +165,9 @@ def test_odometry_goes_before_its_scan_and_only_where_asked() -> None:
     quiet = Recorder()
     replay(_stream([1, 2], xy=True), quiet, wait_s=0, speed=None, odom_topic=None)
     assert [m[:2] for m in quiet.sent] == [("/scan", LASER)] * 2 and len(quiet.advertised) == 1
+    no_poses = Recorder()  # a log without positions: no odometry topic at all
+    replay(_stream([1, 2]), no_poses, wait_s=0, speed=None)
+    assert no_poses.advertised == [("/scan", LASER)]
 
 
 @pytest.mark.parametrize(

@@ -4,9 +4,10 @@
 into ROS 2 messages and publishes them on a transport (:func:`habsom.transports.open_transport`):
 a ``sensor_msgs/msg/LaserScan`` per scan, or, for a sonar ring, one ``sensor_msgs/msg/Range``
 per sonar (frame ``sonar_<i>``, all on one topic, all stamped with the ring's time), and a
-``nav_msgs/msg/Odometry`` before each scan where the log has positions. The transports give
-them ROS 2's topic names, types and type hashes, so ``habsom live --source dds|zenoh`` (or
-any ROS 2 node) reads them as it reads a robot.
+``nav_msgs/msg/Odometry`` before each scan where the log has positions (no odometry topic
+at all for a log without). The transports give them ROS 2's topic names, types and type
+hashes, so ``habsom live --source dds|zenoh`` (or any ROS 2 node) reads them as it reads a
+robot.
 
 :func:`replay` paces them at the log's rate (times ``speed``, or as fast as possible),
 after waiting for a subscriber to the scan topic, so that a listener started second does
@@ -385,7 +386,7 @@ def replay(
                 transport,
                 scan_type=scan_type,
                 scan_topic=scan_topic,
-                odom_topic=odom_topic,
+                odom_topic=odom_topic if scan.xy is not None else None,  # a log with poses
                 angles=stream.angles,
                 distro=distro,
             )
