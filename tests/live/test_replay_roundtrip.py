@@ -109,7 +109,7 @@ def test_a_sonar_ring_log_goes_as_range_rings_with_odometry(tmp_path: Path, link
             args=(iter_scans(log), robot),
             kwargs={"scan_type": "range", "scan_topic": topic, "odom_topic": odom, "speed": 4.0},
         )
-        warm_up()  # compiled before the first ring, as habsom live does: no queue overflow
+        warm_up(dim=rings.shape[1])  # compiled before the first ring: no queue overflow
         sender.start()
 
         quiet = [0.0]

@@ -16,7 +16,7 @@ from typing import Any, Literal
 from habsom import defaults
 from habsom.core.params import Interval, Param, Table, check, check_value
 from habsom.errors import ParameterError
-from habsom.live.runner import LiveStats, ReplaySource, StateKeeper, TransportSource
+from habsom.live.runner import LiveStats, ReplaySource, StateKeeper, TransportSource, warm_up
 from habsom.live.scorer import LiveScorer
 from habsom.pipeline.config import ScoreConfig
 from habsom.sinks import LiveOutputs, Published, Sink
@@ -140,11 +140,10 @@ class Runtime:
 
     def run(self, say: Callable[[str], None] = lambda _line: None) -> LiveStats:
         """Run the loop; a replay with a page keeps it up until a signal; close everything."""
-        from habsom.live.runner import run, stop_on_signals, warm_up
+        from habsom.live.runner import run, stop_on_signals
 
         o = self.options
         try:
-            warm_up(o.config.scoring.model)
             stop = stop_on_signals()
             self.stats = run(
                 self.source,
@@ -275,6 +274,8 @@ def build_runtime(options: LiveOptions) -> Runtime:
     opened: list[Any] = []
     try:
         keeper = StateKeeper(o.state, every_s=o.save_every)
+        # compiled before anything is listened to: no scan waits in a queue meanwhile
+        warm_up(o.config.scoring.model, o.config.read.sectors)
         src, transport = _source(o, opened)
         scorer = LiveScorer(
             lambda dim: stream_model(config, dim),

@@ -230,14 +230,15 @@ class LiveStats:
         }
 
 
-def warm_up(model: str = defaults.MODEL) -> None:
-    """Compile the model's kernels now (numba, a second or more), not on the first scan."""
+def warm_up(model: str = defaults.MODEL, dim: int = defaults.SECTORS) -> None:
+    """Compile the model's kernels for scans of ``dim`` inputs now (numba compiles each
+    length's kernels, a second or more), not on the first scan."""
     from habsom.models.registry import make_model
 
-    m = make_model(model, 2, seed=0)
+    m = make_model(model, dim, seed=0)
     for _ in range(3):
-        m.step(np.zeros(2))
-    m.step(np.zeros(2), learn=False)
+        m.step(np.zeros(dim))
+    m.step(np.zeros(dim), learn=False)
 
 
 def stop_on_signals() -> threading.Event:
