@@ -156,6 +156,15 @@ def check_known(store: Any, msgtype: str, distro: str) -> None:
         )
 
 
+#: Most bytes of payload waiting in one transport's inbox: beyond it the oldest are dropped
+#: (and a payload larger than all of it is refused), so that a flood of huge messages holds
+#: at most this much, whatever their count. A LaserScan of a million beams is 4 MB.
+INBOX_BYTES = 64 * 2**20
+
+#: Malformed payloads logged one by one; after these, every thousandth (all are counted).
+_LOG_FIRST = 100
+
+
 @dataclass
 class _Raw:
     topic: str
@@ -173,28 +182,47 @@ class Inbox:
         Decodes the payloads.
     maxlen : int
         Most payloads waiting; when full, the oldest is dropped and counted.
+    max_bytes : int, default INBOX_BYTES
+        Most payload bytes waiting; beyond it the oldest are dropped and counted, and a
+        payload larger than all of it is refused (counted as malformed).
     """
 
-    def __init__(self, store: Any, maxlen: int) -> None:
+    def __init__(self, store: Any, maxlen: int, max_bytes: int = INBOX_BYTES) -> None:
         if isinstance(maxlen, bool) or not isinstance(maxlen, int) or maxlen < 1:
             raise TransportError(f"queue_size must be a positive integer, got {maxlen!r}")
         self._store = store
         self._queue: deque[_Raw] = deque()
         self._maxlen = maxlen
+        self._max_bytes = max_bytes
+        self._bytes = 0
         self._ready = threading.Condition()
         self.dropped = 0
         self.malformed = 0
         self.received = 0
 
+    @property
+    def queued_bytes(self) -> int:
+        """Payload bytes waiting now."""
+        return self._bytes
+
     def put(self, topic: str, msgtype: str, payload: bytes) -> None:
         """Queue one payload (called from the transport's own threads)."""
+        if len(payload) > self._max_bytes:
+            self.reject(
+                topic,
+                f"a {msgtype} of {len(payload)} bytes, over the limit of {self._max_bytes}",
+            )
+            return
         raw = _Raw(topic, msgtype, time.monotonic_ns(), payload)
         with self._ready:
             self.received += 1
-            if len(self._queue) >= self._maxlen:
-                self._queue.popleft()
+            while self._queue and (
+                len(self._queue) >= self._maxlen or self._bytes + len(payload) > self._max_bytes
+            ):
+                self._bytes -= len(self._queue.popleft().payload)
                 self.dropped += 1
             self._queue.append(raw)
+            self._bytes += len(payload)
             self._ready.notify()
 
     def reject(self, topic: str, why: str) -> None:
@@ -202,7 +230,9 @@ class Inbox:
         with self._ready:
             self.received += 1
             self.malformed += 1
-        logger.warning("skipped a message on %s: %s", topic, why)
+            n = self.malformed
+        if _logged(n):
+            logger.warning("skipped a message on %s%s: %s", topic, _so_far(n), why)
 
     def take(self, timeout: float) -> list[Message]:
         """Decode and return every waiting message, waiting up to ``timeout`` s for one.
@@ -219,6 +249,7 @@ class Inbox:
                 self._ready.wait_for(lambda: bool(self._queue), timeout)
             raws = list(self._queue)
             self._queue.clear()
+            self._bytes = 0
         messages = []
         for raw in raws:
             try:
@@ -226,16 +257,28 @@ class Inbox:
             except Exception as err:  # a hostile payload may fail in any way: never crash
                 with self._ready:
                     self.malformed += 1
-                logger.warning(
-                    "skipped a malformed %s message on %s (%d bytes): %s",
-                    raw.msgtype,
-                    raw.topic,
-                    len(raw.payload),
-                    err,
-                )
+                    n = self.malformed
+                if _logged(n):
+                    logger.warning(
+                        "skipped a malformed %s message on %s (%d bytes)%s: %s",
+                        raw.msgtype,
+                        raw.topic,
+                        len(raw.payload),
+                        _so_far(n),
+                        err,
+                    )
                 continue
             messages.append(Message(raw.topic, raw.msgtype, raw.recv_ns, data))
         return messages
+
+
+def _logged(n: int) -> bool:
+    """Whether the ``n``-th malformed payload is logged (a flood is counted, not all logged)."""
+    return n <= _LOG_FIRST or n % 1000 == 0
+
+
+def _so_far(n: int) -> str:
+    return "" if n < _LOG_FIRST else f" ({n} malformed so far; one in 1000 is logged now)"
 
 
 class RosTransport(ABC):
@@ -254,7 +297,7 @@ class RosTransport(ABC):
         self._sub_qos, self._pub_qos = qos_profiles(subscribe_qos, publish_qos)
         self.distro = distro
         self._store: Any = typestore(distro)
-        self._inbox = Inbox(self._store, queue_size)
+        self._inbox = Inbox(self._store, queue_size, INBOX_BYTES)
         self._lock = threading.Lock()
         self._closed = False
 

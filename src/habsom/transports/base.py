@@ -5,9 +5,9 @@ protocols (DDS, as ``rmw_cyclonedds_cpp`` speaks it, or Zenoh, as ``rmw_zenoh_cp
 it). Messages go in and come out as the objects the ``rosbags`` ROS 2 type store builds,
 so any message type ``rosbags`` knows can be carried.
 
-Received messages wait in one bounded queue per transport: when the reader falls behind,
-the oldest waiting messages are dropped and counted (:attr:`Transport.dropped`), never
-queued without bound. Payloads that do not decode as their declared type are counted
+Received messages wait in one bounded queue per transport, bounded in count and in bytes
+(``habsom.transports._ros.INBOX_BYTES``): when the reader falls behind, the oldest waiting
+messages are dropped and counted (:attr:`Transport.dropped`), never queued without bound. Payloads that do not decode as their declared type are counted
 (:attr:`Transport.malformed` on the concrete transports), logged and skipped.
 """
 
