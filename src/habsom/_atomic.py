@@ -18,8 +18,9 @@ has its target written; the link stays. Temporary files are named
 the rest of the name; where that would pass the folder's limit on a name's length (255
 bytes), ``NAME`` is replaced by a hash of it. A run that was killed leaves one behind, and
 the next write into that folder removes those whose process is gone, whose seal is right
-and which belong to the user running it: a file that merely looks like a temporary is
-kept. A target whose own name passes the limit is refused by :func:`check_target`.
+and which belong to the user running it (a process cleans one folder at most once a
+second, so that writing thousands of files into it stays linear): a file that merely
+looks like a temporary is kept. A target whose own name passes the limit is refused by :func:`check_target`.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ import os
 import re
 import secrets
 import stat
+import time
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -287,6 +289,24 @@ def clean_stale(folder: PathLike) -> list[Path]:
     return removed
 
 
+#: Least seconds between two clean-ups of one folder by one process before a write: a run
+#: that writes thousands of files into one folder (a fleet's results) would otherwise scan
+#: the whole folder at every write (quadratic in its size).
+_CLEAN_EVERY_S = 1.0
+_cleaned: dict[Path, float] = {}  # folder -> when this process last cleaned it
+
+
+def _clean_before_write(folder: Path) -> None:
+    now = time.monotonic()
+    last = _cleaned.get(folder)
+    if last is not None and now - last < _CLEAN_EVERY_S:
+        return
+    if len(_cleaned) >= 1024:  # a process that writes into many folders: forget them all
+        _cleaned.clear()
+    clean_stale(folder)
+    _cleaned[folder] = time.monotonic()
+
+
 @contextmanager
 def atomic_path(target: PathLike) -> Iterator[Path]:
     """A temporary path beside ``target`` (same suffix) that replaces it on success.
@@ -297,7 +317,7 @@ def atomic_path(target: PathLike) -> Iterator[Path]:
     file: ``0o666`` less the umask) and, where the process may, its owner.
     """
     real = check_target(target)
-    clean_stale(real.parent)
+    _clean_before_write(real.parent)
     try:
         old: os.stat_result | None = real.stat()
     except FileNotFoundError:

@@ -19,6 +19,7 @@ __all__ = ["is_fleet", "run_fleet"]
 def run_fleet(specs: Sequence[str], config: ScoreConfig, out_dir: Path, **options: Any) -> None:
     """Score many logs into ``out_dir`` and write the fleet report there (``options``: those
     of :func:`habsom.fleet.run.run_fleet`)."""
+    from habsom.fleet.report import failure_lines
     from habsom.fleet.run import run_fleet as run
 
     bar = Progress(console=console, transient=True)
@@ -42,6 +43,5 @@ def run_fleet(specs: Sequence[str], config: ScoreConfig, out_dir: Path, **option
         f"{idx.n_failed} failed -> {fleet.index_path}; report {report}",
         highlight=False,
     )
-    for e in idx.logs:
-        if e.status == "failed":
-            console.print(f"failed: {e.log}: {e.error}", highlight=False)
+    for line in failure_lines(idx):
+        console.print(line, highlight=False)

@@ -22,10 +22,23 @@ from numpy.typing import NDArray
 from habsom._atomic import atomic_path
 from habsom.fleet.index import FleetIndex, read_index
 
-__all__ = ["QUANTILE", "FleetReport", "LogNovelty", "Segment", "find_segments", "write_report"]
+__all__ = [
+    "MAX_ROWS",
+    "QUANTILE",
+    "FleetReport",
+    "LogNovelty",
+    "Segment",
+    "failure_lines",
+    "find_segments",
+    "write_report",
+]
 
 #: Quantile of the fleet's novelty that a segment's scans lie above.
 QUANTILE = 0.95
+#: Most logs ``fleet.md`` lists one by one in its per-log table, and most failed logs it
+#: lists by name; beyond them it lists the most novel logs and the failures by reason (every
+#: log stays in ``fleet.json`` and ``index.json``).
+MAX_ROWS = 50
 #: Times after this (ns since 1970) are calendar times (2001 on).
 _EPOCH_NS = 10**18
 
@@ -214,19 +227,62 @@ def _markdown(r: FleetReport, *, has_figure: bool) -> str:
             f"{s.peak_novelty:.3f} | {s.mean_novelty:.3f} |"
         )
     lines += ["", "To look at one: " + (r.top[0].foxglove if r.top else "(none)") + ".", ""]
+    rows = r.per_log
+    title = "## Novelty per log"
+    if len(rows) > MAX_ROWS:  # a big fleet: the most novel logs here, every one in fleet.json
+        done = [p for p in rows if p.mean_novelty is not None]
+        rows = sorted(done, key=lambda p: -(p.mean_novelty or 0.0))[:MAX_ROWS]
+        title += f" (the {len(rows)} of highest mean novelty; all {len(r.per_log)} in fleet.json)"
     lines += [
-        "## Novelty per log",
+        title,
         "",
         "| log | status | presentations | mean | peak | above threshold | segments |",
         "|---|---|---|---|---|---|---|",
     ]
-    for p in r.per_log:
+    for p in rows:
         status = p.status if p.error is None else f"failed: {p.error}"
         lines.append(
             f"| `{p.log}` | {status} | {p.presentations} | {_fmt(p.mean_novelty, '.3f')} | "
             f"{_fmt(p.peak_novelty, '.3f')} | {_fmt(p.novel_fraction, '.1%')} | {p.segments} |"
         )
+    if len(r.per_log) > MAX_ROWS and r.logs_failed:
+        lines += ["", f"## Failed logs ({r.logs_failed})", ""]
+        lines += [f"- {line}" for line in _failures(r.per_log, MAX_ROWS)]
     return "\n".join(lines) + "\n"
+
+
+def _reason(log: str, error: str) -> str:
+    """A failure's reason without the log's own path (so that failures group by reason)."""
+    return error.replace(f"{log}: ", "").replace(log, "LOG")
+
+
+def _failures(per_log: list[LogNovelty], limit: int) -> list[str]:
+    """The failed logs one a line, or, past ``limit`` of them, their reasons with a count
+    and the first log of each."""
+    failed = [(p.log, p.error or "failed") for p in per_log if p.status == "failed"]
+    if len(failed) <= limit:
+        return [f"`{log}`: {error}" for log, error in failed]
+    reasons: dict[str, list[str]] = {}
+    for log, error in failed:
+        reasons.setdefault(_reason(log, error), []).append(log)
+    ranked = sorted(reasons.items(), key=lambda kv: -len(kv[1]))
+    out = [f"{len(logs)} logs: {why} (the first: `{logs[0]}`)" for why, logs in ranked[:limit]]
+    if len(ranked) > limit:
+        out.append(f"{len(ranked) - limit} more reasons: every failed log is in index.json")
+    return out
+
+
+def failure_lines(index: FleetIndex, limit: int = 10) -> list[str]:
+    """What a terminal shows of a run's failed logs: one line each up to ``limit``, then one
+    line saying how many more there are and where they are listed."""
+    failed = [e for e in index.logs if e.status == "failed"]
+    lines = [f"failed: {e.log}: {e.error}" for e in failed[:limit]]
+    if len(failed) > limit:
+        lines.append(
+            f"... and {len(failed) - limit} more failed logs: see fleet.md (by reason) "
+            "and index.json (each one)"
+        )
+    return lines
 
 
 def _figure(
