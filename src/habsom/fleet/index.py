@@ -122,8 +122,12 @@ def result_name(log: str, suffix: str = ".csv") -> str:
     return f"{stem}-{tag}{suffix}"
 
 
+#: The folder (in a fleet's out folder) of the logs' entries, one file each.
+ENTRIES = "entries"
+
+
 def _entry_path(out_dir: Path, result: str) -> Path:
-    return out_dir / "entries" / (Path(result).stem + ".json")
+    return out_dir / ENTRIES / (Path(result).stem + ".json")
 
 
 def write_entry(out_dir: Path, entry: LogEntry) -> None:

@@ -12,15 +12,17 @@ import glob
 import os
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from habsom._atomic import clean_stale
 from habsom.errors import MissingExtraError
 from habsom.fleet.index import (
+    ENTRIES,
     SCHEMA_VERSION,
     FleetError,
     FleetIndex,
@@ -48,6 +50,11 @@ __all__ = [
 Progress = Callable[[int, int], None]
 #: Least seconds between two rewrites of ``index.json`` while a run goes on.
 INDEX_EVERY_S = 2.0
+#: Seconds a Dask cluster may have no worker at all before the run stops, saying so (workers
+#: killed and not restarted); what is done is kept and a rerun scores the rest.
+NO_WORKER_S = 60.0
+#: Seconds between two looks at the Dask cluster's workers while waiting for results.
+_LOOK_S = 1.0
 
 
 def expand_paths(
@@ -267,14 +274,27 @@ def score_many(
             executor.submit(score_one, log, config, names[log], str(folder), fp): log
             for log in todo
         }
-        for fut in as_completed(futures):
-            log = futures[fut]
-            try:
-                yield log, fut.result()
-            except Exception as exc:  # the worker died, or the task could not be shipped
-                entry = LogEntry(log, "failed", names[log], fp, error=_one_line(exc))
-                write_entry(folder, entry)
-                yield log, entry
+        pending = set(futures)
+        idle = _NoWorkers(executor)
+        while pending:
+            finished, pending = wait(pending, timeout=_LOOK_S, return_when=FIRST_COMPLETED)
+            if not finished and idle.for_too_long():
+                for fut in pending:
+                    fut.cancel()
+                write_index(folder, index())
+                raise FleetError(
+                    f"the Dask cluster has had no worker for {NO_WORKER_S:g} s (killed and "
+                    f"not restarted): {len(pending)} of {len(logs)} logs not scored; the "
+                    f"{len(entries)} finished are kept, a rerun scores the rest"
+                )
+            for fut in finished:
+                log = futures[fut]
+                try:
+                    yield log, fut.result()
+                except Exception as exc:  # the worker died, or the task could not be shipped
+                    entry = LogEntry(log, "failed", names[log], fp, error=_one_line(exc))
+                    write_entry(folder, entry)
+                    yield log, entry
 
     if progress is not None:
         progress(len(entries), len(logs))
@@ -287,7 +307,35 @@ def score_many(
             write_index(folder, index())
             last = time.monotonic()
     final = index()
-    return FleetRun(final, todo, write_index(folder, final))
+    path = write_index(folder, final)
+    for where in (folder, folder / ENTRIES):  # what a killed worker left half-written
+        clean_stale(where)
+    return FleetRun(final, todo, path)
+
+
+class _NoWorkers:
+    """How long the Dask cluster behind ``executor`` has had no worker (never, for an
+    executor that is not a Dask client's)."""
+
+    def __init__(self, executor: Executor) -> None:
+        self._client = getattr(executor, "_client", None)
+        self._since: float | None = None
+
+    def for_too_long(self) -> bool:
+        """Whether the cluster has had no worker for :data:`NO_WORKER_S` seconds now."""
+        if self._client is None:
+            return False
+        try:
+            n = len(self._client.nthreads())
+        except Exception:  # the scheduler itself is gone: its own errors will say so
+            return False
+        now = time.monotonic()
+        if n:
+            self._since = None
+            return False
+        if self._since is None:
+            self._since = now
+        return now - self._since >= NO_WORKER_S
 
 
 def is_fleet(specs: Sequence[str], out: Path | None = None) -> bool:
