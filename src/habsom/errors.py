@@ -26,6 +26,7 @@ __all__ = [
     "ModelNotAvailableError",
     "ParameterError",
     "StateFileError",
+    "TimeWarning",
 ]
 
 
@@ -72,3 +73,9 @@ class MissingExtraError(HabsomError, ImportError):
         """The error for ``what`` (which says what needs which package), with the
         ``pip install 'habsom[extra]'`` line that cures it."""
         return cls(f"{what}: pip install 'habsom[{extra}]'")
+
+
+class TimeWarning(UserWarning):
+    """A log's times are broken: they wrap, run backwards, stand still or are not numbers.
+
+    Issued once per kind and log (:mod:`habsom.io.times`); the log is read all the same."""

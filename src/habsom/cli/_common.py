@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib
 import re
+import warnings
 from collections.abc import Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -160,6 +161,26 @@ def _say(exc: BaseException) -> None:
     console.print(f"[bold red]error:[/] {escape(text)}", highlight=False, soft_wrap=True)
 
 
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: Any = None,
+    line: str | None = None,
+) -> None:
+    """habsom's own warnings (broken times, a full model) as one ``warning: ...`` line;
+    any other as Python shows it."""
+    if not category.__module__.startswith("habsom"):
+        _python_showwarning(message, category, filename, lineno, file, line)
+        return
+    text = as_flags(str(message), flags(_command_params()))
+    console.print(f"[yellow]warning:[/] {escape(text)}", highlight=False, soft_wrap=True)
+
+
+_python_showwarning = warnings.showwarning
+
+
 def _third_party(exc: ModuleNotFoundError) -> bool:
     return bool(exc.name) and str(exc.name).partition(".")[0] != "habsom"
 
@@ -171,10 +192,12 @@ def user_errors() -> Iterator[None]:
 
     Anything else is a bug and keeps its traceback; only a third-party module that is not
     installed (an optional dependency imported where habsom does not check for it) is reported
-    in one line too.
+    in one line too. habsom's own warnings are shown as one ``warning: ...`` line each.
     """
     try:
-        yield
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            yield
     except (HabsomError, OSError) as exc:
         _say(exc)
         raise typer.Exit(2) from None

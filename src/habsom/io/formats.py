@@ -20,7 +20,15 @@ from habsom import defaults
 from habsom.errors import InputError, MissingExtraError
 from habsom.io.log import Kind, ScanLog
 
-__all__ = ["FORMATS", "ReadOptions", "Reader", "detect_format", "guarded", "read_log"]
+__all__ = [
+    "FORMATS",
+    "ReadOptions",
+    "Reader",
+    "detect_format",
+    "guarded",
+    "read_checked",
+    "read_log",
+]
 
 T = TypeVar("T")
 
@@ -139,14 +147,28 @@ def read_log(
     InputError
         Missing, malformed or truncated input, or a stream, with the file named, never a
         bare traceback.
+
+    Warns
+    -----
+    TimeWarning
+        Once per kind of broken time the log holds (:mod:`habsom.io.times`).
     """
     from habsom.io.files import check_input
 
     p = check_input(path)
     name = detect_format(p) if fmt == "auto" else fmt
+    return read_checked(p, name, options or ReadOptions())
+
+
+def read_checked(path: Path, name: str, options: ReadOptions) -> ScanLog:
+    """The whole log read by the reader ``name``, its times checked: one
+    :class:`~habsom.errors.TimeWarning` per kind of broken time (:mod:`habsom.io.times`)."""
+    from habsom.io.times import check_times
+
     reader = _reader(name)
-    opts = options or ReadOptions()
-    return guarded(p, name, lambda: reader.read(p, opts))
+    log = guarded(path, name, lambda: reader.read(path, options))
+    check_times(log.stamp_ns, path.name, non_finite=log.non_finite_times)
+    return log
 
 
 def guarded(path: Path, name: str, work: Callable[[], T]) -> T:

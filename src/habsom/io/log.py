@@ -37,6 +37,9 @@ class ScanLog:
         Non-numeric per-scan columns (a class label, say).
     notes : list of str
         What the reader had to assume or repair, for the user to see.
+    non_finite_times : int
+        Times the reader found not finite (NaN, infinite) and filled in (each such scan
+        takes the time before it: :func:`habsom.io.times.fill_non_finite`).
     """
 
     values: NDArray[np.float64]
@@ -47,6 +50,7 @@ class ScanLog:
     distance_m: NDArray[np.float64] | None = None
     labels: dict[str, list[str]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    non_finite_times: int = 0
 
     def __post_init__(self) -> None:
         if self.values.ndim != 2:

@@ -62,6 +62,9 @@ class ScanStream:
     notes : list of str
     labels : dict of str to list of str
         Per-scan non-numeric columns, where the source is a table read whole.
+    times_checked : bool
+        The reader checks the times itself (:mod:`habsom.io.times`), so
+        :func:`iter_scans` does not check them again.
     """
 
     scans: Iterator[Scan]
@@ -69,6 +72,7 @@ class ScanStream:
     angles: NDArray[np.float64] | None = None
     notes: list[str] = field(default_factory=list)
     labels: dict[str, list[str]] = field(default_factory=dict)
+    times_checked: bool = False
     _close: Callable[[], None] | None = None
 
     def __iter__(self) -> Iterator[Scan]:
@@ -148,10 +152,12 @@ def iter_scans(
 
     A format module with an ``iter_scans(path, options)`` streams from the file (ROS bags
     and MCAP: one message at a time); the others are read whole and then yielded row by
-    row. Errors are those of :func:`habsom.io.read_log`.
+    row. Errors are those of :func:`habsom.io.read_log`, and so are the warnings of broken
+    time (:mod:`habsom.io.times`); a streamed log's come once it is read to its end.
     """
     from habsom.io.files import check_input
-    from habsom.io.formats import ReadOptions, _reader, detect_format, guarded
+    from habsom.io.formats import ReadOptions, _reader, detect_format, guarded, read_checked
+    from habsom.io.times import TimeCheck
 
     p = check_input(path)  # a stream is refused before anything is opened
     name = detect_format(p) if fmt == "auto" else fmt
@@ -159,16 +165,21 @@ def iter_scans(
     reader = _reader(name)
     streaming = getattr(reader, "iter_scans", None)
     if streaming is None:
-        return log_scans(guarded(p, name, lambda: reader.read(p, opts)))
+        return log_scans(read_checked(p, name, opts))
     stream: ScanStream = guarded(p, name, lambda: streaming(p, opts))
     inner = stream.scans
+    times = TimeCheck()
 
     def checked() -> Iterator[Scan]:
         it = iter(inner)
         while True:
             got = guarded(p, name, lambda: next(it, None))
             if got is None:
+                if not stream.times_checked:
+                    times.warn(p.name)  # once the whole log is read
                 return
+            if got.stamp_ns is not None and not stream.times_checked:
+                times.add(got.stamp_ns)
             yield got
 
     stream.scans = checked()  # the same object: the reader fills in angles and notes

@@ -411,7 +411,7 @@ def _measured(source: Path, config: ScoreConfig, rows: int) -> tuple[float | Non
     last: int | None = None
     first_s = last_s = None
     count = 0
-    for log in iter_blocks(source, config.read, rows):
+    for log in iter_blocks(source, config.read, rows, check_times=False):  # warned on scoring
         s = path.of(log)
         idx, _ = presenter.block(np.zeros((len(log.values), 0)), s)
         count += len(idx)
