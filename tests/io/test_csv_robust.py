@@ -76,7 +76,7 @@ def test_duplicate_header_names_are_refused(tmp_path: Path) -> None:
         read_csv(p)
 
 
-@pytest.mark.parametrize("bad", ["inf", "1e300", "-1e300", "nan", ""])
+@pytest.mark.parametrize("bad", ["1e300", "-1e300"])
 def test_times_must_be_finite_seconds(tmp_path: Path, bad: str) -> None:
     p = _standard(tmp_path)
     lines = p.read_text().splitlines()
@@ -86,6 +86,24 @@ def test_times_must_be_finite_seconds(tmp_path: Path, bad: str) -> None:
     p.write_text("\n".join(lines) + "\n")
     with pytest.raises(InputError, match=r"line 6, column 'time_s': .* is not a time in seconds"):
         read_log(p)
+
+
+@pytest.mark.parametrize("bad", ["inf", "-inf", "nan", ""])
+def test_a_non_finite_time_takes_the_time_before_it_with_a_warning(
+    tmp_path: Path, bad: str
+) -> None:
+    from habsom.errors import TimeWarning
+
+    p = _standard(tmp_path)
+    lines = p.read_text().splitlines()
+    cells = lines[5].split(",")
+    cells[0] = bad
+    lines[5] = ",".join(cells)
+    p.write_text("\n".join(lines) + "\n")
+    with pytest.warns(TimeWarning, match="1 of .* times are not finite"):
+        log = read_log(p)
+    assert log.stamp_ns is not None and log.stamp_ns[4] == log.stamp_ns[3]
+    assert log.non_finite_times == 1
 
 
 def test_inputs_outside_zero_one_are_refused(tmp_path: Path) -> None:

@@ -16,7 +16,9 @@ One message per line, fields separated by spaces, ``#`` starting a comment. The 
 
 Other messages (``PARAM``, ``SYNC``, ``TRUEPOS``, ``RAWLASER*``, ...) are skipped. Angles are
 radians, distances metres, times seconds. A reading of 0 or less, or at or beyond the laser's
-maximum range (80 m where the line does not say), is no echo.
+maximum range (80 m where the line does not say), is no echo. A time that is not a number
+(``nan``, ``inf``) takes the time of the line of the same message before it, and is counted
+(:mod:`habsom.io.times` warns about it); any other field must be a finite number.
 
 :func:`read_carmen` gives every laser message and the odometry as arrays, beams and all;
 :data:`READER` (format ``"carmen"`` of :func:`habsom.io.read_log`) reduces one laser's scans
@@ -40,6 +42,7 @@ from habsom.io.formats import ReadOptions
 from habsom.io.log import ScanLog
 from habsom.io.rings import sector_angles, sectors
 from habsom.io.sniff import SNIFF_CHARS
+from habsom.io.times import fill_missing_ns
 
 __all__ = [
     "LASER_MESSAGES",
@@ -74,7 +77,7 @@ class LaserLine:
     max_range: float
     laser_pose: tuple[float, float, float]
     robot_pose: tuple[float, float, float]
-    stamp_ns: int
+    stamp_ns: int | None  # None: the time is not a number (nan, inf)
     line: int
 
 
@@ -85,7 +88,7 @@ class OdometryLine:
     pose: tuple[float, float, float]
     tv: float
     rv: float
-    stamp_ns: int
+    stamp_ns: int | None
     line: int
 
 
@@ -105,7 +108,10 @@ class CarmenLaser:
     laser_pose, robot_pose : ndarray of float64, shape (n_scans, 3)
         ``x`` (m), ``y`` (m), ``theta`` (rad) of the laser and of the robot's odometry.
     stamp_ns : ndarray of int64, shape (n_scans,)
-        The ``ipc_timestamp`` of each line (ns, read exactly from its decimal digits).
+        The ``ipc_timestamp`` of each line (ns, read exactly from its decimal digits); one
+        that is not a number (``nan``, ``inf``) takes the time of the line before it.
+    non_finite_times : int
+        How many ``ipc_timestamp`` fields were not a number.
     """
 
     message: LaserMessage
@@ -115,6 +121,7 @@ class CarmenLaser:
     laser_pose: NDArray[np.float64]
     robot_pose: NDArray[np.float64]
     stamp_ns: NDArray[np.int64]
+    non_finite_times: int = 0
 
 
 @dataclass(frozen=True)
@@ -209,9 +216,12 @@ class _Fields:
     def pose(self, what: str) -> tuple[float, float, float]:
         return (self.number(f"{what} x"), self.number(f"{what} y"), self.number(f"{what} theta"))
 
-    def stamp(self) -> int:
+    def stamp(self) -> int | None:
+        """The ``ipc_timestamp`` (ns), or ``None`` where it is ``nan`` or infinite."""
         tok = self._take("ipc_timestamp")
         try:
+            if not np.isfinite(float(tok)):
+                return None
             return parse_stamp_ns(tok)
         except ValueError:
             raise InputError(
@@ -316,7 +326,7 @@ def read_carmen(path: str | os.PathLike[str]) -> CarmenLog:
             np.array([o.pose for o in odom]),
             np.array([o.tv for o in odom]),
             np.array([o.rv for o in odom]),
-            np.array([o.stamp_ns for o in odom], dtype=np.int64),
+            fill_missing_ns([o.stamp_ns for o in odom])[0],
         )
         if odom
         else None,
@@ -326,6 +336,7 @@ def read_carmen(path: str | os.PathLike[str]) -> CarmenLog:
 def _stack(recs: list[LaserLine]) -> CarmenLaser:
     first = recs[0]
     n = len(first.ranges)
+    stamps, missing = fill_missing_ns([r.stamp_ns for r in recs])
     return CarmenLaser(
         first.message,
         np.array([r.ranges for r in recs]).reshape(len(recs), n),
@@ -333,7 +344,8 @@ def _stack(recs: list[LaserLine]) -> CarmenLaser:
         min(r.max_range for r in recs),
         np.array([r.laser_pose for r in recs]),
         np.array([r.robot_pose for r in recs]),
-        np.array([r.stamp_ns for r in recs], dtype=np.int64),
+        stamps,
+        missing,
     )
 
 
@@ -397,6 +409,7 @@ class _CarmenReader:
             stamp_ns=laser.stamp_ns,
             xy=laser.robot_pose[:, :2].copy(),
             notes=notes,
+            non_finite_times=laser.non_finite_times,
         )
 
 

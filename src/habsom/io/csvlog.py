@@ -38,6 +38,7 @@ from habsom.errors import InputError
 from habsom.io.csv import BLOCK_ROWS, Table, iter_tables, read_csv, short_columns
 from habsom.io.formats import ReadOptions
 from habsom.io.log import Kind, ScanLog
+from habsom.io.times import TimeCheck, fill_non_finite
 
 if TYPE_CHECKING:
     from habsom.io.stream import ScanStream
@@ -144,6 +145,7 @@ class ColumnMap:
         self.distance = distance
         self.notes = notes
         self.no_echo = 0
+        self._last_time: float | None = None  # the last time read, for a non-finite one
 
     def log(self, table: Table) -> ScanLog:
         """The scans of one block of the table."""
@@ -162,22 +164,35 @@ class ColumnMap:
                     "ranges in metres name the columns range_* or sonar_*, or read them as "
                     "ranges: kind='ranges'"
                 )
-        stamp = None
+        stamp, filled = None, 0
         if self.time is not None:
-            t = self._finite(table, self.time, "a time in seconds", limit=_MAX_TIME_S)
+            t, filled = fill_non_finite(table.column(self.time), self._last_time)
+            t = self._finite(table, t, self.time, "a time in seconds", limit=_MAX_TIME_S)
             stamp = np.round(t * 1e9).astype(np.int64)
+            self._last_time = float(t[-1]) if len(t) else self._last_time
         xy = None
         if self.xy is not None:
-            xy = np.column_stack([self._finite(table, c, "a position in metres") for c in self.xy])
-        dist = self._finite(table, self.distance, "a distance in metres") if self.distance else None
+            xy = np.column_stack(
+                [self._finite(table, table.column(c), c, "a position in metres") for c in self.xy]
+            )
+        dist = (
+            self._finite(table, table.column(self.distance), self.distance, "a distance in metres")
+            if self.distance
+            else None
+        )
         return ScanLog(
-            values, self.kind, stamp_ns=stamp, xy=xy, distance_m=dist, labels=table.labels
+            values,
+            self.kind,
+            stamp_ns=stamp,
+            xy=xy,
+            distance_m=dist,
+            labels=table.labels,
+            non_finite_times=filled,
         )
 
     def _finite(
-        self, table: Table, name: str, what: str, limit: float = np.inf
+        self, table: Table, v: NDArray[np.float64], name: str, what: str, limit: float = np.inf
     ) -> NDArray[np.float64]:
-        v = table.column(name)
         bad = ~(np.abs(v) <= limit) if np.isfinite(limit) else ~np.isfinite(v)
         if bad.any():
             k = int(np.argmax(bad))
@@ -281,25 +296,36 @@ def table_to_log(table: Table, source: Path, kind: Kind | None = None) -> ScanLo
 
 
 def iter_blocks(
-    path: str | os.PathLike[str], options: ReadOptions | None = None, rows: int = BLOCK_ROWS
+    path: str | os.PathLike[str],
+    options: ReadOptions | None = None,
+    rows: int = BLOCK_ROWS,
+    *,
+    check_times: bool = True,
 ) -> Iterator[ScanLog]:
     """A CSV log in blocks of at most ``rows`` scans, read with flat memory.
 
     The columns are mapped from the first block; each block is a :class:`ScanLog` of its
-    own rows. The notes of the whole file come with the last block.
+    own rows. The notes of the whole file come with the last block, and with it (unless
+    ``check_times`` is false: a second pass over a file) a
+    :class:`~habsom.errors.TimeWarning` per kind of broken time (:mod:`habsom.io.times`).
     """
     p = Path(path)
     opts = options or ReadOptions()
     cmap: ColumnMap | None = None
     pending: ScanLog | None = None
+    times = TimeCheck()
     for table in iter_tables(p, rows):
         if cmap is None:
             cmap = map_columns(table, p, opts)
         if pending is not None:
             yield pending
         pending = cmap.log(table)
+        if pending.stamp_ns is not None:
+            times.extend(pending.stamp_ns, non_finite=pending.non_finite_times)
     assert pending is not None and cmap is not None  # iter_tables yields at least one block
     pending.notes = cmap.final_notes()
+    if check_times:
+        times.warn(p.name)
     yield pending
 
 
@@ -316,7 +342,7 @@ class _CsvReader:
 
         blocks = iter_blocks(path, options)
         first = next(blocks)  # maps the columns (and fails) now, not at the first scan
-        stream = ScanStream(iter(()), first.kind, notes=list(first.notes))
+        stream = ScanStream(iter(()), first.kind, notes=list(first.notes), times_checked=True)
 
         def scans() -> Iterator[Scan]:
             for block in itertools.chain([first], blocks):
@@ -336,7 +362,7 @@ class _CsvReader:
     def read(self, path: Path, options: ReadOptions) -> ScanLog:
         table = read_csv(path)
         cmap = map_columns(table, path, options)
-        log = cmap.log(table)
+        log = cmap.log(table)  # its times are checked by read_log
         log.notes = cmap.final_notes()
         return log
 
