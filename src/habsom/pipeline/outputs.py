@@ -101,15 +101,23 @@ def _plot(
     dist: NDArray[np.float64] | None,
     novelty: NDArray[np.float64],
 ) -> None:
-    """Novelty over distance, else time, else presentation; written atomically."""
+    """Novelty over distance, else time, else presentation; written atomically.
+
+    Times that wrap, step back or stand still (:mod:`habsom.io.times`) make no axis: the
+    plot is then over presentations, and its label says why."""
     from habsom._atomic import atomic_path
+    from habsom.io.times import TimeCheck
     from habsom.viz.figures import plot_novelty
 
+    x, xlabel = np.arange(len(novelty), dtype=np.float64), "presentation"
     if dist is not None:
         x, xlabel = dist, "distance travelled (m)"
-    elif stamp is not None:
-        x, xlabel = (stamp - stamp[0]).astype(np.float64) / 1e9, "time (s)"
-    else:
-        x, xlabel = np.arange(len(novelty), dtype=np.float64), "presentation"
+    elif stamp is not None and len(stamp):
+        times = TimeCheck()
+        times.extend(stamp)
+        if times.ordered:
+            x, xlabel = (stamp - stamp[0]).astype(np.float64) / 1e9, "time (s)"
+        else:
+            xlabel = "presentation (the log's times wrap, step back or stand still)"
     with atomic_path(path) as tmp:
         plot_novelty(tmp, [(f"novelty of {title}", novelty)], x=x, xlabel=xlabel)
