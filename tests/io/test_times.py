@@ -101,13 +101,15 @@ def _bag_stamps(kind: str) -> list[int]:
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.integers(1, 10**12), min_size=0, max_size=60), st.integers(-(10**15), 10**15))
+@given(
+    # steps from 1 ns to 2000 s: shorter than the shortest wrap recognised (2**31 us, 2147 s)
+    st.lists(st.integers(1, 2 * 10**12), min_size=0, max_size=60),
+    st.integers(-(10**18), 10**18),
+)
 def test_strictly_increasing_times_never_warn(steps: list[int], start: int) -> None:
     t = start + np.cumsum(np.array([0, *steps], dtype=np.int64))
-    big = np.abs(np.diff(t).astype(np.float64)) > 2**31 * 1e3 * 0.99  # a step a wrap's size
-    if big.any():
-        return  # a step as long as a counter's period reads as a wrap, by design
     assert _warned(lambda: check_times(t, "x")) == []
+    assert check_times(t, "x").clean
 
 
 @settings(max_examples=80, deadline=None)

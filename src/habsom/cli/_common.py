@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib
 import re
 import warnings
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
@@ -22,7 +22,7 @@ import typer
 from rich.console import Console
 from rich.markup import escape
 
-from habsom.errors import HabsomError
+from habsom.errors import HabsomError, TimeWarning
 
 __all__ = [
     "LIBRARY_NAMES",
@@ -161,24 +161,26 @@ def _say(exc: BaseException) -> None:
     console.print(f"[bold red]error:[/] {escape(text)}", highlight=False, soft_wrap=True)
 
 
-def _show_warning(
-    message: Warning | str,
-    category: type[Warning],
-    filename: str,
-    lineno: int,
-    file: Any = None,
-    line: str | None = None,
-) -> None:
-    """habsom's own warnings (broken times, a full model) as one ``warning: ...`` line;
-    any other as Python shows it."""
-    if not category.__module__.startswith("habsom"):
-        _python_showwarning(message, category, filename, lineno, file, line)
-        return
-    text = as_flags(str(message), flags(_command_params()))
-    console.print(f"[yellow]warning:[/] {escape(text)}", highlight=False, soft_wrap=True)
+def _shown_warnings(previous: Callable[..., None]) -> Callable[..., None]:
+    """A ``warnings.showwarning`` that says a log's broken times
+    (:class:`~habsom.errors.TimeWarning`) as one ``warning: ...`` line and passes any other
+    warning to ``previous`` (Python's display, or a caller's record of them)."""
 
+    def show(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: Any = None,
+        line: str | None = None,
+    ) -> None:
+        if not issubclass(category, TimeWarning):
+            previous(message, category, filename, lineno, file, line)
+            return
+        text = as_flags(str(message), flags(_command_params()))
+        console.print(f"[yellow]warning:[/] {escape(text)}", highlight=False, soft_wrap=True)
 
-_python_showwarning = warnings.showwarning
+    return show
 
 
 def _third_party(exc: ModuleNotFoundError) -> bool:
@@ -192,11 +194,11 @@ def user_errors() -> Iterator[None]:
 
     Anything else is a bug and keeps its traceback; only a third-party module that is not
     installed (an optional dependency imported where habsom does not check for it) is reported
-    in one line too. habsom's own warnings are shown as one ``warning: ...`` line each.
+    in one line too. A log's broken times are said as one ``warning: ...`` line each.
     """
     try:
         with warnings.catch_warnings():
-            warnings.showwarning = _show_warning
+            warnings.showwarning = _shown_warnings(warnings.showwarning)
             yield
     except (HabsomError, OSError) as exc:
         _say(exc)
