@@ -100,6 +100,7 @@ Argv = Callable[[Path, Path, Path], list[str]]
 
 COMMANDS: dict[str, Argv] = {
     "score": lambda log, _mcap, d: ["score", str(log), "--out", str(d / "o.csv")],
+    "fleet": lambda log, _mcap, d: ["score", str(log), str(log), "--out", str(d / "fleet")],
     "live": lambda log, _mcap, d: ["live", str(log), "--fast", "--out", str(d / "o.csv")],
     "live-paced": lambda log, _mcap, d: ["live", str(log), "--out", str(d / "o.csv")],
     "view": lambda _log, mcap, _d: ["view", str(mcap), "--port", "0"],
@@ -114,6 +115,7 @@ HUGE = "99999999999999999999"
 #: (command, flag, values refused, what the message says the flag must be).
 OPTIONS: list[tuple[str, str, list[str], str]] = [
     ("score", "--seed", ["-1"], "at least 0"),
+    ("fleet", "--workers", [HUGE, "1025"], "in [1, 1024]"),
     ("live", "--speed", ["nan", "inf", "-1", "0", "1e309"], "above 0"),
     ("live-paced", "--speed", ["inf", "nan", "-inf"], "above 0"),
     ("live", "--duration-s", ["nan", "-5", "0", "inf", "1e309"], "above 0"),

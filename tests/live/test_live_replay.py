@@ -18,7 +18,7 @@ from habsom._atomic import _temp_name
 from habsom.io import read_csv
 from habsom.io.stream import iter_scans
 from habsom.live import LiveScorer
-from habsom.live.runner import ReplaySource, StateKeeper, run
+from habsom.live.runner import MAX_PAUSE_S, ReplaySource, StateKeeper, run
 from habsom.pipeline import ScoreConfig
 from tests.live.helpers import habsom_cmd, laser_scans, odometry, start_live, wait_until
 
@@ -63,6 +63,29 @@ def test_replay_is_paced_at_the_recorded_rate() -> None:
     assert stats.results == 360
     # 360 scans at 10 Hz span 35.8 s; at 4x speed the replay takes a quarter of that
     assert clock[0] == pytest.approx(35.8 / 4, rel=0.01)
+
+
+def test_a_replay_cuts_long_pauses_and_sends_steps_back_at_once(tmp_path: Path) -> None:
+    # times 0, 0.1, a wrapped 32-bit counter's jump (2^32 s), then back to 0.3, 0.4
+    times = [0.0, 0.1, 2.0**32, 0.3, 0.4]
+    log = tmp_path / "wrapped.csv"
+    rows = [f"{t!r}," + ",".join(["1.5"] * 16) for t in times]
+    log.write_text("time_s," + ",".join(f"range_{i}" for i in range(16)) + "\n" + "\n".join(rows))
+    clock = [0.0]
+    released: list[float] = []
+
+    def sleep(dt: float) -> None:
+        clock[0] += dt
+
+    stream = iter_scans(log)
+    src = ReplaySource(stream, speed=1.0, clock=lambda: clock[0], sleep=sleep)
+    while not src.exhausted:
+        if src.receive(0.5):
+            released.append(clock[0])
+    assert len(released) == 5
+    steps = np.diff(released)
+    # the pause is cut to MAX_PAUSE_S, the step back goes at once, the rest at the log's pace
+    np.testing.assert_allclose(steps, [0.1, MAX_PAUSE_S, 0.0, 0.1], atol=1e-9)
 
 
 def test_sigkill_then_restart_goes_on_from_the_last_save(tmp_path: Path) -> None:

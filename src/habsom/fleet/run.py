@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from habsom._atomic import clean_stale
+from habsom.core.params import Interval, Param, check_value
 from habsom.errors import MissingExtraError
 from habsom.fleet.index import (
     ENTRIES,
@@ -53,6 +54,12 @@ INDEX_EVERY_S = 2.0
 #: Seconds a Dask cluster may have no worker at all before the run stops, saying so (workers
 #: killed and not restarted); what is done is kept and a rerun scores the rest.
 NO_WORKER_S = 60.0
+#: Most processes a fleet run starts on this machine (a local pool or a local Dask cluster).
+MAX_WORKERS = 1024
+#: The fleet's own options, checked before any worker starts.
+FLEET_PARAMS = (
+    Param("workers", "processes (None: one per core)", (Interval(int, 1, MAX_WORKERS),)),
+)
 #: Seconds between two looks at the Dask cluster's workers while waiting for results.
 _LOOK_S = 1.0
 
@@ -376,7 +383,10 @@ def executor_for(
     dask: bool = False, scheduler: str | None = None, workers: int | None = None
 ) -> Iterator[Executor | None]:
     """The executor of a fleet run: a Dask scheduler's, a local Dask cluster's, a process
-    pool of ``workers`` (default: one per core), or ``None`` (this process) for one worker."""
+    pool of ``workers`` (default: one per core; at most :data:`MAX_WORKERS`), or ``None``
+    (this process) for one worker."""
+    if workers is not None:
+        check_value(FLEET_PARAMS[0], workers)
     if dask or scheduler:
         try:
             from distributed import Client

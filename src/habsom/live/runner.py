@@ -50,6 +50,11 @@ logger = logging.getLogger("habsom.live")
 _SCHEMA = Schema(has_time=True, has_distance=False)
 
 
+#: The longest a replay waits between two scans (s, after ``speed``): a longer pause of the
+#: log, or a jump of a wrapped clock, is cut to it.
+MAX_PAUSE_S = 5.0
+
+
 class ReplaySource:
     """A log's scans, released at their recorded pace times ``speed``.
 
@@ -59,7 +64,8 @@ class ReplaySource:
         From :func:`habsom.io.stream.iter_scans`.
     speed : float, optional
         1: real time; 2: twice as fast; ``None``: as fast as possible. A log without
-        times is replayed as fast as possible.
+        times is replayed as fast as possible; a step back in time goes at once, a pause
+        longer than :data:`MAX_PAUSE_S` (a wrapped clock's jump) is cut to it.
     clock, sleep : callables
         ``time.monotonic`` and ``time.sleep``, replaceable in tests.
     """
@@ -98,13 +104,17 @@ class ReplaySource:
             now = self.clock()
             if self._t0 is None:
                 self._t0 = (now, scan.stamp_ns)
-            due = self._t0[0] + (scan.stamp_ns - self._t0[1]) / 1e9 / self.speed
+            last_due, last_ns = self._t0  # the scan released last
+            # a step back goes at once, a pause (a wrapped clock, say) at most MAX_PAUSE_S
+            step = min(max((scan.stamp_ns - last_ns) / 1e9 / self.speed, 0.0), MAX_PAUSE_S)
+            due = last_due + step
             if due - now > timeout:
                 self.sleep(timeout)
                 self._next = scan
                 return []
             if due > now:
                 self.sleep(due - now)
+            self._t0 = (due, scan.stamp_ns)
         return [scan]
 
     def close(self) -> None:
