@@ -15,6 +15,7 @@ import pytest
 
 from habsom import NoveltyFilter
 from habsom._atomic import _temp_name
+from habsom.errors import TimeWarning
 from habsom.io import read_csv
 from habsom.io.stream import iter_scans
 from habsom.live import LiveScorer
@@ -77,11 +78,11 @@ def test_a_replay_cuts_long_pauses_and_sends_steps_back_at_once(tmp_path: Path) 
     def sleep(dt: float) -> None:
         clock[0] += dt
 
-    stream = iter_scans(log)
-    src = ReplaySource(stream, speed=1.0, clock=lambda: clock[0], sleep=sleep)
-    while not src.exhausted:
-        if src.receive(0.5):
-            released.append(clock[0])
+    with pytest.warns(TimeWarning, match="wrapped time"):  # the log's broken clock is said
+        src = ReplaySource(iter_scans(log), speed=1.0, clock=lambda: clock[0], sleep=sleep)
+        while not src.exhausted:
+            if src.receive(0.5):
+                released.append(clock[0])
     assert len(released) == 5
     steps = np.diff(released)
     # the pause is cut to MAX_PAUSE_S, the step back goes at once, the rest at the log's pace
