@@ -7,8 +7,6 @@ shows the progress and says what was sent.
 from __future__ import annotations
 
 import logging
-import signal
-import threading
 import time
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -133,46 +131,51 @@ def replay(
         _replay(dict(locals()))
 
 
-def _stop_on_signals() -> threading.Event:
-    """An event Ctrl-C or SIGTERM sets: the replay stops between two scans."""
-    stop = threading.Event()
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda _n, _f: stop.set())
-    return stop
+def _say(line: str) -> None:
+    console.print(line, highlight=False)
+
+
+class _Shown:
+    """The replay's progress: a bar on a terminal (a bag tells how far its reading has
+    got), else a line every few seconds."""
+
+    def __init__(self) -> None:
+        self.bar = Progress(console=console, transient=True)
+        self.task: list[TaskID] = []
+        self.last = time.monotonic()
+
+    def read(self, done: int, total: int) -> None:
+        if console.is_terminal:
+            if not self.task:
+                self.bar.start()
+                self.task.append(self.bar.add_task("publishing", total=total))
+            self.bar.update(self.task[0], completed=done, total=total)
+
+    def on_scan(self, n: int, _scan: Any) -> None:
+        if self.task:
+            self.bar.update(self.task[0], description=f"published {n} scans")
+        elif n == 1:
+            self.last = time.monotonic()  # the wait for a subscriber is over
+        elif time.monotonic() - self.last >= LINE_EVERY_S:
+            self.last = time.monotonic()
+            _say(f"published {n} scans")
+
+    def stop(self) -> None:
+        if self.task:
+            self.bar.stop()
 
 
 def _replay(p: dict[str, Any]) -> None:
     from habsom.io.formats import ReadOptions
     from habsom.io.stream import iter_scans
+    from habsom.live.runner import stop_on_signals
     from habsom.transports.publish import check_pace, replay_log
 
-    def say(line: str) -> None:
-        console.print(line, highlight=False)
-
-    bar = Progress(console=console, transient=True)
-    task: list[TaskID] = []
-    last = [time.monotonic()]
-
-    def read(done: int, total: int) -> None:  # a bag tells how far its reading has got
-        if console.is_terminal:
-            if not task:
-                bar.start()
-                task.append(bar.add_task("publishing", total=total))
-            bar.update(task[0], completed=done, total=total)
-
-    def on_scan(n: int, _scan: Any) -> None:
-        if task:
-            bar.update(task[0], description=f"published {n} scans")
-        elif n == 1:
-            last[0] = time.monotonic()  # the wait for a subscriber is over
-        elif time.monotonic() - last[0] >= LINE_EVERY_S:
-            last[0] = time.monotonic()
-            say(f"published {n} scans")
-
+    shown = _Shown()
     pace = {"speed": None if p["fast"] else p["speed"], "rate_hz": p["rate_hz"]}
     pace |= {"wait_s": p["wait_s"], "max_scans": p["max_scans"]}
     check_pace(**pace)
-    options = ReadOptions(topics=tuple(p["topic"] or ()), sectors=p["sectors"], progress=read)
+    options = ReadOptions(topics=tuple(p["topic"] or ()), sectors=p["sectors"], progress=shown.read)
     stream = iter_scans(p["log"], "auto", options)
     transport = {
         "domain_id": p["domain_id"],
@@ -184,11 +187,11 @@ def _replay(p: dict[str, Any]) -> None:
         "distro": p["distro"].value,
     }
     if p["wait_s"] > 0:
-        say(
+        _say(
             f"publishing {p['log']} on {p['to']} once {p['scan_topic']} has a subscriber "
             f"(waiting up to {p['wait_s']:g} s)"
         )
-    stop = _stop_on_signals()
+    stop = stop_on_signals()
     try:
         stats = replay_log(
             stream,
@@ -199,12 +202,17 @@ def _replay(p: dict[str, Any]) -> None:
             odom_topic=p["odom_topic"],
             **pace,
             stop=stop,
-            on_scan=on_scan,
+            on_scan=shown.on_scan,
         )
     finally:
-        if task:
-            bar.stop()
-    for note in stream.notes:
+        shown.stop()
+    _report(p, stats, stream.notes, stopped=stop.is_set())
+
+
+def _report(p: dict[str, Any], stats: Any, notes: list[str], *, stopped: bool) -> None:
+    """What the replay did, and what a user should know of it."""
+    say = _say
+    for note in notes:
         say(f"note: {note}")
     if p["wait_s"] > 0 and not stats.matched and stats.scans:
         say(f"note: no subscriber to {p['scan_topic']} in {p['wait_s']:g} s: published anyway")
@@ -218,7 +226,7 @@ def _replay(p: dict[str, Any]) -> None:
             "beams: a sonar log goes as --scan-type range"
         )
     say(
-        ("stopped: " if stop.is_set() else "")
+        ("stopped: " if stopped else "")
         + f"published {stats.scans} scans"
         + (f" and {stats.odometry} odometry messages" if stats.odometry else "")
         + f" on {p['scan_topic']} over {p['to']} in {stats.wall_s:.1f} s"

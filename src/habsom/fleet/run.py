@@ -204,6 +204,36 @@ def _done_already(
     return done
 
 
+def _on_executor(
+    executor: Executor,
+    jobs: dict[str, tuple[str, ScoreConfig, str, str, str]],
+    stalled: Callable[[int], FleetError],
+) -> Iterator[tuple[str, LogEntry]]:
+    """Each log's entry as its :func:`score_one` ends on ``executor`` (``jobs``: its
+    arguments, by log); a task that fails to run gives a failed entry. A cluster left with
+    no worker for :data:`NO_WORKER_S` cancels the rest and raises ``stalled(pending)``."""
+    futures: dict[Future[LogEntry], str] = {
+        executor.submit(score_one, *args): log for log, args in jobs.items()
+    }
+    pending = set(futures)
+    idle = _NoWorkers(executor)
+    while pending:
+        finished, pending = wait(pending, timeout=_LOOK_S, return_when=FIRST_COMPLETED)
+        if not finished and idle.for_too_long():
+            for fut in pending:
+                fut.cancel()
+            raise stalled(len(pending))
+        for fut in finished:
+            log = futures[fut]
+            try:
+                yield log, fut.result()
+            except Exception as exc:  # the worker died, or the task could not be shipped
+                _, _, name, folder, fp = jobs[log]
+                entry = LogEntry(log, "failed", name, fp, error=_one_line(exc))
+                write_entry(Path(folder), entry)
+                yield log, entry
+
+
 def score_many(
     paths: Sequence[str | os.PathLike[str]],
     config: ScoreConfig,
@@ -272,36 +302,21 @@ def score_many(
     def index() -> FleetIndex:
         return FleetIndex(SCHEMA_VERSION, mode, fp, [entries[k] for k in logs if k in entries])
 
+    def stalled(pending: int) -> FleetError:
+        write_index(folder, index())
+        return FleetError(
+            f"the Dask cluster has had no worker for {NO_WORKER_S:g} s (killed and "
+            f"not restarted): {pending} of {len(logs)} logs not scored; the "
+            f"{len(entries)} finished are kept, a rerun scores the rest"
+        )
+
     def tasks() -> Iterator[tuple[str, LogEntry]]:
         if executor is None:
             for log in todo:
                 yield log, score_one(log, config, names[log], str(folder), fp)
             return
-        futures: dict[Future[LogEntry], str] = {
-            executor.submit(score_one, log, config, names[log], str(folder), fp): log
-            for log in todo
-        }
-        pending = set(futures)
-        idle = _NoWorkers(executor)
-        while pending:
-            finished, pending = wait(pending, timeout=_LOOK_S, return_when=FIRST_COMPLETED)
-            if not finished and idle.for_too_long():
-                for fut in pending:
-                    fut.cancel()
-                write_index(folder, index())
-                raise FleetError(
-                    f"the Dask cluster has had no worker for {NO_WORKER_S:g} s (killed and "
-                    f"not restarted): {len(pending)} of {len(logs)} logs not scored; the "
-                    f"{len(entries)} finished are kept, a rerun scores the rest"
-                )
-            for fut in finished:
-                log = futures[fut]
-                try:
-                    yield log, fut.result()
-                except Exception as exc:  # the worker died, or the task could not be shipped
-                    entry = LogEntry(log, "failed", names[log], fp, error=_one_line(exc))
-                    write_entry(folder, entry)
-                    yield log, entry
+        jobs = {log: (log, config, names[log], str(folder), fp) for log in todo}
+        yield from _on_executor(executor, jobs, stalled)
 
     if progress is not None:
         progress(len(entries), len(logs))

@@ -395,10 +395,7 @@ def replay(
                 break
             due = t0 = clock()
         else:
-            gap = 1.0 / rate_hz
-            if scan.stamp_ns is not None and previous is not None:
-                gap = max(0.0, (scan.stamp_ns - previous) / 1e9)
-            gap = 0.0 if speed is None else gap / speed
+            gap = _gap(scan.stamp_ns, previous, speed=speed, rate_hz=rate_hz)
             if gap > max_pause_s:
                 stats.shortened += 1
                 gap = max_pause_s
@@ -422,6 +419,18 @@ def replay(
     if stats.scans:
         stats.wall_s = clock() - t0
     return stats
+
+
+def _gap(
+    stamp_ns: int | None, previous: int | None, *, speed: float | None, rate_hz: float
+) -> float:
+    """Seconds from the scan before to this one: the log's times over ``speed`` (a step back:
+    0; no times: ``1 / rate_hz``), 0 as fast as possible (``speed=None``)."""
+    if speed is None:
+        return 0.0
+    if stamp_ns is not None and previous is not None:
+        return max(0.0, (stamp_ns - previous) / 1e9) / speed
+    return 1.0 / rate_hz / speed
 
 
 def open_robot_transport(
