@@ -94,3 +94,16 @@ def test_a_missing_peer_is_skipped_with_the_reason(monkeypatch: pytest.MonkeyPat
     rows = run_task("object", 0, Config(quick=True, detectors=("IsolationForest",))).rows
     assert [r.status for r in rows] == ["skipped", "skipped"]
     assert "no_such_module_xyz" in rows[0].reason
+
+
+def test_a_scenario_without_its_data_is_said_skipped_on_the_terminal(tmp_path: Path) -> None:
+    empty = tmp_path / "no-data"
+    empty.mkdir()
+    out = tmp_path / "bench"
+    argv = ["benchmark", "--quick", "--out", str(out), "--data", str(empty)]
+    res = runner.invoke(app, [*argv, "--scenarios", "laser", "--detectors", "nearest-neighbour"])
+    assert res.exit_code == 0, res.output
+    text = " ".join(res.output.split())
+    assert "note: scenario laser skipped:" in text and "not found" in text
+    rows = read_benchmark((out / "benchmark.json").read_bytes()).rows
+    assert rows and {r.status for r in rows} == {"skipped"}

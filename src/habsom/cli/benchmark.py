@@ -150,6 +150,10 @@ def _write(result: Result, out: Path) -> None:
         tmp.write_bytes(encode_benchmark(result.benchmark))
     files = write_report(result, out)
     summaries, skipped = summarise(result.benchmark.rows)
+    unavailable = "scenario unavailable: "
+    gone = {r.scenario: r.reason for r in result.benchmark.rows if r.reason.startswith(unavailable)}
+    for name, why in gone.items():  # said here, not only inside BENCHMARK.md
+        console.print(f"note: scenario {name} skipped: {why.removeprefix(unavailable)}")
     for v in verdicts(summaries, result.benchmark):
         console.print(v.sentence().removeprefix("- ").replace("**", ""), highlight=False)
     console.print(
