@@ -10,7 +10,7 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 install: $(BIN)/python
-	$(BIN)/python -m pip install -q -e ".[cli]"
+	$(BIN)/python -m pip install -e ".[cli]"   # its steps shown: make run is a first command
 
 install-dev: $(BIN)/python
 	$(BIN)/python -m pip install -q -e ".[dev]"

@@ -14,9 +14,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
 
 from habsom.cli._common import OptionError, console, user_errors
+from habsom.cli._progress import shown
 
 if TYPE_CHECKING:
     from concurrent.futures import Executor
@@ -125,18 +126,14 @@ def _with_progress(cfg: Config, executor: Executor | None, command: str) -> Resu
         MofNCompleteColumn(),
         TimeElapsedColumn(),
     )
-    with Progress(*columns, console=console, transient=True) as bar:
-        task = bar.add_task(
-            f"{len(cfg.detectors)} detectors x {len(cfg.scenarios)} scenarios x {cfg.seeds} seeds",
-            total=cfg.seeds * len(cfg.scenarios),
-        )
+    what = f"{len(cfg.detectors)} detectors x {len(cfg.scenarios)} scenarios x {cfg.seeds} seeds"
+    total = cfg.seeds * len(cfg.scenarios)
+    with shown(*columns) as bar:
         return run_benchmark(
             cfg,
             executor=executor,
             command=command,
-            progress=lambda done, _n, what: bar.update(
-                task, completed=done, description=f"done: {what}"
-            ),
+            progress=lambda done, _n, last: bar.update(what, done, total, f"done: {last}"),
         )
 
 

@@ -7,9 +7,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from rich.progress import Progress
-
 from habsom.cli._common import console
+from habsom.cli._progress import shown
 from habsom.fleet.run import is_fleet
 from habsom.pipeline import ScoreConfig
 
@@ -22,21 +21,8 @@ def run_fleet(specs: Sequence[str], config: ScoreConfig, out_dir: Path, **option
     from habsom.fleet.report import failure_lines
     from habsom.fleet.run import run_fleet as run
 
-    bar = Progress(console=console, transient=True)
-    task: Any = None
-
-    def step(done: int, total: int) -> None:
-        nonlocal task
-        if task is None:
-            bar.start()
-            task = bar.add_task("logs", total=total)
-        bar.update(task, completed=done, total=total)
-
-    try:
-        fleet, report, n_logs = run(specs, config, out_dir, progress=step, **options)
-    finally:
-        if bar.live.is_started:
-            bar.stop()
+    with shown() as bar:
+        fleet, report, n_logs = run(specs, config, out_dir, progress=bar.step("logs"), **options)
     idx = fleet.index
     console.print(
         f"{idx.n_done} of {n_logs} logs done ({len(fleet.scored)} scored now), "

@@ -9,10 +9,10 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.progress import Progress
 
 from habsom.cli._common import console, user_errors
 from habsom.cli._common import out as print_result
+from habsom.cli._progress import shown
 from habsom.experiments.variants import all_variants
 
 #: Every configuration ``--variant`` accepts, the paper's and the candidates first.
@@ -30,15 +30,14 @@ def run(seeds: int, out: Path, variant: str, workers: int | None) -> int:
     from habsom.experiments.runner import reproduce as _reproduce
 
     command = "habsom reproduce" + (" " + shlex.join(sys.argv[2:]) if len(sys.argv) > 2 else "")
-    with Progress(console=console, transient=True) as bar:
-        task = bar.add_task(f"{seeds} seeds, every configuration", total=seeds)
+    with shown() as bar:
         r = _reproduce(
             seeds=seeds,
             out=out,
             variant=variant,
             workers=workers,
             command=command,
-            progress=lambda done, _total: bar.update(task, completed=done),
+            progress=bar.step(f"{seeds} seeds, every configuration"),
         )
     for c in r.claims[r.variant]:
         mark = "pass" if c.passed else "fail"

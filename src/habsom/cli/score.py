@@ -2,17 +2,16 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from enum import Enum
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from rich.progress import Progress, TaskID
 
 from habsom import defaults
 from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
+from habsom.cli._progress import shown
 from habsom.errors import ParameterError
 from habsom.io.csvlog import META_COLUMNS, scan_columns
 from habsom.io.formats import FORMATS
@@ -229,35 +228,19 @@ def _score(p: dict[str, Any]) -> None:
 
     named_stream = str(infile) == STDIN or bool(p["stream"])
     check_outputs(config, source=None if str(infile) == STDIN else infile, stream=named_stream)
-    bar = Progress(console=console, transient=True)  # started once work starts
-    tasks: dict[str, TaskID] = {}
-
-    def stepper(what: str) -> Callable[[int, int], None]:
-        def step(done: int, total: int) -> None:
-            if not bar.live.is_started:
-                bar.start()
-            if what not in tasks:
-                tasks[what] = bar.add_task(what, total=total)
-            bar.update(tasks[what], completed=done, total=total)
-
-        return step
 
     def say(line: str) -> None:
         console.print(line, highlight=False)
 
-    try:
-        with input_path(infile, stream=p["stream"]) as path:  # a stream read once
-            result = score_file(
-                path,
-                config,
-                title=infile.name,
-                report=say,
-                progress=stepper("scoring"),
-                read_progress=stepper(f"reading {infile.name}"),
-            )
-    finally:
-        if bar.live.is_started:
-            bar.stop()
+    with shown() as bar, input_path(infile, stream=p["stream"]) as path:  # a stream read once
+        result = score_file(
+            path,
+            config,
+            title=infile.name,
+            report=say,
+            progress=bar.step("scoring"),
+            read_progress=bar.step(f"reading {infile.name}"),
+        )
     console.print(
         f"scored {result.n_presented} of {result.n_scans} scans -> {out}"
         + (f"; plot {config.output.plot}" if config.output.plot else "")
