@@ -11,5 +11,6 @@ Nothing here imports a model; each model under :mod:`habsom.models` imports from
 - :mod:`habsom.core.picture`: a model's map layout and the pieces models draw it with;
 - :mod:`habsom.core.habituation`: Stanley's habituable synapse (parameters and kernel);
 - :mod:`habsom.core.readout`: how a winner's efficacy and distance become a novelty;
-- :mod:`habsom.core.inputs`: the input limit and the checks every model applies to a scan.
+- :mod:`habsom.core.inputs`: the input limit and the checks every model applies to a scan;
+- :mod:`habsom.core.seeds`: a model's random generator from its seed.
 """

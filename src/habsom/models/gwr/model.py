@@ -17,6 +17,7 @@ from habsom.core.params import Table
 from habsom.core.picture import GRAPH_VIEW, MapLayout, draw_graph, graph_frame, graph_layout
 from habsom.core.protocol import Trace
 from habsom.core.readout import ST_COUNT, ST_SCALE
+from habsom.core.seeds import generator
 from habsom.errors import InputError, ParameterError
 from habsom.models.gwr import _kernels as K
 from habsom.models.gwr.codec import check_capacity
@@ -110,7 +111,7 @@ class GrowingNoveltyFilter(BatchModel):
         if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or dim < 1:
             raise ValueError(f"dim={dim!r} must be a positive integer")
         p = GWRParams(**params)
-        rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+        rng = generator(seed)
         self._allocate(int(dim), p)
         self._wt[:, :2] = rng.random((2, int(dim))).T
         self._alive[:2] = True

@@ -17,6 +17,7 @@ from habsom.core.params import Table
 from habsom.core.picture import GRID_VIEW, MapLayout, grid_frame
 from habsom.core.protocol import NoveltyReadout, Trace
 from habsom.core.readout import EFFICACY, Scale, readout_many
+from habsom.core.seeds import generator
 from habsom.errors import InputError, ParameterError
 from habsom.models.som import _kernels as K
 from habsom.models.som import _kernels_learn as KL
@@ -182,7 +183,7 @@ class NoveltyFilter(BatchModel):
             scale_refresh=scale_refresh,
         )
         check_capacity(int(dim), int(rows), int(cols), params, initial=True)
-        rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+        rng = generator(seed)
         w = rng.random((int(rows), int(cols), int(dim)))
         self._init_state(w, np.full((int(rows), int(cols)), params.y0), params, 0, None)
 
