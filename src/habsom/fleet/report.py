@@ -285,6 +285,18 @@ def failure_lines(index: FleetIndex, limit: int = 10) -> list[str]:
     return lines
 
 
+def _ordered(time_s: NDArray[np.float64]) -> bool:
+    """Whether a log's times can be its axis: finite, never wrapping or stepping back, and
+    advancing (:class:`~habsom.io.times.TimeCheck`)."""
+    from habsom.io.times import TimeCheck
+
+    if not np.isfinite(time_s).all():
+        return False
+    check = TimeCheck()
+    check.extend(np.round(np.asarray(time_s, dtype=np.float64) * 1e9).astype(np.int64))
+    return check.ordered
+
+
 def _figure(
     path: Path,
     data: dict[str, dict[str, NDArray[np.float64]]],
@@ -297,7 +309,8 @@ def _figure(
 
     plt = pyplot()
     logs = list(data)
-    timed = all("time_s" in d for d in data.values())
+    broken = [log for log, d in data.items() if "time_s" in d and not _ordered(d["time_s"])]
+    timed = not broken and all("time_s" in d for d in data.values())
 
     def xs(d: dict[str, NDArray[np.float64]]) -> NDArray[np.float64]:
         if timed:
@@ -354,7 +367,12 @@ def _figure(
         )
     else:
         ax.set_ylabel("log")
-    ax.set_xlabel("time since the log's start (s)" if timed else "presentation")
+    ax.set_xlabel(
+        "time since the log's start (s)"
+        if timed
+        else "presentation"
+        + (f" (the times of {len(broken)} logs wrap, step back or stand still)" if broken else "")
+    )
     ax.set_title(
         f"novelty over the fleet ({len(logs)} logs); boxes: the most novel segments", fontsize=9
     )
