@@ -16,6 +16,8 @@ def test_without_a_terminal_a_line_comes_every_few_seconds_and_no_more() -> None
             shown.update("logs", done, 40)
         now[0] = 117.0
         shown.step("scoring")(7, 0)  # a total not known yet
+        now[0] = 130.0
+        shown.update("logs", 40, 40)  # done: the command's summary says it
         shown.stop()
     assert cap.get().splitlines() == ["logs: 3 of 40", "logs: 5 of 40", "scoring: 7"]
 

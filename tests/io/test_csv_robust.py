@@ -276,3 +276,14 @@ def test_csv_streams_scan_by_scan_with_the_notes_at_the_end(tmp_path: Path) -> N
     assert any("1 empty or NaN" in n for n in stream.notes)
     with pytest.raises(InputError, match="no column is named"):
         iter_scans(_user(tmp_path))
+
+
+def test_a_time_column_of_text_is_said_not_passed_over(tmp_path: Path) -> None:
+    path = tmp_path / "t.csv"
+    path.write_text("time_s,range_0,range_1\nnp.float64(0.0),1.0,2.0\nnp.float64(0.1),1.5,2.5\n")
+    log = read_log(path)
+    assert log.stamp_ns is None
+    assert any("'time_s' holds no numbers" in n for n in log.notes)
+    plain = tmp_path / "p.csv"
+    plain.write_text("time_s,range_0,range_1\n0.0,1.0,2.0\n0.1,1.5,2.5\n")
+    assert not any("holds no numbers" in n for n in read_log(plain).notes)

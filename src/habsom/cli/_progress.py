@@ -44,6 +44,8 @@ class Shown:
             self.bar.update(self._tasks[what], completed=done, total=total, description=label)
             return
         now = self.clock()
+        if total and done >= total:  # finished: the command's own summary follows
+            return
         if now - self._last >= self.every_s:
             self._last = now
             of = f" of {total}" if total else ""

@@ -232,6 +232,12 @@ def map_columns(table: Table, source: Path, options: ReadOptions) -> ColumnMap:
         time = _find(table, options.time_column, "`time_column`")
     else:
         time = next((n for n in _TIME_NAMES if n in table.names), None)
+        text = next((n for n in _TIME_NAMES if n in table.columns), None) if time is None else None
+        if text is not None:  # named as the time, but not numbers: said, not passed over
+            notes.append(
+                f"the column {text!r} holds no numbers: the scans are read without times "
+                "(give `time_column` one in seconds)"
+            )
     if options.range_columns:
         scan = select_columns(table.columns, options.range_columns, "`range_columns`")
         numeric = set(table.names)
