@@ -303,3 +303,27 @@ def test_a_state_of_another_size_stops_the_run_with_one_line(tmp_path: Path) -> 
     assert res.returncode == 2 and last.startswith("error:"), res.stderr
     assert "16 inputs" in last and "expects 8" in last and "Traceback" not in res.stderr
     assert state.read_bytes() == before  # the saved model is untouched
+
+
+def test_a_run_says_whether_it_resumes_a_state_or_starts_fresh(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from habsom.cli.app import app
+
+    log = tmp_path / "log.csv"
+    rows = [
+        ",".join(f"{v:.3f}" for v in r) for r in np.random.default_rng(0).uniform(0.3, 3, (30, 16))
+    ]
+    log.write_text(",".join(f"range_{i}" for i in range(16)) + "\n" + "\n".join(rows) + "\n")
+    state = tmp_path / "s.npz"
+    runner = CliRunner()
+    argv = ["live", str(log), "--fast", "--out", str(tmp_path / "o.csv"), "--state", str(state)]
+    first = runner.invoke(app, argv)
+    assert first.exit_code == 0, first.output
+    assert f"a fresh som model (its state will be saved to {state})" in " ".join(
+        first.output.split()
+    )
+    again = runner.invoke(app, argv)
+    assert again.exit_code == 0, again.output
+    learned = NoveltyFilter.load(state).n_learned - 30  # before this run's 30 scans
+    assert f"resuming som from {state}: {learned} scans learned" in " ".join(again.output.split())

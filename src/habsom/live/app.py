@@ -121,12 +121,14 @@ class Runtime:
     opened: list[Any]
     stats: LiveStats | None = None
     stopped: bool = False
+    start: str = ""  # the model the run starts from: resumed from a state, or fresh
 
     def notes(self) -> list[str]:
         """What a user should read before the run: the log's notes, where things are served,
         what is listened to."""
         o = self.options
-        out = list(self.live.notes)
+        out = [self.start] if self.start else []
+        out += self.live.notes
         if isinstance(self.source, ReplaySource):
             out += [f"note: {n}" for n in self.source.stream.notes]
         else:
@@ -186,7 +188,8 @@ class Runtime:
         )
 
 
-def _check(o: LiveOptions) -> None:
+def _check(o: LiveOptions) -> Any:
+    """Refuse options that do not go together; the model of ``o.state`` if it exists."""
     from habsom._atomic import check_outputs
     from habsom.sinks import streams_out
 
@@ -200,10 +203,11 @@ def _check(o: LiveOptions) -> None:
     # the state is read and saved back (allowed); no output may be the replayed log
     check_outputs([out, record, o.state], inputs=[o.log])
     check_outputs([out, record], inputs=[o.state])
+    resumed = None
     if o.state is not None and o.state.exists():  # a bad state fails before any output opens
         from habsom.state import load_state
 
-        load_state(o.state)
+        resumed = load_state(o.state)
     if out is not None and not streams_out(out):  # a live output is written as it comes
         raise ParameterError(f"out={out}: write a .csv file")
     if record is not None and record.suffix.lower() != ".mcap":
@@ -213,6 +217,7 @@ def _check(o: LiveOptions) -> None:
 
         p = o.publish
         Access.of(p.host, allow_remote=p.allow_remote, token=p.token)
+    return resumed
 
 
 def _source(o: LiveOptions, opened: list[Any]) -> tuple[ReplaySource | TransportSource, Any]:
@@ -268,14 +273,15 @@ def build_runtime(options: LiveOptions) -> Runtime:
     from habsom.sinks import SinkContext, sinks_for
 
     o = options
-    _check(o)
-    state = o.state if o.state is not None and o.state.exists() else None
+    resumed = _check(o)
+    state = o.state if resumed is not None else None
     config = o.config.with_options(state=state, out=o.out)
     opened: list[Any] = []
     try:
         keeper = StateKeeper(o.state, every_s=o.save_every)
         # compiled before anything is listened to: no scan waits in a queue meanwhile
-        warm_up(o.config.scoring.model, o.config.read.sectors)
+        dim = resumed.dim if resumed is not None else o.config.read.sectors
+        warm_up(o.config.scoring.model if resumed is None else resumed.name, dim)
         src, transport = _source(o, opened)
         scorer = LiveScorer(
             lambda dim: stream_model(config, dim),
@@ -301,4 +307,10 @@ def build_runtime(options: LiveOptions) -> Runtime:
         for thing in reversed(opened):
             thing.close()
         raise
-    return Runtime(o, src, scorer, sinks, keeper, live, opened)
+    start = (
+        f"resuming {resumed.name} from {o.state}: {resumed.n_learned} scans learned"
+        if resumed is not None
+        else f"a fresh {o.config.scoring.model} model"
+        + (f" (its state will be saved to {o.state})" if o.state is not None else "")
+    )
+    return Runtime(o, src, scorer, sinks, keeper, live, opened, start=start)
