@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import random
 import statistics
 import time
@@ -14,6 +15,17 @@ Case = tuple[str, Callable[[], object], int]  # name, function, items processed 
 #: its threads), which on a machine shared with other work counts the work done, not the
 #: time spent waiting for a core.
 CLOCKS: dict[str, Callable[[], float]] = {"wall": time.perf_counter, "cpu": time.process_time}
+
+
+def add_clock_option(ap: argparse.ArgumentParser) -> None:
+    """The ``--clock`` option of a benchmark's command line (one of :data:`CLOCKS`)."""
+    ap.add_argument(
+        "--clock",
+        choices=sorted(CLOCKS),
+        default="cpu",
+        help="time by the process's CPU time (default: a shared machine's load does not count)"
+        " or by the wall clock",
+    )
 
 
 def samples(

@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # run from any folder: `benchmarks` and `tests` importable
 from benchmarks._paths import scoring_path  # noqa: E402
-from benchmarks._timing import Case, measure, paired_ratio, samples  # noqa: E402
+from benchmarks._timing import Case, add_clock_option, measure, paired_ratio, samples  # noqa: E402
 from habsom import NoveltyFilter  # noqa: E402
 from habsom.models.som import _kernels_learn as KL  # noqa: E402
 from tests.kernels.streams import piecewise, uci, uniform  # noqa: E402
@@ -350,13 +350,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=15)
     ap.add_argument("--exact-steps", type=int, default=1_000_000, help="0: no exactness check")
     ap.add_argument("--big-steps", type=int, default=20, help="steps per round (big map); 0: none")
-    ap.add_argument(
-        "--clock",
-        choices=["cpu", "wall"],
-        default="cpu",
-        help="time by the process's CPU time (default: a shared machine's load does not count)"
-        " or by the wall clock",
-    )
+    add_clock_option(ap)
     ap.add_argument("--docs", type=Path, help="also write the report into this page")
     args = ap.parse_args()
     argv = [a for a in sys.argv[1:]]

@@ -31,7 +31,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from any folder
-from benchmarks._timing import Case, paired_ratio, samples
+from benchmarks._timing import Case, add_clock_option, paired_ratio, samples
 from habsom import NoveltyFilter
 from habsom.models.gwr import CapacityWarning, GrowingNoveltyFilter
 
@@ -134,13 +134,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=20_000, help="calls per case and round")
     ap.add_argument("--rounds", type=int, default=15)
-    ap.add_argument(
-        "--clock",
-        choices=["cpu", "wall"],
-        default="cpu",
-        help="time by the process's CPU time (default: a shared machine's load does not count)"
-        " or by the wall clock",
-    )
+    add_clock_option(ap)
     args = ap.parse_args()
     print(report(args.n, args.rounds, args.clock))
 

@@ -16,14 +16,12 @@ import pytest
 
 from habsom.io import read_csv
 from habsom.state import load_state
+from tests.viz.chromium import launched
 from tests.viz.servers import listening, start
 
 ROOT = Path(__file__).resolve().parents[2]
 BAG = ROOT / "data" / "ros-laserscan" / "scan_tools_demo_big.bag"
 HABSOM = Path(sys.executable).parent / "habsom"
-CHROMIUM = "/usr/bin/chromium"  # Debian's; `make system-deps` installs it
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run"]  # fmt: skip
 PNG = b"\x89PNG\r\n\x1a\n"
 
 _STATE = """() => ({
@@ -42,12 +40,7 @@ VIEW_AT = r"view at (http://127\.0\.0\.1:\d+/)"
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
     """One Chromium for the module's tests; each opens its own pages."""
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as pw:
-        chromium = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        yield chromium
-        chromium.close()
+    yield from launched()
 
 
 def _start(tmp: Path, *extra: str) -> tuple[subprocess.Popen[str], str]:

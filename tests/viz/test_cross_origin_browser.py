@@ -14,12 +14,9 @@ from websockets.sync.server import ServerConnection, serve
 
 from habsom.live.foxglove import FoxgloveSink
 from habsom.live.view import ViewServer
+from tests.viz.chromium import launched
 
-CHROMIUM = "/usr/bin/chromium"  # Debian's; `make system-deps` installs it
 REBOUND = "rebound.example"  # a name an attacker's DNS answers with 127.0.0.1
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync", "--no-first-run",
-        f"--host-resolver-rules=MAP {REBOUND} 127.0.0.1"]  # fmt: skip
 HEADER = {"threshold": 0.5, "max_range": 4.0, "x": "time"}
 N = 25
 
@@ -88,12 +85,7 @@ def servers() -> Iterator[dict[str, Any]]:
 
 @pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as pw:
-        chromium = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        yield chromium
-        chromium.close()
+    yield from launched(f"--host-resolver-rules=MAP {REBOUND} 127.0.0.1")
 
 
 @pytest.mark.slow
