@@ -18,7 +18,7 @@ __all__ = ["is_fleet", "run_fleet"]
 def run_fleet(specs: Sequence[str], config: ScoreConfig, out_dir: Path, **options: Any) -> None:
     """Score many logs into ``out_dir`` and write the fleet report there (``options``: those
     of :func:`habsom.fleet.run.run_fleet`)."""
-    from habsom.fleet.report import failure_lines
+    from habsom.fleet.report import failure_lines, out_of_range_lines
     from habsom.fleet.run import run_fleet as run
 
     with shown() as bar:
@@ -31,3 +31,5 @@ def run_fleet(specs: Sequence[str], config: ScoreConfig, out_dir: Path, **option
     )
     for line in failure_lines(idx):
         console.print(line, highlight=False)
+    for line in out_of_range_lines(idx.logs, idx.max_range):
+        console.print(f"warning: {line}", highlight=False)

@@ -61,6 +61,12 @@ class LogEntry(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     mean_novelty, peak_novelty : float, optional
     seconds : float
         Wall time spent on the log (reading, scoring, writing).
+    mean_distance : float, optional
+        Mean distance of the presented scans to their winners (how far the log lies from
+        what the model knows; it does not saturate as the mismatch does).
+    out_of_range : float, optional
+        Share of the presented scans with every input 0 (nothing within the range
+        threshold; :mod:`habsom.pipeline.coverage`).
     """
 
     log: str
@@ -73,15 +79,21 @@ class LogEntry(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
     mean_novelty: float | None = None
     peak_novelty: float | None = None
     seconds: float = 0.0
+    mean_distance: float | None = None
+    out_of_range: float | None = None
 
 
 class FleetIndex(msgspec.Struct, frozen=True, forbid_unknown_fields=True):
-    """``DIR/index.json``: the run's mode, its configuration's fingerprint, every log's entry."""
+    """``DIR/index.json``: the run's mode, its configuration's fingerprint, every log's entry,
+    and, for a frozen run, the reference state every log was scored against and the range
+    threshold."""
 
     version: int
     mode: Mode
     fingerprint: str
     logs: list[LogEntry]
+    reference: str | None = None
+    max_range: float | None = None
 
     @property
     def n_done(self) -> int:

@@ -8,11 +8,18 @@ above the threshold summed over the segment (a high peak and a long run both cou
 peak. Each one names its log, its start time (seconds in the log's own clock, and UTC where
 the clock is a calendar time) and its distance, so a user can open the log in Foxglove and
 seek there.
+
+A run scored against one frozen reference state (``--state ref.npz --no-learn``) ranks its
+logs against that reference: the per-log table lists the logs from the most novel mean down,
+with each log's mean distance to its winners beside it (a number that does not saturate as
+the mismatch does). Logs whose scans mostly saw nothing within the range threshold (every
+input 0) are named in one line each (:func:`out_of_range_lines`).
 """
 
 from __future__ import annotations
 
 import datetime as dt
+from collections.abc import Sequence
 from pathlib import Path
 
 import msgspec
@@ -20,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom._atomic import atomic_path
-from habsom.fleet.index import FleetIndex, read_index
+from habsom.fleet.index import FleetIndex, LogEntry, read_index
 
 __all__ = [
     "MAX_ROWS",
@@ -30,6 +37,7 @@ __all__ = [
     "Segment",
     "failure_lines",
     "find_segments",
+    "out_of_range_lines",
     "write_report",
 ]
 
@@ -73,6 +81,8 @@ class LogNovelty(msgspec.Struct, frozen=True):
     novel_fraction: float | None
     segments: int
     error: str | None = None
+    mean_distance: float | None = None
+    out_of_range: float | None = None
 
 
 class FleetReport(msgspec.Struct, frozen=True):
@@ -86,6 +96,9 @@ class FleetReport(msgspec.Struct, frozen=True):
     segments_found: int
     top: list[Segment]
     per_log: list[LogNovelty]
+    mode: str = "per-log learning"
+    reference: str | None = None
+    max_range: float | None = None
 
 
 def find_segments(novelty: NDArray[np.float64], threshold: float) -> list[tuple[int, int]]:
@@ -174,6 +187,8 @@ def write_report(out_dir: str | Path, *, top: int = 10, quantile: float = QUANTI
                 float(nov.max()) if len(nov) else None,
                 float((nov > threshold).mean()) if len(nov) else None,
                 len(runs),
+                mean_distance=e.mean_distance,
+                out_of_range=e.out_of_range,
             )
         )
     segments.sort(key=lambda s: (-s.excess, -s.peak_novelty, s.log, s.first))
@@ -186,6 +201,9 @@ def write_report(out_dir: str | Path, *, top: int = 10, quantile: float = QUANTI
         len(segments),
         segments[:top],
         per_log,
+        index.mode,
+        index.reference,
+        index.max_range,
     )
     with atomic_path(folder / "fleet.json") as tmp:
         tmp.write_bytes(msgspec.json.format(msgspec.json.encode(report), indent=2))
@@ -212,6 +230,17 @@ def _markdown(r: FleetReport, *, has_figure: bool) -> str:
         "over the segment.",
         "",
     ]
+    if r.reference is not None:
+        lines += [
+            f"Every log scored against the frozen reference state `{r.reference}` (no "
+            "learning), most novel first: the mean novelty ranks a log against the "
+            "reference's environment (with --novelty mismatch, or a reference learned with "
+            "--no-forget), the mean distance to its winners ranks it without saturating.",
+            "",
+        ]
+    warned = out_of_range_lines(r.per_log, r.max_range)
+    if warned:
+        lines += [f"- {line}" for line in warned] + [""]
     if has_figure:
         lines += ["![novelty over the fleet](fleet.png)", ""]
     lines += [
@@ -227,28 +256,69 @@ def _markdown(r: FleetReport, *, has_figure: bool) -> str:
             f"{s.peak_novelty:.3f} | {s.mean_novelty:.3f} |"
         )
     lines += ["", "To look at one: " + (r.top[0].foxglove if r.top else "(none)") + ".", ""]
-    rows = r.per_log
-    title = "## Novelty per log"
+    lines += _per_log_lines(r)
+    if len(r.per_log) > MAX_ROWS and r.logs_failed:
+        lines += ["", f"## Failed logs ({r.logs_failed})", ""]
+        lines += [f"- {line}" for line in _failures(r.per_log, MAX_ROWS)]
+    return "\n".join(lines) + "\n"
+
+
+def _ranked(r: FleetReport) -> list[LogNovelty]:
+    """The logs of a frozen run from the most novel mean down, the failed last; logs whose
+    means agree to the three decimals shown (a saturated mismatch: 1.000) ranked by their
+    mean distance. A run that learns per log keeps its order."""
+    if r.mode != "frozen":
+        return list(r.per_log)
+
+    def key(p: LogNovelty) -> tuple[bool, float, float, str]:
+        done = p.mean_novelty is not None
+        mean = round(p.mean_novelty or 0.0, 3)
+        return (not done, -mean, -(p.mean_distance or 0.0), p.log)
+
+    return sorted(r.per_log, key=key)
+
+
+def _per_log_lines(r: FleetReport) -> list[str]:
+    """The per-log table of ``fleet.md`` (at most :data:`MAX_ROWS` rows)."""
+    rows = _ranked(r)
+    title = "## Novelty per log" + (", against the reference" if r.reference else "")
+    if r.mode == "frozen":
+        title += " (most novel first)"
     if len(rows) > MAX_ROWS:  # a big fleet: the most novel logs here, every one in fleet.json
         done = [p for p in rows if p.mean_novelty is not None]
         rows = sorted(done, key=lambda p: -(p.mean_novelty or 0.0))[:MAX_ROWS]
         title += f" (the {len(rows)} of highest mean novelty; all {len(r.per_log)} in fleet.json)"
-    lines += [
+    lines = [
         title,
         "",
-        "| log | status | presentations | mean | peak | above threshold | segments |",
-        "|---|---|---|---|---|---|---|",
+        "| log | status | presentations | mean | peak | above threshold | segments "
+        "| mean distance | every input 0 |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for p in rows:
         status = p.status if p.error is None else f"failed: {p.error}"
         lines.append(
             f"| `{p.log}` | {status} | {p.presentations} | {_fmt(p.mean_novelty, '.3f')} | "
-            f"{_fmt(p.peak_novelty, '.3f')} | {_fmt(p.novel_fraction, '.1%')} | {p.segments} |"
+            f"{_fmt(p.peak_novelty, '.3f')} | {_fmt(p.novel_fraction, '.1%')} | {p.segments} | "
+            f"{_fmt(p.mean_distance, '.3f')} | {_fmt(p.out_of_range, '.0%')} |"
         )
-    if len(r.per_log) > MAX_ROWS and r.logs_failed:
-        lines += ["", f"## Failed logs ({r.logs_failed})", ""]
-        lines += [f"- {line}" for line in _failures(r.per_log, MAX_ROWS)]
-    return "\n".join(lines) + "\n"
+    return lines
+
+
+def out_of_range_lines(
+    per_log: Sequence[LogEntry | LogNovelty], max_range: float | None
+) -> list[str]:
+    """One warning line for each log whose presented scans mostly had every input 0
+    (:func:`~habsom.pipeline.coverage.out_of_range_line`), in the order given."""
+    from habsom.pipeline.coverage import out_of_range_line
+
+    lines = []
+    for p in per_log:
+        if p.out_of_range is not None:
+            line = out_of_range_line(p.log, p.out_of_range, max_range)
+            if line is not None:
+                lines.append(line.removeprefix("warning: "))
+    return lines
 
 
 def _reason(log: str, error: str) -> str:

@@ -128,6 +128,11 @@ def _one_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {msg}" if msg else type(exc).__name__
 
 
+def _mean(values: Any) -> float | None:
+    """The mean of ``values`` (``None`` for none, or where the model reports none)."""
+    return float(np.mean(values)) if values is not None and len(values) else None
+
+
 def score_one(
     log: str, config: ScoreConfig, result: str, out_dir: str, fingerprint: str
 ) -> LogEntry:
@@ -137,6 +142,7 @@ def score_one(
     A top-level function of picklable arguments: the task every executor runs.
     """
     from habsom.pipeline import score_log, write_outputs
+    from habsom.pipeline.coverage import out_of_range_share
 
     t0 = time.perf_counter()
     folder = Path(out_dir)
@@ -154,6 +160,8 @@ def score_one(
             mean_novelty=float(np.mean(nov)) if len(nov) else None,
             peak_novelty=float(np.max(nov)) if len(nov) else None,
             seconds=time.perf_counter() - t0,
+            mean_distance=_mean(r.winner_distance),
+            out_of_range=out_of_range_share(r.inputs) if len(nov) else None,
         )
     except Exception as exc:  # a failing log never stops the others
         entry = LogEntry(
@@ -299,8 +307,11 @@ def score_many(
     todo = [log for log in logs if log not in entries]
     mode = mode_of(config)
 
+    reference = None if config.learn or config.state is None else os.fspath(config.state)
+
     def index() -> FleetIndex:
-        return FleetIndex(SCHEMA_VERSION, mode, fp, [entries[k] for k in logs if k in entries])
+        done = [entries[k] for k in logs if k in entries]
+        return FleetIndex(SCHEMA_VERSION, mode, fp, done, reference, config.present.max_range)
 
     def stalled(pending: int) -> FleetError:
         write_index(folder, index())

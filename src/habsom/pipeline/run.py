@@ -33,6 +33,7 @@ from habsom.errors import InputError
 from habsom.io.csv import BLOCK_ROWS
 from habsom.io.log import ScanLog
 from habsom.pipeline.config import ScoreConfig
+from habsom.pipeline.coverage import ZeroCount, frozen_notes, out_of_range_line
 from habsom.pipeline.model import apply_time_base, build_model, measured_rate, measured_spacing
 from habsom.pipeline.outputs import Report, write_outputs
 from habsom.pipeline.record import ScoreResult, ScoreSummary
@@ -79,6 +80,15 @@ def _say_ring_note(log: ScanLog, config: ScoreConfig, say: Report) -> None:
             f"note: the log has no bearings: its {k} scan columns are taken as a full ring, "
             f"column 0 straight ahead, counter-clockwise, {360 / k:.4g} degrees apart"
         )
+
+
+def _say_frozen(model: NoveltyModel, config: ScoreConfig, say: Report) -> None:
+    """A frozen run's notes (:func:`~habsom.pipeline.coverage.frozen_notes`)."""
+    m = config.scoring
+    if not m.learn:
+        readout = getattr(getattr(model, "params", None), "novelty", None)
+        for note in frozen_notes(forget=m.forget, readout=readout):
+            say(f"note: {note}")
 
 
 def _changes(
@@ -171,6 +181,7 @@ def score_blocks(
     n_scans = n_shown = 0
     notes: list[str] = []
     log: ScanLog | None = None
+    zeros = ZeroCount()
     try:
         for log in blocks:
             if model is None:  # what a run says before it scores
@@ -190,10 +201,12 @@ def score_blocks(
                     model = build_model(config, X.shape[1], changes)
                 except InputError as exc:
                     raise InputError(f"{name}: {exc}" if name else str(exc)) from None
+                _say_frozen(model, config, say)
                 schema = Schema(log.stamp_ns is not None, s is not None, config.output.threshold)
                 for sink in sinks:
                     sink.open(schema)
             block = _trace(model, shown, config, progress)
+            zeros.add(block.inputs)
             block.stamp_ns, block.distance_m = stamp, dist
             for sink in sinks:
                 sink.write(block)
@@ -205,6 +218,10 @@ def score_blocks(
             raise InputError(f"{name}: no scans" if name else "no scans")
         for note in log.notes[len(notes) :]:  # known once every block is read (empty cells)
             say(f"note: {note}")
+        ranges = p.max_range if log.kind == "ranges" else None
+        warning = out_of_range_line(str(name or "the log"), zeros.share, ranges)
+        if warning is not None:
+            say(warning)
     except BaseException:
         for sink in sinks:
             sink.abort()
