@@ -55,9 +55,10 @@ def reference(log: ScanLog, novelty: str, forget: bool, path: Path) -> Path:
     return path
 
 
-def frozen_mean(state: Path, log: ScanLog | Path, **options: int) -> float:
-    """Mean novelty of ``log`` against the saved ``state``, learning nothing."""
-    r = score_log(log, ScoreConfig(state=state, learn=False, **options))
+def frozen_mean(state: Path, log: ScanLog | Path, ring: int | None = None) -> float:
+    """Mean novelty of ``log`` against the saved ``state``, learning nothing (``ring``:
+    resample a sonar ring onto this many sensors)."""
+    r = score_log(log, ScoreConfig(state=state, learn=False, ring=ring))
     return float(np.mean(r.novelty))
 
 

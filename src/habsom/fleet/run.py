@@ -122,6 +122,16 @@ def mode_of(config: ScoreConfig) -> Mode:
     return "per-log learning" if config.learn else "frozen"
 
 
+def _index(config: ScoreConfig, fingerprint: str, entries: list[LogEntry]) -> FleetIndex:
+    """The index of a run of ``config``: its mode, the reference state of a frozen run, the
+    range threshold, and the entries done so far."""
+    state = config.state
+    reference = os.fspath(state) if state is not None and not config.learn else None
+    return FleetIndex(
+        SCHEMA_VERSION, mode_of(config), fingerprint, entries, reference, config.present.max_range
+    )
+
+
 def _one_line(exc: BaseException) -> str:
     text = str(exc).strip().splitlines()
     msg = text[0] if text else ""
@@ -305,13 +315,9 @@ def score_many(
         raise FleetError("two logs map to the same result name")  # a hash collision
     entries = _done_already(logs, names, folder, fp, redo)
     todo = [log for log in logs if log not in entries]
-    mode = mode_of(config)
-
-    reference = None if config.learn or config.state is None else os.fspath(config.state)
 
     def index() -> FleetIndex:
-        done = [entries[k] for k in logs if k in entries]
-        return FleetIndex(SCHEMA_VERSION, mode, fp, done, reference, config.present.max_range)
+        return _index(config, fp, [entries[k] for k in logs if k in entries])
 
     def stalled(pending: int) -> FleetError:
         write_index(folder, index())
