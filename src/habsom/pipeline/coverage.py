@@ -16,6 +16,7 @@ readout (:func:`frozen_notes`).
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 __all__ = [
@@ -24,10 +25,32 @@ __all__ = [
     "frozen_notes",
     "out_of_range_line",
     "out_of_range_share",
+    "zero_rows",
 ]
 
 #: Share of a log's scans with every input 0 from which a run warns.
 OUT_OF_RANGE_WARN = 0.5
+
+
+@njit(cache=True, nogil=True)
+def _zero_rows(X: NDArray[np.float64]) -> int:
+    """Rows of ``X`` whose every value is 0 (a row is left at its first other value)."""
+    n = 0
+    for i in range(X.shape[0]):
+        zero = True
+        for j in range(X.shape[1]):
+            if X[i, j] != 0.0:
+                zero = False
+                break
+        if zero:
+            n += 1
+    return n
+
+
+def zero_rows(inputs: NDArray[np.float64]) -> int:
+    """Rows of ``inputs`` (2-D) whose every value is 0."""
+    X = np.asarray(inputs, dtype=np.float64)
+    return int(_zero_rows(X)) if len(X) else 0
 
 
 def out_of_range_share(inputs: NDArray[np.float64]) -> float:
@@ -39,9 +62,7 @@ def out_of_range_share(inputs: NDArray[np.float64]) -> float:
     0.5
     """
     X = np.asarray(inputs)
-    if not len(X):
-        return 0.0
-    return float(np.count_nonzero(~X.any(axis=1)) / len(X))
+    return zero_rows(X) / len(X) if len(X) else 0.0
 
 
 class ZeroCount:
@@ -53,9 +74,8 @@ class ZeroCount:
 
     def add(self, inputs: NDArray[np.float64]) -> None:
         """Count one block of inputs."""
-        X = np.asarray(inputs)
-        self.scans += len(X)
-        self.zero += int(np.count_nonzero(~X.any(axis=1))) if len(X) else 0
+        self.scans += len(inputs)
+        self.zero += zero_rows(inputs)
 
     @property
     def share(self) -> float:
