@@ -48,9 +48,10 @@ def sim_logs() -> dict[str, ScanLog]:
     return logs
 
 
-def reference(log: ScanLog, novelty: str, forget: bool, path: Path) -> Path:
-    """Learn ``log`` (a fresh paper's filter with this readout) and save the state."""
-    learnt = score_log(log, ScoreConfig(novelty=novelty, forget=forget))
+def reference(log: ScanLog, novelty: str, forget: bool, path: Path, model: str = "som") -> Path:
+    """Learn ``log`` (a fresh model, by default the paper's filter, with this readout) and
+    save the state."""
+    learnt = score_log(log, ScoreConfig(model=model, novelty=novelty, forget=forget))
     learnt.model.save(path)
     return path
 
@@ -71,6 +72,14 @@ def test_sim_own_environment_least_novel(
     mean = {env: frozen_mean(ref, sim_logs[env]) for env in ("A", "B", "control")}
     assert mean["A"] < mean["B"], mean
     assert mean["A"] < mean["control"], mean
+
+
+@pytest.mark.slow
+def test_sim_gwr_own_environment_least_novel(tmp_path: Path, sim_logs: dict[str, ScanLog]) -> None:
+    """The recommended configuration holds for the GWR too."""
+    ref = reference(sim_logs["learn"], "mismatch", True, tmp_path / "g.npz", model="gwr")
+    mean = {env: frozen_mean(ref, sim_logs[env]) for env in ("A", "B", "control")}
+    assert mean["A"] < mean["B"] and mean["A"] < mean["control"], mean
 
 
 @pytest.mark.slow
