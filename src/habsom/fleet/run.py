@@ -122,10 +122,25 @@ def mode_of(config: ScoreConfig) -> Mode:
     return "per-log learning" if config.learn else "frozen"
 
 
+def _index(config: ScoreConfig, fingerprint: str, entries: list[LogEntry]) -> FleetIndex:
+    """The index of a run of ``config``: its mode, the reference state of a frozen run, the
+    range threshold, and the entries done so far."""
+    state = config.state
+    reference = os.fspath(state) if state is not None and not config.learn else None
+    return FleetIndex(
+        SCHEMA_VERSION, mode_of(config), fingerprint, entries, reference, config.present.max_range
+    )
+
+
 def _one_line(exc: BaseException) -> str:
     text = str(exc).strip().splitlines()
     msg = text[0] if text else ""
     return f"{type(exc).__name__}: {msg}" if msg else type(exc).__name__
+
+
+def _mean(values: Any) -> float | None:
+    """The mean of ``values`` (``None`` for none, or where the model reports none)."""
+    return float(np.mean(values)) if values is not None and len(values) else None
 
 
 def score_one(
@@ -137,6 +152,7 @@ def score_one(
     A top-level function of picklable arguments: the task every executor runs.
     """
     from habsom.pipeline import score_log, write_outputs
+    from habsom.pipeline.coverage import out_of_range_share
 
     t0 = time.perf_counter()
     folder = Path(out_dir)
@@ -154,6 +170,8 @@ def score_one(
             mean_novelty=float(np.mean(nov)) if len(nov) else None,
             peak_novelty=float(np.max(nov)) if len(nov) else None,
             seconds=time.perf_counter() - t0,
+            mean_distance=_mean(r.winner_distance),
+            out_of_range=out_of_range_share(r.inputs) if len(nov) else None,
         )
     except Exception as exc:  # a failing log never stops the others
         entry = LogEntry(
@@ -297,10 +315,9 @@ def score_many(
         raise FleetError("two logs map to the same result name")  # a hash collision
     entries = _done_already(logs, names, folder, fp, redo)
     todo = [log for log in logs if log not in entries]
-    mode = mode_of(config)
 
     def index() -> FleetIndex:
-        return FleetIndex(SCHEMA_VERSION, mode, fp, [entries[k] for k in logs if k in entries])
+        return _index(config, fp, [entries[k] for k in logs if k in entries])
 
     def stalled(pending: int) -> FleetError:
         write_index(folder, index())
