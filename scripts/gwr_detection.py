@@ -23,8 +23,8 @@ definitions ``habsom benchmark`` uses), each built from the seed:
     box against the left-hand wall (``habsom/sim/environments/A_object.toml``);
 ``door``
     the same learning, score two passes of A* (door_2 open onto an office). Positives in
-    the simulator: the scans on which a sonar echoed from a feature A does not have (the
-    box; the open door and the box in its doorway).
+    the simulator: the scans on which some sonar reads more than 5 cm from what it read on
+    the same pass without the change (the scenario's observable labels).
 
 Run: ``.venv/bin/python scripts/gwr_detection.py`` (10 seeds, a few minutes on 2 cores);
 the table printed is quoted in docs/gwr.md. ``--growth`` prints instead the label-free
@@ -193,22 +193,6 @@ def figure(path: Path, seed: int) -> None:
     save_figure(fig, path)
 
 
-def _clean_uci_test(sc: Scenario) -> NDArray[np.float64]:
-    """UCI lap 4 as the robot saw it, before the obstacles were added (checked against the
-    scenario: the two differ exactly on the positive scans)."""
-    from habsom.datasets import DATASETS
-    from habsom.io import ReadOptions, read_log
-    from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
-
-    v = np.asarray(read_log(DATASETS["uci-24"].path, "uci", ReadOptions(sectors=16)).values)
-    ranges = np.where(np.isfinite(v) & (v > 0), v, np.inf)
-    split = len(ranges) - len(sc.test)
-    clean = ranges_to_inputs(ranges[split:], DEFAULT_MAX_RANGE)
-    if not np.array_equal(np.any(clean != sc.test, axis=1), sc.labels):
-        raise RuntimeError("the UCI scenario no longer matches its log: update _clean_uci_test")
-    return clean
-
-
 def _nn_distance(learn: NDArray[np.float64], X: NDArray[np.float64]) -> NDArray[np.float64]:
     """Distance of each row of ``X`` to its nearest learning scan (exact, brute force)."""
     out = np.empty(len(X))
@@ -271,7 +255,8 @@ def diagnose(seed: int) -> dict[str, dict[str, float]]:
         }
         row["nn while learning AUROC"] = auroc(_nn_streaming(sc.learn, sc.test, nn), y)
         if key == "uci":
-            clean = _clean_uci_test(sc)
+            clean = sc.twin  # lap 4 as the robot saw it, before the obstacles were added
+            assert clean is not None
             change = np.linalg.norm(sc.test - clean, axis=1)
             changed = np.sum(sc.test != clean, axis=1)
             hidden = y & (nn < np.quantile(nn[~y], 0.9))

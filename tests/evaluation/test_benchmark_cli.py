@@ -56,6 +56,19 @@ def test_quick_run_writes_json_report_and_figures(tmp_path: Path) -> None:
         for pr in ("learn-then-score", "streaming"):
             assert f"| {sc} | {pr} | " in md
     assert "| AUROC gap |" in md
+    # The event headline comes first, the default configuration's row marked in it.
+    assert md.index("## Events found at one false alarm") < md.index("## Median AUROC")
+    assert "| **som-combined** (habsom default) |" in md
+    assert "habsom default (som-combined)" in md
+    for r in bench.rows:
+        assert r.budget_threshold is not None and r.budget_found is not None
+        assert 0 <= r.budget_found <= r.n_events
+        # The budget holds on the learning phase, not necessarily in the test: a rate is shown.
+        assert r.budget_false_alarms_per is not None and r.budget_false_alarms_per >= 0
+        # Echo labels exist on the simulator only.
+        assert (r.auroc_echo is not None) == (r.scenario == "object")
+    # Observable against echo labels, with the ceiling under both.
+    assert "## Labels: observable against echo" in md and "| object |" in md
     assert "scenario-protocol pairs" in md and "The target is met on" in md
     # The command says how long it took and that no target applies to a restricted run.
     assert "s wall" in res.output and "s CPU" in res.output

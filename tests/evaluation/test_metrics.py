@@ -11,7 +11,15 @@ from hypothesis import strategies as st
 from sklearn.metrics import average_precision_score, roc_auc_score
 from sklearn.metrics import roc_curve as sk_roc_curve
 
-from habsom.evaluation.metrics import alarm_stats, auprc, auroc, roc_curve, threshold
+from habsom.evaluation.errors import EvaluationError
+from habsom.evaluation.metrics import (
+    alarm_stats,
+    auprc,
+    auroc,
+    budget_threshold,
+    roc_curve,
+    threshold,
+)
 
 KNOWN = [
     ([0, 0, 1, 1], [0.1, 0.4, 0.35, 0.8]),  # scikit-learn's own doc example
@@ -82,3 +90,34 @@ def test_threshold_is_a_quantile_of_finite_scores() -> None:
     assert threshold(cal, 0.99) == pytest.approx(np.quantile(np.arange(100.0), 0.99))
     with pytest.raises(ValueError, match="calibration"):
         threshold([np.nan])
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    scores=st.lists(st.floats(-5, 5, allow_nan=False), min_size=1, max_size=300),
+    step=st.sampled_from([0.1, 0.5, 1.0]),
+    per=st.sampled_from([10.0, 100.0]),
+)
+def test_budget_threshold_is_the_lowest_within_the_budget(
+    scores: list[float], step: float, per: float
+) -> None:
+    c = np.array(scores)
+    steps = np.full(len(c), step)
+    thr = budget_threshold(c, steps, per)
+    allowed = int(np.floor(round(len(c) * step / per, 9)))
+    assert (c > thr).sum() <= allowed  # within the budget
+    lower = c[c < thr]
+    if lower.size:  # the next score down would let one alarm too many through
+        assert (c > lower.max()).sum() > allowed
+
+
+def test_budget_threshold_ignores_unscored_scans_and_refuses_nonsense() -> None:
+    # 30 scans of 1 m, the first ten unscored (NaN): 20 m scored allow two alarms.
+    c = np.concatenate([np.full(10, np.nan), np.arange(20.0)])
+    assert budget_threshold(c, np.ones(30), 10.0) == 17.0
+    with pytest.raises(EvaluationError, match="no finite"):
+        budget_threshold([np.nan], [1.0], 10.0)
+    with pytest.raises(EvaluationError, match="do not match"):
+        budget_threshold([1.0, 2.0], [1.0], 10.0)
+    with pytest.raises(EvaluationError, match="per="):
+        budget_threshold([1.0], [1.0], 0.0)

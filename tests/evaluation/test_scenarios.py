@@ -2,24 +2,32 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from habsom.evaluation.errors import ScenarioUnavailableError
 from habsom.evaluation.scenarios import (
+    OBSERVABLE_M,
     SCENARIOS,
     Injection,
+    Post,
     build_scenario,
+    draw_posts,
     inject_obstacles,
     load_object_environment,
+    match_windows,
     novel_features,
+    place_posts,
     scenario_seed,
 )
 from habsom.preprocessing import ranges_to_inputs
-from habsom.sim import load_environment, run_trial
+from habsom.sim import load_environment, replay_trial, run_trial
 
 SONAR_RANGE = 4.0  # the paper's threshold: nothing farther reaches the inputs
 RADIUS = 0.26  # the robot's body (sonars sit on its rim)
@@ -33,11 +41,16 @@ def _rect_distance(x: np.ndarray, y: np.ndarray, extent: tuple[float, ...]) -> n
 
 
 def _labelled_trial(name: str, learned: str, tested: object, seed: int, index: int):  # type: ignore[no-untyped-def]
-    env = tested
-    new = novel_features(load_environment(learned), env)
+    """A scenario's test pass, its twin, its echo labels (a new feature in the pass, a gone
+    one in the twin) and the features changed."""
+    env, learn_env = tested, load_environment(learned)
+    new, gone = novel_features(learn_env, env), novel_features(env, learn_env)
     t = run_trial(env, seed=scenario_seed(seed, f"{name}/test", index))  # type: ignore[arg-type]
-    labels = np.array([any(f in new for f in lab) for lab in t.labels])
-    return t, labels, new
+    twin = replay_trial(learn_env, t)
+    labels = np.array(
+        [bool(new & set(a) or gone & set(b)) for a, b in zip(t.labels, twin.labels, strict=True)]
+    )
+    return t, twin, labels, new, gone, learn_env
 
 
 @pytest.mark.parametrize(
@@ -52,23 +65,106 @@ def test_sim_labels_follow_the_geometry(
     name: str, tested: str, feature: str, beside_x: tuple[float, float]
 ) -> None:
     env = load_object_environment() if tested == "A+object" else load_environment(tested)
-    extents = {f.name: f.extent for f in env.feature_list}
     sc = build_scenario(name, 3)
-    t0, labels0, new = _labelled_trial(name, "A", env, 3, 0)
-    # The scenario's first test pass is this trial, labels and all.
-    np.testing.assert_array_equal(sc.labels[: len(labels0)], labels0)
-    np.testing.assert_array_equal(sc.test[: len(labels0)], t0.inputs)
+    t0, twin, labels0, new, gone, learn_env = _labelled_trial(name, "A", env, 3, 0)
+    n = len(labels0)
+    # The scenario's first test pass is this trial, its twin the same path in A.
+    assert sc.echo_labels is not None and sc.twin is not None
+    np.testing.assert_array_equal(sc.echo_labels[:n], labels0)
+    np.testing.assert_array_equal(sc.test[:n], t0.inputs)
+    np.testing.assert_array_equal(sc.twin[:n], twin.inputs)
+    # Observable labels: a reading moved by more than 5 cm, which only a changed feature does.
+    moved = np.abs(t0.ranges - twin.ranges).max(axis=1)
+    np.testing.assert_array_equal(sc.labels[:n], moved > OBSERVABLE_M)
+    assert not (sc.labels & ~sc.echo_labels).any()
     assert feature in new
-    # A labelled scan has a new feature within reach of a sonar on the robot's rim.
-    near = np.min([_rect_distance(t0.x_m, t0.y_m, extents[f]) for f in new], axis=0)
+    # A labelled scan has a changed feature within reach of a sonar on the robot's rim.
+    extents = [f.extent for f in env.feature_list if f.name in new]
+    extents += [f.extent for f in learn_env.feature_list if f.name in gone]
+    near = np.min([_rect_distance(t0.x_m, t0.y_m, e) for e in extents], axis=0)
     assert labels0.any()
     assert (near[labels0] <= SONAR_RANGE + RADIUS).all()
-    # Beside the feature a side sonar faces it squarely: every such scan is labelled.
+    # Beside the feature a side sonar faces it squarely: every such scan is labelled, both ways.
     beside = (t0.x_m >= beside_x[0]) & (t0.x_m <= beside_x[1])
     assert beside.sum() >= 3
-    assert labels0[beside].all()
-    # Far from every new feature nothing is labelled.
+    assert labels0[beside].all() and sc.labels[:n][beside].all()
+    # Far from every changed feature nothing is labelled.
     assert not labels0[near > SONAR_RANGE + RADIUS].any()
+
+
+def test_gone_scenarios_learn_the_feature_and_test_without_it() -> None:
+    sc = build_scenario("object-gone", 0, quick=True)
+    plain = run_trial("A", seed=scenario_seed(0, "object-gone/test", 0))
+    boxed = run_trial(load_object_environment(), seed=scenario_seed(0, "object-gone/learn", 0))
+    np.testing.assert_array_equal(sc.test, plain.inputs)  # the test pass: A, no box
+    np.testing.assert_array_equal(sc.learn[: len(boxed)], boxed.inputs)  # learning: the box
+    assert sc.twin is not None and sc.echo_labels is not None
+    # Labelled where the box would have been seen: the twin (with it) differs there only.
+    moved = np.abs(sc.twin - sc.test).max(axis=1) * SONAR_RANGE
+    np.testing.assert_array_equal(sc.labels, moved > OBSERVABLE_M)
+    assert 0 < sc.labels.sum() < len(sc.labels)
+    assert (moved[~sc.labels] <= OBSERVABLE_M).all()
+    assert "object gone" in sc.label_source
+
+
+def test_uci_gone_moves_the_posts_into_the_learning_laps() -> None:
+    added = build_scenario("uci", 0, quick=True)
+    gone = build_scenario("uci-gone", 0, quick=True)
+    assert added.twin is not None and gone.twin is not None
+    # The test lap is the plain log, the twin the lap with the posts.
+    np.testing.assert_array_equal(gone.test, added.twin)
+    np.testing.assert_array_equal(gone.labels, (gone.twin != gone.test).any(axis=1))
+    plain_learn = build_scenario("uci", 0, quick=True).learn
+    changed = (gone.learn != plain_learn).any(axis=1)
+    # Posts only shorten ranges (inputs rise), in every learning lap.
+    assert (gone.learn >= plain_learn).all()
+    bounds = [*gone.learn_segments, len(gone.learn)]
+    assert all(changed[a:b].any() for a, b in itertools.pairwise(bounds))
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    seed=st.integers(0, 2**16),
+    lengths=st.lists(st.integers(2, 8), min_size=1, max_size=4),
+    runs=st.integers(1, 3),
+)
+def test_matched_windows_stay_in_one_run_and_never_overlap(
+    seed: int, lengths: list[int], runs: int
+) -> None:
+    rng = np.random.default_rng(seed)
+    learn = rng.uniform(size=(100 * runs, 3))  # room: no run too cut up for a post
+    test = rng.uniform(size=(60, 3))
+    posts, pos = [], 0
+    for n in lengths:
+        posts.append(Post(pos, pos + n, 1.0, 0.4))
+        pos += n + 2
+    segments = tuple(range(0, 100 * runs, 100))
+    out = match_windows(learn, test, posts, segments)
+    assert len(out) == len(posts) * runs
+    assert sorted(b.stop - b.start for b in out) == sorted(lengths * runs)
+    taken = np.zeros(len(learn), dtype=int)
+    for p in out:
+        taken[p.start : p.stop] += 1
+        assert p.start // 100 == (p.stop - 1) // 100  # inside one run
+    assert taken.max() <= 1
+    # A test window copied from the learning phase is found where it was copied from.
+    exact = match_windows(learn, learn[7:30], [Post(3, 9, -1.0, 0.5)], (0,))
+    assert [(p.start, p.stop, p.side) for p in exact] == [(10, 16, -1.0)]
+
+
+def test_posts_drawn_then_placed_are_the_injection() -> None:
+    rng = np.random.default_rng(2)
+    ranges = rng.uniform(0.5, 5.0, size=(400, 16))
+    angles = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    inj = Injection(events=3, window=(10, 30))
+    new, labels, windows = inject_obstacles(ranges, angles, 5, inj)
+    posts = draw_posts(len(ranges), 5, inj)
+    again, lab2 = place_posts(ranges, angles, posts, inj)
+    np.testing.assert_array_equal(again, new)
+    np.testing.assert_array_equal(lab2, labels)
+    assert [(p.start, p.stop) for p in posts] == windows
+    with pytest.raises(ValueError, match="outside"):
+        place_posts(ranges, angles, [Post(390, 410, 1.0, 0.4)], inj)
 
 
 def test_novel_features_compare_geometry_not_names() -> None:
@@ -151,4 +247,14 @@ def test_events_merge_short_gaps_and_split_at_segments() -> None:
     for a, b in sc.events():
         assert sc.labels[a] and sc.labels[b - 1]
     assert sum(sc.labels[a:b].sum() for a, b in sc.events()) == sc.labels.sum()
-    assert set(SCENARIOS) == {"object", "door", "corridor", "uci", "laser"}
+    assert set(SCENARIOS) == {
+        "object",
+        "door",
+        "corridor",
+        "uci",
+        "laser",
+        "object-gone",
+        "door-closes",
+        "uci-gone",
+        "laser-gone",
+    }

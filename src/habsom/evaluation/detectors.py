@@ -43,6 +43,7 @@ from habsom.evaluation.errors import DetectorUnavailableError, EvaluationError
 from habsom.models.registry import MODELS
 
 __all__ = [
+    "DEFAULT_DETECTOR",
     "DETECTORS",
     "Detector",
     "DetectorSpec",
@@ -508,6 +509,12 @@ DETECTORS: dict[str, DetectorSpec] = {
         ),
     )
 }
+
+
+#: habsom's default configuration in the benchmark: the one detector a user gets without
+#: choosing among the readouts. The report shows its row on every scenario and protocol,
+#: beside habsom's best readout there.
+DEFAULT_DETECTOR = "som-combined"
 
 
 def make_detector(name: str, seed: int, dim: int = 16) -> Detector:

@@ -4,11 +4,13 @@ AUROC and AUPRC rank the test scans by score and need no threshold; ties count h
 Mann-Whitney statistic), as in scikit-learn's ``roc_auc_score``, and the AUPRC is the
 average precision (``average_precision_score``): ``sum_k (R_k - R_{k-1}) P_k`` over the
 distinct score thresholds. The alarm metrics use one threshold per run, set without labels
-from the learning phase (:func:`threshold`).
+from the learning phase: a quantile of its scores (:func:`threshold`), or the lowest
+threshold that keeps its alarms within a false-alarm budget (:func:`budget_threshold`).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -18,13 +20,19 @@ from numpy.typing import ArrayLike, NDArray
 from habsom.evaluation.errors import EvaluationError
 
 __all__ = [
+    "BUDGET",
     "AlarmStats",
     "alarm_stats",
     "auprc",
     "auroc",
+    "budget_threshold",
     "roc_curve",
     "threshold",
 ]
+
+#: The false-alarm budget of the event headline: at most one alarm per this much route,
+#: by position unit (10 m where the robot's odometry gives metres, else 100 scans).
+BUDGET = {"m": 10.0, "scan": 100.0}
 
 
 def _checked(labels: ArrayLike, scores: ArrayLike) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
@@ -112,6 +120,34 @@ def threshold(calibration: ArrayLike, quantile: float = 0.99) -> float:
     if c.size == 0:
         raise EvaluationError("no finite calibration score to set a threshold from")
     return float(np.quantile(c, quantile))
+
+
+def budget_threshold(calibration: ArrayLike, steps: ArrayLike, per: float) -> float:
+    """The lowest threshold at which plain scans give at most one alarm per ``per`` of route.
+
+    ``calibration``: scores of plain (learning-phase) scans; ``steps``: the route each
+    stands for (metres, or 1 a scan). ``k = floor(route / per)`` alarms are allowed over
+    the route of the finite scores, and the threshold is the ``k+1``-th highest score: at
+    most ``k`` scores lie above it (an alarm is ``score > threshold``), and any lower
+    threshold would let a ``k+1``-th through. No labels are used.
+
+    >>> budget_threshold([0.1, 0.9, 0.5, 0.7], [5.0] * 4, 10.0)  # 20 m: two alarms allowed
+    0.5
+    >>> budget_threshold([0.1, 0.9, 0.5, 0.7], [1.0] * 4, 100.0)  # none allowed
+    0.9
+    """
+    c = np.asarray(calibration, dtype=np.float64)
+    w = np.asarray(steps, dtype=np.float64)
+    if c.ndim != 1 or w.shape != c.shape:
+        raise EvaluationError(f"calibration scores {c.shape} and steps {w.shape} do not match")
+    if not (math.isfinite(per) and per > 0):
+        raise EvaluationError(f"false-alarm budget per={per!r} must be a positive number")
+    ok = np.isfinite(c)
+    if not ok.any():
+        raise EvaluationError("no finite calibration score to set a threshold from")
+    c = np.sort(c[ok])[::-1]
+    k = min(math.floor(round(float(w[ok].sum()) / per, 9)), len(c) - 1)
+    return float(c[k])
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from habsom.evaluation.detectors import DEFAULT_DETECTOR
 from habsom.evaluation.explain import gap_reason
 from habsom.evaluation.metrics import roc_curve
 from habsom.evaluation.runner import Benchmark, Result, Row
@@ -21,7 +22,10 @@ from habsom.evaluation.runner import Benchmark, Result, Row
 __all__ = [
     "Summary",
     "Verdict",
+    "event_verdicts",
+    "events_table",
     "headline_table",
+    "labels_table",
     "summarise",
     "verdict_summary",
     "verdict_table",
@@ -56,9 +60,14 @@ class Summary:
     throughput: float
     memory_kib: float | None
     stream_mode: str
+    auroc_echo: float = math.nan
+    budget_detected: float = math.nan
+    budget_found: float = math.nan
+    budget_delay: float = math.nan
+    budget_false_alarms: float = math.nan  # per 10 m (simulator) or per 100 scans
 
 
-def _med(values: Sequence[float | None]) -> float:
+def _med(values: Sequence[float | int | None]) -> float:
     v = [x for x in values if x is not None and math.isfinite(x)]
     return float(np.median(v)) if v else math.nan
 
@@ -98,6 +107,11 @@ def summarise(rows: Sequence[Row]) -> tuple[list[Summary], dict[tuple[str, str, 
                 if all(r.peak_memory_kib is None for r in rs)
                 else _med([r.peak_memory_kib for r in rs]),
                 stream_mode=rs[0].stream_mode,
+                auroc_echo=_med([r.auroc_echo for r in rs]),
+                budget_detected=_med([r.budget_detected for r in rs]),
+                budget_found=_med([r.budget_found for r in rs]),
+                budget_delay=_med([r.budget_delay_scans for r in rs]),
+                budget_false_alarms=_med([r.budget_false_alarms_per for r in rs]),
             )
         )
     return out, skipped
@@ -115,6 +129,14 @@ class Verdict:
     rival: Summary | None  # the fastest peer within TIE of habsom's best AUROC, if any
     reason: str = ""  # why the best peer is ahead, from measured facts (gaps over TIE)
     timed_scans: int = 0  # scans one timed call of habsom's best processed
+    default: Summary | None = None  # habsom's default configuration (DEFAULT_DETECTOR)
+
+    @property
+    def default_gap(self) -> float:
+        """habsom's default AUROC minus the best peer's (NaN where either is missing)."""
+        if self.default is None or self.peer is None:
+            return math.nan
+        return self.default.auroc - self.peer.auroc
 
     @property
     def gap(self) -> float:
@@ -157,6 +179,12 @@ class Verdict:
                 f"more than {TIE} behind"
             )
         text = f"- {where}: habsom's best, {h.detector} (AUROC {h.auroc:.3f}), is {rank}."
+        d = self.default
+        if d is not None and d.detector != h.detector:
+            text += (
+                f" habsom's default, {d.detector}, reaches {d.auroc:.3f} "
+                f"({'+' if self.default_gap >= 0 else ''}{_gap(self.default_gap)} on the best peer)."
+            )
         if self.reason:
             text += f" Why: {self.reason}."
         if self.rival is not None:
@@ -251,7 +279,10 @@ def verdicts(summaries: Sequence[Summary], bench: Benchmark) -> list[Verdict]:
                 if pr == "learn-then-score"
                 else facts.get("n_learn", 0) + facts.get("n_test", 0)
             )
-            out.append(Verdict(sc, pr, best, peer, ref, rival, reason, timed))
+            default = next(
+                (s for s in here if s.detector == DEFAULT_DETECTOR and s.family == "habsom"), None
+            )
+            out.append(Verdict(sc, pr, best, peer, ref, rival, reason, timed, default))
     return out
 
 
@@ -317,21 +348,26 @@ def verdict_summary(vs: Sequence[Verdict]) -> str:
 def verdict_table(vs: Sequence[Verdict]) -> str:
     """habsom's best against the best peer, one row per scenario and protocol (Markdown)."""
     lines = [
-        "| scenario | protocol | habsom's best | best peer | AUROC gap | throughput vs fastest "
-        "equal peer | target |",
-        "|---|---|---|---|---:|---|---|",
+        f"| scenario | protocol | habsom default ({DEFAULT_DETECTOR}) | its gap | habsom's best "
+        "| best peer | AUROC gap | throughput vs fastest equal peer | target |",
+        "|---|---|---:|---:|---|---|---:|---|---|",
     ]
     for v in vs:
         h, p = v.habsom, v.peer
         if h is None or p is None:
-            lines.append(f"| {v.scenario} | {v.protocol} | - | - | - | - | not comparable |")
+            lines.append(
+                f"| {v.scenario} | {v.protocol} | - | - | - | - | - | - | not comparable |"
+            )
             continue
         speed = (
             "no peer within 0.01" if v.rival is None else f"{_ratio(v.speedup)}x {v.rival.detector}"
         )
+        d, dg = v.default, v.default_gap
+        default = "-" if d is None else f"{d.auroc:.3f}"
+        dgap = "-" if not math.isfinite(dg) else f"{'+' if dg >= 0 else ''}{_gap(dg)}"
         lines.append(
-            f"| {v.scenario} | {v.protocol} | {h.detector} {h.auroc:.3f} | {p.detector} "
-            f"{p.auroc:.3f} | {'+' if v.gap >= 0 else ''}{_gap(v.gap)} | {speed} "
+            f"| {v.scenario} | {v.protocol} | {default} | {dgap} | {h.detector} {h.auroc:.3f} "
+            f"| {p.detector} {p.auroc:.3f} | {'+' if v.gap >= 0 else ''}{_gap(v.gap)} | {speed} "
             f"| {'met' if v.met else 'not met'} |"
         )
     return "\n".join(lines)
@@ -376,25 +412,203 @@ def headline_table(summaries: Sequence[Summary], bench: Benchmark) -> str:
     return "\n".join(lines)
 
 
+def _events_rank(s: Summary) -> tuple[float, float]:
+    """Sort key: most events found at the budget first, then the shortest median delay."""
+    found = s.budget_detected if math.isfinite(s.budget_detected) else -1.0
+    delay = s.budget_delay if math.isfinite(s.budget_delay) else math.inf
+    return -found, delay
+
+
+def _events_cell(s: Summary | None, best: float) -> str:
+    if s is None:
+        return "skip"
+    if not math.isfinite(s.budget_detected):
+        return "-"
+    text = f"{s.budget_detected:.0%} ({_fmt(s.budget_delay, '.0f')})"
+    return f"**{text}**" if best > 0 and s.budget_detected == best else text
+
+
+def events_table(summaries: Sequence[Summary], bench: Benchmark) -> str:
+    """Events found at the false-alarm budget and median delay: detectors ranked (Markdown).
+
+    Rows are ranked by the mean, over the scenario-protocol pairs, of the share of events
+    found, then by the mean median delay; bold: the most found on the column.
+    """
+    cols = [(sc, pr) for sc in bench.scenarios for pr in bench.protocols]
+    cell = {(s.detector, s.scenario, s.protocol): s for s in summaries}
+
+    def key(d: str) -> tuple[float, float]:
+        mine = [cell[d, sc, pr] for sc, pr in cols if (d, sc, pr) in cell]
+        if not mine:
+            return math.inf, math.inf
+        ranks = [_events_rank(s) for s in mine]
+        return float(np.mean([r[0] for r in ranks])), float(
+            np.mean([min(r[1], 1e9) for r in ranks])
+        )
+
+    best = {
+        c: max(
+            (s.budget_detected for s in summaries if (s.scenario, s.protocol) == c),
+            default=math.nan,
+        )
+        for c in cols
+    }
+    head = "| detector | " + " | ".join(f"{sc} {PROTOCOL_SHORT[pr]}" for sc, pr in cols) + " |"
+    lines = [head, "|---|" + "---:|" * len(cols)]
+    for d in sorted(bench.detectors, key=key):
+        name = f"**{d}** (habsom default)" if d == DEFAULT_DETECTOR else d
+        cells = [_events_cell(cell.get((d, *c)), best[c]) for c in cols]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def event_verdicts(summaries: Sequence[Summary], bench: Benchmark) -> tuple[str, str]:
+    """habsom's default against the best peer by events found at the budget: a sentence and
+    a table, one row per scenario and protocol (the best peer: most found, then soonest)."""
+    lines = [
+        f"| scenario | protocol | habsom default ({DEFAULT_DETECTOR}): found (delay) | best peer "
+        "| found (delay) | default finds as many |",
+        "|---|---|---:|---|---:|---|",
+    ]
+    met, total = 0, 0
+    for sc in bench.scenarios:
+        for pr in bench.protocols:
+            here = [s for s in summaries if s.scenario == sc and s.protocol == pr]
+            peers = [s for s in here if s.family not in ("habsom", "reference")]
+            peer = min(peers, key=_events_rank, default=None)
+            d = next((s for s in here if s.detector == DEFAULT_DETECTOR), None)
+            if d is None or peer is None:
+                lines.append(f"| {sc} | {pr} | - | - | - | not comparable |")
+                continue
+            total += 1
+            ok = d.budget_detected >= peer.budget_detected
+            met += ok
+            lines.append(
+                f"| {sc} | {pr} | {_events_cell(d, math.nan)} | {peer.detector} "
+                f"| {_events_cell(peer, math.nan)} | {'yes' if ok else 'no'} |"
+            )
+    text = (
+        f"habsom's default ({DEFAULT_DETECTOR}) finds at least as many events as the best peer "
+        f"at the same budget on {met} of {total} scenario-protocol pairs."
+        if total
+        else f"No scenario and protocol has both habsom's default ({DEFAULT_DETECTOR}) and a peer."
+    )
+    return text, "\n".join(lines)
+
+
+def labels_table(summaries: Sequence[Summary], bench: Benchmark) -> str:
+    """Observable against echo labels on the simulator's scenarios, and the ceiling's AUROC
+    under each (Markdown; empty where no scenario has echo labels)."""
+    rows = []
+    for sc in bench.scenarios:
+        f = bench.scenario_facts.get(sc, {})
+        if "echo_share" not in f:
+            continue
+        cells = []
+        for pr in bench.protocols:
+            ref = next(
+                (
+                    s
+                    for s in summaries
+                    if s.scenario == sc and s.protocol == pr and s.family == "reference"
+                ),
+                None,
+            )
+            cells.append("-" if ref is None else f"{_fmt(ref.auroc_echo)} -> {_fmt(ref.auroc)}")
+        rows.append(
+            f"| {sc} | {_fmt(f.get('novel_share'), '.0%')} | {_fmt(f.get('echo_share'), '.0%')} "
+            f"| {_fmt(f.get('echo_observable'), '.0%')} | " + " | ".join(cells) + " |"
+        )
+    if not rows:
+        return ""
+    head = (
+        "| scenario | novel (observable) | novel (echo) | echo-labelled scans the change is "
+        "visible in | "
+        + " | ".join(
+            f"ceiling AUROC {PROTOCOL_SHORT[pr]}: echo -> observable" for pr in bench.protocols
+        )
+        + " |"
+    )
+    return "\n".join([head, "|---|---:|---:|---:|" + "---|" * len(bench.protocols), *rows])
+
+
 def _detail(summaries: Sequence[Summary], sc: str, pr: str, metres: bool) -> str:
     here = sorted(
         (s for s in summaries if s.scenario == sc and s.protocol == pr),
         key=lambda s: -s.auroc if math.isfinite(s.auroc) else math.inf,
     )
     fa = "false alarms / 10 m" if metres else "false-alarm rate"
+    budget = "false alarms / 10 m" if metres else "false alarms / 100 scans"
     lines = [
-        f"| detector | AUROC [min, max] | AUPRC | events found | delay (scans) | {fa} "
-        "| scans/s | peak KiB |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
+        f"| detector | AUROC [min, max] | AUROC, echo labels | AUPRC | events found | delay "
+        f"(scans) | {fa} | at the budget: events found (delay) | {budget} | scans/s | peak KiB |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for s in here:
         fav = _fmt(s.false_alarms_per_10m, ".2f") if metres else _fmt(s.false_alarm_rate, ".3f")
         lines.append(
             f"| {s.detector} | {_fmt(s.auroc)} [{_fmt(s.auroc_min)}, {_fmt(s.auroc_max)}] "
-            f"| {_fmt(s.auprc)} | {_fmt(s.detected, '.0%')} | {_fmt(s.delay, '.0f')} | {fav} "
+            f"| {_fmt(s.auroc_echo)} | {_fmt(s.auprc)} | {_fmt(s.detected, '.0%')} "
+            f"| {_fmt(s.delay, '.0f')} | {fav} | {_events_cell(s, math.nan)} "
+            f"| {_fmt(s.budget_false_alarms, '.2f')} "
             f"| {_fmt(s.throughput, ',.0f')} | {_fmt(s.memory_kib, ',.0f')} |"
         )
     return "\n".join(lines)
+
+
+def _events_parts(summaries: Sequence[Summary], bench: Benchmark) -> list[str]:
+    text, table = event_verdicts(summaries, bench)
+    return [
+        "",
+        "## Events found at one false alarm per 10 m (simulator) or per 100 scans (real data)",
+        "",
+        "Each cell: the share of events (runs of novel scans) with an alarm, and in brackets "
+        "the median delay to the first alarm (scans). The threshold is set without labels, "
+        "from the learning phase: the lowest at which the scores of its last pass or lap "
+        "(its last third where it is one run; in learn-then-score, scored by a copy fitted "
+        "on the runs before) raise at most one alarm per 10 m of route or per 100 scans. "
+        "Ranked by the mean share found, then the mean delay; bold: the most found on the "
+        "column.",
+        "",
+        events_table(summaries, bench),
+        "",
+        text,
+        "",
+        table,
+    ]
+
+
+def _verdict_parts(vs: Sequence[Verdict]) -> list[str]:
+    n_met = sum(v.met for v in vs)
+    return [
+        "",
+        f"## habsom against the best peer ({n_met} of {len(vs)} scenario-protocol pairs meet "
+        f"the target: first or within {TIE} AUROC, at {SPEED:g}x the throughput of the "
+        f"fastest peer of equal AUROC); habsom's default is {DEFAULT_DETECTOR}",
+        "",
+        verdict_summary(vs),
+        "",
+        verdict_table(vs),
+        "",
+        *[v.sentence() for v in vs],
+    ]
+
+
+def _labels_parts(summaries: Sequence[Summary], bench: Benchmark) -> list[str]:
+    table = labels_table(summaries, bench)
+    if not table:
+        return []
+    return [
+        "",
+        "## Labels: observable against echo (simulator)",
+        "",
+        "Observable: some sonar reads more than 5 cm from the same pass driven without the "
+        "change (same path, same noise). Echo: a sonar echoed from a new feature, or would "
+        "have from one that is gone, whatever it read. The ceiling is the nearest-neighbour "
+        "reference.",
+        "",
+        table,
+    ]
 
 
 def write_report(result: Result, out: Path) -> list[Path]:
@@ -406,35 +620,30 @@ def write_report(result: Result, out: Path) -> list[Path]:
     vs = verdicts(summaries, bench)
     figures = _figures(result, summaries, out)
     metres = {sc: result.scenarios[sc].metres for sc in bench.scenarios if sc in result.scenarios}
-    n_met = sum(v.met for v in vs)
     parts = [
         "# Novelty detectors side by side on labelled robot data",
         "",
         f"Command: `{bench.command}` ({bench.seeds} seed{'s' * (bench.seeds != 1)}"
         f"{', quick' if bench.quick else ''}; {bench.elapsed_s:.0f} s on "
         f"{bench.machine.get('cpus', '?')} CPUs, Python {bench.machine.get('python', '?')}, "
-        f"habsom {bench.habsom_version}). Every number below is a median over seeds.",
+        f"habsom {bench.habsom_version}). Every number below is a median over seeds. "
+        "Labels are the observable ones: a scan is novel where the change moved one of its "
+        "inputs (see Labels).",
+        *_events_parts(summaries, bench),
         "",
         "## Median AUROC (bold: the best on the column; LtS: learn-then-score, str: streaming)",
         "",
         headline_table(summaries, bench),
-        "",
-        f"## habsom against the best peer ({n_met} of {len(vs)} scenario-protocol pairs meet "
-        f"the target: first or within {TIE} AUROC, at {SPEED:g}x the throughput of the "
-        "fastest peer of equal AUROC)",
-        "",
-        verdict_summary(vs),
-        "",
-        verdict_table(vs),
-        "",
-        *[v.sentence() for v in vs],
+        *_verdict_parts(vs),
+        *_labels_parts(summaries, bench),
         "",
         "## Per scenario",
         "",
         f"Alarm threshold: the {bench.quantile:g} quantile of learning-phase scores (no "
-        "labels). Delay: scans from an event's first labelled scan to the first alarm, over "
-        "the events found. Throughput: scans/s of scoring (learn-then-score) or of "
-        "score-then-learn (streaming), measured in the same run for every detector.",
+        "labels); at the budget: the threshold of the first table. Delay: scans from an "
+        "event's first labelled scan to the first alarm, over the events found. Throughput: "
+        "scans/s of scoring (learn-then-score) or of score-then-learn (streaming), measured "
+        "in the same run for every detector.",
     ]
     for sc in bench.scenarios:
         parts += ["", f"### {sc}", "", bench.scenario_notes.get(sc, "")]
@@ -578,6 +787,19 @@ def _trace_figure(plt, result, summaries, sc, traces, path, save_figure) -> None
             lw=0,
             label="labelled novel",
         )
+        if data.echo_labels is not None:  # the echo labels, in a band of their own below
+            ax.fill_between(
+                x,
+                band - 0.15 * span,
+                band - 0.02 * span,
+                where=data.echo_labels,
+                color="C4",
+                alpha=0.5,
+                step="mid",
+                lw=0,
+                label="echo label",
+            )
+            band -= 0.15 * span
         for s in data.segments[1:]:
             ax.axvline(x[s], color="0.7", lw=0.6, ls="--")
         ax.set_ylim(band - 0.02 * span, hi + 0.05 * span)
@@ -588,7 +810,9 @@ def _trace_figure(plt, result, summaries, sc, traces, path, save_figure) -> None
     unit = "distance along the test route (m)" if data.metres else "test scan"
     axes[-1, 0].set_xlabel(unit, fontsize=7)
     fig.suptitle(
-        f"{sc}: {data.description} ({pr}, seed {data.seed}); orange: labelled novel", fontsize=8
+        f"{sc}: {data.description} ({pr}, seed {data.seed}); orange: labelled novel"
+        + ("; purple: echo labels" if data.echo_labels is not None else ""),
+        fontsize=8,
     )
     fig.tight_layout()
     save_figure(fig, path, dpi=130)

@@ -7,12 +7,15 @@ Protocols (:data:`PROTOCOLS`):
 ``streaming``
     ``stream`` the learning phase and then the test phase: each scan scored, then learned.
 
-The alarm threshold of a run is the ``quantile`` (0.99) of scores of plain scans, taken
-without labels from the learning phase's last run (its last pass or lap; its last third
-when it is one run, :attr:`Scenario.calibration_start`): in the streaming protocol the
-scores the stream gave them; in learn-then-score the scores of a second copy of the
-detector fitted on the runs before (a model's scores on its own training scans would be
-biased low).
+Two alarm thresholds per run, both set without labels from scores of plain scans, the
+learning phase's last run (its last pass or lap; its last third when it is one run,
+:attr:`Scenario.calibration_start`): in the streaming protocol the scores the stream gave
+them; in learn-then-score the scores of a second copy of the detector fitted on the runs
+before (a model's scores on its own training scans would be biased low). The first is the
+``quantile`` (0.99) of those scores; the second, for the event headline, the lowest
+threshold at which they give at most one alarm per 10 m of route (simulator) or per 100
+scans (real data, no odometry): :func:`~habsom.evaluation.metrics.budget_threshold`.
+Each row also holds the AUROC against the scenario's echo labels, where it has them.
 
 Timing and memory are measured side by side in the same run: every detector of a scenario
 and seed runs in the same process one after the other, on one thread (BLAS and OpenMP
@@ -63,7 +66,7 @@ from habsom.evaluation.errors import (
     ScenarioUnavailableError,
 )
 from habsom.evaluation.explain import median_facts, scenario_facts
-from habsom.evaluation.metrics import alarm_stats, auprc, auroc, threshold
+from habsom.evaluation.metrics import BUDGET, alarm_stats, auprc, auroc, budget_threshold, threshold
 from habsom.evaluation.scenarios import SCENARIOS, Scenario, build_scenario
 
 __all__ = [
@@ -83,7 +86,7 @@ __all__ = [
 ]
 
 PROTOCOLS = ("learn-then-score", "streaming")
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 _PROBE = 50
 #: Learning and test scans of the (untimed) peak-memory runs: full benchmark, ``--quick``.
 MEMORY_SCANS = {False: (1000, 300), True: (200, 100)}
@@ -113,6 +116,15 @@ class Row(msgspec.Struct, kw_only=True):
     false_alarms: int | None = None
     false_alarm_rate: float | None = None
     false_alarms_per_10m: float | None = None
+    # against the echo labels (simulator scenarios)
+    auroc_echo: float | None = None
+    # the event headline: alarms at the false-alarm budget's threshold (BUDGET)
+    budget_threshold: float | None = None
+    budget_found: int | None = None
+    budget_detected: float | None = None
+    budget_delay_scans: float | None = None
+    budget_false_alarms: int | None = None
+    budget_false_alarms_per: float | None = None  # per 10 m (simulator) or 100 scans
     fit_s: float | None = None
     run_s: float | None = None
     throughput_scans_s: float | None = None
@@ -382,29 +394,48 @@ def _one(
         given = -(-(len(sc.learn) + len(sc.test)) // k)
     rate = given / run_s if run_s > 0 else math.inf
     thr = threshold(calibration, cfg.quantile)
-    step = np.diff(np.concatenate([[0.0], sc.position])) if sc.metres else None
-    if step is not None:
-        for s in sc.segments:  # the first scan of a run stands for one spacing
-            step[s] = step[s + 1] if s + 1 < len(step) else step[s]
-    al = alarm_stats(sc.labels, scores, thr, sc.events(), step_m=step)
     row = replace(
         base,
         stream_mode=_stream_mode(det),
-        auroc=_finite(auroc(sc.labels, scores)),
-        auprc=_finite(auprc(sc.labels, scores)),
-        threshold=_finite(thr),
-        detected=_finite(al.detected),
-        median_delay_scans=_finite(al.median_delay),
-        false_alarms=al.false_alarms,
-        false_alarm_rate=_finite(al.false_alarm_rate),
-        false_alarms_per_10m=None
-        if al.false_alarms_per_10m is None
-        else _finite(al.false_alarms_per_10m),
         fit_s=fit_s if protocol == "learn-then-score" else None,
         run_s=run_s,
         throughput_scans_s=_finite(rate),
+        **_measures(sc, scores, calibration, thr),
     )
     return row, Trace(name, sc.name, protocol, np.asarray(scores, dtype=np.float64), thr)
+
+
+def _measures(
+    sc: Scenario, scores: NDArray[np.float64], calibration: NDArray[np.float64], thr: float
+) -> dict[str, float | int | None]:
+    """A run's ranking and alarm measures: at ``thr`` and at the false-alarm budget's threshold."""
+    step = sc.steps("test") if sc.metres else None
+    events = sc.events()
+    al = alarm_stats(sc.labels, scores, thr, events, step_m=step)
+    per = BUDGET[sc.position_unit]
+    cal_steps = sc.steps("learn")[sc.calibration_start :]
+    bthr = budget_threshold(calibration, cal_steps, per)
+    ev = alarm_stats(sc.labels, scores, bthr, events)
+    plain = float(sc.steps("test")[~sc.labels].sum())
+    return {
+        "auroc": _finite(auroc(sc.labels, scores)),
+        "auprc": _finite(auprc(sc.labels, scores)),
+        "threshold": _finite(thr),
+        "detected": _finite(al.detected),
+        "median_delay_scans": _finite(al.median_delay),
+        "false_alarms": al.false_alarms,
+        "false_alarm_rate": _finite(al.false_alarm_rate),
+        "false_alarms_per_10m": None
+        if al.false_alarms_per_10m is None
+        else _finite(al.false_alarms_per_10m),
+        "auroc_echo": None if sc.echo_labels is None else _finite(auroc(sc.echo_labels, scores)),
+        "budget_threshold": _finite(bthr),
+        "budget_found": sum(d is not None for d in ev.delays),
+        "budget_detected": _finite(ev.detected),
+        "budget_delay_scans": _finite(ev.median_delay),
+        "budget_false_alarms": ev.false_alarms,
+        "budget_false_alarms_per": _finite(per * ev.false_alarms / plain) if plain > 0 else None,
+    }
 
 
 @dataclass(frozen=True)
@@ -454,11 +485,22 @@ def run_task(scenario: str, seed: int, cfg: Config) -> TaskResult:
                 if first and trace is not None:
                     traces.append(trace)
     note = f"{sc.description}; labels: {sc.label_source}"
-    facts = scenario_facts(sc.learn, sc.test, sc.labels, sc.events())
+    facts = scenario_facts(sc.learn, sc.test, sc.labels, sc.events()) | _label_facts(sc)
     cpu = time.process_time() - cpu0
     return TaskResult(
         scenario, seed, rows, traces, sc if first else None, note=note, cpu_s=cpu, facts=facts
     )
+
+
+def _label_facts(sc: Scenario) -> dict[str, float]:
+    """Shares of test scans labelled novel (observable labels, and echo labels where the
+    scenario has them) and the share of echo-labelled scans whose inputs the change moved."""
+    out = {"novel_share": float(sc.labels.mean())}
+    e = sc.echo_labels
+    if e is not None:
+        out["echo_share"] = float(e.mean())
+        out["echo_observable"] = float(sc.labels[e].mean()) if e.any() else math.nan
+    return out
 
 
 @dataclass(frozen=True)
@@ -515,7 +557,7 @@ Task = tuple[str, int, str, str]
 def _tasks(cfg: Config) -> list[Task]:
     """Every task, the longest first (UCI's scores, then the memory runs), so that two
     workers finish together."""
-    order = sorted(cfg.scenarios, key=lambda s: s != "uci")
+    order = sorted(cfg.scenarios, key=lambda s: not s.startswith("uci"))
     scores = [(s, seed, "scores", "") for seed in range(cfg.seeds) for s in order]
     if not cfg.memory:
         return scores

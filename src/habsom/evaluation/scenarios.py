@@ -1,15 +1,23 @@
 """Labelled scenarios: a learning phase, a test phase and a ground-truth label per test scan.
 
 Every scenario is built from one integer seed (same seed, same scans, same labels). Labels
-never come from a detector:
+never come from a detector. Each test phase has a *twin*: the same test phase as it would
+have been without the change (:attr:`Scenario.twin`), and a test scan is novel where the
+change is visible in its inputs:
 
-- simulator scenarios label a test scan novel when a sonar echoed from a feature that the
-  learning environment does not have (a feature is "the same" when its kind, surface and
-  extent are; corridor B's doors are inset 15 cm, not 5 cm, so they are new);
-- real-data scenarios label a scan novel when the obstacle added to it changed one of its
-  inputs (:func:`inject_obstacles`).
+- simulator scenarios drive each test pass again, along the same path and with the same
+  sonar noise, in the learning environment (:func:`habsom.sim.replay_trial`); a scan is
+  novel where some sonar's reading differs from its twin's by more than
+  :data:`OBSERVABLE_M` (5 cm, five times the sonar noise; see :func:`observable`). The
+  *echo labels* (:attr:`Scenario.echo_labels`) say instead where a sonar echoed from a
+  feature the learning environment does not have, or would have echoed (in the twin) from
+  one the test environment lacks: some of those echoes read what the learned environment
+  reads, and no detector can see them;
+- real-data scenarios add a post (:func:`inject_obstacles`) to the test phase, or to the
+  learning phase only (the ``-gone`` scenarios, :func:`place_posts`); a scan is novel where
+  the post changed, or would have changed, one of its inputs.
 
-The five scenarios (:data:`SCENARIOS`):
+The scenarios (:data:`SCENARIOS`), first those where something appears:
 
 ``object``
     learn corridor A (three passes), test "A plus an object" (two passes): a cardboard box
@@ -24,6 +32,18 @@ The five scenarios (:data:`SCENARIOS`):
 ``laser``
     the real Hokuyo LaserScan bag in ``data/`` (16 sectors): learn its first 60%, test the
     rest with obstacles added.
+
+then those where something of the learning phase is gone in the test:
+
+``object-gone``
+    learn "A plus an object", test A: the box has been taken away.
+``door-closes``
+    learn A* (door_2 open), test A: the door has been closed.
+``uci-gone``
+    as ``uci``, the posts standing in the learning laps (each where the robot passed the
+    place of a test-lap post, :func:`match_windows`) and gone from lap 4.
+``laser-gone``
+    as ``laser``, the posts standing in the learning part and gone from the test part.
 """
 
 from __future__ import annotations
@@ -47,15 +67,21 @@ from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
 
 __all__ = [
     "OBJECT_ENVIRONMENT",
+    "OBSERVABLE_M",
     "SCENARIOS",
     "Injection",
+    "Post",
     "Scenario",
     "build_scenario",
     "data_dir",
+    "draw_posts",
     "inject_obstacles",
     "laser_scenario",
     "load_object_environment",
+    "match_windows",
     "novel_features",
+    "observable",
+    "place_posts",
     "scenario_seed",
     "sim_scenario",
     "uci_scenario",
@@ -65,6 +91,9 @@ __all__ = [
 OBJECT_ENVIRONMENT = "A_object.toml"
 UCI_FILE = Path("uci-wall-following") / "sensor_readings_24.data"
 LASER_FILE = Path("ros-laserscan") / "scan_tools_demo_big.bag"
+#: A simulator test scan is novel where some sonar's reading differs from its twin's by more
+#: than this (m): five times the sonar noise (``SonarModel.noise_m``, 1 cm a reading).
+OBSERVABLE_M = 0.05
 
 
 @dataclass(frozen=True)
@@ -94,6 +123,15 @@ class Scenario:
         What the labels come from, in words.
     learn_segments : tuple of int
         Index of the first scan of each run (pass, lap) of the learning phase.
+    echo_labels : ndarray of bool, shape (n_test,), optional
+        Simulator: where a sonar echoed from a new feature, or would have echoed from a
+        feature that is gone (the labels of the echoes, not of what they read).
+    twin : ndarray of float64, shape (n_test, d), optional
+        The test phase without the change: what the robot would have read had the test
+        environment been the learning one (the plain lap, for a post added to it; the lap
+        with the post, for a post gone from it).
+    learn_position : ndarray of float64, shape (n_learn,), optional
+        Where each learning scan was taken, in :attr:`position_unit` (by default its index).
     """
 
     name: str
@@ -107,6 +145,9 @@ class Scenario:
     segments: tuple[int, ...]
     label_source: str
     learn_segments: tuple[int, ...] = (0,)
+    echo_labels: NDArray[np.bool_] | None = None
+    twin: NDArray[np.float64] | None = None
+    learn_position: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         n = self.test.shape[0]
@@ -119,6 +160,30 @@ class Scenario:
             raise EvaluationError(
                 f"scenario {self.name!r}: labels and positions must have {n} rows"
             )
+        shapes = (
+            (self.echo_labels, (n,)),
+            (self.twin, self.test.shape),
+            (self.learn_position, (len(self.learn),)),
+        )
+        if any(a is not None and a.shape != shape for a, shape in shapes):
+            raise EvaluationError(
+                f"scenario {self.name!r}: echo labels, twin or learning positions do not "
+                "match the phases' shapes"
+            )
+
+    def steps(self, phase: str = "test") -> NDArray[np.float64]:
+        """Route each scan of ``phase`` (``"test"`` or ``"learn"``) stands for: metres where
+        positions are metres (the first scan of a run stands for the spacing after it), else
+        one scan each."""
+        test = phase == "test"
+        pos = self.position if test else self.learn_position
+        n = len(self.test if test else self.learn)
+        if pos is None or not self.metres:
+            return np.ones(n)
+        step = np.diff(np.concatenate([[0.0], pos]))
+        for s in self.segments if test else self.learn_segments:
+            step[s] = step[s + 1] if s + 1 < n else step[s]
+        return step
 
     @property
     def calibration_start(self) -> int:
@@ -202,6 +267,23 @@ def novel_features(learned: Any, tested: Any) -> frozenset[str]:
     return frozenset(f.name for f in tested.feature_list if key(f) not in known)
 
 
+def observable(ranges: NDArray[np.float64], twin: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Scans where some sonar's reading differs from its twin's by more than :data:`OBSERVABLE_M`.
+
+    The twin shares the scan's path and noise draws, so a difference is the change alone,
+    noise-free; the threshold asks that it be larger than what noise does to a reading
+    between two passes: the sonar noise is 1 cm a reading (0.45 cm for the presented mean
+    of five), so 5 cm is five standard deviations of one reading. Readings are compared
+    after the 4 m threshold: a change beyond it is not in the inputs.
+
+    >>> r = np.full((3, 16), 2.0)
+    >>> w = r.copy(); w[1, 4] -= 0.03; w[2, 4] -= 0.3
+    >>> observable(r, w).tolist()
+    [False, False, True]
+    """
+    return np.asarray(np.abs(ranges - twin).max(axis=1) > OBSERVABLE_M)
+
+
 def sim_scenario(
     name: str,
     learn_env: str,
@@ -215,36 +297,55 @@ def sim_scenario(
     """Learn ``learn_env`` in ``learn_passes`` passes, test ``test_passes`` passes of ``test_env``.
 
     Each pass is a :func:`habsom.sim.run_trial` of ``length_m`` with its own seed drawn from
-    ``seed``; a test scan is novel when one of :func:`novel_features` echoed to a sonar.
+    ``seed``; each test pass is driven again in ``learn_env`` (its twin,
+    :func:`habsom.sim.replay_trial`). Labels: :func:`observable` (scan against twin). Echo
+    labels: a sonar echoed from one of :func:`novel_features` of ``test_env``, or its twin's
+    from one of ``learn_env`` that ``test_env`` lacks.
     """
-    from habsom.sim import run_trial
+    from habsom.sim import replay_trial, run_trial
 
     le, te = _environment(learn_env), _environment(test_env)
-    new = novel_features(le, te)
+    new, gone = novel_features(le, te), novel_features(te, le)
     learn = [
-        run_trial(le, seed=scenario_seed(seed, f"{name}/learn", i), length_m=length_m).inputs
+        run_trial(le, seed=scenario_seed(seed, f"{name}/learn", i), length_m=length_m)
         for i in range(learn_passes)
     ]
     tests = [
         run_trial(te, seed=scenario_seed(seed, f"{name}/test", i), length_m=length_m)
         for i in range(test_passes)
     ]
-    labels = np.array([any(f in new for f in lab) for t in tests for lab in t.labels])
+    twins = [replay_trial(le, t) for t in tests]
+    echo = np.array(
+        [
+            bool(new.intersection(a) or gone.intersection(b))
+            for t, w in zip(tests, twins, strict=True)
+            for a, b in zip(t.labels, w.labels, strict=True)
+        ]
+    )
+    labels = np.concatenate(
+        [observable(t.ranges, w.ranges) for t, w in zip(tests, twins, strict=True)]
+    )
     position = np.concatenate([t.distance_m + k * length_m for k, t in enumerate(tests)])
     starts = np.cumsum([0, *(len(t) for t in tests[:-1])])
+    changes = [f"{', '.join(sorted(new))} appeared"] if new else []
+    changes += [f"{', '.join(sorted(gone))} gone"] if gone else []
     return Scenario(
         name=name,
         seed=seed,
         description=f"learn {learn_env} ({_passes(learn_passes)}), test {test_env} "
         f"({_passes(test_passes)} of {length_m:g} m)",
-        learn=np.ascontiguousarray(np.concatenate(learn)),
+        learn=np.ascontiguousarray(np.concatenate([t.inputs for t in learn])),
         test=np.ascontiguousarray(np.concatenate([t.inputs for t in tests])),
         labels=labels,
         position=position,
         position_unit="m",
         segments=tuple(int(s) for s in starts),
-        label_source=f"simulator: a sonar echoed from {', '.join(sorted(new))}",
+        label_source=f"simulator ({'; '.join(changes)}): a sonar's reading differs by more "
+        f"than {OBSERVABLE_M * 100:g} cm from the same pass's without the change",
         learn_segments=tuple(range(0, learn_passes * len(learn[0]), len(learn[0]))),
+        echo_labels=echo,
+        twin=np.ascontiguousarray(np.concatenate([w.inputs for w in twins])),
+        learn_position=np.concatenate([t.distance_m + k * length_m for k, t in enumerate(learn)]),
     )
 
 
@@ -310,6 +411,71 @@ def _windows(n: int, inj: Injection, rng: np.random.Generator) -> list[tuple[int
     return out
 
 
+@dataclass(frozen=True)
+class Post:
+    """One obstacle of an :class:`Injection`: seen in scans ``[start, stop)``, on the robot's
+    left (``side=1``) or right (``-1``), passed ``lateral_m`` away."""
+
+    start: int
+    stop: int
+    side: float
+    lateral_m: float
+
+    def at(self, start: int) -> Post:
+        """The same post, passed in the window starting at scan ``start``."""
+        return Post(start, start + self.stop - self.start, self.side, self.lateral_m)
+
+
+def draw_posts(n: int, seed: int, injection: Injection | None = None) -> list[Post]:
+    """``injection.events`` posts in ``n`` scans: the windows, then each one's side and distance.
+
+    >>> [(p.stop - p.start) >= 20 for p in draw_posts(400, 0, Injection(events=2))]
+    [True, True]
+    """
+    inj = injection or Injection()
+    rng = np.random.default_rng(seed)
+    posts = []
+    for a, b in _windows(n, inj, rng):
+        side = 1.0 if rng.random() < 0.5 else -1.0
+        posts.append(Post(a, b, side, float(rng.uniform(*inj.lateral_m))))
+    return posts
+
+
+def place_posts(
+    ranges: NDArray[np.float64],
+    angles: NDArray[np.float64],
+    posts: list[Post],
+    injection: Injection | None = None,
+    *,
+    max_range: float = DEFAULT_MAX_RANGE,
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Add ``posts`` to real range scans (see :class:`Injection`); the new ranges and labels.
+
+    A scan is labelled where a post changed one of its inputs
+    (``habsom.ranges_to_inputs(ranges, max_range)``).
+    """
+    inj = injection or Injection()
+    R = np.array(ranges, dtype=np.float64, copy=True)
+    if R.ndim != 2 or angles.shape != (R.shape[1],):
+        raise EvaluationError(f"ranges {R.shape} and angles {angles.shape} do not match")
+    for p in posts:
+        a, b = p.start, p.stop
+        if not 0 <= a < b <= len(R):
+            raise EvaluationError(f"post window [{a}, {b}) is outside the {len(R)} scans")
+        along = np.linspace(inj.reach_m, -inj.reach_m, b - a)
+        dist = np.hypot(along, p.lateral_m)
+        bearing = p.side * np.arctan2(p.lateral_m, along)
+        spread = np.arcsin(np.minimum(inj.radius_m / dist, 1.0)) + inj.half_beam
+        diff = np.angle(np.exp(1j * (angles[None, :] - bearing[:, None])))
+        hit = np.abs(diff) <= spread[:, None]
+        block = R[a:b]
+        seen = (dist - inj.radius_m)[:, None]
+        R[a:b] = np.where(hit & (seen <= block - inj.clear_m), seen, block)
+    before = ranges_to_inputs(np.asarray(ranges, dtype=np.float64), max_range)
+    labels = np.any(ranges_to_inputs(R, max_range) != before, axis=1)
+    return R, labels
+
+
 def inject_obstacles(
     ranges: NDArray[np.float64],
     angles: NDArray[np.float64],
@@ -319,6 +485,8 @@ def inject_obstacles(
     max_range: float = DEFAULT_MAX_RANGE,
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_], list[tuple[int, int]]]:
     """Add obstacles to real range scans; return the new ranges, labels and windows.
+
+    :func:`draw_posts` then :func:`place_posts`.
 
     Parameters
     ----------
@@ -348,27 +516,51 @@ def inject_obstacles(
     >>> len(win), bool(lab.any()), bool((new <= r).all())
     (2, True, True)
     """
-    inj = injection or Injection()
-    R = np.array(ranges, dtype=np.float64, copy=True)
-    if R.ndim != 2 or angles.shape != (R.shape[1],):
-        raise EvaluationError(f"ranges {R.shape} and angles {angles.shape} do not match")
-    rng = np.random.default_rng(seed)
-    windows = _windows(R.shape[0], inj, rng)
-    for a, b in windows:
-        side = 1.0 if rng.random() < 0.5 else -1.0
-        lateral = rng.uniform(*inj.lateral_m)
-        along = np.linspace(inj.reach_m, -inj.reach_m, b - a)
-        dist = np.hypot(along, lateral)
-        bearing = side * np.arctan2(lateral, along)
-        spread = np.arcsin(np.minimum(inj.radius_m / dist, 1.0)) + inj.half_beam
-        diff = np.angle(np.exp(1j * (angles[None, :] - bearing[:, None])))
-        hit = np.abs(diff) <= spread[:, None]
-        block = R[a:b]
-        seen = (dist - inj.radius_m)[:, None]
-        R[a:b] = np.where(hit & (seen <= block - inj.clear_m), seen, block)
-    before = ranges_to_inputs(np.asarray(ranges, dtype=np.float64), max_range)
-    labels = np.any(ranges_to_inputs(R, max_range) != before, axis=1)
-    return R, labels, windows
+    if np.ndim(ranges) != 2:
+        raise EvaluationError(f"ranges {np.shape(ranges)} and angles {angles.shape} do not match")
+    posts = draw_posts(np.shape(ranges)[0], seed, injection)
+    R, labels = place_posts(ranges, angles, posts, injection, max_range=max_range)
+    return R, labels, [(p.start, p.stop) for p in posts]
+
+
+def match_windows(
+    learn: NDArray[np.float64],
+    test: NDArray[np.float64],
+    posts: list[Post],
+    segments: tuple[int, ...],
+) -> list[Post]:
+    """Each test-phase post moved to where the robot passed its place in each learning run.
+
+    The place of a post in a run is the window of the run, as long as the post's, whose
+    scans lie nearest the test window's scans (the least sum of squared input distances,
+    scan for scan), among windows that no earlier post took. ``learn`` and ``test`` are
+    the plain inputs; ``segments`` the first scan of each learning run (a run shorter than
+    a window gets no post).
+
+    >>> learn = np.repeat(np.linspace(0, 1, 50)[:, None], 2, axis=1)
+    >>> [p.start for p in match_windows(learn, learn[10:30], [Post(5, 10, 1.0, 0.4)], (0,))]
+    [15]
+    """
+    from numpy.lib.stride_tricks import sliding_window_view
+
+    bounds = [*segments, len(learn)]
+    taken = np.zeros(len(learn), dtype=bool)
+    out = []
+    for p in posts:
+        window = test[p.start : p.stop]
+        n = len(window)
+        for lo, hi in itertools.pairwise(bounds):
+            if hi - lo < n:
+                continue
+            runs = sliding_window_view(learn[lo:hi], n, axis=0)  # (offsets, d, n)
+            cost = ((runs - window.T[None]) ** 2).sum(axis=(1, 2))
+            busy = sliding_window_view(taken[lo:hi], n).any(axis=1)
+            if busy.all():
+                continue
+            start = lo + int(np.argmin(np.where(busy, np.inf, cost)))
+            taken[start : start + n] = True
+            out.append(p.at(start))
+    return sorted(out, key=lambda q: q.start)
 
 
 # ---------------------------------------------------------------------------- real data
@@ -422,27 +614,51 @@ def _real_scenario(
     injection: Injection,
     description: str,
     learn_segments: tuple[int, ...] = (0,),
+    *,
+    gone: bool = False,
 ) -> Scenario:
-    test, labels, windows = inject_obstacles(
-        ranges[split:], angles, scenario_seed(seed, f"{name}/inject"), injection
-    )
+    """Posts drawn in the test phase (:func:`draw_posts`) and added to it, or (``gone``)
+    added, where the robot passed their places, to every learning run only
+    (:func:`match_windows`): labelled where they changed, or would have changed, an input."""
+    learn, test = ranges[:split], ranges[split:]
+    x_learn = ranges_to_inputs(learn, DEFAULT_MAX_RANGE)
+    x_test = ranges_to_inputs(test, DEFAULT_MAX_RANGE)
+    posts = draw_posts(len(test), scenario_seed(seed, f"{name}/inject"), injection)
+    with_posts, labels = place_posts(test, angles, posts, injection)
+    x_posts = ranges_to_inputs(with_posts, DEFAULT_MAX_RANGE)
+    if gone:
+        moved = match_windows(x_learn, x_test, posts, learn_segments)
+        x_learn = ranges_to_inputs(place_posts(learn, angles, moved, injection)[0])
+        what = (
+            f"{len(posts)} obstacles standing in the learning phase ({len(moved)} passes), "
+            "gone from the test"
+        )
+        source = "injection: the obstacle gone would have changed an input"
+    else:
+        what = f"{len(posts)} obstacles added"
+        source = "injection: an added obstacle changed an input"
     return Scenario(
         name=name,
         seed=seed,
-        description=f"{description}; {len(windows)} obstacles added",
-        learn=ranges_to_inputs(ranges[:split], DEFAULT_MAX_RANGE),
-        test=ranges_to_inputs(test, DEFAULT_MAX_RANGE),
+        description=f"{description}; {what}",
+        learn=x_learn,
+        test=x_test if gone else x_posts,
         labels=labels,
         position=np.arange(len(test), dtype=np.float64),
         position_unit="scan",
         segments=(0,),
-        label_source="injection: an added obstacle changed an input",
+        label_source=source,
         learn_segments=learn_segments,
+        twin=x_posts if gone else x_test,
     )
 
 
 def uci_scenario(
-    seed: int, *, data: str | os.PathLike[str] | None = None, stride: int = 1
+    seed: int,
+    *,
+    data: str | os.PathLike[str] | None = None,
+    stride: int = 1,
+    gone: bool = False,
 ) -> Scenario:
     """UCI wall-following: learn laps 1-3 (three quarters of the log), test lap 4 + obstacles.
 
@@ -450,7 +666,8 @@ def uci_scenario(
     15 degrees wide (the sensors' spacing). ``stride``: keep every ``stride``-th scan (the
     obstacle windows shrink with it). ``data``: a folder holding
     ``uci-wall-following/sensor_readings_24.data``; by default the copy inside the package
-    (:mod:`habsom.datasets`).
+    (:mod:`habsom.datasets`). ``gone``: the obstacles stand in laps 1-3 instead, each where
+    the robot passed its place, and lap 4 is the plain log (``uci-gone``).
     """
     if data is None:  # the copy shipped inside the package: found from any folder
         from habsom.datasets import DATASETS
@@ -463,7 +680,7 @@ def uci_scenario(
     laps = [int(p[0]) for p in np.array_split(np.arange(len(ranges)), 4)]
     split = laps[3]
     return _real_scenario(
-        "uci",
+        "uci-gone" if gone else "uci",
         ranges,
         angles,
         int(split),
@@ -472,16 +689,23 @@ def uci_scenario(
         f"UCI wall-following, 24 sonars: learn laps 1-3 ({split} scans), test lap 4 "
         f"({len(ranges) - split} scans)",
         learn_segments=tuple(laps[:3]),
+        gone=gone,
     )
 
 
-def laser_scenario(seed: int, *, data: str | os.PathLike[str] | None = None) -> Scenario:
-    """The real LaserScan bag in 16 sectors: learn the first 60%, test the rest + obstacles."""
+def laser_scenario(
+    seed: int, *, data: str | os.PathLike[str] | None = None, gone: bool = False
+) -> Scenario:
+    """The real LaserScan bag in 16 sectors: learn the first 60%, test the rest + obstacles.
+
+    ``gone``: the obstacles stand in the learning part instead, each where its scans look
+    most like the test window's (:func:`match_windows`), and the test part is plain.
+    """
     ranges, angles = _cached_log(data_dir(data) / LASER_FILE, "ros")
     split = round(0.6 * len(ranges))
     half = float(np.median(np.abs(np.diff(angles)))) / 2
     return _real_scenario(
-        "laser",
+        "laser-gone" if gone else "laser",
         ranges,
         angles,
         split,
@@ -489,6 +713,7 @@ def laser_scenario(seed: int, *, data: str | os.PathLike[str] | None = None) -> 
         Injection(events=3, window=(10, 20), half_beam=half),
         f"LaserScan bag, 16 sectors: learn the first {split} scans, test the last "
         f"{len(ranges) - split}",
+        gone=gone,
     )
 
 
@@ -499,6 +724,10 @@ SCENARIOS: dict[str, Callable[[int, str | os.PathLike[str] | None, bool], Scenar
     "corridor": lambda s, d, q: sim_scenario("corridor", "A", "B", s, **_short(q)),
     "uci": lambda s, d, q: uci_scenario(s, data=d, stride=4 if q else 1),
     "laser": lambda s, d, q: laser_scenario(s, data=d),
+    "object-gone": lambda s, d, q: sim_scenario("object-gone", "A+object", "A", s, **_short(q)),
+    "door-closes": lambda s, d, q: sim_scenario("door-closes", "A*", "A", s, **_short(q)),
+    "uci-gone": lambda s, d, q: uci_scenario(s, data=d, stride=4 if q else 1, gone=True),
+    "laser-gone": lambda s, d, q: laser_scenario(s, data=d, gone=True),
 }
 
 

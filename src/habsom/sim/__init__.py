@@ -19,7 +19,7 @@ from habsom.sim.environment import SHIPPED, Environment, load_environment, parse
 from habsom.sim.errors import EnvironmentFileError, SimulationParameterError
 from habsom.sim.robot import RobotParams
 from habsom.sim.sensors import InfraredModel, SonarModel
-from habsom.sim.trial import Trial, read_trial_csv, run_trial, write_trial_csv
+from habsom.sim.trial import Trial, read_trial_csv, replay_trial, run_trial, write_trial_csv
 
 __all__ = [
     "SHIPPED",
@@ -33,6 +33,7 @@ __all__ = [
     "load_environment",
     "parse_environment",
     "read_trial_csv",
+    "replay_trial",
     "run_trial",
     "write_trial_csv",
 ]

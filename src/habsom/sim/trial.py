@@ -38,6 +38,7 @@ __all__ = [
     "TRIAL_PARAMS",
     "Trial",
     "read_trial_csv",
+    "replay_trial",
     "run_trial",
     "write_trial_csv",
 ]
@@ -187,26 +188,91 @@ def run_trial(
     rng = np.random.default_rng(seed)
     run = _Drive(env, sonar, infrared, robot, max_range)
     run.start(rng)
-    out_r, out_pose, labels = run.present(rng, per, n_present)
-    inputs = ranges_to_inputs(out_r, max_range)
+    out = run.present(rng, per, n_present)
     novelty = None
     if filt is not None:
+        inputs = ranges_to_inputs(out[0], max_range)
         novelty = np.array([filt.step(v, learn=learn, forget=forget) for v in inputs])
+    return _collect(env.name, seed, run, out, novelty)
+
+
+def _collect(
+    name: str,
+    seed: int | None,
+    run: _Drive,
+    out: tuple[NDArray[np.float64], NDArray[np.float64], list[tuple[str, ...]]],
+    novelty: NDArray[np.float64] | None,
+) -> Trial:
+    """The :class:`Trial` of a drive: what :meth:`_Drive.present` returned, and its path."""
+    out_r, out_pose, labels = out
     return Trial(
-        env_name=env.name,
+        env_name=name,
         seed=seed,
         distance_m=out_pose[:, 0].copy(),
         x_m=out_pose[:, 1].copy(),
         y_m=out_pose[:, 2].copy(),
         heading_rad=out_pose[:, 3].copy(),
         ranges=out_r,
-        inputs=inputs,
+        inputs=ranges_to_inputs(out_r, run.max_range),
         labels=labels,
         novelty=novelty,
         path=np.array(run.path),
         min_clearance_m=float(run.min_clear),
-        max_range_m=max_range,
+        max_range_m=run.max_range,
     )
+
+
+def replay_trial(
+    env: Environment | str | os.PathLike[str],
+    trial: Trial,
+    *,
+    sonar: SonarModel | None = None,
+    infrared: InfraredModel | None = None,
+    robot: RobotParams | None = None,
+) -> Trial:
+    """Drive ``trial``'s path again in ``env``, with the same sonar noise: its twin.
+
+    The robot takes every pose of ``trial.path`` in turn (it does not steer: the path is
+    the trial's, even where ``env``'s walls would have turned it), and the generator seeded
+    with ``trial.seed`` draws what :func:`run_trial` drew (the start offsets, unused here,
+    then the sonar noise of every step). So a scan of the twin differs from the trial's only
+    where ``env``'s geometry differs from the trial's environment along the path: the twin
+    of a trial in "A plus a box" driven in A is the same pass without the box. The models
+    (``sonar``, ``infrared``, ``robot``) must be the trial's.
+
+    Raises
+    ------
+    SimulationParameterError
+        A trial without a seed (read from a CSV), or whose path does not hold a whole number
+        of steps per presented scan.
+
+    Examples
+    --------
+    >>> t = run_trial("A", seed=1)
+    >>> bool((replay_trial("A", t).ranges == t.ranges).all())
+    True
+    """
+    if trial.seed is None:
+        raise SimulationParameterError("a trial without a seed (read from a file) has no twin")
+    n, steps = len(trial), len(trial.path) - 1
+    if n < 1 or steps % n:
+        raise SimulationParameterError(
+            f"the trial's path of {steps} steps is not a whole number of steps for each of "
+            f"its {n} scans"
+        )
+    if not isinstance(env, Environment):
+        env = load_environment(env)
+    run = _Replay(
+        env,
+        sonar or SonarModel(),
+        infrared or InfraredModel(),
+        robot or RobotParams(),
+        trial.max_range_m,
+        np.asarray(trial.path, dtype=np.float64),
+    )
+    rng = np.random.default_rng(trial.seed)
+    run.start(rng)
+    return _collect(env.name, trial.seed, run, run.present(rng, steps // n, n), None)
 
 
 def _steps(length_m: float, spacing_m: float, robot: RobotParams) -> tuple[int, int]:
@@ -335,6 +401,39 @@ class _Drive:
                 acc[:] = 0.0
                 seen.clear()
         return out_r, out_pose, labels
+
+
+class _Replay(_Drive):
+    """A drive along given poses: the same sensing, no steering."""
+
+    def __init__(
+        self,
+        env: Environment,
+        sonar: SonarModel,
+        infrared: InfraredModel,
+        robot: RobotParams,
+        max_range: float,
+        poses: NDArray[np.float64],
+    ) -> None:
+        super().__init__(env, sonar, infrared, robot, max_range)
+        self.poses, self.k = poses, 0
+
+    def start(self, rng: np.random.Generator) -> None:
+        """Draw the start offsets (as :meth:`_Drive.start` does) and stand at the first pose."""
+        rng.uniform(-1.0, 1.0, 3)
+        self.k = 0
+        self.x, self.y, self.h = (float(v) for v in self.poses[0])
+        self.path = [(self.x, self.y, self.h)]
+        self.min_clear = K.clearance(self.x, self.y, self.geo.seg) - self.robot.radius_m
+
+    def move(self) -> None:
+        """Take the next pose."""
+        self.k += 1
+        self.x, self.y, self.h = (float(v) for v in self.poses[self.k])
+        self.path.append((self.x, self.y, self.h))
+        self.min_clear = min(
+            self.min_clear, K.clearance(self.x, self.y, self.geo.seg) - self.robot.radius_m
+        )
 
 
 def trial_columns(trial: Trial) -> dict[str, list[str] | NDArray[np.float64]]:
