@@ -268,8 +268,8 @@ def replay_trial(
         infrared or InfraredModel(),
         robot or RobotParams(),
         trial.max_range_m,
-        np.asarray(trial.path, dtype=np.float64),
     )
+    run.poses = np.asarray(trial.path, dtype=np.float64)
     rng = np.random.default_rng(trial.seed)
     run.start(rng)
     return _collect(env.name, trial.seed, run, run.present(rng, steps // n, n), None)
@@ -404,19 +404,11 @@ class _Drive:
 
 
 class _Replay(_Drive):
-    """A drive along given poses: the same sensing, no steering."""
+    """A drive along given poses (:attr:`poses`, set before :meth:`start`): the same
+    sensing, no steering."""
 
-    def __init__(
-        self,
-        env: Environment,
-        sonar: SonarModel,
-        infrared: InfraredModel,
-        robot: RobotParams,
-        max_range: float,
-        poses: NDArray[np.float64],
-    ) -> None:
-        super().__init__(env, sonar, infrared, robot, max_range)
-        self.poses, self.k = poses, 0
+    poses: NDArray[np.float64]
+    k: int = 0
 
     def start(self, rng: np.random.Generator) -> None:
         """Draw the start offsets (as :meth:`_Drive.start` does) and stand at the first pose."""
