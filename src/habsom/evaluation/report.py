@@ -26,6 +26,7 @@ __all__ = [
     "events_table",
     "headline_table",
     "labels_table",
+    "over_budget",
     "summarise",
     "verdict_summary",
     "verdict_table",
@@ -35,6 +36,9 @@ __all__ = [
 
 #: AUROC gap within which habsom's best counts as level with the first.
 TIE = 0.01
+#: A run whose test phase raises more than this many times the false-alarm budget at the
+#: budget's threshold is over budget: its events count as not found in the event ranking.
+OVER = 2.0
 #: Throughput ratio the target asks of habsom over the fastest peer of equal AUROC.
 SPEED = 10.0
 PROTOCOL_SHORT = {"learn-then-score": "LtS", "streaming": "str"}
@@ -65,6 +69,7 @@ class Summary:
     budget_found: float = math.nan
     budget_delay: float = math.nan
     budget_false_alarms: float = math.nan  # per 10 m (simulator) or per 100 scans
+    budget_false_alarm_count: float = math.nan
 
 
 def _med(values: Sequence[float | int | None]) -> float:
@@ -112,6 +117,7 @@ def summarise(rows: Sequence[Row]) -> tuple[list[Summary], dict[tuple[str, str, 
                 budget_found=_med([r.budget_found for r in rs]),
                 budget_delay=_med([r.budget_delay_scans for r in rs]),
                 budget_false_alarms=_med([r.budget_false_alarms_per for r in rs]),
+                budget_false_alarm_count=_med([r.budget_false_alarms for r in rs]),
             )
         )
     return out, skipped
@@ -412,10 +418,25 @@ def headline_table(summaries: Sequence[Summary], bench: Benchmark) -> str:
     return "\n".join(lines)
 
 
+def over_budget(s: Summary) -> bool:
+    """Whether the test phase's plain scans raised more than one false alarm, and more than
+    :data:`OVER` times the budget, at the budget's threshold (the scores drifted above the
+    learning phase's; one alarm on a short plain route is not taken for a drift)."""
+    rate, count = s.budget_false_alarms, s.budget_false_alarm_count
+    return math.isfinite(rate) and rate > OVER and math.isfinite(count) and count > 1
+
+
+def _found(s: Summary) -> float:
+    """Share of events found at the budget; 0 where the test phase went over budget."""
+    if over_budget(s) or not math.isfinite(s.budget_detected):
+        return 0.0
+    return s.budget_detected
+
+
 def _events_rank(s: Summary) -> tuple[float, float]:
     """Sort key: most events found at the budget first, then the shortest median delay."""
-    found = s.budget_detected if math.isfinite(s.budget_detected) else -1.0
-    delay = s.budget_delay if math.isfinite(s.budget_delay) else math.inf
+    found = _found(s)
+    delay = s.budget_delay if found > 0 and math.isfinite(s.budget_delay) else math.inf
     return -found, delay
 
 
@@ -425,6 +446,8 @@ def _events_cell(s: Summary | None, best: float) -> str:
     if not math.isfinite(s.budget_detected):
         return "-"
     text = f"{s.budget_detected:.0%} ({_fmt(s.budget_delay, '.0f')})"
+    if over_budget(s):
+        return f"{text} over: {s.budget_false_alarms:.1f}"
     return f"**{text}**" if best > 0 and s.budget_detected == best else text
 
 
@@ -447,10 +470,7 @@ def events_table(summaries: Sequence[Summary], bench: Benchmark) -> str:
         )
 
     best = {
-        c: max(
-            (s.budget_detected for s in summaries if (s.scenario, s.protocol) == c),
-            default=math.nan,
-        )
+        c: max((_found(s) for s in summaries if (s.scenario, s.protocol) == c), default=math.nan)
         for c in cols
     }
     head = "| detector | " + " | ".join(f"{sc} {PROTOCOL_SHORT[pr]}" for sc, pr in cols) + " |"
@@ -475,13 +495,13 @@ def event_verdicts(summaries: Sequence[Summary], bench: Benchmark) -> tuple[str,
         for pr in bench.protocols:
             here = [s for s in summaries if s.scenario == sc and s.protocol == pr]
             peers = [s for s in here if s.family not in ("habsom", "reference")]
-            peer = min(peers, key=_events_rank, default=None)
+            peer = min(peers, key=lambda s: (*_events_rank(s), s.detector), default=None)
             d = next((s for s in here if s.detector == DEFAULT_DETECTOR), None)
             if d is None or peer is None:
                 lines.append(f"| {sc} | {pr} | - | - | - | not comparable |")
                 continue
             total += 1
-            ok = d.budget_detected >= peer.budget_detected
+            ok = _found(d) >= _found(peer)
             met += ok
             lines.append(
                 f"| {sc} | {pr} | {_events_cell(d, math.nan)} | {peer.detector} "
@@ -567,8 +587,12 @@ def _events_parts(summaries: Sequence[Summary], bench: Benchmark) -> list[str]:
         "from the learning phase: the lowest at which the scores of its last pass or lap "
         "(its last third where it is one run; in learn-then-score, scored by a copy fitted "
         "on the runs before) raise at most one alarm per 10 m of route or per 100 scans. "
-        "Ranked by the mean share found, then the mean delay; bold: the most found on the "
-        "column.",
+        "The budget holds on the learning phase; where the test phase's plain scans raise "
+        f"more than one false alarm and more than {OVER:g} times the budget (the scores "
+        "drifted above the learning phase's), the "
+        "cell says `over:` and the false alarms per 10 m or per 100 scans, and its events "
+        "count as not found. Ranked by the mean share found, then the mean delay; bold: the "
+        "most found on the column.",
         "",
         events_table(summaries, bench),
         "",
