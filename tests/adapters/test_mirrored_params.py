@@ -54,8 +54,8 @@ def test_each_adapter_documents_every_parameter_once(module: str) -> None:
     import re
 
     mod = importlib.import_module(f"habsom.adapters.{module}")
-    cls = next(getattr(mod, n) for n in mod.__all__)
-    doc = cls.__doc__
+    cls = next(c for c in (getattr(mod, n) for n in mod.__all__) if isinstance(c, type))
+    doc = cls.__doc__ or ""
     assert not re.search(r"^\s*\{\w+\}\s*$", doc, re.MULTILINE), "a marker is left"
     section = doc.split("Parameters\n    ----------\n")[1].split("\n\n")[0]
     entries = re.findall(r"^    (\S[^:\n]*?)(?: :.*)?$", section, re.MULTILINE)

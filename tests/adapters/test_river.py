@@ -12,6 +12,7 @@ from river import checks
 
 from habsom import NoveltyFilter
 from habsom.adapters.river import HabSOMAnomaly
+from habsom.errors import InputError
 
 Sample = tuple[dict[str, float], int]
 
@@ -41,14 +42,34 @@ def _checks() -> Iterator[Any]:
             yield pytest.param(model, check, id=f"{check.__name__}-{params}")
 
 
+#: River's checks that drop features from some dicts, expecting a model to carry on: the
+#: adapter refuses a dict that lacks a learned feature instead (a sensor that did not report
+#: is not a reading of 0), and these checks hold that it does.
+DROPS_FEATURES = {
+    "check_emerging_features",
+    "check_disappearing_features",
+    "check_radically_disappearing_features",
+}
+
+
 @pytest.mark.parametrize(("model", "check"), list(_checks()))
 def test_river_checks(model: HabSOMAnomaly, check: Callable[..., None]) -> None:
     if isinstance(check, functools.partial) and "dataset" in check.keywords:
         # Same River check, on the local stand-in stream (10x longer for the memory check).
-        n = 6000 if check.func.__name__ == "check_bounded_memory_growth" else 600
-        check.func(model.clone(), dataset=stream(n))
+        name = check.func.__name__
+        n = 6000 if name == "check_bounded_memory_growth" else 600
+        if name in DROPS_FEATURES:
+            with pytest.raises(InputError, match=r"features? 's\d'.* missing"):
+                check.func(model.clone(), dataset=stream(n))
+        else:
+            check.func(model.clone(), dataset=stream(n))
     else:
         check(model.clone())
+
+
+def test_the_feature_dropping_checks_are_river_s() -> None:
+    names = {getattr(c, "func", c).__name__ for c in checks.yield_checks(HabSOMAnomaly())}
+    assert names >= DROPS_FEATURES  # no stale name
 
 
 def test_score_one_is_pure_and_higher_is_more_novel() -> None:
@@ -134,7 +155,23 @@ def test_key_order_and_missing_features() -> None:
         a.learn_one(x)
         b.learn_one(dict(reversed(list(x.items()))))
     assert a.score_one(x) == b.score_one(x)
-    assert a.score_one({"p": 0.2, "q": 0.9}) == a.score_one({"p": 0.2, "q": 0.9, "r": 0.0})
+    assert a.score_one(x) == a.score_one({**x, "later": 5.0})  # a feature added later: ignored
+
+
+@pytest.mark.parametrize("grace", [0, 100])
+def test_a_missing_feature_is_an_error_naming_it(grace: int) -> None:
+    det = HabSOMAnomaly(seed=3, grace_period=grace)
+    x = {"p": 0.2, "q": 0.9, "r": 0.4}
+    det.learn_one(x)
+    f = det._filter
+    assert isinstance(f, NoveltyFilter)
+    before = (f.weights.copy(), f.n_learned)
+    with pytest.raises(InputError, match=r"feature 'r' missing: .* 3 features \('p', 'q', 'r'\)"):
+        det.score_one({"p": 0.2, "q": 0.9})  # not scored as r = 0, in the grace period too
+    with pytest.raises(InputError, match=r"features 'p', 'r' missing"):
+        det.learn_one({"q": 0.9})
+    np.testing.assert_array_equal(f.weights, before[0])  # the refused scan changed nothing
+    assert f.n_learned == before[1]
 
 
 def test_every_filter_parameter_reaches_the_filter() -> None:

@@ -8,7 +8,8 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import MinMaxScaler
 
 from habsom import NoveltyFilter
-from habsom.adapters.sklearn import HabSOMNovelty
+from habsom.adapters.sklearn import AUTO_CONTAMINATION, HabSOMNovelty
+from habsom.core.protocol import NOVELTY_READOUTS
 
 
 def test_signs_threshold_and_novelty_agree() -> None:
@@ -70,6 +71,43 @@ def test_contamination_sets_the_threshold_from_the_training_scores() -> None:
         assert abs((est.predict(X) == -1).mean() - c) < 0.02
     with pytest.raises(ValueError, match="contamination"):
         HabSOMNovelty(contamination=0.7).fit(X)
+
+
+def _familiar(n: int, rng: np.random.Generator) -> np.ndarray:
+    """Rows of six recurring places, a little noise on each: all of them familiar."""
+    places = np.random.default_rng(0).random((6, 8))
+    return places[rng.integers(6, size=n)] + rng.normal(0, 0.03, (n, 8))
+
+
+@pytest.mark.parametrize("model", ["som", "gwr"])
+@pytest.mark.parametrize("novelty", NOVELTY_READOUTS)
+def test_the_default_threshold_flags_about_the_contamination_of_familiar_rows(
+    model: str, novelty: str
+) -> None:
+    """By default the threshold is calibrated on the training rows, for every model and
+    readout: a fixed novelty (0.5 had been the default) flagged 50%, 83% and 100% of these
+    familiar rows under the SOM's three readouts, and none under the GWR's efficacy."""
+    rng = np.random.default_rng(1)
+    X, Z = _familiar(800, rng), _familiar(800, rng)  # Z: more of the same, not learned
+    est = HabSOMNovelty(model=model, novelty=novelty, random_state=0).fit(X)  # type: ignore[arg-type]
+    c = AUTO_CONTAMINATION
+    assert est.threshold_ == -est.offset_ == -np.percentile(-est.novelty_samples(X), 100 * c)
+    for rows in (X, Z):
+        flagged = float((est.predict(rows) == -1).mean())
+        assert c / 4 <= flagged <= 2 * c, (rows is X, flagged)
+    same = HabSOMNovelty(model=model, novelty=novelty, contamination=c, random_state=0).fit(X)  # type: ignore[arg-type]
+    assert same.threshold_ == est.threshold_  # "auto" is that share
+
+
+def test_a_threshold_by_hand_is_absolute_and_excludes_a_contamination() -> None:
+    X = _familiar(100, np.random.default_rng(2))
+    est = HabSOMNovelty(rows=4, cols=4, random_state=0, threshold=0.3).fit(X)
+    assert est.threshold_ == 0.3 and est.offset_ == -0.3
+    with pytest.raises(ValueError, match=r"threshold=0.3 and contamination=0.1: give one of them"):
+        HabSOMNovelty(threshold=0.3, contamination=0.1).fit(X)
+    for bad in (float("nan"), float("inf"), True, "high"):
+        with pytest.raises(ValueError, match=r"threshold=.* must be a finite number or None"):
+            HabSOMNovelty(threshold=bad).fit(X)  # type: ignore[arg-type]
 
 
 def test_other_models_through_the_registry() -> None:

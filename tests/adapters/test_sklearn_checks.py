@@ -11,16 +11,15 @@ from sklearn.utils.estimator_checks import estimator_checks_generator
 
 from habsom.adapters.sklearn import HabSOMNovelty
 
-#: Every check runs on the first, the paper's model and readout; the others run the checks
-#: whose outcome depends on the model or the readout.
+#: Every check runs on the first, the paper's model and readout; the others, with the default
+#: (calibrated) threshold, run the checks whose outcome depends on the model or the readout.
+#: The paper's readout is given a contamination of 0.1: on these checks' small map its
+#: training rows' novelties tie, so the default 5% share flags none of them (a tie is an
+#: inlier), and ``check_outliers_fit_predict`` wants some flagged whatever the contamination.
 ESTIMATORS = {
     "som": HabSOMNovelty(rows=4, cols=4, random_state=0, contamination=0.1),
-    "som-combined": HabSOMNovelty(
-        rows=4, cols=4, random_state=0, contamination=0.1, novelty="combined"
-    ),
-    "gwr-combined": HabSOMNovelty(
-        model="gwr", random_state=0, contamination=0.1, novelty="combined"
-    ),
+    "som-combined": HabSOMNovelty(rows=4, cols=4, random_state=0, novelty="combined"),
+    "gwr-combined": HabSOMNovelty(model="gwr", random_state=0, novelty="combined"),
 }
 
 #: Checks whose outcome the model and the readout cannot change: the estimator's parameters,

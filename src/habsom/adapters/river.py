@@ -11,7 +11,7 @@ from river import base
 
 from habsom.adapters._params import AdapterParams, documented, new_model
 from habsom.core.protocol import NoveltyModel
-from habsom.errors import ParameterError
+from habsom.errors import InputError, ParameterError
 from habsom.models.som import DEFAULT_COLS, DEFAULT_ROWS
 
 __all__ = ["HabSOMAnomaly"]
@@ -28,16 +28,21 @@ class HabSOMAnomaly(base.AnomalyDetector, AdapterParams):
     (River's convention). It is a non-learning trial: the model is the same after it as
     before. ``learn_one`` is one learning trial.
 
-    Until the model has learned ``grace_period`` scans, ``score_one`` is 0.0: a model that
-    has learned nothing has no notion of normal yet, and a score of "fully novel" would make
-    River's anomaly filters (``QuantileFilter``, ``ThresholdFilter``, whose default
-    ``protect_anomaly_detector=True`` skips learning what scores as anomalous) refuse the
-    model every scan it needs to learn from; River's ``GaussianScorer`` has the same grace.
+    **Grace period.** Until the model has learned ``grace_period`` scans (100 by default),
+    ``score_one`` is 0.0 whatever ``x`` is: a model that has learned nothing has no notion of
+    normal yet, and a score of "fully novel" would make River's anomaly filters
+    (``QuantileFilter``, ``ThresholdFilter``, whose default ``protect_anomaly_detector=True``
+    skips learning what scores as anomalous) refuse the model every scan it needs to learn
+    from; River's ``GaussianScorer`` has the same grace. ``grace_period=0`` scores from the
+    first scan on.
 
-    The features are those of the first ``learn_one``, in sorted order (so the order of a
-    dict's keys does not matter); a feature missing later counts as 0, one that appears later
-    is ignored. Values should be scaled to about ``[0, 1]`` (the initial weights' range), e.g.
-    with :func:`habsom.ranges_to_inputs` or River's ``preprocessing.MinMaxScaler``.
+    **Features.** The features are those of the first ``learn_one``, in sorted order (so the
+    order of a dict's keys does not matter). A dict that lacks one of them, in ``learn_one``
+    or ``score_one``, is refused with an :class:`~habsom.errors.InputError` naming the
+    missing keys (a sensor that did not report is not a reading of 0); a feature that
+    appears later is ignored. Values should be scaled to about ``[0, 1]`` (the initial
+    weights' range), e.g. with :func:`habsom.ranges_to_inputs` or River's
+    ``preprocessing.MinMaxScaler``.
 
     Parameters
     ----------
@@ -54,8 +59,13 @@ class HabSOMAnomaly(base.AnomalyDetector, AdapterParams):
     >>> place = {"front": 0.9, "left": 0.1, "right": 0.5}
     >>> for _ in range(5):
     ...     det.learn_one(place)
-    >>> round(det.score_one(place), 3), round(det.score_one({"front": 0.0, "left": 1.0}), 3)
+    >>> unseen = {"front": 0.0, "left": 1.0, "right": 0.0}
+    >>> round(det.score_one(place), 3), round(det.score_one(unseen), 3)
     (0.191, 1.0)
+    >>> det.score_one({"front": 0.0, "left": 1.0})
+    Traceback (most recent call last):
+    ...
+    habsom.errors.InputError: feature 'right' missing: the model learned 3 features ('front', 'left', 'right') and needs each of them
 
     References
     ----------
@@ -84,10 +94,23 @@ class HabSOMAnomaly(base.AnomalyDetector, AdapterParams):
 
     def _vector(self, x: dict[Any, Any]) -> np.ndarray[Any, np.dtype[np.float64]]:
         assert self._features is not None
-        return np.array([float(x.get(k, 0.0)) for k in self._features], dtype=np.float64)
+        missing = [k for k in self._features if k not in x]
+        if missing:
+            raise InputError(
+                f"feature{'s' * (len(missing) > 1)} {', '.join(map(repr, missing))} missing:"
+                f" the model learned {len(self._features)} features"
+                f" ({', '.join(map(repr, self._features))}) and needs each of them"
+            )
+        return np.array([float(x[k]) for k in self._features], dtype=np.float64)
 
     def learn_one(self, x: dict[Any, Any]) -> None:
-        """One learning trial on ``x``."""
+        """One learning trial on ``x``.
+
+        Raises
+        ------
+        InputError
+            ``x`` lacks one of the features of the first ``learn_one`` (named in the message).
+        """
         if self._filter is None:
             g = self.grace_period
             if isinstance(g, bool) or not isinstance(g, int) or g < 0:
@@ -100,7 +123,15 @@ class HabSOMAnomaly(base.AnomalyDetector, AdapterParams):
         """Novelty of ``x`` (higher is more novel); changes nothing the model has learned.
 
         0.0 until the model has learned ``grace_period`` scans.
+
+        Raises
+        ------
+        InputError
+            ``x`` lacks one of the features the model learned (named in the message).
         """
-        if self._filter is None or self._filter.n_learned < self.grace_period:
+        if self._filter is None:
             return 0.0
-        return float(self._filter.score(self._vector(x)[None, :])[0])
+        v = self._vector(x)  # checked in the grace period too: a missing feature is an error
+        if self._filter.n_learned < self.grace_period:
+            return 0.0
+        return float(self._filter.score(v[None, :])[0])

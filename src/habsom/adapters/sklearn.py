@@ -16,7 +16,10 @@ from habsom.core.protocol import NoveltyModel
 from habsom.errors import ParameterError
 from habsom.models.som import DEFAULT_COLS, DEFAULT_ROWS
 
-__all__ = ["HabSOMNovelty"]
+__all__ = ["AUTO_CONTAMINATION", "HabSOMNovelty"]
+
+#: The share of the training rows that ``contamination="auto"`` takes as outliers.
+AUTO_CONTAMINATION = 0.05
 
 
 @documented
@@ -40,16 +43,19 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator, AdapterParams):  # type: ignore
     ----------
     {model}
     contamination : "auto" or float, default="auto"
-        ``"auto"``: ``threshold_ = threshold``, an absolute novelty. A float in
-        ``(0, 0.5]``: the expected fraction of outliers in the training rows, as in
+        The expected fraction of outliers in the training rows, as in
         :class:`~sklearn.ensemble.IsolationForest`: after learning, ``offset_`` is that
-        percentile of the training rows' ``score_samples`` (scored without learning), so
-        about that fraction of them is predicted ``-1``. ``partial_fit`` sets it from the
-        rows of its last call.
-    threshold : float, default=0.5
-        The novelty above which a row is an outlier when ``contamination="auto"``. With the
-        paper's readout and constants, a unit that has won about three times in a row has
-        novelty below 0.5; a unit that has never won has novelty ``y0 = 1``.
+        percentile of the training rows' ``score_samples`` (scored without learning, once
+        every row has been learned), so about that fraction of them is predicted ``-1``
+        (fewer where many rows share the threshold's novelty: a tie is an inlier). A float
+        in ``(0, 0.5]``, or ``"auto"``: :data:`AUTO_CONTAMINATION` (0.05), whatever the
+        model and readout. ``partial_fit`` sets it from the rows of its last call.
+    threshold : float, optional
+        An absolute novelty threshold instead (a row is an outlier where its novelty is
+        above it), for a threshold chosen by hand; then ``contamination`` must be
+        ``"auto"``. The paper's readout and constants give novelty below 0.5 to a unit that
+        has won about three times in a row and ``y0 = 1`` to one that has never won; the
+        other readouts have other scales, which is why the default is calibrated.
     {learning}
     random_state : int, optional
         Seeds the initial weights.
@@ -59,7 +65,7 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator, AdapterParams):  # type: ignore
     filter_ : NoveltyModel
         The fitted model.
     threshold_ : float
-        The novelty threshold in use.
+        The novelty threshold in use (``threshold``, or calibrated on the training rows).
     offset_ : float
         ``-threshold_``.
     n_features_in_ : int
@@ -78,24 +84,29 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator, AdapterParams):  # type: ignore
     cols: int = DEFAULT_COLS
     _: KW_ONLY
     contamination: float | Literal["auto"] = "auto"
-    threshold: float = 0.5
+    threshold: float | None = None
     random_state: int | None = None
 
     def _new_model(self, dim: int) -> NoveltyModel:
-        c = self.contamination
-        if not (
-            c == "auto"
-            or (isinstance(c, numbers.Real) and not isinstance(c, bool) and 0 < c <= 0.5)
-        ):
+        c, t = self.contamination, self.threshold
+        if not (c == "auto" or (_real(c) and 0 < c <= 0.5)):
             raise ParameterError(f"contamination={c!r} must be 'auto' or a float in (0, 0.5]")
+        if t is not None and not (_real(t) and np.isfinite(t)):
+            raise ParameterError(f"threshold={t!r} must be a finite number or None")
+        if t is not None and c != "auto":
+            raise ParameterError(
+                f"threshold={t!r} and contamination={c!r}: give one of them (a threshold by"
+                " hand, or the share of training rows that sets it)"
+            )
         return new_model(self, dim, self.random_state)
 
     def _set_threshold(self, A: NDArray[np.float64]) -> None:
-        if self.contamination == "auto":
+        if self.threshold is not None:
             self.offset_ = -float(self.threshold)
         else:
+            c = AUTO_CONTAMINATION if self.contamination == "auto" else self.contamination
             scores = -self.filter_.score(A)
-            self.offset_ = float(np.percentile(scores, 100.0 * float(self.contamination)))
+            self.offset_ = float(np.percentile(scores, 100.0 * float(c)))
         self.threshold_ = -self.offset_
 
     def fit(self, X: ArrayLike, y: Any = None) -> Self:
@@ -144,3 +155,8 @@ class HabSOMNovelty(OutlierMixin, BaseEstimator, AdapterParams):  # type: ignore
         tags = super().__sklearn_tags__()
         tags.input_tags.allow_nan = False
         return tags
+
+
+def _real(v: object) -> bool:
+    """Whether ``v`` is a real number (``True`` and ``False`` are not)."""
+    return isinstance(v, numbers.Real) and not isinstance(v, bool)
