@@ -1,5 +1,7 @@
 """``habsom replay``: a log published on ROS 2 topics, a stand-in robot for ``habsom live``.
 
+:func:`publish_stream` is also how ``habsom sim publish`` puts the simulated robot on the wire.
+
 The work is :func:`habsom.transports.publish.replay_log`; this module reads the options,
 shows the progress and says what was sent.
 """
@@ -9,7 +11,7 @@ from __future__ import annotations
 import logging
 import time
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import typer
 from rich.progress import Progress, TaskID
@@ -18,7 +20,10 @@ from habsom import defaults
 from habsom.cli._common import console, user_errors
 from habsom.cli.live import Distro, DistroChoice, DomainId, Interface, Peer, ScanType, ZenohMode
 
-__all__ = ["replay"]
+if TYPE_CHECKING:
+    from habsom.io.stream import ScanStream
+
+__all__ = ["check_pace", "publish_stream", "replay"]
 
 _NET = "Transport"
 _JAZZY = DistroChoice(defaults.DISTRO)
@@ -168,15 +173,37 @@ class _Shown:
 def _replay(p: dict[str, Any]) -> None:
     from habsom.io.formats import ReadOptions
     from habsom.io.stream import iter_scans
-    from habsom.live.runner import stop_on_signals
-    from habsom.transports.publish import check_pace, replay_log
 
     shown = _Shown()
-    pace = {"speed": None if p["fast"] else p["speed"], "rate_hz": p["rate_hz"]}
-    pace |= {"wait_s": p["wait_s"], "max_scans": p["max_scans"]}
-    check_pace(**pace)
+    check_pace(p)
     options = ReadOptions(topics=tuple(p["topic"] or ()), sectors=p["sectors"], progress=shown.read)
-    stream = iter_scans(p["log"], "auto", options)
+    publish_stream(p, iter_scans(p["log"], "auto", options), str(p["log"]), shown)
+
+
+def _pace(p: dict[str, Any]) -> dict[str, Any]:
+    """The pacing keywords of :func:`habsom.transports.publish.replay` from the options."""
+    pace = {"speed": None if p["fast"] else p["speed"], "rate_hz": p.get("rate_hz", 10.0)}
+    return pace | {"wait_s": p["wait_s"], "max_scans": p["max_scans"]}
+
+
+def check_pace(p: dict[str, Any]) -> None:
+    """Refuse pacing options that cannot be followed, before anything is read or opened."""
+    from habsom.transports.publish import check_pace as check
+
+    check(**_pace(p))
+
+
+def publish_stream(
+    p: dict[str, Any], stream: ScanStream, what: str, shown: _Shown | None = None
+) -> None:
+    """Publish ``stream`` on the transport of the options ``p`` (those of :func:`replay`:
+    ``to``, the pacing, the topics and the transport's), show the progress and say what was
+    sent; ``what`` names the source in the first line. ``habsom replay`` and ``habsom sim
+    publish`` both publish through here."""
+    from habsom.live.runner import stop_on_signals
+    from habsom.transports.publish import replay_log
+
+    shown = shown or _Shown()
     transport = {
         "domain_id": p["domain_id"],
         "interface": p["interface"],
@@ -188,7 +215,7 @@ def _replay(p: dict[str, Any]) -> None:
     }
     if p["wait_s"] > 0:
         _say(
-            f"publishing {p['log']} on {p['to']} once {p['scan_topic']} has a subscriber "
+            f"publishing {what} on {p['to']} once {p['scan_topic']} has a subscriber "
             f"(waiting up to {p['wait_s']:g} s)"
         )
     stop = stop_on_signals()
@@ -200,7 +227,7 @@ def _replay(p: dict[str, Any]) -> None:
             scan_type=p["scan_type"],
             scan_topic=p["scan_topic"],
             odom_topic=p["odom_topic"],
-            **pace,
+            **_pace(p),
             stop=stop,
             on_scan=shown.on_scan,
         )

@@ -1,18 +1,26 @@
-"""``habsom sim``: run a simulated trial to CSV, or draw an environment."""
+"""``habsom sim``: run a simulated trial to CSV, draw an environment, or publish a trial live."""
 
 from __future__ import annotations
 
 import inspect
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
+from habsom import defaults
+from habsom.cli import replay as _r
 from habsom.cli._common import console, user_errors
 from habsom.cli._options import pick
+from habsom.cli.live import Distro, DistroChoice, DomainId, Interface, Peer, ScanType, ZenohMode
 from habsom.sim.sensors import SonarModel
 from habsom.sim.trial import run_trial as _run_trial
 
+if TYPE_CHECKING:
+    from habsom.io.stream import ScanStream
+    from habsom.sim.trial import Trial
+
+_JAZZY = DistroChoice(defaults.DISTRO)
 #: ``run_trial``'s own defaults, shown in the help instead of copies.
 TRIAL_DEFAULTS = {
     k: p.default
@@ -29,33 +37,37 @@ sim_app = typer.Typer(
 EnvArg = Annotated[str, typer.Argument(help="A, B, 'A*', control, or a TOML file.", metavar="ENV")]
 
 
+Seed = Annotated[int, typer.Option(help="Seeds the start offset and the sonar noise.")]
+LengthM = Annotated[float, typer.Option("--length-m", metavar="M", help="Distance to travel (m).")]
+EveryM = Annotated[
+    float | None,
+    typer.Option(
+        "--every-m",
+        metavar="M",
+        help=f"Present one scan per this many metres of travel. [default: {TRIAL_DEFAULTS['spacing_m']:g}]",
+        show_default=False,
+    ),
+]
+NoiseM = Annotated[
+    float | None,
+    typer.Option(
+        "--noise-m",
+        metavar="M",
+        help=f"Sonar noise standard deviation (m). [default: {SonarModel().noise_m:g}]",
+        show_default=False,
+    ),
+]
+
+
 @sim_app.command("trial")
 def trial(
     env: EnvArg,
     out: Annotated[Path, typer.Option("--out", help="CSV to write, one row per presented scan.")],
-    seed: Annotated[int, typer.Option(help="Seeds the start offset and the sonar noise.")] = 0,
-    length_m: Annotated[
-        float, typer.Option("--length-m", metavar="M", help="Distance to travel (m).")
-    ] = TRIAL_DEFAULTS["length_m"],
-    every_m: Annotated[
-        float | None,
-        typer.Option(
-            "--every-m",
-            metavar="M",
-            help=f"Present one scan per this many metres of travel. [default: {TRIAL_DEFAULTS['spacing_m']:g}]",
-            show_default=False,
-        ),
-    ] = None,
+    seed: Seed = 0,
+    length_m: LengthM = TRIAL_DEFAULTS["length_m"],
+    every_m: EveryM = None,
     spacing_alias: Annotated[float | None, typer.Option("--spacing-m", hidden=True)] = None,
-    noise_m: Annotated[
-        float | None,
-        typer.Option(
-            "--noise-m",
-            metavar="M",
-            help=f"Sonar noise standard deviation (m). [default: {SonarModel().noise_m:g}]",
-            show_default=False,
-        ),
-    ] = None,
+    noise_m: NoiseM = None,
 ) -> None:
     """Run one trial; write distance_m, x_m, y_m, heading_rad, sonar_0..sonar_15 (m), features.
 
@@ -113,3 +125,107 @@ def show(
             )
         chosen = plot_environment(environment, out, trial=t, scan=scan)
     console.print(f"wrote {out} (cones at scan {chosen})")
+
+
+Sent = Annotated[
+    Path | None,
+    typer.Option(
+        "--out",
+        help="Also write the trial as sent (readings as float32) to this CSV, as 'sim trial' "
+        "writes one: 'habsom score' on it gives what 'habsom live' hears.",
+    ),
+]
+
+
+@sim_app.command("publish")
+def publish(
+    env: EnvArg,
+    to: _r.To,
+    seed: Seed = 0,
+    length_m: LengthM = TRIAL_DEFAULTS["length_m"],
+    every_m: EveryM = None,
+    noise_m: NoiseM = None,
+    out: Sent = None,
+    speed: _r.Speed = 1.0,
+    fast: _r.Fast = False,
+    scan_type: ScanType = "range",
+    scan_topic: _r.ScanTopicOut = "/scan",
+    odom_topic: _r.OdomOut = "/odom",
+    wait_s: _r.WaitS = 60.0,
+    max_scans: _r.MaxScans = None,
+    domain_id: DomainId = 0,
+    interface: Interface = "lo",
+    peer: Peer = None,
+    connect: _r.Connect = None,
+    listen: _r.Listen = None,
+    zenoh_mode: ZenohMode = "peer",
+    distro: Distro = _JAZZY,
+) -> None:
+    """Publish a simulated trial on ROS 2 topics in real time: a robot for habsom live to hear.
+
+    The simulated Nomad drives ENV at its speed (0.2 m/s: a scan every --every-m, 0.1 m, is
+    one every 0.5 s; --speed 4 four times as fast) and each scan goes out as its sonar ring,
+    one sensor_msgs/Range per sonar (frames sonar_0..sonar_15; --scan-type laser: one
+    sensor_msgs/LaserScan), with a nav_msgs/Odometry before it, as 'habsom replay' sends a
+    log. It waits --wait-s for a subscriber first. In two terminals:
+
+    \b
+        habsom sim publish A --to zenoh --out sent.csv
+        habsom live --source zenoh --scan-type range --out live.csv --max-results 100
+    """
+    with user_errors():
+        _publish(dict(locals()))
+
+
+def _publish(p: dict[str, Any]) -> None:
+    from habsom._atomic import check_outputs
+    from habsom.sim import run_trial, write_trial_csv
+    from habsom.sim.environment import SHIPPED
+
+    _r.check_pace(p)
+    out, env = p["out"], p["env"]
+    if out is not None:
+        check_outputs([out], inputs=[env if env not in SHIPPED else None])
+    every = p["every_m"] if p["every_m"] is not None else TRIAL_DEFAULTS["spacing_m"]
+    t = _as_sent(
+        run_trial(env, p["seed"], length_m=p["length_m"], spacing_m=every, noise_m=p["noise_m"])
+    )
+    if out is not None:
+        write_trial_csv(t, out)
+    if t.collided:
+        console.print("[yellow]warning:[/] the robot touched a wall or an object in this trial")
+    what = f"{t.env_name} (simulated, seed {p['seed']}: {len(t)} scans)"
+    _r.publish_stream(p, _trial_stream(t), what)
+
+
+def _as_sent(t: Trial) -> Trial:
+    """The trial with its readings as they travel (``float32``, ROS 2's type for ranges)."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from habsom.preprocessing import ranges_to_inputs
+
+    sent = t.ranges.astype(np.float32).astype(np.float64)
+    return replace(t, ranges=sent, inputs=ranges_to_inputs(sent, t.max_range_m))
+
+
+def _trial_stream(t: Trial) -> ScanStream:
+    """A trial as a stream of scans, stamped at the simulated robot's speed from 0 (so the
+    replay stamps them from this computer's clock, the steps between them kept)."""
+    import numpy as np
+
+    from habsom.io.log import ScanLog
+    from habsom.io.stream import log_scans
+    from habsom.sim.robot import RobotParams
+
+    seconds = (t.distance_m - t.distance_m[0]) / RobotParams().speed_m_s
+    log = ScanLog(
+        t.ranges,
+        "ranges",
+        angles=SonarModel().angles,
+        stamp_ns=np.round(seconds * 1e9).astype(np.int64),
+        xy=np.column_stack([t.x_m, t.y_m]),
+        distance_m=t.distance_m,
+    )
+    return log_scans(log)
