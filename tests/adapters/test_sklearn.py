@@ -85,8 +85,8 @@ def test_the_default_threshold_flags_about_the_contamination_of_familiar_rows(
     model: str, novelty: str
 ) -> None:
     """By default the threshold is calibrated on the training rows, for every model and
-    readout: a fixed novelty (0.5 had been the default) flagged 50%, 83% and 100% of these
-    familiar rows under the SOM's three readouts, and none under the GWR's efficacy."""
+    readout: a fixed novelty (0.5 had been the default) flagged 49%, 84% and 100% of these
+    familiar rows under the SOM's three readouts, and 0%, 74% and 94% under the GWR's."""
     rng = np.random.default_rng(1)
     X, Z = _familiar(800, rng), _familiar(800, rng)  # Z: more of the same, not learned
     est = HabSOMNovelty(model=model, novelty=novelty, random_state=0).fit(X)  # type: ignore[arg-type]
