@@ -210,7 +210,7 @@ def test_own_column_names_score_like_the_standard_names_once_mapped(
             "right",
         ]
         return
-    assert b.names == ["time_s", "novelty", "winner", "winner_distance"]
+    assert b.names == ["time_s", "novelty", "novel", "winner", "winner_distance", "efficacy"]
     np.testing.assert_array_equal(a.data, b.data)
     np.testing.assert_allclose(b.column("time_s"), T)
 

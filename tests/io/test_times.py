@@ -232,7 +232,7 @@ def test_broken_times_make_a_readable_plot_and_finite_novelty(
 
     drawn: dict[str, object] = {}
 
-    def record(path: Path, panels: object, *, x: object, xlabel: str) -> None:
+    def record(path: Path, panels: object, *, x: object, xlabel: str, **_: object) -> None:
         drawn.update(x=np.asarray(x), xlabel=xlabel)
         Path(path).write_bytes(b"png")
 
@@ -252,7 +252,7 @@ def test_ordered_times_keep_the_time_axis(tmp_path: Path, monkeypatch: pytest.Mo
 
     drawn: dict[str, object] = {}
 
-    def record(path: Path, panels: object, *, x: object, xlabel: str) -> None:
+    def record(path: Path, panels: object, *, x: object, xlabel: str, **_: object) -> None:
         drawn.update(x=np.asarray(x), xlabel=xlabel)
         Path(path).write_bytes(b"png")
 

@@ -21,7 +21,7 @@ from habsom.live import LiveScorer
 from habsom.live.runner import ReplaySource, StateKeeper, run
 from habsom.pipeline import ScoreConfig
 from habsom.sinks.base import Schema
-from habsom.sinks.csv import LIVE, CsvSink
+from habsom.sinks.csv import CsvSink
 from habsom.sinks.mcap import McapRecorder
 from tests.live.helpers import start_live, wait_until
 
@@ -29,7 +29,10 @@ ROOT = Path(__file__).resolve().parents[2]
 UCI = ROOT / "data" / "uci-wall-following" / "sensor_readings_4.data"
 BAG = ROOT / "data" / "ros-laserscan" / "scan_tools_demo_big.bag"
 OLD = b"time_s,novelty,winner,novel\n0.5,0.25,3,0\n"
-HEADER = ",".join(LIVE) + "\n"
+#: A live CSV's header (the output columns of a result without a path length), read as text
+#: and as the bytes the csv module writes.
+HEADER = ",".join(Schema().columns()) + "\n"
+HEADER_BYTES = HEADER.replace("\n", "\r\n").encode()
 
 
 def _left(folder: Path) -> list[str]:
@@ -118,7 +121,7 @@ def test_the_target_changes_only_at_checkpoints(tmp_path: Path) -> None:
     assert out.read_bytes() == OLD
     sink.checkpoint()
     snapshot = out.read_bytes()
-    assert snapshot.startswith(HEADER.encode()) and snapshot.count(b"\n") == 4
+    assert snapshot.startswith(HEADER_BYTES) and snapshot.count(b"\n") == 4
     feed(2)
     assert out.read_bytes() == snapshot  # rows after the save are not in the target yet
     sink.close()

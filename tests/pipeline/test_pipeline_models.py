@@ -54,10 +54,12 @@ def test_cli_model_novelty_and_the_distance_column(tmp_path: Path) -> None:
     res = CliRunner().invoke(app, args)
     assert res.exit_code == 0, res.output
     t = read_csv(out)
-    assert t.names == ["novelty", "winner", "winner_distance"]
+    assert t.names == ["novelty", "novel", "winner", "winner_distance", "efficacy"]
     want = NoveltyFilter(16, seed=5, novelty="combined").trace(X)
     np.testing.assert_allclose(t.column("novelty"), want.novelty, rtol=1e-12)
+    np.testing.assert_array_equal(t.column("novel"), want.novelty >= 0.5)
     np.testing.assert_allclose(t.column("winner_distance"), want.distance, rtol=1e-12)
+    np.testing.assert_allclose(t.column("efficacy"), want.efficacy, rtol=1e-12)
     res = CliRunner().invoke(app, [*args[:4], "--model", "gwr", "--save", str(tmp_path / "g.npz")])
     assert res.exit_code == 0, res.output
     assert load_state(tmp_path / "g.npz").name == "gwr"

@@ -102,7 +102,7 @@ def test_blocks_without_odometry_and_without_learning(tmp_path: Path) -> None:
     src = _log(tmp_path / "log.csv", xy=False, n=200)
     whole, block, _, _ = _both(tmp_path, src, learn=False)
     assert block == whole
-    assert whole.splitlines()[0] == b"time_s,novelty,winner,winner_distance"
+    assert whole.splitlines()[0] == b"time_s,novelty,novel,winner,winner_distance,efficacy"
 
 
 def test_a_bad_cell_in_a_late_block_leaves_no_output(tmp_path: Path) -> None:

@@ -33,12 +33,15 @@ In = Annotated[
     ),
 ]
 Out = Annotated[
-    Path,
+    Path | None,
     typer.Option(
         "--out",
         metavar="FILE",
-        help="Where to write: OUT.csv (a table) or OUT.mcap; many logs: a folder "
-        "(one result per log, index.json, fleet.md).",
+        help="Where to write: OUT.csv (a table: time_s, distance_m where the log has "
+        "odometry, novelty, novel, winner, winner_distance, efficacy; docs/io.md) or "
+        "OUT.mcap; many logs: a folder (one result per log, index.json, fleet.md). "
+        "Optional with --plot or --save.",
+        show_default=False,
     ),
 ]
 More = Annotated[list[Path] | None, typer.Argument(hidden=True)]
@@ -85,7 +88,12 @@ RangeColumns = Annotated[
     ),
 ]
 Plot = Annotated[
-    Path | None, typer.Option(metavar="PNG", help="Also draw novelty over time or distance (PNG).")
+    Path | None,
+    typer.Option(
+        metavar="PNG",
+        help="Draw novelty over distance, time or presentation (PNG), with the threshold "
+        "line, the novel scans marked, the model and its readout in the title.",
+    ),
 ]
 State = Annotated[
     Path | None,
@@ -144,7 +152,7 @@ Redo = Annotated[
 
 def score(
     infile: In,
-    out: Out,
+    out: Out = None,
     more: More = None,
     stream: Stream = False,
     threshold: O.Threshold = defaults.THRESHOLD,
@@ -213,7 +221,8 @@ def _score(p: dict[str, Any]) -> None:
     infile, out = p["infile"], p["out"]
     infiles = [str(x) for x in (infile, *(p["more"] or ()))]
     many = is_fleet(infiles)
-    if not many:
+    _check_some_output(p, many)
+    if out is not None and not many:
         check_one_out(out)
     config = O.run_config(p, out=None if many else out)
     fleet = {k: p[k] for k in ("dask", "scheduler", "workers", "top", "redo")}
@@ -242,8 +251,20 @@ def _score(p: dict[str, Any]) -> None:
             read_progress=bar.step(f"reading {infile.name}"),
         )
     console.print(
-        f"scored {result.n_presented} of {result.n_scans} scans -> {out}"
+        f"scored {result.n_presented} of {result.n_scans} scans"
+        + (f" -> {out}" if out is not None else "")
         + (f"; plot {config.output.plot}" if config.output.plot else "")
         + (f"; saved filter to {config.output.save}" if config.output.save else ""),
         highlight=False,
     )
+
+
+def _check_some_output(p: dict[str, Any], many: bool) -> None:
+    """Refuse a run that would write nothing (or many logs without their folder)."""
+    if many and p["out"] is None:
+        raise ParameterError("many logs are scored into a folder: give --out DIR")
+    if p["out"] is None and p["plot"] is None and p["save"] is None:
+        raise ParameterError(
+            "nothing to write: give --out FILE (.csv or .mcap), --plot PNG or --save NPZ "
+            "(any of them)"
+        )

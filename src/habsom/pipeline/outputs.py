@@ -10,16 +10,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
 from habsom.errors import ParameterError
 from habsom.io.log import ScanLog
 from habsom.pipeline.config import ScoreConfig
 
 if TYPE_CHECKING:
+    from habsom.core.protocol import NoveltyModel
     from habsom.pipeline.record import ScoreResult
 
-__all__ = ["check_outputs", "write_outputs"]
+__all__ = ["check_outputs", "describe", "write_outputs"]
 
 Report = Callable[[str], None]
 
@@ -79,7 +79,7 @@ def write_outputs(
     sinks = sinks_for(SinkContext(config, source=source, report=say))
     schema = Schema(r.stamp_ns is not None, r.distance_m is not None, o.threshold)
     block = Block(r.novelty, r.winners, r.inputs, r.stamp_ns, r.distance_m, r.winner_distance)
-    block.novel = block.flags(o.threshold)
+    block.novel, block.efficacy = block.flags(o.threshold), r.efficacy
     for sink in sinks:
         try:
             sink.open(schema)
@@ -89,19 +89,22 @@ def write_outputs(
             raise
         sink.close(r.model)
     if o.plot is not None:
-        _plot(o.plot, title, r.stamp_ns, r.distance_m, r.novelty)
+        _plot(o.plot, title, r, o.threshold)
     if o.save is not None:
         r.model.save(o.save)
 
 
-def _plot(
-    path: Path,
-    title: str,
-    stamp: NDArray[np.int64] | None,
-    dist: NDArray[np.float64] | None,
-    novelty: NDArray[np.float64],
-) -> None:
-    """Novelty over distance, else time, else presentation; written atomically.
+def describe(model: NoveltyModel) -> str:
+    """The model and its readout, as a plot's title names them (``"som model, efficacy
+    readout"``)."""
+    params = model.state_meta().get("params", {})
+    readout = params.get("novelty") if isinstance(params, dict) else None
+    return f"{model.name} model" + ("" if readout is None else f", {readout} readout")
+
+
+def _plot(path: Path, title: str, r: ScoreResult, threshold: float) -> None:
+    """Novelty over distance, else time, else presentation, with the threshold and the novel
+    scans; the log, the model and its readout in the title; written atomically.
 
     Times that wrap, step back or stand still (:mod:`habsom.io.times`) make no axis: the
     plot is then over presentations, and its label says why."""
@@ -109,6 +112,7 @@ def _plot(
     from habsom.io.times import TimeCheck
     from habsom.viz.figures import plot_novelty
 
+    stamp, dist, novelty = r.stamp_ns, r.distance_m, r.novelty
     x, xlabel = np.arange(len(novelty), dtype=np.float64), "presentation"
     if dist is not None:
         x, xlabel = dist, "distance travelled (m)"
@@ -119,5 +123,13 @@ def _plot(
             x, xlabel = (stamp - stamp[0]).astype(np.float64) / 1e9, "time (s)"
         else:
             xlabel = "presentation (the log's times wrap, step back or stand still)"
+    panel = f"novelty of each presented scan (novel: at or above {threshold:g}; high is novel)"
     with atomic_path(path) as tmp:
-        plot_novelty(tmp, [(f"novelty of {title}", novelty)], x=x, xlabel=xlabel)
+        plot_novelty(
+            tmp,
+            [(panel, novelty)],
+            x=x,
+            xlabel=xlabel,
+            title=f"{title}: {describe(r.model)}",
+            threshold=threshold,
+        )

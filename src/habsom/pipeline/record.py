@@ -36,6 +36,10 @@ class Scored:
         ``novelty >= threshold`` (the configuration's).
     recv_ns : int, optional
         When the message that made it was received (``time.monotonic_ns()``), if known.
+    efficacy : float, optional
+        ``y_c``, the winner's efficacy before the update, where the model reports it.
+
+    These are the output columns (:data:`habsom.sinks.base.COLUMNS`) of one presentation.
     """
 
     novelty: float
@@ -47,6 +51,7 @@ class Scored:
     winner_distance: float | None = None
     novel: bool = False
     recv_ns: int | None = None
+    efficacy: float | None = None
 
 
 @dataclass
@@ -67,6 +72,8 @@ class ScoreResult:
         Scans in the log (before presentation).
     winner_distance : ndarray of float64, shape (n_presented,), optional
         Distance ``|x - w_c|`` of each presented input to its winner, before the update.
+    efficacy : ndarray of float64, shape (n_presented,), optional
+        The winner's efficacy ``y_c`` for each presented input, before the update.
     changes : dict of str to float
         The time constants set, converted to presentations.
     notes : list of str
@@ -85,6 +92,7 @@ class ScoreResult:
     changes: dict[str, float] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     winner_distance: NDArray[np.float64] | None = None
+    efficacy: NDArray[np.float64] | None = None
 
 
 @dataclass

@@ -69,6 +69,7 @@ class _Collect(SinkBase):
             None if log.stamp_ns is None else cat(stamps, np.empty(0, dtype=np.int64)),
             None if s is None else cat(dists, none),
             cat([x.winner_distance for x in b if x.winner_distance is not None], none),
+            efficacy=cat([x.efficacy for x in b if x.efficacy is not None], none),
         )
 
 
@@ -108,18 +109,21 @@ def _trace(
     m = config.scoring
     if not len(shown):
         none = np.empty(0)
-        return Block(none, np.empty(0, np.int64), shown, winner_distance=none, novel=none > 0)
+        return Block(
+            none, np.empty(0, np.int64), shown, winner_distance=none, novel=none > 0, efficacy=none
+        )
     Xp = model.check_batch(shown)
-    novelty, winners, delta = np.empty(len(Xp)), np.empty(len(Xp), np.int64), np.empty(len(Xp))
-    for lo in range(0, len(Xp), CHUNK):
-        hi = min(lo + CHUNK, len(Xp))
+    n = len(Xp)
+    novelty, winners, delta, eff = np.empty(n), np.empty(n, np.int64), np.empty(n), np.empty(n)
+    for lo in range(0, n, CHUNK):
+        hi = min(lo + CHUNK, n)
         t = model.trace(Xp[lo:hi], learn=m.learn, forget=m.forget)
         novelty[lo:hi], winners[lo:hi], delta[lo:hi] = t.novelty, t.winners, t.distance
+        eff[lo:hi] = t.efficacy
         if progress is not None:
-            progress(hi, len(Xp))
-    return Block(
-        novelty, winners, Xp, winner_distance=delta, novel=novelty >= config.output.threshold
-    )
+            progress(hi, n)
+    novel = novelty >= config.output.threshold
+    return Block(novelty, winners, Xp, winner_distance=delta, novel=novel, efficacy=eff)
 
 
 def score_blocks(
@@ -269,6 +273,7 @@ def score_log(
         run.changes,
         run.notes,
         b.winner_distance,
+        b.efficacy,
     )
 
 

@@ -102,6 +102,7 @@ class StreamScorer:
         winner = self.model.last_winner
         assert winner is not None
         distance = getattr(self.model, "last_distance", None)
+        efficacy = getattr(self.model, "last_efficacy", None)
         return Scored(
             novelty,
             winner,
@@ -112,6 +113,7 @@ class StreamScorer:
             None if distance is None else float(distance),
             novelty >= self._threshold,
             recv_ns,
+            None if efficacy is None else float(efficacy),
         )
 
 

@@ -7,8 +7,9 @@ block, may look at every input before it is scored (:meth:`Sink.observe`: a live
 transport's message), and is closed with the model at the end (:meth:`Sink.close`), or
 aborted when the run fails (:meth:`Sink.abort`: a file output leaves its target as it was).
 
-The output columns are declared once, in :data:`COLUMNS`; a layout (the table of
-``habsom score``, the live CSV) is a selection of them.
+The output columns are declared once, in :data:`COLUMNS`, in the order every table writes
+them: ``habsom score --out x.csv`` and ``habsom live --out x.csv`` write the same columns
+(:meth:`Schema.columns`: those the results have).
 """
 
 from __future__ import annotations
@@ -28,14 +29,18 @@ if TYPE_CHECKING:
 
 __all__ = ["COLUMNS", "Block", "Schema", "Sink", "SinkBase"]
 
-#: Every output column: name -> what it holds. Layouts are selections of these, in this order.
+#: Every output column: name -> what it holds, in the order the tables write them. Every
+#: readout is high when novel (the paper's efficacy too: a winner not yet habituated); the
+#: novelty is made of the readout's parts ``winner_distance`` (the mismatch's) and
+#: ``efficacy`` (the habituation's).
 COLUMNS: dict[str, str] = {
     "time_s": "the presented scan's time (s)",
     "distance_m": "path length at the presented scan (m)",
-    "novelty": "the model's novelty",
+    "novelty": "the model's novelty under its readout (high: novel)",
+    "novel": "1 where the novelty is at or above the run's threshold, else 0",
     "winner": "the best-matching unit or node",
     "winner_distance": "|x - w_c|, the input's distance to the winner, before the update",
-    "novel": "novelty at or above the threshold (1 or 0)",
+    "efficacy": "y_c, the winner's efficacy (habituation) before the update",
 }
 
 
@@ -49,16 +54,24 @@ class Schema:
         Whether the results carry times and path lengths.
     threshold : float
         Novelty flagged novel from here up.
+    has_parts : bool
+        Whether the results carry the readout's parts (``winner_distance``, ``efficacy``).
     """
 
     has_time: bool = True
     has_distance: bool = False
     threshold: float = defaults.THRESHOLD
+    has_parts: bool = True
 
-    def columns(self, layout: Sequence[str]) -> list[str]:
-        """The columns of ``layout`` these results have (a time or a distance only where
-        the results carry one)."""
-        absent = {"time_s": not self.has_time, "distance_m": not self.has_distance}
+    def columns(self, layout: Sequence[str] = tuple(COLUMNS)) -> list[str]:
+        """The columns of ``layout`` (default: every one, in order) these results have: a
+        time, a distance and the readout's parts only where the results carry them."""
+        absent = {
+            "time_s": not self.has_time,
+            "distance_m": not self.has_distance,
+            "winner_distance": not self.has_parts,
+            "efficacy": not self.has_parts,
+        }
         return [c for c in layout if not absent.get(c, False)]
 
 
@@ -75,11 +88,14 @@ class Block:
     stamp_ns : ndarray of int64, optional
     distance_m : ndarray of float64, optional
     winner_distance : ndarray of float64, optional
+        ``|x - w_c|`` (NaN where the model did not report it).
     novel : ndarray of bool, optional
         ``novelty >= threshold``, the run's threshold (``None``: not flagged; see
         :meth:`flags`).
     records : sequence of Scored, optional
         The same results as records, where they were made one at a time (live).
+    efficacy : ndarray of float64, optional
+        The winner's efficacy before the update (NaN where the model did not report it).
     """
 
     novelty: NDArray[np.float64]
@@ -90,6 +106,7 @@ class Block:
     winner_distance: NDArray[np.float64] | None = None
     novel: NDArray[np.bool_] | None = None
     records: Sequence[Scored] | None = None
+    efficacy: NDArray[np.float64] | None = None
 
     def __len__(self) -> int:
         return len(self.novelty)
@@ -97,7 +114,7 @@ class Block:
     @classmethod
     def of(cls, result: Scored) -> Block:
         """A block of one result."""
-        wd = result.winner_distance
+        wd, eff = result.winner_distance, result.efficacy
         return cls(
             np.array([result.novelty]),
             np.array([result.winner], dtype=np.int64),
@@ -107,6 +124,7 @@ class Block:
             None if wd is None else np.array([wd]),
             np.array([result.novel]),
             (result,),
+            None if eff is None else np.array([eff]),
         )
 
     def flags(self, threshold: float) -> NDArray[np.bool_]:
@@ -131,13 +149,18 @@ class Block:
             elif name == "winner":
                 out[name] = self.winners
             elif name == "winner_distance":
-                assert self.winner_distance is not None
-                out[name] = self.winner_distance
+                out[name] = self._part(self.winner_distance)
+            elif name == "efficacy":
+                out[name] = self._part(self.efficacy)
             elif name == "novel":
                 out[name] = self.flags(threshold).astype(np.int64)
             else:
                 raise KeyError(f"no output column {name!r}; known: {', '.join(COLUMNS)}")
         return out
+
+    def _part(self, values: NDArray[np.float64] | None) -> NDArray[np.float64]:
+        """A part of the readout, NaN where the results do not carry it."""
+        return np.full(len(self), np.nan) if values is None else values
 
     def rows(self) -> Iterator[Scored]:
         """The results one by one."""
@@ -156,6 +179,7 @@ class Block:
                 None if self.distance_m is None else float(self.distance_m[i]),
                 None if self.winner_distance is None else float(self.winner_distance[i]),
                 False if self.novel is None else bool(self.novel[i]),
+                efficacy=None if self.efficacy is None else float(self.efficacy[i]),
             )
 
 

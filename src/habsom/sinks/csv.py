@@ -2,16 +2,23 @@
 ``habsom live`` (a row per result, into a temporary file that replaces the target whole at
 each state save and at the end: :class:`~habsom.sinks.live_file.LiveFile`).
 
-Both layouts are selections of :data:`~habsom.sinks.base.COLUMNS`: :data:`TABLE` (a time
-and a distance where the log has them) and :data:`LIVE`.
+Both write the columns of :data:`~habsom.sinks.base.COLUMNS`, in its order, that the results
+have (:meth:`~habsom.sinks.base.Schema.columns`): ``time_s`` (where the log has times; a live
+run always), ``distance_m`` (where it has odometry; a score table only), ``novelty``,
+``novel``, ``winner``, ``winner_distance``, ``efficacy``. Numbers are written as Python's
+``repr`` (round trip exact), a part a model does not report as ``nan``; a live file and a
+table of the same results are the same bytes.
 """
 
 from __future__ import annotations
 
+import csv
 import os
 from typing import IO, TYPE_CHECKING, Any
 
-from habsom.sinks.base import Block, Schema, SinkBase
+import numpy as np
+
+from habsom.sinks.base import COLUMNS, Block, Schema, SinkBase
 
 if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
@@ -19,12 +26,12 @@ if TYPE_CHECKING:
     from habsom.sinks import SinkContext
     from habsom.sinks.live_file import LiveFile
 
-__all__ = ["LIVE", "TABLE", "CsvSink", "make"]
+__all__ = ["LAYOUT", "CsvSink", "make"]
 
-#: The columns of ``habsom score --out x.csv``.
-TABLE = ("time_s", "distance_m", "novelty", "winner", "winner_distance")
-#: The columns of ``habsom live --out x.csv``.
-LIVE = ("time_s", "novelty", "winner", "novel")
+#: The columns of ``habsom score --out x.csv`` and of ``habsom live --out x.csv``.
+LAYOUT = tuple(COLUMNS)
+#: The readout's parts: a table has them where its first block does.
+_PARTS = ("winner_distance", "efficacy")
 
 
 class CsvSink(SinkBase):
@@ -34,11 +41,12 @@ class CsvSink(SinkBase):
     ----------
     path : path-like
     live : bool, default=False
-        ``False``: the :data:`TABLE` layout, written atomically (the file appears whole at
-        :meth:`close`; :meth:`abort` leaves the target as it was). ``True``: the
-        :data:`LIVE` layout, a row at a time, into a temporary file (from :meth:`open`)
-        that replaces the target at each :meth:`checkpoint` and at :meth:`close`;
-        :meth:`abort` keeps the rows written, or, before the first, the target as it was.
+        ``False``: a table, written atomically (the file appears whole at :meth:`close`;
+        :meth:`abort` leaves the target as it was). ``True``: the same columns (those
+        the :class:`~habsom.sinks.base.Schema` has), a row at a time, into a temporary
+        file (from :meth:`open`) that replaces the target at each :meth:`checkpoint` and
+        at :meth:`close`; :meth:`abort` keeps the rows written, or, before the first, the
+        target as it was.
     """
 
     def __init__(self, path: str | os.PathLike[str], *, live: bool = False) -> None:
@@ -61,7 +69,9 @@ class CsvSink(SinkBase):
         if self._file is not None and self._fh is None:
             fh: Any = self._file.open()
             self._fh = fh
-            fh.write(",".join(LIVE) + "\n")
+            self._names = schema.columns(LAYOUT)
+            self._writer = csv.writer(fh)  # as the table's: the same bytes for the same rows
+            self._writer.writerow(self._names)
 
     def checkpoint(self) -> None:
         """The live file's target replaced by the rows so far (a run's state save)."""
@@ -71,27 +81,36 @@ class CsvSink(SinkBase):
     def write(self, block: Block) -> None:
         """Append the rows of ``block`` (the table starts at the first: its header names the
         columns the results have)."""
+        schema = getattr(self, "schema", Schema())  # open() gives it; a bare sink the default
         if self.live:
             if self._fh is None:
                 return
-            for r in block.rows():
-                t = (r.stamp_ns or 0) / 1e9
-                self._fh.write(f"{t!r},{r.novelty!r},{r.winner},{int(r.novel)}\n")
-                self._rows += 1
+            block = self._live_block(block)
+            columns = block.columns(self._names, schema.threshold)
+            self._writer.writerows(zip(*(columns[n].tolist() for n in self._names), strict=True))
+            self._rows += len(block)
             self._fh.flush()
             return
-        schema = getattr(self, "schema", Schema())  # open() gives it; a bare sink the default
         if self._table is None:
             from habsom.io.csv import TableWriter
 
             self._names = [
                 n
-                for n in schema.columns(TABLE)
-                if n != "winner_distance" or block.winner_distance is not None
+                for n in schema.columns(LAYOUT)
+                if n not in _PARTS or getattr(block, n) is not None
             ]
             self._table = TableWriter(self.path, self._names)
             self._table.__enter__()
         self._table.write(block.columns(self._names, schema.threshold))
+
+    @staticmethod
+    def _live_block(block: Block) -> Block:
+        """``block`` with a time of 0 where a live source has no clock."""
+        if block.stamp_ns is not None:
+            return block
+        from dataclasses import replace
+
+        return replace(block, stamp_ns=np.zeros(len(block), dtype=np.int64))
 
     def close(self, model: NoveltyModel | None = None) -> None:
         """Finish the file (the table appears now); idempotent."""

@@ -81,8 +81,12 @@ def plot_novelty(
     x: ArrayLike | None = None,
     xlabel: str = "scan",
     title: str | None = None,
+    threshold: float | None = None,
 ) -> None:
-    """Novelty against scan index (or ``x``), one panel per (title, novelty) pair."""
+    """Novelty against scan index (or ``x``), one panel per (title, novelty) pair.
+
+    With ``threshold``, each panel also draws the threshold as a dashed line and marks the
+    novel scans (novelty at or above it), counted in its legend."""
     plt = pyplot()
     fig, axes = plt.subplots(
         len(panels), 1, figsize=(8, 1.6 + 1.4 * len(panels)), sharex=True, squeeze=False
@@ -90,16 +94,34 @@ def plot_novelty(
     for ax, (name, nov) in zip(axes[:, 0], panels, strict=True):
         v = np.asarray(nov, dtype=float)
         xs = np.arange(v.size) if x is None else np.asarray(x, dtype=float)[: v.size]
-        ax.plot(xs, v, lw=0.7)
-        ax.set_ylim(-0.02, 1.05)
+        ax.plot(xs, v, lw=0.7, color="C0", label="novelty")
+        finite = v[np.isfinite(v)]
+        low, high = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+        top = max(1.05, 1.02 * high)
+        if threshold is not None:
+            _mark_novel(ax, xs, v, threshold)
+            top += 0.2 * (top - min(low, 0.0))  # room for the legend above the data
+        ax.set_ylim(min(-0.02, low), top)
+        keep = (min(0.0, low) - 1e-9, max(1.0, high) + 1e-9)  # no ticks in the legend's room
+        ax.set_yticks([t for t in ax.get_yticks() if keep[0] <= t <= keep[1]])
         ax.set_ylabel("novelty")
         ax.set_title(name, fontsize=9, loc="left")
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel(xlabel)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     save_figure(fig, path)
+
+
+def _mark_novel(ax: Any, xs: np.ndarray, v: np.ndarray, threshold: float) -> None:
+    """The threshold line and the novel scans (at or above it) of one panel, in its legend."""
+    novel = v >= threshold
+    n = int(novel.sum())
+    share = f"{100 * n / v.size:.1f}%" if v.size else "0%"
+    ax.axhline(threshold, color="C3", lw=0.9, ls="--", label=f"threshold {threshold:g}")
+    ax.plot(xs[novel], v[novel], "o", ms=2.5, color="C3", label=f"novel: {n} of {v.size} ({share})")
+    ax.legend(loc="upper center", ncol=3, fontsize=7, framealpha=0.9)
 
 
 def save_figure(fig: Any, path: str | os.PathLike[str], *, dpi: int = 120) -> None:

@@ -288,6 +288,12 @@ class GrowingNoveltyFilter(BatchModel):
         M = self._params.max_nodes
         return None if self._iwork[M + 2] < 0 else float(self._work[3 * M + 2])
 
+    @property
+    def last_efficacy(self) -> float | None:
+        """The firing counter ``h_s`` of the last step's best node, before the update."""
+        M = self._params.max_nodes
+        return None if self._iwork[M + 2] < 0 else float(self._work[3 * M + 3])
+
     def reset_habituation(self) -> None:
         """Every firing counter back to ``y0`` (weights and edges kept)."""
         self._h[:] = self._params.y0
@@ -339,6 +345,7 @@ class GrowingNoveltyFilter(BatchModel):
                 tr.distance,
                 tr.efficacy,
             )
+            self._work[3 * self._params.max_nodes + 3] = tr.efficacy[-1]  # as a step leaves it
             if learn:
                 self.n_learned += n
                 if self._cnt[K.C_REFUSED] != refused:

@@ -298,6 +298,11 @@ class NoveltyFilter(BatchModel):
         return None if self._iwork[0] < 0 else float(self._aux[K.A_DELTA])
 
     @property
+    def last_efficacy(self) -> float | None:
+        """The efficacy ``y_c`` of the last step's winner, before the update."""
+        return None if self._iwork[0] < 0 else float(self._aux[K.A_EFFICACY])
+
+    @property
     def scale(self) -> float | None:
         """The mismatch's distance scale now: fixed, or learned (``None`` until the first
         learning step of an automatic scale)."""
