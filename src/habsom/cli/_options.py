@@ -110,7 +110,16 @@ from habsom.timebase import TimeBase  # noqa: E402
 NoveltyChoice = Enum("NoveltyChoice", {k: k for k in NOVELTY_READOUTS}, type=str)  # type: ignore[misc]
 SOM = ModelChoice(defaults.MODEL)
 
-Threshold = Annotated[float, typer.Option(metavar="T", help="Novelty flagged novel from here up.")]
+Threshold = Annotated[
+    float,
+    typer.Option(
+        metavar="T",
+        help="A scan is novel where its novelty is at or above T (the CSV's novel column, "
+        "/habsom/novel, the plot's line). Every readout is high when novel: efficacy (the "
+        "paper's) while the winner is not yet habituated, mismatch when the scan is matched "
+        "badly, combined when either.",
+    ),
+]
 Sectors = Annotated[
     int, typer.Option(min=1, metavar="N", help="Sectors a LaserScan is reduced to.")
 ]

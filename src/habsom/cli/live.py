@@ -61,7 +61,14 @@ Connect = Annotated[
 ]
 ZenohMode = Annotated[Literal["peer", "client"], _opt("Zenoh: peer or client.", _NET)]
 Distro = Annotated[DistroChoice, _opt("ROS 2 distribution of the robot.", _NET)]
-Out = Annotated[Path | None, _opt("Also write every result to this CSV as it comes.", _OUT)]
+Out = Annotated[
+    Path | None,
+    _opt(
+        "Also write every result to this CSV as it comes: the columns of habsom score's "
+        "table (time_s, novelty, novel, winner, winner_distance, efficacy; docs/io.md).",
+        _OUT,
+    ),
+]
 Record = Annotated[Path | None, _opt("Record inputs and outputs into this MCAP file.", _OUT)]
 Foxglove = Annotated[
     bool,

@@ -198,8 +198,10 @@ def score(
     top: Top = 10,
     redo: Redo = False,
 ) -> None:
-    """Score a log: one output row (or message) per presented scan, with novelty, winner and
-    the winner's distance.
+    """Score a log: one output row (or message) per presented scan, with its novelty, whether
+    it is novel (--threshold), the winner and the readout's parts (the winner's distance and
+    efficacy). Write a table or MCAP file (--out), a plot (--plot), the model (--save): any
+    of them.
 
     Time constants not given keep the model's values (a fresh one: the paper's, in
     presentations). Example, the shipped UCI robot log at 9 Hz with forgetting over 300 s:
