@@ -198,10 +198,8 @@ def score(
     top: Top = 10,
     redo: Redo = False,
 ) -> None:
-    """Score a log: one output row (or message) per presented scan, with its novelty, whether
-    it is novel (--threshold), the winner and the readout's parts (the winner's distance and
-    efficacy). Write a table or MCAP file (--out), a plot (--plot), the model (--save): any
-    of them.
+    """Score a log into a table or MCAP (--out), a plot (--plot), the model (--save): one row
+    per presented scan, with its novelty, novel (--threshold), winner and readout's parts.
 
     Time constants not given keep the model's values (a fresh one: the paper's, in
     presentations). Example, the shipped UCI robot log at 9 Hz with forgetting over 300 s:

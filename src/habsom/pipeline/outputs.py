@@ -19,7 +19,7 @@ if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
     from habsom.pipeline.record import ScoreResult
 
-__all__ = ["check_outputs", "describe", "write_outputs"]
+__all__ = ["check_outputs", "write_outputs"]
 
 Report = Callable[[str], None]
 
@@ -94,7 +94,7 @@ def write_outputs(
         r.model.save(o.save)
 
 
-def describe(model: NoveltyModel) -> str:
+def _describe(model: NoveltyModel) -> str:
     """The model and its readout, as a plot's title names them (``"som model, efficacy
     readout"``)."""
     params = model.state_meta().get("params", {})
@@ -130,6 +130,6 @@ def _plot(path: Path, title: str, r: ScoreResult, threshold: float) -> None:
             [(panel, novelty)],
             x=x,
             xlabel=xlabel,
-            title=f"{title}: {describe(r.model)}",
+            title=f"{title}: {_describe(r.model)}",
             threshold=threshold,
         )

@@ -23,6 +23,7 @@ from habsom.sinks.base import COLUMNS, Block, Schema, SinkBase
 if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
     from habsom.io.csv import TableWriter
+    from habsom.pipeline.record import Scored
     from habsom.sinks import SinkContext
     from habsom.sinks.live_file import LiveFile
 
@@ -81,16 +82,20 @@ class CsvSink(SinkBase):
     def write(self, block: Block) -> None:
         """Append the rows of ``block`` (the table starts at the first: its header names the
         columns the results have)."""
-        schema = getattr(self, "schema", Schema())  # open() gives it; a bare sink the default
         if self.live:
             if self._fh is None:
                 return
-            block = self._live_block(block)
-            columns = block.columns(self._names, schema.threshold)
-            self._writer.writerows(zip(*(columns[n].tolist() for n in self._names), strict=True))
+            if block.records is not None:  # live results: their rows, without arrays
+                for r in block.records:
+                    self._writer.writerow(_row(r, self._names))
+            else:
+                columns = self._live_block(block).columns(self._names, self.schema.threshold)
+                rows = zip(*(columns[n].tolist() for n in self._names), strict=True)
+                self._writer.writerows(rows)
             self._rows += len(block)
             self._fh.flush()
             return
+        schema = getattr(self, "schema", Schema())  # open() gives it; a bare sink the default
         if self._table is None:
             from habsom.io.csv import TableWriter
 
@@ -131,6 +136,22 @@ class CsvSink(SinkBase):
                 self._file.discard()
             else:
                 self._file.commit()
+
+
+def _row(r: Scored, names: list[str]) -> list[object]:
+    """One result's cells, as :meth:`~habsom.sinks.base.Block.columns` gives them (a time of
+    0 where the source has no clock, ``nan`` for a part the model does not report)."""
+    nan = float("nan")
+    cells: dict[str, object] = {
+        "time_s": (r.stamp_ns or 0) / 1e9,
+        "distance_m": nan if r.distance_m is None else r.distance_m,
+        "novelty": r.novelty,
+        "novel": int(r.novel),
+        "winner": r.winner,
+        "winner_distance": nan if r.winner_distance is None else r.winner_distance,
+        "efficacy": nan if r.efficacy is None else r.efficacy,
+    }
+    return [cells[n] for n in names]
 
 
 def make(context: SinkContext) -> CsvSink | None:
