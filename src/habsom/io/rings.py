@@ -18,6 +18,7 @@ __all__ = [
     "RingStats",
     "assemble_rings",
     "assemble_rings_with_stats",
+    "natural_key",
     "resample_ring",
     "ring_angles",
     "ring_channels",
@@ -187,7 +188,7 @@ class RingAssembler:
             self._set_channels(channels)
 
     def _set_channels(self, channels: Sequence[Hashable]) -> None:
-        self.channels = sorted(set(channels), key=_natural)
+        self.channels = sorted(set(channels), key=natural_key)
         if not self.channels:
             raise InputError("a ring needs at least one channel")
         self._col = {c: j for j, c in enumerate(self.channels)}
@@ -335,10 +336,11 @@ def assemble_rings_with_stats(
 
 
 def _nat_item(item: tuple[Hashable, int]) -> tuple[object, ...]:
-    return _natural(item[0])
+    return natural_key(item[0])
 
 
-def _natural(key: Hashable) -> tuple[object, ...]:
+def natural_key(key: Hashable) -> tuple[object, ...]:
+    """Sort key of a channel: its digits as numbers (``"sonar_10"`` after ``"sonar_9"``)."""
     import re
 
     parts = re.split(r"(\d+)", str(key))

@@ -10,6 +10,12 @@ No ROS installation is needed. Two message types make scans:
 - ``sensor_msgs/LaserScan``: each scan reduced to ``options.sectors`` sectors over its field
   of view, the nearest valid return in each (:func:`habsom.io.rings.sectors`).
 
+Each scan carries its bearings (:attr:`habsom.io.stream.Scan.angles`): a LaserScan's
+sector centres, from its ``angle_min`` and ``angle_increment``; a Range ring's sensors, from
+the mounting of their frames in the bag's transforms (``/tf_static`` or ``/tf``,
+``tf2_msgs/TFMessage``: the yaws from each sonar's frame up to the robot's, summed). A ring
+whose frames the transforms do not all place has no bearings (``None``: unknown).
+
 A ``nav_msgs/Odometry`` topic, where present, gives the position at each scan (linear
 interpolation in time). Scan times are the messages' ``header.stamp`` (the bag's receive
 time where a stamp is zero).
@@ -32,7 +38,7 @@ from habsom.errors import InputError
 from habsom.io._ros1 import TolerantReader
 from habsom.io.formats import ReadOptions
 from habsom.io.log import ScanLog
-from habsom.io.rings import RingAssembler, ring_channels, sector_angles, sectors
+from habsom.io.rings import RingAssembler, natural_key, ring_channels, sector_angles, sectors
 from habsom.io.sniff import check_magic, looks_like_ros
 from habsom.io.stream import OdometryJoin, Scan, ScanStream, collect
 
@@ -41,16 +47,20 @@ __all__ = [
     "ODOMETRY",
     "RANGE",
     "READER",
+    "TRANSFORMS",
     "laser_angles",
     "laser_values",
+    "mount_bearings",
     "open_bag",
     "range_value",
+    "ring_bearings",
     "stamp_of",
 ]
 
 RANGE = "sensor_msgs/msg/Range"
 LASER = "sensor_msgs/msg/LaserScan"
 ODOMETRY = "nav_msgs/msg/Odometry"
+TRANSFORMS = "tf2_msgs/msg/TFMessage"
 # Where a ROS 2 bag embeds no definitions: try Humble's Range (no variance), then Jazzy's.
 _STORES = (Stores.ROS2_HUMBLE, Stores.ROS2_JAZZY)
 
@@ -159,8 +169,9 @@ class _RosReader:
             de = _Deserialiser(reader)
             laser = scan[0].msgtype == LASER
             channels: list[Hashable] = []
+            mounts: dict[str, float] = {}
             if not laser:
-                channels, strays, median = _range_channels(reader, scan, de)
+                channels, strays, median, mounts = _range_channels(reader, scan, de)
                 for c, k in strays.items():
                     notes.append(
                         f"{path.name}: {_name(c)} left out of the ring, its {k} reading"
@@ -172,6 +183,8 @@ class _RosReader:
             raise
         stream = ScanStream(iter(()), "ranges", notes=notes, _close=stack.close)
         stream.scans = self._scans(reader, scan, odom, de, options, channels, stream, stack)
+        if not laser:
+            stream.angles = ring_bearings(sorted(channels, key=natural_key), mounts)
         return stream
 
     @staticmethod
@@ -188,6 +201,7 @@ class _RosReader:
         laser = scan[0].msgtype == LASER
         join = OdometryJoin(wait=True, history=1 << 62) if odom else None
         rings = None if laser else RingAssembler(channels)
+        bearings = _Bearings(options.sectors)
         odom_topics = {c.topic for c in odom}
         n = 0
         total = sum(int(getattr(c, "msgcount", 0) or 0) for c in [*scan, *odom])
@@ -207,9 +221,12 @@ class _RosReader:
                     p = m.pose.pose.position
                     out = join.odometry(_stamp(m, t), float(p.x), float(p.y))
                 elif laser:
+                    angles = bearings.of(m)
                     if stream.angles is None:
-                        stream.angles = laser_angles(m, options.sectors)
-                    out = joined(Scan(laser_values(m, options.sectors), _stamp(m, t)))
+                        stream.angles = angles
+                    out = joined(
+                        Scan(laser_values(m, options.sectors), _stamp(m, t), angles=angles)
+                    )
                 else:
                     assert rings is not None
                     closed = rings.feed(
@@ -241,6 +258,22 @@ class _RosReader:
                 raise InputError(f"the {what} hold{'s' if laser else ''} no messages")
         finally:
             stack.close()
+
+
+class _Bearings:
+    """The sector bearings of each LaserScan, worked out again only where its field of view
+    changes (the scans of one laser share one array)."""
+
+    def __init__(self, sectors: int) -> None:
+        self.sectors = sectors
+        self._key: tuple[float, float, int] | None = None
+        self._angles: NDArray[np.float64] | None = None
+
+    def of(self, msg: Any) -> NDArray[np.float64]:
+        key = (float(msg.angle_min), float(msg.angle_increment), len(msg.ranges))
+        if key != self._key or self._angles is None:
+            self._key, self._angles = key, laser_angles(msg, self.sectors)
+        return self._angles
 
 
 def _select(
@@ -296,17 +329,61 @@ def _select(
 
 def _range_channels(
     reader: AnyReader, scan: list[Any], de: _Deserialiser
-) -> tuple[list[Hashable], dict[Hashable, int], float]:
-    """A first pass over the Range messages: the ring's channels, the stray ones, and the
-    median channel's number of readings."""
+) -> tuple[list[Hashable], dict[Hashable, int], float, dict[str, float]]:
+    """A first pass over the Range messages (and the bag's transforms): the ring's
+    channels, the stray ones, the median channel's number of readings, and the bearing of
+    each frame the transforms place (:func:`mount_bearings`)."""
     seen: list[Hashable] = []
-    for conn, _t, raw in reader.messages(connections=scan):
-        seen.append((conn.topic, str(de(raw, conn.msgtype).header.frame_id)))
+    tf = [c for c in reader.connections if c.msgtype == TRANSFORMS]
+    edges: dict[str, tuple[str, float]] = {}
+    moving: set[str] = set()  # frames whose transform changes (the robot in odom): not a mount
+    for conn, _t, raw in reader.messages(connections=[*scan, *tf]):
+        msg = de(raw, conn.msgtype)
+        if conn.msgtype == TRANSFORMS:
+            for x in msg.transforms:
+                q = x.transform.rotation
+                yaw = float(np.arctan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y**2 + q.z**2)))
+                child, parent = str(x.child_frame_id), str(x.header.frame_id)
+                if edges.setdefault(child, (parent, yaw)) != (parent, yaw):
+                    moving.add(child)
+            continue
+        seen.append((conn.topic, str(msg.header.frame_id)))
     if not seen:
         raise InputError("the Range topics hold no messages")
     ring, strays = ring_channels(seen)
     counts = [seen.count(c) for c in ring]
-    return ring, strays, float(np.median(counts))
+    fixed = {c: e for c, e in edges.items() if c not in moving}
+    return ring, strays, float(np.median(counts)), mount_bearings(fixed)
+
+
+def mount_bearings(edges: dict[str, tuple[str, float]]) -> dict[str, float]:
+    """The bearing of each frame in its tree's root frame (rad): the yaws of its transforms
+    up to the root, summed (``edges``: child frame -> (parent frame, yaw)). Frames whose
+    chain loops are left out.
+
+    Examples
+    --------
+    >>> mount_bearings({"sonar_1": ("ring", 0.5), "ring": ("base_link", 1.0)})
+    {'sonar_1': 1.5, 'ring': 1.0}
+    """
+    out: dict[str, float] = {}
+    for frame in edges:
+        yaw, at, hops = 0.0, frame, 0
+        while at in edges and hops <= len(edges):
+            at, step = edges[at]
+            yaw, hops = yaw + step, hops + 1
+        if hops <= len(edges):
+            out[frame] = yaw
+    return out
+
+
+def ring_bearings(channels: list[Hashable], mounts: dict[str, float]) -> NDArray[np.float64] | None:
+    """The bearing of each channel of a Range ring from its frame's mounting, in column
+    order; ``None`` unless the transforms place every channel's frame."""
+    frames = [c[1] if isinstance(c, tuple) else str(c) for c in channels]
+    if not frames or any(f not in mounts for f in frames):
+        return None
+    return np.array([mounts[f] for f in frames], dtype=np.float64)
 
 
 def _name(channel: Hashable) -> str:

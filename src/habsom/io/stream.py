@@ -38,12 +38,17 @@ class Scan:
         Odometry position (m).
     distance_m : float, optional
         Path length travelled (m), where the source records it directly.
+    angles : ndarray of float64, shape (n_sensors,), optional
+        Bearing of each value (rad, counter-clockwise from the robot's front): a laser's
+        sector centres, a ring's sensors; ``None`` where the source does not know them.
+        The scans of one stream share one array where the bearings do not change.
     """
 
     values: NDArray[np.float64]
     stamp_ns: int | None = None
     xy: tuple[float, float] | None = None
     distance_m: float | None = None
+    angles: NDArray[np.float64] | None = None
 
 
 @dataclass
@@ -51,7 +56,9 @@ class ScanStream:
     """Scans of one source, in time order, and what holds for all of them.
 
     Iterate it once. ``angles`` may be learnt from the first scan (a LaserScan's field of
-    view), and ``notes`` grow while it is read: look at them once it is exhausted.
+    view), and ``notes`` grow while it is read: look at them once it is exhausted. Each
+    scan of :func:`iter_scans` carries the bearings too (:attr:`Scan.angles`), so a
+    consumer that sees only the scans draws them where they were measured.
 
     Attributes
     ----------
@@ -104,6 +111,7 @@ def log_scans(log: ScanLog) -> ScanStream:
                 None if st is None else int(st[i]),
                 None if xy is None else (float(xy[i, 0]), float(xy[i, 1])),
                 None if d is None else float(d[i]),
+                log.angles,
             )
 
     return ScanStream(rows(), log.kind, log.angles, list(log.notes), dict(log.labels))
@@ -130,13 +138,14 @@ def collect(stream: ScanStream) -> ScanLog:
             raise InputError(f"{missing} of {len(got)} scans have no {what}")
         return got
 
+    angles = stream.angles if stream.angles is not None else scans[0].angles
     st = column(lambda s: s.stamp_ns, "time")
     xy = column(lambda s: s.xy, "position")
     d = column(lambda s: s.distance_m, "distance")
     return ScanLog(
         np.array([s.values for s in scans], dtype=np.float64),
         stream.kind,
-        angles=stream.angles,
+        angles=angles,
         stamp_ns=None if st is None else np.array(st, dtype=np.int64),
         xy=None if xy is None else np.array(xy, dtype=np.float64),
         distance_m=None if d is None else np.array(d, dtype=np.float64),
@@ -180,6 +189,8 @@ def iter_scans(
                 return
             if got.stamp_ns is not None and not stream.times_checked:
                 times.add(got.stamp_ns)
+            if got.angles is None and stream.angles is not None:
+                got = replace(got, angles=stream.angles)  # a reader that knows them once
             yield got
 
     stream.scans = checked()  # the same object: the reader fills in angles and notes

@@ -37,7 +37,8 @@ class StreamScorer:
     kind : {"ranges", "inputs"}, default="ranges"
         What the scans' values are (``config.kind`` overrides it).
     angles : ndarray, optional
-        Bearings of the sensors, for ``config.ring`` (else an even ring is assumed).
+        Bearings of the sensors, for ``config.ring``; else those the first scan carries
+        (:attr:`~habsom.io.stream.Scan.angles`), else an even ring is assumed.
     """
 
     def __init__(
@@ -92,6 +93,8 @@ class StreamScorer:
             A scan that does not fit the model (its size) or holds bad values; the model is
             unchanged.
         """
+        if self.angles is None and scan.angles is not None:
+            self.angles = scan.angles  # a LaserScan's bearings come with its first scan
         x = self.inputs(scan.values)
         if x.shape != (self.model.dim,):
             raise InputError(f"scans have {x.size} values, the filter expects {self.model.dim}")
@@ -154,7 +157,7 @@ def score_stream(
     scorer = StreamScorer(model, config, kind=k, angles=angles)
     for scan in scans:
         if scorer.angles is None and isinstance(scans, ScanStream):
-            scorer.angles = scans.angles  # a LaserScan's bearings come with its first scan
+            scorer.angles = scans.angles  # a reader may learn them from its first scan
         got = scorer.feed(scan)
         if got is not None:
             yield got
