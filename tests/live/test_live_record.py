@@ -1,5 +1,5 @@
 """``habsom live --record``: the recording holds the channels ``habsom score --out x.mcap``
-writes, with the same messages at the same times."""
+writes (the results, and the scans on ``/scan``), with the same messages at the same times."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from habsom.io.mcap_out import CHANNELS, EFFICACY_TOPIC
+from habsom.io.mcap_out import CHANNELS, EFFICACY_TOPIC, LASER, SCAN_TOPIC
 from tests.io.bags import read_messages
 from tests.live.helpers import habsom_cmd
 
@@ -20,6 +20,8 @@ BAG = ROOT / "data/ros-laserscan/scan_tools_demo_big.bag"
 def _values(msg: Any) -> Any:
     if hasattr(msg, "height"):  # an Image: its shape, encoding and pixels
         return (msg.height, msg.width, msg.encoding, msg.data.tobytes())
+    if hasattr(msg, "ranges"):  # a LaserScan: its beams and ranges
+        return (msg.angle_min, msg.angle_increment, msg.ranges.tobytes())
     data = msg.data
     return data.tobytes() if isinstance(data, np.ndarray) else data
 
@@ -34,8 +36,8 @@ def test_the_live_recording_has_the_channels_and_messages_of_score(tmp_path: Pat
         assert res.returncode == 0, res.stderr
     live_topics, live = read_messages(rec)
     score_topics, score = read_messages(ref)
-    assert live_topics == score_topics == CHANNELS
-    for topic in CHANNELS:
+    assert live_topics == score_topics == {**CHANNELS, SCAN_TOPIC: LASER}
+    for topic in live_topics:
         assert len(live[topic]) == len(score[topic]) > 0, topic
         assert [t for t, _ in live[topic]] == [t for t, _ in score[topic]], topic
         assert [_values(m) for _, m in live[topic]] == [_values(m) for _, m in score[topic]], topic

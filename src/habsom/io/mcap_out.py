@@ -16,7 +16,12 @@ topic                      type                                what
 
 With ``copy`` the input's own messages (a bag's ``/scan``, its odometry) go beside them,
 converted to ROS 2 messages (:mod:`habsom.io.bag_copy`), so one file holds the scan and its
-novelty together. ``habsom live --foxglove`` serves the same channels, encoded alike.
+novelty together. Without it, ``/scan`` (``sensor_msgs/msg/LaserScan``, :func:`scan_message`)
+holds the scans as the model's readers gave them (a laser's sectors, a ring's sensors), at
+the bearings the reader measured: a 240-degree laser's 16 sectors span its 240 degrees
+(``angle_min`` to ``angle_max``; Foxglove's own ``LaserScan`` schema calls them
+``start_angle`` and ``end_angle``). ``habsom live --foxglove`` serves the same channels,
+encoded alike.
 """
 
 from __future__ import annotations
@@ -40,12 +45,16 @@ __all__ = [
     "INPUTS_TOPIC",
     "NOVELTY_TOPIC",
     "NOVEL_TOPIC",
+    "SCAN_TOPIC",
     "WINNER_TOPIC",
     "Record",
+    "beam_layout",
     "efficacy_image",
     "msgdef",
     "result_records",
     "ros2_store",
+    "scan_message",
+    "scan_records",
     "write_mcap",
 ]
 
@@ -55,6 +64,11 @@ DISTANCE_TOPIC = "/habsom/winner_distance"
 NOVEL_TOPIC = "/habsom/novel"
 INPUTS_TOPIC = "/habsom/inputs"
 EFFICACY_TOPIC = "/habsom/efficacy"
+#: The scans, as the model's reader gave them, at their measured bearings.
+SCAN_TOPIC = "/scan"
+LASER = "sensor_msgs/msg/LaserScan"
+#: Beams of :func:`beam_layout`'s grid for bearings that are not evenly spaced (rad).
+GRID_STEP = np.pi / 360
 
 #: Every channel habsom writes: topic -> ROS 2 type.
 CHANNELS: dict[str, str] = {
@@ -119,6 +133,92 @@ def efficacy_image(efficacy: NDArray[np.float64], t: int) -> Any:
         step=4 * cols,
         data=np.frombuffer(np.ascontiguousarray(e).tobytes(), dtype=np.uint8),
     )
+
+
+def beam_layout(
+    angles: NDArray[np.float64] | None, n: int
+) -> tuple[float, float, NDArray[np.int64]]:
+    """Where ``n`` bearings go in a LaserScan: its ``angle_min``, ``angle_increment``, and
+    the beam of each bearing.
+
+    Evenly spaced bearings (a laser's sectors, an even ring, either way round) are the
+    beams themselves. Others (a ring of uneven sensors) are put on the nearest beams of a
+    grid :data:`GRID_STEP` apart over their span, the beams between them empty. Without
+    bearings (``None``): an even ring from straight ahead, counter-clockwise.
+
+    Examples
+    --------
+    >>> a0, da, beam = beam_layout(np.radians([-120.0, -105.0, -90.0]), 3)
+    >>> round(float(np.degrees(a0))), round(float(np.degrees(da))), beam.tolist()
+    (-120, 15, [0, 1, 2])
+    >>> a0, da, beam = beam_layout(np.radians([0.0, 90.0, 270.0, 180.0]), 4)
+    >>> beam.tolist()
+    [0, 180, 540, 360]
+    """
+    if angles is None or len(angles) != n:
+        return 0.0, 2 * np.pi / max(n, 1), np.arange(n, dtype=np.int64)
+    a = np.unwrap(np.asarray(angles, dtype=np.float64))
+    if n == 1:
+        return float(a[0]), 0.0, np.zeros(1, dtype=np.int64)
+    step = np.diff(a)
+    da = float(step.mean())
+    if da != 0 and np.allclose(step, da, rtol=1e-6, atol=1e-9):
+        return float(a[0]), da, np.arange(n, dtype=np.int64)
+    rel = np.mod(a - a[0], 2 * np.pi)
+    gaps = np.diff(np.concatenate([np.sort(rel), [2 * np.pi]]))
+    k = n - 1 - int(np.argmax(gaps[::-1]))  # the widest gap (the one back to the first in a tie)
+    lo = float(a[0] + np.sort(rel)[(k + 1) % n])  # the span starts after it
+    beam = np.rint(np.mod(a - lo, 2 * np.pi) / GRID_STEP).astype(np.int64)
+    return lo, GRID_STEP, beam
+
+
+def scan_message(
+    ranges: NDArray[np.float64],
+    angles: NDArray[np.float64] | None,
+    t: int,
+    max_range: float,
+    *,
+    frame: str = "laser",
+) -> Any:
+    """A ``sensor_msgs/LaserScan`` of one scan's ranges (m) at their bearings (rad).
+
+    The beams are laid out by :func:`beam_layout`: a laser's sectors span its measured field
+    of view; without bearings, the ranges are taken as an even ring from straight ahead. No
+    echo (``inf``) is ``+inf``; a beam between uneven sensors, or a reading that is not
+    valid, is NaN (REP 117).
+    """
+    store = ros2_store()
+    T = store.types
+    r = np.asarray(ranges, dtype=np.float64)
+    n = r.size
+    a0, da, beam = beam_layout(angles, n)
+    out = np.full(int(beam.max()) + 1 if n else 0, np.nan, dtype=np.float32)
+    # where two share a beam, the nearer wins: written last (no valid reading first)
+    order = np.argsort(-np.where(np.isnan(r), np.inf, r), kind="stable")
+    out[beam[order]] = r[order]
+    stamp = T["builtin_interfaces/msg/Time"](sec=int(t) // 10**9, nanosec=int(t) % 10**9)
+    return T[LASER](
+        header=T["std_msgs/msg/Header"](stamp=stamp, frame_id=frame),
+        angle_min=a0,
+        angle_max=a0 + da * max(len(out) - 1, 0),
+        angle_increment=da,
+        time_increment=0.0,
+        scan_time=0.0,
+        range_min=0.0,
+        range_max=float(max_range),
+        ranges=out,
+        intensities=np.zeros(0, dtype=np.float32),
+    )
+
+
+def scan_records(scans: Iterable[Any], max_range: float) -> Iterator[Record]:
+    """The ``/scan`` message of each scan (:class:`~habsom.io.stream.Scan`) that has a time,
+    at the bearings it carries."""
+    for s in scans:
+        if s.stamp_ns is None or s.stamp_ns < 0:
+            continue
+        msg = scan_message(s.values, s.angles, s.stamp_ns, max_range)
+        yield _record(s.stamp_ns, SCAN_TOPIC, LASER, msg)
 
 
 def result_records(

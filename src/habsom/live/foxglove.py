@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom import defaults
-from habsom.io.mcap_out import CHANNELS, Record, msgdef, ros2_store
+from habsom.io.mcap_out import CHANNELS, SCAN_TOPIC, Record, msgdef, ros2_store, scan_message
 from habsom.io.stream import Scan
 from habsom.live.messages import LASER
 from habsom.sinks.base import Block, SinkBase
@@ -46,40 +46,9 @@ __all__ = [
 
 #: The port Foxglove connects to by default.
 DEFAULT_PORT = defaults.FOXGLOVE_PORT
-SCAN_TOPIC = "/scan"
 #: The origins a handshake may come from beside none (a program, Foxglove's desktop app):
 #: Foxglove's web app, and a page of this machine's files (``file://``).
 ORIGINS = ("https://app.foxglove.dev", "file://")
-
-
-def scan_message(
-    ranges: NDArray[np.float64], angles: NDArray[np.float64] | None, t: int, max_range: float
-) -> Any:
-    """A ``sensor_msgs/LaserScan`` of sector ranges (m) at evenly spaced bearings (rad).
-
-    Without bearings, the sectors are taken as a full ring from straight ahead.
-    """
-    store = ros2_store()
-    T = store.types
-    r = np.asarray(ranges, dtype=np.float32)
-    n = r.size
-    if angles is not None and len(angles) == n and n > 1:
-        a0, da = float(angles[0]), float((angles[-1] - angles[0]) / (n - 1))
-    else:
-        a0, da = 0.0, 2 * math.pi / max(n, 1)
-    stamp = T["builtin_interfaces/msg/Time"](sec=int(t) // 10**9, nanosec=int(t) % 10**9)
-    return T[LASER](
-        header=T["std_msgs/msg/Header"](stamp=stamp, frame_id="laser"),
-        angle_min=a0,
-        angle_max=a0 + da * (n - 1),
-        angle_increment=da,
-        time_increment=0.0,
-        scan_time=0.0,
-        range_min=0.0,
-        range_max=float(max_range),
-        ranges=np.where(np.isfinite(r), r, np.float32(np.inf)).astype(np.float32),
-        intensities=np.zeros(0, dtype=np.float32),
-    )
 
 
 class FoxgloveSink(SinkBase):
@@ -179,7 +148,8 @@ class FoxgloveSink(SinkBase):
         if isinstance(item, Scan):
             if item.stamp_ns is None:
                 return
-            msg = scan_message(item.values, self._angles(), item.stamp_ns, self.max_range)
+            angles = item.angles if item.angles is not None else self._angles()
+            msg = scan_message(item.values, angles, item.stamp_ns, self.max_range)
             t = item.stamp_ns
         elif getattr(item, "msgtype", None) == LASER:
             from habsom.io.bag_copy import to_store

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import os
 import time
+import warnings
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
@@ -19,6 +21,7 @@ from habsom.sinks.base import Block, Schema, SinkBase
 
 if TYPE_CHECKING:
     from habsom.core.protocol import NoveltyModel
+    from habsom.io.stream import ScanStream
     from habsom.pipeline.record import Scored
     from habsom.sinks import SinkContext
 
@@ -41,6 +44,12 @@ class McapSink(SinkBase):
         A bag or MCAP whose own messages are copied beside the results.
     report : callable, optional
         Told what had to be assumed (a log without times).
+    scans : callable, optional
+        Opens the log's scans again (a :class:`~habsom.io.stream.ScanStream`), for
+        ``/scan`` at their measured bearings (:func:`habsom.io.mcap_out.scan_message`);
+        ignored with ``copy``, whose messages hold the scans as recorded.
+    max_range : float, default=4.0
+        ``range_max`` of that ``/scan``.
     """
 
     def __init__(
@@ -49,10 +58,14 @@ class McapSink(SinkBase):
         *,
         copy: str | os.PathLike[str] | None = None,
         report: Any = None,
+        scans: Callable[[], ScanStream] | None = None,
+        max_range: float = defaults.MAX_RANGE,
     ) -> None:
         self.path = path
         self.copy = copy
         self.say = report or (lambda _line: None)
+        self.scans = scans
+        self.max_range = float(max_range)
         self.blocks: list[Block] = []
 
     def write(self, block: Block) -> None:
@@ -85,8 +98,24 @@ class McapSink(SinkBase):
             winner_distance=wd,
             threshold=self.schema.threshold,
             efficacy=None if efficacy is None else np.asarray(efficacy, dtype=np.float64),
-            copy=bag_records(self.copy, say=self.say) if self.copy is not None else (),
+            copy=bag_records(self.copy, say=self.say) if self.copy is not None else self._scans(),
         )
+
+    def _scans(self) -> Iterator[Record]:
+        """``/scan`` from the log read again, where it has times and ranges."""
+        if self.scans is None:
+            return
+        from habsom.errors import TimeWarning
+        from habsom.io.mcap_out import scan_records
+
+        with warnings.catch_warnings(), self.scans() as stream:
+            warnings.simplefilter("ignore", TimeWarning)  # said when the log was read
+            scans = list(stream)
+        if not scans or scans[0].stamp_ns is None or stream.kind != "ranges":
+            return
+        if scans[0].angles is None:
+            self.say("note: the log does not say its sensors' bearings: /scan is an even ring")
+        yield from scan_records(scans, self.max_range)
 
     def abort(self) -> None:
         """Write nothing."""
@@ -125,9 +154,16 @@ class McapRecorder(SinkBase):
     recorded, or is killed, leaves the target as it was.
     """
 
-    def __init__(self, path: str | os.PathLike[str], *, distro: str = defaults.DISTRO) -> None:
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        distro: str = defaults.DISTRO,
+        max_range: float = defaults.MAX_RANGE,
+    ) -> None:
         from habsom.sinks.live_file import LiveFile
 
+        self.max_range = float(max_range)
         self._file = LiveFile(path, "wb")  # checked now, created at open()
         self.path: Path = self._file.target
         self.store = _store(distro)
@@ -174,8 +210,17 @@ class McapRecorder(SinkBase):
         self._add(Record(max(int(time_ns), 0), topic, msgtype, str(text), data))
 
     def observe(self, item: Any) -> None:
-        """Record a transport's message (a replayed scan is not a message: not recorded)."""
-        if all(hasattr(item, k) for k in ("topic", "msgtype", "data")):
+        """Record a transport's message, or a replayed scan as ``/scan`` at the bearings it
+        carries (:func:`habsom.io.mcap_out.scan_message`)."""
+        from habsom.io.stream import Scan
+
+        if isinstance(item, Scan):
+            if item.stamp_ns is not None and self._fh is not None:
+                from habsom.io.mcap_out import scan_records
+
+                for rec in scan_records([item], self.max_range):
+                    self._add(rec)
+        elif all(hasattr(item, k) for k in ("topic", "msgtype", "data")):
             self.message(item.topic, item.msgtype, item.data, _time_of(item))
 
     def write(self, block: Block) -> None:
@@ -226,10 +271,24 @@ def make(context: SinkContext) -> SinkBase | None:
     """The MCAP file of ``out`` (batch), or the recording of a live run."""
     live = context.live
     if live is not None:
-        return None if live.record is None else McapRecorder(live.record, distro=live.distro)
+        if live.record is None:
+            return None
+        return McapRecorder(
+            live.record, distro=live.distro, max_range=context.config.present.max_range
+        )
     if context.out_suffix != ".mcap":
         return None
     config = context.config
     copy = context.source if config.output.copy_topics else None
     out: Any = config.output.out
-    return McapSink(out, copy=copy, report=context.report)
+    source = context.source
+    scans = None
+    if copy is None and isinstance(source, (str, os.PathLike)):
+        from habsom.io.stream import iter_scans
+
+        def scans() -> ScanStream:
+            return iter_scans(source, config.fmt, config.read_options())
+
+    return McapSink(
+        out, copy=copy, report=context.report, scans=scans, max_range=config.present.max_range
+    )
