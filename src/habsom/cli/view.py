@@ -139,8 +139,10 @@ def _replay(file: Path, page: Any, config: ScoreConfig) -> int:
         scorer = LiveScorer(lambda dim: stream_model(config, dim), config, threshold=threshold)
         scorer.scan_kind = src.stream.kind
         scorer.set_angles(src.stream.angles)
-        angles = src.stream.angles
-        sink = ViewSink(page, lambda: scorer.model, angles=lambda: angles, sectors=config.sectors)
+        stream = src.stream  # a bag's bearings are known at its first scan
+        sink = ViewSink(
+            page, lambda: scorer.model, angles=lambda: stream.angles, sectors=config.sectors
+        )
         return run(src, scorer, sinks=[sink]).results
     finally:
         src.close()

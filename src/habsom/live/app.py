@@ -289,14 +289,14 @@ def build_runtime(options: LiveOptions) -> Runtime:
             threshold=config.output.threshold,
             scan_topics=o.scan_topics if o.source != "replay" else (),
         )
-        angles = src.stream.angles if isinstance(src, ReplaySource) else None
+        stream = src.stream if isinstance(src, ReplaySource) else None
         publish: dict[str, Any] = asdict(o.publish) | {"token": _token(o.publish)}
         live = LiveOutputs(
             **publish,
             transport=transport,
             distro=o.distro,
             model=lambda: scorer.model,
-            angles=lambda: angles,
+            angles=lambda: None if stream is None else stream.angles,  # known at its first scan
             opened=opened,
         )
         sinks = sinks_for(SinkContext(config, source=o.log, live=live))

@@ -47,15 +47,49 @@ def map_frame(model: NoveltyModel | None) -> dict[str, Any] | None:
 
 
 def scan_frame(ranges: NDArray[np.float64], angles: NDArray[np.float64] | None) -> dict[str, Any]:
-    """A scan for the polar plot: bearings (degrees, counter-clockwise from ahead) and ranges
-    (m; ``None``: no echo)."""
+    """A scan for the polar plot: bearings (degrees, counter-clockwise from ahead), ranges
+    (m; ``None``: no echo), and the field of view they cover.
+
+    ``fov`` is ``[from, to]`` (degrees): the measured bearings' span, half a sensor's spacing
+    wider at each end; ``bearings`` is ``"measured"`` where the source gave them, else
+    ``"unknown"``: the ranges are then drawn as an even ring from straight ahead, and the
+    page says so.
+
+    Examples
+    --------
+    >>> f = scan_frame(np.array([1.0, np.inf]), np.radians([-60.0, 60.0]))
+    >>> f["theta"], f["r"], f["fov"], f["bearings"]
+    ([-60.0, 60.0], [1.0, None], [-120.0, 120.0], 'measured')
+    >>> scan_frame(np.ones(4), None)["fov"], scan_frame(np.ones(4), None)["bearings"]
+    ([-45.0, 315.0], 'unknown')
+    """
     r = np.asarray(ranges, dtype=np.float64)
+    known = angles is not None and len(angles) == r.size and r.size > 0
     a = (
-        angles
-        if angles is not None and len(angles) == r.size
+        np.unwrap(np.asarray(angles, dtype=np.float64))
+        if known
         else np.arange(r.size) * 2 * math.pi / max(r.size, 1)
     )
-    return {"theta": _finite(np.degrees(a)), "r": _finite(r)}
+    return {
+        "theta": _finite(np.asarray(np.round(np.degrees(a), 6), dtype=np.float64)),
+        "r": _finite(r),
+        "fov": _field_of_view(a),
+        "bearings": "measured" if known else "unknown",
+    }
+
+
+def _field_of_view(a: NDArray[np.float64]) -> list[float]:
+    """``[from, to]`` (degrees) of bearings in order (unwrapped): their span, half a spacing
+    wider at each end, at most the whole circle."""
+    if a.size < 2:
+        return [-180.0, 180.0] if a.size == 0 else [float(np.degrees(a[0]))] * 2
+    lo, hi = float(a.min()), float(a.max())
+    half = float(np.median(np.abs(np.diff(a)))) / 2
+    lo, hi = lo - half, hi + half
+    if hi - lo > 2 * math.pi:
+        mid = (lo + hi) / 2
+        lo, hi = mid - math.pi, mid + math.pi
+    return [round(float(np.degrees(lo)), 6), round(float(np.degrees(hi)), 6)]
 
 
 class ViewSink(SinkBase):
@@ -91,7 +125,8 @@ class ViewSink(SinkBase):
     def observe(self, item: Any) -> None:
         """Keep the latest scan for the next frame."""
         if isinstance(item, Scan):
-            self._scan = scan_frame(item.values, self._angles())
+            angles = item.angles if item.angles is not None else self._angles()
+            self._scan = scan_frame(item.values, angles)
         elif getattr(item, "msgtype", None) == LASER:
             from habsom.live.messages import MessageError, laser_scan
 

@@ -1,5 +1,5 @@
 // habsom's browser view: novelty over time (or distance) with the threshold, the current scan
-// as a polar plot, the map's efficacy (a SOM's grid as a heat map, a GWR's graph in 2-D).
+// as a polar plot at its measured bearings over its field of view, the map's efficacy (a SOM's grid as a heat map, a GWR's graph in 2-D).
 // Frames arrive over the WebSocket /ws; window.habsom holds what the page shows (for tests).
 "use strict";
 const view = { header: null, frames: [], shown: -1, ended: false };
@@ -23,12 +23,52 @@ function setup(h) {
     annotations: [{ xref: "paper", x: 1, y: h.threshold, text: "threshold " + h.threshold, showarrow: false,
                     xanchor: "right", yanchor: "bottom", font: { color: "#d62728", size: 11 } }],
   }, { responsive: true });
-  Plotly.newPlot("scan", [{ type: "scatterpolar", theta: [], r: [], mode: "markers+lines",
-                            fill: "toself", marker: { size: 5 }, name: "scan" }], {
+  Plotly.newPlot("scan", [
+    { type: "scatterpolar", theta: [], r: [], mode: "markers+lines", fill: "toself",
+      marker: { size: 5 }, name: "scan" },
+    { type: "scatterpolar", theta: [], r: [], mode: "lines", fill: "toself", hoverinfo: "skip",
+      fillcolor: "rgba(44,160,44,0.08)", line: { color: "#2ca02c", width: 1, dash: "dot" },
+      name: "field of view" },
+  ], {
     margin: { t: 40, r: 30, b: 30, l: 30 }, title: { text: "scan (m)", font: { size: 14 } },
-    polar: { angularaxis: { rotation: 90, direction: "counterclockwise" },
+    polar: { angularaxis: { rotation: 90, direction: "counterclockwise",  // 0° ahead, + to the left
+                            tickvals: [0, 45, 90, 135, 180, 225, 270, 315],
+                            ticktext: ["0°", "45°", "90°", "135°", "180°", "-135°", "-90°", "-45°"] },
              radialaxis: { range: [0, h.max_range || 4] } }, showlegend: false,
   }, { responsive: true });
+}
+
+// The field of view as a wedge from the robot out to the plot's range (a disc for a ring).
+function wedge(fov, top) {
+  const [lo, hi] = fov, full = hi - lo >= 359.5, theta = [], r = [];
+  const n = Math.max(2, Math.ceil((hi - lo) / 2));
+  for (let i = 0; i <= n; i++) { theta.push(lo + (hi - lo) * i / n); r.push(top); }
+  return full ? { theta, r } : { theta: [lo, ...theta, hi], r: [0, ...r, 0] };
+}
+
+// What the scan's title says: the field of view measured, or that the bearings are unknown.
+function scanTitle(s) {
+  if (s.bearings !== "measured") return "scan (m): bearings unknown, drawn as an even ring";
+  const span = s.fov[1] - s.fov[0];
+  return span >= 359.5 ? "scan (m): a full ring, bearings measured"
+    : `scan (m): ${span.toFixed(0)}° field of view (${s.fov[0].toFixed(0)}° to ${s.fov[1].toFixed(0)}°), measured`;
+}
+
+function showScan(s) {
+  const top = Math.max(view.maxRange || 0, ...s.r.filter((v) => v !== null));
+  if (top > (view.maxRange || 0)) { view.maxRange = top; Plotly.relayout("scan", { "polar.radialaxis.range": [0, top] }); }
+  const partial = s.fov && s.fov[1] - s.fov[0] < 359.5;
+  // a partial scan is closed through the robot, not across the blind side behind it
+  const theta = partial ? [s.fov[0], ...s.theta, s.fov[1]] : s.theta;
+  const r = partial ? [0, ...s.r, 0] : s.r;
+  Plotly.restyle("scan", { theta: [theta], r: [r] }, [0]);
+  const title = scanTitle(s);
+  if (s.fov && (view.fov === undefined || view.fov.join() !== s.fov.join() || view.maxShown !== view.maxRange)) {
+    view.fov = s.fov; view.maxShown = view.maxRange;
+    const w = wedge(s.fov, view.maxRange);
+    Plotly.restyle("scan", { theta: [w.theta], r: [w.r] }, [1]);
+  }
+  if (view.scanTitle !== title) { view.scanTitle = title; Plotly.relayout("scan", { "title.text": title }); }
 }
 
 function setupMap(kind) {
@@ -71,11 +111,7 @@ function showFrame(k) {
   const f = view.frames[k];
   if (!f) return;
   view.shown = k;
-  if (f.scan) {
-    const top = Math.max(view.maxRange || 0, ...f.scan.r.filter((v) => v !== null));
-    if (top > (view.maxRange || 0)) { view.maxRange = top; Plotly.relayout("scan", { "polar.radialaxis.range": [0, top] }); }
-    Plotly.restyle("scan", { theta: [f.scan.theta], r: [f.scan.r] }, [0]);
-  }
+  if (f.scan) showScan(f.scan);
   showMap(f);
   Plotly.restyle("novelty", { x: [[xOf(f)]], y: [[f.novelty]] }, [2]);
   document.getElementById("slider-label").textContent =
