@@ -1,5 +1,6 @@
 """`habsom live ... --view` in Debian's Chromium (Playwright): a replay of the repository's bag
-updates the page's novelty trace and heat map as it runs, with the stream's own values."""
+updates the page's novelty trace and heat map as it runs, with the stream's own values,
+and draws the scan at its measured bearings over its field of view."""
 
 from __future__ import annotations
 
@@ -33,6 +34,11 @@ _STATE = """() => ({
   now: document.getElementById('novelty').data[2].y[0],
 })"""
 
+
+_SCAN = """() => ({
+  title: document.getElementById('scan').layout.title.text,
+  wedge: document.getElementById('scan').data[1].theta,
+})"""
 
 VIEW_AT = r"view at (http://127\.0\.0\.1:\d+/)"
 
@@ -122,6 +128,7 @@ def test_view_of_a_finished_log_and_of_a_score_output_has_a_slider(
         assert r.returncode == 0, r.stderr
     want = read_csv(table).column("novelty")
     procs = [_serve(tmp_path, str(BAG)), _serve(tmp_path, str(scored))]
+    scans: list[dict[str, Any]] = []
     try:
         got = []
         for _, url in procs:
@@ -134,6 +141,7 @@ def test_view_of_a_finished_log_and_of_a_score_output_has_a_slider(
                 " s.dispatchEvent(new Event('input')); }"
             )
             got.append((page.evaluate(_STATE), page.evaluate("window.habsom.frames")))
+            scans.append(page.evaluate(_SCAN))
             page.close()
     finally:
         for proc, _ in procs:
@@ -148,3 +156,11 @@ def test_view_of_a_finished_log_and_of_a_score_output_has_a_slider(
     np.testing.assert_allclose(out_state["y"], want, rtol=1e-6)
     assert out_frames[50]["map"]["z"] == out_frames[-1]["map"]["z"] == out_state["z"]
     np.testing.assert_allclose(out_state["z"], log_frames[-1]["map"]["z"], atol=1e-6)
+    # both draw the laser's 16 sectors where they were measured, over its 239 degrees
+    for frames, drawn in ((log_frames, scans[0]), (out_frames, scans[1])):
+        scan = frames[50]["scan"]
+        assert scan["bearings"] == "measured" and len(scan["theta"]) == 16
+        assert -120 < min(scan["theta"]) < -110 and 110 < max(scan["theta"]) < 120
+        assert "239° field of view" in drawn["title"], drawn["title"]
+        assert min(drawn["wedge"]) == pytest.approx(scan["fov"][0])
+        assert max(drawn["wedge"]) == pytest.approx(scan["fov"][1])
