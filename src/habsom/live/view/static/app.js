@@ -63,9 +63,10 @@ function showScan(s) {
   const r = partial ? [0, ...s.r, 0] : s.r;
   Plotly.restyle("scan", { theta: [theta], r: [r] }, [0]);
   const title = scanTitle(s);
-  if (s.fov && (view.fov === undefined || view.fov.join() !== s.fov.join() || view.maxShown !== view.maxRange)) {
-    view.fov = s.fov; view.maxShown = view.maxRange;
-    const w = wedge(s.fov, view.maxRange);
+  const key = `${s.bearings} ${s.fov} ${view.maxRange}`;
+  if (s.fov && view.wedgeKey !== key) {  // no wedge where the bearings are not known
+    view.wedgeKey = key;
+    const w = s.bearings === "measured" ? wedge(s.fov, view.maxRange) : { theta: [], r: [] };
     Plotly.restyle("scan", { theta: [w.theta], r: [w.r] }, [1]);
   }
   if (view.scanTitle !== title) { view.scanTitle = title; Plotly.relayout("scan", { "title.text": title }); }
