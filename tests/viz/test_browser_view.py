@@ -110,6 +110,9 @@ def test_replay_updates_the_page_with_the_stream_s_values(tmp_path: Path, browse
         np.testing.assert_array_equal(s["y"], t.column("novelty")[: s["n"]])
     assert at100["now"] == t.column("novelty")[100]
     assert at100["z"] == frames[100]["map"]["z"] != final["z"]
+    # the live run's scans are drawn at the laser's bearings, none behind the robot
+    assert {f["scan"]["bearings"] for f in frames} == {"measured"}
+    assert max(abs(a) for f in frames for a in f["scan"]["theta"]) < 120
     assert (tmp_path / "view.png").read_bytes()[:8] == PNG
 
 
