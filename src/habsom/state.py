@@ -49,7 +49,7 @@ from habsom.core.protocol import NoveltyModel
 from habsom.errors import ModelNotAvailableError, StateFileError
 from habsom.models.registry import model_class
 
-__all__ = ["FORMAT", "VERSION", "load_state", "save_state"]
+__all__ = ["FORMAT", "VERSION", "load_state", "read_state", "save_state"]
 
 FORMAT = "habsom-state"
 VERSION = 2
@@ -119,6 +119,26 @@ def load_state(path: str | os.PathLike[str], *, model: str | None = None) -> Nov
         Refuse a file that holds another model than this registry name.
     """
     p = Path(path)
+    name, state, arrays = read_state(p)
+    if model is not None and name != model:
+        raise StateFileError(f"{p}: holds a {name!r} model, not a {model!r} model")
+    try:
+        cls = model_class(name)
+    except ModelNotAvailableError as exc:
+        raise StateFileError(f"{p}: {exc}") from None
+    try:
+        return cls.from_state(state, arrays)
+    except (TypeError, ValueError) as exc:
+        raise StateFileError(f"{p}: {exc}") from None
+
+
+def read_state(
+    path: str | os.PathLike[str],
+) -> tuple[str, dict[str, Any], dict[str, np.ndarray[Any, Any]]]:
+    """A state file's model name, its state metadata and its arrays, checked as
+    :func:`load_state` checks them, before any model is rebuilt (for a model that wraps
+    another and rebuilds itself); :class:`StateFileError` for any defect."""
+    p = Path(path)
 
     def fail(problem: str) -> StateFileError:
         return StateFileError(f"{p}: {problem}")
@@ -131,21 +151,11 @@ def load_state(path: str | os.PathLike[str], *, model: str | None = None) -> Nov
         raise fail(f"not a {FORMAT} file (not an .npz archive; truncated or corrupt?)")
     try:
         with zipfile.ZipFile(p) as zf:
-            name, state, arrays = _read(zf, fail)
+            return _read(zf, fail)
     except StateFileError:
         raise
     except (zipfile.BadZipFile, OSError, EOFError, KeyError, ValueError, RuntimeError) as exc:
         raise fail(f"corrupt archive ({type(exc).__name__}: {exc})") from None
-    if model is not None and name != model:
-        raise fail(f"holds a {name!r} model, not a {model!r} model")
-    try:
-        cls = model_class(name)
-    except ModelNotAvailableError as exc:
-        raise fail(str(exc)) from None
-    try:
-        return cls.from_state(state, arrays)
-    except (TypeError, ValueError) as exc:
-        raise fail(str(exc)) from None
 
 
 def _read(

@@ -1,0 +1,330 @@
+"""Delayed learning: a model that scores each scan before the scans around it are learned.
+
+A model that learns every scan right after scoring it learns a new object within a few
+presentations: the first scans of the object are novel, the next ones much less, because the
+model has just learned their neighbours. :class:`DelayedLearning` wraps any model of the
+protocol (:class:`~habsom.core.protocol.NoveltyModel`) and keeps the scans it has scored in a
+queue, learning each of them only later:
+
+``block=False`` (rolling)
+    scan ``x_t`` is learned right after ``x_{t+delay}`` has been scored: at presentation
+    ``t`` the model scores ``x_t`` having learned up to ``x_{t-delay-1}``, then learns
+    ``x_{t-delay}``. Every scan waits exactly ``delay`` presentations.
+``block=True``
+    the scans are scored in blocks of ``delay + 1`` with the model frozen, and each block is
+    learned once its last scan has been scored: a scan waits between 0 and ``delay``
+    presentations. It is the fast form: a block is scored and learned by one batch call each.
+
+``delay=0`` is the model itself, bit for bit, in both forms. The wrapper is itself a model
+of the protocol: ``process`` gives the numbers of a ``step`` loop, ``score`` and every call
+with ``learn=False`` change nothing (a scan presented with ``learn=False`` is scored and
+never queued, nor does it move the queue on), bad input is refused with the state unchanged,
+and the queued scans are part of its state file (:meth:`DelayedLearning.save`,
+:meth:`DelayedLearning.load`). Delays count presentations; where the presenter presents one
+scan per ``m`` metres of odometry, a delay of ``d`` presentations is ``d * m`` metres.
+
+Examples
+--------
+>>> import numpy as np
+>>> from habsom.models.registry import make_model
+>>> X = np.random.default_rng(0).random((6, 4))
+>>> d = DelayedLearning(make_model("som", 4, seed=0, rows=3, cols=3), delay=2)
+>>> _ = d.process(X)
+>>> d.n_learned, d.n_pending
+(4, 2)
+"""
+
+from __future__ import annotations
+
+import os
+from collections import deque
+from typing import Any, ClassVar, cast
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from habsom.core.batch import BatchModel
+from habsom.core.inputs import INPUT_LIMIT, as_array
+from habsom.core.protocol import NoveltyModel, Trace
+from habsom.errors import ParameterError, StateFileError
+
+__all__ = ["DelayedLearning"]
+
+#: Prefix of the wrapped model's arrays in the wrapper's state file.
+_INNER = "model_"
+
+
+def _checked_delay(delay: Any) -> int:
+    if isinstance(delay, bool) or not isinstance(delay, int | np.integer) or delay < 0:
+        raise ParameterError(f"delay={delay!r} must be a whole number of presentations, >= 0")
+    return int(delay)
+
+
+class DelayedLearning(BatchModel):
+    """Any model, learning each scan ``delay`` presentations after scoring it.
+
+    Parameters
+    ----------
+    model : NoveltyModel
+        The model to wrap (any registered model); the wrapper owns it from now on.
+    delay : int, default=0
+        The most presentations a scan waits between being scored and being learned
+        (``0``: learned right after it is scored, as the model alone does).
+    block : bool, default=False
+        Learn in blocks of ``delay + 1`` scans scored frozen (see the module's text) rather
+        than each scan exactly ``delay`` presentations later.
+
+    Attributes
+    ----------
+    model : NoveltyModel
+        The wrapped model: it has learned every scan but the queued ones.
+    """
+
+    name: ClassVar[str] = "delayed"
+
+    def __init__(self, model: NoveltyModel, delay: int = 0, *, block: bool = False) -> None:
+        if not isinstance(block, bool):
+            raise ParameterError(f"block={block!r} must be True or False")
+        self.model = model
+        self.delay = _checked_delay(delay)
+        self.block = block
+        self._queue: deque[tuple[NDArray[np.float64], bool]] = deque()
+        self._last: int | None = None
+
+    # ------------------------------------------------------------------ the protocol
+    @property
+    def dim(self) -> int:
+        """Inputs per scan (the wrapped model's)."""
+        return self.model.dim
+
+    @property
+    def n_learned(self) -> int:
+        """Scans learned so far; the queued ones are not yet."""
+        return self.model.n_learned
+
+    @property
+    def n_pending(self) -> int:
+        """Scans scored but not yet learned."""
+        return len(self._queue)
+
+    @property
+    def last_winner(self) -> int | None:
+        """The winner of the last scan scored (not of the last scan learned)."""
+        return self.model.last_winner if self.delay == 0 else self._last
+
+    def check_batch(self, X: ArrayLike) -> NDArray[np.float64]:
+        """``X`` as a valid float64 batch of shape ``(n, dim)``, else an ``InputError``."""
+        return self.model.check_batch(X)
+
+    def score(self, X: ArrayLike) -> NDArray[np.float64]:
+        """Novelty of each row without any update (the queue is not learned either)."""
+        return self.model.score(X)
+
+    def step(self, x: ArrayLike, *, learn: bool = True, forget: bool = True) -> float:
+        """Score one scan with the model as it is; queue it to be learned (``learn``).
+
+        ``forget`` is kept with the scan and applies when it is learned. Raises
+        :class:`~habsom.errors.InputError` for a malformed scan, the state unchanged.
+        """
+        if self.delay == 0:
+            return self.model.step(x, learn=learn, forget=forget)
+        out = self.model.step(x, learn=False)  # refuses a bad scan before anything changes
+        self._last = self.model.last_winner
+        if learn:
+            self._queue.append((as_array(x, "scan", ndim=1).copy(), bool(forget)))
+            self._learn_due()
+        return out
+
+    def _batch(self, X: ArrayLike, *, learn: bool, forget: bool, measure: bool) -> Trace:
+        if self.delay == 0:
+            if measure:
+                return self.model.trace(X, learn=learn, forget=forget)
+            nov, win = self.model.process(X, learn=learn, forget=forget, return_winners=True)
+            return Trace(novelty=nov, winners=win, distance=nov * np.nan, efficacy=nov * np.nan)
+        A = self.check_batch(X)
+        if not learn or not len(A):
+            t = self._frozen(A, measure)
+        elif self.block:
+            t = _joined([self._block_part(part, forget, measure) for part in self._parts(A)])
+        else:
+            t = self._rolling(A, forget, measure)
+        if len(A):
+            self._last = int(t.winners[-1])
+        return t
+
+    # ------------------------------------------------------------------ the queue
+    def _frozen(self, A: NDArray[np.float64], measure: bool) -> Trace:
+        """Rows scored by the model as it is, nothing learned."""
+        if measure:
+            return self.model.trace(A, learn=False)
+        nov, win = self.model.process(A, learn=False, return_winners=True)
+        return Trace(novelty=nov, winners=win, distance=nov * np.nan, efficacy=nov * np.nan)
+
+    def _parts(self, A: NDArray[np.float64]) -> list[NDArray[np.float64]]:
+        """``A`` cut where the queue of blocks fills."""
+        first = self.delay + 1 - len(self._queue)
+        cuts = range(first, len(A), self.delay + 1)
+        return np.split(A, list(cuts))
+
+    def _block_part(self, part: NDArray[np.float64], forget: bool, measure: bool) -> Trace:
+        t = self._frozen(part, measure)
+        self._queue.extend((row.copy(), forget) for row in part)
+        self._learn_due()
+        return t
+
+    def _rolling(self, A: NDArray[np.float64], forget: bool, measure: bool) -> Trace:
+        """Each row scored as it is, queued, and the oldest beyond ``delay`` learned."""
+        if measure:
+            parts = []
+            for i in range(len(A)):
+                parts.append(self._frozen(A[i : i + 1], measure=True))
+                self._queue.append((A[i].copy(), forget))
+                self._learn_due()
+            return _joined(parts)
+        nov, win = np.empty(len(A)), np.empty(len(A), dtype=np.int64)
+        m = self.model
+        for i, x in enumerate(A):
+            nov[i] = m.step(x, learn=False)
+            win[i] = cast(int, m.last_winner)
+            self._queue.append((x.copy(), forget))
+            self._learn_due()
+        return Trace(novelty=nov, winners=win, distance=nov * np.nan, efficacy=nov * np.nan)
+
+    def _learn_due(self) -> None:
+        """Learn what has waited long enough: the oldest scan beyond ``delay`` (rolling),
+        or the whole queue once it holds a block."""
+        if self.block:
+            if len(self._queue) > self.delay:
+                self.flush()
+        elif len(self._queue) > self.delay:
+            x, forget = self._queue.popleft()
+            self.model.step(x, learn=True, forget=forget)
+
+    def flush(self) -> None:
+        """Learn every queued scan now, in order (at the end of a run, say)."""
+        while self._queue:
+            forget = self._queue[0][1]
+            run = []
+            while self._queue and self._queue[0][1] == forget:
+                run.append(self._queue.popleft()[0])
+            self.model.process(np.stack(run), learn=True, forget=forget)
+
+    def copy(self) -> DelayedLearning:
+        """An independent copy, the queue included."""
+        out = DelayedLearning(self.model.copy(), self.delay, block=self.block)
+        out._queue.extend((x.copy(), f) for x, f in self._queue)
+        out._last = self._last
+        return out
+
+    # ------------------------------------------------------------------ state files
+    def state_arrays(self) -> dict[str, NDArray[Any]]:
+        """The wrapped model's arrays (each name prefixed ``model_``), the queued scans
+        ``pending`` ``(n_pending, dim)`` and their ``pending_forget`` flags."""
+        out = {_INNER + k: v for k, v in self.model.state_arrays().items()}
+        rows = [x for x, _ in self._queue]
+        out["pending"] = np.stack(rows) if rows else np.empty((0, self.dim))
+        out["pending_forget"] = np.array([f for _, f in self._queue], dtype=np.bool_)
+        return out
+
+    def state_meta(self) -> dict[str, Any]:
+        """The delay, the form, and the wrapped model's name and metadata."""
+        return {
+            "delay": self.delay,
+            "block": self.block,
+            "inner_model": self.model.name,
+            "inner": self.model.state_meta(),
+        }
+
+    @classmethod
+    def from_state(cls, meta: dict[str, Any], arrays: dict[str, NDArray[Any]]) -> DelayedLearning:
+        """Rebuild the wrapper from :meth:`state_meta` and :meth:`state_arrays`.
+
+        Raises
+        ------
+        ValueError
+            Naming the first inconsistency (the wrapped model's, or of the queue).
+        """
+        from habsom.models.registry import model_class
+
+        delay, block, name = meta.get("delay"), meta.get("block"), meta.get("inner_model")
+        if not isinstance(name, str) or not isinstance(meta.get("inner"), dict):
+            raise ValueError("a delayed model's state names no wrapped model")
+        try:
+            delay = _checked_delay(delay)
+        except ParameterError as exc:
+            raise ValueError(str(exc)) from None
+        if not isinstance(block, bool):
+            raise ValueError(f"block={block!r} must be true or false")
+        inner = {k[len(_INNER) :]: v for k, v in arrays.items() if k.startswith(_INNER)}
+        extra = set(arrays) - {_INNER + k for k in inner} - {"pending", "pending_forget"}
+        if extra:
+            raise ValueError(f"unexpected arrays {sorted(extra)} in a delayed model's state")
+        model = model_class(name).from_state(meta["inner"], inner)
+        out = cls(model, delay, block=block)
+        for x, f in zip(*_checked_queue(arrays, delay, model.dim), strict=True):
+            out._queue.append((x.copy(), bool(f)))
+        return out
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the whole state, queue included, to one file atomically
+        (:mod:`habsom.state`)."""
+        from habsom.state import save_state
+
+        save_state(path, cast(NoveltyModel, self))  # it reads the name and the state only
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> DelayedLearning:
+        """Read a wrapper written by :meth:`save`; :class:`~habsom.errors.StateFileError`
+        for any defect, or for a file that holds a model without delay."""
+        from habsom.state import read_state
+
+        name, meta, arrays = read_state(path)
+        if name != cls.name:
+            raise StateFileError(
+                f"{path}: holds a {name!r} model without delayed learning; read it with "
+                "habsom.state.load_state"
+            )
+        try:
+            return cls.from_state(meta, arrays)
+        except (TypeError, ValueError) as exc:
+            raise StateFileError(f"{path}: {exc}") from None
+
+    def __repr__(self) -> str:
+        form = ", block=True" if self.block else ""
+        return (
+            f"DelayedLearning({self.model!r}, delay={self.delay}{form}), {self.n_pending} pending"
+        )
+
+
+def _checked_queue(
+    arrays: dict[str, NDArray[Any]], delay: int, dim: int
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """The queued scans and their flags, checked against the delay and the model."""
+    rows, flags = arrays.get("pending"), arrays.get("pending_forget")
+    if rows is None or flags is None:
+        raise ValueError("a delayed model's state needs the arrays pending and pending_forget")
+    if rows.dtype != np.float64 or rows.ndim != 2 or rows.shape[1] != dim:
+        raise ValueError(
+            f"pending has {rows.dtype} shape {rows.shape}, expected (n, {dim}) float64"
+        )
+    if flags.dtype != np.bool_ or flags.shape != (len(rows),):
+        raise ValueError(
+            f"pending_forget has {flags.dtype} shape {flags.shape}, expected ({len(rows)},) bool"
+        )
+    if len(rows) > delay:
+        raise ValueError(f"{len(rows)} scans pending, more than the delay of {delay} allows")
+    if not np.isfinite(rows).all() or (np.abs(rows) > INPUT_LIMIT).any():
+        raise ValueError("pending holds NaN, infinite or out-of-range values")
+    return rows, flags
+
+
+def _joined(parts: list[Trace]) -> Trace:
+    """One trace of consecutive batches."""
+    if len(parts) == 1:
+        return parts[0]
+    return Trace(
+        novelty=np.concatenate([p.novelty for p in parts]),
+        winners=np.concatenate([p.winners for p in parts]),
+        distance=np.concatenate([p.distance for p in parts]),
+        efficacy=np.concatenate([p.efficacy for p in parts]),
+    )
