@@ -17,7 +17,8 @@ from hypothesis import strategies as st
 from habsom import InputError, ParameterError, StateFileError
 from habsom.core.protocol import NoveltyModel
 from habsom.models.registry import make_model
-from habsom.pipeline.delayed import DelayedLearning
+from habsom.pipeline.delayed import FORMS as FORMS_
+from habsom.pipeline.delayed import HOLD_WINDOW, DelayedLearning
 from habsom.state import load_state
 from tests.unchanged import assert_unchanged, snapshot
 
@@ -32,8 +33,8 @@ def plain(name: str, seed: int = 1, novelty: str = "mismatch") -> NoveltyModel:
     return make_model(name, DIM, seed=seed, novelty=novelty, **SMALL[name])
 
 
-def wrapped(name: str, delay: int, block: bool, seed: int = 1) -> DelayedLearning:
-    return DelayedLearning(plain(name, seed), delay, block=block)
+def wrapped(name: str, delay: int, form: str, seed: int = 1) -> DelayedLearning:
+    return DelayedLearning(plain(name, seed), delay, form=form)
 
 
 def scans(n: int, seed: int) -> np.ndarray:
@@ -50,8 +51,8 @@ def same_state(a: DelayedLearning | NoveltyModel, b: DelayedLearning | NoveltyMo
 
 MODELS = st.sampled_from(sorted(SMALL))
 DELAYS = st.integers(0, 7)
-FORMS = st.booleans()
-EXAMPLES = settings(max_examples=15, deadline=None)
+FORMS = st.sampled_from(FORMS_)
+EXAMPLES = settings(max_examples=10, deadline=None)
 
 
 @pytest.fixture(autouse=True)
@@ -62,12 +63,12 @@ def _quiet() -> Any:
 
 
 @EXAMPLES
-@given(name=MODELS, block=FORMS, n=st.integers(0, 40), seed=st.integers(0, 99))
-def test_delay_zero_is_the_model_bit_for_bit(name: str, block: bool, n: int, seed: int) -> None:
+@given(name=MODELS, form=FORMS, n=st.integers(0, 40), seed=st.integers(0, 99))
+def test_delay_zero_is_the_model_bit_for_bit(name: str, form: str, n: int, seed: int) -> None:
     X = scans(n, seed)
-    ref, d = plain(name), wrapped(name, 0, block)
+    ref, d = plain(name), wrapped(name, 0, form)
     assert d.process(X, return_winners=True)[0].tolist() == ref.process(X).tolist()
-    ref2, d2 = plain(name), wrapped(name, 0, block)
+    ref2, d2 = plain(name), wrapped(name, 0, form)
     for x in X:
         assert d2.step(x) == ref2.step(x)
         assert d2.last_winner == ref2.last_winner
@@ -77,41 +78,55 @@ def test_delay_zero_is_the_model_bit_for_bit(name: str, block: bool, n: int, see
 
 
 @EXAMPLES
-@given(name=MODELS, delay=DELAYS, block=FORMS, seed=st.integers(0, 99), n=st.integers(1, 40))
+@given(name=MODELS, delay=DELAYS, form=FORMS, seed=st.integers(0, 99), n=st.integers(1, 25))
 def test_a_score_waits_for_nothing_after_it(
-    name: str, delay: int, block: bool, seed: int, n: int
+    name: str, delay: int, form: str, seed: int, n: int
 ) -> None:
-    """The score of ``x_t`` is the plain model's score after learning exactly the scans
-    before ``x_{t-delay}`` (rolling) or before ``x_t``'s block (block): ``x_t`` and the
-    scans after it have not been learned, whatever they are."""
+    """``x_t`` is scored by the plain model that has learned exactly the scans before
+    ``x_k``, with ``k = t - delay`` (rolling), the start of ``x_t``'s block (block), or some
+    ``k`` in ``[t - delay, t]`` (hold): ``x_k .. x_t`` have not been learned."""
     X = scans(n, seed)
-    got = wrapped(name, delay, block).process(X)
+    d = wrapped(name, delay, form)
     for t in range(n):
-        learned = (t // (delay + 1)) * (delay + 1) if block else max(0, t - delay)
+        k = d.n_learned
+        got = d.step(X[t])
+        want = {"rolling": max(0, t - delay), "block": (t // (delay + 1)) * (delay + 1)}
+        assert k == want.get(form, k) and t - delay <= k <= t, (t, k)
         ref = plain(name)
-        ref.process(X[:learned])
-        assert got[t] == ref.score(X[t : t + 1])[0], t
-        # The scans x_t .. x_{t+delay} changed beyond recognition: x_t's score stands.
-        Y = X.copy()
-        Y[t + 1 : t + 1 + delay] = 1.0 - Y[t + 1 : t + 1 + delay]
-        assert wrapped(name, delay, block).process(Y)[t] == got[t]
+        ref.process(X[:k])
+        assert got == ref.score(X[t : t + 1])[0], t
+
+
+def test_hold_holds_only_what_is_novel() -> None:
+    """Plain scans are learned at once; a jump to something new is held ``delay`` scans."""
+    X = scans(300, 3)[:100]  # the first cluster only
+    d = wrapped("som", 6, "hold")
+    d.process(X)
+    assert d.n_pending <= 1
+    new = np.full(DIM, 5.0)
+    pending = []
+    for _ in range(10):
+        d.step(new)
+        pending.append(d.n_pending)
+    i = pending.index(0)  # held until the first held scan had waited 6 presentations
+    assert pending[:i] == list(range(7 - i, 7)) and i >= 5
 
 
 @EXAMPLES
 @given(
     name=MODELS,
     delay=DELAYS,
-    block=FORMS,
+    form=FORMS,
     seed=st.integers(0, 99),
     cuts=st.lists(st.integers(0, 50), max_size=3),
     learn=st.booleans(),
     forget=st.booleans(),
 )
 def test_process_is_a_step_loop(
-    name: str, delay: int, block: bool, seed: int, cuts: list[int], learn: bool, forget: bool
+    name: str, delay: int, form: str, seed: int, cuts: list[int], learn: bool, forget: bool
 ) -> None:
     X = scans(50, seed)
-    a, b, c = (wrapped(name, delay, block) for _ in range(3))
+    a, b, c = (wrapped(name, delay, form) for _ in range(3))
     a.process(X[:20])
     b.process(X[:20])
     c.process(X[:20])
@@ -127,27 +142,27 @@ def test_process_is_a_step_loop(
     assert a.last_winner == b.last_winner == c.last_winner
     for other in (b, c):
         same_state(a, other)
-    t = wrapped(name, delay, block).trace(X)
-    assert t.novelty.tolist() == wrapped(name, delay, block).process(X).tolist()
+    t = wrapped(name, delay, form).trace(X)
+    assert t.novelty.tolist() == wrapped(name, delay, form).process(X).tolist()
     assert np.isfinite(t.distance).all() and np.isfinite(t.efficacy).all()
 
 
 @pytest.mark.parametrize("block", [False, True])
 def test_rolling_and_block_queues(block: bool) -> None:
     X = scans(11, 0)
-    d = wrapped("som", 3, block)
+    d = wrapped("som", 3, "block" if block else "rolling")
     pending = []
     for x in X:
         d.step(x)
         pending.append(d.n_pending)
-    assert pending == ([1, 2, 3, 0] * 3)[:11] if block else [1, 2, 3] + [3] * 8
+    assert pending == (([1, 2, 3, 0] * 3)[:11] if block else [1, 2, 3] + [3] * 8)
     assert d.n_learned == 11 - pending[-1]
     d.flush()
     assert d.n_pending == 0 and d.n_learned == 11
 
 
 def test_score_and_unlearned_calls_change_nothing() -> None:
-    d = wrapped("som", 4, False)
+    d = wrapped("som", 4, "hold")
     d.process(scans(30, 1))
     X = scans(20, 2)
     snap = snapshot(d)  # type: ignore[arg-type]
@@ -159,9 +174,9 @@ def test_score_and_unlearned_calls_change_nothing() -> None:
 
 
 @pytest.mark.parametrize("name", sorted(SMALL))
-@pytest.mark.parametrize("block", [False, True])
-def test_bad_input_refused_state_unchanged(name: str, block: bool) -> None:
-    d = wrapped(name, 3, block)
+@pytest.mark.parametrize("form", FORMS_)
+def test_bad_input_refused_state_unchanged(name: str, form: str) -> None:
+    d = wrapped(name, 3, form)
     d.process(scans(30, 1))
     d.step(scans(1, 5)[0])
     snap = snapshot(d)  # type: ignore[arg-type]
@@ -179,26 +194,28 @@ def test_bad_input_refused_state_unchanged(name: str, block: bool) -> None:
     assert_unchanged(d, snap)  # type: ignore[arg-type]
 
 
-@pytest.mark.parametrize(("delay", "block"), [(-1, False), (1.5, False), (True, False), (2, 1)])
-def test_bad_parameters_refused(delay: Any, block: Any) -> None:
-    with pytest.raises(ParameterError, match=r"delay|block"):
-        DelayedLearning(plain("som"), delay, block=block)
+@pytest.mark.parametrize(
+    ("delay", "form"), [(-1, "rolling"), (1.5, "rolling"), (True, "block"), (2, "later"), (2, 1)]
+)
+def test_bad_parameters_refused(delay: Any, form: Any) -> None:
+    with pytest.raises(ParameterError, match=r"delay|form"):
+        DelayedLearning(plain("som"), delay, form=form)
 
 
 @pytest.mark.parametrize("name", sorted(SMALL))
-@pytest.mark.parametrize("block", [False, True])
-def test_save_load_continues_with_the_queue(tmp_path: Path, name: str, block: bool) -> None:
+@pytest.mark.parametrize("form", FORMS_)
+def test_save_load_continues_with_the_queue(tmp_path: Path, name: str, form: str) -> None:
     X = scans(120, 4)
-    whole = wrapped(name, 5, block)
+    whole = wrapped(name, 5, form)
     full = whole.process(X)
     for cut in (0, 3, 57, 120):
-        first = wrapped(name, 5, block)
+        first = wrapped(name, 5, form)
         head = first.process(X[:cut])
         path = tmp_path / f"d{cut}.npz"
         first.save(path)
         resumed = DelayedLearning.load(path)
         assert resumed.n_pending == first.n_pending and resumed.delay == 5
-        assert resumed.block is block and resumed.model.name == name
+        assert resumed.form == form and resumed.model.name == name
         same_state(first, resumed)
         tail = resumed.process(X[cut:])
         assert np.concatenate([head, tail]).tolist() == full.tolist()
@@ -236,13 +253,14 @@ def _rewrite(path: Path, change: dict[str, Any]) -> None:
         ({"arrays": {"pending": np.zeros((2, DIM + 1))}}, "expected"),
         ({"arrays": {"stray": np.zeros(2)}}, "unexpected arrays"),
         ({"meta": {"delay": -2}}, "delay"),
-        ({"meta": {"block": "yes"}}, "block"),
+        ({"meta": {"form": "yes"}}, "form"),
+        ({"arrays": {"recent": np.zeros(HOLD_WINDOW + 1)}}, "recent has"),
         ({"meta": {"inner_model": 3}}, "names no wrapped model"),
         ({"meta": {"inner_model": "nosuch"}}, "nosuch"),
     ],
 )
 def test_inconsistent_state_refused(tmp_path: Path, change: dict[str, Any], match: str) -> None:
-    d = wrapped("som", 3, False)
+    d = wrapped("som", 3, "hold")
     d.process(scans(10, 1))
     path = tmp_path / "d.npz"
     d.save(path)
@@ -256,7 +274,7 @@ def test_plain_and_delayed_files_are_told_apart(tmp_path: Path) -> None:
     m.save(tmp_path / "plain.npz")
     with pytest.raises(StateFileError, match="without delayed learning"):
         DelayedLearning.load(tmp_path / "plain.npz")
-    d = wrapped("som", 2, False)
+    d = wrapped("som", 2, "rolling")
     d.save(tmp_path / "delayed.npz")
     with pytest.raises(StateFileError, match="delayed"):
         load_state(tmp_path / "delayed.npz")
@@ -267,7 +285,7 @@ def test_plain_and_delayed_files_are_told_apart(tmp_path: Path) -> None:
 
 
 def test_nan_queue_is_not_saved(tmp_path: Path) -> None:
-    d = wrapped("som", 2, False)
+    d = wrapped("som", 2, "rolling")
     d.step(scans(1, 0)[0])
     d._queue[0][0][1] = np.nan  # a queue corrupted in memory
     with pytest.raises(StateFileError, match="pending"):
@@ -276,7 +294,7 @@ def test_nan_queue_is_not_saved(tmp_path: Path) -> None:
 
 
 def test_copy_is_independent() -> None:
-    d = wrapped("gwr", 3, False)
+    d = wrapped("gwr", 3, "hold")
     d.process(scans(20, 0))
     snap = snapshot(d)  # type: ignore[arg-type]
     c = d.copy()

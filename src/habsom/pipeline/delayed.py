@@ -4,24 +4,31 @@ A model that learns every scan right after scoring it learns a new object within
 presentations: the first scans of the object are novel, the next ones much less, because the
 model has just learned their neighbours. :class:`DelayedLearning` wraps any model of the
 protocol (:class:`~habsom.core.protocol.NoveltyModel`) and keeps the scans it has scored in a
-queue, learning each of them only later:
+queue, learning each of them later, in order. Three forms, each bounded by ``delay``:
 
-``block=False`` (rolling)
+``"rolling"``
     scan ``x_t`` is learned right after ``x_{t+delay}`` has been scored: at presentation
     ``t`` the model scores ``x_t`` having learned up to ``x_{t-delay-1}``, then learns
     ``x_{t-delay}``. Every scan waits exactly ``delay`` presentations.
-``block=True``
+``"block"``
     the scans are scored in blocks of ``delay + 1`` with the model frozen, and each block is
     learned once its last scan has been scored: a scan waits between 0 and ``delay``
-    presentations. It is the fast form: a block is scored and learned by one batch call each.
+    presentations. The fast form: a block is scored and learned by one batch call each.
+``"hold"``
+    a scan is learned at once unless its novelty is above the alarm level, the
+    :data:`HOLD_QUANTILE` of the novelty of the last :data:`HOLD_WINDOW` scans presented for
+    learning (no labels); a scan above it is held, with the scans after it, until a scan
+    falls below it again or the first held scan has waited ``delay`` presentations; then the
+    held scans are learned, in order.
 
-``delay=0`` is the model itself, bit for bit, in both forms. The wrapper is itself a model
+``delay=0`` is the model itself, bit for bit, in every form. The wrapper is itself a model
 of the protocol: ``process`` gives the numbers of a ``step`` loop, ``score`` and every call
 with ``learn=False`` change nothing (a scan presented with ``learn=False`` is scored and
 never queued, nor does it move the queue on), bad input is refused with the state unchanged,
-and the queued scans are part of its state file (:meth:`DelayedLearning.save`,
-:meth:`DelayedLearning.load`). Delays count presentations; where the presenter presents one
-scan per ``m`` metres of odometry, a delay of ``d`` presentations is ``d * m`` metres.
+and the queued scans (and the hold's recent novelties) are part of its state file
+(:meth:`DelayedLearning.save`, :meth:`DelayedLearning.load`). Delays count presentations;
+where the presenter presents one scan per ``m`` metres of odometry, a delay of ``d``
+presentations is ``d * m`` metres.
 
 Examples
 --------
@@ -38,7 +45,7 @@ from __future__ import annotations
 
 import os
 from collections import deque
-from typing import Any, ClassVar, cast
+from typing import Any, ClassVar, Literal, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -48,8 +55,15 @@ from habsom.core.inputs import INPUT_LIMIT, as_array
 from habsom.core.protocol import NoveltyModel, Trace
 from habsom.errors import ParameterError, StateFileError
 
-__all__ = ["DelayedLearning"]
+__all__ = ["FORMS", "HOLD_QUANTILE", "HOLD_WINDOW", "DelayForm", "DelayedLearning"]
 
+#: The forms of delay (see the module's text).
+DelayForm = Literal["rolling", "block", "hold"]
+FORMS: tuple[DelayForm, ...] = ("rolling", "block", "hold")
+#: The hold's alarm level: this quantile of the recent novelties...
+HOLD_QUANTILE = 0.9
+#: ... of the last this many scans presented for learning.
+HOLD_WINDOW = 500
 #: Prefix of the wrapped model's arrays in the wrapper's state file.
 _INNER = "model_"
 
@@ -60,8 +74,14 @@ def _checked_delay(delay: Any) -> int:
     return int(delay)
 
 
+def _checked_form(form: Any) -> DelayForm:
+    if form not in FORMS:
+        raise ParameterError(f"form={form!r} must be one of {', '.join(FORMS)}")
+    return cast(DelayForm, form)
+
+
 class DelayedLearning(BatchModel):
-    """Any model, learning each scan ``delay`` presentations after scoring it.
+    """Any model, learning each scan up to ``delay`` presentations after scoring it.
 
     Parameters
     ----------
@@ -70,9 +90,8 @@ class DelayedLearning(BatchModel):
     delay : int, default=0
         The most presentations a scan waits between being scored and being learned
         (``0``: learned right after it is scored, as the model alone does).
-    block : bool, default=False
-        Learn in blocks of ``delay + 1`` scans scored frozen (see the module's text) rather
-        than each scan exactly ``delay`` presentations later.
+    form : {"rolling", "block", "hold"}, default="rolling"
+        How the scans wait (see the module's text).
 
     Attributes
     ----------
@@ -82,13 +101,12 @@ class DelayedLearning(BatchModel):
 
     name: ClassVar[str] = "delayed"
 
-    def __init__(self, model: NoveltyModel, delay: int = 0, *, block: bool = False) -> None:
-        if not isinstance(block, bool):
-            raise ParameterError(f"block={block!r} must be True or False")
+    def __init__(self, model: NoveltyModel, delay: int = 0, *, form: str = "rolling") -> None:
         self.model = model
         self.delay = _checked_delay(delay)
-        self.block = block
+        self.form = _checked_form(form)
         self._queue: deque[tuple[NDArray[np.float64], bool]] = deque()
+        self._recent: deque[float] = deque(maxlen=HOLD_WINDOW)
         self._last: int | None = None
 
     # ------------------------------------------------------------------ the protocol
@@ -131,8 +149,7 @@ class DelayedLearning(BatchModel):
         out = self.model.step(x, learn=False)  # refuses a bad scan before anything changes
         self._last = self.model.last_winner
         if learn:
-            self._queue.append((as_array(x, "scan", ndim=1).copy(), bool(forget)))
-            self._learn_due()
+            self._queued(as_array(x, "scan", ndim=1).copy(), bool(forget), out)
         return out
 
     def _batch(self, X: ArrayLike, *, learn: bool, forget: bool, measure: bool) -> Trace:
@@ -140,14 +157,14 @@ class DelayedLearning(BatchModel):
             if measure:
                 return self.model.trace(X, learn=learn, forget=forget)
             nov, win = self.model.process(X, learn=learn, forget=forget, return_winners=True)
-            return Trace(novelty=nov, winners=win, distance=nov * np.nan, efficacy=nov * np.nan)
+            return _untraced(nov, win)
         A = self.check_batch(X)
         if not learn or not len(A):
             t = self._frozen(A, measure)
-        elif self.block:
+        elif self.form == "block":
             t = _joined([self._block_part(part, forget, measure) for part in self._parts(A)])
         else:
-            t = self._rolling(A, forget, measure)
+            t = self._each(A, forget, measure)
         if len(A):
             self._last = int(t.winners[-1])
         return t
@@ -158,7 +175,7 @@ class DelayedLearning(BatchModel):
         if measure:
             return self.model.trace(A, learn=False)
         nov, win = self.model.process(A, learn=False, return_winners=True)
-        return Trace(novelty=nov, winners=win, distance=nov * np.nan, efficacy=nov * np.nan)
+        return _untraced(nov, win)
 
     def _parts(self, A: NDArray[np.float64]) -> list[NDArray[np.float64]]:
         """``A`` cut where the queue of blocks fills."""
@@ -169,36 +186,45 @@ class DelayedLearning(BatchModel):
     def _block_part(self, part: NDArray[np.float64], forget: bool, measure: bool) -> Trace:
         t = self._frozen(part, measure)
         self._queue.extend((row.copy(), forget) for row in part)
-        self._learn_due()
+        if len(self._queue) > self.delay:
+            self.flush()
         return t
 
-    def _rolling(self, A: NDArray[np.float64], forget: bool, measure: bool) -> Trace:
-        """Each row scored as it is, queued, and the oldest beyond ``delay`` learned."""
+    def _each(self, A: NDArray[np.float64], forget: bool, measure: bool) -> Trace:
+        """Each row scored by the model as it is, then queued (as :meth:`step` does)."""
         if measure:
             parts = []
             for i in range(len(A)):
                 parts.append(self._frozen(A[i : i + 1], measure=True))
-                self._queue.append((A[i].copy(), forget))
-                self._learn_due()
+                self._queued(A[i].copy(), forget, float(parts[-1].novelty[0]))
             return _joined(parts)
         nov, win = np.empty(len(A)), np.empty(len(A), dtype=np.int64)
         m = self.model
         for i, x in enumerate(A):
-            nov[i] = m.step(x, learn=False)
+            nov[i] = s = m.step(x, learn=False)
             win[i] = cast(int, m.last_winner)
-            self._queue.append((x.copy(), forget))
-            self._learn_due()
-        return Trace(novelty=nov, winners=win, distance=nov * np.nan, efficacy=nov * np.nan)
+            self._queued(x.copy(), forget, s)
+        return _untraced(nov, win)
 
-    def _learn_due(self) -> None:
-        """Learn what has waited long enough: the oldest scan beyond ``delay`` (rolling),
-        or the whole queue once it holds a block."""
-        if self.block:
+    def _queued(self, x: NDArray[np.float64], forget: bool, novelty: float) -> None:
+        """Queue a scored scan; learn what has waited long enough."""
+        self._queue.append((x, forget))
+        if self.form == "rolling":
             if len(self._queue) > self.delay:
-                self.flush()
-        elif len(self._queue) > self.delay:
-            x, forget = self._queue.popleft()
-            self.model.step(x, learn=True, forget=forget)
+                x0, f0 = self._queue.popleft()
+                self.model.step(x0, learn=True, forget=f0)
+            return
+        if self.form == "hold":
+            level = (
+                float(np.quantile(np.fromiter(self._recent, float), HOLD_QUANTILE))
+                if self._recent
+                else np.inf
+            )
+            self._recent.append(novelty)
+            if novelty > level and len(self._queue) <= self.delay:
+                return
+        if self.form == "hold" or len(self._queue) > self.delay:
+            self.flush()
 
     def flush(self) -> None:
         """Learn every queued scan now, in order (at the end of a run, say)."""
@@ -211,26 +237,29 @@ class DelayedLearning(BatchModel):
 
     def copy(self) -> DelayedLearning:
         """An independent copy, the queue included."""
-        out = DelayedLearning(self.model.copy(), self.delay, block=self.block)
+        out = DelayedLearning(self.model.copy(), self.delay, form=self.form)
         out._queue.extend((x.copy(), f) for x, f in self._queue)
+        out._recent.extend(self._recent)
         out._last = self._last
         return out
 
     # ------------------------------------------------------------------ state files
     def state_arrays(self) -> dict[str, NDArray[Any]]:
         """The wrapped model's arrays (each name prefixed ``model_``), the queued scans
-        ``pending`` ``(n_pending, dim)`` and their ``pending_forget`` flags."""
+        ``pending`` ``(n_pending, dim)``, their ``pending_forget`` flags, and the hold's
+        ``recent`` novelties (oldest first)."""
         out = {_INNER + k: v for k, v in self.model.state_arrays().items()}
         rows = [x for x, _ in self._queue]
         out["pending"] = np.stack(rows) if rows else np.empty((0, self.dim))
         out["pending_forget"] = np.array([f for _, f in self._queue], dtype=np.bool_)
+        out["recent"] = np.array(self._recent, dtype=np.float64)
         return out
 
     def state_meta(self) -> dict[str, Any]:
         """The delay, the form, and the wrapped model's name and metadata."""
         return {
             "delay": self.delay,
-            "block": self.block,
+            "form": self.form,
             "inner_model": self.model.name,
             "inner": self.model.state_meta(),
         }
@@ -246,23 +275,22 @@ class DelayedLearning(BatchModel):
         """
         from habsom.models.registry import model_class
 
-        delay, block, name = meta.get("delay"), meta.get("block"), meta.get("inner_model")
+        name = meta.get("inner_model")
         if not isinstance(name, str) or not isinstance(meta.get("inner"), dict):
             raise ValueError("a delayed model's state names no wrapped model")
         try:
-            delay = _checked_delay(delay)
+            delay, form = _checked_delay(meta.get("delay")), _checked_form(meta.get("form"))
         except ParameterError as exc:
             raise ValueError(str(exc)) from None
-        if not isinstance(block, bool):
-            raise ValueError(f"block={block!r} must be true or false")
         inner = {k[len(_INNER) :]: v for k, v in arrays.items() if k.startswith(_INNER)}
-        extra = set(arrays) - {_INNER + k for k in inner} - {"pending", "pending_forget"}
+        extra = set(arrays) - {_INNER + k for k in inner} - {"pending", "pending_forget", "recent"}
         if extra:
             raise ValueError(f"unexpected arrays {sorted(extra)} in a delayed model's state")
         model = model_class(name).from_state(meta["inner"], inner)
-        out = cls(model, delay, block=block)
-        for x, f in zip(*_checked_queue(arrays, delay, model.dim), strict=True):
-            out._queue.append((x.copy(), bool(f)))
+        out = cls(model, delay, form=form)
+        rows, flags, recent = _checked_queue(arrays, delay, model.dim)
+        out._queue.extend((x.copy(), bool(f)) for x, f in zip(rows, flags, strict=True))
+        out._recent.extend(recent.tolist())
         return out
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -290,19 +318,26 @@ class DelayedLearning(BatchModel):
             raise StateFileError(f"{path}: {exc}") from None
 
     def __repr__(self) -> str:
-        form = ", block=True" if self.block else ""
         return (
-            f"DelayedLearning({self.model!r}, delay={self.delay}{form}), {self.n_pending} pending"
+            f"DelayedLearning({self.model!r}, delay={self.delay}, form={self.form!r}), "
+            f"{self.n_pending} pending"
         )
+
+
+def _untraced(nov: NDArray[np.float64], win: NDArray[np.int64]) -> Trace:
+    """A trace of novelties and winners whose distances and efficacies were not measured."""
+    nan = np.full(len(nov), np.nan)
+    return Trace(novelty=nov, winners=win, distance=nan, efficacy=nan)
 
 
 def _checked_queue(
     arrays: dict[str, NDArray[Any]], delay: int, dim: int
-) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """The queued scans and their flags, checked against the delay and the model."""
-    rows, flags = arrays.get("pending"), arrays.get("pending_forget")
-    if rows is None or flags is None:
-        raise ValueError("a delayed model's state needs the arrays pending and pending_forget")
+) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
+    """The queued scans, their flags and the recent novelties, checked against the delay
+    and the model."""
+    rows, flags, recent = (arrays.get(k) for k in ("pending", "pending_forget", "recent"))
+    if rows is None or flags is None or recent is None:
+        raise ValueError("a delayed model's state needs the arrays pending, pending_forget, recent")
     if rows.dtype != np.float64 or rows.ndim != 2 or rows.shape[1] != dim:
         raise ValueError(
             f"pending has {rows.dtype} shape {rows.shape}, expected (n, {dim}) float64"
@@ -315,7 +350,13 @@ def _checked_queue(
         raise ValueError(f"{len(rows)} scans pending, more than the delay of {delay} allows")
     if not np.isfinite(rows).all() or (np.abs(rows) > INPUT_LIMIT).any():
         raise ValueError("pending holds NaN, infinite or out-of-range values")
-    return rows, flags
+    if recent.dtype != np.float64 or recent.ndim != 1 or len(recent) > HOLD_WINDOW:
+        raise ValueError(
+            f"recent has {recent.dtype} shape {recent.shape}, expected at most ({HOLD_WINDOW},) float64"
+        )
+    if not np.isfinite(recent).all():
+        raise ValueError("recent holds NaN or infinite novelties")
+    return rows, flags, recent
 
 
 def _joined(parts: list[Trace]) -> Trace:
