@@ -44,6 +44,9 @@ VARIANTS: tuple[tuple[str, str, int | None], ...] = (
     ("block 50", "block", 49),
     ("hold 5", "hold", 5),
     ("hold 20", "hold", 20),
+    ("defer 5", "defer", 5),
+    ("defer 20", "defer", 20),
+    ("defer 50", "defer", 50),
 )
 DETECTORS = (("som", "mismatch"), ("som", "combined"), ("gwr", "mismatch"), ("gwr", "combined"))
 PROBE_EVENTS = 10

@@ -17,8 +17,8 @@ from hypothesis import strategies as st
 from habsom import InputError, ParameterError, StateFileError
 from habsom.core.protocol import NoveltyModel
 from habsom.models.registry import make_model
+from habsom.pipeline.delayed import ALARM_QUANTILE, ALARM_WINDOW, DelayedLearning
 from habsom.pipeline.delayed import FORMS as FORMS_
-from habsom.pipeline.delayed import HOLD_WINDOW, DelayedLearning
 from habsom.state import load_state
 from tests.unchanged import assert_unchanged, snapshot
 
@@ -84,9 +84,12 @@ def test_a_score_waits_for_nothing_after_it(
 ) -> None:
     """``x_t`` is scored by the plain model that has learned exactly the scans before
     ``x_k``, with ``k = t - delay`` (rolling), the start of ``x_t``'s block (block), or some
-    ``k`` in ``[t - delay, t]`` (hold): ``x_k .. x_t`` have not been learned."""
+    ``k`` in ``[t - delay, t]`` (hold): ``x_k .. x_t`` have not been learned. (The deferral
+    learns out of order: :func:`test_defer_is_its_reference`.)"""
     X = scans(n, seed)
     d = wrapped(name, delay, form)
+    if form == "defer":
+        return
     for t in range(n):
         k = d.n_learned
         got = d.step(X[t])
@@ -95,6 +98,46 @@ def test_a_score_waits_for_nothing_after_it(
         ref = plain(name)
         ref.process(X[:k])
         assert got == ref.score(X[t : t + 1])[0], t
+
+
+def deferred(name: str, X: np.ndarray, delay: int) -> tuple[list[float], list[list[int]]]:
+    """The deferral written plainly: each score, and which scans had been learned by then."""
+    m = plain(name)
+    queue: list[int] = []
+    done: list[int] = []
+    recent: list[float] = []
+    scores: list[float] = []
+    learned: list[list[int]] = []
+    for t, x in enumerate(X):
+        learned.append(list(done))
+        s = m.step(x, learn=False)
+        scores.append(s)
+        level = np.quantile(recent[-ALARM_WINDOW:], ALARM_QUANTILE) if recent else np.inf
+        recent.append(s)
+        while queue and queue[0] <= t - delay:
+            m.step(X[queue[0]])
+            done.append(queue.pop(0))
+        if s > level:
+            queue.append(t)
+        else:
+            m.step(x)
+            done.append(t)
+    return scores, learned
+
+
+@EXAMPLES
+@given(name=MODELS, delay=st.integers(1, 7), seed=st.integers(0, 99), n=st.integers(1, 40))
+def test_defer_is_its_reference(name: str, delay: int, seed: int, n: int) -> None:
+    X = scans(n, seed)
+    X[n // 2 :: 3] += 2.0  # something new, now and then
+    want, learned = deferred(name, X, delay)
+    assert wrapped(name, delay, "defer").process(X).tolist() == want
+    d = wrapped(name, delay, "defer")
+    for t, done in enumerate(learned):
+        # Learned by x_t: nothing from x_t on, everything before x_{t-delay}.
+        assert all(i < t for i in done) and set(range(t - delay)) <= set(done)
+        assert d.n_learned == len(done)
+        d.step(X[t])
 
 
 def test_hold_holds_only_what_is_novel() -> None:
@@ -247,14 +290,33 @@ def _rewrite(path: Path, change: dict[str, Any]) -> None:
     [
         ({"arrays": {"pending": np.zeros((4, DIM))}}, "pending_forget has"),
         (
-            {"arrays": {"pending": np.zeros((4, DIM)), "pending_forget": np.ones(4, bool)}},
+            {
+                "arrays": {
+                    "pending": np.zeros((4, DIM)),
+                    "pending_forget": np.ones(4, bool),
+                    "pending_at": np.arange(6, 10),
+                }
+            },
             "more than the delay",
         ),
         ({"arrays": {"pending": np.zeros((2, DIM + 1))}}, "expected"),
         ({"arrays": {"stray": np.zeros(2)}}, "unexpected arrays"),
+        (
+            {
+                "arrays": {
+                    "pending": np.zeros((2, DIM)),
+                    "pending_forget": np.ones(2, bool),
+                    "pending_at": np.zeros(2, np.int64),
+                }
+            },
+            "pending_at must rise",
+        ),
+        ({"arrays": {"pending_at": np.arange(5)}}, "pending_at has"),
+        ({"arrays": {"pending_at": np.zeros(0)}}, "pending_at has"),
+        ({"meta": {"presented": -1}}, "presented"),
         ({"meta": {"delay": -2}}, "delay"),
         ({"meta": {"form": "yes"}}, "form"),
-        ({"arrays": {"recent": np.zeros(HOLD_WINDOW + 1)}}, "recent has"),
+        ({"arrays": {"recent": np.zeros(ALARM_WINDOW + 1)}}, "recent has"),
         ({"meta": {"inner_model": 3}}, "names no wrapped model"),
         ({"meta": {"inner_model": "nosuch"}}, "nosuch"),
     ],

@@ -16,10 +16,14 @@ queue, learning each of them later, in order. Three forms, each bounded by ``del
     presentations. The fast form: a block is scored and learned by one batch call each.
 ``"hold"``
     a scan is learned at once unless its novelty is above the alarm level, the
-    :data:`HOLD_QUANTILE` of the novelty of the last :data:`HOLD_WINDOW` scans presented for
-    learning (no labels); a scan above it is held, with the scans after it, until a scan
+    :data:`ALARM_QUANTILE` of the novelty of the last :data:`ALARM_WINDOW` scans presented
+    for learning (no labels); a scan above it is held, with the scans after it, until a scan
     falls below it again or the first held scan has waited ``delay`` presentations; then the
     held scans are learned, in order.
+``"defer"``
+    a scan above the alarm level waits exactly ``delay`` presentations, as in the rolling
+    form; a scan below it is learned at once, before the novel scans still waiting (the
+    model learns the scans out of order).
 
 ``delay=0`` is the model itself, bit for bit, in every form. The wrapper is itself a model
 of the protocol: ``process`` gives the numbers of a ``step`` loop, ``score`` and every call
@@ -55,15 +59,15 @@ from habsom.core.inputs import INPUT_LIMIT, as_array
 from habsom.core.protocol import NoveltyModel, Trace
 from habsom.errors import ParameterError, StateFileError
 
-__all__ = ["FORMS", "HOLD_QUANTILE", "HOLD_WINDOW", "DelayForm", "DelayedLearning"]
+__all__ = ["ALARM_QUANTILE", "ALARM_WINDOW", "FORMS", "DelayForm", "DelayedLearning"]
 
 #: The forms of delay (see the module's text).
-DelayForm = Literal["rolling", "block", "hold"]
-FORMS: tuple[DelayForm, ...] = ("rolling", "block", "hold")
-#: The hold's alarm level: this quantile of the recent novelties...
-HOLD_QUANTILE = 0.9
+DelayForm = Literal["rolling", "block", "hold", "defer"]
+FORMS: tuple[DelayForm, ...] = ("rolling", "block", "hold", "defer")
+#: The alarm level of the hold and the deferral: this quantile of the recent novelties...
+ALARM_QUANTILE = 0.9
 #: ... of the last this many scans presented for learning.
-HOLD_WINDOW = 500
+ALARM_WINDOW = 500
 #: Prefix of the wrapped model's arrays in the wrapper's state file.
 _INNER = "model_"
 
@@ -90,7 +94,7 @@ class DelayedLearning(BatchModel):
     delay : int, default=0
         The most presentations a scan waits between being scored and being learned
         (``0``: learned right after it is scored, as the model alone does).
-    form : {"rolling", "block", "hold"}, default="rolling"
+    form : {"rolling", "block", "hold", "defer"}, default="rolling"
         How the scans wait (see the module's text).
 
     Attributes
@@ -105,8 +109,10 @@ class DelayedLearning(BatchModel):
         self.model = model
         self.delay = _checked_delay(delay)
         self.form = _checked_form(form)
-        self._queue: deque[tuple[NDArray[np.float64], bool]] = deque()
-        self._recent: deque[float] = deque(maxlen=HOLD_WINDOW)
+        # Each queued scan: its inputs, its forget flag, the presentation it was scored at.
+        self._queue: deque[tuple[NDArray[np.float64], bool, int]] = deque()
+        self._recent: deque[float] = deque(maxlen=ALARM_WINDOW)
+        self._presented = 0  # scans presented for learning so far
         self._last: int | None = None
 
     # ------------------------------------------------------------------ the protocol
@@ -184,11 +190,13 @@ class DelayedLearning(BatchModel):
         return np.split(A, list(cuts))
 
     def _block_part(self, part: NDArray[np.float64], forget: bool, measure: bool) -> Trace:
-        t = self._frozen(part, measure)
-        self._queue.extend((row.copy(), forget) for row in part)
+        trace = self._frozen(part, measure)
+        t = self._presented
+        self._queue.extend((row.copy(), forget, t + i) for i, row in enumerate(part))
+        self._presented += len(part)
         if len(self._queue) > self.delay:
             self.flush()
-        return t
+        return trace
 
     def _each(self, A: NDArray[np.float64], forget: bool, measure: bool) -> Trace:
         """Each row scored by the model as it is, then queued (as :meth:`step` does)."""
@@ -208,23 +216,32 @@ class DelayedLearning(BatchModel):
 
     def _queued(self, x: NDArray[np.float64], forget: bool, novelty: float) -> None:
         """Queue a scored scan; learn what has waited long enough."""
-        self._queue.append((x, forget))
-        if self.form == "rolling":
+        t = self._presented
+        self._presented += 1
+        if self.form in ("rolling", "block"):
+            self._queue.append((x, forget, t))
             if len(self._queue) > self.delay:
-                x0, f0 = self._queue.popleft()
-                self.model.step(x0, learn=True, forget=f0)
+                if self.form == "block":
+                    self.flush()
+                else:
+                    x0, f0, _ = self._queue.popleft()
+                    self.model.step(x0, learn=True, forget=f0)
             return
+        recent = self._recent
+        level = float(np.quantile(np.fromiter(recent, float), ALARM_QUANTILE)) if recent else np.inf
+        recent.append(novelty)
         if self.form == "hold":
-            level = (
-                float(np.quantile(np.fromiter(self._recent, float), HOLD_QUANTILE))
-                if self._recent
-                else np.inf
-            )
-            self._recent.append(novelty)
-            if novelty > level and len(self._queue) <= self.delay:
-                return
-        if self.form == "hold" or len(self._queue) > self.delay:
-            self.flush()
+            self._queue.append((x, forget, t))
+            if not (novelty > level and len(self._queue) <= self.delay):
+                self.flush()
+            return
+        while self._queue and self._queue[0][2] <= t - self.delay:
+            x0, f0, _ = self._queue.popleft()
+            self.model.step(x0, learn=True, forget=f0)
+        if novelty > level:
+            self._queue.append((x, forget, t))
+        else:
+            self.model.step(x, learn=True, forget=forget)
 
     def flush(self) -> None:
         """Learn every queued scan now, in order (at the end of a run, say)."""
@@ -238,28 +255,33 @@ class DelayedLearning(BatchModel):
     def copy(self) -> DelayedLearning:
         """An independent copy, the queue included."""
         out = DelayedLearning(self.model.copy(), self.delay, form=self.form)
-        out._queue.extend((x.copy(), f) for x, f in self._queue)
+        out._queue.extend((x.copy(), f, t) for x, f, t in self._queue)
         out._recent.extend(self._recent)
+        out._presented = self._presented
         out._last = self._last
         return out
 
     # ------------------------------------------------------------------ state files
     def state_arrays(self) -> dict[str, NDArray[Any]]:
         """The wrapped model's arrays (each name prefixed ``model_``), the queued scans
-        ``pending`` ``(n_pending, dim)``, their ``pending_forget`` flags, and the hold's
-        ``recent`` novelties (oldest first)."""
+        ``pending`` ``(n_pending, dim)``, their ``pending_forget`` flags and the presentations
+        they were scored at, ``pending_at``, and the ``recent`` novelties the alarm level is
+        taken from (oldest first)."""
         out = {_INNER + k: v for k, v in self.model.state_arrays().items()}
-        rows = [x for x, _ in self._queue]
+        rows = [x for x, _, _ in self._queue]
         out["pending"] = np.stack(rows) if rows else np.empty((0, self.dim))
-        out["pending_forget"] = np.array([f for _, f in self._queue], dtype=np.bool_)
+        out["pending_forget"] = np.array([f for _, f, _ in self._queue], dtype=np.bool_)
+        out["pending_at"] = np.array([t for _, _, t in self._queue], dtype=np.int64)
         out["recent"] = np.array(self._recent, dtype=np.float64)
         return out
 
     def state_meta(self) -> dict[str, Any]:
-        """The delay, the form, and the wrapped model's name and metadata."""
+        """The delay, the form, the scans presented for learning, and the wrapped model's name
+        and metadata."""
         return {
             "delay": self.delay,
             "form": self.form,
+            "presented": self._presented,
             "inner_model": self.model.name,
             "inner": self.model.state_meta(),
         }
@@ -283,14 +305,20 @@ class DelayedLearning(BatchModel):
         except ParameterError as exc:
             raise ValueError(str(exc)) from None
         inner = {k[len(_INNER) :]: v for k, v in arrays.items() if k.startswith(_INNER)}
-        extra = set(arrays) - {_INNER + k for k in inner} - {"pending", "pending_forget", "recent"}
+        extra = set(arrays) - {_INNER + k for k in inner} - set(_QUEUE)
         if extra:
             raise ValueError(f"unexpected arrays {sorted(extra)} in a delayed model's state")
         model = model_class(name).from_state(meta["inner"], inner)
         out = cls(model, delay, form=form)
-        rows, flags, recent = _checked_queue(arrays, delay, model.dim)
-        out._queue.extend((x.copy(), bool(f)) for x, f in zip(rows, flags, strict=True))
+        presented = meta.get("presented")
+        if isinstance(presented, bool) or not isinstance(presented, int) or presented < 0:
+            raise ValueError(f"presented={presented!r} must be a count of scans, >= 0")
+        rows, flags, at, recent = _checked_queue(arrays, delay, model.dim, presented)
+        out._queue.extend(
+            (x.copy(), bool(f), int(t)) for x, f, t in zip(rows, flags, at, strict=True)
+        )
         out._recent.extend(recent.tolist())
+        out._presented = presented
         return out
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -330,33 +358,44 @@ def _untraced(nov: NDArray[np.float64], win: NDArray[np.int64]) -> Trace:
     return Trace(novelty=nov, winners=win, distance=nan, efficacy=nan)
 
 
+#: The wrapper's own arrays in its state file, beside the wrapped model's.
+_QUEUE = ("pending", "pending_forget", "pending_at", "recent")
+
+
 def _checked_queue(
-    arrays: dict[str, NDArray[Any]], delay: int, dim: int
-) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
-    """The queued scans, their flags and the recent novelties, checked against the delay
-    and the model."""
-    rows, flags, recent = (arrays.get(k) for k in ("pending", "pending_forget", "recent"))
-    if rows is None or flags is None or recent is None:
-        raise ValueError("a delayed model's state needs the arrays pending, pending_forget, recent")
+    arrays: dict[str, NDArray[Any]], delay: int, dim: int, presented: int
+) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.int64], NDArray[np.float64]]:
+    """The queued scans, their flags and presentations, and the recent novelties, checked
+    against the delay, the model and the count of scans presented."""
+    if missing := [k for k in _QUEUE if k not in arrays]:
+        raise ValueError(f"a delayed model's state lacks the arrays {missing}")
+    rows, flags, at, recent = (arrays[k] for k in _QUEUE)
+    k = len(rows)
     if rows.dtype != np.float64 or rows.ndim != 2 or rows.shape[1] != dim:
         raise ValueError(
             f"pending has {rows.dtype} shape {rows.shape}, expected (n, {dim}) float64"
         )
-    if flags.dtype != np.bool_ or flags.shape != (len(rows),):
-        raise ValueError(
-            f"pending_forget has {flags.dtype} shape {flags.shape}, expected ({len(rows)},) bool"
-        )
-    if len(rows) > delay:
-        raise ValueError(f"{len(rows)} scans pending, more than the delay of {delay} allows")
+    for name, a, dtype in (("pending_forget", flags, np.bool_), ("pending_at", at, np.int64)):
+        if a.dtype != dtype or a.shape != (k,):
+            raise ValueError(
+                f"{name} has {a.dtype} shape {a.shape}, expected ({k},) {np.dtype(dtype)}"
+            )
+    if k > delay:
+        raise ValueError(f"{k} scans pending, more than the delay of {delay} allows")
     if not np.isfinite(rows).all() or (np.abs(rows) > INPUT_LIMIT).any():
         raise ValueError("pending holds NaN, infinite or out-of-range values")
-    if recent.dtype != np.float64 or recent.ndim != 1 or len(recent) > HOLD_WINDOW:
+    if k and not ((np.diff(at) > 0).all() and at[0] >= presented - delay and at[-1] < presented):
         raise ValueError(
-            f"recent has {recent.dtype} shape {recent.shape}, expected at most ({HOLD_WINDOW},) float64"
+            f"pending_at must rise within the last {delay} of the {presented} scans presented"
+        )
+    if recent.dtype != np.float64 or recent.ndim != 1 or len(recent) > ALARM_WINDOW:
+        raise ValueError(
+            f"recent has {recent.dtype} shape {recent.shape}, expected at most "
+            f"({ALARM_WINDOW},) float64"
         )
     if not np.isfinite(recent).all():
         raise ValueError("recent holds NaN or infinite novelties")
-    return rows, flags, recent
+    return rows, flags, at, recent
 
 
 def _joined(parts: list[Trace]) -> Trace:
