@@ -11,7 +11,7 @@ learning phase; it counts the presentations until its novelty falls to the alarm
 the median over the events (at most 10 a scenario), scenarios and seeds whose scan raised an
 alarm at first.
 
-Run: ``PYTHONPATH=src .venv/bin/python scripts/streaming_delay.py`` (about 50 CPU seconds);
+Run: ``PYTHONPATH=src .venv/bin/python scripts/streaming_delay.py`` (about 90 CPU seconds);
 quoted in docs/streaming.md.
 """
 

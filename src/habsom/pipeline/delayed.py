@@ -39,7 +39,7 @@ Examples
 >>> import numpy as np
 >>> from habsom.models.registry import make_model
 >>> X = np.random.default_rng(0).random((6, 4))
->>> d = DelayedLearning(make_model("som", 4, seed=0, rows=3, cols=3), delay=2)
+>>> d = DelayedLearning(make_model("som", 4, seed=0, rows=3, cols=3), delay=2, form="rolling")
 >>> _ = d.process(X)
 >>> d.n_learned, d.n_pending
 (4, 2)
@@ -59,11 +59,23 @@ from habsom.core.inputs import INPUT_LIMIT, as_array
 from habsom.core.protocol import NoveltyModel, Trace
 from habsom.errors import ParameterError, StateFileError
 
-__all__ = ["ALARM_QUANTILE", "ALARM_WINDOW", "FORMS", "DelayForm", "DelayedLearning"]
+__all__ = [
+    "ALARM_QUANTILE",
+    "ALARM_WINDOW",
+    "DEFAULT_DELAY",
+    "DEFAULT_FORM",
+    "FORMS",
+    "DelayForm",
+    "DelayedLearning",
+]
 
 #: The forms of delay (see the module's text).
 DelayForm = Literal["rolling", "block", "hold", "defer"]
 FORMS: tuple[DelayForm, ...] = ("rolling", "block", "hold", "defer")
+#: The default, chosen from the streaming study (docs/streaming.md): scans above the alarm
+#: level wait 5 presentations, the others are learned at once.
+DEFAULT_FORM: DelayForm = "defer"
+DEFAULT_DELAY = 5
 #: The alarm level of the hold and the deferral: this quantile of the recent novelties...
 ALARM_QUANTILE = 0.9
 #: ... of the last this many scans presented for learning.
@@ -91,10 +103,10 @@ class DelayedLearning(BatchModel):
     ----------
     model : NoveltyModel
         The model to wrap (any registered model); the wrapper owns it from now on.
-    delay : int, default=0
+    delay : int, default=DEFAULT_DELAY
         The most presentations a scan waits between being scored and being learned
         (``0``: learned right after it is scored, as the model alone does).
-    form : {"rolling", "block", "hold", "defer"}, default="rolling"
+    form : {"rolling", "block", "hold", "defer"}, default=DEFAULT_FORM
         How the scans wait (see the module's text).
 
     Attributes
@@ -105,7 +117,9 @@ class DelayedLearning(BatchModel):
 
     name: ClassVar[str] = "delayed"
 
-    def __init__(self, model: NoveltyModel, delay: int = 0, *, form: str = "rolling") -> None:
+    def __init__(
+        self, model: NoveltyModel, delay: int = DEFAULT_DELAY, *, form: str = DEFAULT_FORM
+    ) -> None:
         self.model = model
         self.delay = _checked_delay(delay)
         self.form = _checked_form(form)
