@@ -100,18 +100,7 @@ def main() -> None:
     batch_f = np.empty((len(P), 16), dtype=np.int64)
 
     def batched() -> int:
-        K.sonar_scans(
-            P,
-            seg,
-            pts,
-            model.angles,
-            model.ray_offsets,
-            mount,
-            model.half_cone,
-            model.height_m,
-            batch_r,
-            batch_f,
-        )
+        K.sonar_scans(P, seg, pts, model.beam, batch_r, batch_f)
         return len(P)
 
     tall = seg[seg[:, 8] >= model.height_m]

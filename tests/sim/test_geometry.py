@@ -45,6 +45,21 @@ def first_echo(
     return r, f
 
 
+def test_sonar_scans_is_sonar_ring_pose_by_pose() -> None:
+    """The batched kernel reads each pose as the one-pose kernel does, to the bit."""
+    m = SonarModel(noise_m=0.0)
+    seg, pts = arrays(corner_scene(), m)
+    poses = np.array([[1.0, 0.8, 3.5], [0.5, 1.5, 4.0], [2.0, 0.6, -2.5]])
+    r = np.empty((3, m.n_sonars))
+    f = np.empty((3, m.n_sonars), dtype=np.int64)
+    K.sonar_scans(poses, seg, pts, m.beam, r, f)
+    for i, (x, y, h) in enumerate(poses):
+        one_r, one_f = first_echo((seg, pts), m, x, y, h)
+        assert r[i].tobytes() == one_r.tobytes()
+        assert (f[i] == one_f).all()
+    assert np.isfinite(r).sum() >= 3  # the corner's walls echo
+
+
 def arrays(env: object, model: SonarModel) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     g = compile_geometry(env, model)  # type: ignore[arg-type]
     return g.seg, g.pts

@@ -46,36 +46,28 @@ Beams = Annotated[
         help="Beams of a published LaserScan: a laser log's scans reduced to N sectors.",
     ),
 ]
+
+
+def _net(help_: str, metavar: str) -> Any:
+    """An option of the transport's panel."""
+    return typer.Option(metavar=metavar, help=help_, rich_help_panel=_NET)
+
+
 Connect = Annotated[
     list[str] | None,
-    typer.Option(
-        metavar="ENDPOINT",
-        help="Zenoh: join a router or peer there (default: none, listen instead).",
-        rich_help_panel=_NET,
-    ),
+    _net("Zenoh: join a router or peer there (default: none, listen instead).", "ENDPOINT"),
 ]
 To = Annotated[
     Literal["dds", "zenoh"],
     typer.Option("--to", help="dds (ROS 2 over Cyclone DDS) or zenoh (rmw_zenoh)."),
 ]
-ScanTopicOut = Annotated[
-    str, typer.Option(metavar="TOPIC", help="Topic the scans go to.", rich_help_panel=_NET)
-]
+ScanTopicOut = Annotated[str, _net("Topic the scans go to.", "TOPIC")]
 OdomOut = Annotated[
-    str,
-    typer.Option(
-        metavar="TOPIC",
-        help="Topic nav_msgs/Odometry goes to, where the log has positions.",
-        rich_help_panel=_NET,
-    ),
+    str, _net("Topic nav_msgs/Odometry goes to, where the log has positions.", "TOPIC")
 ]
 Listen = Annotated[
     list[str] | None,
-    typer.Option(
-        metavar="ENDPOINT",
-        help="Zenoh: endpoint to listen on (default tcp/127.0.0.1:7447 unless --connect).",
-        rich_help_panel=_NET,
-    ),
+    _net("Zenoh: endpoint to listen on (default tcp/127.0.0.1:7447 unless --connect).", "ENDPOINT"),
 ]
 ReadTopic = Annotated[
     list[str] | None,

@@ -36,6 +36,57 @@ T_EPS = 1e-12
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _crossing(
+    sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, k: int
+) -> tuple[float, float, float]:
+    """Where the line ``s + t d`` crosses segment ``k`` (``a + u (b - a)``): ``(den, nt, nu)``
+    with ``t = nt / den`` and ``u = nu / den``; ``den == 0``: parallel."""
+    ex = seg[k, 2] - seg[k, 0]
+    ey = seg[k, 3] - seg[k, 1]
+    ax = seg[k, 0] - sx
+    ay = seg[k, 1] - sy
+    return dx * ey - dy * ex, ax * ey - ay * ex, ax * dy - ay * dx
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _offset_to(x: float, y: float, seg: np.ndarray, k: int) -> tuple[float, float]:
+    """The vector from ``(x, y)`` to the nearest point of segment ``k``."""
+    ex = seg[k, 2] - seg[k, 0]
+    ey = seg[k, 3] - seg[k, 1]
+    L2 = ex * ex + ey * ey
+    u = 0.0
+    if L2 > 0.0:
+        u = min(1.0, max(0.0, ((x - seg[k, 0]) * ex + (y - seg[k, 1]) * ey) / L2))
+    return seg[k, 0] + u * ex - x, seg[k, 1] + u * ey - y
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _ray_meets(sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, k: int) -> float:
+    """``t`` where the ray ``s + t d`` (``t > T_EPS``) meets segment ``k``, ``inf`` if it
+    does not (tested on ``t`` and ``u`` after the division)."""
+    den, nt, nu = _crossing(sx, sy, dx, dy, seg, k)
+    if den == 0.0:
+        return np.inf  # parallel: a ray along a face never returns from it
+    t = nt / den
+    u = nu / den
+    return np.inf if t <= T_EPS or u < 0.0 or u > 1.0 else t
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _ray_meets_signed(sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, k: int) -> float:
+    """:func:`_ray_meets` with the sign tests on the numerators (no division until the
+    segment is met): the same ``t``, a number :func:`_ray_meets` computes too."""
+    den, nt, nu = _crossing(sx, sy, dx, dy, seg, k)
+    if den == 0.0:
+        return np.inf
+    sign = -1.0 if den < 0.0 else 1.0
+    if sign * nt <= 0.0 or sign * nu < 0.0 or sign * nu > sign * den:
+        return np.inf
+    t = nt / den
+    return np.inf if t <= T_EPS else t
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _first_hit(
     sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, min_height: float
 ) -> tuple[float, int]:
@@ -47,23 +98,10 @@ def _first_hit(
     best = np.inf
     best_k = -1
     for k in range(seg.shape[0]):
-        if seg[k, 8] < min_height:
-            continue
-        ex = seg[k, 2] - seg[k, 0]
-        ey = seg[k, 3] - seg[k, 1]
-        den = dx * ey - dy * ex
-        if den == 0.0:
-            continue  # parallel: a ray along a face never returns from it
-        ax = seg[k, 0] - sx
-        ay = seg[k, 1] - sy
-        t = (ax * ey - ay * ex) / den
-        if t <= T_EPS or t >= best:
-            continue
-        u = (ax * dy - ay * dx) / den
-        if u < 0.0 or u > 1.0:
-            continue
-        best = t
-        best_k = k
+        if seg[k, 8] >= min_height:
+            t = _ray_meets(sx, sy, dx, dy, seg, k)
+            if t < best:
+                best, best_k = t, k
     return best, best_k
 
 
@@ -71,37 +109,14 @@ def _first_hit(
 def _first_hit_among(
     sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, cand: np.ndarray, n_cand: int
 ) -> tuple[float, int]:
-    """:func:`_first_hit` over the segments ``cand[:n_cand]`` only (already height-filtered).
-
-    The sign tests run on the numerators (no division until a segment is met), so the
-    distances are the same numbers :func:`_first_hit` computes.
-    """
+    """:func:`_first_hit` over the segments ``cand[:n_cand]`` only (already height-filtered),
+    by :func:`_ray_meets_signed`."""
     best = np.inf
     best_k = -1
     for c in range(n_cand):
-        k = cand[c]
-        ex = seg[k, 2] - seg[k, 0]
-        ey = seg[k, 3] - seg[k, 1]
-        den = dx * ey - dy * ex
-        if den == 0.0:
-            continue
-        ax = seg[k, 0] - sx
-        ay = seg[k, 1] - sy
-        nt = ax * ey - ay * ex
-        nu = ax * dy - ay * dx
-        if den < 0.0:
-            nt = -nt
-            nu = -nu
-            aden = -den
-        else:
-            aden = den
-        if nt <= 0.0 or nu < 0.0 or nu > aden:
-            continue
-        t = (ax * ey - ay * ex) / den
-        if t <= T_EPS or t >= best:
-            continue
-        best = t
-        best_k = k
+        t = _ray_meets_signed(sx, sy, dx, dy, seg, cand[c])
+        if t < best:
+            best, best_k = t, cand[c]
     return best, best_k
 
 
@@ -122,17 +137,13 @@ def _blocked(
     for k in range(seg.shape[0]):
         if k in (skip_a, skip_b) or seg[k, 8] < min_height:
             continue
-        ex = seg[k, 2] - seg[k, 0]
-        ey = seg[k, 3] - seg[k, 1]
-        den = dx * ey - dy * ex
+        den, nt, nu = _crossing(sx, sy, dx, dy, seg, k)
         if den == 0.0:
             continue
-        ax = seg[k, 0] - sx
-        ay = seg[k, 1] - sy
-        t = (ax * ey - ay * ex) / den
+        t = nt / den
         if t <= 1e-9 or t >= 1.0 - 1e-9:
             continue
-        u = (ax * dy - ay * dx) / den
+        u = nu / den
         if 0.0 <= u <= 1.0:
             return True
     return False
@@ -241,14 +252,7 @@ def _within_reach(
     for k in range(seg.shape[0]):
         if seg[k, 8] < height:
             continue
-        ex = seg[k, 2] - seg[k, 0]
-        ey = seg[k, 3] - seg[k, 1]
-        L2 = ex * ex + ey * ey
-        u = 0.0
-        if L2 > 0.0:
-            u = min(1.0, max(0.0, ((x - seg[k, 0]) * ex + (y - seg[k, 1]) * ey) / L2))
-        qx = seg[k, 0] + u * ex - x
-        qy = seg[k, 1] + u * ey - y
+        qx, qy = _offset_to(x, y, seg, k)
         if qx * qx + qy * qy <= reach * reach:
             near[n_near] = k
             n_near += 1
@@ -377,20 +381,22 @@ def sonar_scans(
     poses: np.ndarray,
     seg: np.ndarray,
     pts: np.ndarray,
-    angles: np.ndarray,
-    offsets: np.ndarray,
-    mount_radius: float,
-    half_cone: float,
-    height: float,
+    beam: tuple[np.ndarray, np.ndarray, float, float, float],
     out_range: np.ndarray,
     out_feature: np.ndarray,
 ) -> None:
-    """:func:`sonar_ring` at each row ``(x, y, heading)`` of ``poses``; outputs ``(n, n_sonars)``."""
+    """:func:`sonar_ring` at each row ``(x, y, heading)`` of ``poses``; outputs ``(n, n_sonars)``.
+
+    ``beam`` is the ring as :func:`sonar_ring` takes it, ``(angles, offsets, mount_radius,
+    half_cone, height)`` (:attr:`habsom.sim.sensors.SonarModel.beam`).
+    """
+    angles, offsets, mount_radius, half_cone, height = beam
     for i in range(poses.shape[0]):
+        x, y, heading = poses[i, 0], poses[i, 1], poses[i, 2]
         sonar_ring(
-            poses[i, 0],
-            poses[i, 1],
-            poses[i, 2],
+            x,
+            y,
+            heading,
             seg,
             pts,
             angles,
@@ -433,15 +439,7 @@ def clearance(x: float, y: float, seg: np.ndarray) -> float:
     """Distance (m) from the point ``(x, y)`` to the nearest segment of any height."""
     best = np.inf
     for k in range(seg.shape[0]):
-        ex = seg[k, 2] - seg[k, 0]
-        ey = seg[k, 3] - seg[k, 1]
-        L2 = ex * ex + ey * ey
-        u = 0.0
-        if L2 > 0.0:
-            u = ((x - seg[k, 0]) * ex + (y - seg[k, 1]) * ey) / L2
-            u = min(1.0, max(0.0, u))
-        qx = seg[k, 0] + u * ex - x
-        qy = seg[k, 1] + u * ey - y
+        qx, qy = _offset_to(x, y, seg, k)
         d = math.sqrt(qx * qx + qy * qy)
         if d < best:
             best = d

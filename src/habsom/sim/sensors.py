@@ -119,6 +119,12 @@ class SonarModel:
             return np.zeros(1)
         return np.linspace(-self.half_cone, self.half_cone, self.rays)
 
+    @property
+    def beam(self) -> tuple[NDArray[np.float64], NDArray[np.float64], float, float, float]:
+        """The ring as the ray caster takes it: ``(angles, ray_offsets, mount_radius_m,
+        half_cone, height_m)``."""
+        return self.angles, self.ray_offsets, self.mount_radius_m, self.half_cone, self.height_m
+
     def detection_range(self, size_m: float) -> float:
         """``r_det(s)``: the range (m) out to which a reflector of size ``s`` is detected."""
         if self.echo_model == "every_edge":
