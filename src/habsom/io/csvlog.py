@@ -28,6 +28,7 @@ import itertools
 import os
 import re
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -120,6 +121,7 @@ def select_columns(columns: Sequence[str], specs: Sequence[str], what: str) -> l
     return out
 
 
+@dataclass(eq=False)
 class ColumnMap:
     """Which columns of a table are the scan, the time and the pose, and what the scan holds.
 
@@ -127,25 +129,16 @@ class ColumnMap:
     block with :meth:`log`, counting what it had to read as no echo.
     """
 
-    def __init__(
-        self,
-        source: Path,
-        scan: list[str],
-        kind: Kind,
-        time: str | None,
-        xy: tuple[str, str] | None,
-        distance: str | None,
-        notes: list[str],
-    ) -> None:
-        self.source = source
-        self.scan = scan
-        self.kind = kind
-        self.time = time
-        self.xy = xy
-        self.distance = distance
-        self.notes = notes
-        self.no_echo = 0
-        self._last_time: float | None = None  # the last time read, for a non-finite one
+    source: Path
+    scan: list[str]
+    kind: Kind
+    time: str | None
+    xy: tuple[str, str] | None
+    distance: str | None
+    notes: list[str]
+    no_echo: int = field(default=0, init=False)
+    #: The last time read, for a non-finite one.
+    _last_time: float | None = field(default=None, init=False)
 
     def log(self, table: Table) -> ScanLog:
         """The scans of one block of the table."""
