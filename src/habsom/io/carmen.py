@@ -32,7 +32,7 @@ import os
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Literal
+from typing import IO, Literal, get_args
 
 import numpy as np
 from numpy.typing import NDArray
@@ -54,9 +54,9 @@ __all__ = [
     "read_carmen",
 ]
 
-LaserMessage = Literal["FLASER", "RLASER", "ROBOTLASER1"]
 #: The laser messages read, in the order the default laser is chosen.
-LASER_MESSAGES: tuple[LaserMessage, ...] = ("FLASER", "ROBOTLASER1", "RLASER")
+LaserMessage = Literal["FLASER", "ROBOTLASER1", "RLASER"]
+LASER_MESSAGES: tuple[LaserMessage, ...] = get_args(LaserMessage)
 #: The maximum range CARMEN assumes where a line does not state it (m).
 DEFAULT_MAX_RANGE_M = 80.0
 _KNOWN = frozenset(
