@@ -112,9 +112,9 @@ def test_mcap_out_reads_back_with_rosbags_and_mcap(tmp_path: Path) -> None:
 
 def test_csv_variants_and_options(tmp_path: Path) -> None:
     rng = np.random.default_rng(0)
-    R = rng.uniform(0.3, 3.5, (30, 6))
+    R = rng.uniform(0.3, 3.5, (30, 16))  # 16 sensors: the length the other tests compile
     with_header = tmp_path / "h.csv"
-    write_csv(with_header, {**{f"sonar_{j}": R[:, j] for j in range(6)}, "label": ["a"] * 30})
+    write_csv(with_header, {**{f"sonar_{j}": R[:, j] for j in range(16)}, "label": ["a"] * 30})
     bare = tmp_path / "b.csv"
     bare.write_text("\n".join(",".join(repr(float(v)) for v in row) for row in R) + "\n")
     n1 = tmp_path / "n1.csv"

@@ -28,8 +28,10 @@ def _fails(args: list[str], match: str) -> None:
 
 
 def _csv(path: Path, times: list[float]) -> Path:
-    rows = [f"{t!r},1.0,2.0" for t in times]
-    path.write_text("time_s,range_0,range_1\n" + "\n".join(rows) + "\n")
+    """A log of 16 ranges a scan (the input length the other tests compile) at ``times``."""
+    rows = [f"{t!r}," + ",".join(["1.0", "2.0"] * 8) for t in times]
+    header = "time_s," + ",".join(f"range_{j}" for j in range(16))
+    path.write_text(header + "\n" + "\n".join(rows) + "\n")
     return path
 
 

@@ -87,13 +87,13 @@ def test_laserscan_bags_score_like_csv(tmp_path: Path, ros: str, storage: str) -
     S[:, 3::11] = np.inf
     bag = tmp_path / ("s.bag" if ros == "1" else "s")
     write_scans(bag, S, ros=ros, storage=storage or "sqlite3")
-    R = sectors(S.astype(np.float64), 8, range_min=0.1, range_max=5.0)
-    nb = score(bag, tmp_path / "bag.csv", "--sectors", "8")
+    R = sectors(S.astype(np.float64), 16, range_min=0.1, range_max=5.0)
+    nb = score(bag, tmp_path / "bag.csv", "--sectors", "16")
     nc = score(as_csv(tmp_path, R), tmp_path / "csv.csv")
     np.testing.assert_array_equal(nb, nc)
     if storage == "mcap":  # the storage file inside the bag folder is a bare MCAP file
         (bare,) = bag.glob("*.mcap")
-        nm = score(bare, tmp_path / "bare.csv", "--sectors", "8")
+        nm = score(bare, tmp_path / "bare.csv", "--sectors", "16")
         np.testing.assert_array_equal(nm, nc)
 
 

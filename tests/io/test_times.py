@@ -67,8 +67,9 @@ def _carmen(path: Path, times: list[str]) -> Path:
 
 def _csv(path: Path, times: list[str]) -> Path:
     rng = np.random.default_rng(1)
-    rows = [",".join([t, *(f"{v:.3f}" for v in rng.uniform(0.3, 3.5, 8))]) for t in times]
-    path.write_text("time_s," + ",".join(f"range_{j}" for j in range(8)) + "\n" + "\n".join(rows))
+    # 16 ranges: the input length the other tests compile
+    rows = [",".join([t, *(f"{v:.3f}" for v in rng.uniform(0.3, 3.5, 16))]) for t in times]
+    path.write_text("time_s," + ",".join(f"range_{j}" for j in range(16)) + "\n" + "\n".join(rows))
     return path
 
 

@@ -12,9 +12,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
 from habsom import NoveltyFilter
 from habsom._atomic import _temp_name
+from habsom.cli.app import app
 from habsom.errors import TimeWarning
 from habsom.io import read_csv
 from habsom.io.stream import iter_scans
@@ -256,10 +258,10 @@ def test_transport_source_reports_drops_and_scores_what_arrived() -> None:
     ],
 )
 def test_live_refuses_bad_options_in_one_line(args: list[str], message: str) -> None:
-    res = subprocess.run(habsom_cmd("live", *args), capture_output=True, text=True, timeout=60)
-    assert res.returncode == 2, res.stderr
+    res = CliRunner().invoke(app, ["live", *args])
+    assert res.exit_code == 2, res.stderr
     assert res.stderr.startswith("error:") and message in res.stderr
-    assert "Traceback" not in res.stderr
+    assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr  # one line
 
 
 @pytest.mark.parametrize(
@@ -275,10 +277,6 @@ def test_live_refuses_bad_options_in_one_line(args: list[str], message: str) -> 
     ],
 )
 def test_live_options_of_a_closed_set_name_the_choices(option: str, bad: str, choices: str) -> None:
-    from typer.testing import CliRunner
-
-    from habsom.cli.app import app
-
     res = CliRunner().invoke(app, ["live", str(BAG), option, bad])
     assert res.exit_code == 2
     last = res.output.strip().splitlines()[-1]
@@ -291,7 +289,7 @@ def test_live_options_of_a_closed_set_name_the_choices(option: str, bad: str, ch
 
 def test_a_state_of_another_size_stops_the_run_with_one_line(tmp_path: Path) -> None:
     state = tmp_path / "small.npz"
-    NoveltyFilter(8, seed=0).save(state)
+    NoveltyFilter(4, seed=0).save(state)  # 4: a length the other tests compile too
     before = state.read_bytes()
     res = subprocess.run(
         habsom_cmd("live", str(BAG), "--fast", "--state", str(state)),
@@ -301,15 +299,11 @@ def test_a_state_of_another_size_stops_the_run_with_one_line(tmp_path: Path) -> 
     )
     last = res.stderr.strip().splitlines()[-1]
     assert res.returncode == 2 and last.startswith("error:"), res.stderr
-    assert "16 inputs" in last and "expects 8" in last and "Traceback" not in res.stderr
+    assert "16 inputs" in last and "expects 4" in last and "Traceback" not in res.stderr
     assert state.read_bytes() == before  # the saved model is untouched
 
 
 def test_a_run_says_whether_it_resumes_a_state_or_starts_fresh(tmp_path: Path) -> None:
-    from typer.testing import CliRunner
-
-    from habsom.cli.app import app
-
     log = tmp_path / "log.csv"
     rows = [
         ",".join(f"{v:.3f}" for v in r) for r in np.random.default_rng(0).uniform(0.3, 3, (30, 16))

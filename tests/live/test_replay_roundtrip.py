@@ -87,11 +87,12 @@ def test_a_sonar_ring_log_goes_as_range_rings_with_odometry(tmp_path: Path, link
     from tests.transports.messages import unique_prefix, wait_until
 
     rng = np.random.default_rng(3)
-    rings = np.round(rng.uniform(0.2, 5.0, (3, 12)) * 32) / 32  # float32-exact, three places
+    # float32-exact, three places; 16 sonars, the length the other tests compile
+    rings = np.round(rng.uniform(0.2, 5.0, (3, 16)) * 32) / 32
     rows = rings[rng.integers(3, size=40)]
     rows[::7, 4] = 0.0  # too close: input 1
     log = tmp_path / "sonar.csv"
-    lines = ["time_s,x,y," + ",".join(f"sonar_{i}" for i in range(12))]
+    lines = ["time_s,x,y," + ",".join(f"sonar_{i}" for i in range(rings.shape[1]))]
     lines += [
         f"{0.05 * k:.2f},{0.1 * k:g},0," + ",".join(str(float(v)) for v in r)
         for k, r in enumerate(rows)
@@ -130,6 +131,6 @@ def test_a_sonar_ring_log_goes_as_range_rings_with_odometry(tmp_path: Path, link
     want = score_log(log, config)
     assert scorer.counts.n_rejected == 0 and dropped == 0, (scorer.counts, dropped)
     assert kinds.count("nav_msgs/msg/Odometry") == len(rows)  # one before each ring
-    assert kinds.count("sensor_msgs/msg/Range") == 12 * len(rows)
+    assert kinds.count("sensor_msgs/msg/Range") == rings.shape[1] * len(rows)
     np.testing.assert_array_equal([r.novelty for r in results], want.novelty)
     np.testing.assert_array_equal([r.winner for r in results], want.winners)

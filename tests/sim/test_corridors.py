@@ -1,4 +1,5 @@
-"""The shipped corridors over 50 seeds: the wall-follower's tolerance, and the labels."""
+"""The shipped corridors: the wall-follower's tolerance (over 50 seeds in the slow run, the
+first 10 in the fast one), and the labels."""
 
 from __future__ import annotations
 
@@ -9,22 +10,24 @@ import pytest
 
 from habsom.sim import Trial, load_environment, run_trial
 
-SEEDS = range(50)
+#: The seeds of the documented tolerance (docs/simulator.md); the fast run takes the first
+#: :data:`FAST_SEEDS` of them, the slow run all.
+SEEDS = 50
+FAST_SEEDS = 10
 #: Stated tolerance: the robot's centre stays within 5 cm of the set 0.60 m from the wall
 #: line (start offsets of up to 3 cm included), over the whole 10 m.
 TOLERANCE_M = 0.05
 
 
 @functools.cache
-def trials(name: str) -> tuple[Trial, ...]:
+def trials(name: str, seeds: int = FAST_SEEDS) -> tuple[Trial, ...]:
     env = load_environment(name)
-    return tuple(run_trial(env, seed=s) for s in SEEDS)
+    return tuple(run_trial(env, seed=s) for s in range(seeds))
 
 
-@pytest.mark.parametrize("name", ["A", "B", "A*"])
-def test_wall_follower_keeps_its_distance_and_never_touches(name: str) -> None:
+def follows_its_wall(name: str, seeds: int) -> None:
     set_distance = load_environment(name).behaviour.distance_m
-    for t in trials(name):
+    for t in trials(name, seeds):
         assert t.distance_m[-1] == pytest.approx(10.0)
         deviation = np.abs(t.path[:, 1] - set_distance)  # the followed wall is y = 0
         assert deviation.max() <= TOLERANCE_M, (t.seed, deviation.max())
@@ -32,11 +35,29 @@ def test_wall_follower_keeps_its_distance_and_never_touches(name: str) -> None:
         assert np.all(np.abs(np.diff(t.path[:, 2])) < 0.05)  # smooth: no sharp turns
 
 
-def test_control_route_never_touches() -> None:
-    for t in trials("control"):
+def keeps_clear_on_the_route(seeds: int) -> None:
+    for t in trials("control", seeds):
         assert not t.collided and t.min_clearance_m > 0.25
         assert t.path[:, 1].max() > 2.5  # out into the open space
         assert t.path[-1, 1] < 0.8  # and back to the wall
+
+
+@pytest.mark.parametrize("name", ["A", "B", "A*"])
+def test_wall_follower_keeps_its_distance_and_never_touches(name: str) -> None:
+    follows_its_wall(name, FAST_SEEDS)
+
+
+def test_control_route_never_touches() -> None:
+    keeps_clear_on_the_route(FAST_SEEDS)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["A", "B", "A*", "control"])
+def test_the_documented_tolerance_holds_over_every_seed(name: str) -> None:
+    if name == "control":
+        keeps_clear_on_the_route(SEEDS)
+    else:
+        follows_its_wall(name, SEEDS)
 
 
 @pytest.mark.parametrize("name", ["A", "B", "A*"])

@@ -13,7 +13,9 @@ from typing import Any
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
+from habsom.cli.app import app
 from habsom.io import read_csv
 from habsom.state import load_state
 from tests.viz.chromium import launched
@@ -115,11 +117,9 @@ def test_view_of_a_finished_log_and_of_a_score_output_has_a_slider(
     tmp_path: Path, browser: Any
 ) -> None:
     table, scored = tmp_path / "n.csv", tmp_path / "n.mcap"
-    for out in (table, scored):
-        r = subprocess.run(
-            [str(HABSOM), "score", str(BAG), "--out", str(out)], capture_output=True, text=True
-        )
-        assert r.returncode == 0, r.stderr
+    for out in (table, scored):  # in this process: the view is what runs apart
+        r = CliRunner().invoke(app, ["score", str(BAG), "--out", str(out)])
+        assert r.exit_code == 0, r.output
     want = read_csv(table).column("novelty")
     procs = [_serve(tmp_path, str(BAG)), _serve(tmp_path, str(scored))]
     try:
