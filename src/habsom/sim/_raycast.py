@@ -121,21 +121,15 @@ def _first_hit_among(
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _blocked(
-    sx: float,
-    sy: float,
-    px: float,
-    py: float,
-    seg: np.ndarray,
-    min_height: float,
-    skip_a: int,
-    skip_b: int,
-) -> bool:
-    """Whether a segment (other than ``skip_a``/``skip_b``) cuts the open line ``s -> p``."""
-    dx = px - sx
-    dy = py - sy
+def _blocked(sx: float, sy: float, pts: np.ndarray, p: int, seg: np.ndarray, height: float) -> bool:
+    """Whether a segment of height ``>= height``, other than the two meeting at reflector
+    ``p``, cuts the open line from ``s`` to that reflector."""
+    dx = pts[p, 0] - sx
+    dy = pts[p, 1] - sy
+    skip_a = int(pts[p, 5])
+    skip_b = int(pts[p, 6])
     for k in range(seg.shape[0]):
-        if k in (skip_a, skip_b) or seg[k, 8] < min_height:
+        if k in (skip_a, skip_b) or seg[k, 8] < height:
             continue
         den, nt, nu = _crossing(sx, sy, dx, dy, seg, k)
         if den == 0.0:
@@ -217,13 +211,10 @@ def sonar_ring(
         a = heading + angles[s]
         ca = math.cos(a)
         sa = math.sin(a)
-        sx = x + mount_radius * ca
-        sy = y + mount_radius * sa
-        n_cand = _in_wedge(sx, sy, ca, sa, edges, seg, near, n_near, cand)
-        best, best_f = _wall_echo(sx, sy, ca, sa, co, so, seg, cand, n_cand)
-        best, best_f = _point_echo(
-            sx, sy, ca, sa, cos_half, height, seg, pts, pnear, n_pnear, best, best_f
-        )
+        axis = (x + mount_radius * ca, y + mount_radius * sa, ca, sa)  # transducer, direction
+        n_cand = _in_wedge(axis, edges, seg, near, n_near, cand)
+        best, best_f = _wall_echo(axis, co, so, seg, cand, n_cand)
+        best, best_f = _point_echo(axis, cos_half, height, seg, pts, pnear, n_pnear, best, best_f)
         out_range[s] = best
         out_feature[s] = best_f
 
@@ -271,10 +262,7 @@ def _within_reach(
 
 @njit(cache=True, nogil=True, inline="always")
 def _in_wedge(
-    sx: float,
-    sy: float,
-    ca: float,
-    sa: float,
+    axis: tuple[float, float, float, float],
     edges: tuple[float, float, float, float],
     seg: np.ndarray,
     near: np.ndarray,
@@ -282,7 +270,11 @@ def _in_wedge(
     cand: np.ndarray,
 ) -> int:
     """The per-sonar cull: into ``cand`` the near segments that are not wholly outside one
-    edge of the beam's wedge (``edges``: cos and sin of its lowest and highest ray)."""
+    edge of the beam's wedge (``edges``: cos and sin of its lowest and highest ray).
+
+    ``axis``, here and in :func:`_wall_echo` and :func:`_point_echo`, is the sonar's
+    transducer and direction ``(sx, sy, cos a, sin a)``."""
+    sx, sy, ca, sa = axis
     clo, slo, chi, shi = edges
     lx = ca * clo - sa * slo  # direction a + lo
     ly = sa * clo + ca * slo
@@ -306,10 +298,7 @@ def _in_wedge(
 
 @njit(cache=True, nogil=True, inline="always")
 def _wall_echo(
-    sx: float,
-    sy: float,
-    ca: float,
-    sa: float,
+    axis: tuple[float, float, float, float],
     co: np.ndarray,
     so: np.ndarray,
     seg: np.ndarray,
@@ -318,6 +307,7 @@ def _wall_echo(
 ) -> tuple[float, int]:
     """The nearest wall echo of one sonar over its rays: distance (``inf``: none) and the
     feature index of the wall (-1: plain wall or none)."""
+    sx, sy, ca, sa = axis
     best = np.inf
     best_f = -1
     if n_cand > 0:
@@ -335,10 +325,7 @@ def _wall_echo(
 
 @njit(cache=True, nogil=True, inline="always")
 def _point_echo(
-    sx: float,
-    sy: float,
-    ca: float,
-    sa: float,
+    axis: tuple[float, float, float, float],
     cos_half: float,
     height: float,
     seg: np.ndarray,
@@ -350,6 +337,7 @@ def _point_echo(
 ) -> tuple[float, int]:
     """A point reflector (corner or edge) nearer than the wall echo ``best``, if any, in the
     beam cone and in sight: its distance and feature index, else ``(best, best_f)``."""
+    sx, sy, ca, sa = axis
     for c in range(n_pnear):
         p = pnear[c]
         vx = pts[p, 0] - sx
@@ -369,7 +357,7 @@ def _point_echo(
                 continue  # a concave corner echoes only into its opening
         elif not (fa or fb):
             continue  # a convex edge is hidden behind its own faces
-        if _blocked(sx, sy, pts[p, 0], pts[p, 1], seg, height, ka, kb):
+        if _blocked(sx, sy, pts, p, seg, height):
             continue
         best = dist
         best_f = int(pts[p, 4])
