@@ -59,9 +59,9 @@ def test_damaged_files_refused_cleanly(tmp_path: Path, damage: str) -> None:
         }[damage]
     )
     out = tmp_path / "n.csv"
-    res = habsom("score", str(bad), "--out", str(out))
-    assert res.returncode != 0
-    assert "Traceback" not in res.stderr + res.stdout
+    res = runner.invoke(app, ["score", str(bad), "--out", str(out)])  # a process: the next test
+    assert res.exit_code != 0 and isinstance(res.exception, SystemExit)  # refused, not raised
+    assert "Traceback" not in res.output
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert lines and lines[0].startswith("error:") and str(bad.name) in res.stderr
     assert not out.exists() and list(tmp_path.iterdir()) == [bad]  # nothing half-written
