@@ -58,7 +58,9 @@ def _open(kind: str, opts: dict[str, Any], *, hub: bool) -> Any:
     return open_transport("zenoh", connect=opts["listen"])
 
 
-@pytest.mark.parametrize("kind", ["dds", "zenoh"])
+# Each transport runs end to end once in the fast run (DDS here, Zenoh in
+# test_replay_roundtrip); both run here and there in the slow one.
+@pytest.mark.parametrize("kind", ["dds", pytest.param("zenoh", marks=pytest.mark.slow)])
 def test_live_publishes_the_novelty_habsom_score_gives(tmp_path: Path, kind: str) -> None:
     """Half way, the robot's publisher goes away and another one takes over."""
     scans = laser_scans(N)

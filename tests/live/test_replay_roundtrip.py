@@ -31,7 +31,9 @@ def _links(kind: str) -> tuple[list[str], list[str]]:
     return ["--to", "zenoh", "--listen", endpoint], ["--source", "zenoh", "--connect", endpoint]
 
 
-@pytest.mark.parametrize("kind", ["dds", "zenoh"])
+# Each transport runs end to end once in the fast run (Zenoh here, DDS in
+# test_live_roundtrip); both run here and there in the slow one.
+@pytest.mark.parametrize("kind", [pytest.param("dds", marks=pytest.mark.slow), "zenoh"])
 def test_replay_to_live_gives_the_novelty_of_score(tmp_path: Path, kind: str) -> None:
     bag = tmp_path / "robot"
     write_bag(bag, laser_scans(N))
