@@ -164,7 +164,5 @@ def test_copy_of_real_bag_in_a_folder_with_odd_name(tmp_path: Path) -> None:
     d = tmp_path / "my bags"
     d.mkdir()
     shutil.copy(real_bag(), d / "x.bag")
-    res = runner.invoke(
-        app, ["score", str(d / "x.bag"), "--out", str(d / "o.csv"), "--sectors", "4"]
-    )
+    res = runner.invoke(app, ["score", str(d / "x.bag"), "--out", str(d / "o.csv")])
     assert res.exit_code == 0, res.output
