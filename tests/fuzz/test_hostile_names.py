@@ -19,7 +19,17 @@ from habsom.cli.app import app
 runner = CliRunner()
 DEAD = 2147483647  # a pid no process has
 
-LOG = "time_s,range_0,range_1\n0.0,1.0,2.0\n0.1,1.5,2.5\n"
+#: Two scans of 16 ranges (the input length the other tests compile).
+LOG = (
+    "\n".join(
+        ["time_s," + ",".join(f"range_{j}" for j in range(16))]
+        + [
+            f"{0.1 * i:.1f}," + ",".join([f"{1.0 + 0.5 * i}", f"{2.0 + 0.5 * i}"] * 8)
+            for i in range(2)
+        ]
+    )
+    + "\n"
+)
 
 
 def test_a_246_character_output_name_is_written(tmp_path: Path) -> None:

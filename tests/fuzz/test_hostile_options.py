@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
@@ -37,13 +37,24 @@ REFUSED = {
     "--tau-neighbour": ("tau_neighbour", ["nan", "-1", "inf"], "above 0"),
     "--tau-recover": ("tau_recover", ["nan", "0", "1e309"], "above 0"),
 }
+#: Three scans of 16 ranges (the input length the other tests compile).
+LOG = (
+    "\n".join(
+        ["time_s," + ",".join(f"range_{j}" for j in range(16))]
+        + [
+            f"{0.1 * i:.1f}," + ",".join([f"{1.0 + 0.5 * (i % 2)}", f"{2.0 + 0.5 * (i % 2)}"] * 8)
+            for i in range(3)
+        ]
+    )
+    + "\n"
+)
 CASES = [(flag, v) for flag, (_, values, _) in REFUSED.items() for v in values]
 
 
 @pytest.fixture
 def log(tmp_path: Path) -> Path:
     p = tmp_path / "log.csv"
-    p.write_text("time_s,range_0,range_1\n0.0,1.0,2.0\n0.1,1.5,2.5\n0.2,1.0,2.0\n")
+    p.write_text(LOG)
     return p
 
 
@@ -153,7 +164,7 @@ def score_output(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A ``habsom score`` MCAP of a three-scan log (what ``habsom view`` shows)."""
     d = tmp_path_factory.mktemp("view")
     log = d / "log.csv"
-    log.write_text("time_s,range_0,range_1\n0.0,1.0,2.0\n0.1,1.5,2.5\n0.2,1.0,2.0\n")
+    log.write_text(LOG)
     r = runner.invoke(app, ["score", str(log), "--out", str(d / "o.mcap")])
     assert r.exit_code == 0, r.output
     return d / "o.mcap"
@@ -216,6 +227,7 @@ def test_a_live_number_is_accepted_exactly_when_finite_and_positive(
             LiveOptions(**_one(name, value))
 
 
+@settings(deadline=None)  # the first example loads (or compiles) the compiled curve
 @given(
     y0=st.floats(allow_nan=True, allow_infinity=True),
     alpha=st.floats(0.01, 3.0),
