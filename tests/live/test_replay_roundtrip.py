@@ -89,10 +89,10 @@ def test_a_sonar_ring_log_goes_as_range_rings_with_odometry(tmp_path: Path, link
     from tests.transports.messages import unique_prefix, wait_until
 
     rng = np.random.default_rng(3)
-    # float32-exact, three places; 16 sonars, the length the other tests compile
-    rings = np.round(rng.uniform(0.2, 5.0, (3, 16)) * 32) / 32
+    # float32-exact, three places; 4 sonars, a length the other tests compile (and few messages)
+    rings = np.round(rng.uniform(0.2, 5.0, (3, 4)) * 32) / 32
     rows = rings[rng.integers(3, size=40)]
-    rows[::7, 4] = 0.0  # too close: input 1
+    rows[::7, 2] = 0.0  # too close: input 1
     log = tmp_path / "sonar.csv"
     lines = ["time_s,x,y," + ",".join(f"sonar_{i}" for i in range(rings.shape[1]))]
     lines += [
