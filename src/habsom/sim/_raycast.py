@@ -36,6 +36,57 @@ T_EPS = 1e-12
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _crossing(
+    sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, k: int
+) -> tuple[float, float, float]:
+    """Where the line ``s + t d`` crosses segment ``k`` (``a + u (b - a)``): ``(den, nt, nu)``
+    with ``t = nt / den`` and ``u = nu / den``; ``den == 0``: parallel."""
+    ex = seg[k, 2] - seg[k, 0]
+    ey = seg[k, 3] - seg[k, 1]
+    ax = seg[k, 0] - sx
+    ay = seg[k, 1] - sy
+    return dx * ey - dy * ex, ax * ey - ay * ex, ax * dy - ay * dx
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _offset_to(x: float, y: float, seg: np.ndarray, k: int) -> tuple[float, float]:
+    """The vector from ``(x, y)`` to the nearest point of segment ``k``."""
+    ex = seg[k, 2] - seg[k, 0]
+    ey = seg[k, 3] - seg[k, 1]
+    L2 = ex * ex + ey * ey
+    u = 0.0
+    if L2 > 0.0:
+        u = min(1.0, max(0.0, ((x - seg[k, 0]) * ex + (y - seg[k, 1]) * ey) / L2))
+    return seg[k, 0] + u * ex - x, seg[k, 1] + u * ey - y
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _ray_meets(sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, k: int) -> float:
+    """``t`` where the ray ``s + t d`` (``t > T_EPS``) meets segment ``k``, ``inf`` if it
+    does not (tested on ``t`` and ``u`` after the division)."""
+    den, nt, nu = _crossing(sx, sy, dx, dy, seg, k)
+    if den == 0.0:
+        return np.inf  # parallel: a ray along a face never returns from it
+    t = nt / den
+    u = nu / den
+    return np.inf if t <= T_EPS or u < 0.0 or u > 1.0 else t
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _ray_meets_signed(sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, k: int) -> float:
+    """:func:`_ray_meets` with the sign tests on the numerators (no division until the
+    segment is met): the same ``t``, a number :func:`_ray_meets` computes too."""
+    den, nt, nu = _crossing(sx, sy, dx, dy, seg, k)
+    if den == 0.0:
+        return np.inf
+    sign = -1.0 if den < 0.0 else 1.0
+    if sign * nt <= 0.0 or sign * nu < 0.0 or sign * nu > sign * den:
+        return np.inf
+    t = nt / den
+    return np.inf if t <= T_EPS else t
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _first_hit(
     sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, min_height: float
 ) -> tuple[float, int]:
@@ -47,23 +98,10 @@ def _first_hit(
     best = np.inf
     best_k = -1
     for k in range(seg.shape[0]):
-        if seg[k, 8] < min_height:
-            continue
-        ex = seg[k, 2] - seg[k, 0]
-        ey = seg[k, 3] - seg[k, 1]
-        den = dx * ey - dy * ex
-        if den == 0.0:
-            continue  # parallel: a ray along a face never returns from it
-        ax = seg[k, 0] - sx
-        ay = seg[k, 1] - sy
-        t = (ax * ey - ay * ex) / den
-        if t <= T_EPS or t >= best:
-            continue
-        u = (ax * dy - ay * dx) / den
-        if u < 0.0 or u > 1.0:
-            continue
-        best = t
-        best_k = k
+        if seg[k, 8] >= min_height:
+            t = _ray_meets(sx, sy, dx, dy, seg, k)
+            if t < best:
+                best, best_k = t, k
     return best, best_k
 
 
@@ -71,68 +109,35 @@ def _first_hit(
 def _first_hit_among(
     sx: float, sy: float, dx: float, dy: float, seg: np.ndarray, cand: np.ndarray, n_cand: int
 ) -> tuple[float, int]:
-    """:func:`_first_hit` over the segments ``cand[:n_cand]`` only (already height-filtered).
-
-    The sign tests run on the numerators (no division until a segment is met), so the
-    distances are the same numbers :func:`_first_hit` computes.
-    """
+    """:func:`_first_hit` over the segments ``cand[:n_cand]`` only (already height-filtered),
+    by :func:`_ray_meets_signed`."""
     best = np.inf
     best_k = -1
     for c in range(n_cand):
-        k = cand[c]
-        ex = seg[k, 2] - seg[k, 0]
-        ey = seg[k, 3] - seg[k, 1]
-        den = dx * ey - dy * ex
-        if den == 0.0:
-            continue
-        ax = seg[k, 0] - sx
-        ay = seg[k, 1] - sy
-        nt = ax * ey - ay * ex
-        nu = ax * dy - ay * dx
-        if den < 0.0:
-            nt = -nt
-            nu = -nu
-            aden = -den
-        else:
-            aden = den
-        if nt <= 0.0 or nu < 0.0 or nu > aden:
-            continue
-        t = (ax * ey - ay * ex) / den
-        if t <= T_EPS or t >= best:
-            continue
-        best = t
-        best_k = k
+        t = _ray_meets_signed(sx, sy, dx, dy, seg, cand[c])
+        if t < best:
+            best, best_k = t, cand[c]
     return best, best_k
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _blocked(
-    sx: float,
-    sy: float,
-    px: float,
-    py: float,
-    seg: np.ndarray,
-    min_height: float,
-    skip_a: int,
-    skip_b: int,
-) -> bool:
-    """Whether a segment (other than ``skip_a``/``skip_b``) cuts the open line ``s -> p``."""
-    dx = px - sx
-    dy = py - sy
+def _blocked(sx: float, sy: float, pts: np.ndarray, p: int, seg: np.ndarray, height: float) -> bool:
+    """Whether a segment of height ``>= height``, other than the two meeting at reflector
+    ``p``, cuts the open line from ``s`` to that reflector."""
+    dx = pts[p, 0] - sx
+    dy = pts[p, 1] - sy
+    skip_a = int(pts[p, 5])
+    skip_b = int(pts[p, 6])
     for k in range(seg.shape[0]):
-        if k in (skip_a, skip_b) or seg[k, 8] < min_height:
+        if k in (skip_a, skip_b) or seg[k, 8] < height:
             continue
-        ex = seg[k, 2] - seg[k, 0]
-        ey = seg[k, 3] - seg[k, 1]
-        den = dx * ey - dy * ex
+        den, nt, nu = _crossing(sx, sy, dx, dy, seg, k)
         if den == 0.0:
             continue
-        ax = seg[k, 0] - sx
-        ay = seg[k, 1] - sy
-        t = (ax * ey - ay * ex) / den
+        t = nt / den
         if t <= 1e-9 or t >= 1.0 - 1e-9:
             continue
-        u = (ax * dy - ay * dx) / den
+        u = nu / den
         if 0.0 <= u <= 1.0:
             return True
     return False
@@ -206,13 +211,10 @@ def sonar_ring(
         a = heading + angles[s]
         ca = math.cos(a)
         sa = math.sin(a)
-        sx = x + mount_radius * ca
-        sy = y + mount_radius * sa
-        n_cand = _in_wedge(sx, sy, ca, sa, edges, seg, near, n_near, cand)
-        best, best_f = _wall_echo(sx, sy, ca, sa, co, so, seg, cand, n_cand)
-        best, best_f = _point_echo(
-            sx, sy, ca, sa, cos_half, height, seg, pts, pnear, n_pnear, best, best_f
-        )
+        axis = (x + mount_radius * ca, y + mount_radius * sa, ca, sa)  # transducer, direction
+        n_cand = _in_wedge(axis, edges, seg, near, n_near, cand)
+        best, best_f = _wall_echo(axis, co, so, seg, cand, n_cand)
+        best, best_f = _point_echo(axis, cos_half, height, seg, pts, pnear, n_pnear, best, best_f)
         out_range[s] = best
         out_feature[s] = best_f
 
@@ -241,14 +243,7 @@ def _within_reach(
     for k in range(seg.shape[0]):
         if seg[k, 8] < height:
             continue
-        ex = seg[k, 2] - seg[k, 0]
-        ey = seg[k, 3] - seg[k, 1]
-        L2 = ex * ex + ey * ey
-        u = 0.0
-        if L2 > 0.0:
-            u = min(1.0, max(0.0, ((x - seg[k, 0]) * ex + (y - seg[k, 1]) * ey) / L2))
-        qx = seg[k, 0] + u * ex - x
-        qy = seg[k, 1] + u * ey - y
+        qx, qy = _offset_to(x, y, seg, k)
         if qx * qx + qy * qy <= reach * reach:
             near[n_near] = k
             n_near += 1
@@ -267,10 +262,7 @@ def _within_reach(
 
 @njit(cache=True, nogil=True, inline="always")
 def _in_wedge(
-    sx: float,
-    sy: float,
-    ca: float,
-    sa: float,
+    axis: tuple[float, float, float, float],
     edges: tuple[float, float, float, float],
     seg: np.ndarray,
     near: np.ndarray,
@@ -278,7 +270,11 @@ def _in_wedge(
     cand: np.ndarray,
 ) -> int:
     """The per-sonar cull: into ``cand`` the near segments that are not wholly outside one
-    edge of the beam's wedge (``edges``: cos and sin of its lowest and highest ray)."""
+    edge of the beam's wedge (``edges``: cos and sin of its lowest and highest ray).
+
+    ``axis``, here and in :func:`_wall_echo` and :func:`_point_echo`, is the sonar's
+    transducer and direction ``(sx, sy, cos a, sin a)``."""
+    sx, sy, ca, sa = axis
     clo, slo, chi, shi = edges
     lx = ca * clo - sa * slo  # direction a + lo
     ly = sa * clo + ca * slo
@@ -302,10 +298,7 @@ def _in_wedge(
 
 @njit(cache=True, nogil=True, inline="always")
 def _wall_echo(
-    sx: float,
-    sy: float,
-    ca: float,
-    sa: float,
+    axis: tuple[float, float, float, float],
     co: np.ndarray,
     so: np.ndarray,
     seg: np.ndarray,
@@ -314,6 +307,7 @@ def _wall_echo(
 ) -> tuple[float, int]:
     """The nearest wall echo of one sonar over its rays: distance (``inf``: none) and the
     feature index of the wall (-1: plain wall or none)."""
+    sx, sy, ca, sa = axis
     best = np.inf
     best_f = -1
     if n_cand > 0:
@@ -331,10 +325,7 @@ def _wall_echo(
 
 @njit(cache=True, nogil=True, inline="always")
 def _point_echo(
-    sx: float,
-    sy: float,
-    ca: float,
-    sa: float,
+    axis: tuple[float, float, float, float],
     cos_half: float,
     height: float,
     seg: np.ndarray,
@@ -346,6 +337,7 @@ def _point_echo(
 ) -> tuple[float, int]:
     """A point reflector (corner or edge) nearer than the wall echo ``best``, if any, in the
     beam cone and in sight: its distance and feature index, else ``(best, best_f)``."""
+    sx, sy, ca, sa = axis
     for c in range(n_pnear):
         p = pnear[c]
         vx = pts[p, 0] - sx
@@ -365,7 +357,7 @@ def _point_echo(
                 continue  # a concave corner echoes only into its opening
         elif not (fa or fb):
             continue  # a convex edge is hidden behind its own faces
-        if _blocked(sx, sy, pts[p, 0], pts[p, 1], seg, height, ka, kb):
+        if _blocked(sx, sy, pts, p, seg, height):
             continue
         best = dist
         best_f = int(pts[p, 4])
@@ -377,20 +369,22 @@ def sonar_scans(
     poses: np.ndarray,
     seg: np.ndarray,
     pts: np.ndarray,
-    angles: np.ndarray,
-    offsets: np.ndarray,
-    mount_radius: float,
-    half_cone: float,
-    height: float,
+    beam: tuple[np.ndarray, np.ndarray, float, float, float],
     out_range: np.ndarray,
     out_feature: np.ndarray,
 ) -> None:
-    """:func:`sonar_ring` at each row ``(x, y, heading)`` of ``poses``; outputs ``(n, n_sonars)``."""
+    """:func:`sonar_ring` at each row ``(x, y, heading)`` of ``poses``; outputs ``(n, n_sonars)``.
+
+    ``beam`` is the ring as :func:`sonar_ring` takes it, ``(angles, offsets, mount_radius,
+    half_cone, height)`` (:attr:`habsom.sim.sensors.SonarModel.beam`).
+    """
+    angles, offsets, mount_radius, half_cone, height = beam
     for i in range(poses.shape[0]):
+        x, y, heading = poses[i, 0], poses[i, 1], poses[i, 2]
         sonar_ring(
-            poses[i, 0],
-            poses[i, 1],
-            poses[i, 2],
+            x,
+            y,
+            heading,
             seg,
             pts,
             angles,
@@ -433,15 +427,7 @@ def clearance(x: float, y: float, seg: np.ndarray) -> float:
     """Distance (m) from the point ``(x, y)`` to the nearest segment of any height."""
     best = np.inf
     for k in range(seg.shape[0]):
-        ex = seg[k, 2] - seg[k, 0]
-        ey = seg[k, 3] - seg[k, 1]
-        L2 = ex * ex + ey * ey
-        u = 0.0
-        if L2 > 0.0:
-            u = ((x - seg[k, 0]) * ex + (y - seg[k, 1]) * ey) / L2
-            u = min(1.0, max(0.0, u))
-        qx = seg[k, 0] + u * ex - x
-        qy = seg[k, 1] + u * ey - y
+        qx, qy = _offset_to(x, y, seg, k)
         d = math.sqrt(qx * qx + qy * qy)
         if d < best:
             best = d
