@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+from tests.models.naive_range import RANGE_READOUTS, NaiveRange
+
 
 class NaiveGWR:
     def __init__(
@@ -57,6 +59,11 @@ class NaiveGWR:
         self.seen: list[list[float]] = []
         self.novelty = novelty
         self.refused = 0
+        self.ranged = novelty in RANGE_READOUTS
+        dim = len(initial[0])
+        self.range = NaiveRange(
+            dim, novelty, scale, scale_quantile, scale_window, scale_refresh, y0, alpha
+        )
 
     # -- helpers -------------------------------------------------------------------------
     @staticmethod
@@ -113,11 +120,13 @@ class NaiveGWR:
         dist = math.sqrt(d[s])
         hs = self.h[s]
         # 2. the novelty.
-        novelty = self.readout(dist, hs)
+        novelty = self.range.read(x, self.w[s], hs) if self.ranged else self.readout(dist, hs)
         if not learn:
             return novelty, s, dist, hs
         if self.s_auto:
             self.record(dist)
+            if self.ranged:
+                self.range.record(x, self.w[s])
         # 3. calibration of the "auto" settings on the first learning scans.
         if len(self.seen) < self.window:
             self.seen.append(x)

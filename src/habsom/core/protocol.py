@@ -49,9 +49,25 @@ __all__ = [
 #: ``"efficacy"``: the winner's habituation (the paper's readout);
 #: ``"mismatch"``: ``1 - exp(-|x - w_c| / scale)``, how badly the best unit matches;
 #: ``"combined"``: novel when unmatched *or* not yet habituated,
-#: ``1 - (1 - mismatch) * (1 - efficacy_novelty)`` with efficacy scaled to ``[0, 1]``.
-NoveltyReadout = Literal["efficacy", "mismatch", "combined"]
-NOVELTY_READOUTS: tuple[NoveltyReadout, ...] = ("efficacy", "mismatch", "combined")
+#: ``1 - (1 - mismatch) * (1 - efficacy_novelty)`` with efficacy scaled to ``[0, 1]``;
+#: the range-aware residual readouts (inputs are inverted ranges, 1 = near), from the
+#: scan's residual to its winner split per input into a nearer part ``max(x - w, 0)`` and a
+#: farther part ``max(w - x, 0)``, each scaled by a learned per-input scale:
+#: ``"nearer"``: something appeared (readings shortened); ``"farther"``: something went away
+#: (readings lengthened); ``"range"``: the larger of the two sides; ``"range-combined"``:
+#: ``"range"`` combined with the habituation as ``"combined"`` combines the mismatch.
+NoveltyReadout = Literal[
+    "efficacy", "mismatch", "combined", "nearer", "farther", "range", "range-combined"
+]
+NOVELTY_READOUTS: tuple[NoveltyReadout, ...] = (
+    "efficacy",
+    "mismatch",
+    "combined",
+    "nearer",
+    "farther",
+    "range",
+    "range-combined",
+)
 
 
 @dataclass(frozen=True)

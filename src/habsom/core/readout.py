@@ -27,6 +27,37 @@ The state of an automatic scale is the ring ``buf`` and the pair ``st = [scale, 
 (``count`` distances recorded so far; ``scale`` NaN while unknown). Everything here is a
 compiled function of plain numbers and arrays so that the models' kernels call the same code
 in ``step`` and in ``process``, which therefore agree bit for bit.
+
+The range-aware readouts
+------------------------
+The inputs are inverted, normalised ranges (1: an echo at the sensor, 0: far or none), so
+an obstacle that appears in front of a sensor raises its input and one that goes away
+lowers it. Per input ``k`` the residual of the scan to its winner ``r_k = x_k - w_ck``
+(read before any update) splits into a *nearer* part ``max(r_k, 0)`` and a *farther* part
+``max(-r_k, 0)``, each divided by the input's scale ``s_k``, and summed per side in the
+order ``k = 0, 1, ..., N-1``::
+
+    A_near = sum_k max(r_k, 0) / s_k / N        A_far = sum_k max(-r_k, 0) / s_k / N
+
+``"nearer"`` reads ``A = A_near``, ``"farther"`` ``A = A_far``, ``"range"``
+``A = max(A_near, A_far)`` (the side the change is on: noise on the inputs that did not
+change splits between the two sides, a change does not), each as ``m = A / (1 + A)`` (0 for
+a perfect match, 1/2 where the scaled parts average 1, never saturating to a tie), and
+``"range-combined"`` ``1 - (1 - m)(1 - e)`` with the habituation ``e`` of ``"combined"``.
+
+The per-input scale is learned without labels, like the mismatch's: with ``scale="auto"``
+every learning step records ``|r_k|`` of every input in a ring of the last
+``scale_window`` steps, and on the mismatch's schedule ``q_k`` is the nearest-rank
+``scale_quantile`` quantile of input ``k``'s column and ``s_k = max(q_k, mean_j q_j)``: an
+input that is noisier than the average counts in units of its own noise, a quieter one
+(a sonar that never echoes, whose residual is nearly nothing) in units of the average,
+so that its smallest change is not magnified without bound. A fixed ``scale`` is every
+input's scale. An automatic scale starts at 0; while a scale is not positive (nothing
+learned yet, or every residual recorded was zero), a non-zero part reads ``m = 1``.
+
+The state of the per-input scale is one flat array ``rs`` (:func:`residual_state_size`):
+``rs[0]`` the count of steps recorded, ``rs[1 : 1 + N]`` the scales, then the ring, one
+row of ``N`` residuals per step.
 """
 
 from __future__ import annotations
@@ -38,29 +69,54 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
+from habsom.core.inputs import INPUT_LIMIT
 from habsom.core.params import Interval, Options, Param, Table, check
 from habsom.core.protocol import NOVELTY_READOUTS, NoveltyReadout
 
 __all__ = [
     "COMBINED",
     "EFFICACY",
+    "FARTHER",
     "MISMATCH",
+    "NEARER",
+    "RANGE",
+    "RANGE_COMBINED",
     "READOUT_PARAMS",
     "ST_COUNT",
     "ST_SCALE",
     "ReadoutParams",
     "efficacy_novelty",
+    "initial_residual_state",
+    "is_range",
     "mismatch",
+    "range_many",
+    "range_novelty",
+    "range_sides",
     "readout",
     "readout_many",
     "record_distance",
+    "record_residuals",
+    "residual_state_from",
+    "residual_state_size",
 ]
 
 #: Readout codes, as the kernels see them.
 EFFICACY = 0
 MISMATCH = 1
 COMBINED = 2
-_CODES: dict[str, int] = {"efficacy": EFFICACY, "mismatch": MISMATCH, "combined": COMBINED}
+NEARER = 3
+FARTHER = 4
+RANGE = 5
+RANGE_COMBINED = 6
+_CODES: dict[str, int] = {
+    "efficacy": EFFICACY,
+    "mismatch": MISMATCH,
+    "combined": COMBINED,
+    "nearer": NEARER,
+    "farther": FARTHER,
+    "range": RANGE,
+    "range-combined": RANGE_COMBINED,
+}
 
 #: Indices into the automatic scale's state ``st``.
 ST_SCALE = 0
@@ -103,10 +159,12 @@ class ReadoutParams:
 
     Parameters
     ----------
-    novelty : {"efficacy", "mismatch", "combined"}, default="efficacy"
+    novelty : {"efficacy", "mismatch", "combined", "nearer", "farther", "range", \
+"range-combined"}, default="efficacy"
         The readout (module docstring).
     scale : float or "auto", default="auto"
-        Distance scale of the mismatch; ``"auto"`` learns it from the data.
+        Distance scale of the mismatch (and every input's scale of the range readouts);
+        ``"auto"`` learns it from the data.
     scale_quantile : float, default=0.5
         Quantile of recent winner distances that an automatic scale takes (0.5: the
         median, the most robust), in ``(0, 1]``.
@@ -138,11 +196,45 @@ class ReadoutParams:
         """Whether the scale is learned from the data."""
         return self.scale == "auto"
 
+    @property
+    def ranged(self) -> bool:
+        """Whether the readout is a range-aware one (it keeps a per-input scale)."""
+        return self.code >= NEARER
+
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
         """``(buf, st)`` of a model that has learned nothing (an empty ring when fixed)."""
         if self.auto:
             return np.zeros(int(self.scale_window)), np.array([np.nan, 0.0])
         return np.zeros(0), np.array([float(self.scale), 0.0])
+
+
+def residual_state_size(params: ReadoutParams, dim: int) -> int:
+    """Length of the per-input scale's state ``rs`` (module docstring): 0 unless the readout
+    is a range readout; the count and ``dim`` scales, and with ``scale="auto"`` the ring of
+    ``scale_window`` rows of ``dim``."""
+    if not params.ranged:
+        return 0
+    return 1 + dim + (int(params.scale_window) * dim if params.auto else 0)
+
+
+def initial_residual_state(params: ReadoutParams, dim: int) -> np.ndarray:
+    """``rs`` of a model that has learned nothing: scales 0 (none learned), or the fixed one."""
+    rs = np.zeros(residual_state_size(params, dim))
+    if rs.size and not params.auto:
+        rs[1 : 1 + dim] = float(params.scale)
+    return rs
+
+
+def residual_state_from(count: int, scale: np.ndarray, ring: np.ndarray) -> np.ndarray:
+    """``rs`` from a state file's count, scales ``(dim,)`` and ring ``(window, dim)`` (float64,
+    shapes checked by the caller), or a ``ValueError`` naming the problem: residuals and
+    scales finite and non-negative, the scales 0 before anything was recorded."""
+    for name, a in (("residual_ring", ring), ("residual_scale", scale)):
+        if not ((a >= 0) & (a <= INPUT_LIMIT)).all():
+            raise ValueError(f"{name} must hold numbers in [0, {INPUT_LIMIT:g}]")
+    if count == 0 and scale.any():
+        raise ValueError("residual_scale must be 0 before any residual is recorded")
+    return np.concatenate([[float(count)], scale, ring.reshape(-1)])
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
@@ -216,3 +308,108 @@ def record_distance(
         k = math.ceil(quantile * m) - 1
         k = min(max(k, 0), m - 1)
         st[ST_SCALE] = np.partition(buf[:m], k)[k]
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def is_range(code: int) -> bool:
+    """Whether readout ``code`` is a range-aware one."""
+    return code >= NEARER
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def range_sides(
+    X: np.ndarray, t: int, wt: np.ndarray, c: int, scale: np.ndarray, n_in: int
+) -> tuple[float, float]:
+    """``(sum_k max(r_k, 0) / s_k, sum_k max(-r_k, 0) / s_k)`` with ``r_k = X[t, k] - wt[k, c]``,
+    in the order ``k = 0, 1, ...``; a non-zero part over a scale that is not positive (none
+    learned yet) makes its side infinite."""
+    near = 0.0
+    far = 0.0
+    for k in range(n_in):
+        r = X[t, k] - wt[k, c]
+        s = scale[k]
+        if r > 0.0:
+            near += r / s if s > 0.0 else math.inf
+        elif r < 0.0:
+            far += -r / s if s > 0.0 else math.inf
+    return near, far
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def range_novelty(
+    code: int, near: float, far: float, n_in: int, y: float, y0: float, floor: float
+) -> float:
+    """The novelty of range readout ``code`` from the sums of :func:`range_sides`."""
+    if code == NEARER:
+        a = near / n_in
+    elif code == FARTHER:
+        a = far / n_in
+    else:
+        a = max(near, far) / n_in
+    m = 1.0 if a == math.inf else a / (1.0 + a)
+    if code == RANGE_COMBINED:
+        return 1.0 - (1.0 - m) * (1.0 - efficacy_novelty(y, y0, floor))
+    return m
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def range_many(
+    code: int,
+    X: np.ndarray,
+    wt: np.ndarray,
+    winners: np.ndarray,
+    y: np.ndarray,
+    y0: float,
+    floor: float,
+    scale: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """:func:`range_novelty` of every row of ``X`` against its winner (a non-learning batch:
+    one set of scales for all; ``y``: each row's winner's efficacy)."""
+    n_in = X.shape[1]
+    for t in range(X.shape[0]):
+        near, far = range_sides(X, t, wt, winners[t], scale, n_in)
+        out[t] = range_novelty(code, near, far, n_in, y[t], y0, floor)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _refresh_scales(rs: np.ndarray, n_in: int, m: int, quantile: float) -> None:
+    """Every input's scale from the first ``m`` rows of the ring (module docstring)."""
+    k = math.ceil(quantile * m) - 1
+    k = min(max(k, 0), m - 1)
+    col = np.empty(m)
+    ring = rs[1 + n_in :]
+    total = 0.0
+    for i in range(n_in):
+        for j in range(m):
+            col[j] = ring[j * n_in + i]
+        q = np.partition(col, k)[k]
+        rs[1 + i] = q
+        total += q
+    mean = total / n_in
+    for i in range(n_in):
+        rs[1 + i] = max(rs[1 + i], mean)
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def record_residuals(
+    rs: np.ndarray,
+    X: np.ndarray,
+    t: int,
+    wt: np.ndarray,
+    c: int,
+    n_in: int,
+    quantile: float,
+    refresh: int,
+) -> None:
+    """Record one learning step's ``|X[t, k] - wt[k, c]|`` in the ring of ``rs``; recompute the
+    scales after each of the first ``refresh`` steps and then every ``refresh``-th."""
+    window = (rs.shape[0] - 1 - n_in) // n_in
+    n = int(rs[0])
+    base = 1 + n_in + _mod(n, window) * n_in
+    for k in range(n_in):
+        rs[base + k] = abs(X[t, k] - wt[k, c])
+    n += 1
+    rs[0] = n
+    if n <= refresh or _mod(n, refresh) == 0:
+        _refresh_scales(rs, n_in, min(n, window), quantile)

@@ -34,7 +34,10 @@ Storage, capacity ``M`` (``max_nodes``) fixed at construction, nothing reallocat
 ``buf``, ``prev``
     the a_T calibration's scan-to-scan distances and its last scan;
 ``st``, ``ring``
-    the readout's scale and its ring of recent winner distances (:mod:`habsom.core.readout`).
+    the readout's scale and its ring of recent winner distances (:mod:`habsom.core.readout`);
+``rs``
+    a range-aware readout's per-input scale (:func:`habsom.core.readout.residual_state_size`;
+    empty for the other readouts), after everything else (:func:`residual_state`).
 """
 
 from __future__ import annotations
@@ -44,7 +47,15 @@ from numba import njit
 
 from habsom.core._nearest import squared_distances
 from habsom.core.habituation import habituate
-from habsom.core.readout import ST_SCALE, readout, record_distance
+from habsom.core.readout import (
+    ST_SCALE,
+    is_range,
+    range_novelty,
+    range_sides,
+    readout,
+    record_distance,
+    record_residuals,
+)
 
 # Indices into the parameter vector ``p``.
 P_AT = 0  # insertion (activity) threshold; 0 (never insert) until "auto" is calibrated
@@ -90,10 +101,13 @@ N_HEADER = 5
 N_ST = 2  # length of ``st``
 
 
-def new_state(dim: int, M: int, nbuf: int, nring: int) -> tuple[np.ndarray, np.ndarray]:
+def new_state(
+    dim: int, M: int, nbuf: int, nring: int, residual: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
     """Fresh, zeroed ``(fbuf, ibuf)`` for ``M`` nodes of ``dim`` inputs, a calibration buffer of
-    ``nbuf`` distances and a ring of ``nring`` (see :func:`views`)."""
-    fbuf = np.zeros(dim * M + N_PARAMS + N_ST + M + nbuf + dim + nring + 3 * M + 4 + dim)
+    ``nbuf`` distances, a ring of ``nring`` and a per-input scale's state of ``residual``
+    floats (see :func:`views`)."""
+    fbuf = np.zeros(dim * M + N_PARAMS + N_ST + M + nbuf + dim + nring + 3 * M + 4 + dim + residual)
     ibuf = np.zeros(N_HEADER + N_COUNTERS + M + M + 3 + M * M, dtype=np.int64)
     ibuf[H_DIM], ibuf[H_M], ibuf[H_NBUF], ibuf[H_NRING] = dim, M, nbuf, nring
     return fbuf, ibuf
@@ -131,6 +145,13 @@ def views(
     cnt, deg, iwork = ibuf[N_HEADER:e_cnt], ibuf[e_cnt:e_deg], ibuf[e_deg:e_iwork]
     age = ibuf[e_iwork : e_iwork + M * M].reshape((M, M))
     return (wt, h, alive, age, deg, cnt, p, buf, prev, st, ring), work, iwork, x
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def residual_state(fbuf: np.ndarray, ibuf: np.ndarray) -> np.ndarray:
+    """``rs``, the per-input scale's state: what ``fbuf`` holds after :func:`views`' arrays."""
+    dim, M, nbuf, nring = ibuf[H_DIM], ibuf[H_M], ibuf[H_NBUF], ibuf[H_NRING]
+    return fbuf[dim * M + N_PARAMS + N_ST + M + nbuf + dim + nring + 3 * M + 4 + dim :]
 
 
 #: Returned by :func:`step` when the input holds a NaN or an infinity (nothing is changed).
@@ -334,19 +355,51 @@ def _learn(
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
-def _novelty(p: np.ndarray, st: np.ndarray, distance: float, hs: float) -> float:
-    return readout(int(p[P_READOUT]), distance, hs, p[P_H0], p[P_FLOOR], st[ST_SCALE])
+def _novelty(
+    p: np.ndarray,
+    st: np.ndarray,
+    rs: np.ndarray,
+    X: np.ndarray,
+    i: int,
+    wt: np.ndarray,
+    s: int,
+    distance: float,
+    hs: float,
+) -> float:
+    """Row ``i``'s novelty against its best node ``s`` (before any update)."""
+    code = int(p[P_READOUT])
+    if is_range(code):
+        n_in = wt.shape[0]
+        near, far = range_sides(X, i, wt, s, rs[1 : 1 + n_in], n_in)
+        out: float = range_novelty(code, near, far, n_in, hs, p[P_H0], p[P_FLOOR])
+        return out
+    return readout(code, distance, hs, p[P_H0], p[P_FLOOR], st[ST_SCALE])
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
-def _record(p: np.ndarray, st: np.ndarray, ring: np.ndarray, distance: float) -> None:
+def _record(
+    p: np.ndarray,
+    st: np.ndarray,
+    ring: np.ndarray,
+    rs: np.ndarray,
+    X: np.ndarray,
+    i: int,
+    wt: np.ndarray,
+    s: int,
+    distance: float,
+) -> None:
+    """A learning step's winner distance and, for a range readout, its residuals recorded."""
     if p[P_SCALE_AUTO] != 0.0:
-        record_distance(ring, st, distance, p[P_SCALE_QUANTILE], int(p[P_SCALE_REFRESH]))
+        q, refresh = p[P_SCALE_QUANTILE], int(p[P_SCALE_REFRESH])
+        record_distance(ring, st, distance, q, refresh)
+        if is_range(int(p[P_READOUT])):
+            record_residuals(rs, X, i, wt, s, wt.shape[0], q, refresh)
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _present(
     state: State,
+    rs: np.ndarray,
     X: np.ndarray,
     learn: bool,
     forget: bool,
@@ -370,12 +423,12 @@ def _present(
         s = stw[0]
         dist = np.sqrt(d[s])
         hs = h[s]
-        novelty[i] = _novelty(p, st, dist, hs)
+        novelty[i] = _novelty(p, st, rs, X, i, wt, s, dist, hs)
         winners[i] = s
         distance[i] = dist
         efficacy[i] = hs
         if learn:
-            _record(p, st, ring, dist)
+            _record(p, st, ring, rs, X, i, wt, s, dist)
             t = stw[1]
             _learn(
                 wt, h, alive, age, deg, cnt, p, buf, prev, x, s, t, dist, forget, nb, ones, scratch
@@ -409,7 +462,8 @@ def process(
     allocated.
     """
     state, work, iwork, _ = views(fbuf, ibuf, alive)
-    _present(state, X, learn, forget, work, iwork, novelty, winners, distance, efficacy)
+    rs = residual_state(fbuf, ibuf)
+    _present(state, rs, X, learn, forget, work, iwork, novelty, winners, distance, efficacy)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -434,7 +488,8 @@ def step(
     o = 3 * M + 1
     X = x.reshape((1, x.shape[0]))
     out = work[o : o + 1], iwork[M + 2 :], work[o + 1 : o + 2], work[o + 2 : o + 3]
-    _present(state, X, learn, forget, work, iwork, out[0], out[1], out[2], out[3])
+    rs = residual_state(fbuf, ibuf)
+    _present(state, rs, X, learn, forget, work, iwork, out[0], out[1], out[2], out[3])
     if learn:
         ibuf[H_LEARNED] += 1
     return float(work[o])

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from habsom.core.memory import check_memory
 from habsom.core.params import Interval, Param, value_of
-from habsom.core.readout import ST_COUNT, ST_SCALE
+from habsom.core.readout import ST_COUNT, ST_SCALE, residual_state_from, residual_state_size
 from habsom.errors import ParameterError
 from habsom.models.gwr import _kernels as K
 from habsom.models.gwr.params import GWRParams
@@ -31,7 +31,14 @@ _MANY = 1 << 62
 _DIM = Param("dim", "input length", (Interval(int, 1, 1 << 20),))
 _COUNTS = {
     k: Param(k, "a count", (Interval(int, 0, _MANY),))
-    for k in ("n_learned", "insertions", "removals", "insertions_refused", "scale_count")
+    for k in (
+        "n_learned",
+        "insertions",
+        "removals",
+        "insertions_refused",
+        "scale_count",
+        "residual_count",
+    )
 }
 _A_T = Param("activity_threshold_value", "a calibrated a_T", (Interval(float, 0, 1, "right"),))
 _SCALE = Param("scale", "a learned distance scale", (Interval(float, 0),))
@@ -46,6 +53,7 @@ def state_bytes(dim: int, params: GWRParams) -> int:
     nbuf = max(params.calibration_window - 1, 1)
     nring = params.scale_window if params.readout.auto else 0
     floats = dim * M + K.N_PARAMS + K.N_ST + M + nbuf + dim + nring + 3 * M + 4 + dim
+    floats += residual_state_size(params.readout, dim)
     ints = K.N_HEADER + K.N_COUNTERS + 2 * M + 3 + M * M
     return 8 * (floats + ints + nring) + M
 
@@ -142,6 +150,7 @@ def decode(
             scale = _get(meta, _SCALE)
     elif "scale_ring" in arrays:
         raise ValueError("state: a scale_ring for a fixed scale")
+    rs = _residual(meta, arrays, params, dim)
 
     obj = cls.__new__(cls)
     obj._allocate(dim, params)
@@ -166,8 +175,33 @@ def decode(
             obj._st[ST_SCALE] = scale
         obj._st[ST_COUNT] = seen_d
         obj._ring[:] = ring
+    if rs is not None:
+        obj._rs[:] = rs
     obj.n_learned = n_learned
     return obj
+
+
+def _residual(
+    meta: dict[str, Any], arrays: dict[str, NDArray[Any]], params: GWRParams, dim: int
+) -> NDArray[np.float64] | None:
+    """A range readout's per-input scale state from the state file (``None``: the readout has
+    none, or a fixed one, which the parameters give)."""
+    r = params.readout
+    names = ("residual_scale", "residual_ring")
+    if not (r.auto and r.ranged):
+        if any(k in arrays for k in names):
+            raise ValueError("state: residual arrays for a readout that keeps none")
+        return None
+    want = {"residual_scale": (dim,), "residual_ring": (r.scale_window, dim)}
+    for key, shape in want.items():
+        a = np.asarray(arrays.get(key))
+        if a.dtype != np.float64 or a.shape != shape:
+            raise ValueError(f"state: {key} must be float64 of shape {shape}")
+    count: int = _get(meta, _COUNTS["residual_count"])
+    try:
+        return residual_state_from(count, arrays["residual_scale"], arrays["residual_ring"])
+    except ValueError as exc:
+        raise ValueError(f"state: {exc}") from None
 
 
 def _alive(ids: NDArray[np.int64], k: NDArray[np.int64]) -> bool:

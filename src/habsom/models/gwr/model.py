@@ -16,7 +16,13 @@ from habsom.core.inputs import INPUT_LIMIT, as_float, bad_values_message
 from habsom.core.params import Table
 from habsom.core.picture import GRAPH_VIEW, MapLayout, draw_graph, graph_frame, graph_layout
 from habsom.core.protocol import Trace
-from habsom.core.readout import ST_COUNT, ST_SCALE
+from habsom.core.readout import (
+    ST_COUNT,
+    ST_SCALE,
+    ReadoutParams,
+    initial_residual_state,
+    residual_state_size,
+)
 from habsom.core.seeds import generator
 from habsom.errors import InputError, ParameterError
 from habsom.models.gwr import _kernels as K
@@ -41,6 +47,7 @@ _VIEWS = (
     "_ring",
     "_work",
     "_iwork",
+    "_rs",
 )
 
 
@@ -127,10 +134,15 @@ class GrowingNoveltyFilter(BatchModel):
         ring, st = params.readout.initial_state()
         # The state: two flat arrays and ``alive``, of which the network's arrays are views.
         self._fbuf, self._ibuf = K.new_state(
-            dim, M, max(params.calibration_window - 1, 1), ring.size
+            dim,
+            M,
+            max(params.calibration_window - 1, 1),
+            ring.size,
+            residual_state_size(params.readout, dim),
         )
         self._alive = np.zeros(M, dtype=np.bool_)
         self._views()
+        self._rs[:] = initial_residual_state(params.readout, dim)
         self._p[:] = params.vector()
         self._st[:] = st
         self._h[:] = params.y0
@@ -158,6 +170,7 @@ class GrowingNoveltyFilter(BatchModel):
             self._st,
             self._ring,
         ) = state
+        self._rs = K.residual_state(self._fbuf, self._ibuf)
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -208,6 +221,7 @@ class GrowingNoveltyFilter(BatchModel):
         elif not (old_r.auto and new_r.scale_window == old_r.scale_window):
             arrays["scale_ring"] = np.zeros(new_r.scale_window)
             meta["scale_count"] = 0
+        _residual_for(new_r, old_r, self.dim, meta, arrays)
         return GrowingNoveltyFilter.from_state(meta, arrays)
 
     # ------------------------------------------------------------------ state
@@ -270,6 +284,14 @@ class GrowingNoveltyFilter(BatchModel):
         learning step of an automatic scale)."""
         s = float(self._st[ST_SCALE])
         return None if s != s else s
+
+    @property
+    def residual_scale(self) -> NDArray[np.float64] | None:
+        """A range readout's per-input scale now (a copy; 0 until the first learning step of
+        an automatic scale); ``None`` for the other readouts."""
+        if not self._rs.size:
+            return None
+        return self._rs[1 : 1 + self.dim].copy()
 
     @property
     def calibrated(self) -> bool:
@@ -377,8 +399,9 @@ class GrowingNoveltyFilter(BatchModel):
     # ------------------------------------------------------------------ persistence
     def state_arrays(self) -> dict[str, NDArray[Any]]:
         """The state's arrays: live nodes' ids, weights and counters, the edge list, the
-        a_T calibration buffer and, for an automatic scale, the ring of recent winner
-        distances ``scale_ring`` (copies)."""
+        a_T calibration buffer, for an automatic scale the ring of recent winner distances
+        ``scale_ring`` and, for a range readout's automatic scale, its per-input scales
+        ``residual_scale`` and ring ``residual_ring`` ``(scale_window, dim)`` (copies)."""
         out = {
             "node_ids": self.node_ids,
             "weights": self.weights,
@@ -386,8 +409,12 @@ class GrowingNoveltyFilter(BatchModel):
             "edges": self.edges,
             "calibration": np.concatenate([self._buf, self._prev]),
         }
-        if self._params.readout.auto:
+        r = self._params.readout
+        if r.auto:
             out["scale_ring"] = self._ring.copy()
+        if r.auto and r.ranged:
+            out["residual_scale"] = self._rs[1 : 1 + self.dim].copy()
+            out["residual_ring"] = self._rs[1 + self.dim :].reshape(-1, self.dim).copy()
         return out
 
     def state_meta(self) -> dict[str, Any]:
@@ -404,6 +431,7 @@ class GrowingNoveltyFilter(BatchModel):
             "activity_threshold_value": float(self._p[K.P_AT]),
             "scale": self.scale,
             "scale_count": int(self._st[ST_COUNT]),
+            **({"residual_count": int(self._rs[0])} if self._rs.size else {}),
         }
 
     @classmethod
@@ -445,6 +473,8 @@ class GrowingNoveltyFilter(BatchModel):
              "novelty": "combined", "scale_window": 16, "scale_refresh": 4},
             {"max_nodes": 6, "activity_threshold": 1.0, "firing_threshold": 1.5,
              "novelty": "mismatch", "scale": 0.5, "max_age": 3},
+            {"max_nodes": 10, "novelty": "range", "scale_window": 16, "scale_refresh": 4},
+            {"max_nodes": 6, "novelty": "farther", "scale": 0.25},
         ]  # fmt: skip
 
     def map_layout(self, winners: NDArray[np.int64] | None = None) -> MapLayout:
@@ -472,3 +502,24 @@ class GrowingNoveltyFilter(BatchModel):
             f"GrowingNoveltyFilter(dim={self.dim}, n_nodes={self.n_nodes}, "
             f"max_nodes={p.max_nodes}, novelty={p.novelty!r}, n_learned={self.n_learned})"
         )
+
+
+def _residual_for(
+    new: ReadoutParams,
+    old: ReadoutParams,
+    dim: int,
+    meta: dict[str, Any],
+    arrays: dict[str, NDArray[Any]],
+) -> None:
+    """A state's per-input scale for the readout ``new`` (``old``: the readout it was learned
+    with): kept while both are range readouts with the same automatic scale, else fresh, and
+    none for the other readouts."""
+    keep = new.auto and old.auto and new.ranged and old.ranged
+    if not (new.auto and new.ranged):
+        arrays.pop("residual_scale", None)
+        arrays.pop("residual_ring", None)
+        meta.pop("residual_count", None)
+    elif not (keep and new.scale_window == old.scale_window):
+        arrays["residual_scale"] = np.zeros(dim)
+        arrays["residual_ring"] = np.zeros((new.scale_window, dim))
+        meta["residual_count"] = 0

@@ -20,9 +20,11 @@ Parameters travel as one float64 array ``p`` (see the ``P_*`` indices); each fil
 holds preallocated work arrays: ``work`` (floats: the distances ``d``, the neighbours'
 stimuli, habituation scratch), ``iwork`` (integers: the last winner, the neighbour list) and
 ``aux`` (the readout's state: scale, count, the last winner's distance and efficacy, then the
-ring of recent distances of an automatic scale). All of them, weights and efficacies
-included, are views of two flat arrays, one of floats and one of integers (:func:`views`),
-so that a call from Python unboxes two objects instead of seven.
+ring of recent distances of an automatic scale) and, last, ``rs``, the per-input scale of a
+range-aware readout (:func:`habsom.core.readout.residual_state_size`; empty for the others).
+All of them, weights and efficacies included, are views of two flat arrays, one of floats
+and one of integers (:func:`views`, :func:`residual_state`), so that a call from Python
+unboxes two objects instead of eight.
 
 The learning kernels, the one place where eqs. 1-3 are computed while learning, are
 :mod:`habsom.models.som._kernels_learn`'s; habituation is
@@ -79,10 +81,13 @@ H_LEARNED = 4  # learning steps taken (counted here by the step kernel)
 N_HEADER = 5
 
 
-def new_state(dim: int, units: int, cols: int, window: int) -> tuple[np.ndarray, np.ndarray]:
+def new_state(
+    dim: int, units: int, cols: int, window: int, residual: int = 0
+) -> tuple[np.ndarray, np.ndarray]:
     """Fresh ``(fbuf, ibuf)`` for a map of ``units`` units in ``cols`` columns, inputs of length
-    ``dim`` and a ring of ``window``: zero weights and efficacies, no winner, no scale."""
-    fbuf = np.zeros(dim * units + N_PARAMS + A_RING + window + 4 * units + 1 + dim)
+    ``dim``, a ring of ``window`` and a per-input scale's state of ``residual`` floats: zero
+    weights and efficacies, no winner, no scale."""
+    fbuf = np.zeros(dim * units + N_PARAMS + A_RING + window + 4 * units + 1 + dim + residual)
     ibuf = np.full(N_HEADER + units + 1, -1, dtype=np.int64)
     ibuf[H_DIM], ibuf[H_UNITS], ibuf[H_COLS], ibuf[H_WINDOW] = dim, units, cols, window
     ibuf[H_LEARNED] = 0
@@ -115,6 +120,13 @@ def views(
     o += 3 * units + 1
     x = fbuf[o : o + dim]
     return wt, y, p, work, ibuf[N_HEADER:], aux, x
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def residual_state(fbuf: np.ndarray, ibuf: np.ndarray) -> np.ndarray:
+    """``rs``, the per-input scale's state: what ``fbuf`` holds after :func:`views`' arrays."""
+    units = ibuf[H_UNITS]
+    return fbuf[(ibuf[H_DIM] + 4) * units + N_PARAMS + A_RING + ibuf[H_WINDOW] + 1 + ibuf[H_DIM] :]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

@@ -25,7 +25,9 @@ winners, weights and efficacies bit for bit, exact ties included); only the sche
 * The hot loop takes no array views and calls only inlined helpers. The readouts are
   computed after it, from the distances and efficacies it recorded; an automatic scale that
   the readout reads is kept step by step inside it, one that it does not read (the
-  efficacy readout) is brought up to date once, after it (:func:`_record_batch`).
+  efficacy readout) is brought up to date once, after it (:func:`_record_batch`). The
+  range-aware readouts need the winner's weights before its update, so they are read, and
+  their per-input scale kept, inside the loop (:func:`_range_step`).
 
 The habituation arithmetic is :mod:`habsom.core.habituation`'s: the stimulated units go through
 its :func:`~habsom.core.habituation.habituate` and the recovery through its
@@ -48,7 +50,17 @@ from numba.extending import intrinsic
 
 from habsom.core._nearest import nearest, squared_distances
 from habsom.core.habituation import habituate, stanley_step
-from habsom.core.readout import EFFICACY, ST_COUNT, ST_SCALE, readout, record_distance
+from habsom.core.readout import (
+    EFFICACY,
+    ST_COUNT,
+    ST_SCALE,
+    is_range,
+    range_novelty,
+    range_sides,
+    readout,
+    record_distance,
+    record_residuals,
+)
 from habsom.models.som import _kernels as K
 
 __all__ = ["MAX_DIM", "Kernels", "generic", "kernels"]
@@ -274,6 +286,27 @@ def _keep_last(
 
 
 @njit(inline="always", nogil=True, error_model="numpy")
+def _range_step(
+    p: np.ndarray,
+    rs: np.ndarray,
+    X: np.ndarray,
+    t: int,
+    wt: np.ndarray,
+    c: int,
+    yc: float,
+    learn: bool,
+    n_in: int,
+) -> float:
+    """A range readout's novelty of row ``t`` against its winner ``c`` (before any update);
+    with ``learn`` and an automatic scale, the row's residuals are then recorded."""
+    near, far = range_sides(X, t, wt, c, rs[1 : 1 + n_in], n_in)
+    out: float = range_novelty(int(p[_P_READOUT]), near, far, n_in, yc, p[_P_Y0], p[_P_FLOOR])
+    if learn and p[_P_AUTO] != 0.0:
+        record_residuals(rs, X, t, wt, c, n_in, p[_P_QUANTILE], int(p[_P_REFRESH]))
+    return out
+
+
+@njit(inline="always", nogil=True, error_model="numpy")
 def _read_out(
     p: np.ndarray,
     aux: np.ndarray,
@@ -285,13 +318,16 @@ def _read_out(
     """The readouts of a learnt batch, after its loop (the same numbers; the loop stays free of
     calls): ``delta`` (squared distances) to distances, an automatic scale that the loop did
     not keep (not ``eager``) brought up to date, then each row's novelty; with ``eager``,
-    ``novelty`` holds the scale each step read."""
+    ``novelty`` holds the scale each step read (a range readout's, already its novelty, is
+    left as it is)."""
     T = delta.shape[0]
     for t in range(T):
         delta[t] = math.sqrt(delta[t])
     if p[_P_AUTO] != 0.0 and not eager:
         _record_batch(aux[_A_RING:], aux, delta, p[_P_QUANTILE], int(p[_P_REFRESH]))
     code = int(p[_P_READOUT])
+    if is_range(code):
+        return
     y0 = p[_P_Y0]
     floor = p[_P_FLOOR]
     scale = aux[_A_SCALE]
@@ -327,6 +363,8 @@ def _make_process(D: int, name: str) -> Callable[..., None]:
         if T == 0:
             return
         wt, y, p, work, iwork, aux, _ = K.views(fbuf, ibuf)
+        rs = K.residual_state(fbuf, ibuf)
+        n_in = wt.shape[0] if D == 0 else D
         cols = ibuf[_H_COLS]
         units = wt.shape[1]
         # The distances in an array of its own, which the compiler knows to be distinct from
@@ -343,7 +381,9 @@ def _make_process(D: int, name: str) -> Callable[..., None]:
         y0 = p[_P_Y0]
         # An automatic scale that the readout reads is updated step by step; one that it does
         # not read (the efficacy readout) is brought up to date once, after the loop.
-        eager = p[_P_AUTO] != 0.0 and int(p[_P_READOUT]) != EFFICACY
+        code = int(p[_P_READOUT])
+        eager = p[_P_AUTO] != 0.0 and code != EFFICACY and not is_range(code)
+        ranged = is_range(code)
         c = 0
         n = 0
         for t in range(T):
@@ -361,6 +401,8 @@ def _make_process(D: int, name: str) -> Callable[..., None]:
             if eager:  # the scale this step reads, then this step's distance recorded
                 novelty[t] = aux[_A_SCALE]
                 record_distance(ring, aux, math.sqrt(d[c]), quantile, refresh)
+            if ranged:  # read against the winner's weights before their update
+                novelty[t] = _range_step(p, rs, X, t, wt, c, y[c], True, n_in)
             n = _learn(wt, y, X, t, c, cols, p, False, d, nb, snb, scratch, D)
         if forget:  # the last step's recovery
             for j in range(units):
@@ -394,7 +436,12 @@ def _make_step(D: int, name: str) -> Callable[..., float]:
         c = _distances(wt, y, X, 0, d, False, 0.0, 0.0, 0.0, D)
         dc = math.sqrt(d[c])
         yc = y[c]
-        novelty: float = readout(int(p[_P_READOUT]), dc, yc, p[_P_Y0], p[_P_FLOOR], aux[_A_SCALE])
+        code = int(p[_P_READOUT])
+        if is_range(code):
+            rs = K.residual_state(fbuf, ibuf)
+            novelty: float = _range_step(p, rs, X, 0, wt, c, yc, learn, n_in)
+        else:
+            novelty = readout(code, dc, yc, p[_P_Y0], p[_P_FLOOR], aux[_A_SCALE])
         if learn:
             if p[_P_AUTO] != 0.0:
                 record_distance(aux[_A_RING:], aux, dc, p[_P_QUANTILE], int(p[_P_REFRESH]))

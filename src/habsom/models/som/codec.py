@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from habsom.core.inputs import INPUT_LIMIT
 from habsom.core.memory import check_memory
 from habsom.core.params import Interval, Param, value_of
+from habsom.core.readout import residual_state_from, residual_state_size
 from habsom.models.som import _kernels as K
 from habsom.models.som.params import FilterParams
 
@@ -33,6 +34,9 @@ _META = {
     "dim": Param("dim", "input length", _SIZE),
     "n_learned": Param("n_learned", "learning steps taken", _COUNT),
     "scale_count": Param("scale_count", "distances an automatic scale recorded", _COUNT),
+    "residual_count": Param(
+        "residual_count", "residuals a range readout's automatic scale recorded", _COUNT
+    ),
 }
 _SCALE = Param("scale", "a learned distance scale", (Interval(float, 0, INPUT_LIMIT),))
 
@@ -43,6 +47,7 @@ def state_bytes(dim: int, units: int, params: FilterParams, *, initial: bool = F
     weights and resting efficacies a new filter starts from."""
     window = params.scale_window if params.readout.auto else 0
     floats = dim * units + K.N_PARAMS + K.A_RING + window + 4 * units + 1 + dim
+    floats += residual_state_size(params.readout, dim)
     ints = K.N_HEADER + units + 1
     start = dim * units + units if initial else 0
     return 8 * (floats + ints + start)
@@ -76,6 +81,9 @@ def filter_from_state(meta: dict[str, Any], arrays: dict[str, NDArray[Any]]) -> 
     want: dict[str, tuple[int, ...]] = {"weights": (rows, cols, dim), "efficacy": (rows, cols)}
     if r.auto and not legacy:
         want["scale_ring"] = (int(r.scale_window),)
+    if r.auto and r.ranged:
+        want["residual_scale"] = (dim,)
+        want["residual_ring"] = (int(r.scale_window), dim)
     if set(arrays) != set(want):
         raise ValueError(f"expected arrays {sorted(want)}, found {sorted(arrays)}")
     for key, shape in want.items():
@@ -104,8 +112,16 @@ def filter_from_state(meta: dict[str, Any], arrays: dict[str, NDArray[Any]]) -> 
         head = np.zeros(K.A_RING)
         head[K.A_SCALE], head[K.A_COUNT] = float(s), float(seen)
         aux = np.concatenate([head, ring])
+    rs = _residual_state(meta, arrays) if r.auto and r.ranged else None
     from habsom.models.som.model import NoveltyFilter
 
     obj = NoveltyFilter.__new__(NoveltyFilter)
-    obj._init_state(arrays["weights"], arrays["efficacy"], params, n, aux)
+    obj._init_state(arrays["weights"], arrays["efficacy"], params, n, aux, rs)
     return obj
+
+
+def _residual_state(meta: dict[str, Any], arrays: dict[str, NDArray[Any]]) -> NDArray[np.float64]:
+    """A range readout's per-input scale state ``rs`` from its (shape-checked) arrays."""
+    return residual_state_from(
+        value_of(meta, _META["residual_count"]), arrays["residual_scale"], arrays["residual_ring"]
+    )

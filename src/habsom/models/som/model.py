@@ -16,7 +16,14 @@ from habsom.core.inputs import INPUT_LIMIT, as_array, bad_values_message
 from habsom.core.params import Table
 from habsom.core.picture import GRID_VIEW, MapLayout, grid_frame
 from habsom.core.protocol import NoveltyReadout, Trace
-from habsom.core.readout import EFFICACY, Scale, readout_many
+from habsom.core.readout import (
+    EFFICACY,
+    Scale,
+    initial_residual_state,
+    range_many,
+    readout_many,
+    residual_state_size,
+)
 from habsom.core.seeds import generator
 from habsom.errors import InputError, ParameterError
 from habsom.models.som import _kernels as K
@@ -79,11 +86,15 @@ class NoveltyFilter(BatchModel):
         ``"unit"``: ``S = 1`` for the winner and its neighbours (the paper's Figure 1 and the
         authors' later work). ``"distance"``: the paper's literal "the input is S(t) = d",
         read as ``S_j = d_j`` for each unit in ``N(c)``.
-    novelty : {"efficacy", "mismatch", "combined"}, default="efficacy"
+    novelty : {"efficacy", "mismatch", "combined", "nearer", "farther", "range", \
+"range-combined"}, default="efficacy"
         The readout: ``"efficacy"`` is ``y_c`` (the paper's); ``"mismatch"`` is
         ``1 - exp(-|v - w_c| / scale)``; ``"combined"`` is ``1 - (1 - m)(1 - e)``, novel when
-        unmatched *or* not yet habituated (``e``: the efficacy rescaled to ``[0, 1]``). Exact
-        definitions in :mod:`habsom.core.readout`.
+        unmatched *or* not yet habituated (``e``: the efficacy rescaled to ``[0, 1]``);
+        ``"nearer"``, ``"farther"``, ``"range"`` and ``"range-combined"`` read the residual
+        ``v - w_c`` of range inputs per input and per side (an obstacle that appears makes
+        readings nearer, one that goes away farther), scaled per input. Exact definitions in
+        :mod:`habsom.core.readout`.
     scale : float or "auto", default="auto"
         Distance scale of the mismatch; ``"auto"``: the ``scale_quantile`` quantile of the
         last ``scale_window`` winner distances seen while learning, recomputed every
@@ -185,7 +196,7 @@ class NoveltyFilter(BatchModel):
         check_capacity(int(dim), int(rows), int(cols), params, initial=True)
         rng = generator(seed)
         w = rng.random((int(rows), int(cols), int(dim)))
-        self._init_state(w, np.full((int(rows), int(cols)), params.y0), params, 0, None)
+        self._init_state(w, np.full((int(rows), int(cols)), params.y0), params, 0, None, None)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -202,7 +213,7 @@ class NoveltyFilter(BatchModel):
             )
         p = FilterParams(**params)
         obj = cls.__new__(cls)
-        obj._init_state(w, np.full(w.shape[:2], p.y0), p, 0, None)
+        obj._init_state(w, np.full(w.shape[:2], p.y0), p, 0, None, None)
         return obj
 
     def _init_state(
@@ -212,6 +223,7 @@ class NoveltyFilter(BatchModel):
         params: FilterParams,
         n: int,
         aux: NDArray[np.float64] | None,
+        rs: NDArray[np.float64] | None,
     ) -> None:
         rows, cols, dim = w.shape
         self.rows, self.cols, self.dim = int(rows), int(cols), int(dim)
@@ -222,9 +234,11 @@ class NoveltyFilter(BatchModel):
         # The state: two flat arrays, of which the filter's arrays are views; the weights
         # transposed, wt[i, j] = w_ji (see habsom.models.som._kernels).
         self._fbuf, self._ibuf = K.new_state(
-            self.dim, units, self.cols, r.scale_window if r.auto else 0
-        )
+            self.dim, units, self.cols, r.scale_window if r.auto else 0,
+            residual_state_size(r, self.dim),
+        )  # fmt: skip
         self._views()
+        self._rs[:] = initial_residual_state(r, self.dim) if rs is None else rs
         self._wt[:] = w.reshape(units, dim).T
         self._y[:] = y.reshape(units)
         self._p[:] = params.vector()
@@ -243,10 +257,11 @@ class NoveltyFilter(BatchModel):
         self._wt, self._y, self._p, self._work, self._iwork, self._aux, _ = K.views(
             self._fbuf, self._ibuf
         )
+        self._rs = K.residual_state(self._fbuf, self._ibuf)
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
-        for name in ("_lock", "_step", "_wt", "_y", "_p", "_work", "_iwork", "_aux"):
+        for name in ("_lock", "_step", "_wt", "_y", "_p", "_work", "_iwork", "_aux", "_rs"):
             del state[name]  # made again from the flat arrays and the kernels
         return state
 
@@ -259,12 +274,17 @@ class NoveltyFilter(BatchModel):
     def copy(self) -> NoveltyFilter:
         """An independent copy of the filter, state included."""
         with self._lock:
-            return self._copy(self._params, self._aux)
+            return self._copy(self._params, self._aux, self._rs)
 
-    def _copy(self, params: FilterParams, aux: NDArray[np.float64] | None) -> NoveltyFilter:
+    def _copy(
+        self,
+        params: FilterParams,
+        aux: NDArray[np.float64] | None,
+        rs: NDArray[np.float64] | None,
+    ) -> NoveltyFilter:
         obj = NoveltyFilter.__new__(NoveltyFilter)
         w = self._wt.T.copy().reshape(self.rows, self.cols, self.dim)
-        obj._init_state(w, self._y, params, self.n_learned, aux)
+        obj._init_state(w, self._y, params, self.n_learned, aux, rs)
         obj._iwork[0] = self._iwork[0]
         return obj
 
@@ -303,6 +323,14 @@ class NoveltyFilter(BatchModel):
         learning step of an automatic scale)."""
         s = float(self._aux[K.A_SCALE])
         return None if s != s else s
+
+    @property
+    def residual_scale(self) -> NDArray[np.float64] | None:
+        """A range readout's per-input scale now (a copy; 0 until the first learning step of
+        an automatic scale); ``None`` for the other readouts."""
+        if not self._rs.size:
+            return None
+        return self._rs[1 : 1 + self.dim].copy()
 
     def unit_position(self, index: int) -> tuple[int, int]:
         """``(row, col)`` of a row-major unit index."""
@@ -370,31 +398,38 @@ class NoveltyFilter(BatchModel):
                 )
             sqd = np.empty(n)
             code = self._code
-            distances = measure or code != EFFICACY
+            ranged = self._params.readout.ranged
+            distances = measure or (code != EFFICACY and not ranged)
             bad, filled = KS.winners(
                 self._wt, self._y, A, winners, sqd, eff, limit=INPUT_LIMIT, distances=distances
             )
             if bad >= 0:
                 raise InputError(bad_values_message(A, "batch"))
+            if ranged:
+                novelty = np.empty(n)
+                y0, floor = self._params.y0, self._p[K.P_FLOOR]
+                range_many(code, A, self._wt, winners, eff, y0, floor, self._rs[1:], novelty)
             if distances:
                 delta = sqd
                 if filled:
                     np.sqrt(sqd, out=delta)
                 else:
                     K.winner_distances(self._wt, A, winners, delta)
-                novelty = np.empty(n)
-                readout_many(
-                    code,
-                    delta,
-                    eff,
-                    self._params.y0,
-                    self._p[K.P_FLOOR],
-                    self._aux[K.A_SCALE],
-                    novelty,
-                )
+                if not ranged:
+                    novelty = np.empty(n)
+                    readout_many(
+                        code,
+                        delta,
+                        eff,
+                        self._params.y0,
+                        self._p[K.P_FLOOR],
+                        self._aux[K.A_SCALE],
+                        novelty,
+                    )
                 self._aux[K.A_DELTA] = delta[-1]
-            else:  # the novelty is the efficacy; only the last row's distance is kept
-                novelty = eff
+            else:  # only the last row's distance is kept (the novelty: efficacy or range)
+                if not ranged:
+                    novelty = eff
                 delta = np.broadcast_to(np.nan, (n,))
                 last = sqd[-1:]
                 K.winner_distances(self._wt, A[-1:], winners[-1:], last)
@@ -440,15 +475,21 @@ class NoveltyFilter(BatchModel):
 
     # ------------------------------------------------------------------ persistence
     def state_arrays(self) -> dict[str, NDArray[Any]]:
-        """The state's arrays: ``weights``, ``efficacy`` and, for an automatic scale, the
-        ring of recent winner distances ``scale_ring``."""
+        """The state's arrays: ``weights``, ``efficacy``, for an automatic scale the ring of
+        recent winner distances ``scale_ring`` and, for a range readout's automatic scale,
+        its per-input scales ``residual_scale`` ``(dim,)`` and ring ``residual_ring``
+        ``(scale_window, dim)``."""
         with self._lock:
             out: dict[str, NDArray[Any]] = {
                 "weights": self._wt.T.copy().reshape(self.rows, self.cols, self.dim),
                 "efficacy": self._y.reshape(self.rows, self.cols).copy(),
             }
-            if self._params.readout.auto:
+            r = self._params.readout
+            if r.auto:
                 out["scale_ring"] = self._aux[K.A_RING :].copy()
+            if r.auto and r.ranged:
+                out["residual_scale"] = self._rs[1 : 1 + self.dim].copy()
+                out["residual_ring"] = self._rs[1 + self.dim :].reshape(-1, self.dim).copy()
         return out
 
     def state_meta(self) -> dict[str, Any]:
@@ -462,6 +503,7 @@ class NoveltyFilter(BatchModel):
                 "params": self._params.to_dict(),
                 "scale": self.scale,
                 "scale_count": int(self._aux[K.A_COUNT]),
+                **({"residual_count": int(self._rs[0])} if self._rs.size else {}),
             }
 
     @classmethod
@@ -494,7 +536,8 @@ class NoveltyFilter(BatchModel):
         """A copy of this filter, state included, with some hyper-parameters changed.
 
         An automatic scale keeps what it has learned unless ``scale`` or ``scale_window``
-        change, which start it afresh.
+        change, which start it afresh; a range readout's per-input scale likewise, and it
+        starts afresh when the readout becomes a range readout.
         """
         unknown = set(changes) - {f.name for f in fields(FilterParams)}
         if unknown:
@@ -502,9 +545,10 @@ class NoveltyFilter(BatchModel):
         params = replace(self._params, **changes)
         old, new = self._params.readout, params.readout
         keep = new.auto and old.auto and new.scale_window == old.scale_window
+        keep_rs = keep and new.ranged and old.ranged
         with self._lock:
             params.check_efficacy(self._y, unit_stimulus=params.stimulus == "unit")
-            return self._copy(params, self._aux if keep else None)
+            return self._copy(params, self._aux if keep else None, self._rs if keep_rs else None)
 
     # ------------------------------------------------------------------ contract
     @classmethod
@@ -516,6 +560,9 @@ class NoveltyFilter(BatchModel):
              "scale_refresh": 4},
             {"rows": 3, "cols": 3, "stimulus": "distance", "novelty": "mismatch", "scale": 0.5,
              "eta_neighbour": 0.1, "radius": 2},
+            {"rows": 2, "cols": 3, "novelty": "range-combined", "scale_window": 16,
+             "scale_refresh": 4},
+            {"rows": 3, "cols": 2, "novelty": "nearer", "scale": 0.25, "radius": 0},
         ]  # fmt: skip
 
     @property
