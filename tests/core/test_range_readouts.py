@@ -61,9 +61,7 @@ def test_novelties_lie_in_the_unit_interval_and_range_is_the_larger_side(
     x, w, s = p
     near, far = _sides(x, w, s)
     n = x.size
-    got = {
-        code: range_novelty(code, near, far, n, y, 1.0, 1.0 - 1 / 1.05) for code in (3, 4, 5, 6)
-    }
+    got = {code: range_novelty(code, near, far, n, y, 1.0, 1.0 - 1 / 1.05) for code in (3, 4, 5, 6)}
     assert all(0.0 <= v <= 1.0 for v in got.values())
     assert got[5] == max(got[3], got[4])
     assert got[6] >= got[5] - 1e-15  # 1 - (1 - m)(1 - e) rounds
