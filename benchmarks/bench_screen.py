@@ -12,7 +12,12 @@ Markdown, one thread throughout (``habsom.models.som._kernels_score.winners`` wi
   (``BLOCK`` in ``habsom.models.som._kernels_screen``);
 * where a screened scan's time goes on that map: the pass that checks the values and converts
   them to single precision, the float32 product, and the decision, each timed alone over the
-  same blocks, beside the whole.
+  same blocks, beside the whole;
+* the range-aware readouts' speed beside the mismatch's (``--readouts`` prints this table
+  alone): scans/s of ``score`` (a frozen model, 8,192 scans a call) and of learning
+  ``process`` (4,096 scans a call) for a 10x10 SOM of 16 and 24 inputs and a GWR of 16 inputs
+  grown on 2,000 scans, each readout's per-round ratio to ``"mismatch"`` on the same model;
+  the target is :data:`READOUT_TARGET` (0.75) for every one.
 
 Each cell is the median of interleaved rounds; the machine's load average is printed beside.
 """
@@ -176,6 +181,62 @@ def stages(n: int, rounds: int) -> None:
     print(f"\n{_load()}")
 
 
+#: The slowest a range readout may be, as a fraction of the mismatch's scans/s.
+READOUT_TARGET = 0.75
+_READOUTS = ("mismatch", "nearer", "farther", "range", "range-combined")
+
+
+def _readout_cases(label: str, model: Any, rng: np.random.Generator) -> list[Any]:
+    """``score`` and learning ``process`` of ``model`` under every readout of :data:`_READOUTS`."""
+    X = rng.random((8192, model.dim))
+    L = rng.random((4096, model.dim))
+    cases = []
+    for nov in _READOUTS:
+        m = model.with_params(novelty=nov)
+        m.process(L)  # past the first scale window's refreshes
+        cases.append((f"{label}|score|{nov}", lambda m=m: m.score(X), len(X)))
+        cases.append((f"{label}|process|{nov}", lambda m=m: m.process(L), len(L)))
+    return cases
+
+
+def readouts(rounds: int) -> bool:
+    """The range readouts' scans/s over the mismatch's; whether every ratio meets the target."""
+    import warnings
+
+    from benchmarks._timing import paired_ratio, samples
+    from habsom import NoveltyFilter
+    from habsom.models.gwr import GrowingNoveltyFilter
+
+    rng = np.random.default_rng(0)
+    warnings.simplefilter("ignore")  # a full GWR says so, no more
+    gwr = GrowingNoveltyFilter(16, seed=0, max_nodes=200)
+    gwr.process(rng.random((2000, 16)))
+    models = {
+        "SOM 10x10, 16 inputs": NoveltyFilter(16, seed=0),
+        "SOM 10x10, 24 inputs": NoveltyFilter(24, seed=0),
+        f"GWR, 16 inputs, {gwr.n_nodes} nodes": gwr,
+    }
+    cases = [c for label, m in models.items() for c in _readout_cases(label, m, rng)]
+    s = samples(cases, rounds, clock="cpu")
+    print(f"\nrange readouts / mismatch, scans/s (median of {rounds} rounds, CPU time)\n")
+    print("| model | call | readout | scans/s | / mismatch (range) | target | met |")
+    print("|---|---|---|---:|---:|---:|---|")
+    ok = True
+    for name, _, _ in cases:
+        label, call, nov = name.split("|")
+        if nov == "mismatch":
+            continue
+        r, lo, hi = paired_ratio(s[name], s[f"{label}|{call}|mismatch"])
+        met = r >= READOUT_TARGET
+        ok &= met
+        print(
+            f"| {label} | {call} | {nov} | {statistics.median(s[name]):,.0f} | "
+            f"{r:.2f} ({lo:.2f}-{hi:.2f}) | {READOUT_TARGET} | {met} |"
+        )
+    print(f"\n{_load()}")
+    return ok
+
+
 def _load() -> str:
     return "load average " + " ".join(f"{v:.1f}" for v in os.getloadavg())
 
@@ -184,10 +245,14 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--scans", type=int, default=1_000_000, help="scans for the block sizes")
+    ap.add_argument("--readouts", action="store_true", help="only the range readouts' table")
     a = ap.parse_args()
+    if a.readouts:
+        sys.exit(0 if readouts(a.rounds) else 1)
     thresholds(a.rounds)
     blocks(a.scans, a.rounds)
     stages(a.scans, a.rounds)
+    readouts(a.rounds)
 
 
 if __name__ == "__main__":

@@ -8,11 +8,13 @@ uncompressed, holding ``meta.npy`` and one ``<name>.npy`` per array of the model
     "arrays": {<name>: {"dtype": ..., "shape": [...]}}, "habsom_version": ..., **state}``
     where ``state`` is the model's :meth:`~habsom.core.protocol.NoveltyModel.state_meta`
     (for the SOM: ``rows``, ``cols``, ``dim``, ``n_learned``, ``params``, ``scale``,
-    ``scale_count``).
+    ``scale_count`` and, for a range readout, ``residual_count``).
 ``<name>``
     each array of the model's :meth:`~habsom.core.protocol.NoveltyModel.state_arrays` (for the
-    SOM: ``weights`` ``(rows, cols, dim)``, ``efficacy`` ``(rows, cols)``, and with an
-    automatic scale ``scale_ring`` ``(scale_window,)``; all float64).
+    SOM: ``weights`` ``(rows, cols, dim)``, ``efficacy`` ``(rows, cols)``, with an
+    automatic scale ``scale_ring`` ``(scale_window,)``, and with a range readout's automatic
+    scale ``residual_scale`` ``(dim,)`` and ``residual_ring`` ``(scale_window, dim)``; all
+    float64). A file written before the range readouts holds none of them and loads as it did.
 
 Each model is its own codec: this module writes what ``state_arrays``/``state_meta`` give and
 hands what it read to the class that the registry names (``from_state``), so a new model

@@ -91,11 +91,14 @@ __all__ = [
     "mismatch",
     "range_many",
     "range_novelty",
+    "range_read",
     "range_sides",
     "readout",
     "readout_many",
     "record_distance",
     "record_residuals",
+    "residual_arrays",
+    "residual_scales",
     "residual_state_from",
     "residual_state_size",
 ]
@@ -225,6 +228,20 @@ def initial_residual_state(params: ReadoutParams, dim: int) -> np.ndarray:
     return rs
 
 
+def residual_scales(rs: np.ndarray, dim: int) -> np.ndarray | None:
+    """A copy of the per-input scales in ``rs``; ``None`` for a readout without them."""
+    return rs[1 : 1 + dim].copy() if rs.size else None
+
+
+def residual_arrays(rs: np.ndarray, dim: int) -> dict[str, np.ndarray]:
+    """The state file's arrays of an automatic per-input scale: ``residual_scale`` ``(dim,)``
+    and ``residual_ring`` ``(window, dim)`` (copies)."""
+    return {
+        "residual_scale": rs[1 : 1 + dim].copy(),
+        "residual_ring": rs[1 + dim :].reshape(-1, dim).copy(),
+    }
+
+
 def residual_state_from(count: int, scale: np.ndarray, ring: np.ndarray) -> np.ndarray:
     """``rs`` from a state file's count, scales ``(dim,)`` and ring ``(window, dim)`` (float64,
     shapes checked by the caller), or a ``ValueError`` naming the problem: residuals and
@@ -352,6 +369,26 @@ def range_novelty(
     return m
 
 
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def range_read(
+    code: int,
+    X: np.ndarray,
+    t: int,
+    wt: np.ndarray,
+    c: int,
+    rs: np.ndarray,
+    y: float,
+    y0: float,
+    floor: float,
+) -> float:
+    """Range readout ``code`` of row ``t`` of ``X`` against unit ``c`` of ``wt`` (efficacy
+    ``y``), with the scales of the per-input scale's state ``rs``."""
+    n_in = X.shape[1]
+    near, far = range_sides(X, t, wt, c, rs[1 : 1 + n_in], n_in)
+    out: float = range_novelty(code, near, far, n_in, y, y0, floor)
+    return out
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def range_many(
     code: int,
@@ -361,15 +398,13 @@ def range_many(
     y: np.ndarray,
     y0: float,
     floor: float,
-    scale: np.ndarray,
+    rs: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """:func:`range_novelty` of every row of ``X`` against its winner (a non-learning batch:
+    """:func:`range_read` of every row of ``X`` against its winner (a non-learning batch:
     one set of scales for all; ``y``: each row's winner's efficacy)."""
-    n_in = X.shape[1]
     for t in range(X.shape[0]):
-        near, far = range_sides(X, t, wt, winners[t], scale, n_in)
-        out[t] = range_novelty(code, near, far, n_in, y[t], y0, floor)
+        out[t] = range_read(code, X, t, wt, winners[t], rs, y[t], y0, floor)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

@@ -45,17 +45,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from habsom.core import readout as R
 from habsom.core._nearest import squared_distances
 from habsom.core.habituation import habituate
-from habsom.core.readout import (
-    ST_SCALE,
-    is_range,
-    range_novelty,
-    range_sides,
-    readout,
-    record_distance,
-    record_residuals,
-)
 
 # Indices into the parameter vector ``p``.
 P_AT = 0  # insertion (activity) threshold; 0 (never insert) until "auto" is calibrated
@@ -355,45 +347,32 @@ def _learn(
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
-def _novelty(
+def _read(
     p: np.ndarray,
-    st: np.ndarray,
-    rs: np.ndarray,
+    scales: tuple[np.ndarray, np.ndarray, np.ndarray],
     X: np.ndarray,
     i: int,
     wt: np.ndarray,
     s: int,
     distance: float,
     hs: float,
+    learn: bool,
 ) -> float:
-    """Row ``i``'s novelty against its best node ``s`` (before any update)."""
+    """Row ``i``'s novelty against its best node ``s`` (before any update); when learning, the
+    winner distance and, for a range readout, the residuals recorded after it. ``scales``:
+    the distance scale ``st``, its ``ring`` and the per-input scale's state ``rs``."""
+    st, ring, rs = scales
     code = int(p[P_READOUT])
-    if is_range(code):
-        n_in = wt.shape[0]
-        near, far = range_sides(X, i, wt, s, rs[1 : 1 + n_in], n_in)
-        out: float = range_novelty(code, near, far, n_in, hs, p[P_H0], p[P_FLOOR])
-        return out
-    return readout(code, distance, hs, p[P_H0], p[P_FLOOR], st[ST_SCALE])
-
-
-@njit(cache=True, nogil=True, inline="always", error_model="numpy")
-def _record(
-    p: np.ndarray,
-    st: np.ndarray,
-    ring: np.ndarray,
-    rs: np.ndarray,
-    X: np.ndarray,
-    i: int,
-    wt: np.ndarray,
-    s: int,
-    distance: float,
-) -> None:
-    """A learning step's winner distance and, for a range readout, its residuals recorded."""
-    if p[P_SCALE_AUTO] != 0.0:
+    if R.is_range(code):
+        out: float = R.range_read(code, X, i, wt, s, rs, hs, p[P_H0], p[P_FLOOR])
+    else:
+        out = R.readout(code, distance, hs, p[P_H0], p[P_FLOOR], st[R.ST_SCALE])
+    if learn and p[P_SCALE_AUTO] != 0.0:
         q, refresh = p[P_SCALE_QUANTILE], int(p[P_SCALE_REFRESH])
-        record_distance(ring, st, distance, q, refresh)
-        if is_range(int(p[P_READOUT])):
-            record_residuals(rs, X, i, wt, s, wt.shape[0], q, refresh)
+        R.record_distance(ring, st, distance, q, refresh)
+        if R.is_range(code):
+            R.record_residuals(rs, X, i, wt, s, wt.shape[0], q, refresh)
+    return out
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
@@ -423,12 +402,11 @@ def _present(
         s = stw[0]
         dist = np.sqrt(d[s])
         hs = h[s]
-        novelty[i] = _novelty(p, st, rs, X, i, wt, s, dist, hs)
+        novelty[i] = _read(p, (st, ring, rs), X, i, wt, s, dist, hs, learn)
         winners[i] = s
         distance[i] = dist
         efficacy[i] = hs
         if learn:
-            _record(p, st, ring, rs, X, i, wt, s, dist)
             t = stw[1]
             _learn(
                 wt, h, alive, age, deg, cnt, p, buf, prev, x, s, t, dist, forget, nb, ones, scratch

@@ -137,19 +137,7 @@ def decode(
     a_t = None
     if params.calibrates and seen >= W:
         a_t = _get(meta, _A_T)
-    ring = None
-    seen_d, scale = 0, None
-    if params.readout.auto:
-        seen_d = _get(meta, _COUNTS["scale_count"])
-        ring = np.asarray(arrays.get("scale_ring"))
-        if ring.dtype != np.float64 or ring.shape != (params.scale_window,):
-            raise ValueError(f"state: scale_ring must be float64 of shape ({params.scale_window},)")
-        if not np.isfinite(ring).all() or (ring < 0).any():
-            raise ValueError("state: scale_ring must hold non-negative finite distances")
-        if seen_d:
-            scale = _get(meta, _SCALE)
-    elif "scale_ring" in arrays:
-        raise ValueError("state: a scale_ring for a fixed scale")
+    ring, seen_d, scale = _scale(meta, arrays, params)
     rs = _residual(meta, arrays, params, dim)
 
     obj = cls.__new__(cls)
@@ -179,6 +167,25 @@ def decode(
         obj._rs[:] = rs
     obj.n_learned = n_learned
     return obj
+
+
+def _scale(
+    meta: dict[str, Any], arrays: dict[str, NDArray[Any]], params: GWRParams
+) -> tuple[NDArray[np.float64] | None, int, float | None]:
+    """An automatic distance scale's ring, count and scale from the state file (``None``, 0,
+    ``None`` for a fixed scale)."""
+    if not params.readout.auto:
+        if "scale_ring" in arrays:
+            raise ValueError("state: a scale_ring for a fixed scale")
+        return None, 0, None
+    seen_d: int = _get(meta, _COUNTS["scale_count"])
+    ring = np.asarray(arrays.get("scale_ring"))
+    if ring.dtype != np.float64 or ring.shape != (params.scale_window,):
+        raise ValueError(f"state: scale_ring must be float64 of shape ({params.scale_window},)")
+    if not np.isfinite(ring).all() or (ring < 0).any():
+        raise ValueError("state: scale_ring must hold non-negative finite distances")
+    scale: float | None = _get(meta, _SCALE) if seen_d else None
+    return ring, seen_d, scale
 
 
 def _residual(

@@ -21,6 +21,8 @@ from habsom.core.readout import (
     ST_SCALE,
     ReadoutParams,
     initial_residual_state,
+    residual_arrays,
+    residual_scales,
     residual_state_size,
 )
 from habsom.core.seeds import generator
@@ -289,9 +291,7 @@ class GrowingNoveltyFilter(BatchModel):
     def residual_scale(self) -> NDArray[np.float64] | None:
         """A range readout's per-input scale now (a copy; 0 until the first learning step of
         an automatic scale); ``None`` for the other readouts."""
-        if not self._rs.size:
-            return None
-        return self._rs[1 : 1 + self.dim].copy()
+        return residual_scales(self._rs, self.dim)
 
     @property
     def calibrated(self) -> bool:
@@ -413,8 +413,7 @@ class GrowingNoveltyFilter(BatchModel):
         if r.auto:
             out["scale_ring"] = self._ring.copy()
         if r.auto and r.ranged:
-            out["residual_scale"] = self._rs[1 : 1 + self.dim].copy()
-            out["residual_ring"] = self._rs[1 + self.dim :].reshape(-1, self.dim).copy()
+            out.update(residual_arrays(self._rs, self.dim))
         return out
 
     def state_meta(self) -> dict[str, Any]:

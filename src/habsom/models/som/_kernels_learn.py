@@ -55,8 +55,7 @@ from habsom.core.readout import (
     ST_COUNT,
     ST_SCALE,
     is_range,
-    range_novelty,
-    range_sides,
+    range_read,
     readout,
     record_distance,
     record_residuals,
@@ -299,8 +298,7 @@ def _range_step(
 ) -> float:
     """A range readout's novelty of row ``t`` against its winner ``c`` (before any update);
     with ``learn`` and an automatic scale, the row's residuals are then recorded."""
-    near, far = range_sides(X, t, wt, c, rs[1 : 1 + n_in], n_in)
-    out: float = range_novelty(int(p[_P_READOUT]), near, far, n_in, yc, p[_P_Y0], p[_P_FLOOR])
+    out: float = range_read(int(p[_P_READOUT]), X, t, wt, c, rs, yc, p[_P_Y0], p[_P_FLOOR])
     if learn and p[_P_AUTO] != 0.0:
         record_residuals(rs, X, t, wt, c, n_in, p[_P_QUANTILE], int(p[_P_REFRESH]))
     return out

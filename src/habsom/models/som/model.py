@@ -22,6 +22,8 @@ from habsom.core.readout import (
     initial_residual_state,
     range_many,
     readout_many,
+    residual_arrays,
+    residual_scales,
     residual_state_size,
 )
 from habsom.core.seeds import generator
@@ -328,9 +330,7 @@ class NoveltyFilter(BatchModel):
     def residual_scale(self) -> NDArray[np.float64] | None:
         """A range readout's per-input scale now (a copy; 0 until the first learning step of
         an automatic scale); ``None`` for the other readouts."""
-        if not self._rs.size:
-            return None
-        return self._rs[1 : 1 + self.dim].copy()
+        return residual_scales(self._rs, self.dim)
 
     def unit_position(self, index: int) -> tuple[int, int]:
         """``(row, col)`` of a row-major unit index."""
@@ -408,7 +408,7 @@ class NoveltyFilter(BatchModel):
             if ranged:
                 novelty = np.empty(n)
                 y0, floor = self._params.y0, self._p[K.P_FLOOR]
-                range_many(code, A, self._wt, winners, eff, y0, floor, self._rs[1:], novelty)
+                range_many(code, A, self._wt, winners, eff, y0, floor, self._rs, novelty)
             if distances:
                 delta = sqd
                 if filled:
@@ -488,8 +488,7 @@ class NoveltyFilter(BatchModel):
             if r.auto:
                 out["scale_ring"] = self._aux[K.A_RING :].copy()
             if r.auto and r.ranged:
-                out["residual_scale"] = self._rs[1 : 1 + self.dim].copy()
-                out["residual_ring"] = self._rs[1 + self.dim :].reshape(-1, self.dim).copy()
+                out.update(residual_arrays(self._rs, self.dim))
         return out
 
     def state_meta(self) -> dict[str, Any]:
