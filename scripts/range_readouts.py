@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 import sys
 import warnings
+from typing import Any
 
 import numpy as np
 
@@ -45,7 +46,7 @@ def _residuals(
     """Each test scan's residual to its winner and the per-input scales it was read with."""
     from habsom.models.registry import make_model
 
-    m = make_model(model, learn.shape[1], seed=seed, novelty="range")
+    m: Any = make_model(model, learn.shape[1], seed=seed, novelty="range")
     stream = protocol == "streaming"
     if not stream:
         m.process(learn, forget=False)

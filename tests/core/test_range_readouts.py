@@ -145,6 +145,7 @@ def test_an_obstacle_reads_nearer_and_a_removed_one_farther(model: int) -> None:
 
 def test_a_fixed_scale_is_every_inputs_scale() -> None:
     m = NoveltyFilter(3, 2, 2, seed=0, novelty="nearer", scale=0.25)
-    assert m.residual_scale.tolist() == [0.25] * 3
+    s = m.residual_scale
+    assert s is not None and s.tolist() == [0.25] * 3
     assert "residual_scale" not in m.state_arrays()
     assert NoveltyFilter(3, seed=0).residual_scale is None

@@ -89,6 +89,7 @@ __all__ = [
     "initial_residual_state",
     "is_range",
     "mismatch",
+    "range_batch",
     "range_many",
     "range_novelty",
     "range_read",
@@ -344,12 +345,21 @@ def range_sides(
     far = 0.0
     for k in range(n_in):
         r = X[t, k] - wt[k, c]
-        s = scale[k]
-        if r > 0.0:
-            near += r / s if s > 0.0 else math.inf
-        elif r < 0.0:
-            far += -r / s if s > 0.0 else math.inf
+        a = _scaled(r, scale[k])
+        # Selects, not branches (which side a residual falls on is a coin toss); adding 0.0
+        # leaves a sum of non-negative parts as it was.
+        near += a if r > 0.0 else 0.0
+        far += a if r < 0.0 else 0.0
     return near, far
+
+
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
+def _scaled(r: float, s: float) -> float:
+    """``|r| / s``; for a scale that is not positive, infinite unless ``r`` is 0."""
+    a = abs(r)
+    if s > 0.0:  # always, once a scale is learned: a branch the processor predicts
+        return a / s
+    return math.inf if a > 0.0 else 0.0
 
 
 @njit(cache=True, nogil=True, inline="always", error_model="numpy")
@@ -408,6 +418,69 @@ def range_many(
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def range_batch(
+    code: int,
+    R: np.ndarray,
+    y: np.ndarray,
+    y0: float,
+    floor: float,
+    rs: np.ndarray,
+    auto: bool,
+    quantile: float,
+    refresh: int,
+    out: np.ndarray,
+) -> None:
+    """The range readout of a learnt batch from its residuals ``R[t, k] = x_tk - w_ck`` (each
+    row's, before its update), in order: row ``t``'s novelty with the scales as they were
+    before it, then, with an automatic scale, its residuals recorded
+    (:func:`record_residuals`): the numbers of :func:`range_read` and :func:`record_residuals`
+    step by step, bit for bit, computed after the learning loop so that the loop stays free
+    of calls."""
+    n_in = R.shape[1]
+    zero = np.zeros((n_in, 1))  # x - 0.0 is x: the residuals read as scans against zeros
+    for t in range(R.shape[0]):
+        out[t] = range_read(code, R, t, zero, 0, rs, y[t], y0, floor)
+        if auto:
+            record_residuals(rs, R, t, zero, 0, n_in, quantile, refresh)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _select(a: np.ndarray, k: int) -> float:
+    """The ``k``-th smallest (0-based) of ``a``, which holds no NaN, rearranging ``a`` in place
+    (quickselect, Hoare's partition about a median of three): the same value as
+    ``np.partition(a, k)[k]``, a few times faster than numba's."""
+    lo = 0
+    hi = a.shape[0] - 1
+    while hi > lo:
+        mid = (lo + hi) >> 1
+        if a[mid] < a[lo]:
+            a[mid], a[lo] = a[lo], a[mid]
+        if a[hi] < a[lo]:
+            a[hi], a[lo] = a[lo], a[hi]
+        if a[hi] < a[mid]:
+            a[hi], a[mid] = a[mid], a[hi]
+        pivot = a[mid]
+        i = lo
+        j = hi
+        while i <= j:
+            while a[i] < pivot:
+                i += 1
+            while a[j] > pivot:
+                j -= 1
+            if i <= j:
+                a[i], a[j] = a[j], a[i]
+                i += 1
+                j -= 1
+        if k <= j:
+            hi = j
+        elif k >= i:
+            lo = i
+        else:
+            break
+    return float(a[k])
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def _refresh_scales(rs: np.ndarray, n_in: int, m: int, quantile: float) -> None:
     """Every input's scale from the first ``m`` rows of the ring (module docstring)."""
     k = math.ceil(quantile * m) - 1
@@ -418,7 +491,7 @@ def _refresh_scales(rs: np.ndarray, n_in: int, m: int, quantile: float) -> None:
     for i in range(n_in):
         for j in range(m):
             col[j] = ring[j * n_in + i]
-        q = np.partition(col, k)[k]
+        q = _select(col, k)
         rs[1 + i] = q
         total += q
     mean = total / n_in

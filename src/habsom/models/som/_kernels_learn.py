@@ -26,8 +26,10 @@ winners, weights and efficacies bit for bit, exact ties included); only the sche
   computed after it, from the distances and efficacies it recorded; an automatic scale that
   the readout reads is kept step by step inside it, one that it does not read (the
   efficacy readout) is brought up to date once, after it (:func:`_record_batch`). The
-  range-aware readouts need the winner's weights before its update, so they are read, and
-  their per-input scale kept, inside the loop (:func:`_range_step`).
+  range-aware readouts need the winner's weights before its update, so the loop keeps each
+  row's residual to its winner and the readouts, and their per-input scale, follow the loop
+  (:func:`habsom.core.readout.range_batch`); ``step`` reads them as it goes
+  (:func:`_range_step`), with the same numbers.
 
 The habituation arithmetic is :mod:`habsom.core.habituation`'s: the stimulated units go through
 its :func:`~habsom.core.habituation.habituate` and the recovery through its
@@ -55,6 +57,7 @@ from habsom.core.readout import (
     ST_COUNT,
     ST_SCALE,
     is_range,
+    range_batch,
     range_read,
     readout,
     record_distance,
@@ -382,6 +385,7 @@ def _make_process(D: int, name: str) -> Callable[..., None]:
         code = int(p[_P_READOUT])
         eager = p[_P_AUTO] != 0.0 and code != EFFICACY and not is_range(code)
         ranged = is_range(code)
+        res = np.empty((T if ranged else 0, n_in))
         c = 0
         n = 0
         for t in range(T):
@@ -399,8 +403,9 @@ def _make_process(D: int, name: str) -> Callable[..., None]:
             if eager:  # the scale this step reads, then this step's distance recorded
                 novelty[t] = aux[_A_SCALE]
                 record_distance(ring, aux, math.sqrt(d[c]), quantile, refresh)
-            if ranged:  # read against the winner's weights before their update
-                novelty[t] = _range_step(p, rs, X, t, wt, c, y[c], True, n_in)
+            if ranged:  # the residuals to the winner before its update, read after the loop
+                for k in range(n_in):
+                    res[t, k] = X[t, k] - wt[k, c]
             n = _learn(wt, y, X, t, c, cols, p, False, d, nb, snb, scratch, D)
         if forget:  # the last step's recovery
             for j in range(units):
@@ -408,6 +413,10 @@ def _make_process(D: int, name: str) -> Callable[..., None]:
             y[c] = scratch[0]
             for k in range(n):
                 y[nb[k]] = scratch[k + 1]
+        if ranged:
+            auto = p[_P_AUTO] != 0.0
+            y0, floor = p[_P_Y0], p[_P_FLOOR]
+            range_batch(code, res, efficacy, y0, floor, rs, auto, quantile, refresh, novelty)
         _read_out(p, aux, eager, novelty, delta, efficacy)
         _keep_last(iwork, aux, c, novelty[T - 1], delta[T - 1], efficacy[T - 1])
 
