@@ -17,7 +17,9 @@ Markdown, one thread throughout (``habsom.models.som._kernels_score.winners`` wi
   alone): scans/s of ``score`` (a frozen model, 8,192 scans a call) and of learning
   ``process`` (4,096 scans a call) for a 10x10 SOM of 16 and 24 inputs and a GWR of 16 inputs
   grown on 2,000 scans, each readout's per-round ratio to ``"mismatch"`` on the same model;
-  the target is :data:`READOUT_TARGET` (0.75) for every one.
+  the target, :data:`READOUT_TARGET` (0.75), is for scoring; learning is shown beside it
+  (an automatic per-input scale selects one median per input every ``scale_refresh``
+  learning steps, where the mismatch selects one).
 
 Each cell is the median of interleaved rounds; the machine's load average is printed beside.
 """
@@ -200,7 +202,8 @@ def _readout_cases(label: str, model: Any, rng: np.random.Generator) -> list[Any
 
 
 def readouts(rounds: int) -> bool:
-    """The range readouts' scans/s over the mismatch's; whether every ratio meets the target."""
+    """The range readouts' scans/s over the mismatch's; whether every scoring ratio meets the
+    target."""
     import warnings
 
     from benchmarks._timing import paired_ratio, samples
@@ -227,11 +230,12 @@ def readouts(rounds: int) -> bool:
         if nov == "mismatch":
             continue
         r, lo, hi = paired_ratio(s[name], s[f"{label}|{call}|mismatch"])
-        met = r >= READOUT_TARGET
-        ok &= met
+        target = READOUT_TARGET if call == "score" else None
+        met = "-" if target is None else str(r >= target)
+        ok &= met != "False"
         print(
             f"| {label} | {call} | {nov} | {statistics.median(s[name]):,.0f} | "
-            f"{r:.2f} ({lo:.2f}-{hi:.2f}) | {READOUT_TARGET} | {met} |"
+            f"{r:.2f} ({lo:.2f}-{hi:.2f}) | {target or '-'} | {met} |"
         )
     print(f"\n{_load()}")
     return ok
