@@ -6,7 +6,17 @@ is here is what readers, the pipeline, the live runtime, the views and the CLI a
 
 from __future__ import annotations
 
-__all__ = ["DISTRO", "FOXGLOVE_PORT", "MAX_RANGE", "MODEL", "SECTORS", "THRESHOLD", "VIEW_PORT"]
+__all__ = [
+    "DISTRO",
+    "FOXGLOVE_PORT",
+    "MAX_RANGE",
+    "MODEL",
+    "PRESET",
+    "PRESETS",
+    "SECTORS",
+    "THRESHOLD",
+    "VIEW_PORT",
+]
 
 #: Sectors a planar scan (LaserScan, CARMEN, laser CSV) is reduced to: the paper's 16 sonars.
 SECTORS = 16
@@ -18,6 +28,17 @@ THRESHOLD = 0.5
 DISTRO = "jazzy"
 #: The model a fresh run builds: the paper's habituating SOM.
 MODEL = "som"
+#: Named configurations of a fresh run (``--preset``): the model and its readout. ``paper`` is
+#: the paper's filter (the winner's efficacy), what every command does unless told otherwise;
+#: ``detect`` is the single configuration that did best over every scenario and protocol of
+#: ``habsom benchmark`` (the highest mean AUROC of habsom's detectors, chosen once for all of
+#: them, no setting per scenario): a GWR read by the range readout.
+PRESETS: dict[str, dict[str, str]] = {
+    "paper": {"model": MODEL, "novelty": "efficacy"},
+    "detect": {"model": "gwr", "novelty": "range"},
+}
+#: The preset of a run that names none.
+PRESET = "paper"
 #: Port of the Foxglove WebSocket server (Foxglove's own default).
 FOXGLOVE_PORT = 8765
 #: Port of the browser view.

@@ -12,10 +12,11 @@ from typer.testing import CliRunner
 from habsom.cli.app import app
 from habsom.evaluation.detectors import DETECTORS, DetectorSpec, make_detector
 from habsom.evaluation.errors import DetectorUnavailableError
+from habsom.evaluation.detectors import DEFAULT_DETECTOR
 from habsom.evaluation.runner import Config, read_benchmark
 
 runner = CliRunner()
-FEW = "som-efficacy,som-combined,gwr-mismatch,IsolationForest,nearest-neighbour"
+FEW = f"som-efficacy,som-combined,{DEFAULT_DETECTOR},IsolationForest,nearest-neighbour"
 
 
 def test_quick_run_writes_json_report_and_figures(tmp_path: Path) -> None:
@@ -58,8 +59,8 @@ def test_quick_run_writes_json_report_and_figures(tmp_path: Path) -> None:
     assert "| AUROC gap |" in md
     # The event headline comes first, the default configuration's row marked in it.
     assert md.index("## Events found at one false alarm") < md.index("## Median AUROC")
-    assert "| **som-combined** (habsom default) |" in md
-    assert "habsom default (som-combined)" in md
+    assert f"| **{DEFAULT_DETECTOR}** (habsom default) |" in md
+    assert f"habsom default ({DEFAULT_DETECTOR})" in md
     for r in bench.rows:
         assert r.budget_threshold is not None and r.budget_found is not None
         assert 0 <= r.budget_found <= r.n_events

@@ -88,7 +88,9 @@ def test_fleet_cli_warns_about_a_log_mostly_out_of_range(tmp_path: Path) -> None
         app, ["score", str(a), str(yard), "--out", str(tmp_path / "f"), "--workers", "1"]
     )
     assert r.exit_code == 0, r.output
-    lines = [" ".join(x.split()) for x in " ".join(r.output.split("\n")).split("warning:")[1:]]
-    assert len(lines) == 1 and lines[0].startswith(f"{yard}: 75% of its scans have every input 0")
+    # the terminal folds long lines, inside a long path too: compare without any whitespace
+    lines = ["".join(x.split()) for x in r.output.split("warning:")[1:]]
+    expected = "".join(f"{yard}: 75% of its scans have every input 0".split())
+    assert len(lines) == 1 and lines[0].startswith(expected), r.output
     idx = read_index(tmp_path / "f")
     assert idx.mode == "per-log learning" and idx.reference is None

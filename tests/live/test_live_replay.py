@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from habsom.core.protocol import NOVELTY_READOUTS
 from typer.testing import CliRunner
 
 from habsom import NoveltyFilter
@@ -273,7 +275,7 @@ def test_live_refuses_bad_options_in_one_line(args: list[str], message: str) -> 
         ("--time-base", "fortnight", "'presentation', 'second', 'metre'"),
         ("--distro", "rolling", "'humble', 'iron', 'jazzy', 'kilted'"),
         ("--model", "kmeans", "'som', 'gwr'"),
-        ("--novelty", "surprise", "'efficacy', 'mismatch', 'combined'"),
+        ("--novelty", "surprise", ", ".join(repr(r) for r in NOVELTY_READOUTS)),
     ],
 )
 def test_live_options_of_a_closed_set_name_the_choices(option: str, bad: str, choices: str) -> None:

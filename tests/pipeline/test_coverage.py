@@ -61,7 +61,12 @@ def test_score_warns_once_for_a_log_mostly_out_of_range(tmp_path: Path) -> None:
     assert r.exit_code == 0, r.output
     flat = " ".join(r.output.split())
     assert flat.count("warning:") == 1
-    assert "yard.csv: 60% of its scans have every input 0 (nothing within 4 m)" in flat
+    # the terminal folds long lines, inside a long path too: compare without any whitespace
+    bare = "".join(r.output.split())
+    assert (
+        "".join("yard.csv: 60% of its scans have every input 0 (nothing within 4 m)".split())
+        in bare
+    )
     near = yard(tmp_path / "hall.csv", 0.4)
     r = CliRunner().invoke(app, ["score", str(near), "--out", str(tmp_path / "m.csv")])
     assert r.exit_code == 0 and "warning" not in r.output, r.output

@@ -109,6 +109,7 @@ from habsom.timebase import TimeBase  # noqa: E402
 
 NoveltyChoice = Enum("NoveltyChoice", {k: k for k in NOVELTY_READOUTS}, type=str)  # type: ignore[misc]
 SOM = ModelChoice(defaults.MODEL)
+PresetChoice = Enum("PresetChoice", {k: k for k in defaults.PRESETS}, type=str)  # type: ignore[misc]
 
 Threshold = Annotated[
     float,
@@ -161,10 +162,11 @@ TauRecover = Annotated[
     float | None, tau_option("tau_recover", "Forgetting (recovery) time constant")
 ]
 Model = Annotated[
-    ModelChoice,
+    ModelChoice | None,
     typer.Option(
         help="Model of a fresh run: som (the paper's map) or gwr (grows when required); "
-        "a saved one (--state) keeps its own.",
+        "a saved one (--state) keeps its own. [default: the --preset's]",
+        show_default=False,
         rich_help_panel=MAP_PANEL,
     ),
 ]
@@ -172,12 +174,23 @@ Novelty = Annotated[
     NoveltyChoice | None,
     typer.Option(
         help="Readout: efficacy (the paper's: the winner's habituation), mismatch (how "
-        "badly the winner matches) or combined (novel when either says so). [default: "
-        f"the model's own; fresh: {DEFAULTS['novelty']}]",
+        "badly the winner matches), combined (novel when either says so), nearer or farther "
+        "(what appeared in front of a sensor, or went away), range (either side, the larger), "
+        "range-combined (range or habituation). [default: the --preset's]",
         show_default=False,
         rich_help_panel=MAP_PANEL,
     ),
 ]
+Preset = Annotated[
+    PresetChoice,
+    typer.Option(
+        help="paper: the paper's filter (a SOM read by its efficacy); detect: the configuration "
+        "that detects best in habsom benchmark (a GWR read by the range readout). --model "
+        "and --novelty override it.",
+        rich_help_panel=MAP_PANEL,
+    ),
+]
+PAPER = PresetChoice(defaults.PRESET)
 Seed = Annotated[int, typer.Option(metavar="N", help="Seed of a fresh filter's weights.")]
 Learn = Annotated[bool, typer.Option("--learn/--no-learn", help="Learn while scoring.")]
 Forget = Annotated[bool, typer.Option("--forget/--no-forget", help="Let unused units recover.")]
@@ -230,10 +243,13 @@ def run_config(p: dict[str, Any], **extra: Any) -> Any:
     max_range = pick(p.get("max_range_m"), p.get("max_range_alias"), "--max-range-m", "--max-range")
     if max_range is not None:
         kw["max_range"] = max_range
+    preset = defaults.PRESETS[p["preset"].value if p.get("preset") else defaults.PRESET]
     if "model" in p:
-        kw["model"] = p["model"].value
+        kw["model"] = p["model"].value if p["model"] is not None else preset["model"]
     if p.get("novelty") is not None:
         kw["novelty"] = p["novelty"].value
+    elif "preset" in p and p["preset"].value != defaults.PRESET:
+        kw["novelty"] = preset["novelty"]
     given = {k: p.get(k) for k in ("eta", "eta_neighbour", "radius", "alpha", "y0")}
     kw["model_params"] = model_params(kw.get("model", defaults.MODEL), p.get("param"), **given)
     kw.update(extra)

@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 
 from habsom.core.protocol import NOVELTY_READOUTS
 from habsom.evaluation.errors import DetectorUnavailableError, EvaluationError
+from habsom.defaults import PRESETS
 from habsom.models.registry import MODELS
 
 __all__ = [
@@ -511,10 +512,10 @@ DETECTORS: dict[str, DetectorSpec] = {
 }
 
 
-#: habsom's default configuration in the benchmark: the one detector a user gets without
-#: choosing among the readouts. The report shows its row on every scenario and protocol,
-#: beside habsom's best readout there.
-DEFAULT_DETECTOR = "som-combined"
+#: habsom's default configuration for detection in the benchmark: the one detector a user gets
+#: without choosing among the readouts, the command line's ``--preset detect``. The report
+#: shows its row on every scenario and protocol, beside habsom's best readout there.
+DEFAULT_DETECTOR = "{model}-{novelty}".format(**PRESETS["detect"])
 
 
 def make_detector(name: str, seed: int, dim: int = 16) -> Detector:

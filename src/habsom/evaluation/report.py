@@ -395,8 +395,8 @@ def headline_table(summaries: Sequence[Summary], bench: Benchmark) -> str:
             else math.inf
         ),
     )
-    head = "| detector | " + " | ".join(f"{sc} {PROTOCOL_SHORT[pr]}" for sc, pr in cols) + " |"
-    lines = [head, "|---|" + "---:|" * len(cols)]
+    head = "| detector | " + " | ".join(f"{sc} {PROTOCOL_SHORT[pr]}" for sc, pr in cols)
+    lines = [head + " | median (the rank) |", "|---|" + "---:|" * (len(cols) + 1)]
     best = {
         c: max(
             (s.auroc for s in summaries if (s.scenario, s.protocol) == c),
@@ -414,7 +414,8 @@ def headline_table(summaries: Sequence[Summary], bench: Benchmark) -> str:
                 cells.append(f"**{s.auroc:.3f}**")
             else:
                 cells.append(_fmt(s.auroc))
-        lines.append(f"| {d} | " + " | ".join(cells) + " |")
+        rank = _med([cell[d, sc, pr].auroc for sc, pr in cols if (d, sc, pr) in cell] or [math.nan])
+        lines.append(f"| {d} | " + " | ".join(cells) + f" | {_fmt(rank)} |")
     return "\n".join(lines)
 
 
