@@ -10,9 +10,8 @@ import pytest
 from typer.testing import CliRunner
 
 from habsom.cli.app import app
-from habsom.evaluation.detectors import DETECTORS, DetectorSpec, make_detector
+from habsom.evaluation.detectors import DEFAULT_DETECTOR, DETECTORS, DetectorSpec, make_detector
 from habsom.evaluation.errors import DetectorUnavailableError
-from habsom.evaluation.detectors import DEFAULT_DETECTOR
 from habsom.evaluation.runner import Config, read_benchmark
 
 runner = CliRunner()

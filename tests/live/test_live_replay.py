@@ -12,13 +12,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from habsom.core.protocol import NOVELTY_READOUTS
 from typer.testing import CliRunner
 
 from habsom import NoveltyFilter
 from habsom._atomic import _temp_name
 from habsom.cli.app import app
+from habsom.core.protocol import NOVELTY_READOUTS
 from habsom.errors import TimeWarning
 from habsom.io import read_csv
 from habsom.io.stream import iter_scans

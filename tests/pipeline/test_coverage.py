@@ -64,7 +64,23 @@ def test_score_warns_once_for_a_log_mostly_out_of_range(tmp_path: Path) -> None:
     # the terminal folds long lines, inside a long path too: compare without any whitespace
     bare = "".join(r.output.split())
     assert (
-        "".join("yard.csv: 60% of its scans have every input 0 (nothing within 4 m)".split())
+        "".join(
+            [
+                "yard.csv:",
+                "60%",
+                "of",
+                "its",
+                "scans",
+                "have",
+                "every",
+                "input",
+                "0",
+                "(nothing",
+                "within",
+                "4",
+                "m)",
+            ]
+        )
         in bare
     )
     near = yard(tmp_path / "hall.csv", 0.4)

@@ -39,8 +39,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.core.protocol import NOVELTY_READOUTS
-from habsom.evaluation.errors import DetectorUnavailableError, EvaluationError
 from habsom.defaults import PRESETS
+from habsom.evaluation.errors import DetectorUnavailableError, EvaluationError
 from habsom.models.registry import MODELS
 
 __all__ = [
