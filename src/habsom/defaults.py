@@ -28,14 +28,16 @@ THRESHOLD = 0.5
 DISTRO = "jazzy"
 #: The model a fresh run builds: the paper's habituating SOM.
 MODEL = "som"
-#: Named configurations of a fresh run (``--preset``): the model and its readout. ``paper`` is
-#: the paper's filter (the winner's efficacy), what every command does unless told otherwise;
-#: ``detect`` is the single configuration that did best over every scenario and protocol of
-#: ``habsom benchmark`` (the highest mean AUROC of habsom's detectors, chosen once for all of
-#: them, no setting per scenario): a GWR read by the range readout.
-PRESETS: dict[str, dict[str, str]] = {
-    "paper": {"model": MODEL, "novelty": "efficacy"},
-    "detect": {"model": "gwr", "novelty": "range"},
+#: Named configurations of a fresh run (``--preset``): the model, its readout and the novelty
+#: from which a scan is novel. ``paper`` is the paper's filter (the winner's efficacy), what
+#: every command does unless told otherwise; ``detect`` is the single configuration that did
+#: best over every scenario and protocol of ``habsom benchmark`` (the highest median AUROC of
+#: habsom's detectors, chosen once for all of them, no setting per scenario): a GWR read by
+#: the range readout, novel from 0.75, where the larger side's mean scaled residual is three
+#: times its typical (median) size (the readout is ``a / (1 + a)``).
+PRESETS: dict[str, dict[str, str | float]] = {
+    "paper": {"model": MODEL, "novelty": "efficacy", "threshold": THRESHOLD},
+    "detect": {"model": "gwr", "novelty": "range", "threshold": 0.75},
 }
 #: The preset of a run that names none.
 PRESET = "paper"

@@ -112,13 +112,16 @@ SOM = ModelChoice(defaults.MODEL)
 PresetChoice = Enum("PresetChoice", {k: k for k in defaults.PRESETS}, type=str)  # type: ignore[misc]
 
 Threshold = Annotated[
-    float,
+    float | None,
     typer.Option(
         metavar="T",
         help="A scan is novel where its novelty is at or above T (the CSV's novel column, "
         "/habsom/novel, the plot's line). Every readout is high when novel: efficacy (the "
         "paper's) while the winner is not yet habituated, mismatch when the scan is matched "
-        "badly, combined when either.",
+        "badly, combined when either. [default: the --preset's: "
+        + ", ".join(f"{k} {v['threshold']:g}" for k, v in defaults.PRESETS.items())
+        + "]",
+        show_default=False,
     ),
 ]
 Sectors = Annotated[
@@ -244,6 +247,8 @@ def run_config(p: dict[str, Any], **extra: Any) -> Any:
     if max_range is not None:
         kw["max_range"] = max_range
     preset = defaults.PRESETS[p["preset"].value if p.get("preset") else defaults.PRESET]
+    if kw.get("threshold", 0.0) is None:
+        kw["threshold"] = preset["threshold"]
     if "model" in p:
         kw["model"] = p["model"].value if p["model"] is not None else preset["model"]
     if p.get("novelty") is not None:

@@ -133,7 +133,7 @@ def live(
     connect: Connect = None,
     zenoh_mode: ZenohMode = "peer",
     distro: Distro = _JAZZY,
-    threshold: O.Threshold = defaults.THRESHOLD,
+    threshold: O.Threshold = None,
     out: Out = None,
     record: Record = None,
     foxglove: Foxglove = False,

@@ -155,7 +155,7 @@ def score(
     out: Out = None,
     more: More = None,
     stream: Stream = False,
-    threshold: O.Threshold = defaults.THRESHOLD,
+    threshold: O.Threshold = None,
     copy_topics: CopyTopics = False,
     fmt: Fmt = _AUTO,
     topic: Topic = None,
