@@ -202,8 +202,7 @@ def score(
     """Score a log into a table or MCAP (--out), a plot (--plot), the model (--save): one row
     per presented scan, with its novelty, novel (--threshold), winner and readout's parts.
 
-    Time constants not given keep the model's values (a fresh one: the paper's, in
-    presentations). Example, the shipped UCI robot log at 9 Hz with forgetting over 300 s:
+    Time constants not given keep the model's. The shipped UCI log at 9 Hz, forgetting in 300 s:
 
     \b
         habsom score "$(habsom datasets uci-24)" --out n.csv \\
