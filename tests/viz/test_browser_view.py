@@ -59,7 +59,8 @@ def _start(tmp: Path, *extra: str) -> tuple[subprocess.Popen[str], str]:
 
 def test_replay_updates_the_page_with_the_stream_s_values(tmp_path: Path, browser: Any) -> None:
     table, state = tmp_path / "v.csv", tmp_path / "s.npz"
-    proc, url = _start(tmp_path, "--speed", "2", "--out", str(table), "--state", str(state))
+    # at the log's own rate (36 s): a loaded machine's browser still sees the run as it goes
+    proc, url = _start(tmp_path, "--speed", "1", "--out", str(table), "--state", str(state))
     snaps: list[dict[str, Any]] = []
     try:
         assert listening(int(url.rsplit(":", 1)[1].strip("/"))) == {"127.0.0.1"}
