@@ -120,3 +120,31 @@ def wait_until(cond: Callable[[], bool], timeout: float, step: float = 0.02) -> 
             return True
         time.sleep(step)
     return cond()
+
+
+def loopback_links(kind: str) -> tuple[list[str], list[str]]:
+    """The options of a publisher (``habsom replay``, ``habsom sim publish``) and of ``habsom
+    live`` for one loopback link: DDS on a domain of its own (bound to ``lo``, the commands'
+    default), or Zenoh listening on a free ``tcp/127.0.0.1`` port."""
+    if kind == "dds":
+        d = ["--domain-id", str(next_domain())]
+        return ["--to", "dds", *d], ["--source", "dds", *d]
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    return ["--to", "zenoh", "--listen", endpoint], ["--source", "zenoh", "--connect", endpoint]
+
+
+def run_pair(
+    robot_cmd: list[str], live_cmd: list[str], live_timeout: float, robot_timeout: float
+) -> tuple[subprocess.CompletedProcess[str], int, str]:
+    """Start the publisher ``robot_cmd``, run ``live_cmd`` to its end, then wait for the
+    publisher (killed if it outlives ``robot_timeout``): live's result, and the publisher's
+    return code and stderr."""
+    robot = subprocess.Popen(robot_cmd, stderr=subprocess.PIPE, text=True)
+    try:
+        live = subprocess.run(live_cmd, capture_output=True, text=True, timeout=live_timeout)
+        _, robot_err = robot.communicate(timeout=robot_timeout)
+    finally:
+        if robot.poll() is None:
+            robot.kill()
+            robot.wait()
+    return live, robot.returncode, robot_err

@@ -9,7 +9,6 @@ replay listening on a free ``tcp/127.0.0.1`` port, live connecting to it.
 
 from __future__ import annotations
 
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -17,18 +16,9 @@ import pytest
 
 from habsom.io import read_csv
 from habsom.pipeline import ScoreConfig, score_log
-from tests.live.helpers import free_port, habsom_cmd, laser_scans, next_domain, write_bag
+from tests.live.helpers import habsom_cmd, laser_scans, loopback_links, run_pair, write_bag
 
 N = 60  # scans of the bag: 1.5 s at its own rate (40 a second)
-
-
-def _links(kind: str) -> tuple[list[str], list[str]]:
-    """The options of ``habsom replay`` and of ``habsom live`` for one loopback link."""
-    if kind == "dds":
-        d = ["--domain-id", str(next_domain())]
-        return ["--to", "dds", *d], ["--source", "dds", *d]
-    endpoint = f"tcp/127.0.0.1:{free_port()}"
-    return ["--to", "zenoh", "--listen", endpoint], ["--source", "zenoh", "--connect", endpoint]
 
 
 # Each transport runs end to end once in the fast run (Zenoh here, DDS in
@@ -37,29 +27,18 @@ def _links(kind: str) -> tuple[list[str], list[str]]:
 def test_replay_to_live_gives_the_novelty_of_score(tmp_path: Path, kind: str) -> None:
     bag = tmp_path / "robot"
     write_bag(bag, laser_scans(N))
-    to, source = _links(kind)
+    to, source = loopback_links(kind)
     out = tmp_path / "live.csv"
-    robot = subprocess.Popen(
+    live, robot_rc, robot_err = run_pair(
         habsom_cmd("replay", str(bag), *to, "--speed", "2", "--wait-s", "60"),
-        stderr=subprocess.PIPE,
-        text=True,
+        habsom_cmd(
+            "live", *source, "--out", str(out), "--max-results", str(N), "--duration-s", "60"
+        ),
+        live_timeout=90,
+        robot_timeout=60,
     )
-    try:
-        live = subprocess.run(
-            habsom_cmd(
-                "live", *source, "--out", str(out), "--max-results", str(N), "--duration-s", "60"
-            ),
-            capture_output=True,
-            text=True,
-            timeout=90,
-        )
-        _, robot_err = robot.communicate(timeout=60)
-    finally:
-        if robot.poll() is None:
-            robot.kill()
-            robot.wait()
     assert live.returncode == 0, live.stderr
-    assert robot.returncode == 0, robot_err
+    assert robot_rc == 0, robot_err
     assert f"published {N} scans on /scan over {kind}" in robot_err
     assert "no subscriber" not in robot_err  # it waited for live, and live heard every scan
     assert f"scored {N} scans from {N} messages" in live.stderr

@@ -2,13 +2,12 @@
 on loopback, each in its own process: live's novelty is ``habsom score``'s on the trial the
 publisher wrote (``--out``), value for value, over DDS and over Zenoh.
 
-The links are those of the ``replay``/``live`` round trip (tests/live/test_replay_roundtrip.py):
+The links are those of the ``replay``/``live`` round trip (``tests.live.helpers.loopback_links``):
 DDS bound to ``lo`` on a domain of its own, Zenoh listening on a free ``tcp/127.0.0.1`` port.
 """
 
 from __future__ import annotations
 
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -17,56 +16,36 @@ import pytest
 from habsom.io import read_csv
 from habsom.pipeline import ScoreConfig, score_log
 from habsom.sim import read_trial_csv, run_trial
-from tests.live.helpers import free_port, habsom_cmd, next_domain
+from tests.live.helpers import habsom_cmd, loopback_links, run_pair
 
 N = 30  # scans of a 3 m trial, one every 0.1 m: 15 s at the robot's 0.2 m/s, 1.5 s at --speed 10
-
-
-def _links(kind: str) -> tuple[list[str], list[str]]:
-    """The options of ``habsom sim publish`` and of ``habsom live`` for one loopback link."""
-    if kind == "dds":
-        d = ["--domain-id", str(next_domain())]
-        return ["--to", "dds", *d], ["--source", "dds", *d]
-    endpoint = f"tcp/127.0.0.1:{free_port()}"
-    return ["--to", "zenoh", "--listen", endpoint], ["--source", "zenoh", "--connect", endpoint]
 
 
 @pytest.mark.slow  # two processes started, each compiles: tens of seconds on a busy machine
 @pytest.mark.parametrize("kind", ["dds", "zenoh"])
 def test_sim_publish_to_live_gives_the_novelty_of_score(tmp_path: Path, kind: str) -> None:
-    to, source = _links(kind)
+    to, source = loopback_links(kind)
     sent, out = tmp_path / "sent.csv", tmp_path / "live.csv"
     trial = ["A", "--seed", "1", "--length-m", "3", "--speed", "10", "--out", str(sent)]
-    robot = subprocess.Popen(
+    live, robot_rc, robot_err = run_pair(
         habsom_cmd("sim", "publish", *trial, *to, "--wait-s", "120"),
-        stderr=subprocess.PIPE,
-        text=True,
+        habsom_cmd(
+            "live",
+            *source,
+            "--scan-type",
+            "range",
+            "--out",
+            str(out),
+            "--max-results",
+            str(N),
+            "--duration-s",
+            "120",
+        ),
+        live_timeout=180,
+        robot_timeout=120,
     )
-    try:
-        live = subprocess.run(
-            habsom_cmd(
-                "live",
-                *source,
-                "--scan-type",
-                "range",
-                "--out",
-                str(out),
-                "--max-results",
-                str(N),
-                "--duration-s",
-                "120",
-            ),
-            capture_output=True,
-            text=True,
-            timeout=180,
-        )
-        _, robot_err = robot.communicate(timeout=120)
-    finally:
-        if robot.poll() is None:
-            robot.kill()
-            robot.wait()
     assert live.returncode == 0, live.stderr
-    assert robot.returncode == 0, robot_err
+    assert robot_rc == 0, robot_err
     assert f"published {N} scans and {N} odometry messages on /scan over {kind}" in robot_err
     assert "no subscriber" not in robot_err  # it waited for live, and live heard every ring
     assert f"scored {N} scans from {16 * N} messages" in live.stderr  # 16 Ranges a ring
