@@ -97,7 +97,10 @@ def test_gwr_values_parse_by_the_gwr_table() -> None:
 @pytest.mark.parametrize(("cls", "table"), [(FilterParams, SOM_PARAMS), (GWRParams, GWR_PARAMS)])
 def test_each_table_is_its_dataclass_and_accepts_its_defaults(cls: Any, table: Any) -> None:
     names = [p.name for p in table if not p.fixed]
-    assert names == list(cls.__dataclass_fields__)
+    # Every field once, none more (the table keeps the order the docs and the CLI show; the
+    # shared readout fields stand first in the dataclass, which inherits them).
+    assert len(set(names)) == len(names)
+    assert sorted(names) == sorted(cls.__dataclass_fields__)
     defaults = cls().to_dict()
     for p in table:
         if not p.fixed:

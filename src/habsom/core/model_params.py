@@ -1,5 +1,5 @@
-"""What every model's parameter record shares: its own table checked, and the habituation
-and readout parameters it carries as the shared parameter objects."""
+"""What every model's parameter record shares: its own table checked, the readout's fields,
+and the habituation and readout parameters it carries as the shared parameter objects."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 from habsom.core.habituation import HabituationParams, check_efficacy_range
 from habsom.core.inputs import INPUT_LIMIT
 from habsom.core.params import Table, check
-from habsom.core.readout import ReadoutParams
+from habsom.core.readout import ReadoutFields, ReadoutParams
 from habsom.errors import ParameterError
 
 __all__ = ["HabituatingParams"]
@@ -21,10 +21,11 @@ __all__ = ["HabituatingParams"]
 _SLACK = 1e-12
 
 
-class HabituatingParams:
+class HabituatingParams(ReadoutFields):
     """A base of a model's frozen parameter dataclass, whose fields include those of
-    :class:`~habsom.core.habituation.HabituationParams` and
-    :class:`~habsom.core.readout.ReadoutParams`; ``OWN`` is the table of the rest.
+    :class:`~habsom.core.habituation.HabituationParams` and the readout's (inherited from
+    :class:`~habsom.core.readout.ReadoutFields`, defaults included); ``OWN`` is the table of
+    the model's own.
 
     Beyond each parameter's own range, the efficacies' range ``[y0 - 1/alpha, y0]`` must lie
     within ``+-INPUT_LIMIT`` (the largest magnitude a model computes with) and be no single

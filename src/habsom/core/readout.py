@@ -84,6 +84,7 @@ __all__ = [
     "READOUT_PARAMS",
     "ST_COUNT",
     "ST_SCALE",
+    "ReadoutFields",
     "ReadoutParams",
     "efficacy_novelty",
     "initial_residual_state",
@@ -155,11 +156,25 @@ READOUT_PARAMS: Table = (
 )
 
 
+@dataclass(frozen=True, kw_only=True)
+class ReadoutFields:
+    """The readout's parameters as fields, with their defaults (see :class:`ReadoutParams`
+    for their meaning): the base of :class:`ReadoutParams` and of every model's parameter
+    record, so that each default is declared once."""
+
+    novelty: NoveltyReadout = "efficacy"
+    scale: Scale = "auto"
+    scale_quantile: float = 0.5
+    scale_window: int = 1024
+    scale_refresh: int = 1024
+
+
 @dataclass(frozen=True)
-class ReadoutParams:
+class ReadoutParams(ReadoutFields):
     """How a model turns its winner's match and habituation into a novelty.
 
-    The one declared source of the readout defaults, shared by every model.
+    The one declared source of the readout defaults (the fields of
+    :class:`ReadoutFields`), shared by every model.
 
     Parameters
     ----------
@@ -180,12 +195,6 @@ class ReadoutParams:
         learning steps of a 10 x 10 map, so the default refreshes once a window (powers of two
         spare the ring a division per step).
     """
-
-    novelty: NoveltyReadout = "efficacy"
-    scale: Scale = "auto"
-    scale_quantile: float = 0.5
-    scale_window: int = 1024
-    scale_refresh: int = 1024
 
     def __post_init__(self) -> None:
         check(self, READOUT_PARAMS)

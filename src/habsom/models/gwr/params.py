@@ -2,7 +2,7 @@
 
 The habituation constants are validated by the shared
 :class:`~habsom.core.habituation.HabituationParams` and the readout by the shared
-:class:`~habsom.core.readout.ReadoutParams` (whose defaults the GWR takes); the GWR's own
+:class:`~habsom.core.readout.ReadoutParams` (whose fields the GWR inherits); the GWR's own
 defaults are Marsland, Shapiro & Nehmzow (2002)'s.
 """
 
@@ -18,14 +18,12 @@ from habsom.core.habituation import HABITUATION_PARAMS, HabituationParams
 from habsom.core.inputs import INPUT_LIMIT
 from habsom.core.model_params import HabituatingParams
 from habsom.core.params import Interval, Options, Param, Table
-from habsom.core.protocol import NoveltyReadout
-from habsom.core.readout import READOUT_PARAMS, ReadoutParams, Scale
+from habsom.core.readout import READOUT_PARAMS
 from habsom.models.gwr import _kernels as K
 
 __all__ = ["OWN_PARAMS", "PARAMS", "GWRParams"]
 
 Auto = Literal["auto"]
-_R = ReadoutParams()
 _H = HabituationParams()
 _RATE = (Interval(float, 0, 1),)
 _COUNT = 1 << 24
@@ -57,7 +55,8 @@ OWN_PARAMS: Table = (
         (Interval(float, 0, 1, "right"),),
     ),
 )
-#: Every parameter of the GWR, in the order of :class:`GWRParams`.
+#: Every parameter of the GWR, the fields of :class:`GWRParams` (its own, the habituation's,
+#: the readout's).
 PARAMS: Table = (*OWN_PARAMS[:4], *HABITUATION_PARAMS, *OWN_PARAMS[4:], *READOUT_PARAMS)
 
 
@@ -100,7 +99,8 @@ class GWRParams(HabituatingParams):
         The quantile ``q`` of the distances between consecutive calibration scans that sets
         ``m`` (nearest rank: the ``ceil(q n)``-th smallest of ``n``).
     novelty, scale, scale_quantile, scale_window, scale_refresh
-        The readout, as for every model (:class:`~habsom.core.readout.ReadoutParams`).
+        The readout, as for every model (:class:`~habsom.core.readout.ReadoutParams`;
+        the fields inherited from :class:`~habsom.core.readout.ReadoutFields`).
     """
 
     activity_threshold: float | Auto = 0.95
@@ -116,11 +116,6 @@ class GWRParams(HabituatingParams):
     max_nodes: int = 1000
     calibration_window: int = 200
     calibration_quantile: float = 0.9
-    novelty: NoveltyReadout = _R.novelty
-    scale: Scale = _R.scale
-    scale_quantile: float = _R.scale_quantile
-    scale_window: int = _R.scale_window
-    scale_refresh: int = _R.scale_refresh
 
     OWN = OWN_PARAMS  # not a field: the table of the parameters below
 

@@ -12,8 +12,7 @@ from habsom.core.habituation import HABITUATION_PARAMS, HabituationParams
 from habsom.core.inputs import INPUT_LIMIT
 from habsom.core.model_params import HabituatingParams
 from habsom.core.params import Interval, Options, Param, Table
-from habsom.core.protocol import NoveltyReadout
-from habsom.core.readout import READOUT_PARAMS, ReadoutParams, Scale
+from habsom.core.readout import READOUT_PARAMS
 from habsom.models.som import _kernels as K
 
 __all__ = [
@@ -33,7 +32,6 @@ DEFAULT_ROWS = 10
 DEFAULT_COLS = 10
 _MAX_RADIUS = 2**63 - 1
 _H = HabituationParams()
-_R = ReadoutParams()
 _RATE = (Interval(float, 0, 1),)
 
 #: The map's size: keywords of :class:`~habsom.models.som.NoveltyFilter`, not of its
@@ -57,7 +55,8 @@ OWN_PARAMS: Table = (
         (Options(("unit", "distance")),),
     ),
 )
-#: Every parameter of the SOM, in the order of :class:`FilterParams` after the map size.
+#: Every parameter of the SOM: the map size, then the fields of :class:`FilterParams` (its
+#: own, the habituation's, the readout's).
 PARAMS: Table = (
     *MAP_PARAMS,
     *OWN_PARAMS[:3],
@@ -71,9 +70,9 @@ PARAMS: Table = (
 class FilterParams(HabituatingParams):
     """The filter's hyper-parameters, defaults from the paper. See :class:`NoveltyFilter`.
 
-    The habituation defaults are those of :class:`~habsom.core.habituation.HabituationParams`,
-    the readout defaults those of :class:`~habsom.core.readout.ReadoutParams`: each
-    default is declared once.
+    The habituation defaults are those of :class:`~habsom.core.habituation.HabituationParams`;
+    the readout's fields (``novelty``, ``scale``, ...) are inherited, defaults included, from
+    :class:`~habsom.core.readout.ReadoutFields`: each default is declared once.
     """
 
     eta: float = 0.25
@@ -85,11 +84,6 @@ class FilterParams(HabituatingParams):
     tau_neighbour: float = _H.tau_neighbour
     tau_recover: float = _H.tau_recover
     stimulus: Stimulus = "unit"
-    novelty: NoveltyReadout = _R.novelty
-    scale: Scale = _R.scale
-    scale_quantile: float = _R.scale_quantile
-    scale_window: int = _R.scale_window
-    scale_refresh: int = _R.scale_refresh
 
     OWN = OWN_PARAMS  # not a field: the table of the parameters below
 
