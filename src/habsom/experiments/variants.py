@@ -92,57 +92,56 @@ class Variant:
         return self.radius_schedule[min(learning_trial, len(self.radius_schedule) - 1)]
 
 
+def _by_name(*variants: Variant) -> dict[str, Variant]:
+    """The variants as a table by name."""
+    return {v.name: v for v in variants}
+
+
 PAPER = Variant("paper", "the paper's exact filter")
 
 #: Candidate variants, each one change from the paper (compared in the report).
-CANDIDATES: dict[str, Variant] = {
-    v.name: v
-    for v in (
-        Variant(
-            "eta-nb",
-            "neighbours learn at eta/5",
-            ("neighbour learning rate 0.05 (winner 0.25)",),
-            {"eta_neighbour": 0.05},
-        ),
-        Variant(
-            "shrink",
-            "neighbourhood shrinks to the winner after the first trial",
-            ("radius 1 in a filter's first learning trial, 0 afterwards",),
-            radius_schedule=(1, 0),
-        ),
-        Variant(
-            "per-metre",
-            "forgetting counted per metre",
-            ("tau_recover = 100 metres of travel (1000 presentations at 10 cm)",),
-            {"tau_recover": to_presentations(100.0, "metre", spacing=SPACING_M)},
-        ),
-        Variant(
-            "per-trial",
-            "forgetting counted per trial",
-            ("tau_recover = 100 trials (10,000 presentations)",),
-            {"tau_recover": 100.0 * PRESENTATIONS_PER_TRIAL},
-        ),
-    )
-}
+CANDIDATES: dict[str, Variant] = _by_name(
+    Variant(
+        "eta-nb",
+        "neighbours learn at eta/5",
+        ("neighbour learning rate 0.05 (winner 0.25)",),
+        {"eta_neighbour": 0.05},
+    ),
+    Variant(
+        "shrink",
+        "neighbourhood shrinks to the winner after the first trial",
+        ("radius 1 in a filter's first learning trial, 0 afterwards",),
+        radius_schedule=(1, 0),
+    ),
+    Variant(
+        "per-metre",
+        "forgetting counted per metre",
+        ("tau_recover = 100 metres of travel (1000 presentations at 10 cm)",),
+        {"tau_recover": to_presentations(100.0, "metre", spacing=SPACING_M)},
+    ),
+    Variant(
+        "per-trial",
+        "forgetting counted per trial",
+        ("tau_recover = 100 trials (10,000 presentations)",),
+        {"tau_recover": 100.0 * PRESENTATIONS_PER_TRIAL},
+    ),
+)
 
 #: Ablations of the paper's filter, reported so a reader sees why the defaults are what they are.
-ABLATIONS: dict[str, Variant] = {
-    v.name: v
-    for v in (
-        Variant(
-            "exp1-forget-on",
-            "Experiment 1 with forgetting on",
-            ("forgetting on during Experiment 1's learning trials",),
-            exp1_forget=True,
-        ),
-        Variant(
-            "s-equals-d",
-            "S = d (the paper's literal stimulus)",
-            ("stimulus S_j = d_j, the squared distance",),
-            {"stimulus": "distance"},
-        ),
-    )
-}
+ABLATIONS: dict[str, Variant] = _by_name(
+    Variant(
+        "exp1-forget-on",
+        "Experiment 1 with forgetting on",
+        ("forgetting on during Experiment 1's learning trials",),
+        exp1_forget=True,
+    ),
+    Variant(
+        "s-equals-d",
+        "S = d (the paper's literal stimulus)",
+        ("stimulus S_j = d_j, the squared distance",),
+        {"stimulus": "distance"},
+    ),
+)
 
 
 #: The rehearsal explanation tested (docs/reproduction.md): door_2 made unlike the other doors.
@@ -206,29 +205,26 @@ DEFAULT_VARIANT = "per-metre"
 VARIANTS: dict[str, Variant] = {"paper": PAPER, **CANDIDATES}
 
 #: Other novelty models through the same protocol (each with its own paper's defaults).
-MODEL_VARIANTS: dict[str, Variant] = {
-    v.name: v
-    for v in (
-        Variant(
-            "gwr",
-            "Grow When Required network (Marsland, Shapiro & Nehmzow 2002)",
-            (
-                "the novelty model is a GWR network with the 2002 paper's defaults (a_T = 0.95, "
-                "h_T = 0.1, eps_b = 0.1, eps_n = 0.01, a_max = 50), starting from two nodes; "
-                "novelty is the winner's firing counter, forgetting as the SOM's "
-                "(tau_recover = 100)",
-            ),
-            model="gwr",
+MODEL_VARIANTS: dict[str, Variant] = _by_name(
+    Variant(
+        "gwr",
+        "Grow When Required network (Marsland, Shapiro & Nehmzow 2002)",
+        (
+            "the novelty model is a GWR network with the 2002 paper's defaults (a_T = 0.95, "
+            "h_T = 0.1, eps_b = 0.1, eps_n = 0.01, a_max = 50), starting from two nodes; "
+            "novelty is the winner's firing counter, forgetting as the SOM's "
+            "(tau_recover = 100)",
         ),
-    )
-}
+        model="gwr",
+    ),
+)
 
 #: Corridor ablations: the paper's filter and the shipped variant in corridors changed to test
 #: an explanation (kept out of the claims tables; the report compares them with the shipped
 #: corridors in their own section).
-CORRIDOR_ABLATIONS: dict[str, Variant] = {
-    v.name: v for v in (UNIQUE_DOOR, combine(CANDIDATES[DEFAULT_VARIANT], UNIQUE_DOOR))
-}
+CORRIDOR_ABLATIONS: dict[str, Variant] = _by_name(
+    UNIQUE_DOOR, combine(CANDIDATES[DEFAULT_VARIANT], UNIQUE_DOOR)
+)
 
 
 def all_variants() -> dict[str, Variant]:
