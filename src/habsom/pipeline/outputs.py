@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -71,15 +72,15 @@ def write_outputs(
     path fails before any work. ``source``: the log, for ``config.copy_topics``.
     """
     from habsom.sinks import SinkContext, sinks_for
-    from habsom.sinks.base import Block, Schema
+    from habsom.sinks.base import Schema
 
     say = report or (lambda _line: None)
     o = config.output
     r = result
     sinks = sinks_for(SinkContext(config, source=source, report=say))
     schema = Schema(r.stamp_ns is not None, r.distance_m is not None, o.threshold)
-    block = Block(r.novelty, r.winners, r.inputs, r.stamp_ns, r.distance_m, r.winner_distance)
-    block.novel, block.efficacy = block.flags(o.threshold), r.efficacy
+    block = replace(r, novel=None)
+    block.novel = block.flags(o.threshold)  # flagged at the output's threshold
     for sink in sinks:
         try:
             sink.open(schema)

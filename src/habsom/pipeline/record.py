@@ -1,5 +1,6 @@
-"""What a run returns: one record per presentation (:class:`Scored`), a whole log's arrays
-(:class:`ScoreResult`), and what a run that wrote its outputs did (:class:`ScoreSummary`)."""
+"""What a run returns: one record per presentation (:class:`Scored`), a whole log's results
+(:class:`ScoreResult`: its block), and what a run that wrote its outputs did
+(:class:`ScoreSummary`)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.core.protocol import NoveltyModel
+from habsom.sinks.base import Block
 
 __all__ = ["ScoreResult", "ScoreSummary", "Scored"]
 
@@ -54,26 +56,18 @@ class Scored:
     efficacy: float | None = None
 
 
-@dataclass
-class ScoreResult:
+@dataclass(kw_only=True)
+class ScoreResult(Block):
     """Novelty of every presented scan of one log, with what a user needs beside it.
+
+    The results are one :class:`~habsom.sinks.base.Block`, the whole log's (its arrays
+    ``novelty``, ``winners``, ``inputs``, ``stamp_ns``, ``distance_m``, ``winner_distance``
+    and ``efficacy``, one entry per presented scan); beside them:
 
     Attributes
     ----------
-    novelty : ndarray of float64, shape (n_presented,)
-    winners : ndarray of int64, shape (n_presented,)
-    inputs : ndarray of float64, shape (n_presented, dim)
-        The presented inputs (as the model saw them).
-    stamp_ns : ndarray of int64, optional
-        Time of each presentation.
-    distance_m : ndarray of float64, optional
-        Path length at each presentation.
     n_scans : int
         Scans in the log (before presentation).
-    winner_distance : ndarray of float64, shape (n_presented,), optional
-        Distance ``|x - w_c|`` of each presented input to its winner, before the update.
-    efficacy : ndarray of float64, shape (n_presented,), optional
-        The winner's efficacy ``y_c`` for each presented input, before the update.
     changes : dict of str to float
         The time constants set, converted to presentations.
     notes : list of str
@@ -82,17 +76,10 @@ class ScoreResult:
         The model after the run.
     """
 
-    novelty: NDArray[np.float64]
-    winners: NDArray[np.int64]
-    inputs: NDArray[np.float64]
-    stamp_ns: NDArray[np.int64] | None
-    distance_m: NDArray[np.float64] | None
     n_scans: int
     model: NoveltyModel
     changes: dict[str, float] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
-    winner_distance: NDArray[np.float64] | None = None
-    efficacy: NDArray[np.float64] | None = None
 
 
 @dataclass

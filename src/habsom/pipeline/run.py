@@ -55,7 +55,11 @@ class _Collect(SinkBase):
     def write(self, block: Block) -> None:
         self.blocks.append(block)
 
-    def result(self, log: ScanLog, dim: int, s: NDArray[np.float64] | None) -> Block:
+    def result(
+        self, log: ScanLog, dim: int, s: NDArray[np.float64] | None, run: ScoreSummary
+    ) -> ScoreResult:
+        """The blocks as one, the whole log's, with what ``run`` says beside them."""
+
         def cat(arrays: list[Any], empty: Any) -> Any:
             return np.concatenate(arrays) if arrays else empty
 
@@ -63,7 +67,7 @@ class _Collect(SinkBase):
         none = np.empty(0)
         stamps = [x.stamp_ns for x in b if x.stamp_ns is not None]
         dists = [x.distance_m for x in b if x.distance_m is not None]
-        return Block(
+        return ScoreResult(
             cat([x.novelty for x in b], none),
             cat([x.winners for x in b], np.empty(0, dtype=np.int64)),
             np.ascontiguousarray(cat([x.inputs for x in b], np.empty((0, dim)))),
@@ -71,6 +75,10 @@ class _Collect(SinkBase):
             None if s is None else cat(dists, none),
             cat([x.winner_distance for x in b if x.winner_distance is not None], none),
             efficacy=cat([x.efficacy for x in b if x.efficacy is not None], none),
+            n_scans=run.n_scans,
+            model=run.model,
+            changes=run.changes,
+            notes=run.notes,
         )
 
 
@@ -278,20 +286,7 @@ def score_log(
         log, name = read_log(source, config.fmt, options), Path(source)
     keep = _Collect()
     run = score_blocks([log], config, [keep], report=report, name=name, progress=progress)
-    b = keep.result(log, run.model.dim, log.path_length())
-    return ScoreResult(
-        b.novelty,
-        b.winners,
-        b.inputs,
-        b.stamp_ns,
-        b.distance_m,
-        run.n_scans,
-        run.model,
-        run.changes,
-        run.notes,
-        b.winner_distance,
-        b.efficacy,
-    )
+    return keep.result(log, run.model.dim, log.path_length(), run)
 
 
 def streams(source: str | os.PathLike[str] | ScanLog, config: ScoreConfig) -> bool:
