@@ -58,3 +58,21 @@ def test_the_command_line() -> None:
     from habsom.cli import _options
 
     assert {k: _options.DEFAULTS[k] for k in SOM} == SOM
+
+
+def test_the_readout_fields_are_declared_once_and_keyword_only() -> None:
+    """Both models' records inherit the readout's fields from one declaration, keyword-only,
+    so that each record's own positional order is what it was."""
+    from habsom.core.readout import ReadoutFields
+    from habsom.models.gwr import GWRParams
+
+    names = [f.name for f in fields(ReadoutFields)]
+    assert names == ["novelty", "scale", "scale_quantile", "scale_window", "scale_refresh"]
+    for cls in (FilterParams, GWRParams, ReadoutParams):
+        assert issubclass(cls, ReadoutFields)
+        got = {f.name: f for f in fields(cls)}
+        for f in fields(ReadoutFields):
+            assert got[f.name].kw_only and got[f.name].default == f.default, (cls, f.name)
+    assert FilterParams(0.3).eta == 0.3
+    assert GWRParams(0.5).activity_threshold == 0.5
+    assert GWRParams(novelty="mismatch").readout.novelty == "mismatch"

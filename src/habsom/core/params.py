@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -235,10 +235,13 @@ def value_of(mapping: Mapping[str, Any], param: Param) -> Any:
     return value
 
 
-def check(obj: Any, table: Iterable[Param]) -> None:
-    """Check each parameter of ``table`` on ``obj`` (its attribute of the same name)."""
+def check(obj: Any, table: Iterable[Param], *, optional: Collection[str] = ()) -> None:
+    """Check each parameter of ``table`` on ``obj`` (its attribute of the same name); those
+    named in ``optional`` may also be ``None`` (not given)."""
     for p in table:
-        check_value(p, getattr(obj, p.name))
+        value = getattr(obj, p.name)
+        if not (value is None and p.name in optional):
+            check_value(p, value)
 
 
 def by_name(table: Iterable[Param]) -> dict[str, Param]:

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from habsom import defaults
-from habsom.core.params import Interval, Param, Table, check, check_value
+from habsom.core.params import Interval, Param, Table, check
 from habsom.errors import ParameterError
 from habsom.live.runner import LiveStats, ReplaySource, StateKeeper, TransportSource, warm_up
 from habsom.live.scorer import LiveScorer
@@ -96,10 +96,7 @@ class LiveOptions:
     max_results: int | None = None
 
     def __post_init__(self) -> None:
-        for p in LIVE_PARAMS:
-            value = getattr(self, p.name)
-            if not (value is None and p.name in _OPTIONAL):
-                check_value(p, value)
+        check(self, LIVE_PARAMS, optional=_OPTIONAL)
         check(self.publish, PUBLISH_PARAMS)
 
     @property

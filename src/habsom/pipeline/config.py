@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from habsom import defaults
-from habsom.core.params import Interval, Param, Table, check_value
+from habsom.core.params import Interval, Param, Table, check
 from habsom.core.protocol import NOVELTY_READOUTS, NoveltyReadout
 from habsom.errors import ParameterError
 from habsom.io.formats import ReadOptions
@@ -71,14 +71,6 @@ WRITE_PARAMS: Table = (
 _OPTIONAL = {"every_m", "rate", "tau_winner", "tau_neighbour", "tau_recover"}
 
 
-def _check(obj: Any, table: Table) -> None:
-    """Each number of ``table`` on ``obj`` checked (an optional one only when given)."""
-    for p in table:
-        value = getattr(obj, p.name)
-        if not (value is None and p.name in _OPTIONAL):
-            check_value(p, value)
-
-
 @dataclass(frozen=True)
 class PresentOptions:
     """How scans become the model's inputs, which are presented, and in which time base.
@@ -116,7 +108,7 @@ class PresentOptions:
     def __post_init__(self) -> None:
         if self.time_base not in TIME_BASES:
             raise ParameterError(f"time_base={self.time_base!r}: one of {', '.join(TIME_BASES)}")
-        _check(self, PRESENT_PARAMS)
+        check(self, PRESENT_PARAMS, optional=_OPTIONAL)
         if self.ring is not None and not 1 <= self.ring <= MAX_RING:
             raise ParameterError(f"ring={self.ring}: resample onto 1 to {MAX_RING} sensors")
 
@@ -166,7 +158,7 @@ class ModelOptions:
     forget: bool = True
 
     def __post_init__(self) -> None:
-        _check(self, MODEL_OPTION_PARAMS)
+        check(self, MODEL_OPTION_PARAMS)
         if self.novelty is not None and self.novelty not in NOVELTY_READOUTS:
             raise ParameterError(f"novelty={self.novelty!r}: one of {', '.join(NOVELTY_READOUTS)}")
 
@@ -198,7 +190,7 @@ class WriteOptions:
     save: Path | None = None
 
     def __post_init__(self) -> None:
-        _check(self, WRITE_PARAMS)
+        check(self, WRITE_PARAMS)
         if self.out is not None:
             from habsom.sinks import out_suffixes
 
