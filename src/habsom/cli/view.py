@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from habsom import defaults
+from habsom.cli import _options as O
 from habsom.cli._common import console, user_errors
 
 if TYPE_CHECKING:
@@ -46,14 +47,12 @@ def view(
     state: Annotated[
         Path | None, typer.Option(help="Score a log starting from this saved model.")
     ] = None,
-    model: Annotated[str, typer.Option(help="Model of a fresh run: som or gwr.")] = defaults.MODEL,
-    sectors: Annotated[
-        int, typer.Option(min=1, help="Sectors a LaserScan is reduced to.")
-    ] = defaults.SECTORS,
-    threshold: Annotated[
-        float, typer.Option(help="Novelty flagged novel from here up.")
-    ] = defaults.THRESHOLD,
-    learn: Annotated[bool, typer.Option("--learn/--no-learn", help="Learn while scoring.")] = True,
+    preset: O.Preset = O.PAPER,
+    model: O.Model = None,
+    novelty: O.Novelty = None,
+    sectors: O.Sectors = defaults.SECTORS,
+    threshold: O.Threshold = None,
+    learn: O.Learn = True,
     max_range_m: Annotated[
         float, typer.Option(help="Threshold for ranges, metres.")
     ] = defaults.MAX_RANGE,
@@ -61,41 +60,24 @@ def view(
     """Serve a page with the novelty over time, the scan and the map of a finished run, and a
     slider through time, until Ctrl-C. A log is scored (replayed as fast as possible), so
     the map is shown at every presentation; a score output's MCAP holds the map at its end."""
+    p = dict(locals())
     with user_errors():
-        _view(file, port, (host, allow_remote, token), state, model, sectors, threshold, learn,
-              max_range_m)  # fmt: skip
+        for k in ("file", "port", "host", "allow_remote", "token"):
+            p.pop(k)
+        _view(file, port, (host, allow_remote, token), O.run_config(p))
 
 
-def _view(
-    file: Path,
-    port: int,
-    bind: tuple[str, bool, str | None],
-    state: Path | None,
-    model: str,
-    sectors: int,
-    threshold: float,
-    learn: bool,
-    max_range_m: float,
-) -> None:
+def _view(file: Path, port: int, bind: tuple[str, bool, str | None], config: ScoreConfig) -> None:
     """Serve the page of ``file`` until a signal.
 
-    The options are checked first, by the tables of a scoring run's options
+    The options were checked first, by the tables of a scoring run's options
     (:class:`~habsom.pipeline.ScoreConfig`), whether ``file`` is scored now or is a score
     output: nothing is served with a threshold or a range it would refuse."""
     from habsom.live.access import remote_warning
     from habsom.live.runner import stop_on_signals
     from habsom.live.view import ViewServer
     from habsom.live.view.frames import is_score_output, output_frames
-    from habsom.pipeline import ScoreConfig
 
-    config = ScoreConfig(
-        sectors=sectors,
-        max_range=max_range_m,
-        model=model,
-        state=state,
-        learn=learn,
-        threshold=threshold,
-    )
     threshold = config.output.threshold
     if not file.exists():
         raise FileNotFoundError(f"{file}: no such file or folder")
