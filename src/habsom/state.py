@@ -16,6 +16,11 @@ uncompressed, holding ``meta.npy`` and one ``<name>.npy`` per array of the model
     scale ``residual_scale`` ``(dim,)`` and ``residual_ring`` ``(scale_window, dim)``; all
     float64). A file written before the range readouts holds none of them and loads as it did.
 
+A place memory (:mod:`habsom.core.place`) may be written beside the model
+(``save_state(path, model, place=memory)``): its arrays as ``place__<name>`` members and its
+metadata under the key ``"place"``. :func:`load_state` and :func:`read_state` leave that
+section out (a file with one loads as the model alone); :func:`load_place` reads it.
+
 Each model is its own codec: this module writes what ``state_arrays``/``state_meta`` give and
 hands what it read to the class that the registry names (``from_state``), so a new model
 needs no change here. Version 1 (the SOM alone: ``weights``, ``efficacy``, ``meta`` without
@@ -42,7 +47,7 @@ import os
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -51,7 +56,20 @@ from habsom.core.protocol import NoveltyModel
 from habsom.errors import ModelNotAvailableError, StateFileError
 from habsom.models.registry import model_class
 
-__all__ = ["FORMAT", "VERSION", "load_state", "read_state", "save_state"]
+if TYPE_CHECKING:
+    from habsom.core.place import PlaceMemory
+
+__all__ = [
+    "FORMAT",
+    "PLACE_META",
+    "PLACE_PREFIX",
+    "VERSION",
+    "load_place",
+    "load_state",
+    "read_place",
+    "read_state",
+    "save_state",
+]
 
 FORMAT = "habsom-state"
 VERSION = 2
@@ -63,10 +81,26 @@ _MAX_MEMBERS = 64
 _DTYPES = {np.dtype(np.float64), np.dtype(np.int64), np.dtype(np.uint8), np.dtype(np.bool_)}
 
 Fail = Callable[[str], StateFileError]
+#: A place memory's section of a state file: its metadata key and its arrays' prefix.
+PLACE_META = "place"
+PLACE_PREFIX = "place__"
 
 
-def save_state(path: str | os.PathLike[str], model: NoveltyModel) -> None:
+class PlaceSection(Protocol):
+    """What :func:`save_state` writes beside a model (a place memory)."""
+
+    def state_arrays(self) -> dict[str, np.ndarray[Any, Any]]: ...
+
+    def state_meta(self) -> dict[str, Any]: ...
+
+
+def save_state(
+    path: str | os.PathLike[str], model: NoveltyModel, *, place: PlaceSection | None = None
+) -> None:
     """Write ``model`` to ``path`` atomically (format documented in this module).
+
+    ``place``: a place memory (:class:`~habsom.core.place.PlaceMemory`) written beside the
+    model, its arrays as ``place__<name>`` and its metadata under ``"place"``.
 
     Raises
     ------
@@ -79,6 +113,15 @@ def save_state(path: str | os.PathLike[str], model: NoveltyModel) -> None:
     target = Path(path)
     arrays = {k: np.ascontiguousarray(v) for k, v in model.state_arrays().items()}
     state = model.state_meta()
+    if place is not None:
+        if PLACE_META in state or any(k.startswith(PLACE_PREFIX) for k in arrays):
+            raise ValueError(
+                f"a model's state may not use the names {PLACE_META!r}, {PLACE_PREFIX}*"
+            )
+        arrays.update(
+            {PLACE_PREFIX + k: np.ascontiguousarray(v) for k, v in place.state_arrays().items()}
+        )
+        state = {**state, PLACE_META: place.state_meta()}
     clash = _RESERVED & set(state)
     if clash or "meta" in arrays:
         raise ValueError(f"a model's state may not use the names {sorted(clash) or ['meta']}")
@@ -121,7 +164,7 @@ def load_state(path: str | os.PathLike[str], *, model: str | None = None) -> Nov
         Refuse a file that holds another model than this registry name.
     """
     p = Path(path)
-    name, state, arrays = read_state(p)
+    name, state, arrays = read_state(p)  # the place section left out
     if model is not None and name != model:
         raise StateFileError(f"{p}: holds a {name!r} model, not a {model!r} model")
     try:
@@ -139,8 +182,41 @@ def read_state(
 ) -> tuple[str, dict[str, Any], dict[str, np.ndarray[Any, Any]]]:
     """A state file's model name, its state metadata and its arrays, checked as
     :func:`load_state` checks them, before any model is rebuilt (for a model that wraps
-    another and rebuilds itself); :class:`StateFileError` for any defect."""
-    p = Path(path)
+    another and rebuilds itself); :class:`StateFileError` for any defect. A place section
+    (:func:`read_place`) is left out."""
+    name, state, arrays = _read_file(Path(path))
+    state.pop(PLACE_META, None)
+    return name, state, {k: v for k, v in arrays.items() if not k.startswith(PLACE_PREFIX)}
+
+
+def read_place(
+    path: str | os.PathLike[str],
+) -> tuple[dict[str, Any], dict[str, np.ndarray[Any, Any]]] | None:
+    """A state file's place section, checked as :func:`read_state` checks the file: its
+    metadata and its arrays (names without ``place__``); ``None`` when it has none."""
+    _, state, arrays = _read_file(Path(path))
+    if PLACE_META not in state:
+        return None
+    n = len(PLACE_PREFIX)
+    return state[PLACE_META], {k[n:]: v for k, v in arrays.items() if k.startswith(PLACE_PREFIX)}
+
+
+def load_place(path: str | os.PathLike[str]) -> PlaceMemory | None:
+    """The place memory saved beside a model in ``path`` (``None`` when there is none);
+    :class:`~habsom.core.place.PlaceStateError` for a bad place section, nothing built."""
+    from habsom.core.place import PlaceMemory, PlaceStateError
+
+    section = read_place(path)
+    if section is None:
+        return None
+    try:
+        return PlaceMemory.from_state(*section)
+    except PlaceStateError as exc:
+        raise PlaceStateError(f"{path}: {exc}") from None
+
+
+def _read_file(p: Path) -> tuple[str, dict[str, Any], dict[str, np.ndarray[Any, Any]]]:
+    """The model name, the whole state metadata and every array of a file, checked."""
 
     def fail(problem: str) -> StateFileError:
         return StateFileError(f"{p}: {problem}")

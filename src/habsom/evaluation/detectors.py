@@ -471,6 +471,132 @@ def _pysad(
     )
 
 
+# ------------------------------------------------------------------------------ place
+
+
+class PlaceDetector(HabsomDetector):
+    """A habsom model with a place memory (:class:`~habsom.core.place_novelty.PlaceNovelty`):
+    the scan readout combined with the novelty at this place.
+
+    ``place``: metres along the run of each scan, as odometry reports it (``None``: no
+    odometry, the scan readout alone, as :class:`HabsomDetector`). ``fit`` learns the model
+    with forgetting off, then the place memory the learned model's winners; ``score`` reads
+    both frozen; ``stream`` scores then learns each scan, both with forgetting on.
+    """
+
+    uses_place: ClassVar[bool] = True
+
+    def __init__(self, model: str, novelty: str | None, combine: str, seed: int) -> None:
+        super().__init__(model, novelty, seed)
+        self.combine = combine
+        self._pn: Any = None
+
+    def _paired(self, dim: int) -> Any:
+        from habsom.core.place_novelty import PlaceNovelty
+
+        self._pn = PlaceNovelty(self._fresh(dim), combine=self.combine)
+        return self._pn
+
+    def fit(self, X: Array, place: Array | None = None) -> None:
+        if place is None:
+            self._pn = None
+            super().fit(X)
+            return
+        self._m = None
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            self._paired(X.shape[1]).fit(X, place)
+
+    def score(self, X: Array, place: Array | None = None) -> Array:
+        if place is None or self._pn is None:
+            return super().score(X)
+        return np.asarray(self._pn.score(X, place), dtype=np.float64)
+
+    def stream(self, X: Array, place: Array | None = None) -> Array:
+        if place is None:
+            return super().stream(X)
+        self._m = None
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out = self._paired(X.shape[1]).process(X, place, learn=True, forget=True)
+        return np.asarray(out, dtype=np.float64)
+
+
+#: The place-restricted ceiling's reach (m): learning scans within this of the same place.
+PLACE_CEILING_M = 0.5
+#: What the place-restricted ceiling reads for a scan with no learned scan within reach.
+PLACE_FAR = 1e300
+
+
+class PlaceNearestNeighbourDetector(NearestNeighbourDetector):
+    """Distance to the nearest scan learned within :data:`PLACE_CEILING_M` of the same place:
+    the place-restricted reference ceiling (no place: :class:`NearestNeighbourDetector`).
+
+    A scan with no learned scan that near reads :data:`PLACE_FAR` (farther than any
+    distance). ``stream``: every earlier scan within reach (the first scan of a place reads
+    :data:`PLACE_FAR`)."""
+
+    uses_place: ClassVar[bool] = True
+
+    def fit(self, X: Array, place: Array | None = None) -> None:
+        super().fit(X)
+        self._place = None if place is None else np.asarray(place, dtype=np.float64)
+
+    def score(self, X: Array, place: Array | None = None) -> Array:
+        if place is None or self._place is None:
+            return super().score(X)
+        return _nearest_near(X, np.asarray(place, dtype=np.float64), self._X, self._place, None)
+
+    def stream(self, X: Array, place: Array | None = None) -> Array:
+        if place is None:
+            return super().stream(X)
+        p = np.asarray(place, dtype=np.float64)
+        return _nearest_near(X, p, X, p, 0)
+
+
+def _nearest_near(A: Array, pa: Array, B: Array, pb: Array, earlier: int | None) -> Array:
+    """Per row of ``A``, the distance to the nearest row of ``B`` within
+    :data:`PLACE_CEILING_M` of its place (with ``earlier=0``, only rows before it)."""
+    out = np.empty(len(A))
+    for a in range(0, len(A), 256):
+        d = _pairwise(A[a : a + 256], B)
+        d[np.abs(pa[a : a + 256, None] - pb[None, :]) > PLACE_CEILING_M] = PLACE_FAR
+        if earlier is not None:
+            i = np.arange(a, a + len(d))[:, None]
+            d[np.arange(len(B))[None, :] >= i] = PLACE_FAR
+        out[a : a + 256] = d.min(axis=1) if d.shape[1] else PLACE_FAR
+    return out
+
+
+def _place_specs() -> tuple[DetectorSpec, ...]:
+    """The place-aware detectors: habsom's default model and readout with a place memory
+    (combined; the place readout alone), and the place-restricted ceiling."""
+    model, novelty = str(PRESETS["detect"]["model"]), str(PRESETS["detect"]["novelty"])
+    return (
+        DetectorSpec(
+            f"{model}-{novelty}-place",
+            "habsom",
+            "habsom",
+            True,
+            lambda s: PlaceDetector(model, novelty, "noisy-or", s),
+        ),
+        DetectorSpec(
+            f"{model}-place",
+            "habsom",
+            "habsom",
+            True,
+            lambda s: PlaceDetector(model, novelty, "place", s),
+        ),
+        DetectorSpec(
+            "nearest-neighbour-place",
+            "reference",
+            "scipy.spatial",
+            False,
+            PlaceNearestNeighbourDetector,
+        ),
+    )
+
+
 #: The most scans one run gives RobustRandomCutForest (full benchmark; ``--quick``).
 RRCF_MAX_SCANS, RRCF_MAX_SCANS_QUICK = 150, 40
 #: The most scans one run gives xStream (full benchmark; ``--quick``).
@@ -508,6 +634,7 @@ DETECTORS: dict[str, DetectorSpec] = {
         DetectorSpec(
             "nearest-neighbour", "reference", "scipy.spatial", False, NearestNeighbourDetector
         ),
+        *_place_specs(),
     )
 }
 
