@@ -30,6 +30,8 @@ ARRAYS = {
     "pending_winners": np.int64,
     "pending_keys": np.float64,
     "pending_forget": np.bool_,
+    "ring": np.float64,
+    "last_key": np.float64,
 }
 
 
@@ -57,6 +59,7 @@ def _check_shapes(a: dict[str, NDArray[Any]], n_units: int, k: int, max_places: 
         "visits": (used,),
         "pending_keys": (len(a["pending_winners"]), k),
         "pending_forget": (len(a["pending_winners"]),),
+        "last_key": (min(len(a["last_key"]), 1), k),
     }
     for name, shape in shapes.items():
         if a[name].shape != shape:
@@ -105,6 +108,20 @@ def _check_pending(mem: PlaceMemory, a: dict[str, NDArray[Any]]) -> None:
         raise ValueError(f"pending_keys must be finite keys within +-{PLACE_LIMIT:g}")
 
 
+def _check_ring(mem: PlaceMemory, a: dict[str, NDArray[Any]]) -> None:
+    from habsom.core.place import PLACE_LIMIT
+
+    ring, last = a["ring"], a["last_key"]
+    if ring.ndim != 1 or len(ring) >= mem.params.smooth:
+        raise ValueError(f"ring must hold fewer than smooth={mem.params.smooth} readouts")
+    if not (np.isfinite(ring).all() and ((ring >= 0) & (ring <= 1)).all()):
+        raise ValueError("ring must hold readouts in [0, 1]")
+    if len(ring) and not len(last):
+        raise ValueError("ring holds readouts but last_key no key")
+    if not (np.isfinite(last).all() and (np.abs(last) <= PLACE_LIMIT).all()):
+        raise ValueError(f"last_key must be a finite key within +-{PLACE_LIMIT:g}")
+
+
 def rebuild(
     cls: type[PlaceMemory], meta: dict[str, Any], arrays: dict[str, NDArray[Any]]
 ) -> PlaceMemory:
@@ -136,6 +153,7 @@ def rebuild(
     mem._tol = None if tol is None else float(tol)
     _check_places(mem, a, clock)
     _check_pending(mem, a)
+    _check_ring(mem, a)
     mem._y[:used] = a["efficacy"]
     mem._keys[:used] = a["keys"]
     mem._visit[:used] = a["visits"]
@@ -147,4 +165,6 @@ def rebuild(
         list(np.array(a["pending_keys"], dtype=np.float64)),
         [bool(v) for v in a["pending_forget"]],
     )
+    mem._ring = [float(v) for v in a["ring"]]
+    mem._last = np.array(a["last_key"][0], dtype=np.float64) if len(a["last_key"]) else None
     return mem

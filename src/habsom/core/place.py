@@ -45,6 +45,12 @@ update (:class:`PlaceTrace`):
     the winner's efficacy novelty (:func:`~habsom.core.readout.efficacy_novelty`: 1 at rest,
     0 fully habituated), the least over the places read: a unit that never won *here* reads
     1, and so does a place never visited;
+``smoothed``
+    ``novelty`` averaged over the last ``smooth`` scans read (this one included, oldest
+    first), restarting where the key jumps by more than two tolerances from the scan before
+    (a new pass, a relocalisation): a change at a place persists over the scans that see
+    it, a winner that is rare here by chance does not. Every scan read advances it,
+    learning or not (the synapses change only when learning);
 ``familiar``
     the same of the most habituated synapse of those places, any unit: how well the place
     is known;
@@ -60,7 +66,7 @@ The memory holds at most ``budget // n_units`` places (dense arrays of that many
 the memory is made). When every place is taken, a new place takes the slot of the least
 recently learned place, whose synapses restart at rest (:attr:`PlaceMemory.evicted` counts
 them). The default budget, :data:`DEFAULT_BUDGET` synapses (32 MiB), holds 41,943 places of a
-10 x 10 map (a 10 km route at a 0.25 m tolerance) or 4,194 of a GWR of 1,000 nodes.
+10 x 10 map (a 10 km route at a 0.25 m tolerance; 16.8 km at 0.4 m) or 4,194 of a GWR of 1,000 nodes.
 
 A GWR recycles the id of a removed node; the recycled id keeps the place synapses of its
 former holder until they recover.
@@ -106,11 +112,11 @@ PLACE_KINDS: tuple[PlaceKind, ...] = ("distance", "pose")
 #: Synapses (places x units) a memory holds by default: 2**22 float64, 32 MiB.
 DEFAULT_BUDGET = 1 << 22
 #: An automatic tolerance is this many times the median spacing of consecutive keys.
-TOLERANCE_SCANS = 2.5
+TOLERANCE_SCANS = 4.0
 #: The smallest tolerance (m), automatic or given.
 MIN_TOLERANCE = 1e-6
 #: The automatic tolerance (m) when no key of the calibration moved.
-FALLBACK_TOLERANCE = 0.25
+FALLBACK_TOLERANCE = 0.4
 #: Largest magnitude of a place key (m): its bin stays an exact integer.
 PLACE_LIMIT = 1e9
 _TWO_PI = 2.0 * math.pi
@@ -147,6 +153,12 @@ PLACE_PARAMS: Table = (
         fixed=True,
     ),
     Param(
+        "smooth",
+        "scans the place readout is averaged over (this one and those before)",
+        (Interval(int, 1, 1000),),
+        fixed=True,
+    ),
+    Param(
         "budget",
         "synapses held, places x units (a new place then evicts the least recent)",
         (Interval(int, 1, 1 << 40),),
@@ -170,6 +182,8 @@ class PlaceParams:
         Size of a pose's heading bin (radians; rounded so that bins tile the circle).
     calibration : int, default=32
         Learning scans an automatic tolerance is set from.
+    smooth : int, default=3
+        Scans the ``smoothed`` place readout is averaged over.
     budget : int, default=2**22
         Synapses held (places x units).
     alpha, y0, tau_winner, tau_recover : float
@@ -180,6 +194,7 @@ class PlaceParams:
     tolerance: float | Literal["auto"] = "auto"
     heading_tolerance: float = math.pi / 4
     calibration: int = 32
+    smooth: int = 3
     budget: int = DEFAULT_BUDGET
     alpha: float = HabituationParams.alpha
     y0: float = HabituationParams.y0
@@ -227,10 +242,13 @@ class PlaceTrace:
         The ``place`` readout: the winner's efficacy novelty here, in ``[0, 1]``.
     familiar : ndarray of float64, shape (n,)
         The efficacy novelty of the place's most habituated synapse, in ``[0, 1]``.
+    smoothed : ndarray of float64, shape (n,)
+        ``novelty`` averaged over the last ``smooth`` scans of the run.
     """
 
     novelty: NDArray[np.float64]
     familiar: NDArray[np.float64]
+    smoothed: NDArray[np.float64]
 
     @property
     def missing(self) -> NDArray[np.float64]:
@@ -259,7 +277,7 @@ def auto_tolerance(keys: NDArray[np.float64]) -> float:
     key moved.
 
     >>> auto_tolerance(np.arange(0.0, 10.0, 0.1)[:, None])
-    0.25
+    0.4
     """
     xy = keys[:, :2] if keys.shape[1] == 3 else keys[:, :1]
     step = np.sqrt((np.diff(xy, axis=0) ** 2).sum(axis=1)) if len(xy) > 1 else np.zeros(0)
@@ -333,6 +351,8 @@ class PlaceMemory:
         self._clock = 0
         self.evicted = 0
         self._pending = _Pending()
+        self._ring: list[float] = []
+        self._last: NDArray[np.float64] | None = None
 
     @classmethod
     def for_model(cls, model: Any, **params: Any) -> PlaceMemory:
@@ -437,18 +457,41 @@ class PlaceMemory:
         n = len(w)
         nov, fam = np.ones(n), np.ones(n)
         start = 0
+        head = np.empty(0)
         if self._tol is None:
             if not learn:
-                return PlaceTrace(nov, fam)
+                return PlaceTrace(nov, fam, self._smooth(nov, keys))
             start = min(self._p.calibration - self.pending, n)
             self._pending.winners.extend(int(v) for v in w[:start])
             self._pending.keys.extend(keys[:start])
             self._pending.forget.extend([bool(forget)] * start)
+            head = self._smooth(nov[:start], keys[:start])  # read with the tolerance unset
             if self.pending >= self._p.calibration:
                 self._calibrate()
         if start < n:
             self._run(w[start:], keys[start:], learn, forget, nov[start:], fam[start:])
-        return PlaceTrace(nov, fam)
+        tail = self._smooth(nov[start:], keys[start:])
+        return PlaceTrace(nov, fam, np.concatenate([head, tail]))
+
+    def _smooth(self, nov: NDArray[np.float64], keys: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The ``smoothed`` readout of each scan, advancing the ring (module docstring)."""
+        out = np.empty(len(nov))
+        ring, last, k = self._ring, self._last, self._p.smooth
+        jump = None if self._tol is None else 2.0 * self._tol
+        for t in range(len(nov)):
+            key = keys[t]
+            if last is not None and jump is not None and _moved(last, key) > jump:
+                ring.clear()
+            ring.append(float(nov[t]))
+            total = 0.0
+            for v in ring:
+                total += v
+            out[t] = total / len(ring)
+            if len(ring) >= k:
+                del ring[0]
+            last = key
+        self._last = None if last is None else np.array(last, dtype=np.float64)
+        return out
 
     def _calibrate(self) -> None:
         """Set the automatic tolerance from the held scans, then learn them in order."""
@@ -551,6 +594,10 @@ class PlaceMemory:
             "pending_winners": np.array(held.winners, dtype=np.int64),
             "pending_keys": np.array(held.keys, dtype=np.float64).reshape(-1, self._p.key_dim),
             "pending_forget": np.array(held.forget, dtype=np.bool_),
+            "ring": np.array(self._ring, dtype=np.float64),
+            "last_key": (
+                np.zeros((0, self._p.key_dim)) if self._last is None else self._last[None].copy()
+            ),
         }
 
     def state_meta(self) -> dict[str, Any]:
@@ -582,6 +629,12 @@ class PlaceMemory:
             f"PlaceMemory(n_units={self.n_units}, kind={self._p.kind!r}, "
             f"tolerance={self._tol!r}, places={self.n_places}/{self.max_places})"
         )
+
+
+def _moved(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    """How far a key moved: along the route, or in ``x, y`` for a pose."""
+    d = b[:2] - a[:2] if len(a) == 3 else b - a
+    return float(np.sqrt((d * d).sum()))
 
 
 def _runs(flags: NDArray[np.bool_]) -> Sequence[tuple[int, int]]:

@@ -3,17 +3,18 @@
 :class:`PlaceNovelty` pairs any registry model with a :class:`~habsom.core.place.PlaceMemory`
 of its units. Per scan it asks the model for its trace (the scan readout and the winner,
 read before the update), then the memory for the place readouts of that winner at the
-scan's place key, and combines them (:data:`COMBINATIONS`, with ``s`` the model's novelty
-and ``p`` the place novelty, both read before any update):
+scan's place key, and combines them (:data:`COMBINATIONS`, with ``s`` the model's novelty,
+``p`` the place memory's ``smoothed`` place readout, ``q`` its ``missing`` readout and ``w``
+the ``weight``, :data:`PLACE_WEIGHT` by default, all read before any update):
 
 ``"noisy-or"`` (the default)
-    ``1 - (1 - s)(1 - p)``: novel when the scan is unlike anything seen *or* its winner is
-    not what wins here;
+    ``1 - (1 - s)(1 - w p)``: novel when the scan is unlike anything seen *or* its winner is
+    not what wins here; ``w`` just below 1 keeps the scan readout's order among the scans
+    whose winner is new here;
 ``"max"``
     ``max(s, p)``;
 ``"missing"``
-    ``1 - (1 - s)(1 - q)`` with ``q`` the memory's *missing* readout (something well known
-    here did not win);
+    ``1 - (1 - s)(1 - w q)``: something well known here did not win;
 ``"place"``
     ``p`` alone.
 
@@ -46,6 +47,8 @@ from habsom.errors import ParameterError
 
 __all__ = [
     "COMBINATIONS",
+    "PLACE_PRESET",
+    "PLACE_WEIGHT",
     "PlaceFallbackWarning",
     "PlaceNovelty",
     "PlaceScore",
@@ -54,6 +57,21 @@ __all__ = [
 
 Combination = Literal["noisy-or", "max", "missing", "place"]
 COMBINATIONS: tuple[Combination, ...] = ("noisy-or", "max", "missing", "place")
+
+
+#: The place readout's weight in the ``"noisy-or"`` and ``"missing"`` combinations.
+PLACE_WEIGHT = 0.95
+
+#: The place-aware default configuration: the detection preset's model and readout
+#: (``gwr``, ``range``) with a GWR that inserts nodes more readily, so that its winners tell
+#: more situations apart (a door seen open and seen closed win different nodes), and the
+#: place readout combined by ``"noisy-or"``.
+PLACE_PRESET: dict[str, Any] = {
+    "model": "gwr",
+    "novelty": "range",
+    "activity_threshold": 0.99,
+    "firing_threshold": 0.9,
+}
 
 
 class PlaceFallbackWarning(UserWarning):
@@ -84,16 +102,18 @@ class PlaceScore:
     fallback: bool
 
 
-def combine(how: str, scan: NDArray[np.float64], place: PlaceTrace) -> NDArray[np.float64]:
+def combine(
+    how: str, scan: NDArray[np.float64], place: PlaceTrace, weight: float = 0.95
+) -> NDArray[np.float64]:
     """The combined readout ``how`` (module docstring) of the scan and place readouts."""
     if how == "noisy-or":
-        out = 1.0 - (1.0 - scan) * (1.0 - place.novelty)
+        out = 1.0 - (1.0 - scan) * (1.0 - weight * place.smoothed)
     elif how == "max":
-        out = np.maximum(scan, place.novelty)
+        out = np.maximum(scan, place.smoothed)
     elif how == "missing":
-        out = 1.0 - (1.0 - scan) * (1.0 - place.missing)
+        out = 1.0 - (1.0 - scan) * (1.0 - weight * place.missing)
     elif how == "place":
-        out = place.novelty.copy()
+        out = place.smoothed.copy()
     else:
         raise ParameterError(f"combine={how!r} must be one of {', '.join(COMBINATIONS)}")
     return np.asarray(out, dtype=np.float64)
@@ -109,6 +129,8 @@ class PlaceNovelty:
     memory : PlaceMemory, optional
         Its place memory; a fresh one of ``place_params`` when omitted.
     combine : {"noisy-or", "max", "missing", "place"}, default="noisy-or"
+    weight : float, default=PLACE_WEIGHT
+        The place readout's weight ``w`` in ``[0, 1]``.
     **place_params
         :class:`~habsom.core.place.PlaceParams` of a fresh memory.
     """
@@ -119,10 +141,14 @@ class PlaceNovelty:
         memory: PlaceMemory | None = None,
         *,
         combine: str = "noisy-or",
+        weight: float = PLACE_WEIGHT,
         **place_params: Any,
     ) -> None:
         if combine not in COMBINATIONS:
             raise ParameterError(f"combine={combine!r} must be one of {', '.join(COMBINATIONS)}")
+        if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not 0 <= weight <= 1:
+            raise ParameterError(f"weight={weight!r} must lie in [0, 1]")
+        self.weight = float(weight)
         if memory is None:
             memory = PlaceMemory.for_model(model, **place_params)
         elif place_params:
@@ -154,7 +180,8 @@ class PlaceNovelty:
         keys = self.memory.check_places(places, len(Xc))
         tr = self.model.trace(Xc, learn=learn, forget=forget)
         pt = self.memory.process(tr.winners, keys, learn=learn, forget=forget)
-        return PlaceScore(combine(self.combine, tr.novelty, pt), tr.novelty, tr.winners, pt, False)
+        out = combine(self.combine, tr.novelty, pt, self.weight)
+        return PlaceScore(out, tr.novelty, tr.winners, pt, False)
 
     def _fallback(self, tr: Any) -> PlaceScore:
         if not self._warned:
@@ -212,7 +239,13 @@ class PlaceNovelty:
         save_state(path, self.model, place=self.memory)
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str], *, combine: str = "noisy-or") -> PlaceNovelty:
+    def load(
+        cls,
+        path: str | os.PathLike[str],
+        *,
+        combine: str = "noisy-or",
+        weight: float = PLACE_WEIGHT,
+    ) -> PlaceNovelty:
         """A model and its place memory from a state file written by :meth:`save`;
         :class:`~habsom.errors.StateFileError` for a bad model part,
         :class:`~habsom.core.place.PlaceStateError` for a bad or missing place section."""
@@ -227,4 +260,4 @@ class PlaceNovelty:
                 f"{path}: the place memory has {memory.n_units} units, the model "
                 f"{unit_count(model)}"
             )
-        return cls(model, memory, combine=combine)
+        return cls(model, memory, combine=combine, weight=weight)

@@ -478,8 +478,10 @@ class PlaceDetector(HabsomDetector):
     """A habsom model with a place memory (:class:`~habsom.core.place_novelty.PlaceNovelty`):
     the scan readout combined with the novelty at this place.
 
-    ``place``: metres along the run of each scan, as odometry reports it (``None``: no
-    odometry, the scan readout alone, as :class:`HabsomDetector`). ``fit`` learns the model
+    ``place``: metres along the run of each scan, as odometry reports it. With it, the model
+    is :data:`~habsom.core.place_novelty.PLACE_PRESET`'s; without it (``None``: no odometry)
+    the detector is the plain ``model``-``novelty`` :class:`HabsomDetector`, its scan readout
+    alone. ``fit`` learns the model
     with forgetting off, then the place memory the learned model's winners; ``score`` reads
     both frozen; ``stream`` scores then learns each scan, both with forgetting on.
     """
@@ -492,9 +494,12 @@ class PlaceDetector(HabsomDetector):
         self._pn: Any = None
 
     def _paired(self, dim: int) -> Any:
-        from habsom.core.place_novelty import PlaceNovelty
+        from habsom.core.place_novelty import PLACE_PRESET, PlaceNovelty
+        from habsom.models.registry import make_model
 
-        self._pn = PlaceNovelty(self._fresh(dim), combine=self.combine)
+        params = {k: v for k, v in PLACE_PRESET.items() if k != "model"}
+        model = make_model(str(PLACE_PRESET["model"]), dim, seed=self.seed, **params)
+        self._pn = PlaceNovelty(model, combine=self.combine)
         return self._pn
 
     def fit(self, X: Array, place: Array | None = None) -> None:
@@ -569,8 +574,9 @@ def _nearest_near(A: Array, pa: Array, B: Array, pb: Array, earlier: int | None)
 
 
 def _place_specs() -> tuple[DetectorSpec, ...]:
-    """The place-aware detectors: habsom's default model and readout with a place memory
-    (combined; the place readout alone), and the place-restricted ceiling."""
+    """The place-aware detectors: habsom's place-aware default (combined; the place readout
+    alone), falling back to the detection default without places, and the place-restricted
+    ceiling."""
     model, novelty = str(PRESETS["detect"]["model"]), str(PRESETS["detect"]["novelty"])
     return (
         DetectorSpec(
