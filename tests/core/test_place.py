@@ -28,7 +28,7 @@ def _walk(rng: np.random.Generator, n: int, kind: str, passes: int = 3) -> np.nd
     t = np.tile(np.arange(n // passes) * 0.1, passes)[:n]
     t = np.concatenate([t, np.zeros(n - len(t))])
     if kind == "distance":
-        return t + rng.normal(0, 0.01, n)
+        return np.asarray(t + rng.normal(0, 0.01, n))
     ang = t / 3.0
     return np.stack([3 * np.cos(ang), 3 * np.sin(ang), ang + math.pi / 2], axis=1)
 
@@ -40,11 +40,14 @@ def _winners(rng: np.random.Generator, keys: np.ndarray, n_units: int) -> np.nda
     return np.where(rng.random(len(base)) < 0.8, base % n_units, noise)
 
 
-def _compare(mem: PlaceMemory, ref: RefPlace, w: np.ndarray, keys: np.ndarray, learn: bool,
-             forget: bool) -> None:
+def _compare(
+    mem: PlaceMemory, ref: RefPlace, w: np.ndarray, keys: np.ndarray, learn: bool, forget: bool
+) -> None:
     tr = mem.process(w, keys, learn=learn, forget=forget)
     k2 = keys.reshape(len(w), -1)
-    want = np.array([ref.step(int(a), list(map(float, b)), learn, forget) for a, b in zip(w, k2)])
+    want = np.array(
+        [ref.step(int(a), list(map(float, b)), learn, forget) for a, b in zip(w, k2, strict=True)]
+    )
     np.testing.assert_array_equal(tr.novelty, want[:, 0])
     np.testing.assert_array_equal(tr.familiar, want[:, 1])
     np.testing.assert_array_equal(tr.smoothed, want[:, 2])
@@ -58,14 +61,17 @@ def test_matches_the_reference_bit_for_bit(kind: str, tolerance: Any) -> None:
     mem, ref = PlaceMemory(7, **params), RefPlace(7, **params)
     keys = _walk(rng, 240, kind)
     w = _winners(rng, keys, 7)
-    for a, b, learn, forget in ((0, 5, True, False), (5, 150, True, False),
-                                (150, 200, False, False), (200, 240, True, True)):
+    for a, b, learn, forget in (
+        (0, 5, True, False),
+        (5, 150, True, False),
+        (150, 200, False, False),
+        (200, 240, True, True),
+    ):
         _compare(mem, ref, w[a:b], keys[a:b], learn, forget)
     assert mem.evicted > 0  # 12 places do not hold the route: the LRU was exercised
     assert mem.n_places == len(ref.rows) == mem.max_places
-    for b, row in ref.rows.items():
-        slot = mem._slots[b]
-        np.testing.assert_array_equal(mem._y[slot], row)
+    for place, row in ref.rows.items():
+        np.testing.assert_array_equal(mem._y[mem._slots[place]], row)
     assert list(mem._slots) == list(ref.rows)  # the same order: least recently learned first
 
 
@@ -79,8 +85,9 @@ def test_process_equals_a_loop_of_step() -> None:
     for (learn, forget), grp in _groups(flags):
         tr = a.process(w[grp], keys[grp], learn=learn, forget=forget)
         out.append(np.stack([tr.novelty, tr.familiar, tr.smoothed], axis=1))
-    steps = np.array([b.step(int(w[i]), keys[i], learn=l, forget=f) for i, (l, f) in
-                      enumerate(flags)])
+    steps = np.array(
+        [b.step(int(w[i]), keys[i], learn=lrn, forget=f) for i, (lrn, f) in enumerate(flags)]
+    )
     batch_out = np.concatenate(out)
     np.testing.assert_array_equal(batch_out[:, :2], steps)
     for k, v in a.state_arrays().items():
@@ -103,7 +110,9 @@ def test_smoothed_equals_across_batches_and_steps() -> None:
     w = _winners(rng, keys, 5)
     a, b = PlaceMemory(5), PlaceMemory(5)
     sa = a.process(w, keys).smoothed
-    sb = np.concatenate([b.process(w[i : i + 7], keys[i : i + 7]).smoothed for i in range(0, 90, 7)])
+    sb = np.concatenate(
+        [b.process(w[i : i + 7], keys[i : i + 7]).smoothed for i in range(0, 90, 7)]
+    )
     np.testing.assert_array_equal(sa, sb)
 
 
@@ -141,8 +150,11 @@ def test_auto_tolerance_from_the_spacing() -> None:
 
 @settings(max_examples=30, deadline=None)
 @given(
-    st.lists(st.tuples(st.integers(0, 5), st.floats(-3, 3), st.booleans(), st.booleans()),
-             min_size=1, max_size=60),
+    st.lists(
+        st.tuples(st.integers(0, 5), st.floats(-3, 3), st.booleans(), st.booleans()),
+        min_size=1,
+        max_size=60,
+    ),
     st.sampled_from([0.2, 0.7, "auto"]),
     st.integers(6, 60),
 )
@@ -185,30 +197,48 @@ def test_bad_input_refused_before_anything_changes(winners: Any, places: Any, ma
 
 @pytest.mark.parametrize(
     "params",
-    [{"tolerance": -0.1}, {"tolerance": 0.0}, {"tolerance": "big"}, {"kind": "gps"},
-     {"budget": 3}, {"budget": 0}, {"tau_winner": 0.5}, {"smooth": 0}, {"calibration": 1}],
+    [
+        {"tolerance": -0.1},
+        {"tolerance": 0.0},
+        {"tolerance": "big"},
+        {"kind": "gps"},
+        {"budget": 3},
+        {"budget": 0},
+        {"tau_winner": 0.5},
+        {"smooth": 0},
+        {"calibration": 1},
+    ],
 )
 def test_bad_parameters_refused(params: dict[str, Any]) -> None:
     with pytest.raises(ParameterError):
         PlaceMemory(4, **params)
 
 
+@pytest.mark.slow
 def test_memory_stays_within_its_budget_on_a_10_km_log() -> None:
-    # 10 km of route at a scan every 0.1 m, 100 units, a budget of 2,000 places
-    n = 100_000
+    _within_budget(100_000)
+
+
+def test_memory_stays_within_its_budget_on_a_1_km_log() -> None:
+    _within_budget(10_000)
+
+
+def _within_budget(n: int) -> None:
+    # n scans of route, one every 0.1 m, 100 units, a budget of n / 50 places
     keys = np.arange(n) * 0.1
     w = (np.arange(n) // 7 % 100).astype(np.int64)
-    mem = PlaceMemory(100, tolerance=0.25, budget=100 * 2000)
+    places = n // 50
+    mem = PlaceMemory(100, tolerance=0.25, budget=100 * places)
     size = mem.nbytes
-    assert size <= 100 * 2000 * 8 + 2000 * 16
-    for a in range(0, n, 20_000):
-        mem.process(w[a : a + 20_000], keys[a : a + 20_000], forget=True)
-        assert mem.n_places <= mem.max_places == 2000
+    assert size <= places * (100 * 8 + 16)
+    for a in range(0, n, n // 5):
+        mem.process(w[a : a + n // 5], keys[a : a + n // 5], forget=True)
+        assert mem.n_places <= mem.max_places == places
         assert mem.nbytes == size
-    assert mem.evicted == 40_000 - 2000
+    assert mem.evicted == n * 0.1 / 0.25 - places
     assert mem.read([w[-1]], [keys[-1]]).novelty[0] < 0.5  # the recent places are held
     assert mem.read([w[0]], [keys[0]]).novelty[0] == 1.0  # the first ones were evicted
-    loop = PlaceMemory(100, kind="pose", budget=100 * 5000)  # a 10 km loop of 100 m
+    loop = PlaceMemory(100, kind="pose", budget=100 * 5000)  # laps of a 100 m loop
     ang = np.arange(n) * 0.1 / (100 / (2 * math.pi))
     pose = np.stack([16 * np.cos(ang), 16 * np.sin(ang), ang + math.pi / 2], axis=1)
     loop.process(w, pose)

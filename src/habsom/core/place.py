@@ -475,22 +475,29 @@ class PlaceMemory:
 
     def _smooth(self, nov: NDArray[np.float64], keys: NDArray[np.float64]) -> NDArray[np.float64]:
         """The ``smoothed`` readout of each scan, advancing the ring (module docstring)."""
-        out = np.empty(len(nov))
-        ring, last, k = self._ring, self._last, self._p.smooth
-        jump = None if self._tol is None else 2.0 * self._tol
-        for t in range(len(nov)):
-            key = keys[t]
-            if last is not None and jump is not None and _moved(last, key) > jump:
+        n = len(nov)
+        out = np.empty(n)
+        if not n:
+            return out
+        restart = np.zeros(n, dtype=bool)
+        if self._tol is not None:
+            prev = (
+                keys[:-1] if self._last is None else np.concatenate([self._last[None], keys[:-1]])
+            )
+            moved = _moved(prev, keys[len(keys) - len(prev) :])
+            restart[n - len(prev) :] = moved > 2.0 * self._tol
+        ring, k = self._ring, self._p.smooth
+        for t, (v, jump) in enumerate(zip(nov.tolist(), restart.tolist(), strict=True)):
+            if jump:
                 ring.clear()
-            ring.append(float(nov[t]))
+            ring.append(v)
             total = 0.0
-            for v in ring:
-                total += v
+            for r in ring:
+                total += r
             out[t] = total / len(ring)
             if len(ring) >= k:
                 del ring[0]
-            last = key
-        self._last = None if last is None else np.array(last, dtype=np.float64)
+        self._last = np.array(keys[-1], dtype=np.float64)
         return out
 
     def _calibrate(self) -> None:
@@ -552,9 +559,13 @@ class PlaceMemory:
         upd = np.full(n, -1, dtype=np.int64)
         fresh = np.zeros(n, dtype=bool)
         slots = self._slots
+        prev: tuple[int, ...] | None = None
+        found: list[int] = []
         for t, row in enumerate(bins.tolist()):
             b = tuple(row)
-            found = [s for s in map(slots.get, self._neighbours(b)) if s is not None]
+            if b != prev:  # the places near the scan before, while no place was taken since
+                found = [s for s in map(slots.get, self._neighbours(b)) if s is not None]
+                prev = b
             here[t, : len(found)] = found
             n_here[t] = len(found)
             if not learn:
@@ -564,6 +575,7 @@ class PlaceMemory:
                 s, fresh[t] = self._take_slot(), True
                 self._keys[s] = row
                 slots[b] = s
+                prev = None
             else:
                 slots.move_to_end(b)
             self._visit[s] = self._clock
@@ -631,10 +643,11 @@ class PlaceMemory:
         )
 
 
-def _moved(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
-    """How far a key moved: along the route, or in ``x, y`` for a pose."""
-    d = b[:2] - a[:2] if len(a) == 3 else b - a
-    return float(np.sqrt((d * d).sum()))
+def _moved(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """How far each key of ``b`` moved from the row of ``a``: along the route, or in
+    ``x, y`` for a pose."""
+    d = b[:, :2] - a[:, :2]
+    return np.asarray(np.sqrt((d * d).sum(axis=1)), dtype=np.float64)
 
 
 def _runs(flags: NDArray[np.bool_]) -> Sequence[tuple[int, int]]:
