@@ -30,17 +30,22 @@ system-deps:
 	fi
 
 PYTEST := $(BIN)/python scripts/cputime.py pytest $(BIN)/python -m pytest -n 2 -p no:cacheprovider
+# the kernels compiled into the cache once, before pytest's two workers start (else each
+# compiles every one itself); its CPU time printed beside pytest's
+WARM   := $(BIN)/python scripts/cputime.py warm-up $(BIN)/python scripts/warm_kernels.py
 
 # numba's compiled kernels, kept between runs in the checkout (git-ignored)
 test test-all: export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba-cache
 
 # the tests marked slow (minutes of CPU each, for what faster tests also cover) left out
 test: install-dev system-deps
+	$(WARM)
 	$(PYTEST) -m "not slow"
 	$(MAKE) lint
 
 # every test, the slow ones too
 test-all: install-dev system-deps
+	$(WARM)
 	$(PYTEST)
 	$(MAKE) lint
 
