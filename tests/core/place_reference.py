@@ -33,6 +33,8 @@ class RefPlace:
         self.held: list[tuple[int, list[float], bool]] = []
         self.ring: list[float] = []
         self.last: list[float] | None = None
+        self.visit: tuple[int, ...] | None = None  # per="visit": the place of the visit
+        self.visited: set[int] = set()  # and the units stimulated in it
 
     def bin(self, key: list[float]) -> tuple[int, ...]:
         assert self.tol is not None
@@ -59,11 +61,19 @@ class RefPlace:
             if len(self.rows) >= self.max_places:
                 del self.rows[next(iter(self.rows))]
             row = [p.y0] * self.n_units
+        stimulate = recover = True
+        if p.per == "visit":  # time counts visits: runs of learning scans at one place
+            if b != self.visit:
+                self.visit, self.visited = b, set()
+            else:
+                recover = False
+            stimulate = w not in self.visited
+            self.visited.add(w)
         new = list(row)
         for u in range(self.n_units):
-            if u == w:
+            if u == w and stimulate:
                 new[u] = stanley_step(row[u], 1.0, p.tau_winner, p.alpha, p.y0)
-            elif forget:
+            elif u != w and forget and recover and stimulate:
                 new[u] = stanley_step(row[u], 0.0, p.tau_recover, p.alpha, p.y0)
         self.rows[b] = new
 

@@ -55,9 +55,11 @@ def _compare(
 
 @pytest.mark.parametrize("kind", ["distance", "pose"])
 @pytest.mark.parametrize("tolerance", ["auto", 0.15])
-def test_matches_the_reference_bit_for_bit(kind: str, tolerance: Any) -> None:
+@pytest.mark.parametrize("per", ["visit", "scan"])
+def test_matches_the_reference_bit_for_bit(kind: str, tolerance: Any, per: str) -> None:
     rng = np.random.default_rng(3)
     params = {"kind": kind, "tolerance": tolerance, "budget": 7 * 12, "calibration": 8}
+    params["per"] = per
     mem, ref = PlaceMemory(7, **params), RefPlace(7, **params)
     keys = _walk(rng, 240, kind)
     w = _winners(rng, keys, 7)
@@ -117,7 +119,7 @@ def test_smoothed_equals_across_batches_and_steps() -> None:
 
 
 def test_a_unit_new_here_is_novel_and_a_missing_one_noticed() -> None:
-    mem = PlaceMemory(4, tolerance=0.5, smooth=1)
+    mem = PlaceMemory(4, tolerance=0.5, smooth=1, per="scan")
     keys = np.tile(np.arange(0.0, 5.0, 0.1), 3)
     w = np.where(keys < 2.5, 1, 2)
     mem.process(w, keys, forget=False)
@@ -129,11 +131,33 @@ def test_a_unit_new_here_is_novel_and_a_missing_one_noticed() -> None:
     assert tr.familiar[3] == 1.0
 
 
+def test_a_visit_counts_once_and_passes_habituate() -> None:
+    """Per visit, the scans of one pass at a place are one presentation; per scan, each is."""
+    keys = np.arange(0.0, 2.0, 0.1)  # one pass: 5 scans a place of 0.5 m
+    visit, scan = PlaceMemory(3, tolerance=0.5, smooth=1), PlaceMemory(3, tolerance=0.5, per="scan")
+    for _ in range(2):
+        a = visit.process(np.ones(20, dtype=np.int64), keys).novelty
+        b = scan.process(np.ones(20, dtype=np.int64), keys).novelty
+    first = 1.0 - 1.05 / 3.33  # efficacy novelty after one stimulus
+    # the second pass reads each place stimulated once per visit: once by the first pass,
+    # once by this one's first scan there (the place before it is read too)
+    assert a[6] == pytest.approx(first**2)
+    assert b[6] < first**5  # per scan: five stimuli a pass
+    again = PlaceMemory(3, tolerance=0.5)
+    again.process([1, 2, 1, 2], [0.1, 0.2, 0.3, 0.4])  # two units in one visit: once each
+    row = again.efficacy(0.1)
+    assert row is not None
+    np.testing.assert_allclose(row[1:], [1 - 1 / 3.33] * 2)
+
+
 def test_drift_of_a_fraction_of_a_place_is_still_here() -> None:
     mem = PlaceMemory(3, tolerance=0.4, smooth=1)
     keys = np.tile(np.arange(0.0, 8.0, 0.1), 3)
     mem.process(np.zeros(len(keys), dtype=np.int64), keys, forget=False)
-    assert mem.read([0] * 5, [0.39, 0.41, 3.0, 3.0 * 1.05, 7.9]).novelty.max() < 0.05
+    three_passes = (1.0 - 1.05 / 3.33) ** 3  # one stimulus a visit
+    read = mem.read([0] * 5, [0.39, 0.41, 3.0, 3.0 * 1.05, 7.9]).novelty
+    np.testing.assert_allclose(read, three_passes)
+    assert mem.read([0], [9.0]).novelty[0] == 1.0  # beyond the route: never visited
 
 
 def test_auto_tolerance_from_the_spacing() -> None:
@@ -236,7 +260,8 @@ def _within_budget(n: int) -> None:
         assert mem.n_places <= mem.max_places == places
         assert mem.nbytes == size
     assert mem.evicted == n * 0.1 / 0.25 - places
-    assert mem.read([w[-1]], [keys[-1]]).novelty[0] < 0.5  # the recent places are held
+    # the recent places are held: the last, visited once, read one stimulus
+    assert mem.read([w[-1]], [keys[-1]]).novelty[0] == pytest.approx(1.0 - 1.05 / 3.33)
     assert mem.read([w[0]], [keys[0]]).novelty[0] == 1.0  # the first ones were evicted
     loop = PlaceMemory(100, kind="pose", budget=100 * 5000)  # laps of a 100 m loop
     ang = np.arange(n) * 0.1 / (100 / (2 * math.pi))

@@ -128,6 +128,10 @@ def _param(key: str, value: Any) -> Any:
         (None, {"ring": np.array([2.0])}, "ring"),
         (None, {"pending_winners": np.array([99])}, "shape|pending"),
         (None, {"visits": np.zeros(0, dtype=np.int64)}, "shape"),
+        (_set("version", 3), None, "version 3"),
+        (_set("version", "2"), None, "version"),
+        (None, {"visit_units": np.array([999])}, "visit_units"),
+        (None, {"visit_key": np.array([[10**6]])}, "visit_key"),
     ],
 )
 def test_a_bad_place_section_is_refused(
@@ -142,6 +146,33 @@ def test_a_bad_place_section_is_refused(
         load_place(tmp_path / "bad.npz")
     with pytest.raises(PlaceStateError):
         PlaceNovelty.load(tmp_path / "bad.npz")
+
+
+def _version_1(mem: PlaceMemory) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """A section as written before the synapses' clock was a parameter."""
+    meta = json.loads(json.dumps(mem.state_meta()))
+    del meta["version"], meta["params"]["per"]
+    arrays = {k: v for k, v in mem.state_arrays().items() if not k.startswith("visit_")}
+    return meta, arrays
+
+
+def test_a_version_1_section_loads_as_it_meant() -> None:
+    _, keys = _data()
+    w = (np.arange(len(keys)) // 3 % 5).astype(np.int64)
+    a, b = PlaceMemory(5, per="scan"), PlaceMemory(5, per="scan")
+    a.process(w[:70], keys[:70])
+    old = PlaceMemory.from_state(*_version_1(a))
+    assert old.params.per == "scan" and old.state_meta()["version"] == 2
+    b.process(w[:70], keys[:70])
+    np.testing.assert_array_equal(
+        old.process(w[70:], keys[70:]).novelty, b.process(w[70:], keys[70:]).novelty
+    )
+    meta, arrays = _version_1(a)
+    meta["params"]["per"] = "visit"
+    with pytest.raises(PlaceStateError, match="version-1"):
+        PlaceMemory.from_state(meta, arrays)
+    with pytest.raises(PlaceStateError, match="expected arrays"):
+        PlaceMemory.from_state(_version_1(a)[0], a.state_arrays())
 
 
 def test_a_corrupt_efficacy_and_duplicate_places_are_refused(tmp_path: Path) -> None:

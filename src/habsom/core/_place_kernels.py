@@ -10,9 +10,12 @@ earlier scan left them:
   synapse over the slots in ``here[t, :n_here[t]]`` (1 where there is none: a place never
   visited is fully novel);
 * ``familiar[t]``: the same of the place's most habituated synapse, any unit;
-* then, for a learning scan, one :func:`~habsom.core.habituation.habituate` step of the row
-  ``y[upd[t]]``: the winner stimulated (``S = 1``, ``tau_winner``), with ``forget`` every
-  other unit of that place recovering (``tau_recover``), no neighbours.
+* then, for a learning scan whose winner is stimulated (``stim[t]``, planned by the memory:
+  every learning scan, or per visit the first win of each unit), one
+  :func:`~habsom.core.habituation.habituate` step of the row ``y[upd[t]]``: the winner
+  stimulated (``S = 1``, ``tau_winner``), with ``forget`` and ``rec[t]`` (every learning
+  scan, or per visit its first) every other unit of that place recovering
+  (``tau_recover``), no neighbours.
 
 The smallest efficacy novelty of a row is the novelty of its smallest efficacy (the map is
 monotone), which is how ``familiar`` is computed.
@@ -37,6 +40,8 @@ def run_places(
     n_here: np.ndarray,
     upd: np.ndarray,
     fresh: np.ndarray,
+    stim: np.ndarray,
+    rec: np.ndarray,
     forget: bool,
     hab: np.ndarray,
     novelty: np.ndarray,
@@ -72,4 +77,6 @@ def run_places(
             row = y[s]
             if fresh[t]:
                 row[:] = y0
-            habituate(row, w, 1.0, no_idx, no_s, 0, tau_w, tau_w, tau_r, alpha, y0, forget, scratch)
+            if stim[t]:
+                f = forget and rec[t]
+                habituate(row, w, 1.0, no_idx, no_s, 0, tau_w, tau_w, tau_r, alpha, y0, f, scratch)

@@ -3,8 +3,11 @@
 The section is treated as hostile: its metadata's types, the parameters, the arrays' dtypes
 and shapes against the metadata, the efficacies within ``[y0 - 1/alpha, y0]``, the places'
 bins distinct and within the limits, the visits distinct and earlier than the clock, the
-held scans only while the tolerance is unset; the memory the budget asks for is checked
-before it is allocated. Any problem is a :class:`~habsom.core.place.PlaceStateError`
+held scans only while the tolerance is unset, the visit under way at a place held; the
+memory the budget asks for is checked before it is allocated. A section's metadata says its
+version (:data:`~habsom.core.place.PLACE_STATE_VERSION`); one without (version 1, written
+before the synapses' clock was a parameter) is read as what it meant, ``per="scan"``, and a
+newer version is refused. Any problem is a :class:`~habsom.core.place.PlaceStateError`
 naming it, and nothing is built.
 """
 
@@ -32,7 +35,12 @@ ARRAYS = {
     "pending_forget": np.bool_,
     "ring": np.float64,
     "last_key": np.float64,
+    "visit_key": np.int64,
+    "visit_units": np.int64,
 }
+#: The arrays a version-1 section (written before ``per``, its synapses stepped per scan)
+#: lacks.
+_NEW_IN_2 = frozenset({"visit_key", "visit_units"})
 
 
 def _int(meta: dict[str, Any], name: str, low: int = 0) -> int:
@@ -42,9 +50,36 @@ def _int(meta: dict[str, Any], name: str, low: int = 0) -> int:
     return v
 
 
-def _arrays(arrays: dict[str, NDArray[Any]]) -> dict[str, NDArray[Any]]:
-    if set(arrays) != set(ARRAYS):
-        raise ValueError(f"expected arrays {sorted(ARRAYS)}, found {sorted(arrays)}")
+def _version(meta: dict[str, Any]) -> tuple[int, dict[str, Any]]:
+    """A section's version and its parameters as they mean now (module docstring)."""
+    from habsom.core.place import PLACE_STATE_VERSION
+
+    version = meta.get("version", 1)
+    params = dict(meta["params"])
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise ValueError(f"version={version!r} must be an integer")
+    if version == 1:
+        if "per" in params:
+            raise ValueError("a version-1 place section holds no per parameter")
+        params["per"] = "scan"  # what version 1 meant
+    elif version != PLACE_STATE_VERSION:
+        raise ValueError(
+            f"place section version {version!r}: this habsom reads versions 1 and "
+            f"{PLACE_STATE_VERSION} (a newer habsom wrote it?)"
+        )
+    return version, params
+
+
+def _arrays(arrays: dict[str, NDArray[Any]], version: int, k: int) -> dict[str, NDArray[Any]]:
+    expected = set(ARRAYS) - (_NEW_IN_2 if version == 1 else set())
+    if set(arrays) != expected:
+        raise ValueError(f"expected arrays {sorted(expected)}, found {sorted(arrays)}")
+    if version == 1:  # no visit under way: version 1 counted scans
+        arrays = {
+            **arrays,
+            "visit_key": np.zeros((0, k), dtype=np.int64),
+            "visit_units": np.zeros(0, dtype=np.int64),
+        }
     for name, dtype in ARRAYS.items():
         if arrays[name].dtype != np.dtype(dtype):
             raise ValueError(f"{name} has dtype {arrays[name].dtype}, expected {np.dtype(dtype)}")
@@ -60,6 +95,7 @@ def _check_shapes(a: dict[str, NDArray[Any]], n_units: int, k: int, max_places: 
         "pending_keys": (len(a["pending_winners"]), k),
         "pending_forget": (len(a["pending_winners"]),),
         "last_key": (min(len(a["last_key"]), 1), k),
+        "visit_key": (min(len(a["visit_key"]), 1), k),
     }
     for name, shape in shapes.items():
         if a[name].shape != shape:
@@ -122,6 +158,20 @@ def _check_ring(mem: PlaceMemory, a: dict[str, NDArray[Any]]) -> None:
         raise ValueError(f"last_key must be a finite key within +-{PLACE_LIMIT:g}")
 
 
+def _check_visit(mem: PlaceMemory, a: dict[str, NDArray[Any]]) -> None:
+    key, units = a["visit_key"], a["visit_units"]
+    if units.ndim != 1 or len(np.unique(units)) != len(units):
+        raise ValueError("visit_units must be distinct unit ids")
+    if ((units < 0) | (units >= mem.n_units)).any():
+        raise ValueError(f"visit_units must be unit ids in [0, {mem.n_units})")
+    if len(units) and not len(key):
+        raise ValueError("visit_units holds units but visit_key no place")
+    if len(key) and (mem.params.per == "scan" or not len(units)):
+        raise ValueError("a visit under way needs per='visit' and the units it stimulated")
+    if len(key) and not (a["keys"] == key[0]).all(axis=1).any():
+        raise ValueError("visit_key is not a place held")
+
+
 def rebuild(
     cls: type[PlaceMemory], meta: dict[str, Any], arrays: dict[str, NDArray[Any]]
 ) -> PlaceMemory:
@@ -130,7 +180,8 @@ def rebuild(
 
     if not isinstance(meta, dict) or not isinstance(meta.get("params"), dict):
         raise ValueError("the place metadata holds no params")
-    p = PlaceParams(**meta["params"])
+    version, params = _version(meta)
+    p = PlaceParams(**params)
     n_units = _int(meta, "n_units", 1)
     clock, evicted = _int(meta, "clock"), _int(meta, "evicted")
     tol = meta.get("tolerance")
@@ -144,7 +195,7 @@ def rebuild(
         )
     if p.tolerance != "auto" and tol != p.tolerance:
         raise ValueError(f"tolerance={tol!r} differs from the fixed tolerance={p.tolerance!r}")
-    a = _arrays(arrays)
+    a = _arrays(arrays, version, p.key_dim)
     if p.budget // n_units < 1:
         raise ValueError(f"budget={p.budget} holds no place of n_units={n_units}")
     used = _check_shapes(a, n_units, p.key_dim, p.budget // n_units)
@@ -154,6 +205,7 @@ def rebuild(
     _check_places(mem, a, clock)
     _check_pending(mem, a)
     _check_ring(mem, a)
+    _check_visit(mem, a)
     mem._y[:used] = a["efficacy"]
     mem._keys[:used] = a["keys"]
     mem._visit[:used] = a["visits"]
@@ -167,4 +219,6 @@ def rebuild(
     )
     mem._ring = [float(v) for v in a["ring"]]
     mem._last = np.array(a["last_key"][0], dtype=np.float64) if len(a["last_key"]) else None
+    mem._visit_bin = tuple(int(v) for v in a["visit_key"][0]) if len(a["visit_key"]) else None
+    mem._visit_units = {int(v) for v in a["visit_units"]}
     return mem

@@ -38,7 +38,16 @@ Per (place, unit), a habituating synapse in Stanley's dynamics (:mod:`habsom.cor
 the models' update, :func:`~habsom.core.habituation.habituate` with no neighbours): at each
 learning scan the winner's synapse at the scan's place is stimulated (``S = 1``,
 ``tau_winner``), and with ``forget`` every other unit's synapse at that place recovers
-(``tau_recover``); places the scan is not at keep their values. Each scan reads, before its
+(``tau_recover``); places the scan is not at keep their values.
+
+The synapses' time counts *visits* (``per="visit"``, the default): a visit is a run of
+consecutive learning scans whose keys fall in one place (the robot passing it once, about
+``tolerance`` over the scan spacing scans: 4 with the automatic tolerance). In a visit each
+unit that wins is stimulated once, at its first win, and with ``forget`` the other units of
+the place recover once, at the visit's first scan. So "familiar here" means "won here on
+several passes", as ``tau_winner`` (the paper's, in presentations) counts presentations of
+a place, and a robot that slows down or stops at a place does not habituate it faster.
+``per="scan"`` steps the synapses at every learning scan. Each scan reads, before its
 update (:class:`PlaceTrace`):
 
 ``novelty`` (the ``place`` readout)
@@ -95,9 +104,11 @@ __all__ = [
     "DEFAULT_BUDGET",
     "FALLBACK_TOLERANCE",
     "MIN_TOLERANCE",
+    "PLACE_CLOCKS",
     "PLACE_KINDS",
     "PLACE_LIMIT",
     "PLACE_PARAMS",
+    "PLACE_STATE_VERSION",
     "TOLERANCE_SCANS",
     "PlaceMemory",
     "PlaceParams",
@@ -109,6 +120,10 @@ __all__ = [
 
 PlaceKind = Literal["distance", "pose"]
 PLACE_KINDS: tuple[PlaceKind, ...] = ("distance", "pose")
+PlaceClock = Literal["visit", "scan"]
+PLACE_CLOCKS: tuple[PlaceClock, ...] = ("visit", "scan")
+#: The meaning of a state file's place section; files without one are version 1 (``per="scan"``).
+PLACE_STATE_VERSION = 2
 #: Synapses (places x units) a memory holds by default: 2**22 float64, 32 MiB.
 DEFAULT_BUDGET = 1 << 22
 #: An automatic tolerance is this many times the median spacing of consecutive keys.
@@ -159,6 +174,12 @@ PLACE_PARAMS: Table = (
         fixed=True,
     ),
     Param(
+        "per",
+        "what the synapses' time counts: a visit (a run of learning scans at one place) or a scan",
+        (Options(PLACE_CLOCKS),),
+        fixed=True,
+    ),
+    Param(
         "budget",
         "synapses held, places x units (a new place then evicts the least recent)",
         (Interval(int, 1, 1 << 40),),
@@ -184,6 +205,9 @@ class PlaceParams:
         Learning scans an automatic tolerance is set from.
     smooth : int, default=3
         Scans the ``smoothed`` place readout is averaged over.
+    per : {"visit", "scan"}, default="visit"
+        What the synapses' time counts (module docstring): each visit of a place (a run of
+        consecutive learning scans there), or each learning scan.
     budget : int, default=2**22
         Synapses held (places x units).
     alpha, y0, tau_winner, tau_recover : float
@@ -195,6 +219,7 @@ class PlaceParams:
     heading_tolerance: float = math.pi / 4
     calibration: int = 32
     smooth: int = 3
+    per: PlaceClock = "visit"
     budget: int = DEFAULT_BUDGET
     alpha: float = HabituationParams.alpha
     y0: float = HabituationParams.y0
@@ -316,8 +341,14 @@ class PlaceMemory:
     Examples
     --------
     >>> mem = PlaceMemory(4, tolerance=0.5)
-    >>> mem.process([1, 1, 1], [0.0, 0.1, 0.2]).novelty.round(3).tolist()
-    [1.0, 0.685, 0.469]
+    >>> mem.process([1, 1, 1], [0.0, 0.1, 0.2]).novelty.round(3).tolist()  # one visit
+    [1.0, 0.685, 0.685]
+    >>> mem.process([1], [0.7]).novelty.round(3).tolist()  # the next place: another visit
+    [0.685]
+    >>> mem.process([1], [0.1]).novelty.round(3).tolist()  # back: a visit again
+    [0.685]
+    >>> mem.process([1], [0.2]).novelty.round(3).tolist()
+    [0.469]
     >>> mem.process([2], [0.1], learn=False).novelty.tolist()  # never won here
     [1.0]
     >>> mem.process([1], [5.0], learn=False).novelty.tolist()  # a place never visited
@@ -353,6 +384,8 @@ class PlaceMemory:
         self._pending = _Pending()
         self._ring: list[float] = []
         self._last: NDArray[np.float64] | None = None
+        self._visit_bin: tuple[int, ...] | None = None  # the place of the visit under way
+        self._visit_units: set[int] = set()  # the units stimulated in it
 
     @classmethod
     def for_model(cls, model: Any, **params: Any) -> PlaceMemory:
@@ -520,8 +553,35 @@ class PlaceMemory:
         nov: NDArray[np.float64],
         fam: NDArray[np.float64],
     ) -> None:
-        here, n_here, upd, fresh = self._plan(self._bins(keys), learn)
-        run_places(self._y, w, here, n_here, upd, fresh, forget, self._p.habituation(), nov, fam)
+        bins = self._bins(keys)
+        here, n_here, upd, fresh = self._plan(bins, learn)
+        stim, rec = self._clock_steps(bins, w, upd)
+        run_places(
+            self._y, w, here, n_here, upd, fresh, stim, rec, forget, self._p.habituation(), nov, fam
+        )
+
+    def _clock_steps(
+        self, bins: NDArray[np.int64], w: NDArray[np.int64], upd: NDArray[np.int64]
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """Per learning scan: whether its winner is stimulated, and whether (with forget) the
+        other units of its place recover: every scan (``per="scan"``), or, per visit, the
+        first win of each unit and the visit's first scan (module docstring)."""
+        learning = upd >= 0
+        if self._p.per == "scan":
+            return learning, learning.copy()
+        n = len(w)
+        stim, rec = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+        units = self._visit_units
+        for t in np.flatnonzero(learning).tolist():
+            b = tuple(bins[t].tolist())
+            if b != self._visit_bin:
+                self._visit_bin, units = b, set()
+                self._visit_units = units
+                rec[t] = True
+            u = int(w[t])
+            stim[t] = u not in units
+            units.add(u)
+        return stim, rec
 
     def _bins(self, keys: NDArray[np.float64]) -> NDArray[np.int64]:
         """The place bin of each key (module docstring)."""
@@ -610,11 +670,16 @@ class PlaceMemory:
             "last_key": (
                 np.zeros((0, self._p.key_dim)) if self._last is None else self._last[None].copy()
             ),
+            "visit_key": np.array(
+                [] if self._visit_bin is None else [self._visit_bin], dtype=np.int64
+            ).reshape(-1, self._p.key_dim),
+            "visit_units": np.array(sorted(self._visit_units), dtype=np.int64),
         }
 
     def state_meta(self) -> dict[str, Any]:
         """The state's JSON-able metadata."""
         return {
+            "version": PLACE_STATE_VERSION,
             "params": self._p.to_dict(),
             "n_units": self.n_units,
             "tolerance": self._tol,
