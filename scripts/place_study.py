@@ -1,7 +1,7 @@
 """Novelty at this place: the place readouts' AUROC on the benchmark's change scenarios.
 
 Run: ``python scripts/place_study.py [--seeds 3] [--scenarios door-closes,object-gone,door,object]
-[--tolerances]``. Each scenario (:func:`habsom.evaluation.scenarios.build_scenario`, seeds
+[--tolerances] [--per visit|scan]``. Each scenario (:func:`habsom.evaluation.scenarios.build_scenario`, seeds
 ``0 .. seeds-1``) is run under learn-then-score (fit the learning phase, score the test
 phase frozen) and streaming (each scan of the learning then the test phase scored, then
 learned), as the benchmark's runner does; the table gives the mean AUROC over the seeds of:
@@ -19,6 +19,8 @@ scenario's positions. The ``drift`` columns score the test phase with its keys s
 1.05 (5% odometry drift), the learning phase's kept. ``--tolerances`` prints instead the
 place-aware default's learn-then-score AUROC with the automatic tolerance (4 times the
 median spacing of the first learning scans' keys: 0.4 m here) beside fixed ones.
+``--per scan`` runs the place memories with their synapses stepped at every learning scan
+instead of once a visit (``PlaceParams.per``; the default ``visit``).
 Nothing is tuned on the labels.
 """
 
@@ -33,6 +35,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.core.place import PlaceMemory
 from habsom.core.place_novelty import PLACE_PRESET, PlaceNovelty
 from habsom.evaluation.detectors import make_detector
 from habsom.evaluation.metrics import auroc
@@ -52,6 +55,8 @@ ROWS: dict[str, tuple[str, str | None]] = {
     "nearest-neighbour-place": ("nearest-neighbour-place", None),
 }
 Array = NDArray[np.float64]
+#: What the place memories' synapses count (``--per``).
+PER = {"per": "visit"}
 
 
 def run_metres(position: Array, starts: tuple[int, ...]) -> Array:
@@ -73,6 +78,15 @@ def _detector(row: str, seed: int, dim: int) -> Any:
     det: Any = make_detector(name, seed, dim)
     if how is not None:
         det.combine = how
+    if hasattr(det, "_paired"):  # a place detector: its memory made with --per
+        paired = det._paired
+
+        def with_per(d: int) -> PlaceNovelty:
+            pn: PlaceNovelty = paired(d)
+            pn.memory = PlaceMemory.for_model(pn.model, per=PER["per"])
+            return pn
+
+        det._paired = with_per
     return det
 
 
@@ -140,7 +154,7 @@ def tolerances(seeds: int, names: list[str]) -> str:
                     model = make_model(
                         str(PLACE_PRESET["model"]), sc.learn.shape[1], seed=s, **params
                     )
-                    pn = PlaceNovelty(model, tolerance=tol)
+                    pn = PlaceNovelty(model, tolerance=tol, per=PER["per"])
                     with warnings.catch_warnings():
                         warnings.simplefilter("ignore")
                         pn.fit(sc.learn, lp)
@@ -155,7 +169,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--scenarios", default=",".join(SCENARIOS))
     ap.add_argument("--tolerances", action="store_true")
+    ap.add_argument("--per", choices=("visit", "scan"), default="visit")
     args = ap.parse_args(argv)
+    PER["per"] = args.per
     names = [n for n in args.scenarios.split(",") if n]
     print((tolerances if args.tolerances else table)(args.seeds, names))
     return 0
