@@ -181,9 +181,12 @@ def test_auto_tolerance_from_the_spacing() -> None:
     ),
     st.sampled_from([0.2, 0.7, "auto"]),
     st.integers(6, 60),
+    st.sampled_from(["visit", "scan"]),
 )
-def test_invariants(scans: list[tuple[int, float, bool, bool]], tol: Any, budget: int) -> None:
-    mem = PlaceMemory(6, tolerance=tol, budget=budget, calibration=4)
+def test_invariants(
+    scans: list[tuple[int, float, bool, bool]], tol: Any, budget: int, per: str
+) -> None:
+    mem = PlaceMemory(6, tolerance=tol, budget=budget, calibration=4, per=per)
     p = mem.params
     for w, key, learn, forget in scans:
         nov, fam = mem.step(w, key, learn=learn, forget=forget)
