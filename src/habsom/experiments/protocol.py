@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from habsom.core.place import PlaceMemory
 from habsom.core.protocol import Neighbourhood, NoveltyModel
 from habsom.experiments.trials import ScanPass, ScanPassSource, substituted
 from habsom.experiments.variants import Variant
@@ -127,19 +128,41 @@ class Learner:
     filt : NoveltyModel
         The model; it is changed by learning trials.
     variant : Variant
-        Supplies the radius schedule.
+        Supplies the radius schedule, and whether the readout is place-aware
+        (:attr:`Variant.place`).
     learned_trials : int, default=0
         Learning trials the filter has already been through.
+    memory : PlaceMemory, optional
+        The place memory beside the filter; a fresh one where the variant is place-aware
+        and none is given.
     """
 
-    def __init__(self, filt: NoveltyModel, variant: Variant, learned_trials: int = 0) -> None:
+    def __init__(
+        self,
+        filt: NoveltyModel,
+        variant: Variant,
+        learned_trials: int = 0,
+        memory: PlaceMemory | None = None,
+    ) -> None:
         self.filt = filt
         self.variant = variant
         self.learned_trials = learned_trials
+        #: The place memory beside the filter (a place-aware variant's), else ``None``.
+        self.memory = memory
+        if memory is None and variant.place is not None:
+            self.memory = PlaceMemory.for_model(filt)
 
     def copy(self) -> Learner:
-        """An independent copy (filter state included)."""
-        return Learner(self.filt.copy(), self.variant, self.learned_trials)
+        """An independent copy (filter and place memory included)."""
+        memory = None if self.memory is None else self.memory.copy()
+        return Learner(self.filt.copy(), self.variant, self.learned_trials, memory)
+
+    def reset_habituation(self) -> None:
+        """Every efficacy back at rest: the filter's, and the place synapses (a fresh place
+        memory)."""
+        reset_habituation(self.filt)
+        if self.memory is not None:
+            self.memory = PlaceMemory.for_model(self.filt)
 
     def run_pass(self, name: str, p: ScanPass, *, learn: bool, forget: bool) -> NoveltyTrace:
         """Present pass ``p`` in order as trial ``name``; learning trials update the filter."""
@@ -151,6 +174,12 @@ class Learner:
         novelty, winners = self.filt.process(
             p.inputs, learn=learn, forget=forget, return_winners=True
         )
+        if self.memory is not None and self.variant.place is not None:
+            from habsom.core.place_novelty import combine
+
+            along = p.distance_m - p.distance_m[0]  # the distance along the trial
+            here = self.memory.process(winners, along, learn=learn, forget=forget)
+            novelty = combine(self.variant.place, novelty, here)
         if learn:
             self.learned_trials += 1
         return NoveltyTrace(
@@ -234,7 +263,7 @@ def run_seed(
             for reading in READINGS:
                 learner = a.copy()
                 if reading == "weights":
-                    reset_habituation(learner.filt)
+                    learner.reset_habituation()
                 exps[f"{task}/{reading}"] = tuple(
                     learner.run_pass(name, p, learn=learn, forget=True)
                     for (name, _, learn), p in zip(plan[task], passes[task], strict=True)

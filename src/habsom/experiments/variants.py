@@ -38,6 +38,7 @@ __all__ = [
     "CORRIDOR_ABLATIONS",
     "DEFAULT_VARIANT",
     "MODEL_VARIANTS",
+    "PLACE_VARIANTS",
     "VARIANTS",
     "Variant",
     "combine",
@@ -74,6 +75,11 @@ class Variant:
     model : str, default="som"
         The novelty model's registry name; the radius schedule applies to a model with a
         neighbourhood radius (:class:`~habsom.core.protocol.Neighbourhood`: the SOM).
+    place : str, optional
+        A place-aware readout: the model's novelty combined, as
+        :func:`habsom.core.place_novelty.combine` names it (``"noisy-or"``, ...), with the
+        novelty at this place of a :class:`~habsom.core.place.PlaceMemory` beside the model,
+        keyed by the distance along each trial (``None``: the model's readout alone).
     """
 
     name: str
@@ -84,6 +90,7 @@ class Variant:
     exp1_forget: bool = False
     environments: Mapping[str, str] = field(default_factory=dict)
     model: str = defaults.MODEL
+    place: str | None = None
 
     def radius_for(self, learning_trial: int) -> int | None:
         """The radius of the filter's ``learning_trial``-th learning trial (0-based), or None."""
@@ -231,10 +238,39 @@ CORRIDOR_ABLATIONS: dict[str, Variant] = {
 }
 
 
+#: Place-aware readouts: run only when asked for (``--variant``), so that a reproduction
+#: without them is unchanged.
+PLACE_VARIANTS: dict[str, Variant] = {
+    v.name: v
+    for v in (
+        Variant(
+            "place",
+            "the paper's filter read at this place (noisy-or with a place memory)",
+            (
+                "novelty = 1 - (1 - s)(1 - p): s the paper's efficacy readout, p the novelty "
+                "at this place of a place memory beside the map (a habituating synapse per "
+                "place and unit, the paper's dynamics), keyed by the distance along each 10 m "
+                "trial, places 2.5 x the median spacing of the first 32 learning scans; the "
+                "place synapses are efficacies: the weights reading starts them at rest",
+            ),
+            place="noisy-or",
+        ),
+    )
+}
+
+
 def all_variants() -> dict[str, Variant]:
     """Every configuration by name: the paper's, the candidates, ablations, combinations,
-    corridor ablations and other models (the choices of ``habsom reproduce --variant``)."""
-    return {**VARIANTS, **ABLATIONS, **COMBINATIONS, **CORRIDOR_ABLATIONS, **MODEL_VARIANTS}
+    corridor ablations, other models and place-aware readouts (the choices of
+    ``habsom reproduce --variant``)."""
+    return {
+        **VARIANTS,
+        **ABLATIONS,
+        **COMBINATIONS,
+        **CORRIDOR_ABLATIONS,
+        **MODEL_VARIANTS,
+        **PLACE_VARIANTS,
+    }
 
 
 def get(name: str) -> Variant:
