@@ -15,6 +15,7 @@ from typer.testing import CliRunner
 from habsom.cli.app import app
 from habsom.io import read_csv
 from habsom.models.registry import make_model
+from habsom.pipeline.place import PLACE_COLUMNS
 from habsom.preprocessing import ranges_to_inputs
 from habsom.sinks.base import COLUMNS, Block, Schema
 from habsom.sinks.csv import CsvSink
@@ -57,7 +58,7 @@ def test_score_and_live_write_the_same_columns_byte_for_byte(
     table = (tmp_path / "s.csv").read_bytes()
     assert table == (tmp_path / "l.csv").read_bytes()
     names = table.splitlines()[0].decode().split(",")
-    assert names == [c for c in COLUMNS if c != "distance_m"]
+    assert names == [c for c in COLUMNS if c not in ("distance_m", *PLACE_COLUMNS)]
 
 
 @pytest.mark.parametrize("readout", ["efficacy", "mismatch", "combined"])
@@ -68,7 +69,7 @@ def test_the_columns_are_the_models_numbers_and_novel_is_at_or_above_the_thresho
     out = tmp_path / "s.csv"
     _ok("score", str(log), "--out", str(out), "--novelty", readout, "--threshold", "0.3")
     t = read_csv(out)
-    assert t.names == list(COLUMNS)  # a log with odometry: every column
+    assert t.names == [c for c in COLUMNS if c not in PLACE_COLUMNS]  # odometry, place off
     want = make_model("som", 16, seed=0, novelty=readout).trace(ranges_to_inputs(r, 4.0))
     np.testing.assert_array_equal(t.column("novelty"), want.novelty)
     np.testing.assert_array_equal(t.column("novel"), (want.novelty >= 0.3).astype(float))

@@ -257,6 +257,7 @@ def run_config(p: dict[str, Any], **extra: Any) -> Any:
         kw["novelty"] = preset["novelty"]
     given = {k: p.get(k) for k in ("eta", "eta_neighbour", "radius", "alpha", "y0")}
     kw["model_params"] = model_params(kw.get("model", defaults.MODEL), p.get("param"), **given)
+    kw.update(place_config(p))
     kw.update(extra)
     return ScoreConfig(**kw)
 
@@ -316,3 +317,140 @@ def model_params(model: str, items: list[str] | None, **flags: Any) -> dict[str,
             raise typer.BadParameter(f"{name} given twice", param_hint="--param")
         out[name] = value
     return out
+
+
+# ---------------------------------------------------------------- novelty at this place (--place)
+# Declared once and added to a command by :func:`place_options` (``habsom score``, ``live``).
+import contextvars  # noqa: E402
+import functools  # noqa: E402
+import typing  # noqa: E402
+from collections.abc import Callable  # noqa: E402
+
+from habsom.core.place import PLACE_PARAMS  # noqa: E402
+from habsom.core.place_novelty import COMBINATIONS  # noqa: E402
+from habsom.pipeline.place import PLACE_CHOICES, PlaceOptions  # noqa: E402
+
+PLACE_PANEL = "Novelty at this place"
+PlaceChoice = Enum("PlaceChoice", {k: k for k in PLACE_CHOICES}, type=str)  # type: ignore[misc]
+CombineChoice = Enum("CombineChoice", {k: k for k in COMBINATIONS}, type=str)  # type: ignore[misc]
+_PLACE_TABLE = {p.name: p for p in PLACE_PARAMS}
+_PLACE_OWN = ("kind", "tolerance")  # the place memory's parameters with options of their own
+_PLACE_DEFAULTS = PlaceOptions()
+
+Place = Annotated[
+    PlaceChoice,
+    typer.Option(
+        "--place",
+        help="Read novelty at this place too, from the log's odometry: distance (metres "
+        "along the route, the output's distance_m: repeated passes) or pose (x, y and the "
+        "direction of travel: a robot that loops). The novelty is then the scan readout "
+        "combined with the place readout (--place-combine) and the output gains the "
+        "scan_novelty and place_novelty columns; a state file keeps the place memory with "
+        "the model. Without odometry: a warning, and the scan readout alone.",
+        rich_help_panel=PLACE_PANEL,
+    ),
+]
+PlaceTolerance = Annotated[
+    str,
+    typer.Option(
+        "--place-tolerance",
+        metavar="M|auto",
+        help=f"With --place: {_PLACE_TABLE['tolerance'].doc}.",
+        rich_help_panel=PLACE_PANEL,
+    ),
+]
+PlaceCombine = Annotated[
+    CombineChoice,
+    typer.Option(
+        "--place-combine",
+        help="With --place: noisy-or (novel where the scan is unlike anything seen or its "
+        "winner is not what wins here), max (the larger), missing (what usually wins here did "
+        "not), place (the place readout alone).",
+        rich_help_panel=PLACE_PANEL,
+    ),
+]
+PlaceParam = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--place-param",
+        metavar="NAME=VALUE",
+        help="With --place: another parameter of a fresh place memory (repeatable): "
+        + "; ".join(f"{p.name}: {p.doc}" for p in PLACE_PARAMS if p.name not in _PLACE_OWN)
+        + ".",
+        rich_help_panel=PLACE_PANEL,
+    ),
+]
+#: The place options: parameter name -> (annotation, default).
+_PLACE_OPTIONS: dict[str, tuple[Any, Any]] = {
+    "place": (Place, PlaceChoice(_PLACE_DEFAULTS.place)),
+    "place_tolerance": (PlaceTolerance, str(_PLACE_DEFAULTS.place_tolerance)),
+    "place_combine": (PlaceCombine, CombineChoice(_PLACE_DEFAULTS.place_combine)),
+    "place_param": (PlaceParam, None),
+}
+_GIVEN_PLACE: contextvars.ContextVar[dict[str, Any] | None] = contextvars.ContextVar(
+    "habsom_place_options", default=None
+)
+
+
+def place_options(command: Callable[..., None]) -> Callable[..., None]:
+    """``command`` with the place options too (``--place``, ``--place-tolerance``,
+    ``--place-combine``, ``--place-param``): the values given reach :func:`run_config`
+    while the command runs."""
+    sig = inspect.signature(command)
+    extra = [
+        inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=d, annotation=a)
+        for name, (a, d) in _PLACE_OPTIONS.items()
+    ]
+
+    @functools.wraps(command)
+    def with_place(*args: Any, **kw: Any) -> None:
+        given = {name: kw.pop(name, d) for name, (_, d) in _PLACE_OPTIONS.items()}
+        token = _GIVEN_PLACE.set(given)
+        try:
+            command(*args, **kw)
+        finally:
+            _GIVEN_PLACE.reset(token)
+
+    hints = typing.get_type_hints(command, include_extras=True)
+    with_place.__annotations__ = hints | {n: a for n, (a, _) in _PLACE_OPTIONS.items()}
+    with_place.__signature__ = sig.replace(  # type: ignore[attr-defined]
+        parameters=[*sig.parameters.values(), *extra]
+    )
+    return with_place
+
+
+def place_config(p: dict[str, Any]) -> dict[str, Any]:
+    """The :class:`~habsom.pipeline.place.PlaceOptions` keywords of the place options in
+    ``p`` (else those given to the running command; none: place off).
+
+    Raises
+    ------
+    typer.BadParameter
+        A tolerance that is not a distance or ``auto``, or a bad ``--place-param``.
+    """
+    from habsom.core.params import parse
+    from habsom.errors import HabsomError
+
+    given = p if "place" in p else _GIVEN_PLACE.get()
+    if not given or given["place"] is None or given["place"].value == "off":
+        return {}
+    try:
+        tolerance = _PLACE_TABLE["tolerance"].parse(str(given["place_tolerance"]).strip())
+    except HabsomError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--place-tolerance") from None
+    table = [q for q in PLACE_PARAMS if q.name not in _PLACE_OWN]
+    params: dict[str, Any] = {}
+    for item in given.get("place_param") or ():
+        try:
+            name, value = parse(table, item)
+        except HabsomError as exc:
+            raise typer.BadParameter(str(exc), param_hint="--place-param") from None
+        if name in params:
+            raise typer.BadParameter(f"{name} given twice", param_hint="--place-param")
+        params[name] = value
+    return {
+        "place": given["place"].value,
+        "place_tolerance": tolerance,
+        "place_combine": given["place_combine"].value,
+        "place_params": params,
+    }

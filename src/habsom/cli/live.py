@@ -119,6 +119,7 @@ Duration = Annotated[float | None, _opt("Stop after this many seconds.")]
 MaxResults = Annotated[int | None, _opt("Stop after this many results.", min=1)]
 
 
+@O.place_options
 def live(
     log: Log = None,
     source: Source = "replay",

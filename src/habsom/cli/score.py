@@ -150,6 +150,7 @@ Redo = Annotated[
 ]
 
 
+@O.place_options
 def score(
     infile: In,
     out: Out = None,

@@ -17,7 +17,7 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING
@@ -32,6 +32,7 @@ from habsom.live.scorer import LiveResult, LiveScorer
 from habsom.sinks.base import Block, Schema, Sink
 
 if TYPE_CHECKING:
+    from habsom.core.place import PlaceMemory
     from habsom.core.protocol import NoveltyModel
     from habsom.transports.base import Message, Transport
 
@@ -198,12 +199,15 @@ class StateKeeper:
             return False
         return self.save(model)
 
-    def save(self, model: NoveltyModel | None) -> bool:
-        """Save now (when there is a model that learned since the last save)."""
+    def save(self, model: NoveltyModel | None, place: PlaceMemory | None = None) -> bool:
+        """Save now (when there is a model that learned since the last save), with its
+        place memory where the run has one."""
+        from habsom.pipeline.place import save_model
+
         self._last = self.clock()
         if self.path is None or model is None or model.n_learned == self._saved_n:
             return False
-        model.save(self.path)
+        save_model(self.path, model, place)
         self._saved_n = model.n_learned
         self.saves += 1
         return True
@@ -292,7 +296,7 @@ def run(
     failed = True
     try:
         for sink in sinks:
-            sink.open(_SCHEMA)
+            sink.open(replace(_SCHEMA, has_place=scorer.config.places.place != "off"))
         while not stop.is_set():
             for item in source.receive(poll_s):
                 for sink in sinks:
@@ -315,7 +319,7 @@ def run(
                     stop.set()
                     break
             if keeper is not None and keeper.due():
-                keeper.save(scorer.model)
+                keeper.save(scorer.model, scorer.place_memory)
                 _checkpoint(sinks)
             if source.exhausted:
                 break
@@ -326,7 +330,7 @@ def run(
         stats.wall_s = time.monotonic() - t0
         try:
             if keeper is not None:
-                keeper.save(scorer.model)
+                keeper.save(scorer.model, scorer.place_memory)
         finally:
             for sink in sinks:
                 if failed:

@@ -54,6 +54,7 @@ from habsom.live.messages import (
 from habsom.pipeline import ScoreConfig, Scored, StreamScorer
 
 if TYPE_CHECKING:
+    from habsom.core.place import PlaceMemory
     from habsom.core.protocol import NoveltyModel
 
 __all__ = ["LiveCounts", "LiveResult", "LiveScorer", "ModelMismatchError"]
@@ -138,6 +139,8 @@ class LiveScorer:
         self.counts = LiveCounts()
         #: What assembled scans hold (``feed_scan``): ranges (m) or inputs.
         self.scan_kind: Kind = "ranges"
+        #: The place memory beside the model (``config.place`` on), kept across restarts.
+        self.place_memory: PlaceMemory | None = None
         self._restart()
 
     def _restart(self) -> None:
@@ -254,6 +257,9 @@ class LiveScorer:
             self._stream = StreamScorer(
                 self.model, self.config, kind=self.scan_kind, angles=self._angles
             )
+            if self._stream.place is not None:  # a restart: a new pass, the same memory
+                self._stream.place.memory = self.place_memory or self._stream.place.memory
+                self.place_memory = self._stream.place.memory
         got = self._stream.feed(scan, recv_ns=recv_ns)
         if got is None:
             return None

@@ -31,6 +31,7 @@ from habsom.core.params import Interval, Param, Table, check_value
 from habsom.core.protocol import NOVELTY_READOUTS, NoveltyReadout
 from habsom.errors import ParameterError
 from habsom.io.formats import ReadOptions
+from habsom.pipeline.place import PlaceOptions
 from habsom.timebase import TIME_BASES, TimeBase
 
 __all__ = [
@@ -216,6 +217,7 @@ _PARTS: dict[str, type[Any]] = {
     "present": PresentOptions,
     "scoring": ModelOptions,
     "output": WriteOptions,
+    "places": PlaceOptions,
 }
 #: Option name -> the part that holds it.
 _OWNER: dict[str, str] = {
@@ -236,6 +238,9 @@ class ScoreConfig:
     ----------
     read, present, scoring, output : the parts, optional
         Default: each part's defaults.
+    places : PlaceOptions, optional
+        Whether and how novelty is read at this place too (:mod:`habsom.pipeline.place`;
+        default: not).
     fmt : str, default="auto"
         Input format (``"auto"`` sniffs; else a name from :data:`habsom.io.FORMATS`).
     **options
@@ -255,6 +260,7 @@ class ScoreConfig:
     present: PresentOptions
     scoring: ModelOptions
     output: WriteOptions
+    places: PlaceOptions
 
     def __init__(
         self,
@@ -264,9 +270,11 @@ class ScoreConfig:
         output: WriteOptions | None = None,
         *,
         fmt: str = "auto",
+        places: PlaceOptions | None = None,
         **options: Any,
     ) -> None:
-        given = {"read": read, "present": present, "scoring": scoring, "output": output}
+        given: dict[str, Any] = {"read": read, "present": present, "scoring": scoring}
+        given |= {"output": output, "places": places}
         by_part: dict[str, dict[str, Any]] = {part: {} for part in _PARTS}
         for name, value in options.items():
             name = _ALIASES.get(name, name)
@@ -290,7 +298,13 @@ class ScoreConfig:
     def with_options(self, **options: Any) -> ScoreConfig:
         """A copy with ``options`` (any option by its name) changed."""
         return ScoreConfig(
-            self.read, self.present, self.scoring, self.output, fmt=self.fmt, **options
+            self.read,
+            self.present,
+            self.scoring,
+            self.output,
+            fmt=self.fmt,
+            places=self.places,
+            **options,
         )
 
     def options(self) -> dict[str, Any]:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -78,8 +79,10 @@ def write_outputs(
     r = result
     sinks = sinks_for(SinkContext(config, source=source, report=say))
     schema = Schema(r.stamp_ns is not None, r.distance_m is not None, o.threshold)
+    schema = replace(schema, has_place=r.place_novelty is not None)
     block = Block(r.novelty, r.winners, r.inputs, r.stamp_ns, r.distance_m, r.winner_distance)
     block.novel, block.efficacy = block.flags(o.threshold), r.efficacy
+    block.scan_novelty, block.place_novelty = r.scan_novelty, r.place_novelty
     for sink in sinks:
         try:
             sink.open(schema)
@@ -91,7 +94,9 @@ def write_outputs(
     if o.plot is not None:
         _plot(o.plot, title, r, o.threshold)
     if o.save is not None:
-        r.model.save(o.save)
+        from habsom.pipeline.place import save_model
+
+        save_model(o.save, r.model, r.place)
 
 
 def _describe(model: NoveltyModel) -> str:

@@ -4,11 +4,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from habsom.core.protocol import NoveltyModel
+
+if TYPE_CHECKING:
+    from habsom.core.place import PlaceMemory
 
 __all__ = ["ScoreResult", "ScoreSummary", "Scored"]
 
@@ -38,6 +42,9 @@ class Scored:
         When the message that made it was received (``time.monotonic_ns()``), if known.
     efficacy : float, optional
         ``y_c``, the winner's efficacy before the update, where the model reports it.
+    scan_novelty, place_novelty : float, optional
+        The model's own readout and the novelty at this place, where the run reads novelty
+        at this place too (:mod:`habsom.pipeline.place`; ``novelty`` is their combination).
 
     These are the output columns (:data:`habsom.sinks.base.COLUMNS`) of one presentation.
     """
@@ -52,6 +59,8 @@ class Scored:
     novel: bool = False
     recv_ns: int | None = None
     efficacy: float | None = None
+    scan_novelty: float | None = None
+    place_novelty: float | None = None
 
 
 @dataclass
@@ -74,6 +83,10 @@ class ScoreResult:
         Distance ``|x - w_c|`` of each presented input to its winner, before the update.
     efficacy : ndarray of float64, shape (n_presented,), optional
         The winner's efficacy ``y_c`` for each presented input, before the update.
+    scan_novelty, place_novelty : ndarray of float64, shape (n_presented,), optional
+        The model's readout and the novelty at this place, where the run reads it.
+    place : PlaceMemory, optional
+        The place memory after the run, where the run reads novelty at this place.
     changes : dict of str to float
         The time constants set, converted to presentations.
     notes : list of str
@@ -93,6 +106,9 @@ class ScoreResult:
     notes: list[str] = field(default_factory=list)
     winner_distance: NDArray[np.float64] | None = None
     efficacy: NDArray[np.float64] | None = None
+    scan_novelty: NDArray[np.float64] | None = None
+    place_novelty: NDArray[np.float64] | None = None
+    place: PlaceMemory | None = None
 
 
 @dataclass
@@ -113,6 +129,8 @@ class ScoreSummary:
         What the reader had to assume or repair.
     streamed : bool
         Whether the log was read in blocks (else whole).
+    place : PlaceMemory, optional
+        The place memory after the run, where the run reads novelty at this place.
     """
 
     n_presented: int
@@ -121,3 +139,4 @@ class ScoreSummary:
     changes: dict[str, float] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     streamed: bool = False
+    place: PlaceMemory | None = None

@@ -36,6 +36,7 @@ from habsom.pipeline.config import ScoreConfig
 from habsom.pipeline.coverage import ZeroCount, frozen_notes, out_of_range_line
 from habsom.pipeline.model import apply_time_base, build_model, measured_rate, measured_spacing
 from habsom.pipeline.outputs import Report, write_outputs
+from habsom.pipeline.place import PlaceStage, memory_of, place_columns, read_here, save_model
 from habsom.pipeline.record import ScoreResult, ScoreSummary
 from habsom.sinks.base import Block, Schema, Sink, SinkBase
 
@@ -71,6 +72,7 @@ class _Collect(SinkBase):
             None if s is None else cat(dists, none),
             cat([x.winner_distance for x in b if x.winner_distance is not None], none),
             efficacy=cat([x.efficacy for x in b if x.efficacy is not None], none),
+            **place_columns(b),
         )
 
 
@@ -178,6 +180,7 @@ def score_blocks(
     from habsom.io.present import PathLength, Presenter
 
     say = report or (lambda _line: None)
+    stage: PlaceStage | None = None
     p = config.present
     presenter, path = Presenter(every_m=p.every_m, every_k=p.every_k), PathLength()
     model: NoveltyModel | None = None
@@ -207,9 +210,11 @@ def score_blocks(
                     raise InputError(f"{name}: {exc}" if name else str(exc)) from None
                 _say_frozen(model, config, say)
                 schema = Schema(log.stamp_ns is not None, s is not None, config.output.threshold)
+                stage, schema = PlaceStage.begin(config, model, schema, say)
                 for sink in sinks:
                     sink.open(schema)
             block = _trace(model, shown, config, progress)
+            read_here(stage, block, log, idx, s, config.output.threshold)
             zeros.add(block.inputs)
             block.stamp_ns, block.distance_m = stamp, dist
             for sink in sinks:
@@ -232,7 +237,7 @@ def score_blocks(
         raise
     for sink in sinks:
         sink.close(model)
-    return ScoreSummary(n_shown, n_scans, model, changes, list(log.notes))
+    return ScoreSummary(n_shown, n_scans, model, changes, list(log.notes), place=memory_of(stage))
 
 
 def score_log(
@@ -291,6 +296,9 @@ def score_log(
         run.notes,
         b.winner_distance,
         b.efficacy,
+        b.scan_novelty,
+        b.place_novelty,
+        run.place,
     )
 
 
@@ -385,7 +393,7 @@ def _streamed(
     if progress is not None:
         progress(run.n_scans, run.n_scans)
     if config.output.save is not None:
-        run.model.save(config.output.save)
+        save_model(config.output.save, run.model, run.place)
     run.streamed = True
     return run
 

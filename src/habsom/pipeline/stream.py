@@ -12,12 +12,22 @@ from habsom.core.protocol import NoveltyModel
 from habsom.errors import InputError
 from habsom.io.log import Kind
 from habsom.pipeline.config import ScoreConfig
+from habsom.pipeline.place import PlaceStage
 from habsom.pipeline.record import Scored
 
 if TYPE_CHECKING:
     from habsom.io.stream import Scan
 
 __all__ = ["StreamScorer", "score_stream"]
+
+
+def _warn(line: str) -> None:
+    """A stream's place fallback, as the library warns it."""
+    import warnings
+
+    from habsom.core.place_novelty import PlaceFallbackWarning
+
+    warnings.warn(line.removeprefix("warning: "), PlaceFallbackWarning, stacklevel=4)
 
 
 class StreamScorer:
@@ -60,6 +70,7 @@ class StreamScorer:
         self._learn, self._forget = config.scoring.learn, config.scoring.forget
         self._threshold = config.output.threshold
         self._checked_ring = False
+        self.place = PlaceStage.start(config, model, _warn)
 
     def inputs(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
         """One scan's values as the model's inputs (normalised, resampled onto the ring)."""
@@ -98,6 +109,8 @@ class StreamScorer:
         x = self.inputs(scan.values)
         if x.shape != (self.model.dim,):
             raise InputError(f"scans have {x.size} values, the filter expects {self.model.dim}")
+        if self.place is not None:
+            self.place.see(scan)
         p = self.presenter.feed(x, stamp_ns=scan.stamp_ns, xy=scan.xy, distance_m=scan.distance_m)
         if p is None:
             return None
@@ -106,7 +119,7 @@ class StreamScorer:
         assert winner is not None
         distance = getattr(self.model, "last_distance", None)
         efficacy = getattr(self.model, "last_efficacy", None)
-        return Scored(
+        got = Scored(
             novelty,
             winner,
             p.inputs,
@@ -118,6 +131,9 @@ class StreamScorer:
             recv_ns,
             None if efficacy is None else float(efficacy),
         )
+        if self.place is None:
+            return got
+        return self.place.record(got, self.place.presented_key(p.distance_m), self._threshold)
 
 
 def score_stream(

@@ -9,7 +9,8 @@ aborted when the run fails (:meth:`Sink.abort`: a file output leaves its target 
 
 The output columns are declared once, in :data:`COLUMNS`, in the order every table writes
 them: ``habsom score --out x.csv`` and ``habsom live --out x.csv`` write the same columns
-(:meth:`Schema.columns`: those the results have).
+(:meth:`Schema.columns`: those the results have; the place columns only where a run reads
+novelty at this place, :mod:`habsom.pipeline.place`).
 """
 
 from __future__ import annotations
@@ -41,6 +42,8 @@ COLUMNS: dict[str, str] = {
     "winner": "the best-matching unit or node",
     "winner_distance": "|x - w_c|, the input's distance to the winner, before the update",
     "efficacy": "y_c, the winner's efficacy (habituation) before the update",
+    "scan_novelty": "the model's own readout, where novelty is read at this place too",
+    "place_novelty": "the novelty at this place (nan where the scan had no place key)",
 }
 
 
@@ -56,21 +59,27 @@ class Schema:
         Novelty flagged novel from here up.
     has_parts : bool
         Whether the results carry the readout's parts (``winner_distance``, ``efficacy``).
+    has_place : bool
+        Whether the results carry the place columns (``scan_novelty``, ``place_novelty``).
     """
 
     has_time: bool = True
     has_distance: bool = False
     threshold: float = defaults.THRESHOLD
     has_parts: bool = True
+    has_place: bool = False
 
     def columns(self, layout: Sequence[str] = tuple(COLUMNS)) -> list[str]:
         """The columns of ``layout`` (default: every one, in order) these results have: a
-        time, a distance and the readout's parts only where the results carry them."""
+        time, a distance, the readout's parts and the place columns only where the results
+        carry them."""
         absent = {
             "time_s": not self.has_time,
             "distance_m": not self.has_distance,
             "winner_distance": not self.has_parts,
             "efficacy": not self.has_parts,
+            "scan_novelty": not self.has_place,
+            "place_novelty": not self.has_place,
         }
         return [c for c in layout if not absent.get(c, False)]
 
@@ -96,6 +105,9 @@ class Block:
         The same results as records, where they were made one at a time (live).
     efficacy : ndarray of float64, optional
         The winner's efficacy before the update (NaN where the model did not report it).
+    scan_novelty, place_novelty : ndarray of float64, optional
+        The model's own readout and the novelty at this place, where the run reads novelty
+        at this place too (``novelty`` is then their combination).
     """
 
     novelty: NDArray[np.float64]
@@ -107,6 +119,8 @@ class Block:
     novel: NDArray[np.bool_] | None = None
     records: Sequence[Scored] | None = None
     efficacy: NDArray[np.float64] | None = None
+    scan_novelty: NDArray[np.float64] | None = None
+    place_novelty: NDArray[np.float64] | None = None
 
     def __len__(self) -> int:
         return len(self.novelty)
@@ -115,6 +129,7 @@ class Block:
     def of(cls, result: Scored) -> Block:
         """A block of one result."""
         wd, eff = result.winner_distance, result.efficacy
+        sn, pn = result.scan_novelty, result.place_novelty
         return cls(
             np.array([result.novelty]),
             np.array([result.winner], dtype=np.int64),
@@ -125,6 +140,8 @@ class Block:
             np.array([result.novel]),
             (result,),
             None if eff is None else np.array([eff]),
+            None if sn is None else np.array([sn]),
+            None if pn is None else np.array([pn]),
         )
 
     def flags(self, threshold: float) -> NDArray[np.bool_]:
@@ -152,6 +169,8 @@ class Block:
                 out[name] = self._part(self.winner_distance)
             elif name == "efficacy":
                 out[name] = self._part(self.efficacy)
+            elif name in ("scan_novelty", "place_novelty"):
+                out[name] = self._part(getattr(self, name))
             elif name == "novel":
                 out[name] = self.flags(threshold).astype(np.int64)
             else:
@@ -180,7 +199,14 @@ class Block:
                 None if self.winner_distance is None else float(self.winner_distance[i]),
                 False if self.novel is None else bool(self.novel[i]),
                 efficacy=None if self.efficacy is None else float(self.efficacy[i]),
+                scan_novelty=_item(self.scan_novelty, i),
+                place_novelty=_item(self.place_novelty, i),
             )
+
+
+def _item(values: NDArray[np.float64] | None, i: int) -> float | None:
+    """One result's value of an optional column."""
+    return None if values is None else float(values[i])
 
 
 class Sink(Protocol):

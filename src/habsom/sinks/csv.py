@@ -150,6 +150,8 @@ def _row(r: Scored, names: list[str]) -> list[object]:
         "winner": r.winner,
         "winner_distance": nan if r.winner_distance is None else r.winner_distance,
         "efficacy": nan if r.efficacy is None else r.efficacy,
+        "scan_novelty": nan if r.scan_novelty is None else r.scan_novelty,
+        "place_novelty": nan if r.place_novelty is None else r.place_novelty,
     }
     return [cells[n] for n in names]
 
