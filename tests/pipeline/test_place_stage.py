@@ -81,7 +81,7 @@ def test_score_with_place_is_the_library_readout_and_saves_the_memory(tmp_path: 
     assert want.place is not None
     np.testing.assert_array_equal(t.column("novelty"), want.novelty)
     np.testing.assert_array_equal(t.column("scan_novelty"), want.scan)
-    np.testing.assert_array_equal(t.column("place_novelty"), want.place.novelty)
+    np.testing.assert_array_equal(t.column("place_novelty"), want.place.smoothed)
     np.testing.assert_array_equal(t.column("novel"), (want.novelty >= 0.5).astype(float))
     assert not np.array_equal(want.novelty, want.scan)  # the place changed the readout
     memory = load_place(saved)

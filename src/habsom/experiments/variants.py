@@ -28,6 +28,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from habsom import defaults
+from habsom.core.place import TOLERANCE_SCANS, PlaceParams
+from habsom.core.place_novelty import PLACE_WEIGHT
 from habsom.experiments.errors import ExperimentError
 from habsom.timebase import presentations_per_unit, to_presentations
 
@@ -247,11 +249,13 @@ PLACE_VARIANTS: dict[str, Variant] = {
             "place",
             "the paper's filter read at this place (noisy-or with a place memory)",
             (
-                "novelty = 1 - (1 - s)(1 - p): s the paper's efficacy readout, p the novelty "
-                "at this place of a place memory beside the map (a habituating synapse per "
-                "place and unit, the paper's dynamics), keyed by the distance along each 10 m "
-                "trial, places 2.5 x the median spacing of the first 32 learning scans; the "
-                "place synapses are efficacies: the weights reading starts them at rest",
+                f"novelty = 1 - (1 - s)(1 - {PLACE_WEIGHT:g} p): s the paper's efficacy readout, "
+                "p the novelty at this place of a place memory beside the map (a habituating "
+                "synapse per place and unit, the paper's dynamics; its readout smoothed over "
+                f"{PlaceParams.smooth} scans), keyed by the distance along each 10 m trial, "
+                f"places {TOLERANCE_SCANS:g} x the median spacing of the first "
+                f"{PlaceParams.calibration} learning scans; the place synapses are "
+                "efficacies: the weights reading starts them at rest",
             ),
             place="noisy-or",
         ),

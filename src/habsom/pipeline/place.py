@@ -18,8 +18,8 @@ the novelty at this place. The keys come from the odometry the run already reads
 
 A log without the odometry a key needs is scored by the model's readout alone, and the run
 says so (:data:`FALLBACK`); nothing fails. The output gains the columns ``scan_novelty`` (the
-model's own readout) and ``place_novelty`` (the place readout; NaN where there is no key) only
-when ``place`` is on. A state file keeps the memory beside the model (its place section,
+model's own readout) and ``place_novelty`` (the place readout the combination reads, the
+memory's ``smoothed`` one; NaN where there is no key) only when ``place`` is on. A state file keeps the memory beside the model (its place section,
 :func:`habsom.state.save_state`); ``state`` resumes it.
 """
 
@@ -312,7 +312,7 @@ class PlaceStage:
             block.place_novelty = np.full(len(block), np.nan)
             return
         here = self.memory.process(block.winners, keys, learn=self.learn, forget=self.forget)
-        block.place_novelty = here.novelty
+        block.place_novelty = here.smoothed  # the place readout the combination reads
         block.novelty = combine(self.options.place_combine, scan, here)
         block.novel = block.novelty >= threshold
 
