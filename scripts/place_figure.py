@@ -54,7 +54,10 @@ def _spans(x: Array, flags: NDArray[np.bool_]) -> list[tuple[float, float]]:
     """The stretches of ``x`` where ``flags`` hold (half a spacing either side)."""
     half = float(np.median(np.diff(x))) / 2 if len(x) > 1 else 0.05
     edges = np.flatnonzero(np.diff(np.concatenate([[0], flags.astype(np.int8), [0]])))
-    return [(float(x[a]) - half, float(x[b - 1]) + half) for a, b in zip(edges[::2], edges[1::2])]
+    return [
+        (float(x[a]) - half, float(x[b - 1]) + half)
+        for a, b in zip(edges[::2], edges[1::2], strict=True)
+    ]
 
 
 def draw(path: Path, seed: int) -> None:
@@ -67,7 +70,11 @@ def draw(path: Path, seed: int) -> None:
     fig, axes = plt.subplots(2, 1, figsize=(9, 5.2), sharex=True, sharey=True)
     rows = (
         ("without place: the scan readout (range)", scan, ROUTE),
-        ("with place: noisy-or of the scan and place readouts", placed, feature_colour("open_door")),
+        (
+            "with place: noisy-or of the scan and place readouts",
+            placed,
+            feature_colour("open_door"),
+        ),
     )
     for ax, (title, novelty, colour) in zip(axes, rows, strict=True):
         for a, b in _spans(x, sc.labels[first]):
