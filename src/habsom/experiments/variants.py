@@ -242,25 +242,21 @@ CORRIDOR_ABLATIONS: dict[str, Variant] = {
 
 #: Place-aware readouts: run only when asked for (``--variant``), so that a reproduction
 #: without them is unchanged.
-PLACE_VARIANTS: dict[str, Variant] = {
-    v.name: v
-    for v in (
-        Variant(
-            "place",
-            "the paper's filter read at this place (noisy-or with a place memory)",
-            (
-                f"novelty = 1 - (1 - s)(1 - {PLACE_WEIGHT:g} p): s the paper's efficacy readout, "
-                "p the novelty at this place of a place memory beside the map (a habituating "
-                "synapse per place and unit, the paper's dynamics; its readout smoothed over "
-                f"{PlaceParams.smooth} scans), keyed by the distance along each 10 m trial, "
-                f"places {TOLERANCE_SCANS:g} x the median spacing of the first "
-                f"{PlaceParams.calibration} learning scans; the place synapses are "
-                "efficacies: the weights reading starts them at rest",
-            ),
-            place="noisy-or",
-        ),
-    )
-}
+PLACE_AWARE = Variant(
+    "place",
+    "the paper's filter read at this place (noisy-or with a place memory)",
+    (
+        f"novelty = 1 - (1 - s)(1 - {PLACE_WEIGHT:g} p): s the paper's efficacy readout, "
+        "p the novelty at this place of a place memory beside the map (a habituating "
+        "synapse per place and unit, the paper's dynamics; its readout smoothed over "
+        f"{PlaceParams.smooth} scans), keyed by the distance along each 10 m trial, "
+        f"places {TOLERANCE_SCANS:g} x the median spacing of the first "
+        f"{PlaceParams.calibration} learning scans; the place synapses are "
+        "efficacies: the weights reading starts them at rest",
+    ),
+    place="noisy-or",
+)
+PLACE_VARIANTS: dict[str, Variant] = {PLACE_AWARE.name: PLACE_AWARE}
 
 
 def all_variants() -> dict[str, Variant]:
