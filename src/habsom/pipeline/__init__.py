@@ -11,7 +11,9 @@ winner, and sinks (:mod:`habsom.sinks`) write it.
 - :mod:`~habsom.pipeline.stream`: scans one at a time (:class:`StreamScorer`,
   :func:`score_stream`), the form live use takes;
 - :mod:`~habsom.pipeline.model`: the model a run starts from, its time constants;
-- :mod:`~habsom.pipeline.outputs`: outputs checked before and written after a run.
+- :mod:`~habsom.pipeline.outputs`: outputs checked before and written after a run;
+- :mod:`~habsom.pipeline.place`: novelty at this place beside the model's, from the
+  odometry (``place``, off by default).
 
 Examples
 --------

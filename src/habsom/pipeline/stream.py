@@ -42,8 +42,9 @@ class StreamScorer:
     model : NoveltyModel
         Scored (and, with ``config.learn``) trained in place.
     config : ScoreConfig
-        Its input, presentation and learning options apply, and its ``threshold`` (a
-        result's ``novel``); ``fmt``, topics and outputs do not.
+        Its input, presentation, learning and place options apply (:attr:`place`: the
+        place stage, ``None`` where ``place`` is off), and its ``threshold`` (a result's
+        ``novel``); ``fmt``, topics and outputs do not.
     kind : {"ranges", "inputs"}, default="ranges"
         What the scans' values are (``config.kind`` overrides it).
     angles : ndarray, optional
