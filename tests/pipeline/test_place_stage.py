@@ -178,6 +178,15 @@ def test_bad_place_options_are_refused_by_name(
     assert not (tmp_path / "x.csv").exists()
 
 
+def test_a_run_without_place_says_it_leaves_a_saved_place_memory_out(tmp_path: Path) -> None:
+    log, state = tmp_path / "log.csv", tmp_path / "s.npz"
+    _log(log)
+    _ok("score", str(log), "--save", str(state), "--place", "distance")
+    said = _ok("score", str(log), "--state", str(state), "--out", str(tmp_path / "x.csv"))
+    assert "holds a place memory; without place it is not read" in " ".join(said.split())
+    assert read_csv(tmp_path / "x.csv").names == [c for c in COLUMNS if c not in PLACE_COLUMNS]
+
+
 def test_a_state_of_other_keys_is_refused(tmp_path: Path) -> None:
     log, state = tmp_path / "log.csv", tmp_path / "s.npz"
     _log(log, odometry="pose")

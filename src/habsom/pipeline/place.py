@@ -37,6 +37,8 @@ from numpy.typing import NDArray
 from habsom.errors import ParameterError
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from habsom.core.place import PlaceMemory
     from habsom.core.protocol import NoveltyModel
     from habsom.io.log import ScanLog
@@ -46,6 +48,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "FALLBACK",
+    "IGNORED",
     "MIN_STEP_M",
     "PLACE_CHOICES",
     "PLACE_COLUMNS",
@@ -67,6 +70,11 @@ MIN_STEP_M = 1e-3
 #: What a run says when its scans have no place key (the scan readout is used instead).
 FALLBACK = (
     "warning: place={kind}: {why}; the novelty is the scan readout alone (place_novelty: nan)"
+)
+#: What a run without ``place`` says of a state file that holds a place memory.
+IGNORED = (
+    "note: {state} holds a place memory; without place it is not read, and a state saved "
+    "by this run holds the model alone"
 )
 #: The place memory's parameters that ``place_params`` may set (``kind`` and ``tolerance``
 #: have options of their own).
@@ -165,6 +173,13 @@ def memory_of(stage: PlaceStage | None) -> PlaceMemory | None:
     return None if stage is None else stage.memory
 
 
+def _load(state: Path | None) -> PlaceMemory | None:
+    """The place memory of a state file (``None``: no file, or none in it)."""
+    from habsom.state import load_place
+
+    return None if state is None else load_place(state)
+
+
 class _Pose:
     """The direction of travel at each scan, carried from block to block."""
 
@@ -224,14 +239,16 @@ class PlaceStage:
     ) -> PlaceStage | None:
         """The stage of a run (``None`` where ``place`` is off): the memory saved in
         ``config.state`` where the file has one, else a fresh one for ``model``'s units."""
-        o: PlaceOptions = config.places
-        if o.place == "off":
-            return None
         from habsom.core.place import PlaceMemory, PlaceStateError, unit_count
-        from habsom.state import load_place
+        from habsom.state import read_place
 
+        o: PlaceOptions = config.places
         state = config.scoring.state
-        memory = load_place(state) if state is not None else None
+        if o.place == "off":
+            if state is not None and say is not None and read_place(state) is not None:
+                say(IGNORED.format(state=state))
+            return None
+        memory = _load(state)
         if memory is not None:
             if memory.n_units != unit_count(model):
                 raise PlaceStateError(

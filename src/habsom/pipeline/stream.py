@@ -22,12 +22,14 @@ __all__ = ["StreamScorer", "score_stream"]
 
 
 def _warn(line: str) -> None:
-    """A stream's place fallback, as the library warns it."""
+    """What a stream's place stage says, as a warning (its fallback: the library's)."""
     import warnings
 
     from habsom.core.place_novelty import PlaceFallbackWarning
 
-    warnings.warn(line.removeprefix("warning: "), PlaceFallbackWarning, stacklevel=4)
+    fallback = line.startswith("warning: ")
+    kind = PlaceFallbackWarning if fallback else UserWarning
+    warnings.warn(line.removeprefix("warning: ").removeprefix("note: "), kind, stacklevel=4)
 
 
 class StreamScorer:
