@@ -79,6 +79,7 @@ def write_outputs(
     r = result
     sinks = sinks_for(SinkContext(config, source=source, report=say))
     schema = Schema(r.stamp_ns is not None, r.distance_m is not None, o.threshold)
+    schema = replace(schema, has_place=r.place_novelty is not None)
     block = replace(r, novel=None)
     block.novel = block.flags(o.threshold)  # flagged at the output's threshold
     for sink in sinks:
@@ -92,7 +93,9 @@ def write_outputs(
     if o.plot is not None:
         _plot(o.plot, title, r, o.threshold)
     if o.save is not None:
-        r.model.save(o.save)
+        from habsom.pipeline.place import save_model
+
+        save_model(o.save, r.model, r.place)
 
 
 def _describe(model: NoveltyModel) -> str:

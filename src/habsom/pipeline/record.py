@@ -5,12 +5,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from habsom.core.protocol import NoveltyModel
 from habsom.sinks.base import Block
+
+if TYPE_CHECKING:
+    from habsom.core.place import PlaceMemory
 
 __all__ = ["ScoreResult", "ScoreSummary", "Scored"]
 
@@ -40,6 +44,9 @@ class Scored:
         When the message that made it was received (``time.monotonic_ns()``), if known.
     efficacy : float, optional
         ``y_c``, the winner's efficacy before the update, where the model reports it.
+    scan_novelty, place_novelty : float, optional
+        The model's own readout and the novelty at this place, where the run reads novelty
+        at this place too (:mod:`habsom.pipeline.place`; ``novelty`` is their combination).
 
     These are the output columns (:data:`habsom.sinks.base.COLUMNS`) of one presentation.
     """
@@ -54,6 +61,8 @@ class Scored:
     novel: bool = False
     recv_ns: int | None = None
     efficacy: float | None = None
+    scan_novelty: float | None = None
+    place_novelty: float | None = None
 
 
 @dataclass(kw_only=True)
@@ -68,6 +77,8 @@ class ScoreResult(Block):
     ----------
     n_scans : int
         Scans in the log (before presentation).
+    place : PlaceMemory, optional
+        The place memory after the run, where the run reads novelty at this place.
     changes : dict of str to float
         The time constants set, converted to presentations.
     notes : list of str
@@ -80,6 +91,7 @@ class ScoreResult(Block):
     model: NoveltyModel
     changes: dict[str, float] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    place: PlaceMemory | None = None
 
 
 @dataclass
@@ -100,6 +112,8 @@ class ScoreSummary:
         What the reader had to assume or repair.
     streamed : bool
         Whether the log was read in blocks (else whole).
+    place : PlaceMemory, optional
+        The place memory after the run, where the run reads novelty at this place.
     """
 
     n_presented: int
@@ -108,3 +122,4 @@ class ScoreSummary:
     changes: dict[str, float] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     streamed: bool = False
+    place: PlaceMemory | None = None

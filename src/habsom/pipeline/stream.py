@@ -12,12 +12,24 @@ from habsom.core.protocol import NoveltyModel
 from habsom.errors import InputError
 from habsom.io.log import Kind
 from habsom.pipeline.config import ScoreConfig
+from habsom.pipeline.place import PlaceStage
 from habsom.pipeline.record import Scored
 
 if TYPE_CHECKING:
     from habsom.io.stream import Scan
 
 __all__ = ["StreamScorer", "score_stream"]
+
+
+def _warn(line: str) -> None:
+    """What a stream's place stage says, as a warning (its fallback: the library's)."""
+    import warnings
+
+    from habsom.core.place_novelty import PlaceFallbackWarning
+
+    fallback = line.startswith("warning: ")
+    kind = PlaceFallbackWarning if fallback else UserWarning
+    warnings.warn(line.removeprefix("warning: ").removeprefix("note: "), kind, stacklevel=4)
 
 
 class StreamScorer:
@@ -32,8 +44,9 @@ class StreamScorer:
     model : NoveltyModel
         Scored (and, with ``config.learn``) trained in place.
     config : ScoreConfig
-        Its input, presentation and learning options apply, and its ``threshold`` (a
-        result's ``novel``); ``fmt``, topics and outputs do not.
+        Its input, presentation, learning and place options apply (:attr:`place`: the
+        place stage, ``None`` where ``place`` is off), and its ``threshold`` (a result's
+        ``novel``); ``fmt``, topics and outputs do not.
     kind : {"ranges", "inputs"}, default="ranges"
         What the scans' values are (``config.kind`` overrides it).
     angles : ndarray, optional
@@ -60,6 +73,7 @@ class StreamScorer:
         self._learn, self._forget = config.scoring.learn, config.scoring.forget
         self._threshold = config.output.threshold
         self._checked_ring = False
+        self.place = PlaceStage.start(config, model, _warn)
 
     def inputs(self, values: NDArray[np.float64]) -> NDArray[np.float64]:
         """One scan's values as the model's inputs (normalised, resampled onto the ring)."""
@@ -98,6 +112,8 @@ class StreamScorer:
         x = self.inputs(scan.values)
         if x.shape != (self.model.dim,):
             raise InputError(f"scans have {x.size} values, the filter expects {self.model.dim}")
+        if self.place is not None:
+            self.place.see(scan)
         p = self.presenter.feed(x, stamp_ns=scan.stamp_ns, xy=scan.xy, distance_m=scan.distance_m)
         if p is None:
             return None
@@ -106,7 +122,7 @@ class StreamScorer:
         assert winner is not None
         distance = getattr(self.model, "last_distance", None)
         efficacy = getattr(self.model, "last_efficacy", None)
-        return Scored(
+        got = Scored(
             novelty,
             winner,
             p.inputs,
@@ -118,6 +134,9 @@ class StreamScorer:
             recv_ns,
             None if efficacy is None else float(efficacy),
         )
+        if self.place is None:
+            return got
+        return self.place.record(got, self.place.presented_key(p.distance_m), self._threshold)
 
 
 def score_stream(
