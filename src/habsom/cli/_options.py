@@ -105,6 +105,7 @@ from pathlib import Path  # noqa: E402
 
 from habsom import defaults  # noqa: E402
 from habsom.core.protocol import NOVELTY_READOUTS  # noqa: E402
+from habsom.pipeline.delayed import DEFAULT_FORM, FORMS  # noqa: E402
 from habsom.timebase import TimeBase  # noqa: E402
 
 NoveltyChoice = Enum("NoveltyChoice", {k: k for k in NOVELTY_READOUTS}, type=str)  # type: ignore[misc]
@@ -194,6 +195,34 @@ Preset = Annotated[
     ),
 ]
 PAPER = PresetChoice(defaults.PRESET)
+DelayFormChoice = Enum("DelayFormChoice", {k: k for k in FORMS}, type=str)  # type: ignore[misc]
+Delay = Annotated[
+    int | None,
+    typer.Option(
+        "--delay",
+        min=0,
+        metavar="N",
+        help="Learn each scan up to N presentations after scoring it, so that the scans of "
+        "something new are scored before their neighbours are learned (docs/streaming.md); "
+        "0: at once. A saved model (--state) keeps its own. [default: the --preset's: "
+        + ", ".join(f"{k} {v.get('delay', 0):g}" for k, v in defaults.PRESETS.items())
+        + "]",
+        show_default=False,
+        rich_help_panel=MAP_PANEL,
+    ),
+]
+DelayFormOpt = Annotated[
+    DelayFormChoice | None,
+    typer.Option(
+        "--delay-form",
+        help="How scans wait with --delay: defer (a scan above the alarm level waits N, the "
+        "others are learned at once), hold (learning stops while scans are above it, at "
+        "most N), rolling (every scan waits N), block (blocks of N+1 learned together). "
+        f"[default: {DEFAULT_FORM}]",
+        show_default=False,
+        rich_help_panel=MAP_PANEL,
+    ),
+]
 Seed = Annotated[int, typer.Option(metavar="N", help="Seed of a fresh filter's weights.")]
 Learn = Annotated[bool, typer.Option("--learn/--no-learn", help="Learn while scoring.")]
 Forget = Annotated[bool, typer.Option("--forget/--no-forget", help="Let unused units recover.")]
@@ -255,10 +284,25 @@ def run_config(p: dict[str, Any], **extra: Any) -> Any:
         kw["novelty"] = p["novelty"].value
     elif "preset" in p and p["preset"].value != defaults.PRESET:
         kw["novelty"] = preset["novelty"]
+    kw.update(_delay(p, preset))
     given = {k: p.get(k) for k in ("eta", "eta_neighbour", "radius", "alpha", "y0")}
     kw["model_params"] = model_params(kw.get("model", defaults.MODEL), p.get("param"), **given)
     kw.update(extra)
     return ScoreConfig(**kw)
+
+
+def _delay(p: dict[str, Any], preset: dict[str, Any]) -> dict[str, Any]:
+    """The delay and its form: given, else the preset's (``None``: neither; a saved model
+    then keeps its own)."""
+    if "delay" not in p:
+        return {}
+    form = p.get("delay_form")
+    if p["delay"] is not None:
+        return {"delay": p["delay"], "delay_form": None if form is None else form.value}
+    return {
+        "delay": preset.get("delay"),
+        "delay_form": form.value if form is not None else preset.get("delay_form"),
+    }
 
 
 # ---------------------------------------------------------------- model parameters (--param)

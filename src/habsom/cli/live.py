@@ -149,6 +149,8 @@ def live(
     model: O.Model = None,
     param: O.ModelParams = None,
     novelty: O.Novelty = None,
+    delay: O.Delay = None,
+    delay_form: O.DelayFormOpt = None,
     seed: O.Seed = 0,
     learn: O.Learn = True,
     forget: O.Forget = True,

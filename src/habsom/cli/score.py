@@ -186,6 +186,8 @@ def score(
     model: O.Model = None,
     param: O.ModelParams = None,
     novelty: O.Novelty = None,
+    delay: O.Delay = None,
+    delay_form: O.DelayFormOpt = None,
     rows: O.Rows = None,
     cols: O.Cols = None,
     eta: O.Eta = None,
@@ -199,12 +201,10 @@ def score(
     top: Top = 10,
     redo: Redo = False,
 ) -> None:
-    """Score a log into a table or MCAP (--out), a plot (--plot), the model (--save): one row
-    per presented scan, with its novelty, novel (--threshold), winner and readout's parts.
-
-    Time constants not given keep the model's. The shipped UCI log at 9 Hz, forgetting in 300 s:
+    """Score a log, one row per presented scan: a table or MCAP (--out), a plot, the model.
 
     \b
+    The shipped UCI log at 9 Hz, forgetting in 300 s:
         habsom score "$(habsom datasets uci-24)" --out n.csv \\
             --time-base second --rate-hz 9 --tau-recover 300
     """

@@ -544,3 +544,48 @@ def make_detector(name: str, seed: int, dim: int = 16) -> Detector:
     if isinstance(det, HabsomDetector):
         det._fresh(dim)  # an unknown model or readout is reported now, not mid-run
     return det
+
+
+# ------------------------------------------------------------------------------ delayed learning
+
+
+class DelayedHabsomDetector(HabsomDetector):
+    """A habsom model whose stream learns each scan later
+    (:class:`~habsom.pipeline.delayed.DelayedLearning`, ``form`` and ``delay``).
+
+    ``fit`` and ``score`` are :class:`HabsomDetector`'s: the delay is an option of a stream
+    and does not apply to learn-then-score, whose figures are those of the plain model.
+    ``stream`` learns with forgetting on, each scan up to ``delay`` presentations after
+    scoring it; the scans still waiting at the end are not learned (nothing is scored after).
+    """
+
+    def __init__(self, model: str, novelty: str | None, seed: int, form: str, delay: int) -> None:
+        super().__init__(model, novelty, seed)
+        self.form, self.delay = form, delay
+
+    def stream(self, X: Array) -> Array:
+        from habsom.pipeline.delayed import DelayedLearning
+
+        delayed = DelayedLearning(self._fresh(X.shape[1]), self.delay, form=self.form)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out = delayed.process(X, learn=True, forget=True)
+        return np.asarray(out, dtype=np.float64)
+
+
+def delayed_detector(model: str, novelty: str | None, form: str, delay: int) -> DetectorSpec:
+    """The benchmark's entry of habsom model ``model`` read by ``novelty``, streaming with
+    delayed learning: named ``{model}-{novelty}-{form}{delay}`` (``gwr-range-defer5``)."""
+    base = model if novelty is None else f"{model}-{novelty}"
+    return DetectorSpec(
+        f"{base}-{form}{delay}",
+        "habsom",
+        "habsom",
+        True,
+        lambda s: DelayedHabsomDetector(model, novelty, s, form, delay),
+    )
+
+
+#: The delayed-learning entries of the benchmark (docs/streaming.md): habsom's detection
+#: preset streaming with the deferral of 5 presentations.
+DETECTORS.update({d.name: d for d in (delayed_detector("gwr", "range", "defer", 5),)})

@@ -205,9 +205,9 @@ def _check(o: LiveOptions) -> Any:
     check_outputs([out, record], inputs=[o.state])
     resumed = None
     if o.state is not None and o.state.exists():  # a bad state fails before any output opens
-        from habsom.state import load_state
+        from habsom.pipeline.delayed import load_model
 
-        resumed = load_state(o.state)
+        resumed = load_model(o.state)  # with its queue, where it learns with a delay
     if out is not None and not streams_out(out):  # a live output is written as it comes
         raise ParameterError(f"out={out}: write a .csv file")
     if record is not None and record.suffix.lower() != ".mcap":
@@ -218,6 +218,13 @@ def _check(o: LiveOptions) -> Any:
         p = o.publish
         Access.of(p.host, allow_remote=p.allow_remote, token=p.token)
     return resumed
+
+
+def _inner(model: Any) -> Any:
+    """The model that learns: the one a delayed model wraps, else the model itself."""
+    from habsom.pipeline.delayed import DelayedLearning
+
+    return model.model if isinstance(model, DelayedLearning) else model
 
 
 def _source(o: LiveOptions, opened: list[Any]) -> tuple[ReplaySource | TransportSource, Any]:
@@ -281,7 +288,7 @@ def build_runtime(options: LiveOptions) -> Runtime:
         keeper = StateKeeper(o.state, every_s=o.save_every)
         # compiled before anything is listened to: no scan waits in a queue meanwhile
         dim = resumed.dim if resumed is not None else o.config.read.sectors
-        warm_up(o.config.scoring.model if resumed is None else resumed.name, dim)
+        warm_up(o.config.scoring.model if resumed is None else _inner(resumed).name, dim)
         src, transport = _source(o, opened)
         scorer = LiveScorer(
             lambda dim: stream_model(config, dim),

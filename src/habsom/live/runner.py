@@ -186,7 +186,7 @@ class StateKeeper:
         self.clock = clock
         self.saves = 0
         self._last = clock()
-        self._saved_n: int | None = None
+        self._saved_n: tuple[int, int] | None = None
 
     def due(self) -> bool:
         """Whether a period has passed since the last save."""
@@ -201,10 +201,12 @@ class StateKeeper:
     def save(self, model: NoveltyModel | None) -> bool:
         """Save now (when there is a model that learned since the last save)."""
         self._last = self.clock()
-        if self.path is None or model is None or model.n_learned == self._saved_n:
+        # what it learned, and what still waits to be learned (a delayed model's queue)
+        mark = None if model is None else (model.n_learned, getattr(model, "n_pending", 0))
+        if self.path is None or model is None or mark == self._saved_n:
             return False
         model.save(self.path)
-        self._saved_n = model.n_learned
+        self._saved_n = mark
         self.saves += 1
         return True
 

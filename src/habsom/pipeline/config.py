@@ -63,12 +63,13 @@ PRESENT_PARAMS: Table = (
 #: with a non-negative integer only).
 MODEL_OPTION_PARAMS: Table = (
     Param("seed", "seed of a fresh model's weights", (Interval(int, 0, None),)),
+    Param("delay", "most presentations a scan waits to be learned", (Interval(int, 0, None),)),
 )
 #: The numbers of :class:`WriteOptions` and the values each accepts.
 WRITE_PARAMS: Table = (
     Param("threshold", "novelty flagged novel from here up", (Interval(float, 0, None),)),
 )
-_OPTIONAL = {"every_m", "rate", "tau_winner", "tau_neighbour", "tau_recover"}
+_OPTIONAL = {"every_m", "rate", "tau_winner", "tau_neighbour", "tau_recover", "delay"}
 
 
 def _check(obj: Any, table: Table) -> None:
@@ -153,6 +154,13 @@ class ModelOptions:
         Learn while scoring.
     forget : bool, default=True
         Let unused units recover while learning.
+    delay : int, optional
+        Learn each scan up to this many presentations after scoring it
+        (:class:`~habsom.pipeline.delayed.DelayedLearning`, docs/streaming.md); ``None``:
+        not given (a fresh model: none; a saved one keeps its own), ``0``: none.
+    delay_form : {"rolling", "block", "hold", "defer"}, optional
+        How the scans wait (``None``: the saved model's, else
+        :data:`~habsom.pipeline.delayed.DEFAULT_FORM`); only with a delay.
     """
 
     model: str = defaults.MODEL
@@ -164,9 +172,19 @@ class ModelOptions:
     seed: int = 0
     learn: bool = True
     forget: bool = True
+    delay: int | None = None
+    delay_form: str | None = None
 
     def __post_init__(self) -> None:
+        from habsom.pipeline.delayed import FORMS
+
         _check(self, MODEL_OPTION_PARAMS)
+        if self.delay_form is not None and self.delay_form not in FORMS:
+            raise ParameterError(f"delay_form={self.delay_form!r}: one of {', '.join(FORMS)}")
+        if self.delay_form is not None and not self.delay and (self.delay == 0 or not self.state):
+            raise ParameterError(
+                f"delay_form={self.delay_form}: a form of delay; give a delay above 0 too"
+            )
         if self.novelty is not None and self.novelty not in NOVELTY_READOUTS:
             raise ParameterError(f"novelty={self.novelty!r}: one of {', '.join(NOVELTY_READOUTS)}")
 

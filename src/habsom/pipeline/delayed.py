@@ -67,6 +67,8 @@ __all__ = [
     "FORMS",
     "DelayForm",
     "DelayedLearning",
+    "load_model",
+    "with_delay",
 ]
 
 #: The forms of delay (see the module's text).
@@ -128,6 +130,17 @@ class DelayedLearning(BatchModel):
         self._recent: deque[float] = deque(maxlen=ALARM_WINDOW)
         self._presented = 0  # scans presented for learning so far
         self._last: int | None = None
+        #: The winner's distance and efficacy of the last scan :meth:`step` scored, where
+        #: the wrapped model tells them (``None`` otherwise).
+        self.last_distance: float | None = None
+        self.last_efficacy: float | None = None
+
+    def __getattr__(self, name: str) -> Any:
+        """What the wrapped model shows of itself (its parameters, efficacies, picture),
+        where it has it: the readers of a run's model see the model that learns."""
+        if name in _SHOWN and "model" in self.__dict__:
+            return getattr(self.__dict__["model"], name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     # ------------------------------------------------------------------ the protocol
     @property
@@ -165,10 +178,13 @@ class DelayedLearning(BatchModel):
         :class:`~habsom.errors.InputError` for a malformed scan, the state unchanged.
         """
         if self.delay == 0:
-            return self.model.step(x, learn=learn, forget=forget)
-        out = self.model.step(x, learn=False)  # refuses a bad scan before anything changes
-        self._last = self.model.last_winner
-        if learn:
+            out = self.model.step(x, learn=learn, forget=forget)
+        else:  # refuses a bad scan before anything changes
+            out = self.model.step(x, learn=False)
+            self._last = self.model.last_winner
+        self.last_distance = getattr(self.model, "last_distance", None)
+        self.last_efficacy = getattr(self.model, "last_efficacy", None)
+        if learn and self.delay:
             self._queued(as_array(x, "scan", ndim=1).copy(), bool(forget), out)
         return out
 
@@ -364,6 +380,55 @@ class DelayedLearning(BatchModel):
             f"DelayedLearning({self.model!r}, delay={self.delay}, form={self.form!r}), "
             f"{self.n_pending} pending"
         )
+
+
+#: The wrapped model's attributes the wrapper shows as its own (:meth:`__getattr__`).
+_SHOWN = frozenset(["params", "efficacy", "map_layout", "draw_map", "view_header", "view_frame"])
+
+
+def with_delay(model: NoveltyModel, delay: int | None, delay_form: str | None) -> NoveltyModel:
+    """``model`` learning with ``delay`` and ``delay_form``; ``None``: not given.
+
+    A model without delay is wrapped in :class:`DelayedLearning` where ``delay`` is above 0
+    (its form ``delay_form``, else :data:`DEFAULT_FORM`) and returned as it is for ``0`` or
+    ``None``, so that no delay is the model itself, bit for bit. A model that already learns
+    with a delay (one loaded from its state file) keeps its own: a ``delay`` or
+    ``delay_form`` given must be the same.
+
+    Raises
+    ------
+    ParameterError
+        A bad delay or form; a form without a delay; a delay or form other than the loaded
+        model's.
+    """
+    delay = None if delay is None else _checked_delay(delay)
+    form = None if delay_form is None else _checked_form(delay_form)
+    if isinstance(model, DelayedLearning):
+        if (delay is not None and delay != model.delay) or form not in (None, model.form):
+            given = [f"delay={delay}"] if delay is not None else []
+            given += [f"delay_form={form}"] if form is not None else []
+            raise ParameterError(
+                f"{', '.join(given)}: the saved model learns with a delay of {model.delay} "
+                f"presentations, form {model.form} (its queued scans wait for them); give "
+                "these, or neither"
+            )
+        return cast(NoveltyModel, model)
+    if not delay:
+        if form is not None:
+            raise ParameterError(f"delay_form={form}: a form of delay; give a delay above 0 too")
+        return model
+    return cast(NoveltyModel, DelayedLearning(model, delay, form=form or DEFAULT_FORM))
+
+
+def load_model(path: str | os.PathLike[str]) -> NoveltyModel:
+    """The model of a state file, with delayed learning where it was saved with it
+    (:meth:`DelayedLearning.load`), else as :func:`habsom.state.load_state` reads it;
+    :class:`~habsom.errors.StateFileError` for any defect."""
+    from habsom.state import load_state, read_state
+
+    if read_state(path)[0] == DelayedLearning.name:
+        return cast(NoveltyModel, DelayedLearning.load(path))
+    return load_state(path)
 
 
 def _untraced(nov: NDArray[np.float64], win: NDArray[np.int64]) -> Trace:

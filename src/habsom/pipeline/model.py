@@ -50,16 +50,19 @@ def measured_spacing(dist: NDArray[np.float64] | None) -> float | None:
 def build_model(
     config: ScoreConfig, dim: int, changes: dict[str, float] | None = None
 ) -> NoveltyModel:
-    """The model a run starts from: ``config.state`` loaded (any model), else a fresh
-    ``config.model`` of ``dim`` inputs; then the hyper-parameters and readout asked for.
+    """The model a run starts from: ``config.state`` loaded (any model, with its delayed
+    learning if it was saved with it), else a fresh ``config.model`` of ``dim`` inputs; then
+    the hyper-parameters and readout asked for, and the delay
+    (:func:`~habsom.pipeline.delayed.with_delay`).
 
     Raises
     ------
     ParameterError
-        An unknown model, or a saved model that expects another number of inputs.
+        An unknown model, a saved model that expects another number of inputs, or a delay
+        the saved model does not learn with.
     """
     from habsom.models.registry import make_model, takes
-    from habsom.state import load_state
+    from habsom.pipeline.delayed import DelayedLearning, load_model, with_delay
 
     m = config.scoring
     size: dict[str, Any] = {k: v for k, v in (("rows", m.rows), ("cols", m.cols)) if v is not None}
@@ -69,15 +72,17 @@ def build_model(
         )
     if size and m.state is None and not takes(m.model, "rows"):
         raise ParameterError(f"`rows`/`cols`: the {m.model!r} model has no map size")
-    filt = load_state(m.state) if m.state else make_model(m.model, dim, seed=m.seed, **size)
+    filt = load_model(m.state) if m.state else make_model(m.model, dim, seed=m.seed, **size)
     params: dict[str, Any] = {**m.model_params, **(changes or {})}
     if m.novelty is not None:
         params["novelty"] = m.novelty
-    if params:
+    if params and isinstance(filt, DelayedLearning):  # the wrapped model changes, not its queue
+        filt.model = filt.model.with_params(**params)
+    elif params:
         filt = filt.with_params(**params)
     if filt.dim != dim:
         raise InputError(f"scans have {dim} values, the filter expects {filt.dim}")
-    return filt
+    return with_delay(filt, m.delay, m.delay_form)
 
 
 def stream_model(config: ScoreConfig, dim: int) -> NoveltyModel:
