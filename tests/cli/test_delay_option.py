@@ -129,6 +129,28 @@ def test_stopped_and_resumed_from_its_state_is_one_run(
     assert (tmp_path / "one.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
 
 
+@pytest.mark.slow
+def test_live_stopped_and_resumed_is_the_one_run_of_score(
+    tmp_path: Path, scans: np.ndarray
+) -> None:
+    cut = _waiting_after(scans, "defer", 100)
+    whole, first, second = (tmp_path / f"{n}.csv" for n in ("whole", "first", "second"))
+    _log(whole, scans)
+    _log(first, scans[:cut])
+    _log(second, scans[cut:])
+    saved = tmp_path / "one.npz"
+    one = _score(tmp_path, whole, "one", "--preset", "detect", "--delay", "5", "--save", str(saved))
+    state, rows = tmp_path / "live.npz", []
+    for part, extra in ((first, ("--delay", "5")), (second, ())):
+        out = tmp_path / f"live-{part.name}"
+        live = ["live", str(part), "--fast", "--out", str(out), "--state", str(state)]
+        res = runner.invoke(app, [*live, "--preset", "detect", *extra])
+        assert res.exit_code == 0, res.output
+        rows += [r.partition(b",")[2] for r in _body(out.read_bytes())]  # its time_s dropped
+    assert rows == _body(one)
+    assert state.read_bytes() == saved.read_bytes()  # the waiting scans included
+
+
 def test_a_resumed_run_takes_new_parameters_on_the_wrapped_model(
     tmp_path: Path, scans: np.ndarray
 ) -> None:
