@@ -48,10 +48,10 @@ QUANTILE = 0.99  # the benchmark's alarm threshold
 PROBE_CAP = 200  # most presentations of a staying probe
 
 
-def register(forms: tuple[str, ...], delays: tuple[int, ...]) -> dict[str, tuple[str, int]]:
+def register(forms: tuple[str, ...], delays: tuple[int, ...]) -> dict[str, tuple[str | None, int]]:
     """The plain detector and its delayed variants, registered with the benchmark: name ->
-    (form, delay), delay 0 for the plain detector."""
-    names = {"-".join(BASE): ("rolling", 0)}
+    (form, delay), ``(None, 0)`` for the plain detector."""
+    names: dict[str, tuple[str | None, int]] = {"-".join(BASE): (None, 0)}
     for form in forms:
         for delay in delays:
             spec = delayed_detector(*BASE, form, delay)
@@ -73,7 +73,6 @@ class Familiar:
         return [
             f"{_med(k):g} ({_med(m):.2f} m)" if k else "-",
             f"{_med([float(x) for x in self.staying]):g}" if self.staying else "-",
-            str(len(self.staying)),
         ]
 
 
@@ -81,7 +80,7 @@ def _med(xs: list[float]) -> float:
     return float(np.median(xs))
 
 
-def familiar(variants: dict[str, tuple[str, int]], seeds: int) -> dict[str, Familiar]:
+def familiar(variants: dict[str, tuple[str | None, int]], seeds: int) -> dict[str, Familiar]:
     """Per detector, on ``object``, each event of the test phase that raises an alarm
     (novelty above the benchmark's threshold): *passing*, the scans of the stream from its
     first alarm until the novelty falls to the threshold, and the metres they span;
@@ -125,7 +124,7 @@ def _median(rows: list[Row], attr: str) -> float:
 def table(rows: list[Row], names: list[str], scenarios: list[str], fam: dict[str, Familiar]) -> str:
     """The markdown table (see the module's text)."""
     head = ["detector", *scenarios, "median", "events found"]
-    head += ["familiar passing", "familiar staying", "(events)"] if fam else []
+    head += ["familiar passing", "familiar staying"] if fam else []
     lines = ["| " + " | ".join(head) + " |", "|---|" + "---:|" * (len(head) - 1)]
     for name in names:
         mine = [r for r in rows if r.detector == name]
@@ -175,6 +174,9 @@ def main() -> None:
         fam = familiar(variants, args.seeds) if "object" in scenarios else {}
     print()
     print(table(result.benchmark.rows, names, scenarios, fam))
+    if fam:
+        counted = sorted({len(f.staying) for f in fam.values()})
+        print(f"\nfamiliarity: medians over {'/'.join(map(str, counted))} events of object")
     print(f"\n{time.process_time() - t0:.0f} CPU s")
 
 

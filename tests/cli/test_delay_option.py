@@ -66,11 +66,17 @@ def test_the_options_round_trip_into_the_config_and_the_saved_state(
     assert isinstance(load_model(save), DelayedLearning)
 
 
-def test_no_delay_given_is_none_and_a_form_alone_keeps_no_default() -> None:
+def test_no_delay_given_is_none_and_a_delay_alone_takes_the_default_form(
+    tmp_path: Path, scans: np.ndarray
+) -> None:
     plain = O.run_config({"delay": None, "delay_form": None, "preset": O.PAPER, "model": None})
     assert (plain.delay, plain.delay_form) == (None, None)
     assert "delay" not in defaults.PRESETS["paper"]  # the paper's filter learns at once
-    assert DEFAULT_FORM in FORMS
+    save = tmp_path / "s.npz"
+    _score(
+        tmp_path, _log(tmp_path / "log.csv", scans[:30]), "o", "--delay", "2", "--save", str(save)
+    )
+    assert read_state(save)[1]["form"] == DEFAULT_FORM
 
 
 def test_delay_0_is_no_delay_byte_for_byte(tmp_path: Path, scans: np.ndarray) -> None:
@@ -133,7 +139,7 @@ def test_stopped_and_resumed_from_its_state_is_one_run(
 def test_live_stopped_and_resumed_is_the_one_run_of_score(
     tmp_path: Path, scans: np.ndarray
 ) -> None:
-    cut = _waiting_after(scans, "defer", 100)
+    cut = _waiting_after(scans, DEFAULT_FORM, 100)
     whole, first, second = (tmp_path / f"{n}.csv" for n in ("whole", "first", "second"))
     _log(whole, scans)
     _log(first, scans[:cut])
@@ -202,7 +208,8 @@ def test_a_saved_delay_is_kept_and_another_refused(tmp_path: Path, scans: np.nda
     _score(tmp_path, log, "a", "--delay", "5", "--save", str(save))
     same = _score(tmp_path, log, "b", "--state", str(save), "--delay", "5")
     assert same == _score(tmp_path, log, "c", "--state", str(save))
-    for other in (("--delay", "3"), ("--delay", "0"), ("--delay-form", "hold")):
+    another_form = next(f for f in FORMS if f != DEFAULT_FORM)
+    for other in (("--delay", "3"), ("--delay", "0"), ("--delay-form", another_form)):
         res = runner.invoke(
             app, ["score", str(log), "--out", str(tmp_path / "x.csv"), "--state", str(save), *other]
         )

@@ -4,23 +4,25 @@ stream is :class:`DelayedLearning`'s."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from habsom.evaluation.detectors import DETECTORS, delayed_detector, make_detector
 from habsom.models.registry import make_model
 from habsom.pipeline.delayed import DelayedLearning
 
 
-def test_the_entry_streams_delayed_and_scores_as_the_plain_detector() -> None:
+@pytest.mark.parametrize("form", ["hold", "defer"])
+def test_the_entry_streams_delayed_and_scores_as_the_plain_detector(form: str) -> None:
     X = np.random.default_rng(1).random((120, 6))
-    spec = DETECTORS["gwr-range-defer5"]
-    assert (spec.name, spec.family) == ("gwr-range-defer5", "habsom")
-    late, plain = make_detector("gwr-range-defer5", 2, 6), make_detector("gwr-range", 2, 6)
+    name = f"gwr-range-{form}5"
+    assert DETECTORS[name].family == "habsom"
+    late, plain = make_detector(name, 2, 6), make_detector("gwr-range", 2, 6)
     late.fit(X[:80])
     plain.fit(X[:80])
     assert np.array_equal(late.score(X[80:]), plain.score(X[80:]))
-    d = DelayedLearning(make_model("gwr", 6, seed=2, novelty="range"), 5, form="defer")
+    d = DelayedLearning(make_model("gwr", 6, seed=2, novelty="range"), 5, form=form)
     expected = d.process(X, learn=True, forget=True)
-    got = make_detector("gwr-range-defer5", 2, 6).stream(X)
+    got = make_detector(name, 2, 6).stream(X)
     assert np.array_equal(got, expected)
     assert not np.array_equal(got, make_detector("gwr-range", 2, 6).stream(X))
 

@@ -215,9 +215,10 @@ DelayFormOpt = Annotated[
     DelayFormChoice | None,
     typer.Option(
         "--delay-form",
-        help="How scans wait with --delay: defer (a scan above the alarm level waits N, the "
-        "others are learned at once), hold (learning stops while scans are above it, at "
-        "most N), rolling (every scan waits N), block (blocks of N+1 learned together). "
+        help="How scans wait with --delay: hold (learning stops while the scans are above "
+        "the alarm level, at most N), defer (a scan above it waits N, the others are "
+        "learned at once), rolling (every scan waits N), block (blocks of N+1 learned "
+        "together). "
         f"[default: {DEFAULT_FORM}]",
         show_default=False,
         rich_help_panel=MAP_PANEL,

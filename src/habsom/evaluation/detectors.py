@@ -587,5 +587,8 @@ def delayed_detector(model: str, novelty: str | None, form: str, delay: int) -> 
 
 
 #: The delayed-learning entries of the benchmark (docs/streaming.md): habsom's detection
-#: preset streaming with the deferral of 5 presentations.
-DETECTORS.update({d.name: d for d in (delayed_detector("gwr", "range", "defer", 5),)})
+#: preset streaming with the default form of delay (the hold, at most 5 presentations) and
+#: with the deferral of 5.
+DETECTORS.update(
+    {d.name: d for d in (delayed_detector("gwr", "range", f, 5) for f in ("hold", "defer"))}
+)

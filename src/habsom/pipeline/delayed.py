@@ -74,9 +74,11 @@ __all__ = [
 #: The forms of delay (see the module's text).
 DelayForm = Literal["rolling", "block", "hold", "defer"]
 FORMS: tuple[DelayForm, ...] = ("rolling", "block", "hold", "defer")
-#: The default, chosen from the streaming study (docs/streaming.md): scans above the alarm
-#: level wait 5 presentations, the others are learned at once.
-DEFAULT_FORM: DelayForm = "defer"
+#: The default, chosen from the streaming studies (docs/streaming.md): learning stops while
+#: the scans are above the alarm level, for at most 5 presentations; the form that stayed
+#: closest to the plain stream on every scenario, for the range readout and the mismatch
+#: readouts alike, and found an event more for the detection preset.
+DEFAULT_FORM: DelayForm = "hold"
 DEFAULT_DELAY = 5
 #: The alarm level of the hold and the deferral: this quantile of the recent novelties...
 ALARM_QUANTILE = 0.9
