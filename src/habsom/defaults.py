@@ -34,7 +34,9 @@ MODEL = "som"
 #: best over every scenario and protocol of ``habsom benchmark`` (the highest median AUROC of
 #: habsom's detectors, chosen once for all of them, no setting per scenario): a GWR read by
 #: the range readout, novel from 0.75, where the larger side's mean scaled residual is three
-#: times its typical (median) size (the readout is ``a / (1 + a)``).
+#: times its typical (median) size (the readout is ``a / (1 + a)``). A preset may also set
+#: ``delay`` and ``delay_form`` (``--delay``, ``--delay-form``); neither does: no delayed
+#: learning moved the streaming median of ``habsom benchmark`` (docs/streaming.md).
 PRESETS: dict[str, dict[str, str | float]] = {
     "paper": {"model": MODEL, "novelty": "efficacy", "threshold": THRESHOLD},
     "detect": {"model": "gwr", "novelty": "range", "threshold": 0.75},
