@@ -225,3 +225,13 @@ def test_the_library_refuses_bad_delays_naming_them() -> None:
     with pytest.raises(ParameterError, match="delay=True"):
         with_delay(m, True, None)
     assert with_delay(m, 0, None) is m and with_delay(m, None, None) is m
+
+
+@pytest.mark.slow  # draws a picture (matplotlib)
+def test_show_map_draws_the_model_a_delayed_state_wraps(tmp_path: Path, scans: np.ndarray) -> None:
+    log = _log(tmp_path / "log.csv", scans[:40])
+    save, png = tmp_path / "s.npz", tmp_path / "map.png"
+    _score(tmp_path, log, "o", "--delay", "3", "--save", str(save))
+    res = runner.invoke(app, ["show-map", str(save), "--out", str(png), "--log", str(log)])
+    assert res.exit_code == 0, res.output
+    assert png.stat().st_size > 1000

@@ -38,14 +38,14 @@ def show_map(
     """Draw a saved model: for a SOM its U-matrix, each unit's efficacy and hit count;
     for a GWR its graph (nodes projected to 2-D by PCA, edges, efficacy as colour)."""
     from habsom._atomic import check_outputs, figure_path
-    from habsom.state import load_state
+    from habsom.pipeline.delayed import load_model
     from habsom.viz.mapview import show_map as draw
 
     with user_errors():
         out = figure_path(out)
         inputs = [state] if log is None else [state, log]
         check_outputs([out], inputs=inputs)
-        model = load_state(state)
+        model = load_model(state)  # a delayed model's file: the model it wraps is drawn
         winners = None
         if log is not None:
             from habsom.pipeline import ScoreConfig, score_log
