@@ -19,7 +19,7 @@ that stops by the box), the presentations until its novelty falls to the thresho
 over the events and seeds. The learn-then-score protocol is not run: the delay is an option
 of a stream, and a delayed detector's ``fit`` and ``score`` are the plain detector's.
 
-Run: ``PYTHONPATH=src .venv/bin/python scripts/streaming_delay_benchmark.py`` (about 3 CPU
+Run: ``PYTHONPATH=src .venv/bin/python scripts/streaming_delay_benchmark.py`` (about 2 CPU
 minutes); quoted in docs/streaming.md.
 """
 
