@@ -196,3 +196,24 @@ def test_a_state_of_other_keys_is_refused(tmp_path: Path) -> None:
     )
     assert res.exit_code != 0
     assert "holds a place memory of distance keys" in res.output
+
+
+def test_place_with_delayed_learning_resumes_as_one_run(tmp_path: Path) -> None:
+    """A delayed model's place memory is sized by the model it wraps, and a run cut in two
+    (the second from the first's state) writes the rows of one run."""
+    _log(tmp_path / "all.csv")
+    _log(tmp_path / "a.csv", rows=slice(0, N // 2))
+    _log(tmp_path / "b.csv", rows=slice(N // 2, None))
+    opts = ["--place", "distance", "--delay", "5"]
+    _ok("score", str(tmp_path / "all.csv"), "--out", str(tmp_path / "one.csv"), *opts)
+    _ok("score", str(tmp_path / "a.csv"), "--out", str(tmp_path / "p1.csv"), *opts,
+        "--save", str(tmp_path / "s.npz"))  # fmt: skip
+    _ok("score", str(tmp_path / "b.csv"), "--out", str(tmp_path / "p2.csv"), *opts,
+        "--state", str(tmp_path / "s.npz"))  # fmt: skip
+
+    def rows(name: str) -> list[str]:  # each log's clock starts at 0: time_s left out
+        return [line.split(",", 1)[1] for line in (tmp_path / name).read_text().splitlines()]
+
+    one, parts = rows("one.csv"), rows("p1.csv") + rows("p2.csv")[1:]
+    assert "place_novelty" in one[0]
+    assert parts == one

@@ -151,6 +151,13 @@ class DelayedLearning(BatchModel):
         return self.model.dim
 
     @property
+    def n_units(self) -> int:
+        """Unit ids the wrapped model's winners take (a place memory sizes itself by it)."""
+        from habsom.core.place import unit_count
+
+        return unit_count(self.model)
+
+    @property
     def n_learned(self) -> int:
         """Scans learned so far; the queued ones are not yet."""
         return self.model.n_learned
