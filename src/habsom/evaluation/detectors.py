@@ -544,3 +544,104 @@ def make_detector(name: str, seed: int, dim: int = 16) -> Detector:
     if isinstance(det, HabsomDetector):
         det._fresh(dim)  # an unknown model or readout is reported now, not mid-run
     return det
+
+
+# ------------------------------------------------------------------------------ place
+
+
+@runtime_checkable
+class PlaceDetector(Protocol):
+    """A detector that takes each scan's place key (:meth:`Scenario.places
+    <habsom.evaluation.scenarios.Scenario.places>`): its class sets ``uses_place = True``,
+    and the benchmark's runner calls its methods with ``place=`` (an ``(n,)`` array of
+    keys, or ``None`` where the scenario has no odometry)."""
+
+    uses_place: ClassVar[bool]
+
+    def fit(self, X: Array, place: Array | None = None) -> None:
+        """Learn ``X`` (the learning phase), taken at ``place``, from a fresh state."""
+        ...
+
+    def score(self, X: Array, place: Array | None = None) -> Array:
+        """Novelty of each row, taken at ``place``, the model frozen."""
+        ...
+
+    def stream(self, X: Array, place: Array | None = None) -> Array:
+        """Each row scored, then learned, in order."""
+        ...
+
+
+#: The place-restricted ceiling's tolerance (m): learning scans this near the same place.
+PLACE_TOLERANCE_M = 0.5
+
+
+def _check_places(place: Array | None, n: int) -> Array | None:
+    if place is None:
+        return None
+    p = np.asarray(place, dtype=np.float64)
+    if p.shape != (n,) or not np.isfinite(p).all():
+        raise EvaluationError(f"place keys {p.shape} must be {n} finite numbers, one a scan")
+    return p
+
+
+class NearestNeighbourPlaceDetector(NearestNeighbourDetector):
+    """Distance to the nearest learned scan taken near the same place: the place ceiling.
+
+    A scan's reference set is the learning scans whose place key lies within
+    ``tolerance_m`` of its own (in ``stream``, the earlier scans within it). A scan with
+    no learned scan that near, and every scan where there are no place keys (``place`` is
+    ``None``: no odometry), gets the plain ceiling's distance, to the nearest learned scan
+    anywhere (:class:`NearestNeighbourDetector`). Like it, it keeps every scan.
+    """
+
+    uses_place: ClassVar[bool] = True
+
+    def __init__(self, seed: int, tolerance_m: float = PLACE_TOLERANCE_M) -> None:
+        super().__init__(seed)
+        if not (np.isfinite(tolerance_m) and tolerance_m >= 0):
+            raise EvaluationError(f"tolerance_m={tolerance_m!r} must be a finite number >= 0")
+        self.tolerance_m = float(tolerance_m)
+        self._P: Array | None = None
+
+    def fit(self, X: Array, place: Array | None = None) -> None:
+        super().fit(X)
+        self._P = _check_places(place, len(X))
+
+    def score(self, X: Array, place: Array | None = None) -> Array:
+        p = _check_places(place, len(X))
+        if p is None or self._P is None:
+            return super().score(X)
+        out = np.empty(len(X))
+        for a in range(0, len(X), 256):
+            b = min(a + 256, len(X))
+            out[a:b] = self._restricted(X[a:b], p[a:b], self._X, self._P)
+        return out
+
+    def stream(self, X: Array, place: Array | None = None) -> Array:
+        p = _check_places(place, len(X))
+        if p is None:
+            return super().stream(X)
+        out = np.full(len(X), np.nan)
+        for a in range(1, len(X), 256):
+            b = min(a + 256, len(X))
+            earlier = np.arange(b)[None, :] < np.arange(a, b)[:, None]
+            out[a:b] = self._restricted(X[a:b], p[a:b], X[:b], p[:b], earlier)
+        return out
+
+    def _restricted(
+        self, A: Array, pa: Array, B: Array, pb: Array, allowed: NDArray[np.bool_] | None = None
+    ) -> Array:
+        """Each row of ``A``'s distance to the nearest allowed row of ``B`` within the
+        tolerance of its place, else to the nearest allowed row anywhere."""
+        d = _pairwise(A, B)
+        if allowed is not None:
+            d = np.where(allowed, d, np.inf)
+        near = np.abs(pa[:, None] - pb[None, :]) <= self.tolerance_m
+        here = np.where(near, d, np.inf).min(axis=1)
+        return np.asarray(np.where(np.isfinite(here), here, d.min(axis=1)), dtype=np.float64)
+
+
+DETECTORS["nearest-neighbour-place"] = DetectorSpec(
+    "nearest-neighbour-place", "reference", "scipy.spatial", False, NearestNeighbourPlaceDetector
+)
+__all__ += ["PLACE_TOLERANCE_M", "NearestNeighbourPlaceDetector", "PlaceDetector"]

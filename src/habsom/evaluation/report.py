@@ -27,6 +27,7 @@ __all__ = [
     "headline_table",
     "labels_table",
     "over_budget",
+    "place_table",
     "summarise",
     "verdict_summary",
     "verdict_table",
@@ -42,6 +43,9 @@ OVER = 2.0
 #: Throughput ratio the target asks of habsom over the fastest peer of equal AUROC.
 SPEED = 10.0
 PROTOCOL_SHORT = {"learn-then-score": "LtS", "streaming": "str"}
+#: The reference rows: the nearest-neighbour ceiling, and the same restricted to learning
+#: scans taken near the same place (by the scans' place keys, where the scenario has them).
+CEILING, PLACE_CEILING = "nearest-neighbour", "nearest-neighbour-place"
 
 
 @dataclass(frozen=True)
@@ -136,6 +140,7 @@ class Verdict:
     reason: str = ""  # why the best peer is ahead, from measured facts (gaps over TIE)
     timed_scans: int = 0  # scans one timed call of habsom's best processed
     default: Summary | None = None  # habsom's default configuration (DEFAULT_DETECTOR)
+    place_reference: Summary | None = None  # the place ceiling, where the scenario has places
 
     @property
     def default_gap(self) -> float:
@@ -209,7 +214,9 @@ class Verdict:
             text += " No peer comes within 0.01 of it."
         ref = self.reference
         if ref is not None:
-            text += f" The nearest-neighbour ceiling reaches {ref.auroc:.3f}."
+            text += f" The nearest-neighbour ceiling reaches {ref.auroc:.3f}"
+            pref = self.place_reference
+            text += "." if pref is None else f"; restricted to the same place, {pref.auroc:.3f}."
         text += " Target met." if self.met else " Target not met."
         return text
 
@@ -263,7 +270,10 @@ def verdicts(summaries: Sequence[Summary], bench: Benchmark) -> list[Verdict]:
             if best is not None:
                 equal = [s for s in peers if s.auroc >= best.auroc - TIE]
                 rival = max(equal, key=lambda s: s.throughput, default=None)
-            ref = refs[0] if refs else None
+            ref = next((s for s in refs if s.detector == CEILING), None)
+            pref = next((s for s in refs if s.detector == PLACE_CEILING), None)
+            if not bench.scenario_facts.get(sc, {}).get("place_keys"):
+                pref = None  # no place keys: it is the plain ceiling
             reason = ""
             if best is not None and peer is not None and best.auroc < peer.auroc - TIE:
                 other = [p for p in bench.protocols if p != pr]
@@ -288,7 +298,7 @@ def verdicts(summaries: Sequence[Summary], bench: Benchmark) -> list[Verdict]:
             default = next(
                 (s for s in here if s.detector == DEFAULT_DETECTOR and s.family == "habsom"), None
             )
-            out.append(Verdict(sc, pr, best, peer, ref, rival, reason, timed, default))
+            out.append(Verdict(sc, pr, best, peer, ref, rival, reason, timed, default, pref))
     return out
 
 
@@ -531,7 +541,7 @@ def labels_table(summaries: Sequence[Summary], bench: Benchmark) -> str:
                 (
                     s
                     for s in summaries
-                    if s.scenario == sc and s.protocol == pr and s.family == "reference"
+                    if s.scenario == sc and s.protocol == pr and s.detector == CEILING
                 ),
                 None,
             )
@@ -551,6 +561,58 @@ def labels_table(summaries: Sequence[Summary], bench: Benchmark) -> str:
         + " |"
     )
     return "\n".join([head, "|---|---:|---:|---:|" + "---|" * len(bench.protocols), *rows])
+
+
+def place_table(summaries: Sequence[Summary], bench: Benchmark) -> str:
+    """The plain and the place-restricted ceiling side by side on every scenario with place
+    keys (Markdown; empty where none has them or either row is missing)."""
+    cell = {(s.detector, s.scenario, s.protocol): s for s in summaries}
+    rows = []
+    for sc in bench.scenarios:
+        if not bench.scenario_facts.get(sc, {}).get("place_keys"):
+            continue
+        for pr in bench.protocols:
+            plain, here = cell.get((CEILING, sc, pr)), cell.get((PLACE_CEILING, sc, pr))
+            if plain is None or here is None:
+                continue
+            gap = here.auroc - plain.auroc
+            rows.append(
+                f"| {sc} | {pr} | {_fmt(plain.auroc)} [{_fmt(plain.auroc_min)}, "
+                f"{_fmt(plain.auroc_max)}] | {_fmt(here.auroc)} [{_fmt(here.auroc_min)}, "
+                f"{_fmt(here.auroc_max)}] | {'+' if gap >= 0 else ''}{_fmt(gap)} |"
+            )
+    if not rows:
+        return ""
+    head = (
+        f"| scenario | protocol | ceiling ({CEILING}) AUROC [min, max] | at the same place "
+        f"({PLACE_CEILING}) | place minus plain |"
+    )
+    return "\n".join([head, "|---|---|---:|---:|---:|", *rows])
+
+
+def _place_parts(summaries: Sequence[Summary], bench: Benchmark) -> list[str]:
+    from habsom.evaluation.detectors import PLACE_TOLERANCE_M
+    from habsom.evaluation.scenarios import DRIFT_SCALE
+
+    table = place_table(summaries, bench)
+    if not table:
+        return []
+    return [
+        "",
+        "## The ceiling at the same place",
+        "",
+        f"{PLACE_CEILING}: each test scan's distance to the nearest learning scan taken within "
+        f"{PLACE_TOLERANCE_M:g} m of the same place by the odometry (the metres it measured "
+        "since the start of the pass; in streaming, the earlier scans within it), where the "
+        f'plain ceiling, {CEILING}, takes the nearest learning scan anywhere. It asks "is '
+        'this what I saw here?" where the plain one asks "have I seen this anywhere?": a '
+        "door closed where it stood open looks like the closed doors elsewhere. Without place "
+        "keys (the real logs) it is the plain ceiling. The `-drift` scenarios are the same "
+        "scans with the test passes' odometry "
+        f"{DRIFT_SCALE:.0%} long.",
+        "",
+        table,
+    ]
 
 
 def _detail(summaries: Sequence[Summary], sc: str, pr: str, metres: bool) -> str:
@@ -661,6 +723,7 @@ def write_report(result: Result, out: Path) -> list[Path]:
         headline_table(summaries, bench),
         *_verdict_parts(vs),
         *_labels_parts(summaries, bench),
+        *_place_parts(summaries, bench),
         "",
         "## Per scenario",
         "",
@@ -750,7 +813,8 @@ def _figures(result: Result, summaries: Sequence[Summary], out: Path) -> list[Pa
                 elif d == peer:
                     ax.plot(fpr, tpr, color="C0", lw=1.8, label=f"{d} (best peer)")
                 elif fam == "reference":
-                    ax.plot(fpr, tpr, color="k", lw=1.0, ls="--", label=d)
+                    ls = "--" if d == CEILING else ":"
+                    ax.plot(fpr, tpr, color="k", lw=1.0, ls=ls, label=d)
                 elif fam == "habsom":
                     ax.plot(fpr, tpr, color="C3", lw=0.6, alpha=0.5)
                 else:
@@ -765,7 +829,7 @@ def _figures(result: Result, summaries: Sequence[Summary], out: Path) -> list[Pa
             ax.tick_params(labelsize=6)
     fig.suptitle(
         "ROC curves, first seed (red: habsom, thick = its best; blue: best peer; grey: other "
-        "peers; dashed: nearest-neighbour ceiling)",
+        "peers; dashed: nearest-neighbour ceiling; dotted: the same at the same place)",
         fontsize=8,
     )
     fig.tight_layout()

@@ -7,6 +7,13 @@ Protocols (:data:`PROTOCOLS`):
 ``streaming``
     ``stream`` the learning phase and then the test phase: each scan scored, then learned.
 
+A place-aware detector (its class sets ``uses_place = True``,
+:class:`~habsom.evaluation.detectors.PlaceDetector`) is called ``fit(X, place=...)``,
+``score(X, place=...)`` and ``stream(X, place=...)`` with the place keys of the same scans
+(:meth:`Scenario.places <habsom.evaluation.scenarios.Scenario.places>`; ``None`` where the
+scenario has no odometry): :func:`call`. Every other detector is called with the scans alone,
+as it always was.
+
 Two alarm thresholds per run, both set without labels from scores of plain scans, the
 learning phase's last run (its last pass or lap; its last third when it is one run,
 :attr:`Scenario.calibration_start`): in the streaming protocol the scores the stream gave
@@ -45,6 +52,7 @@ from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from functools import partial
+from typing import Any
 
 import msgspec
 import numpy as np
@@ -79,13 +87,16 @@ __all__ = [
     "Result",
     "Row",
     "Trace",
+    "call",
     "encode_benchmark",
     "read_benchmark",
     "run_benchmark",
     "run_task",
+    "uses_place",
 ]
 
 PROTOCOLS = ("learn-then-score", "streaming")
+Places = NDArray[np.float64] | None
 SCHEMA_VERSION = 2
 _PROBE = 50
 #: Learning and test scans of the (untimed) peak-memory runs: full benchmark, ``--quick``.
@@ -273,18 +284,52 @@ def _clock() -> float:
     return time.process_time()
 
 
+def uses_place(det: Detector) -> bool:
+    """Whether ``det`` (or the detector a :class:`Thinned` wraps) takes place keys: its class
+    sets ``uses_place = True``."""
+    inner = det.inner if isinstance(det, Thinned) else det
+    return bool(getattr(type(inner), "uses_place", False))
+
+
+def call(
+    det: Detector, method: str, X: NDArray[np.float64], place: NDArray[np.float64] | None
+) -> Any:
+    """``det.fit``, ``score`` or ``stream`` (``method``) of ``X``: with ``place=place`` (each
+    row's place key, or ``None``) for a place-aware detector (:func:`uses_place`), as ever
+    for any other. A thinned place-aware detector gets every ``k``-th row and key."""
+    if not uses_place(det):
+        return getattr(det, method)(X)
+    if isinstance(det, Thinned):
+        k = det.k
+        out = getattr(det.inner, method)(X[::k], place=None if place is None else place[::k])
+        return None if method == "fit" else det._hold(out, len(X))
+    return getattr(det, method)(X, place=place)
+
+
+def _places(sc: Scenario, phase: str, a: int = 0, b: int | None = None) -> Places:
+    """The place keys of scans ``[a, b)`` of ``phase`` (``None``: the scenario has none)."""
+    p = sc.places(phase)
+    return None if p is None else p[a:b]
+
+
+def _streamed(sc: Scenario) -> Places:
+    """The place keys of the learning phase then the test phase (a streaming run)."""
+    lp, tp = sc.places("learn"), sc.places("test")
+    return None if lp is None or tp is None else np.concatenate([lp, tp])
+
+
 def _learn_then_score(
     det: Detector, build: Callable[[], Detector], sc: Scenario
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], float, float]:
     """Scores of the test phase, calibration scores, fit and score seconds."""
     cut = sc.calibration_start
     cal = build()
-    cal.fit(sc.learn[:cut])
-    calibration = cal.score(sc.learn[cut:])
+    call(cal, "fit", sc.learn[:cut], _places(sc, "learn", 0, cut))
+    calibration = call(cal, "score", sc.learn[cut:], _places(sc, "learn", cut))
     t0 = _clock()
-    det.fit(sc.learn)
+    call(det, "fit", sc.learn, sc.places("learn"))
     t1 = _clock()
-    scores = det.score(sc.test)
+    scores = call(det, "score", sc.test, sc.places("test"))
     t2 = _clock()
     return scores, calibration, t1 - t0, t2 - t1
 
@@ -294,8 +339,9 @@ def _streaming(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], float, float]:
     n = len(sc.learn)
     X = np.concatenate([sc.learn, sc.test])
+    place = _streamed(sc)
     t0 = _clock()
-    s = det.stream(X)
+    s = call(det, "stream", X, place)
     t1 = _clock()
     return s[n:], s[sc.calibration_start : n], 0.0, t1 - t0
 
@@ -305,10 +351,11 @@ def _probe(build: Callable[[], Detector], sc: Scenario) -> float:
 
     A first, short stream warms up imports and compilation; the second is timed.
     """
-    build().stream(sc.learn[:10])
+    call(build(), "stream", sc.learn[:10], _places(sc, "learn", 0, 10))
     X = sc.learn[:_PROBE]
+    place = _places(sc, "learn", 0, _PROBE)
     t0 = time.process_time()
-    build().stream(X)
+    call(build(), "stream", X, place)
     return (time.process_time() - t0) / len(X)
 
 
@@ -322,14 +369,16 @@ def _peak_kib(
 ) -> float:
     """``tracemalloc``'s peak (KiB) of a run on the first ``scans`` of each phase."""
     learn, test = sc.learn[: scans[0]], sc.test[: scans[1]]
+    lp, tp = _places(sc, "learn", 0, scans[0]), _places(sc, "test", 0, scans[1])
     tracemalloc.start()
     try:
         det = build()
         if protocol == "learn-then-score":
-            det.fit(learn)
-            det.score(test)
+            call(det, "fit", learn, lp)
+            call(det, "score", test, tp)
         else:
-            det.stream(np.concatenate([learn, test]))
+            both = None if lp is None or tp is None else np.concatenate([lp, tp])
+            call(det, "stream", np.concatenate([learn, test]), both)
         return tracemalloc.get_traced_memory()[1] / 1024
     finally:
         tracemalloc.stop()
@@ -484,8 +533,9 @@ def run_task(scenario: str, seed: int, cfg: Config) -> TaskResult:
                 rows.append(row)
                 if first and trace is not None:
                     traces.append(trace)
-    note = f"{sc.description}; labels: {sc.label_source}"
+    note = f"{sc.description}; labels: {sc.label_source}; places: {sc.place_source}"
     facts = scenario_facts(sc.learn, sc.test, sc.labels, sc.events()) | _label_facts(sc)
+    facts["place_keys"] = float(sc.places("test") is not None)
     cpu = time.process_time() - cpu0
     return TaskResult(
         scenario, seed, rows, traces, sc if first else None, note=note, cpu_s=cpu, facts=facts

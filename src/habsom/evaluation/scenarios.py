@@ -44,6 +44,20 @@ then those where something of the learning phase is gone in the test:
     place of a test-lap post, :func:`match_windows`) and gone from lap 4.
 ``laser-gone``
     as ``laser``, the posts standing in the learning part and gone from the test part.
+
+and last the same four simulator changes with odometry drift:
+
+``object-drift``, ``door-drift``, ``object-gone-drift``, ``door-closes-drift``
+    the passes, scans and labels of ``object``, ``door``, ``object-gone`` and
+    ``door-closes`` (the same seeds), the test passes' odometry reading every distance
+    :data:`DRIFT_SCALE` (5%) too long (:class:`habsom.sim.OdometryDrift`): only the place
+    keys differ, so a detector that does not use them scores them exactly as the plain ones.
+
+Place keys (:meth:`Scenario.places`): where the robot was at each scan as its odometry says,
+for detectors that take a place (the place-restricted ceiling, a place memory). The
+simulator's are the metres the odometry measured since the first scan of the scan's pass;
+the real logs have none: the UCI log holds sonar readings and a class only, and the
+LaserScan bag its ``/scan`` topic only (no odometry, pose or transform topic).
 """
 
 from __future__ import annotations
@@ -53,11 +67,11 @@ import math
 import os
 import zlib
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -65,7 +79,11 @@ from numpy.typing import NDArray
 from habsom.evaluation.errors import EvaluationError, ScenarioUnavailableError
 from habsom.preprocessing import DEFAULT_MAX_RANGE, ranges_to_inputs
 
+if TYPE_CHECKING:
+    from habsom.sim import OdometryDrift, Trial
+
 __all__ = [
+    "DRIFT_SCALE",
     "OBJECT_ENVIRONMENT",
     "OBSERVABLE_M",
     "SCENARIOS",
@@ -132,6 +150,11 @@ class Scenario:
         with the post, for a post gone from it).
     learn_position : ndarray of float64, shape (n_learn,), optional
         Where each learning scan was taken, in :attr:`position_unit` (by default its index).
+    learn_places, test_places : ndarray of float64, optional
+        Each scan's place key, from what the robot's odometry reports (drift included), not
+        from where it truly was: see :meth:`places`. ``None``: the source has no odometry.
+    place_source : str
+        Where the place keys come from, or why there are none, in words.
     """
 
     name: str
@@ -148,6 +171,9 @@ class Scenario:
     echo_labels: NDArray[np.bool_] | None = None
     twin: NDArray[np.float64] | None = None
     learn_position: NDArray[np.float64] | None = None
+    learn_places: NDArray[np.float64] | None = None
+    test_places: NDArray[np.float64] | None = None
+    place_source: str = "none: the source has no odometry"
 
     def __post_init__(self) -> None:
         n = self.test.shape[0]
@@ -164,12 +190,39 @@ class Scenario:
             (self.echo_labels, (n,)),
             (self.twin, self.test.shape),
             (self.learn_position, (len(self.learn),)),
+            (self.learn_places, (len(self.learn),)),
+            (self.test_places, (n,)),
         )
         if any(a is not None and a.shape != shape for a, shape in shapes):
             raise EvaluationError(
-                f"scenario {self.name!r}: echo labels, twin or learning positions do not "
-                "match the phases' shapes"
+                f"scenario {self.name!r}: echo labels, twin, learning positions or place keys "
+                "do not match the phases' shapes"
             )
+        if (self.learn_places is None) != (self.test_places is None):
+            raise EvaluationError(
+                f"scenario {self.name!r}: place keys for one phase only; give both or neither"
+            )
+
+    def places(self, phase: str) -> NDArray[np.float64] | None:
+        """Where the robot was, as its odometry says, at each scan of ``phase``.
+
+        Simulator: metres travelled since the first scan of the scan's run (its pass), as
+        the odometry measured them, drift included (:attr:`place_source` says which drift).
+        ``None`` where the source has no odometry (UCI's log holds the sonar readings and a
+        class only; the LaserScan bag holds its scans only).
+
+        Parameters
+        ----------
+        phase : {"learn", "test"}
+
+        Raises
+        ------
+        EvaluationError
+            Another phase.
+        """
+        if phase not in ("learn", "test"):
+            raise EvaluationError(f"phase {phase!r} must be 'learn' or 'test'")
+        return self.learn_places if phase == "learn" else self.test_places
 
     def steps(self, phase: str = "test") -> NDArray[np.float64]:
         """Route each scan of ``phase`` (``"test"`` or ``"learn"``) stands for: metres where
@@ -293,25 +346,37 @@ def sim_scenario(
     learn_passes: int = 3,
     test_passes: int = 2,
     length_m: float = 10.0,
+    drift: OdometryDrift | None = None,
+    stream: str | None = None,
 ) -> Scenario:
     """Learn ``learn_env`` in ``learn_passes`` passes, test ``test_passes`` passes of ``test_env``.
 
     Each pass is a :func:`habsom.sim.run_trial` of ``length_m`` with its own seed drawn from
-    ``seed``; each test pass is driven again in ``learn_env`` (its twin,
-    :func:`habsom.sim.replay_trial`). Labels: :func:`observable` (scan against twin). Echo
-    labels: a sonar echoed from one of :func:`novel_features` of ``test_env``, or its twin's
-    from one of ``learn_env`` that ``test_env`` lacks.
+    ``seed`` and ``stream`` (by default ``name``: a scenario of another name with the same
+    ``stream`` has the same passes); each test pass is driven again in ``learn_env`` (its
+    twin, :func:`habsom.sim.replay_trial`). Labels: :func:`observable` (scan against twin).
+    Echo labels: a sonar echoed from one of :func:`novel_features` of ``test_env``, or its
+    twin's from one of ``learn_env`` that ``test_env`` lacks. Place keys
+    (:meth:`Scenario.places`): each pass's odometry distance since its first scan; ``drift``
+    (a :class:`habsom.sim.OdometryDrift`) drifts the test passes' odometry, each pass's
+    random part seeded apart (where it has one), and changes nothing else.
     """
     from habsom.sim import replay_trial, run_trial
 
+    key = stream or name
     le, te = _environment(learn_env), _environment(test_env)
     new, gone = novel_features(le, te), novel_features(te, le)
     learn = [
-        run_trial(le, seed=scenario_seed(seed, f"{name}/learn", i), length_m=length_m)
+        run_trial(le, seed=scenario_seed(seed, f"{key}/learn", i), length_m=length_m)
         for i in range(learn_passes)
     ]
     tests = [
-        run_trial(te, seed=scenario_seed(seed, f"{name}/test", i), length_m=length_m)
+        run_trial(
+            te,
+            seed=scenario_seed(seed, f"{key}/test", i),
+            length_m=length_m,
+            drift=_pass_drift(drift, seed, name, i),
+        )
         for i in range(test_passes)
     ]
     twins = [replay_trial(le, t) for t in tests]
@@ -333,7 +398,8 @@ def sim_scenario(
         name=name,
         seed=seed,
         description=f"learn {learn_env} ({_passes(learn_passes)}), test {test_env} "
-        f"({_passes(test_passes)} of {length_m:g} m)",
+        f"({_passes(test_passes)} of {length_m:g} m)"
+        + ("" if drift is None else f"; the test passes' odometry drifts ({_drift_text(drift)})"),
         learn=np.ascontiguousarray(np.concatenate([t.inputs for t in learn])),
         test=np.ascontiguousarray(np.concatenate([t.inputs for t in tests])),
         labels=labels,
@@ -346,7 +412,44 @@ def sim_scenario(
         echo_labels=echo,
         twin=np.ascontiguousarray(np.concatenate([w.inputs for w in twins])),
         learn_position=np.concatenate([t.distance_m + k * length_m for k, t in enumerate(learn)]),
+        learn_places=_pass_places(learn),
+        test_places=_pass_places(tests),
+        place_source="odometry: metres since the first scan of each pass ("
+        + ("exact" if drift is None else f"the test passes' drifting: {_drift_text(drift)}")
+        + ")",
     )
+
+
+def _pass_drift(
+    drift: OdometryDrift | None, seed: int, name: str, index: int
+) -> OdometryDrift | None:
+    """Test pass ``index``'s drift: ``drift``, its random part seeded for this pass."""
+    if drift is None or not (drift.noise or drift.heading_noise_rad):
+        return drift
+    return replace(drift, seed=scenario_seed(seed, f"{name}/drift", index))
+
+
+def _pass_places(trials: list[Trial]) -> NDArray[np.float64]:
+    """Each scan's odometry distance since the first scan of its pass."""
+    return np.concatenate([t.odometry_distance_m - t.odometry_distance_m[0] for t in trials])
+
+
+def _drift_text(drift: OdometryDrift) -> str:
+    """An odometry drift, in words.
+
+    >>> from habsom.sim import OdometryDrift
+    >>> _drift_text(OdometryDrift(scale=0.05)), _drift_text(OdometryDrift())
+    ('distance +5%', 'none')
+    """
+    parts = [f"distance {drift.scale:+.0%}"] if drift.scale else []
+    if drift.heading_rad_per_m:
+        parts.append(f"heading {math.degrees(drift.heading_rad_per_m):+.1f} deg/m")
+    if drift.noise or drift.heading_noise_rad:
+        parts.append(
+            f"random {drift.noise:.1%} of each step, {math.degrees(drift.heading_noise_rad):.2f} "
+            "deg a step"
+        )
+    return ", ".join(parts) or "none"
 
 
 def _passes(n: int) -> str:
@@ -616,6 +719,7 @@ def _real_scenario(
     learn_segments: tuple[int, ...] = (0,),
     *,
     gone: bool = False,
+    place_source: str = "none: the source has no odometry",
 ) -> Scenario:
     """Posts drawn in the test phase (:func:`draw_posts`) and added to it, or (``gone``)
     added, where the robot passed their places, to every learning run only
@@ -650,6 +754,7 @@ def _real_scenario(
         label_source=source,
         learn_segments=learn_segments,
         twin=x_posts if gone else x_test,
+        place_source=place_source,
     )
 
 
@@ -690,6 +795,7 @@ def uci_scenario(
         f"({len(ranges) - split} scans)",
         learn_segments=tuple(laps[:3]),
         gone=gone,
+        place_source="none: the UCI log holds 24 sonar readings and a class per scan, no odometry",
     )
 
 
@@ -714,7 +820,35 @@ def laser_scenario(
         f"LaserScan bag, 16 sectors: learn the first {split} scans, test the last "
         f"{len(ranges) - split}",
         gone=gone,
+        place_source="none: the bag holds its /scan topic only (no nav_msgs/Odometry, pose "
+        "or transform topic)",
     )
+
+
+#: The drift scenarios' odometry: the test passes' distances read this much too long.
+DRIFT_SCALE = 0.05
+
+
+def _drifting(
+    base: str, learn_env: str, test_env: str
+) -> Callable[[int, str | os.PathLike[str] | None, bool], Scenario]:
+    """The builder of ``base`` with the test passes' odometry :data:`DRIFT_SCALE` long: the
+    same passes, scans and labels as ``base`` (its seeds), other place keys."""
+
+    def build(seed: int, data: str | os.PathLike[str] | None, quick: bool) -> Scenario:
+        from habsom.sim import OdometryDrift
+
+        return sim_scenario(
+            f"{base}-drift",
+            learn_env,
+            test_env,
+            seed,
+            drift=OdometryDrift(scale=DRIFT_SCALE),
+            stream=base,
+            **_short(quick),
+        )
+
+    return build
 
 
 #: Scenario key -> builder ``(seed, data, quick) -> Scenario``, in the report's order.
@@ -728,10 +862,19 @@ SCENARIOS: dict[str, Callable[[int, str | os.PathLike[str] | None, bool], Scenar
     "door-closes": lambda s, d, q: sim_scenario("door-closes", "A*", "A", s, **_short(q)),
     "uci-gone": lambda s, d, q: uci_scenario(s, data=d, stride=4 if q else 1, gone=True),
     "laser-gone": lambda s, d, q: laser_scenario(s, data=d, gone=True),
+    **{
+        f"{base}-drift": _drifting(base, learn_env, test_env)
+        for base, learn_env, test_env in (
+            ("object", "A", "A+object"),
+            ("door", "A", "A*"),
+            ("object-gone", "A+object", "A"),
+            ("door-closes", "A*", "A"),
+        )
+    },
 }
 
 
-def _short(quick: bool) -> dict[str, int]:
+def _short(quick: bool) -> dict[str, Any]:
     return {"learn_passes": 2, "test_passes": 1} if quick else {}
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from habsom.sim.environment import SHIPPED, Environment, load_environment, parse_environment
 from habsom.sim.errors import EnvironmentFileError, SimulationParameterError
+from habsom.sim.odometry import Odometry, OdometryDrift
 from habsom.sim.robot import RobotParams
 from habsom.sim.sensors import InfraredModel, SonarModel
 from habsom.sim.trial import Trial, read_trial_csv, replay_trial, run_trial, write_trial_csv
@@ -26,6 +27,8 @@ __all__ = [
     "Environment",
     "EnvironmentFileError",
     "InfraredModel",
+    "Odometry",
+    "OdometryDrift",
     "RobotParams",
     "SimulationParameterError",
     "SonarModel",

@@ -30,6 +30,7 @@ from habsom.sim._checks import check_table, positive
 from habsom.sim.environment import Environment, load_environment
 from habsom.sim.errors import SimulationParameterError
 from habsom.sim.geometry import compile_geometry
+from habsom.sim.odometry import Odometry, OdometryDrift, dead_reckon
 from habsom.sim.robot import RobotParams, follow_route, follow_wall, move
 from habsom.sim.sensors import InfraredModel, SonarModel
 
@@ -83,6 +84,10 @@ class Trial:
         Smallest distance between the robot's body and any wall during the trial.
     max_range_m : float
         The threshold applied to the readings.
+    odometry : Odometry, optional
+        What the robot's odometry reported at each presentation, for a trial run with an
+        :class:`~habsom.sim.odometry.OdometryDrift`; ``None``: the odometry is exact (it
+        reports the true pose above).
     """
 
     env_name: str
@@ -98,6 +103,13 @@ class Trial:
     path: NDArray[np.float64]
     min_clearance_m: float = math.inf
     max_range_m: float = DEFAULT_MAX_RANGE
+    odometry: Odometry | None = None
+
+    @property
+    def odometry_distance_m(self) -> NDArray[np.float64]:
+        """Distance travelled at each presentation as the odometry reports it: the drifted
+        odometry's where the trial has one, else the true :attr:`distance_m`."""
+        return self.distance_m if self.odometry is None else self.odometry.distance_m
 
     @property
     def collided(self) -> bool:
@@ -122,6 +134,7 @@ def run_trial(
     sonar: SonarModel | None = None,
     infrared: InfraredModel | None = None,
     robot: RobotParams | None = None,
+    drift: OdometryDrift | None = None,
 ) -> Trial:
     """Run one trial in ``env`` and return what it presented.
 
@@ -147,6 +160,10 @@ def run_trial(
     sonar, infrared, robot : optional
         Sensor and robot models (defaults: :class:`SonarModel`, :class:`InfraredModel`,
         :class:`RobotParams`).
+    drift : OdometryDrift, optional
+        Odometry drift: :attr:`Trial.odometry` is then what the drifting odometry reported
+        (:func:`~habsom.sim.odometry.dead_reckon`). The robot drives, senses and presents
+        exactly as without it.
 
     Returns
     -------
@@ -193,7 +210,10 @@ def run_trial(
     if filt is not None:
         inputs = ranges_to_inputs(out[0], max_range)
         novelty = np.array([filt.step(v, learn=learn, forget=forget) for v in inputs])
-    return _collect(env.name, seed, run, out, novelty)
+    trial = _collect(env.name, seed, run, out, novelty)
+    if drift is not None:
+        trial.odometry = dead_reckon(trial.path, robot.speed_m_s * robot.dt_s, per, drift)
+    return trial
 
 
 def _collect(
