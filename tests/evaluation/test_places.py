@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from habsom.evaluation import runner as runner_module
 from habsom.evaluation.detectors import (
+    DEFAULT_DETECTOR,
     DETECTORS,
     PLACE_TOLERANCE_M,
     DetectorSpec,
@@ -263,3 +264,24 @@ def test_the_report_shows_the_place_ceiling_beside_the_ceiling(
     write_report(result, tmp_path)
     md = (tmp_path / "BENCHMARK.md").read_text()
     assert "## The ceiling at the same place" in md and "| nearest-neighbour-place |" in md
+
+
+def test_the_verdict_names_the_place_ceiling_only_where_there_are_places() -> None:
+    from dataclasses import replace
+
+    from tests.evaluation.test_events_report import _bench, _summary
+
+    rows = [
+        _summary(DEFAULT_DETECTOR, "habsom", 0.5, 1.0, 0.0, 0),
+        _summary("KNN", "pyod", 0.5, 1.0, 0.0, 0),
+        replace(_summary("nearest-neighbour", "reference", 0.5, 1.0, 0.0, 0), auroc=0.61),
+        replace(_summary("nearest-neighbour-place", "reference", 0.5, 1.0, 0.0, 0), auroc=0.83),
+    ]
+    bench = _bench([r.detector for r in rows])
+    plain = verdicts(rows, bench)[0]
+    assert plain.reference is not None and plain.reference.detector == "nearest-neighbour"
+    assert plain.place_reference is None and "same place" not in plain.sentence()
+    bench.scenario_facts = {"object": {"place_keys": 1.0}}
+    here = verdicts(rows, bench)[0].sentence()
+    assert "ceiling reaches 0.610; restricted to the same place, 0.830." in here
+    assert "| object | streaming | 0.610 [0.900, 0.900] | 0.830" in place_table(rows, bench)
