@@ -257,4 +257,8 @@ def test_events_merge_short_gaps_and_split_at_segments() -> None:
         "door-closes",
         "uci-gone",
         "laser-gone",
+        "object-drift",
+        "door-drift",
+        "object-gone-drift",
+        "door-closes-drift",
     }
