@@ -129,9 +129,15 @@ def test_the_runner_gives_place_aware_detectors_their_places(
     for name, cls in (("place-toy", _PlaceToy), ("plain-toy", _PlainToy)):
         monkeypatch.setitem(DETECTORS, name, DetectorSpec(name, "test", "numpy", False, cls))
     SEEN.clear()
-    cfg = Config(seeds=1, quick=True, detectors=("place-toy", "plain-toy"), memory=False)
+    cfg = Config(
+        seeds=1,
+        quick=True,
+        detectors=("place-toy", "plain-toy"),
+        scenarios=("door-closes-drift",),  # its base not run: every detector runs on it
+        memory=False,
+    )
     rows = runner_module.run_task("door-closes-drift", 0, cfg).rows
-    assert {r.status for r in rows} == {"ok"}
+    assert {r.status for r in rows} == {"ok"} and len(rows) == 4
     lp, tp = sc.places("learn"), sc.places("test")
     assert lp is not None and tp is not None
     for r in rows:
@@ -252,10 +258,17 @@ def test_the_report_shows_the_place_ceiling_beside_the_ceiling(
     bench = result.benchmark
     rows = {(r.detector, r.scenario, r.protocol): r for r in bench.rows}
     for pr in cfg.protocols:
-        # The plain ceiling does not see the odometry: the same AUROC with and without drift.
-        assert rows["nearest-neighbour", names[0], pr].auroc == pytest.approx(
-            rows["nearest-neighbour", names[1], pr].auroc
+        # The plain ceiling does not see the odometry: its drift rows are its base rows.
+        plain, drift = (
+            rows["nearest-neighbour", names[0], pr],
+            rows["nearest-neighbour", names[1], pr],
         )
+        assert drift.auroc == plain.auroc and drift.seed == plain.seed
+        assert "the run on door-closes: the same scans" in drift.reason and plain.reason == ""
+        assert rows["nearest-neighbour-place", names[1], pr].reason == ""  # run, not copied
+    assert {(t.detector, t.scenario) for t in result.traces} == {
+        (d, sc) for d in cfg.detectors for sc in names
+    }
     summaries, _ = summarise(bench.rows)
     table = place_table(summaries, bench)
     assert table.count("| door-closes") == 4 and "place minus plain" in table

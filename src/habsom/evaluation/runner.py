@@ -12,7 +12,10 @@ A place-aware detector (its class sets ``uses_place = True``,
 ``score(X, place=...)`` and ``stream(X, place=...)`` with the place keys of the same scans
 (:meth:`Scenario.places <habsom.evaluation.scenarios.Scenario.places>`; ``None`` where the
 scenario has no odometry): :func:`call`. Every other detector is called with the scans alone,
-as it always was.
+as it always was. A scenario whose scans are another's (a drift scenario and its base,
+:data:`~habsom.evaluation.scenarios.SAME_SCANS`) runs only its place-aware detectors when
+the other runs too: every other detector's rows are copies of its rows there (the same
+scans, scores and measures; ``reason`` says so).
 
 Two alarm thresholds per run, both set without labels from scores of plain scans, the
 learning phase's last run (its last pass or lap; its last third when it is one run,
@@ -75,7 +78,7 @@ from habsom.evaluation.errors import (
 )
 from habsom.evaluation.explain import median_facts, scenario_facts
 from habsom.evaluation.metrics import BUDGET, alarm_stats, auprc, auroc, budget_threshold, threshold
-from habsom.evaluation.scenarios import SCENARIOS, Scenario, build_scenario
+from habsom.evaluation.scenarios import SAME_SCANS, SCENARIOS, Scenario, build_scenario
 
 __all__ = [
     "CONFIG_PARAMS",
@@ -499,6 +502,45 @@ class TaskResult:
     note: str = ""
     cpu_s: float = 0.0
     facts: dict[str, float] = field(default_factory=dict)
+    borrowed: frozenset[str] = frozenset()  # detectors whose rows come from SAME_SCANS
+
+
+def _borrowed(scenario: str, cfg: Config, dim: int) -> frozenset[str]:
+    """The detectors not run on ``scenario``, because the scenario whose scans it shares
+    (:data:`~habsom.evaluation.scenarios.SAME_SCANS`) runs too and they take no place keys:
+    they would score it exactly as that one (:func:`_lend` copies their rows)."""
+    base = SAME_SCANS.get(scenario)
+    if base is None or base not in cfg.scenarios:
+        return frozenset()
+    out = set()
+    for name in cfg.detectors:
+        try:
+            det = make_detector(name, 0, dim)
+        except DetectorUnavailableError:
+            continue
+        if not uses_place(det):
+            out.add(name)
+    return frozenset(out)
+
+
+def _lend(results: list[TaskResult]) -> None:
+    """Each result's borrowed rows (and first-seed traces): copies of the same detector's,
+    protocol's and seed's on the scenario with the same scans."""
+    by = {(r.scenario, r.seed): r for r in results}
+    for r in results:
+        base = by.get((SAME_SCANS.get(r.scenario, ""), r.seed))
+        if not r.borrowed or base is None:
+            continue
+        why = f"the run on {base.scenario}: the same scans, and this detector takes no places"
+        for row in base.rows:
+            if row.detector in r.borrowed:
+                reason = why if row.status == "ok" else row.reason
+                r.rows.append(msgspec.structs.replace(row, scenario=r.scenario, reason=reason))
+        r.traces.extend(
+            Trace(t.detector, r.scenario, t.protocol, t.scores, t.threshold)
+            for t in base.traces
+            if t.detector in r.borrowed
+        )
 
 
 def run_task(scenario: str, seed: int, cfg: Config) -> TaskResult:
@@ -524,8 +566,9 @@ def run_task(scenario: str, seed: int, cfg: Config) -> TaskResult:
     first = seed == 0
     per_scan: dict[str, float] = {}
     cpu0 = time.process_time()
+    borrowed = _borrowed(scenario, cfg, sc.learn.shape[1])
     with threadpool_limits(1):  # one thread each: the workers already fill the cores
-        for name in cfg.detectors:
+        for name in (d for d in cfg.detectors if d not in borrowed):
             for protocol in cfg.protocols:
                 t0 = time.perf_counter()
                 row, trace = _one(name, sc, protocol, seed, cfg, per_scan)
@@ -538,7 +581,15 @@ def run_task(scenario: str, seed: int, cfg: Config) -> TaskResult:
     facts["place_keys"] = float(sc.places("test") is not None)
     cpu = time.process_time() - cpu0
     return TaskResult(
-        scenario, seed, rows, traces, sc if first else None, note=note, cpu_s=cpu, facts=facts
+        scenario,
+        seed,
+        rows,
+        traces,
+        sc if first else None,
+        note=note,
+        cpu_s=cpu,
+        facts=facts,
+        borrowed=borrowed,
     )
 
 
@@ -645,6 +696,7 @@ def run_benchmark(
                 for row in r.rows:
                     if row.protocol == m.protocol and row.status == "ok":
                         row.peak_memory_kib = m.peaks.get(row.detector)
+    _lend(results)
     rank_s = {s: i for i, s in enumerate(cfg.scenarios)}
     rank_d = {d: i for i, d in enumerate(cfg.detectors)}
     rank_p = {p: i for i, p in enumerate(cfg.protocols)}

@@ -86,6 +86,7 @@ __all__ = [
     "DRIFT_SCALE",
     "OBJECT_ENVIRONMENT",
     "OBSERVABLE_M",
+    "SAME_SCANS",
     "SCENARIOS",
     "Injection",
     "Post",
@@ -851,6 +852,14 @@ def _drifting(
     return build
 
 
+#: The changes with a drift scenario: the base scenario, its learning and test environments.
+_DRIFTED = (
+    ("object", "A", "A+object"),
+    ("door", "A", "A*"),
+    ("object-gone", "A+object", "A"),
+    ("door-closes", "A*", "A"),
+)
+
 #: Scenario key -> builder ``(seed, data, quick) -> Scenario``, in the report's order.
 SCENARIOS: dict[str, Callable[[int, str | os.PathLike[str] | None, bool], Scenario]] = {
     "object": lambda s, d, q: sim_scenario("object", "A", "A+object", s, **_short(q)),
@@ -862,16 +871,12 @@ SCENARIOS: dict[str, Callable[[int, str | os.PathLike[str] | None, bool], Scenar
     "door-closes": lambda s, d, q: sim_scenario("door-closes", "A*", "A", s, **_short(q)),
     "uci-gone": lambda s, d, q: uci_scenario(s, data=d, stride=4 if q else 1, gone=True),
     "laser-gone": lambda s, d, q: laser_scenario(s, data=d, gone=True),
-    **{
-        f"{base}-drift": _drifting(base, learn_env, test_env)
-        for base, learn_env, test_env in (
-            ("object", "A", "A+object"),
-            ("door", "A", "A*"),
-            ("object-gone", "A+object", "A"),
-            ("door-closes", "A*", "A"),
-        )
-    },
+    **{f"{base}-drift": _drifting(base, le, te) for base, le, te in _DRIFTED},
 }
+
+#: Scenarios whose passes, scans and labels are another's, only the place keys differing:
+#: each drift scenario -> its base. A detector that takes no place keys scores both alike.
+SAME_SCANS: dict[str, str] = {f"{base}-drift": base for base, _, _ in _DRIFTED}
 
 
 def _short(quick: bool) -> dict[str, Any]:
