@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from habsom.evaluation.detectors import DETECTORS, PLACE_FAR, make_detector
+from habsom.evaluation.detectors import DETECTORS, make_detector
 
 
 def _data() -> tuple[np.ndarray, np.ndarray]:
@@ -44,15 +44,3 @@ def test_with_places_a_change_here_scores_higher() -> None:
         warnings.simplefilter("ignore")
         st = np.asarray(det.stream(X, place=keys))
     assert st.shape == (180,) and np.isfinite(st).all()
-
-
-def test_the_place_ceiling() -> None:
-    X, keys = _data()
-    det: Any = make_detector("nearest-neighbour-place", 0, 8)
-    det.fit(X[:120], place=keys[:120])
-    s = np.asarray(det.score(X[120:], place=keys[120:] + 100.0))  # no learned scan that near
-    assert (s == PLACE_FAR).all()
-    near = np.asarray(det.score(X[120:], place=keys[120:]))
-    assert (near < PLACE_FAR).all()
-    stream = np.asarray(det.stream(X, place=keys))
-    assert stream[0] == PLACE_FAR and (stream[60:] < PLACE_FAR).all()

@@ -474,7 +474,7 @@ def _pysad(
 # ------------------------------------------------------------------------------ place
 
 
-class PlaceDetector(HabsomDetector):
+class HabsomPlaceDetector(HabsomDetector):
     """A habsom model with a place memory (:class:`~habsom.core.place_novelty.PlaceNovelty`):
     the scan readout combined with the novelty at this place.
 
@@ -527,56 +527,9 @@ class PlaceDetector(HabsomDetector):
         return np.asarray(out, dtype=np.float64)
 
 
-#: The place-restricted ceiling's reach (m): learning scans within this of the same place.
-PLACE_CEILING_M = 0.5
-#: What the place-restricted ceiling reads for a scan with no learned scan within reach.
-PLACE_FAR = 1e300
-
-
-class PlaceNearestNeighbourDetector(NearestNeighbourDetector):
-    """Distance to the nearest scan learned within :data:`PLACE_CEILING_M` of the same place:
-    the place-restricted reference ceiling (no place: :class:`NearestNeighbourDetector`).
-
-    A scan with no learned scan that near reads :data:`PLACE_FAR` (farther than any
-    distance). ``stream``: every earlier scan within reach (the first scan of a place reads
-    :data:`PLACE_FAR`)."""
-
-    uses_place: ClassVar[bool] = True
-
-    def fit(self, X: Array, place: Array | None = None) -> None:
-        super().fit(X)
-        self._place = None if place is None else np.asarray(place, dtype=np.float64)
-
-    def score(self, X: Array, place: Array | None = None) -> Array:
-        if place is None or self._place is None:
-            return super().score(X)
-        return _nearest_near(X, np.asarray(place, dtype=np.float64), self._X, self._place, None)
-
-    def stream(self, X: Array, place: Array | None = None) -> Array:
-        if place is None:
-            return super().stream(X)
-        p = np.asarray(place, dtype=np.float64)
-        return _nearest_near(X, p, X, p, 0)
-
-
-def _nearest_near(A: Array, pa: Array, B: Array, pb: Array, earlier: int | None) -> Array:
-    """Per row of ``A``, the distance to the nearest row of ``B`` within
-    :data:`PLACE_CEILING_M` of its place (with ``earlier=0``, only rows before it)."""
-    out = np.empty(len(A))
-    for a in range(0, len(A), 256):
-        d = _pairwise(A[a : a + 256], B)
-        d[np.abs(pa[a : a + 256, None] - pb[None, :]) > PLACE_CEILING_M] = PLACE_FAR
-        if earlier is not None:
-            i = np.arange(a, a + len(d))[:, None]
-            d[np.arange(len(B))[None, :] >= i] = PLACE_FAR
-        out[a : a + 256] = d.min(axis=1) if d.shape[1] else PLACE_FAR
-    return out
-
-
 def _place_specs() -> tuple[DetectorSpec, ...]:
-    """The place-aware detectors: habsom's place-aware default (combined; the place readout
-    alone), falling back to the detection default without places, and the place-restricted
-    ceiling."""
+    """The place-aware habsom detectors: the place-aware default (combined; the place
+    readout alone), falling back to the detection default without places."""
     model, novelty = str(PRESETS["detect"]["model"]), str(PRESETS["detect"]["novelty"])
     return (
         DetectorSpec(
@@ -584,21 +537,14 @@ def _place_specs() -> tuple[DetectorSpec, ...]:
             "habsom",
             "habsom",
             True,
-            lambda s: PlaceDetector(model, novelty, "noisy-or", s),
+            lambda s: HabsomPlaceDetector(model, novelty, "noisy-or", s),
         ),
         DetectorSpec(
             f"{model}-place",
             "habsom",
             "habsom",
             True,
-            lambda s: PlaceDetector(model, novelty, "place", s),
-        ),
-        DetectorSpec(
-            "nearest-neighbour-place",
-            "reference",
-            "scipy.spatial",
-            False,
-            PlaceNearestNeighbourDetector,
+            lambda s: HabsomPlaceDetector(model, novelty, "place", s),
         ),
     )
 
@@ -725,3 +671,104 @@ def delayed_detector(model: str, novelty: str | None, form: str, delay: int) -> 
 DETECTORS.update(
     {d.name: d for d in (delayed_detector("gwr", "range", f, 5) for f in ("hold", "defer"))}
 )
+
+
+# ------------------------------------------------------------------------------ place
+
+
+@runtime_checkable
+class PlaceDetector(Protocol):
+    """A detector that takes each scan's place key (:meth:`Scenario.places
+    <habsom.evaluation.scenarios.Scenario.places>`): its class sets ``uses_place = True``,
+    and the benchmark's runner calls its methods with ``place=`` (an ``(n,)`` array of
+    keys, or ``None`` where the scenario has no odometry)."""
+
+    uses_place: ClassVar[bool]
+
+    def fit(self, X: Array, place: Array | None = None) -> None:
+        """Learn ``X`` (the learning phase), taken at ``place``, from a fresh state."""
+        ...
+
+    def score(self, X: Array, place: Array | None = None) -> Array:
+        """Novelty of each row, taken at ``place``, the model frozen."""
+        ...
+
+    def stream(self, X: Array, place: Array | None = None) -> Array:
+        """Each row scored, then learned, in order."""
+        ...
+
+
+#: The place-restricted ceiling's tolerance (m): learning scans this near the same place.
+PLACE_TOLERANCE_M = 0.5
+
+
+def _check_places(place: Array | None, n: int) -> Array | None:
+    if place is None:
+        return None
+    p = np.asarray(place, dtype=np.float64)
+    if p.shape != (n,) or not np.isfinite(p).all():
+        raise EvaluationError(f"place keys {p.shape} must be {n} finite numbers, one a scan")
+    return p
+
+
+class NearestNeighbourPlaceDetector(NearestNeighbourDetector):
+    """Distance to the nearest learned scan taken near the same place: the place ceiling.
+
+    A scan's reference set is the learning scans whose place key lies within
+    ``tolerance_m`` of its own (in ``stream``, the earlier scans within it). A scan with
+    no learned scan that near, and every scan where there are no place keys (``place`` is
+    ``None``: no odometry), gets the plain ceiling's distance, to the nearest learned scan
+    anywhere (:class:`NearestNeighbourDetector`). Like it, it keeps every scan.
+    """
+
+    uses_place: ClassVar[bool] = True
+
+    def __init__(self, seed: int, tolerance_m: float = PLACE_TOLERANCE_M) -> None:
+        super().__init__(seed)
+        if not (np.isfinite(tolerance_m) and tolerance_m >= 0):
+            raise EvaluationError(f"tolerance_m={tolerance_m!r} must be a finite number >= 0")
+        self.tolerance_m = float(tolerance_m)
+        self._P: Array | None = None
+
+    def fit(self, X: Array, place: Array | None = None) -> None:
+        super().fit(X)
+        self._P = _check_places(place, len(X))
+
+    def score(self, X: Array, place: Array | None = None) -> Array:
+        p = _check_places(place, len(X))
+        if p is None or self._P is None:
+            return super().score(X)
+        out = np.empty(len(X))
+        for a in range(0, len(X), 256):
+            b = min(a + 256, len(X))
+            out[a:b] = self._restricted(X[a:b], p[a:b], self._X, self._P)
+        return out
+
+    def stream(self, X: Array, place: Array | None = None) -> Array:
+        p = _check_places(place, len(X))
+        if p is None:
+            return super().stream(X)
+        out = np.full(len(X), np.nan)
+        for a in range(1, len(X), 256):
+            b = min(a + 256, len(X))
+            earlier = np.arange(b)[None, :] < np.arange(a, b)[:, None]
+            out[a:b] = self._restricted(X[a:b], p[a:b], X[:b], p[:b], earlier)
+        return out
+
+    def _restricted(
+        self, A: Array, pa: Array, B: Array, pb: Array, allowed: NDArray[np.bool_] | None = None
+    ) -> Array:
+        """Each row of ``A``'s distance to the nearest allowed row of ``B`` within the
+        tolerance of its place, else to the nearest allowed row anywhere."""
+        d = _pairwise(A, B)
+        if allowed is not None:
+            d = np.where(allowed, d, np.inf)
+        near = np.abs(pa[:, None] - pb[None, :]) <= self.tolerance_m
+        here = np.where(near, d, np.inf).min(axis=1)
+        return np.asarray(np.where(np.isfinite(here), here, d.min(axis=1)), dtype=np.float64)
+
+
+DETECTORS["nearest-neighbour-place"] = DetectorSpec(
+    "nearest-neighbour-place", "reference", "scipy.spatial", False, NearestNeighbourPlaceDetector
+)
+__all__ += ["PLACE_TOLERANCE_M", "NearestNeighbourPlaceDetector", "PlaceDetector"]
