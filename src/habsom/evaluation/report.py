@@ -7,6 +7,7 @@ the report is fixed text about the outcome.
 from __future__ import annotations
 
 import math
+import textwrap
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -788,17 +789,23 @@ def _figures(result: Result, summaries: Sequence[Summary], out: Path) -> list[Pa
     if not scen:
         return []
     files = []
+    # up to three scenarios a row, each with its protocols side by side
+    n_pr, per_row = len(bench.protocols), min(3, len(scen))
+    n_rows = math.ceil(len(scen) / per_row)
     fig, axes = plt.subplots(
-        len(bench.protocols),
-        len(scen),
-        figsize=(3.0 * len(scen), 3.0 * len(bench.protocols)),
+        n_rows,
+        per_row * n_pr,
+        figsize=(3.0 * per_row * n_pr, 3.0 * n_rows),
         squeeze=False,
         sharex=True,
         sharey=True,
     )
-    for i, pr in enumerate(bench.protocols):
-        for j, sc in enumerate(scen):
-            ax = axes[i][j]
+    for ax in axes.flat[len(scen) * n_pr :]:
+        ax.set_visible(False)
+    for j, sc in enumerate(scen):
+        for i, pr in enumerate(bench.protocols):
+            row, col = j // per_row, (j % per_row) * n_pr + i
+            ax = axes[row][col]
             labels = result.scenarios[sc].labels
             hab = _best(summaries, sc, pr, {"habsom"}, exclude=False)
             peer = _best(summaries, sc, pr, {"habsom", "reference"}, exclude=True)
@@ -822,9 +829,10 @@ def _figures(result: Result, summaries: Sequence[Summary], out: Path) -> list[Pa
             ax.plot([0, 1], [0, 1], color="0.85", lw=0.6)
             ax.set_title(f"{sc}, {pr}", fontsize=8)
             ax.legend(fontsize=5.5, loc="lower right")
-            if i == len(bench.protocols) - 1:
+            if row == n_rows - 1 or (row + 1) * per_row * n_pr + col >= len(scen) * n_pr:
                 ax.set_xlabel("false positive rate", fontsize=7)
-            if j == 0:
+                ax.xaxis.set_tick_params(labelbottom=True)
+            if col == 0:
                 ax.set_ylabel("true positive rate", fontsize=7)
             ax.tick_params(labelsize=6)
     fig.suptitle(
@@ -898,10 +906,8 @@ def _trace_figure(plt, result, summaries, sc, traces, path, save_figure) -> None
         ax.legend(fontsize=6, loc="upper right")
     unit = "distance along the test route (m)" if data.metres else "test scan"
     axes[-1, 0].set_xlabel(unit, fontsize=7)
-    fig.suptitle(
-        f"{sc}: {data.description} ({pr}, seed {data.seed}); orange: labelled novel"
-        + ("; purple: echo labels" if data.echo_labels is not None else ""),
-        fontsize=8,
-    )
+    title = f"{sc}: {data.description} ({pr}, seed {data.seed}); orange: labelled novel"
+    title += "; purple: echo labels" if data.echo_labels is not None else ""
+    fig.suptitle(textwrap.fill(title, 130), fontsize=8)
     fig.tight_layout()
     save_figure(fig, path, dpi=130)
