@@ -333,7 +333,7 @@ def model_params(model: str, items: list[str] | None, **flags: Any) -> dict[str,
         A malformed item, a name not in the model's table, a value it does not accept, a
         parameter fixed when the model is made, or one given twice.
     """
-    from habsom.core.params import by_name, parse
+    from habsom.core.params import by_name
     from habsom.errors import HabsomError
     from habsom.models.registry import model_class
 
@@ -347,19 +347,40 @@ def model_params(model: str, items: list[str] | None, **flags: Any) -> dict[str,
     if foreign:
         flag = ", ".join(f"--{k.replace('_', '-')}" for k in foreign)
         raise typer.BadParameter(f"{flag}: not a parameter of the {model!r} model")
-    for item in items or ():
-        try:
-            name, value = parse(table, item)
-        except HabsomError as exc:
-            raise typer.BadParameter(str(exc), param_hint="--param") from None
+
+    def not_fixed(name: str) -> None:
         if known[name].fixed:
             raise typer.BadParameter(
                 f"{name} is set when the model is made (its own option: "
                 f"--{name.replace('_', '-')})",
                 param_hint="--param",
             )
+
+    return name_values(table, items, "--param", out, check=not_fixed)
+
+
+def name_values(
+    table: Any,
+    items: list[str] | None,
+    hint: str,
+    out: dict[str, Any],
+    check: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """``out`` with each ``NAME=VALUE`` of ``items`` parsed against ``table`` (each name
+    passed to ``check`` first, when given); a malformed item, one the table refuses or a
+    name given twice is a :class:`typer.BadParameter` for option ``hint``."""
+    from habsom.core.params import parse
+    from habsom.errors import HabsomError
+
+    for item in items or ():
+        try:
+            name, value = parse(table, item)
+        except HabsomError as exc:
+            raise typer.BadParameter(str(exc), param_hint=hint) from None
+        if check is not None:
+            check(name)
         if name in out:
-            raise typer.BadParameter(f"{name} given twice", param_hint="--param")
+            raise typer.BadParameter(f"{name} given twice", param_hint=hint)
         out[name] = value
     return out
 
@@ -473,7 +494,6 @@ def place_config(p: dict[str, Any]) -> dict[str, Any]:
     typer.BadParameter
         A tolerance that is not a distance or ``auto``, or a bad ``--place-param``.
     """
-    from habsom.core.params import parse
     from habsom.errors import HabsomError
 
     given = p if "place" in p else _GIVEN_PLACE.get()
@@ -484,15 +504,7 @@ def place_config(p: dict[str, Any]) -> dict[str, Any]:
     except HabsomError as exc:
         raise typer.BadParameter(str(exc), param_hint="--place-tolerance") from None
     table = [q for q in PLACE_PARAMS if q.name not in _PLACE_OWN]
-    params: dict[str, Any] = {}
-    for item in given.get("place_param") or ():
-        try:
-            name, value = parse(table, item)
-        except HabsomError as exc:
-            raise typer.BadParameter(str(exc), param_hint="--place-param") from None
-        if name in params:
-            raise typer.BadParameter(f"{name} given twice", param_hint="--place-param")
-        params[name] = value
+    params = name_values(table, given.get("place_param"), "--place-param", {})
     return {
         "place": given["place"].value,
         "place_tolerance": tolerance,
