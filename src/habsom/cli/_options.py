@@ -394,13 +394,12 @@ from collections.abc import Callable  # noqa: E402
 
 from habsom.core.place import PLACE_PARAMS  # noqa: E402
 from habsom.core.place_novelty import COMBINATIONS  # noqa: E402
-from habsom.pipeline.place import PLACE_CHOICES, PlaceOptions  # noqa: E402
+from habsom.pipeline.place import OWN_PARAMS, PLACE_CHOICES, PlaceOptions  # noqa: E402
 
 PLACE_PANEL = "Novelty at this place"
 PlaceChoice = Enum("PlaceChoice", {k: k for k in PLACE_CHOICES}, type=str)  # type: ignore[misc]
 CombineChoice = Enum("CombineChoice", {k: k for k in COMBINATIONS}, type=str)  # type: ignore[misc]
 _PLACE_TABLE = {p.name: p for p in PLACE_PARAMS}
-_PLACE_OWN = ("kind", "tolerance")  # the place memory's parameters with options of their own
 _PLACE_DEFAULTS = PlaceOptions()
 
 Place = Annotated[
@@ -441,7 +440,7 @@ PlaceParam = Annotated[
         "--place-param",
         metavar="NAME=VALUE",
         help="With --place: another parameter of a fresh place memory (repeatable): "
-        + "; ".join(f"{p.name}: {p.doc}" for p in PLACE_PARAMS if p.name not in _PLACE_OWN)
+        + "; ".join(f"{p.name}: {p.doc}" for p in PLACE_PARAMS if p.name not in OWN_PARAMS)
         + ".",
         rich_help_panel=PLACE_PANEL,
     ),
@@ -503,7 +502,7 @@ def place_config(p: dict[str, Any]) -> dict[str, Any]:
         tolerance = _PLACE_TABLE["tolerance"].parse(str(given["place_tolerance"]).strip())
     except HabsomError as exc:
         raise typer.BadParameter(str(exc), param_hint="--place-tolerance") from None
-    table = [q for q in PLACE_PARAMS if q.name not in _PLACE_OWN]
+    table = [q for q in PLACE_PARAMS if q.name not in OWN_PARAMS]
     params = name_values(table, given.get("place_param"), "--place-param", {})
     return {
         "place": given["place"].value,

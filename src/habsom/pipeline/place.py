@@ -50,6 +50,7 @@ __all__ = [
     "FALLBACK",
     "IGNORED",
     "MIN_STEP_M",
+    "OWN_PARAMS",
     "PLACE_CHOICES",
     "PLACE_COLUMNS",
     "PlaceOptions",
@@ -76,9 +77,9 @@ IGNORED = (
     "note: {state} holds a place memory; without place it is not read, and a state saved "
     "by this run holds the model alone"
 )
-#: The place memory's parameters that ``place_params`` may set (``kind`` and ``tolerance``
-#: have options of their own).
-_OWN = ("kind", "tolerance")
+#: The place memory's parameters with options of their own (``place``, ``place_tolerance``):
+#: ``place_params`` may set every other one.
+OWN_PARAMS = ("kind", "tolerance")
 
 
 @dataclass(frozen=True)
@@ -115,7 +116,7 @@ class PlaceOptions:
             raise ParameterError(
                 f"place_combine={self.place_combine!r}: one of {', '.join(COMBINATIONS)}"
             )
-        own = [k for k in self.place_params if k in _OWN]
+        own = [k for k in self.place_params if k in OWN_PARAMS]
         if own:
             raise ParameterError(f"place_params: {own[0]} has an option of its own")
         self.memory_params()  # checked against the place memory's table
