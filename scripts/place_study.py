@@ -36,11 +36,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from habsom.core.place import PlaceMemory
-from habsom.core.place_novelty import PLACE_PRESET, PlaceNovelty
-from habsom.evaluation.detectors import make_detector
+from habsom.core.place_novelty import PlaceNovelty
+from habsom.evaluation.detectors import make_detector, place_preset_model
 from habsom.evaluation.metrics import auroc
 from habsom.evaluation.scenarios import Scenario, build_scenario
-from habsom.models.registry import make_model
 
 SCENARIOS = ("door-closes", "object-gone", "door", "object")
 DRIFT = 1.05
@@ -150,10 +149,7 @@ def tolerances(seeds: int, names: list[str]) -> str:
                 for s in range(seeds):
                     sc = built[n, s]
                     lp, tp = places(sc)
-                    params = {k: v for k, v in PLACE_PRESET.items() if k != "model"}
-                    model = make_model(
-                        str(PLACE_PRESET["model"]), sc.learn.shape[1], seed=s, **params
-                    )
+                    model = place_preset_model(sc.learn.shape[1], s)
                     pn = PlaceNovelty(model, tolerance=tol, per=PER["per"])
                     with warnings.catch_warnings():
                         warnings.simplefilter("ignore")

@@ -51,6 +51,7 @@ __all__ = [
     "Refit",
     "Thinned",
     "make_detector",
+    "place_preset_model",
     "stride",
 ]
 
@@ -474,6 +475,16 @@ def _pysad(
 # ------------------------------------------------------------------------------ place
 
 
+def place_preset_model(dim: int, seed: int) -> Any:
+    """A fresh model of the place-aware default
+    (:data:`~habsom.core.place_novelty.PLACE_PRESET`), for scans of ``dim`` inputs."""
+    from habsom.core.place_novelty import PLACE_PRESET
+    from habsom.models.registry import make_model
+
+    params = {k: v for k, v in PLACE_PRESET.items() if k != "model"}
+    return make_model(str(PLACE_PRESET["model"]), dim, seed=seed, **params)
+
+
 class HabsomPlaceDetector(HabsomDetector):
     """A habsom model with a place memory (:class:`~habsom.core.place_novelty.PlaceNovelty`):
     the scan readout combined with the novelty at this place.
@@ -494,12 +505,9 @@ class HabsomPlaceDetector(HabsomDetector):
         self._pn: Any = None
 
     def _paired(self, dim: int) -> Any:
-        from habsom.core.place_novelty import PLACE_PRESET, PlaceNovelty
-        from habsom.models.registry import make_model
+        from habsom.core.place_novelty import PlaceNovelty
 
-        params = {k: v for k, v in PLACE_PRESET.items() if k != "model"}
-        model = make_model(str(PLACE_PRESET["model"]), dim, seed=self.seed, **params)
-        self._pn = PlaceNovelty(model, combine=self.combine)
+        self._pn = PlaceNovelty(place_preset_model(dim, self.seed), combine=self.combine)
         return self._pn
 
     def fit(self, X: Array, place: Array | None = None) -> None:
