@@ -86,7 +86,8 @@ class Refit:
 class Thinned:
     """A detector that sees every ``k``-th scan; the scans between take the last score.
 
-    ``fit``, ``score`` and ``stream`` pass ``X[::k]`` to ``inner``; scores are held for the
+    ``fit``, ``score`` and ``stream`` pass ``X[::k]`` to ``inner`` (and, to a place-aware
+    one, the same rows' place keys); scores are held for the
     ``k - 1`` scans after each scored one, so scan ``i`` gets the score of scan
     ``k * (i // k)``, never of a later scan.
     """
@@ -99,14 +100,21 @@ class Thinned:
     def _hold(self, s: Array, n: int) -> Array:
         return np.repeat(np.asarray(s, dtype=np.float64), self.k)[:n]
 
-    def fit(self, X: Array) -> None:
-        self.inner.fit(X[:: self.k])
+    def _place(self, place: Array | None) -> dict[str, Array | None]:
+        """The keyword ``inner`` takes for the thinned rows' place keys: ``place`` where it
+        is place-aware (``uses_place``), none for any other detector."""
+        if not getattr(type(self.inner), "uses_place", False):
+            return {}
+        return {"place": None if place is None else place[:: self.k]}
 
-    def score(self, X: Array) -> Array:
-        return self._hold(self.inner.score(X[:: self.k]), len(X))
+    def fit(self, X: Array, place: Array | None = None) -> None:
+        self.inner.fit(X[:: self.k], **self._place(place))
 
-    def stream(self, X: Array) -> Array:
-        return self._hold(self.inner.stream(X[:: self.k]), len(X))
+    def score(self, X: Array, place: Array | None = None) -> Array:
+        return self._hold(self.inner.score(X[:: self.k], **self._place(place)), len(X))
+
+    def stream(self, X: Array, place: Array | None = None) -> Array:
+        return self._hold(self.inner.stream(X[:: self.k], **self._place(place)), len(X))
 
 
 def stride(max_scans: int | None, n: int) -> int:

@@ -299,13 +299,10 @@ def call(
 ) -> Any:
     """``det.fit``, ``score`` or ``stream`` (``method``) of ``X``: with ``place=place`` (each
     row's place key, or ``None``) for a place-aware detector (:func:`uses_place`), as ever
-    for any other. A thinned place-aware detector gets every ``k``-th row and key."""
+    for any other. A thinned place-aware detector gets every ``k``-th row and key
+    (:class:`Thinned` thins both)."""
     if not uses_place(det):
         return getattr(det, method)(X)
-    if isinstance(det, Thinned):
-        k = det.k
-        out = getattr(det.inner, method)(X[::k], place=None if place is None else place[::k])
-        return None if method == "fit" else det._hold(out, len(X))
     return getattr(det, method)(X, place=place)
 
 
